@@ -1,0 +1,117 @@
+//! The pinhole (perspective) and orthographic cameras.
+//!
+//! Matrices are named by the spaces they map, so that a composition reads
+//! right to left: `clip_from_world = clip_from_view * view_from_world`.
+//! View space is OpenGL's eye space: right-handed, the eye at the origin
+//! looking down -z, +y up. Clip space is OpenGL's: after the divide by w,
+//! x, y and z all lie in [-1, 1], z = -1 on the near plane.
+
+use glam::{Mat4, Vec3};
+
+/// How the camera projects view space onto the image plane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Projection {
+    /// A pinhole camera with the given vertical field of view, in degrees.
+    Perspective {
+        /// Vertical field of view in degrees, in (0, 180).
+        fov_y_deg: f32,
+    },
+    /// Parallel projection; `height` is the world-space height of the view.
+    Orthographic {
+        /// Height of the view volume in world units, > 0.
+        height: f32,
+    },
+}
+
+/// A look-at camera. The aspect ratio comes from the image.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Camera {
+    /// The centre of projection, in world space.
+    pub eye: Vec3,
+    /// A point the camera looks at.
+    pub target: Vec3,
+    /// Which way is up; need not be perpendicular to the view direction.
+    pub up: Vec3,
+    /// Perspective or orthographic.
+    pub projection: Projection,
+    /// Distance to the near clipping plane, > 0.
+    pub near: f32,
+    /// Distance to the far clipping plane, > near.
+    pub far: f32,
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Camera {
+            eye: Vec3::new(0.0, 1.0, 5.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            projection: Projection::Perspective { fov_y_deg: 45.0 },
+            near: 0.1,
+            far: 100.0,
+        }
+    }
+}
+
+impl Camera {
+    /// The rigid transform from world space to view (eye) space (gluLookAt).
+    pub fn view_from_world(&self) -> Mat4 {
+        Mat4::look_at_rh(self.eye, self.target, self.up)
+    }
+
+    /// The projection from view space to clip space (gluPerspective or glOrtho),
+    /// for an image of the given width / height.
+    pub fn clip_from_view(&self, aspect: f32) -> Mat4 {
+        match self.projection {
+            Projection::Perspective { fov_y_deg } => {
+                Mat4::perspective_rh_gl(fov_y_deg.to_radians(), aspect, self.near, self.far)
+            }
+            Projection::Orthographic { height } => {
+                let h = 0.5 * height;
+                let w = h * aspect;
+                Mat4::orthographic_rh_gl(-w, w, -h, h, self.near, self.far)
+            }
+        }
+    }
+
+    /// The unit vector from the target back to the eye: OpenGL's infinite
+    /// viewer direction `V = (0, 0, 1)` in eye space, expressed in world space.
+    pub fn backward(&self) -> Vec3 {
+        (self.eye - self.target).normalize()
+    }
+}
+
+/// The matrices the pipeline needs for one view; built from a [`Camera`] or
+/// given directly (for cameras defined by intrinsics).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CameraMatrices {
+    /// World to eye space; must be rigid (rotation and translation).
+    pub view_from_world: Mat4,
+    /// Eye to clip space.
+    pub clip_from_view: Mat4,
+}
+
+impl CameraMatrices {
+    /// The matrices of `camera` for an image of `width` x `height` pixels.
+    pub fn new(camera: &Camera, width: u32, height: u32) -> Self {
+        CameraMatrices {
+            view_from_world: camera.view_from_world(),
+            clip_from_view: camera.clip_from_view(width as f32 / height as f32),
+        }
+    }
+
+    /// `clip_from_view * view_from_world`.
+    pub fn clip_from_world(&self) -> Mat4 {
+        self.clip_from_view * self.view_from_world
+    }
+
+    /// The eye position in world space.
+    pub fn eye(&self) -> Vec3 {
+        self.view_from_world.inverse().transform_point3(Vec3::ZERO)
+    }
+
+    /// The infinite viewer's `V`: eye-space +z in world space.
+    pub fn backward(&self) -> Vec3 {
+        self.view_from_world.inverse().transform_vector3(Vec3::Z).normalize()
+    }
+}

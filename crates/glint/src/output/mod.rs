@@ -1,0 +1,1 @@
+//! Writing frames to PNG, EXR and NPY files.

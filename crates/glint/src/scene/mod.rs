@@ -1,0 +1,158 @@
+//! Scenes: what to render. The in-memory [`Scene`] here; the TOML/JSON file
+//! format in [`file`].
+
+use std::sync::Arc;
+
+use glam::{Mat4, Vec3};
+
+use crate::camera::Camera;
+use crate::light::Light;
+use crate::material::Material;
+use crate::mesh::Mesh;
+
+/// How the final colour is encoded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OutputEncoding {
+    /// Clamp to [0, 1] and write as computed (OpenGL without sRGB framebuffers).
+    #[default]
+    None,
+    /// Clamp, then apply the sRGB transfer function.
+    Srgb,
+}
+
+/// The picture to make.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImageSettings {
+    /// Width in pixels, 1..=16384.
+    pub width: u32,
+    /// Height in pixels, 1..=16384.
+    pub height: u32,
+    /// Colour where no surface is visible.
+    pub background: Vec3,
+    /// Supersamples per axis: 1, 2 or 4 (box filtered).
+    pub samples: u32,
+    /// Encoding of the colour output.
+    pub output: OutputEncoding,
+    /// When true the colour output's alpha is the coverage and the background
+    /// is transparent; when false the image is opaque over `background`.
+    pub transparent: bool,
+}
+
+impl Default for ImageSettings {
+    fn default() -> Self {
+        ImageSettings {
+            width: 800,
+            height: 600,
+            background: Vec3::ZERO,
+            samples: 1,
+            output: OutputEncoding::None,
+            transparent: false,
+        }
+    }
+}
+
+/// The specular term of the illumination model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Model {
+    /// Blinn's `(N . H)^n` with `H = normalize(L + V)` (OpenGL's).
+    #[default]
+    BlinnPhong,
+    /// Phong's `(R . V)^n` with `R = 2 (N . L) N - L`.
+    Phong,
+    /// No specular term: emission, ambient and Lambertian diffuse only.
+    Lambert,
+}
+
+/// Where the illumination equation is evaluated (the seeds' shading models).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Interpolation {
+    /// Faceted: one face normal per triangle, lit once at its centroid.
+    Flat,
+    /// Light the vertices, clamp, interpolate the colours.
+    Gouraud,
+    /// Interpolate normals and positions, renormalize, light every sample.
+    #[default]
+    Phong,
+}
+
+/// Which triangles to discard by their winding on screen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Cull {
+    /// Discard triangles seen from behind (clockwise on screen).
+    #[default]
+    Back,
+    /// Discard triangles seen from the front.
+    Front,
+    /// Keep all.
+    None,
+}
+
+/// How surfaces are lit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ShadingSettings {
+    /// The specular model.
+    pub model: Model,
+    /// Flat, Gouraud or Phong interpolation.
+    pub interpolation: Interpolation,
+    /// `V` from the point to the eye (true) or the infinite viewer (false).
+    pub local_viewer: bool,
+    /// Light back faces with the reversed normal.
+    pub two_sided: bool,
+    /// Face culling.
+    pub cull: Cull,
+}
+
+impl Default for ShadingSettings {
+    fn default() -> Self {
+        ShadingSettings {
+            model: Model::BlinnPhong,
+            interpolation: Interpolation::Phong,
+            local_viewer: true,
+            two_sided: false,
+            cull: Cull::Back,
+        }
+    }
+}
+
+/// A mesh placed in the world with its materials.
+#[derive(Debug, Clone)]
+pub struct Object {
+    /// A name for messages and `glint info` (the mesh path or shape name).
+    pub name: String,
+    /// The geometry, in object space; shared between objects and views.
+    pub mesh: Arc<Mesh>,
+    /// Material slots: `mesh.triangle_materials` indexes into these; at least
+    /// one entry.
+    pub materials: Vec<Material>,
+    /// The affine object-to-world transform.
+    pub world_from_object: Mat4,
+}
+
+impl Object {
+    /// An object with a single material.
+    pub fn new(name: impl Into<String>, mesh: Arc<Mesh>, material: Material, world_from_object: Mat4) -> Self {
+        Object { name: name.into(), mesh, materials: vec![material], world_from_object }
+    }
+}
+
+/// Everything needed to render a picture.
+#[derive(Debug, Clone, Default)]
+pub struct Scene {
+    /// Image size, background, supersampling and encoding.
+    pub image: ImageSettings,
+    /// Illumination model, interpolation, viewer, sides and culling.
+    pub shading: ShadingSettings,
+    /// The camera.
+    pub camera: Camera,
+    /// Lights, any number, in world space.
+    pub lights: Vec<Light>,
+    /// The objects.
+    pub objects: Vec<Object>,
+}
+
+impl Scene {
+    /// Total number of triangles over all objects.
+    pub fn triangle_count(&self) -> usize {
+        self.objects.iter().map(|o| o.mesh.triangle_count()).sum()
+    }
+}
