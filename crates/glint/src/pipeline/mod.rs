@@ -1,10 +1,41 @@
 //! The rendering pipeline: scene -> transform/clip -> raster -> shade -> resolve.
-//! (Being written; the signatures below are final.)
+//!
+//! | stage | module | runs |
+//! | --- | --- | --- |
+//! | object to world space | [`vertex::WorldGeometry`] | once per scene |
+//! | world to clip space, Gouraud/flat lighting | [`vertex::VertexOutputs`] | per view, parallel over vertices |
+//! | clipping | [`clip`] | per view, parallel over triangles |
+//! | setup, culling, binning | [`raster::Viewport::setup`], [`raster::TileBins`] | per view |
+//! | visibility (z-buffer) | [`raster::VisibilityBuffer`] | per tile |
+//! | shading of visible samples | [`fragment`] and [`crate::shade`] | per tile |
+//! | box filter, encoding, AOVs | [`resolve`] | per tile |
+//!
+//! Tiles are grouped in bands (rows of tiles) that run in parallel on rayon's
+//! current thread pool; the result is the same for any number of threads.
+
+pub mod clip;
+pub mod fragment;
+pub mod raster;
+pub mod resolve;
+pub mod vertex;
+
+use glam::{Vec3, Vec4};
+use rayon::prelude::*;
 
 use crate::camera::CameraMatrices;
-use crate::error::Result;
-use crate::frame::{AovSet, Frame};
-use crate::scene::{ImageSettings, Scene, ShadingSettings};
+use crate::error::{Error, Result};
+use crate::frame::{Aov, AovBuffer, AovSet, Frame, RenderStats};
+use crate::scene::{Cull, ImageSettings, Scene, ShadingSettings};
+use crate::shade::LightSet;
+
+use clip::{clip_triangle, ClipResult, ClipVertex};
+use fragment::ShadeContext;
+use raster::{Rejected, SetupTriangle, TileBins, Viewport, TILE_PIXELS};
+use resolve::{render_band, Band};
+use vertex::{VertexOutputs, Viewer, WorldGeometry};
+
+/// The largest image edge, in pixels.
+pub const MAX_IMAGE_SIZE: u32 = 16384;
 
 /// Per-render choices that are not part of the scene.
 #[derive(Debug, Clone, Copy, Default)]
@@ -13,27 +44,196 @@ pub struct RenderOptions {
     pub aovs: AovSet,
 }
 
-/// World-space geometry prepared once and reusable for many views.
-#[derive(Debug)]
-pub struct PreparedScene {}
+/// A scene validated and moved to world space once, ready to be rendered
+/// from any number of views.
+#[derive(Debug, Clone)]
+pub struct PreparedScene {
+    world: WorldGeometry,
+    lights: LightSet,
+}
+
+/// Check the image settings; errors name the field.
+pub fn validate_image(image: &ImageSettings) -> Result<()> {
+    for (name, v) in [("image.width", image.width), ("image.height", image.height)] {
+        if v == 0 || v > MAX_IMAGE_SIZE {
+            return Err(Error::field(name, format!("must be in 1..={MAX_IMAGE_SIZE}, got {v}")));
+        }
+    }
+    if ![1, 2, 4].contains(&image.samples) {
+        return Err(Error::field("image.samples", format!("must be 1, 2 or 4, got {}", image.samples)));
+    }
+    if !image.background.is_finite() {
+        return Err(Error::field("image.background", "must be finite"));
+    }
+    Ok(())
+}
+
+fn validate_view(view: &CameraMatrices) -> Result<()> {
+    if !view.view_from_world.is_finite() || !view.clip_from_view.is_finite() {
+        return Err(Error::field("camera", "the view or projection matrix is not finite (eye == target, or up parallel to the view direction?)"));
+    }
+    Ok(())
+}
+
+/// Clipping and setup of a run of triangles: the setup triangles in order,
+/// and what happened to the others.
+fn setup_chunk(
+    world: &WorldGeometry,
+    clip: &[Vec4],
+    first: usize,
+    count: usize,
+    viewport: Viewport,
+    cull: Cull,
+) -> (Vec<SetupTriangle>, RenderStats) {
+    let keep_front = cull != Cull::Front;
+    let keep_back = cull != Cull::Back;
+    let mut out = Vec::with_capacity(count);
+    let mut stats = RenderStats { triangles: count, ..RenderStats::default() };
+    let corner = |clip: Vec4, bary: Vec3| ClipVertex { clip, bary };
+    for t in first..first + count {
+        let [a, b, c] = world.triangles[t].map(|i| clip[i as usize]);
+        let before = out.len();
+        let mut reason = Rejected::Offscreen;
+        let mut push = |r: Result<SetupTriangle, Rejected>| match r {
+            Ok(s) => out.push(s),
+            // Remember the most telling reason: culled over degenerate over off screen.
+            Err(e) => {
+                if e == Rejected::Culled || (e == Rejected::Degenerate && reason == Rejected::Offscreen) {
+                    reason = e;
+                }
+            }
+        };
+        match clip_triangle([a, b, c]) {
+            ClipResult::Inside => {
+                let v = [corner(a, Vec3::X), corner(b, Vec3::Y), corner(c, Vec3::Z)];
+                push(viewport.setup([&v[0], &v[1], &v[2]], t as u32, keep_front, keep_back));
+            }
+            ClipResult::Outside => {}
+            ClipResult::Clipped(poly) => {
+                let v = &poly.vertices;
+                for k in 1..poly.len - 1 {
+                    push(viewport.setup([&v[0], &v[k], &v[k + 1]], t as u32, keep_front, keep_back));
+                }
+            }
+        }
+        let pieces = out.len() - before;
+        if pieces > 0 {
+            stats.rasterized += pieces;
+        } else {
+            match reason {
+                Rejected::Culled => stats.culled += 1,
+                Rejected::Degenerate => stats.degenerate += 1,
+                Rejected::Offscreen => stats.outside += 1,
+            }
+        }
+    }
+    (out, stats)
+}
 
 impl PreparedScene {
-    /// Validate the scene and move its geometry to world space.
+    /// Validate the scene's objects and lights and move the geometry to
+    /// world space.
     pub fn new(scene: &Scene) -> Result<PreparedScene> {
-        let _ = scene;
-        unimplemented!("pipeline in progress")
+        Ok(PreparedScene { world: WorldGeometry::new(scene)?, lights: LightSet::new(&scene.lights)? })
+    }
+
+    /// The world-space geometry.
+    pub fn world(&self) -> &WorldGeometry {
+        &self.world
+    }
+
+    /// The validated lights.
+    pub fn lights(&self) -> &LightSet {
+        &self.lights
     }
 
     /// Render one view.
-    pub fn render(&self, view: &CameraMatrices, image: &ImageSettings, shading: &ShadingSettings, options: &RenderOptions) -> Result<Frame> {
-        let _ = (view, image, shading, options);
-        unimplemented!("pipeline in progress")
+    pub fn render(
+        &self,
+        view: &CameraMatrices,
+        image: &ImageSettings,
+        shading: &ShadingSettings,
+        options: &RenderOptions,
+    ) -> Result<Frame> {
+        validate_image(image)?;
+        validate_view(view)?;
+        let world = &self.world;
+        let viewer =
+            if shading.local_viewer { Viewer::Local(view.eye()) } else { Viewer::Infinite(view.backward()) };
+        let keep_terms = options.aovs.any_term();
+
+        // Transform (and light vertices or faces).
+        let vertex = VertexOutputs::new(
+            world,
+            view.clip_from_world(),
+            &self.lights,
+            shading.interpolation,
+            shading.model,
+            viewer,
+            shading.two_sided,
+            keep_terms,
+        );
+
+        // Clip, set up and cull, in parallel chunks kept in order.
+        let viewport = Viewport { width: image.width * image.samples, height: image.height * image.samples };
+        const CHUNK: usize = 4096;
+        let n = world.triangles.len();
+        let chunks: Vec<(Vec<SetupTriangle>, RenderStats)> = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let first = c * CHUNK;
+                setup_chunk(world, &vertex.clip, first, CHUNK.min(n - first), viewport, shading.cull)
+            })
+            .collect();
+        let mut stats = RenderStats::default();
+        let mut triangles = Vec::with_capacity(chunks.iter().map(|c| c.0.len()).sum());
+        for (tris, s) in chunks {
+            triangles.extend_from_slice(&tris);
+            stats.triangles += s.triangles;
+            stats.outside += s.outside;
+            stats.culled += s.culled;
+            stats.degenerate += s.degenerate;
+            stats.rasterized += s.rasterized;
+        }
+
+        // Bin, then rasterize, shade and resolve bands of tiles in parallel.
+        let bins = TileBins::new(&triangles, viewport, TILE_PIXELS * image.samples);
+        let (w, h) = (image.width as usize, image.height as usize);
+        let mut color = vec![0.0f32; w * h * 4];
+        let mut aovs: Vec<AovBuffer> =
+            options.aovs.iter().map(|aov| AovBuffer { aov, data: vec![0.0; w * h * aov.channels()] }).collect();
+        let band_rows = TILE_PIXELS as usize;
+        let mut bands: Vec<Band<'_>> = color
+            .chunks_mut(band_rows * w * 4)
+            .enumerate()
+            .map(|(row, color)| Band { row: row as u32, color, aovs: Vec::with_capacity(aovs.len()) })
+            .collect();
+        for buffer in aovs.iter_mut() {
+            let aov: Aov = buffer.aov;
+            for (band, data) in bands.iter_mut().zip(buffer.data.chunks_mut(band_rows * w * aov.channels())) {
+                band.aovs.push((aov, data));
+            }
+        }
+        let ctx = ShadeContext {
+            world,
+            vertex: &vertex,
+            lights: &self.lights,
+            shading: *shading,
+            viewer,
+            depth_row: -view.view_from_world.row(2),
+            keep_terms,
+        };
+        stats.covered_pixels =
+            bands.par_iter_mut().map(|band| render_band(&ctx, &triangles, &bins, image, band)).sum();
+
+        Ok(Frame { width: image.width, height: image.height, color, aovs, stats })
     }
 }
 
 /// Render `scene` through its own camera.
 pub fn render(scene: &Scene, options: &RenderOptions) -> Result<Frame> {
     let prepared = PreparedScene::new(scene)?;
+    validate_image(&scene.image)?;
     let view = CameraMatrices::new(&scene.camera, scene.image.width, scene.image.height);
     prepared.render(&view, &scene.image, &scene.shading, options)
 }

@@ -1,0 +1,334 @@
+//! Triangle setup, binning into tiles, and visibility (the z-buffer).
+//!
+//! Design rules, and why:
+//! - Vertices are snapped to a grid of 1/256 sample ([`SUBPIXEL_BITS`]) and
+//!   edge functions are evaluated in exact integer arithmetic. Two triangles
+//!   sharing an edge then see exactly opposite edge values, and the top-left
+//!   fill rule gives every sample on the edge to exactly one of them: closed
+//!   meshes have no cracks and no sample is drawn twice.
+//! - Sample centres lie at `(i + 0.5, j + 0.5)` in sample units, row 0 at the
+//!   top. A triangle covers a sample when the centre is strictly inside or on
+//!   a top or left edge.
+//! - Rasterization only resolves visibility (depth and triangle index per
+//!   sample); shading comes after, once per visible sample (deferred), so
+//!   overdraw costs a depth test, not a shading.
+//! - Triangles are kept in submission order in every tile and the depth test
+//!   is strict (GL_LESS), so the result does not depend on how tiles are
+//!   spread over threads.
+
+use glam::Vec3;
+
+use super::clip::ClipVertex;
+
+/// Fractional bits of snapped screen coordinates.
+pub const SUBPIXEL_BITS: u32 = 8;
+const ONE: i64 = 1 << SUBPIXEL_BITS;
+const HALF: i64 = ONE / 2;
+
+/// Tile edge in pixels. A tile's samples (at most 256 x 256 with 4x4
+/// supersampling) stay in the core's cache while it is rasterized and shaded.
+pub const TILE_PIXELS: u32 = 64;
+
+/// Marks an empty sample in the visibility buffer.
+pub const NO_TRIANGLE: u32 = u32::MAX;
+
+/// A triangle ready to rasterize: snapped, oriented so that its edge
+/// functions are positive inside, with what shading needs to interpolate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SetupTriangle {
+    /// Snapped x of the corners, in 1/256 samples.
+    pub x: [i32; 3],
+    /// Snapped y of the corners, in 1/256 samples (down).
+    pub y: [i32; 3],
+    /// NDC depth of the corners.
+    pub z: [f32; 3],
+    /// 1 / w of the corners (for perspective-correct interpolation).
+    pub inv_w: [f32; 3],
+    /// Barycentric coordinates of the corners in the original triangle
+    /// (the identity for a triangle that was not clipped).
+    pub bary: [Vec3; 3],
+    /// Index of the original triangle in the world geometry.
+    pub triangle: u32,
+    /// True when the triangle faces the camera (counter-clockwise on screen
+    /// in OpenGL's y-up sense).
+    pub front: bool,
+    /// Inclusive sample bounds `[x0, y0, x1, y1]`, clamped to the image.
+    pub bounds: [i32; 4],
+}
+
+/// Why a triangle produced nothing to rasterize.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rejected {
+    /// Zero area after snapping, or non-finite coordinates.
+    Degenerate,
+    /// Removed by face culling.
+    Culled,
+    /// Covers no sample centre of the image.
+    Offscreen,
+}
+
+/// Converts clip space to the snapped sample grid for one image.
+#[derive(Debug, Clone, Copy)]
+pub struct Viewport {
+    /// Width in samples.
+    pub width: u32,
+    /// Height in samples.
+    pub height: u32,
+}
+
+impl Viewport {
+    /// Screen position (in samples, y down) of a clip-space point, and its
+    /// NDC z and 1/w.
+    #[inline]
+    fn project(&self, v: &ClipVertex) -> (f64, f64, f32, f32) {
+        let inv_w = 1.0 / v.clip.w as f64;
+        let x = (v.clip.x as f64 * inv_w + 1.0) * 0.5 * self.width as f64;
+        let y = (1.0 - v.clip.y as f64 * inv_w) * 0.5 * self.height as f64;
+        (x, y, (v.clip.z as f64 * inv_w) as f32, inv_w as f32)
+    }
+
+    /// Snap, orient, cull and bound the triangle `(a, b, c)`, a piece of
+    /// original triangle `triangle`.
+    #[inline]
+    pub fn setup(
+        &self,
+        corners: [&ClipVertex; 3],
+        triangle: u32,
+        keep_front: bool,
+        keep_back: bool,
+    ) -> Result<SetupTriangle, Rejected> {
+        let mut x = [0i32; 3];
+        let mut y = [0i32; 3];
+        let mut z = [0f32; 3];
+        let mut inv_w = [0f32; 3];
+        for (i, v) in corners.iter().enumerate() {
+            if !v.clip.is_finite() || !(v.clip.w > 0.0) {
+                return Err(Rejected::Degenerate);
+            }
+            let (sx, sy, sz, iw) = self.project(v);
+            x[i] = (sx * ONE as f64).round() as i32;
+            y[i] = (sy * ONE as f64).round() as i32;
+            z[i] = sz;
+            inv_w[i] = iw;
+        }
+        let mut bary = corners.map(|v| v.bary);
+        let area = edge(x[0], y[0], x[1], y[1], x[2] as i64, y[2] as i64);
+        if area == 0 {
+            return Err(Rejected::Degenerate);
+        }
+        // With y pointing down, a negative signed area is counter-clockwise
+        // as seen on screen: a front face (GL_CCW).
+        let front = area < 0;
+        if (front && !keep_front) || (!front && !keep_back) {
+            return Err(Rejected::Culled);
+        }
+        // Rasterize every triangle with positive orientation.
+        if front {
+            x.swap(1, 2);
+            y.swap(1, 2);
+            z.swap(1, 2);
+            inv_w.swap(1, 2);
+            bary.swap(1, 2);
+        }
+        let (min_x, max_x) = (x.iter().min().copied().unwrap_or(0), x.iter().max().copied().unwrap_or(0));
+        let (min_y, max_y) = (y.iter().min().copied().unwrap_or(0), y.iter().max().copied().unwrap_or(0));
+        // Sample i is a candidate when its centre i*ONE + HALF lies in [min, max].
+        let first = |min: i32| (min as i64 - HALF).div_euclid(ONE) + i64::from((min as i64 - HALF).rem_euclid(ONE) != 0);
+        let last = |max: i32| (max as i64 - HALF).div_euclid(ONE);
+        let x0 = first(min_x).max(0);
+        let y0 = first(min_y).max(0);
+        let x1 = last(max_x).min(self.width as i64 - 1);
+        let y1 = last(max_y).min(self.height as i64 - 1);
+        if x0 > x1 || y0 > y1 {
+            return Err(Rejected::Offscreen);
+        }
+        Ok(SetupTriangle {
+            x,
+            y,
+            z,
+            inv_w,
+            bary,
+            triangle,
+            front,
+            bounds: [x0 as i32, y0 as i32, x1 as i32, y1 as i32],
+        })
+    }
+}
+
+/// The edge function of `a -> b` at `p`: positive on the inside of a
+/// positively oriented triangle. Exact in i64 for coordinates below 2^30.
+#[inline(always)]
+fn edge(ax: i32, ay: i32, bx: i32, by: i32, px: i64, py: i64) -> i64 {
+    (bx as i64 - ax as i64) * (py - ay as i64) - (by as i64 - ay as i64) * (px - ax as i64)
+}
+
+/// The top-left rule: on a top edge (horizontal, interior below) or a left
+/// edge (going up on screen), samples exactly on the edge are inside.
+#[inline(always)]
+fn is_top_left(ax: i32, ay: i32, bx: i32, by: i32) -> bool {
+    let dy = by - ay;
+    dy < 0 || (dy == 0 && bx > ax)
+}
+
+impl SetupTriangle {
+    /// The three edge functions at the centre of sample `(sx, sy)`, each for
+    /// the edge opposite the corresponding corner. Zero-or-positive (after
+    /// the fill-rule bias) means inside.
+    #[inline(always)]
+    pub fn edges_at(&self, sx: i32, sy: i32) -> [i64; 3] {
+        let px = sx as i64 * ONE + HALF;
+        let py = sy as i64 * ONE + HALF;
+        let [x0, x1, x2] = self.x;
+        let [y0, y1, y2] = self.y;
+        [edge(x1, y1, x2, y2, px, py), edge(x2, y2, x0, y0, px, py), edge(x0, y0, x1, y1, px, py)]
+    }
+
+    /// Twice the snapped area, in (1/256 sample)^2; always positive.
+    #[inline(always)]
+    pub fn area2(&self) -> i64 {
+        edge(self.x[0], self.y[0], self.x[1], self.y[1], self.x[2] as i64, self.y[2] as i64)
+    }
+
+    /// Screen-space (linear) barycentric weights of the corners at the centre
+    /// of sample `(sx, sy)`.
+    #[inline(always)]
+    pub fn screen_weights(&self, sx: i32, sy: i32) -> [f64; 3] {
+        let e = self.edges_at(sx, sy);
+        let inv = 1.0 / self.area2() as f64;
+        [e[0] as f64 * inv, e[1] as f64 * inv, e[2] as f64 * inv]
+    }
+
+    /// Perspective-correct weights of the original triangle's corners at the
+    /// centre of sample `(sx, sy)`.
+    #[inline(always)]
+    pub fn original_weights(&self, sx: i32, sy: i32) -> Vec3 {
+        let l = self.screen_weights(sx, sy);
+        let q = [l[0] * self.inv_w[0] as f64, l[1] * self.inv_w[1] as f64, l[2] * self.inv_w[2] as f64];
+        let s = 1.0 / (q[0] + q[1] + q[2]);
+        let w = [(q[0] * s) as f32, (q[1] * s) as f32, (q[2] * s) as f32];
+        self.bary[0] * w[0] + self.bary[1] * w[1] + self.bary[2] * w[2]
+    }
+}
+
+/// The triangles overlapping each tile, in submission order.
+#[derive(Debug, Clone)]
+pub struct TileBins {
+    /// Tiles per row.
+    pub columns: u32,
+    /// Tile rows.
+    pub rows: u32,
+    /// Tile edge in samples.
+    pub tile_samples: u32,
+    /// For each tile (row-major), indices into the setup triangle list.
+    pub bins: Vec<Vec<u32>>,
+}
+
+impl TileBins {
+    /// Bin `triangles` by their bounds into tiles of `tile_samples` samples.
+    pub fn new(triangles: &[SetupTriangle], viewport: Viewport, tile_samples: u32) -> TileBins {
+        let columns = viewport.width.div_ceil(tile_samples);
+        let rows = viewport.height.div_ceil(tile_samples);
+        let mut bins = vec![Vec::new(); (columns * rows) as usize];
+        let ts = tile_samples as i32;
+        for (i, t) in triangles.iter().enumerate() {
+            let [x0, y0, x1, y1] = t.bounds;
+            for ty in (y0 / ts)..=(y1 / ts) {
+                for tx in (x0 / ts)..=(x1 / ts) {
+                    bins[(ty as u32 * columns + tx as u32) as usize].push(i as u32);
+                }
+            }
+        }
+        TileBins { columns, rows, tile_samples, bins }
+    }
+}
+
+/// Depth and triangle index per sample of one tile.
+#[derive(Debug, Clone)]
+pub struct VisibilityBuffer {
+    /// Sample rectangle of the tile: `[x0, y0, width, height]`.
+    pub rect: [i32; 4],
+    /// NDC depth of the nearest fragment; +inf where empty.
+    pub depth: Vec<f32>,
+    /// Setup-triangle index of the nearest fragment, or [`NO_TRIANGLE`].
+    pub triangle: Vec<u32>,
+}
+
+impl VisibilityBuffer {
+    /// An empty buffer able to hold `capacity` samples.
+    pub fn with_capacity(capacity: usize) -> VisibilityBuffer {
+        VisibilityBuffer { rect: [0; 4], depth: vec![f32::INFINITY; capacity], triangle: vec![NO_TRIANGLE; capacity] }
+    }
+
+    /// Clear for the tile with sample rectangle `rect`.
+    pub fn reset(&mut self, rect: [i32; 4]) {
+        let n = (rect[2] * rect[3]) as usize;
+        self.rect = rect;
+        self.depth[..n].fill(f32::INFINITY);
+        self.triangle[..n].fill(NO_TRIANGLE);
+    }
+
+    /// Rasterize triangle `index` (`t`) into the tile: keep each covered
+    /// sample where it is nearer than what is there.
+    pub fn rasterize(&mut self, t: &SetupTriangle, index: u32) {
+        let [rx, ry, rw, rh] = self.rect;
+        let x0 = t.bounds[0].max(rx);
+        let y0 = t.bounds[1].max(ry);
+        let x1 = t.bounds[2].min(rx + rw - 1);
+        let y1 = t.bounds[3].min(ry + rh - 1);
+        if x0 > x1 || y0 > y1 {
+            return;
+        }
+        let [x_0, x_1, x_2] = t.x;
+        let [y_0, y_1, y_2] = t.y;
+        // Fill-rule bias: on a non-top-left edge, zero is outside.
+        let bias = [
+            i64::from(!is_top_left(x_1, y_1, x_2, y_2)),
+            i64::from(!is_top_left(x_2, y_2, x_0, y_0)),
+            i64::from(!is_top_left(x_0, y_0, x_1, y_1)),
+        ];
+        // Stepping one sample right changes edge a->b by -(b.y - a.y) * ONE.
+        let step_x = [
+            -(y_2 as i64 - y_1 as i64) * ONE,
+            -(y_0 as i64 - y_2 as i64) * ONE,
+            -(y_1 as i64 - y_0 as i64) * ONE,
+        ];
+        let step_y = [
+            (x_2 as i64 - x_1 as i64) * ONE,
+            (x_0 as i64 - x_2 as i64) * ONE,
+            (x_1 as i64 - x_0 as i64) * ONE,
+        ];
+        // Depth is linear in screen space: z = z0 + dzdx (x - x0) + dzdy (y - y0),
+        // with x, y the sample centre in samples.
+        // Weight k = edge k / area, so one sample step changes it by step / area.
+        let inv_area = 1.0 / t.area2() as f64;
+        let (fx0, fy0) = (x_0 as f64 / ONE as f64, y_0 as f64 / ONE as f64);
+        let dz1 = (t.z[1] - t.z[0]) as f64;
+        let dz2 = (t.z[2] - t.z[0]) as f64;
+        let dzdx = ((step_x[1] as f64 * dz1 + step_x[2] as f64 * dz2) * inv_area) as f32;
+        let dzdy = ((step_y[1] as f64 * dz1 + step_y[2] as f64 * dz2) * inv_area) as f32;
+        let z0 = t.z[0];
+        let mut row = t.edges_at(x0, y0);
+        for sy in y0..=y1 {
+            let mut e = row;
+            let dy = (sy as f64 + 0.5 - fy0) as f32;
+            let row_base = ((sy - ry) * rw) as usize;
+            for sx in x0..=x1 {
+                if e[0] - bias[0] >= 0 && e[1] - bias[1] >= 0 && e[2] - bias[2] >= 0 {
+                    let dx = (sx as f64 + 0.5 - fx0) as f32;
+                    let z = z0 + dzdx * dx + dzdy * dy;
+                    let slot = row_base + (sx - rx) as usize;
+                    if z < self.depth[slot] {
+                        self.depth[slot] = z;
+                        self.triangle[slot] = index;
+                    }
+                }
+                e[0] += step_x[0];
+                e[1] += step_x[1];
+                e[2] += step_x[2];
+            }
+            row[0] += step_y[0];
+            row[1] += step_y[1];
+            row[2] += step_y[2];
+        }
+    }
+}

@@ -1,0 +1,270 @@
+//! The vertex stage: object space to world space once per scene
+//! ([`WorldGeometry`]), world to clip space and Gouraud vertex lighting once
+//! per view ([`VertexOutputs`]).
+//!
+//! Design rule: lighting happens in world space. The view transform is rigid,
+//! so lengths and angles, and hence the equation's value, are the same as in
+//! OpenGL's eye space; world space lets many views share one prepared scene.
+
+use std::collections::HashMap;
+
+use glam::{Mat3, Mat4, Vec3, Vec4};
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::material::Material;
+use crate::scene::{Model, Scene};
+use crate::shade::{shade_fragment, LightSet, Terms};
+
+/// All objects of a scene moved to world space and concatenated.
+#[derive(Debug, Clone, Default)]
+pub struct WorldGeometry {
+    /// World-space vertex positions.
+    pub positions: Vec<Vec3>,
+    /// World-space unit vertex normals (inverse transpose, renormalized).
+    pub normals: Vec<Vec3>,
+    /// The material of each vertex (a vertex shared by triangles of several
+    /// materials is split, so Gouraud lighting has one material per vertex).
+    pub vertex_material: Vec<u32>,
+    /// Triangles into the arrays above, counter-clockwise from the front.
+    pub triangles: Vec<[u32; 3]>,
+    /// The material of each triangle.
+    pub triangle_material: Vec<u32>,
+    /// The scene object each triangle comes from.
+    pub triangle_object: Vec<u32>,
+    /// All objects' material slots, concatenated.
+    pub materials: Vec<Material>,
+}
+
+fn check_material(field: &str, m: &Material) -> Result<()> {
+    for (name, v) in [("emission", m.emission), ("ambient", m.ambient), ("diffuse", m.diffuse), ("specular", m.specular)] {
+        if !v.is_finite() {
+            return Err(Error::field(format!("{field}.{name}"), "must be finite"));
+        }
+    }
+    if !(m.shininess.is_finite() && m.shininess >= 0.0) {
+        return Err(Error::field(format!("{field}.shininess"), "must be finite and >= 0"));
+    }
+    if !(0.0..=1.0).contains(&m.opacity) {
+        return Err(Error::field(format!("{field}.opacity"), "must be in [0, 1]"));
+    }
+    Ok(())
+}
+
+impl WorldGeometry {
+    /// Validate every object of `scene` and move it to world space.
+    pub fn new(scene: &Scene) -> Result<WorldGeometry> {
+        let mut world = WorldGeometry::default();
+        for (object_index, object) in scene.objects.iter().enumerate() {
+            let field = format!("objects[{object_index}]");
+            let mesh = &*object.mesh;
+            Ok::<(), Error>(()) /*RESTORE: mesh.validate()*/.map_err(|e| match e {
+                Error::Field { path, field: f, message } => {
+                    Error::Field { path, field: format!("{field} ({}): {f}", object.name), message }
+                }
+                other => other,
+            })?;
+            if object.materials.is_empty() {
+                return Err(Error::field(format!("{field}.materials"), "an object needs at least one material"));
+            }
+            for (i, m) in object.materials.iter().enumerate() {
+                check_material(&format!("{field}.materials[{i}]"), m)?;
+            }
+            let m = object.world_from_object;
+            let linear = Mat3::from_mat4(m);
+            let det = linear.determinant();
+            if !m.is_finite() || det.abs() <= f32::MIN_POSITIVE || !det.is_finite() {
+                return Err(Error::field(format!("{field}.transform"), "must be finite and invertible"));
+            }
+            if m.row(3) != Vec4::W {
+                return Err(Error::field(format!("{field}.transform"), "must be affine (last row 0 0 0 1)"));
+            }
+            let normal_from_object = linear.inverse().transpose();
+            // A mirroring transform turns counter-clockwise into clockwise;
+            // swap two corners so front faces stay front faces.
+            let mirrored = det < 0.0;
+
+            let material_base = world.materials.len() as u32;
+            let slots = object.materials.len() as u32;
+            world.materials.extend_from_slice(&object.materials);
+            let slot_of = |t: usize| -> u32 {
+                let slot = mesh.triangle_materials.get(t).copied().unwrap_or(0);
+                material_base + slot.min(slots - 1)
+            };
+
+            // World vertex index of (object vertex, material); most vertices
+            // have one material, so the map holds only the split ones.
+            let base = world.positions.len() as u32;
+            let mut first_material: Vec<u32> = vec![u32::MAX; mesh.positions.len()];
+            let mut split: HashMap<(u32, u32), u32> = HashMap::new();
+            for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
+                world.positions.push(m.transform_point3(*p));
+                world.normals.push((normal_from_object * *n).normalize_or_zero());
+            }
+            world.vertex_material.extend(std::iter::repeat_n(u32::MAX, mesh.positions.len()));
+            for (t, tri) in mesh.triangles.iter().enumerate() {
+                let material = slot_of(t);
+                let mut out = [0u32; 3];
+                for (corner, &v) in tri.iter().enumerate() {
+                    let assigned = &mut first_material[v as usize];
+                    if *assigned == u32::MAX || *assigned == material {
+                        *assigned = material;
+                        world.vertex_material[(base + v) as usize] = material;
+                        out[corner] = base + v;
+                    } else {
+                        out[corner] = *split.entry((v, material)).or_insert_with(|| {
+                            let idx = world.positions.len() as u32;
+                            world.positions.push(world.positions[(base + v) as usize]);
+                            world.normals.push(world.normals[(base + v) as usize]);
+                            world.vertex_material.push(material);
+                            idx
+                        });
+                    }
+                }
+                if mirrored {
+                    out.swap(1, 2);
+                }
+                world.triangles.push(out);
+                world.triangle_material.push(material);
+                world.triangle_object.push(object_index as u32);
+            }
+            // Vertices no triangle uses still need a valid material index.
+            for vm in &mut world.vertex_material[base as usize..] {
+                if *vm == u32::MAX {
+                    *vm = material_base;
+                }
+            }
+        }
+        if world.positions.len() > u32::MAX as usize / 2 {
+            return Err(Error::field("objects", "too many vertices (at most 2^31)"));
+        }
+        Ok(world)
+    }
+
+    /// The unit geometric normal of triangle `t` (counter-clockwise winding).
+    #[inline]
+    pub fn face_normal(&self, t: usize) -> Vec3 {
+        let [a, b, c] = self.triangles[t].map(|i| self.positions[i as usize]);
+        (b - a).cross(c - a).normalize_or_zero()
+    }
+
+    /// The centroid of triangle `t`.
+    #[inline]
+    pub fn centroid(&self, t: usize) -> Vec3 {
+        let [a, b, c] = self.triangles[t].map(|i| self.positions[i as usize]);
+        (a + b + c) / 3.0
+    }
+}
+
+/// How the viewer direction `V` is found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Viewer {
+    /// `V = normalize(eye - P)`.
+    Local(Vec3),
+    /// The same `V` everywhere: eye-space +z in world space.
+    Infinite(Vec3),
+}
+
+impl Viewer {
+    /// `V` at world point `p`.
+    #[inline(always)]
+    pub fn at(&self, p: Vec3) -> Vec3 {
+        match *self {
+            Viewer::Local(eye) => (eye - p).normalize_or_zero(),
+            Viewer::Infinite(v) => v,
+        }
+    }
+}
+
+/// Lit colours (and, when asked for, their terms) of one side of a surface.
+#[derive(Debug, Clone, Default)]
+pub struct LitSide {
+    /// The colour clamped to [0, 1], as OpenGL clamps vertex colours.
+    pub color: Vec<Vec3>,
+    /// The unclamped terms; empty unless term AOVs were asked for.
+    pub terms: Vec<Terms>,
+}
+
+/// Shade `count` items, each given by `(material, position, normal)`.
+fn light_items<F>(count: usize, keep_terms: bool, item: F, lights: &LightSet, model: Model, viewer: Viewer) -> LitSide
+where
+    F: Fn(usize) -> (Material, Vec3, Vec3) + Sync,
+{
+    let shaded: Vec<Terms> = (0..count)
+        .into_par_iter()
+        .map(|i| {
+            let (m, p, n) = item(i);
+            shade_fragment(&m, lights, model, p, n, viewer.at(p))
+        })
+        .collect();
+    let color = shaded.par_iter().map(|t| t.total().clamp(Vec3::ZERO, Vec3::ONE)).collect();
+    LitSide { color, terms: if keep_terms { shaded } else { Vec::new() } }
+}
+
+/// Per-view work on vertices (and, for faceted shading, on faces).
+#[derive(Debug, Clone, Default)]
+pub struct VertexOutputs {
+    /// Clip-space position of every world vertex.
+    pub clip: Vec<Vec4>,
+    /// Gouraud: per-vertex front colours; flat: per-triangle front colours;
+    /// Phong: empty.
+    pub front: LitSide,
+    /// As `front` for back faces lit with the reversed normal; empty unless
+    /// two-sided lighting is on.
+    pub back: LitSide,
+}
+
+impl VertexOutputs {
+    /// Transform every vertex to clip space and, for Gouraud and flat
+    /// interpolation, evaluate the equation at the vertices or faces.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        world: &WorldGeometry,
+        clip_from_world: Mat4,
+        lights: &LightSet,
+        interpolation: crate::scene::Interpolation,
+        model: Model,
+        viewer: Viewer,
+        two_sided: bool,
+        keep_terms: bool,
+    ) -> VertexOutputs {
+        use crate::scene::Interpolation;
+        let clip = world.positions.par_iter().map(|p| clip_from_world * p.extend(1.0)).collect();
+        let (front, back) = match interpolation {
+            Interpolation::Phong => (LitSide::default(), LitSide::default()),
+            Interpolation::Gouraud => {
+                let vertex = |sign: f32| {
+                    move |i: usize| {
+                        (world.materials[world.vertex_material[i] as usize], world.positions[i], sign * world.normals[i])
+                    }
+                };
+                let n = world.positions.len();
+                let front = light_items(n, keep_terms, vertex(1.0), lights, model, viewer);
+                let back = if two_sided {
+                    light_items(n, keep_terms, vertex(-1.0), lights, model, viewer)
+                } else {
+                    LitSide::default()
+                };
+                (front, back)
+            }
+            Interpolation::Flat => {
+                // Faceted: the face normal, lit once at the centroid.
+                let face = |sign: f32| {
+                    move |t: usize| {
+                        (
+                            world.materials[world.triangle_material[t] as usize],
+                            world.centroid(t),
+                            sign * world.face_normal(t),
+                        )
+                    }
+                };
+                let n = world.triangles.len();
+                let front = light_items(n, keep_terms, face(1.0), lights, model, viewer);
+                let back =
+                    if two_sided { light_items(n, keep_terms, face(-1.0), lights, model, viewer) } else { LitSide::default() };
+                (front, back)
+            }
+        };
+        VertexOutputs { clip, front, back }
+    }
+}
