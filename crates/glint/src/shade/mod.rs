@@ -278,3 +278,242 @@ pub fn shade_fragment(m: &Material, lights: &LightSet, model: Model, p: Vec3, n:
     }
     terms
 }
+
+#[cfg(test)]
+mod tests {
+    //! The equation one term at a time, against values worked out by hand
+    //! from the seeds' formulas (angles and distances chosen so the numbers
+    //! are easy to check on paper).
+
+    use super::*;
+    use crate::light::{DirectionalLight, PointLight, SpotLight};
+
+    const EPS: f32 = 1e-5;
+
+    fn close(a: Vec3, b: Vec3) -> bool {
+        (a - b).abs().max_element() < EPS
+    }
+
+    fn white() -> LightColor {
+        LightColor { ambient: Vec3::ZERO, diffuse: Vec3::ONE, specular: Vec3::ONE }
+    }
+
+    /// A material with only the coefficient under test switched on.
+    fn only(emission: f32, ambient: f32, diffuse: f32, specular: f32, shininess: f32) -> Material {
+        Material {
+            emission: Vec3::splat(emission),
+            ambient: Vec3::splat(ambient),
+            diffuse: Vec3::splat(diffuse),
+            specular: Vec3::splat(specular),
+            shininess,
+            opacity: 1.0,
+        }
+    }
+
+    fn directional(travel: Vec3, color: LightColor) -> Light {
+        Light::Directional(DirectionalLight { direction: travel, color })
+    }
+
+    fn shade(m: &Material, lights: &[Light], model: Model, p: Vec3, n: Vec3, v: Vec3) -> Terms {
+        shade_fragment(m, &LightSet::new(lights).unwrap(), model, p, n, v)
+    }
+
+    #[test]
+    fn emission_alone() {
+        let m = Material { emission: Vec3::new(0.1, 0.2, 0.3), ..only(0.0, 0.0, 0.0, 0.0, 0.0) };
+        let t = shade(&m, &[], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert_eq!(t, Terms { emission: Vec3::new(0.1, 0.2, 0.3), ..Terms::default() });
+    }
+
+    #[test]
+    fn ambient_alone_global_and_per_light() {
+        // k_a A_global = 0.2 * (0.5 + 0.25); per light: k_a A_j = 0.2 * 0.3,
+        // even with the light below the surface (ambient is not gated by B).
+        let m = only(0.0, 0.2, 0.8, 0.5, 10.0);
+        let below = LightColor { ambient: Vec3::splat(0.3), diffuse: Vec3::ONE, specular: Vec3::ONE };
+        let lights = [
+            Light::Ambient { color: Vec3::splat(0.5) },
+            Light::Ambient { color: Vec3::splat(0.25) },
+            directional(Vec3::Y, below),
+        ];
+        let t = shade(&m, &lights, Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert!(close(t.ambient, Vec3::splat(0.2 * 0.75 + 0.2 * 0.3)));
+        assert_eq!(t.diffuse, Vec3::ZERO);
+        assert_eq!(t.specular, Vec3::ZERO);
+    }
+
+    #[test]
+    fn diffuse_at_45_degrees() {
+        // L at 45 degrees from N: k_d D cos 45 = 0.8 / sqrt 2.
+        let m = only(0.0, 0.0, 0.8, 0.0, 0.0);
+        let t = shade(&m, &[directional(Vec3::new(-1.0, -1.0, 0.0), white())], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert!(close(t.diffuse, Vec3::splat(0.8 / 2f32.sqrt())));
+    }
+
+    #[test]
+    fn diffuse_uses_the_lights_diffuse_colour_per_channel() {
+        let m = Material { diffuse: Vec3::new(0.5, 0.25, 1.0), ..only(0.0, 0.0, 0.0, 0.0, 0.0) };
+        let c = LightColor { ambient: Vec3::ZERO, diffuse: Vec3::new(1.0, 0.5, 0.0), specular: Vec3::ONE };
+        let t = shade(&m, &[directional(-Vec3::Y, c)], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert!(close(t.diffuse, Vec3::new(0.5, 0.125, 0.0)));
+    }
+
+    #[test]
+    fn specular_exactly_at_n_equals_h() {
+        // Light, viewer and normal all along +Y: H = N, (N.H)^n = 1 for any n.
+        let m = only(0.0, 0.0, 0.0, 0.6, 50.0);
+        let t = shade(&m, &[directional(-Vec3::Y, white())], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert!(close(t.specular, Vec3::splat(0.6)));
+    }
+
+    #[test]
+    fn blinn_specular_at_a_known_angle() {
+        // L at 45 degrees, V = N: H bisects them, 22.5 degrees from N.
+        let m = only(0.0, 0.0, 0.0, 1.0, 10.0);
+        let t = shade(&m, &[directional(Vec3::new(-1.0, -1.0, 0.0), white())], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        let expected = (22.5f64.to_radians().cos()).powf(10.0) as f32;
+        assert!(close(t.specular, Vec3::splat(expected)), "{:?} vs {expected}", t.specular);
+    }
+
+    #[test]
+    fn phong_r_dot_v_differs_from_blinn_n_dot_h() {
+        // Same geometry: R is L mirrored about N, 45 degrees from V, so
+        // (R.V)^10 = cos(45)^10, against Blinn's cos(22.5)^10.
+        let m = only(0.0, 0.0, 0.0, 1.0, 10.0);
+        let light = [directional(Vec3::new(-1.0, -1.0, 0.0), white())];
+        let phong = shade(&m, &light, Model::Phong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        let blinn = shade(&m, &light, Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert!(close(phong.specular, Vec3::splat(0.5f32.sqrt().powi(10))));
+        assert!(blinn.specular.x > 10.0 * phong.specular.x);
+        // Lambert: no specular at all.
+        assert_eq!(shade(&m, &light, Model::Lambert, Vec3::ZERO, Vec3::Y, Vec3::Y).specular, Vec3::ZERO);
+    }
+
+    #[test]
+    fn phong_highlight_is_exact_in_the_mirror_direction() {
+        let m = only(0.0, 0.0, 0.0, 1.0, 100.0);
+        let v = Vec3::new(1.0, 1.0, 0.0).normalize();
+        let t = shade(&m, &[directional(Vec3::new(1.0, -1.0, 0.0), white())], Model::Phong, Vec3::ZERO, Vec3::Y, v);
+        assert!(close(t.specular, Vec3::ONE));
+    }
+
+    #[test]
+    fn b_gates_diffuse_and_specular_below_the_horizon() {
+        let m = only(0.0, 0.0, 0.8, 1.0, 0.0);
+        // The light travels up, i.e. shines on the surface from below.
+        let t = shade(&m, &[directional(Vec3::new(0.3, 1.0, 0.0), white())], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert_eq!((t.diffuse, t.specular), (Vec3::ZERO, Vec3::ZERO));
+        // Grazing exactly (N.L = 0) is also unlit: B = 0 when N.L <= 0.
+        let t = shade(&m, &[directional(Vec3::X, white())], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert_eq!((t.diffuse, t.specular), (Vec3::ZERO, Vec3::ZERO));
+    }
+
+    #[test]
+    fn shininess_zero_gives_a_flat_specular_where_lit() {
+        // (N.H)^0 = 1 wherever B = 1 and N.H > 0.
+        let m = only(0.0, 0.0, 0.0, 0.25, 0.0);
+        let t = shade(&m, &[directional(Vec3::new(-1.0, -0.2, 0.0), white())], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert!(close(t.specular, Vec3::splat(0.25)));
+    }
+
+    #[test]
+    fn point_light_attenuation_at_a_known_distance() {
+        // r = 3, (a, b, c) = (1, 0.5, 0.25): 1 / (1 + 1.5 + 2.25) = 1 / 4.75.
+        let m = only(0.0, 0.5, 0.8, 0.0, 0.0);
+        let light = Light::Point(PointLight {
+            position: Vec3::new(0.0, 3.0, 0.0),
+            attenuation: Attenuation { constant: 1.0, linear: 0.5, quadratic: 0.25 },
+            color: LightColor { ambient: Vec3::splat(0.4), ..white() },
+        });
+        let t = shade(&m, &[light], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert!(close(t.diffuse, Vec3::splat(0.8 / 4.75)));
+        // The light's own ambient is attenuated too.
+        assert!(close(t.ambient, Vec3::splat(0.5 * 0.4 / 4.75)));
+    }
+
+    fn spot(cutoff: f32, exponent: f32) -> Light {
+        Light::Spot(SpotLight {
+            position: Vec3::new(0.0, 2.0, 0.0),
+            direction: -Vec3::Y,
+            cutoff_deg: cutoff,
+            exponent,
+            attenuation: Attenuation::default(),
+            color: LightColor { ambient: Vec3::splat(1.0), ..white() },
+        })
+    }
+
+    /// The point on the floor seen from the spot at `deg` off its axis.
+    fn floor_at(deg: f64) -> Vec3 {
+        Vec3::new((2.0 * deg.to_radians().tan()) as f32, 0.0, 0.0)
+    }
+
+    #[test]
+    fn spot_inside_the_cone() {
+        // 20 degrees off axis, exponent 2: spot = cos^2(20); N.L = cos(20).
+        let m = only(0.0, 0.1, 0.8, 0.0, 0.0);
+        let t = shade(&m, &[spot(30.0, 2.0)], Model::BlinnPhong, floor_at(20.0), Vec3::Y, Vec3::Y);
+        let c = 20f64.to_radians().cos();
+        assert!(close(t.diffuse, Vec3::splat((0.8 * c * c * c) as f32)));
+        assert!(close(t.ambient, Vec3::splat((0.1 * c * c) as f32)));
+    }
+
+    #[test]
+    fn spot_at_and_outside_the_cone_edge() {
+        let m = only(0.0, 0.1, 0.8, 0.0, 0.0);
+        let lit = shade(&m, &[spot(30.0, 0.0)], Model::BlinnPhong, floor_at(29.99), Vec3::Y, Vec3::Y);
+        let c = 29.99f64.to_radians().cos() as f32;
+        // Exponent 0: no angular falloff up to the edge.
+        assert!(close(lit.diffuse, Vec3::splat(0.8 * c)));
+        // Just outside: the whole light is dropped, its ambient included.
+        let dark = shade(&m, &[spot(30.0, 0.0)], Model::BlinnPhong, floor_at(30.01), Vec3::Y, Vec3::Y);
+        assert_eq!(dark, Terms::default());
+    }
+
+    #[test]
+    fn lights_add_up() {
+        let m = only(0.0, 0.0, 0.5, 0.0, 0.0);
+        let one = [directional(-Vec3::Y, white())];
+        let two = [directional(-Vec3::Y, white()), directional(Vec3::new(-1.0, -1.0, 0.0), white())];
+        let t1 = shade(&m, &one, Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        let t2 = shade(&m, &two, Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert!(close(t2.diffuse - t1.diffuse, Vec3::splat(0.5 / 2f32.sqrt())));
+    }
+
+    #[test]
+    fn diffuse_is_view_independent_and_the_highlight_symmetric() {
+        // Lambert's term does not depend on V. (N.H)^n is symmetric in L and V,
+        // though the model as a whole is not reciprocal: its specular
+        // intensity is not divided by N.L, so only the lobe is compared.
+        let m = only(0.0, 0.0, 0.7, 0.4, 12.0);
+        let a = Vec3::new(0.3, 1.0, 0.2).normalize();
+        let b = Vec3::new(-0.5, 0.8, 0.1).normalize();
+        let lit = |l: Vec3, v: Vec3| shade(&m, &[directional(-l, white())], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, v);
+        let ab = lit(a, b);
+        let ba = lit(b, a);
+        assert!(close(lit(a, a).diffuse, ab.diffuse));
+        assert!(close(ab.specular, ba.specular));
+        assert!(ab.specular.x > 0.0);
+    }
+
+    #[test]
+    fn invalid_lights_are_rejected_with_their_field() {
+        let bad = [
+            (directional(Vec3::ZERO, white()), "lights[0].direction"),
+            (spot(95.0, 1.0), "lights[0].cutoff"),
+            (spot(30.0, 200.0), "lights[0].exponent"),
+            (
+                Light::Point(PointLight {
+                    position: Vec3::ZERO,
+                    attenuation: Attenuation { constant: 0.0, linear: 0.0, quadratic: 0.0 },
+                    color: white(),
+                }),
+                "lights[0].attenuation",
+            ),
+            (Light::Ambient { color: Vec3::new(f32::NAN, 0.0, 0.0) }, "lights[0].color"),
+        ];
+        for (light, field) in bad {
+            let err = LightSet::new(&[light]).unwrap_err().to_string();
+            assert!(err.starts_with(field), "{err}");
+        }
+    }
+}

@@ -1,0 +1,189 @@
+//! The equation through the whole pipeline: viewer models, two-sided
+//! lighting, interpolation modes and the term AOVs, on a quad whose every
+//! pixel can be worked out by hand.
+
+use std::sync::Arc;
+
+use glam::{Mat4, Vec3};
+use glint::*;
+
+/// A 2 x 2 quad in the z = 0 plane facing +z (counter-clockwise from +z).
+fn quad() -> Mesh {
+    Mesh {
+        positions: vec![
+            Vec3::new(-1.0, -1.0, 0.0),
+            Vec3::new(1.0, -1.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(-1.0, 1.0, 0.0),
+        ],
+        normals: vec![Vec3::Z; 4],
+        triangles: vec![[0, 1, 2], [0, 2, 3]],
+        ..Default::default()
+    }
+}
+
+/// The quad filling a 32 x 32 image, seen from `eye_z` on the z axis.
+fn scene(material: Material, lights: Vec<Light>, eye_z: f32) -> Scene {
+    let mut s = Scene::default();
+    s.image.width = 32;
+    s.image.height = 32;
+    s.camera.eye = Vec3::new(0.0, 0.0, eye_z);
+    s.camera.target = Vec3::ZERO;
+    s.camera.projection = Projection::Orthographic { height: 2.0 };
+    s.lights = lights;
+    s.objects.push(Object::new("quad", Arc::new(quad()), material, Mat4::IDENTITY));
+    s
+}
+
+fn shiny() -> Material {
+    Material { ambient: Vec3::ZERO, diffuse: Vec3::ZERO, specular: Vec3::ONE, shininess: 64.0, ..Material::default() }
+}
+
+fn headlight() -> Light {
+    Light::Directional(DirectionalLight { direction: -Vec3::Z, color: LightColor::default() })
+}
+
+#[test]
+fn infinite_viewer_gives_a_uniform_highlight_local_viewer_a_centred_one() {
+    // Light along the view axis. Infinite viewer: V = +z everywhere, so
+    // H = N at every pixel and the specular is exactly k_s = 1 everywhere.
+    let mut s = scene(shiny(), vec![headlight()], 2.0);
+    s.shading.local_viewer = false;
+    let f = render(&s, &RenderOptions::default()).unwrap();
+    for y in 0..32 {
+        for x in 0..32 {
+            assert_eq!(f.pixel(x, y)[0], 1.0, "pixel {x},{y}");
+        }
+    }
+    // Local viewer 2 units away: at the corner pixel centre (0.9375, 0.9375)
+    // V tilts by atan(0.9375 sqrt 2 / 2) and H by half that.
+    s.shading.local_viewer = true;
+    let f = render(&s, &RenderOptions::default()).unwrap();
+    let p = Vec3::new(-0.9375, 0.9375, 0.0);
+    let v = (Vec3::new(0.0, 0.0, 2.0) - p).normalize();
+    let h = (Vec3::Z + v).normalize();
+    let expected = (h.z as f64).powf(64.0) as f32;
+    assert!((f.pixel(0, 0)[0] - expected).abs() < 1e-4, "{} vs {expected}", f.pixel(0, 0)[0]);
+    assert!(f.pixel(0, 0)[0] < 0.5 && f.pixel(15, 15)[0] > 0.99);
+}
+
+#[test]
+fn two_sided_lights_back_faces_with_the_reversed_normal() {
+    // Seen from behind (eye at -z) with culling off, the light at the eye.
+    let m = Material { ambient: Vec3::ZERO, diffuse: Vec3::splat(0.5), ..Material::default() };
+    let light = Light::Directional(DirectionalLight { direction: Vec3::Z, color: LightColor::default() });
+    let mut s = scene(m, vec![light], -2.0);
+    s.shading.cull = Cull::None;
+    let one_sided = render(&s, &RenderOptions::default()).unwrap();
+    // One-sided: the normal (+z) points away from the light: B = 0, black.
+    assert_eq!(one_sided.pixel(10, 10)[..3], [0.0, 0.0, 0.0]);
+    assert_eq!(one_sided.stats.covered_pixels, 32 * 32);
+    s.shading.two_sided = true;
+    let two_sided = render(&s, &RenderOptions { aovs: AovSet::NONE.with(Aov::Normal) }).unwrap();
+    // Two-sided: N = -z faces the light: k_d D (N.L) = 0.5.
+    assert_eq!(two_sided.pixel(10, 10)[..3], [0.5, 0.5, 0.5]);
+    let n = &two_sided.aov(Aov::Normal).unwrap().data[..3];
+    assert_eq!(n, &[0.0, 0.0, -1.0]);
+    // Back-face culling removes it.
+    s.shading.cull = Cull::Back;
+    assert_eq!(render(&s, &RenderOptions::default()).unwrap().stats.covered_pixels, 0);
+}
+
+#[test]
+fn term_aovs_add_up_to_the_colour() {
+    let m = Material {
+        emission: Vec3::new(0.05, 0.0, 0.1),
+        ambient: Vec3::splat(0.2),
+        diffuse: Vec3::new(0.3, 0.2, 0.1),
+        specular: Vec3::splat(0.3),
+        shininess: 8.0,
+        opacity: 1.0,
+    };
+    let lights = vec![
+        Light::Ambient { color: Vec3::splat(0.3) },
+        Light::Point(PointLight {
+            position: Vec3::new(0.5, 0.5, 1.5),
+            attenuation: Attenuation { constant: 1.0, linear: 0.2, quadratic: 0.0 },
+            color: LightColor::default(),
+        }),
+    ];
+    for interpolation in [Interpolation::Flat, Interpolation::Gouraud, Interpolation::Phong] {
+        let mut s = scene(m, lights.clone(), 3.0);
+        s.shading.interpolation = interpolation;
+        let f = render(&s, &RenderOptions { aovs: AovSet::ALL }).unwrap();
+        let term = |a: Aov| f.aov(a).unwrap().data.clone();
+        let (e, a, d, sp) = (term(Aov::Emission), term(Aov::Ambient), term(Aov::Diffuse), term(Aov::Specular));
+        for p in 0..32 * 32 {
+            for c in 0..3 {
+                let sum = e[3 * p + c] + a[3 * p + c] + d[3 * p + c] + sp[3 * p + c];
+                assert!((sum - f.color[4 * p + c]).abs() < 1e-5, "{interpolation:?} pixel {p}");
+            }
+            assert_eq!(e[3 * p], 0.05);
+            assert!((a[3 * p] - 0.06).abs() < 1e-6);
+        }
+    }
+}
+
+#[test]
+fn gouraud_clamps_vertex_colours_before_interpolating() {
+    // Emission 2 saturates every vertex; a colour interpolated from clamped
+    // vertices is 1, and the diffuse AOV still shows the unclamped terms.
+    let m = Material { emission: Vec3::splat(2.0), ..Material::default() };
+    let mut s = scene(m, vec![headlight()], 2.0);
+    s.shading.interpolation = Interpolation::Gouraud;
+    let f = render(&s, &RenderOptions { aovs: AovSet::NONE.with(Aov::Emission) }).unwrap();
+    assert_eq!(f.pixel(5, 5)[..3], [1.0, 1.0, 1.0]);
+    assert_eq!(f.aov(Aov::Emission).unwrap().data[0], 2.0);
+}
+
+#[test]
+fn gouraud_misses_a_highlight_between_vertices_that_phong_catches() {
+    // The seeds' first Gouraud artifact: a sharp highlight at the centre of
+    // a quad whose vertices are all far from it.
+    let light = Light::Point(PointLight {
+        position: Vec3::new(0.0, 0.0, 1.0),
+        attenuation: Attenuation::default(),
+        color: LightColor::default(),
+    });
+    let mut s = scene(Material { shininess: 100.0, ..shiny() }, vec![light], 1.0);
+    s.camera.eye = Vec3::new(0.0, 0.0, 1.0);
+    s.shading.interpolation = Interpolation::Phong;
+    let phong = render(&s, &RenderOptions::default()).unwrap();
+    s.shading.interpolation = Interpolation::Gouraud;
+    let gouraud = render(&s, &RenderOptions::default()).unwrap();
+    assert!(phong.pixel(16, 16)[0] > 0.95);
+    // At the corners: L and V tilt by atan(sqrt 2) = 54.7 degrees from N,
+    // and both lie along the same line, so H = V: (N.H)^100 = cos^100 ~ 0.
+    assert!(gouraud.pixel(16, 16)[0] < 1e-3);
+}
+
+#[test]
+fn srgb_output_encodes_the_clamped_colour() {
+    let m = Material { emission: Vec3::new(0.5, 0.0031308, 1.5), ambient: Vec3::ZERO, ..Material::default() };
+    let mut s = scene(m, vec![], 2.0);
+    s.image.output = OutputEncoding::Srgb;
+    let f = render(&s, &RenderOptions::default()).unwrap();
+    let [r, g, b, a] = f.pixel(3, 3);
+    assert!((r - (1.055 * 0.5f32.powf(1.0 / 2.4) - 0.055)).abs() < 1e-6);
+    assert!((g - 12.92 * 0.0031308).abs() < 1e-6);
+    assert_eq!((b, a), (1.0, 1.0));
+}
+
+#[test]
+fn supersampling_box_filters_partial_coverage() {
+    // A white quad covering exactly the left half of pixel column 16 at 4x4
+    // supersampling: that column is half covered, half background.
+    let m = Material { emission: Vec3::ONE, ambient: Vec3::ZERO, ..Material::default() };
+    let mut s = scene(m, vec![], 2.0);
+    s.image.samples = 4;
+    s.image.background = Vec3::new(0.0, 0.0, 1.0);
+    // Ortho height 2 over 32 pixels: one pixel = 1/16 unit. Shift the quad
+    // right by half a pixel plus half the image so its left edge runs through
+    // the middle of column 16.
+    s.objects[0].world_from_object = Mat4::from_translation(Vec3::new(1.0 + 1.0 / 32.0, 0.0, 0.0));
+    let f = render(&s, &RenderOptions { aovs: AovSet::NONE.with(Aov::Alpha) }).unwrap();
+    assert_eq!(f.pixel(16, 10), [0.5, 0.5, 0.5, 1.0]);
+    assert_eq!(f.pixel(17, 10), [1.0, 1.0, 1.0, 1.0]);
+    assert_eq!(f.pixel(15, 10), [0.0, 0.0, 1.0, 1.0]);
+    assert_eq!(f.aov(Aov::Alpha).unwrap().data[10 * 32 + 16], 0.5);
+}

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Every check glint has, in the order a contributor wants them to fail:
+# formatting, lints, then all tests (unit, integration, doc, CLI).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+echo "== cargo fmt --check"
+cargo fmt --all -- --check
+
+echo "== cargo clippy --all-targets -- -D warnings"
+cargo clippy --workspace --all-targets --quiet -- -D warnings
+
+echo "== cargo test"
+cargo test --workspace --quiet
+
+echo "all checks passed"
