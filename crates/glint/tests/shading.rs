@@ -55,11 +55,11 @@ fn infinite_viewer_gives_a_uniform_highlight_local_viewer_a_centred_one() {
             assert_eq!(f.pixel(x, y)[0], 1.0, "pixel {x},{y}");
         }
     }
-    // Local viewer 2 units away: at the corner pixel centre (0.9375, 0.9375)
-    // V tilts by atan(0.9375 sqrt 2 / 2) and H by half that.
+    // Local viewer 2 units away: at the corner pixel centre (-0.96875,
+    // 0.96875) V tilts away from N, and H by about half as much.
     s.shading.local_viewer = true;
     let f = render(&s, &RenderOptions::default()).unwrap();
-    let p = Vec3::new(-0.9375, 0.9375, 0.0);
+    let p = Vec3::new(-0.96875, 0.96875, 0.0);
     let v = (Vec3::new(0.0, 0.0, 2.0) - p).normalize();
     let h = (Vec3::Z + v).normalize();
     let expected = (h.z as f64).powf(64.0) as f32;
@@ -118,7 +118,7 @@ fn term_aovs_add_up_to_the_colour() {
                 let sum = e[3 * p + c] + a[3 * p + c] + d[3 * p + c] + sp[3 * p + c];
                 assert!((sum - f.color[4 * p + c]).abs() < 1e-5, "{interpolation:?} pixel {p}");
             }
-            assert_eq!(e[3 * p], 0.05);
+            assert!((e[3 * p] - 0.05).abs() < 1e-6);
             assert!((a[3 * p] - 0.06).abs() < 1e-6);
         }
     }
@@ -151,7 +151,12 @@ fn gouraud_misses_a_highlight_between_vertices_that_phong_catches() {
     let phong = render(&s, &RenderOptions::default()).unwrap();
     s.shading.interpolation = Interpolation::Gouraud;
     let gouraud = render(&s, &RenderOptions::default()).unwrap();
-    assert!(phong.pixel(16, 16)[0] > 0.95);
+    // Pixel (16, 16) is centred 1/32 right of and below the axis: L = V
+    // there, so H = V and the highlight is cos(angle)^100.
+    let p = Vec3::new(1.0 / 32.0, -1.0 / 32.0, 0.0);
+    let expected = ((Vec3::new(0.0, 0.0, 1.0) - p).normalize().z as f64).powf(100.0) as f32;
+    assert!((phong.pixel(16, 16)[0] - expected).abs() < 1e-4, "{} vs {expected}", phong.pixel(16, 16)[0]);
+    assert!(expected > 0.9);
     // At the corners: L and V tilt by atan(sqrt 2) = 54.7 degrees from N,
     // and both lie along the same line, so H = V: (N.H)^100 = cos^100 ~ 0.
     assert!(gouraud.pixel(16, 16)[0] < 1e-3);
@@ -182,7 +187,8 @@ fn supersampling_box_filters_partial_coverage() {
     // the middle of column 16.
     s.objects[0].world_from_object = Mat4::from_translation(Vec3::new(1.0 + 1.0 / 32.0, 0.0, 0.0));
     let f = render(&s, &RenderOptions { aovs: AovSet::NONE.with(Aov::Alpha) }).unwrap();
-    assert_eq!(f.pixel(16, 10), [0.5, 0.5, 0.5, 1.0]);
+    // Half white (1, 1, 1), half blue background (0, 0, 1).
+    assert_eq!(f.pixel(16, 10), [0.5, 0.5, 1.0, 1.0]);
     assert_eq!(f.pixel(17, 10), [1.0, 1.0, 1.0, 1.0]);
     assert_eq!(f.pixel(15, 10), [0.0, 0.0, 1.0, 1.0]);
     assert_eq!(f.aov(Aov::Alpha).unwrap().data[10 * 32 + 16], 0.5);

@@ -31,6 +31,9 @@ pub struct Band<'a> {
 pub fn srgb_encode(c: f32) -> f32 {
     if c <= 0.003_130_8 {
         12.92 * c
+    } else if c >= 1.0 {
+        // Exact at white (1.055 - 0.055 rounds below 1 in f32).
+        1.0
     } else {
         1.055 * c.powf(1.0 / 2.4) - 0.055
     }

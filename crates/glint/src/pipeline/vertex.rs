@@ -58,7 +58,7 @@ impl WorldGeometry {
         for (object_index, object) in scene.objects.iter().enumerate() {
             let field = format!("objects[{object_index}]");
             let mesh = &*object.mesh;
-            Ok::<(), Error>(()) /*RESTORE: mesh.validate()*/.map_err(|e| match e {
+            mesh.validate().map_err(|e| match e {
                 Error::Field { path, field: f, message } => {
                     Error::Field { path, field: format!("{field} ({}): {f}", object.name), message }
                 }
