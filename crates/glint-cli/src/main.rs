@@ -1,1 +1,112 @@
-fn main(){}
+//! `glint`: render scenes of the classic shading pipeline from the command
+//! line.
+//!
+//! Design rule: every failure is one line on stderr, `glint: error: ...`,
+//! naming the file, line or flag to fix, with exit status 2 (the status clap
+//! uses for usage errors), and no output file is left behind. Nothing here
+//! unwraps user input.
+
+mod bench;
+mod common;
+mod diagnose;
+mod info;
+mod materials;
+mod render;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use crate::common::print_stderr;
+
+/// Exit status for any error, the same as clap's for usage errors.
+const ERROR_STATUS: u8 = 2;
+
+const EXAMPLES: &str = "\
+Examples:
+  glint render -o demo.png                          the built-in demo scene
+  glint render scene.toml -o out.exr --aov depth,normal
+  glint render scene.toml -o out.png --width 320 --height 240 --interpolation gouraud
+  glint bench scene.toml --frames 20 --threads 4
+  glint info scene.toml --json
+  glint materials";
+
+/// A headless CPU renderer of the classic shading pipeline: Blinn-Phong,
+/// OpenGL's lights and materials, z-buffer rasterization.
+#[derive(Debug, Parser)]
+#[command(name = "glint", version, after_help = EXAMPLES)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Render a scene to a PNG, EXR or NPY picture, optionally with AOVs.
+    ///
+    /// Flags replace the scene's fields. Each AOV goes to NAME.aov.EXT in the
+    /// directory of OUT (e.g. renders/depth.aov.png); PNG AOVs are for
+    /// viewing, EXR and NPY keep the exact values. Files are replaced
+    /// atomically. Prints one line to stderr, plus warnings that explain an
+    /// empty or black picture.
+    Render(render::RenderArgs),
+    /// Time repeated renders of a scene; prints one JSON line.
+    ///
+    /// Loads and prepares the scene once (not timed), renders one warm-up
+    /// frame, then times FRAMES renders of the prepared scene. The JSON line
+    /// has the scene, its size and settings, the thread count and
+    /// ms_median, ms_min, ms_mean, ms_max.
+    Bench(bench::BenchArgs),
+    /// Describe a scene: image, shading, camera, objects, lights.
+    ///
+    /// Each object with its vertex and triangle counts, world-space bounds
+    /// and materials; each light with its parameters.
+    Info(info::InfoArgs),
+    /// List the named material presets a scene file may use.
+    Materials(materials::MaterialsArgs),
+}
+
+fn run(command: &Command) -> glint::Result<()> {
+    match command {
+        Command::Render(args) => render::run(args),
+        Command::Bench(args) => bench::run(args),
+        Command::Info(args) => info::run(args),
+        Command::Materials(args) => materials::run(args),
+    }
+}
+
+/// The error as exactly one line, whatever a library's message contains.
+fn one_line(error: &glint::Error) -> String {
+    let text = error.to_string();
+    let parts: Vec<&str> = text.lines().map(str::trim).filter(|l| !l.is_empty()).collect();
+    parts.join(" ")
+}
+
+fn main() -> ExitCode {
+    // Help and version exit 0 here, usage errors 2.
+    let cli = Cli::try_parse().unwrap_or_else(|err| err.exit());
+    match run(&cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            print_stderr(&format!("glint: error: {}", one_line(&error)));
+            ExitCode::from(ERROR_STATUS)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_command_line_definition_is_consistent() {
+        use clap::CommandFactory;
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn multi_line_messages_become_one_line() {
+        let error = glint::Error::field("scene", "first\n  second\n\nthird");
+        assert_eq!(one_line(&error), "scene: first second third");
+    }
+}

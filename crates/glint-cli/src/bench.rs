@@ -1,0 +1,154 @@
+//! `glint bench`: time repeated renders of one view; one JSON line out.
+//!
+//! Only `PreparedScene::render` is timed: loading and preparing the scene
+//! happen once, before the clock starts, and one untimed warm-up render fills
+//! caches and spins up the worker threads. The median is reported first
+//! because it ignores the occasional frame slowed by the rest of the machine.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+use glint::{CameraMatrices, Error, Light, PreparedScene, RenderOptions, Result};
+use serde::Serialize;
+
+use crate::common::{interpolation_name, load_scene, model_name, print_stdout, run_in, thread_pool, SceneOverrides};
+
+/// The most timed frames `--frames` accepts.
+const MAX_FRAMES: usize = 100_000;
+
+/// The arguments of `glint bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Scene file (.toml or .json) [default: the built-in demo scene]
+    #[arg(value_name = "SCENE")]
+    pub scene: Option<PathBuf>,
+    /// Timed renders, after one untimed warm-up, 1..=100000
+    #[arg(long, value_name = "N", default_value_t = 10)]
+    pub frames: usize,
+    /// Worker threads, 1..=1024 [default: one per core]
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Scene fields to replace.
+    #[command(flatten)]
+    pub overrides: SceneOverrides,
+}
+
+/// Summary statistics of frame times, in milliseconds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Timings {
+    median: f64,
+    min: f64,
+    max: f64,
+    mean: f64,
+}
+
+impl Timings {
+    /// Statistics of a non-empty list of times.
+    fn of(times_ms: &[f64]) -> Timings {
+        let mut sorted = times_ms.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        let n = sorted.len();
+        let median = if n % 2 == 1 { sorted[n / 2] } else { 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]) };
+        Timings { median, min: sorted[0], max: sorted[n - 1], mean: sorted.iter().sum::<f64>() / n as f64 }
+    }
+}
+
+/// Round to microseconds for the report.
+fn ms(value: f64) -> f64 {
+    (value * 1e3).round() / 1e3
+}
+
+/// Run `glint bench`.
+pub fn run(args: &BenchArgs) -> Result<()> {
+    args.overrides.check()?;
+    if !(1..=MAX_FRAMES).contains(&args.frames) {
+        return Err(Error::field("--frames", format!("must be in 1..={MAX_FRAMES}, found {}", args.frames)));
+    }
+    let pool = thread_pool(args.threads)?;
+    let (mut scene, name) = load_scene(args.scene.as_deref())?;
+    args.overrides.apply(&mut scene);
+
+    let options = RenderOptions::default();
+    let (times_ms, threads, last) = run_in(pool.as_ref(), || -> Result<_> {
+        let prepared = PreparedScene::new(&scene)?;
+        let view = CameraMatrices::new(&scene.camera, scene.image.width, scene.image.height);
+        let mut last = prepared.render(&view, &scene.image, &scene.shading, &options)?;
+        let mut times_ms = Vec::with_capacity(args.frames);
+        for _ in 0..args.frames {
+            let start = Instant::now();
+            last = prepared.render(&view, &scene.image, &scene.shading, &options)?;
+            times_ms.push(start.elapsed().as_secs_f64() * 1e3);
+        }
+        Ok((times_ms, rayon::current_num_threads(), last))
+    })?;
+
+    let timings = Timings::of(&times_ms);
+    let report = Report {
+        scene: name,
+        width: scene.image.width,
+        height: scene.image.height,
+        samples: scene.image.samples,
+        triangles: scene.triangle_count(),
+        lights: scene.lights.len(),
+        ambient_lights: scene.lights.iter().filter(|l| matches!(l, Light::Ambient { .. })).count(),
+        threads,
+        interpolation: interpolation_name(scene.shading.interpolation),
+        model: model_name(scene.shading.model),
+        frames: args.frames,
+        ms_median: ms(timings.median),
+        ms_min: ms(timings.min),
+        ms_mean: ms(timings.mean),
+        ms_max: ms(timings.max),
+        covered_pixels: last.stats.covered_pixels,
+    };
+    let line = serde_json::to_string(&report)
+        .map_err(|err| Error::field("bench", format!("cannot encode the report as JSON: {err}")))?;
+    print_stdout(&format!("{line}\n"))
+}
+
+/// The JSON line, fields in this order.
+#[derive(Debug, Serialize)]
+struct Report {
+    /// The scene file, or `demo`.
+    scene: String,
+    width: u32,
+    height: u32,
+    samples: u32,
+    triangles: usize,
+    /// All lights, ambient ones included.
+    lights: usize,
+    ambient_lights: usize,
+    /// Worker threads of the pool the renders ran on.
+    threads: usize,
+    interpolation: &'static str,
+    model: &'static str,
+    /// Timed frames (the warm-up not counted).
+    frames: usize,
+    ms_median: f64,
+    ms_min: f64,
+    ms_mean: f64,
+    ms_max: f64,
+    /// Pixels covered in the last frame: 0 means the benchmark drew nothing.
+    covered_pixels: usize,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn timings_of_odd_and_even_counts() {
+        let odd = Timings::of(&[5.0, 1.0, 3.0]);
+        assert_eq!(odd, Timings { median: 3.0, min: 1.0, max: 5.0, mean: 3.0 });
+        let even = Timings::of(&[4.0, 1.0, 2.0, 9.0]);
+        assert_eq!(even, Timings { median: 3.0, min: 1.0, max: 9.0, mean: 4.0 });
+        assert_eq!(Timings::of(&[2.5]).median, 2.5);
+    }
+
+    #[test]
+    fn milliseconds_round_to_microseconds() {
+        assert_eq!(ms(12.345_678), 12.346);
+        assert_eq!(ms(0.000_4), 0.0);
+    }
+}

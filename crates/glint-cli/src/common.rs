@@ -1,0 +1,320 @@
+//! What the subcommands share: the flags that override a scene, thread pools,
+//! scene loading, the names of settings, and JSON numbers.
+//!
+//! Flags are validated here, before any file is read, with the same bounds as
+//! the scene file, so that a bad flag is reported as the flag (`--width: ...`)
+//! and never as a confusing failure deep in the renderer.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use clap::{Args, ValueEnum};
+use glam::Vec3;
+use glint::{Error, Interpolation, Model, OutputEncoding, Result, Scene};
+
+/// The largest image side a scene file or a flag may ask for.
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+
+/// The most worker threads `--threads` accepts.
+pub const MAX_THREADS: usize = 1024;
+
+/// `--interpolation`: where the illumination equation is evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum InterpolationArg {
+    /// Once per triangle, with its face normal.
+    Flat,
+    /// At the vertices; colours interpolated.
+    Gouraud,
+    /// At every sample; normals interpolated.
+    Phong,
+}
+
+impl From<InterpolationArg> for Interpolation {
+    fn from(arg: InterpolationArg) -> Interpolation {
+        match arg {
+            InterpolationArg::Flat => Interpolation::Flat,
+            InterpolationArg::Gouraud => Interpolation::Gouraud,
+            InterpolationArg::Phong => Interpolation::Phong,
+        }
+    }
+}
+
+/// `--model`: the specular term.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ModelArg {
+    /// (N.H)^n, OpenGL's.
+    BlinnPhong,
+    /// (R.V)^n.
+    Phong,
+    /// No specular term.
+    Lambert,
+}
+
+impl From<ModelArg> for Model {
+    fn from(arg: ModelArg) -> Model {
+        match arg {
+            ModelArg::BlinnPhong => Model::BlinnPhong,
+            ModelArg::Phong => Model::Phong,
+            ModelArg::Lambert => Model::Lambert,
+        }
+    }
+}
+
+/// `--output`: how the colour is encoded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EncodingArg {
+    /// Clamped linear values, as OpenGL writes them.
+    None,
+    /// Clamped, then the sRGB transfer function.
+    Srgb,
+}
+
+impl From<EncodingArg> for OutputEncoding {
+    fn from(arg: EncodingArg) -> OutputEncoding {
+        match arg {
+            EncodingArg::None => OutputEncoding::None,
+            EncodingArg::Srgb => OutputEncoding::Srgb,
+        }
+    }
+}
+
+/// The flags that replace fields of the scene, shared by `render` and `bench`.
+#[derive(Debug, Clone, Args)]
+pub struct SceneOverrides {
+    /// Image width in pixels, 1..=16384 [default: the scene's]
+    #[arg(long, value_name = "W")]
+    pub width: Option<u32>,
+    /// Image height in pixels, 1..=16384 [default: the scene's]
+    #[arg(long, value_name = "H")]
+    pub height: Option<u32>,
+    /// Where lighting is evaluated: per face, per vertex or per pixel [default: the scene's]
+    #[arg(long, value_enum, value_name = "MODE")]
+    pub interpolation: Option<InterpolationArg>,
+    /// Specular model [default: the scene's]
+    #[arg(long, value_enum)]
+    pub model: Option<ModelArg>,
+    /// Supersamples per axis, 1, 2 or 4, box filtered [default: the scene's]
+    #[arg(long, value_name = "N")]
+    pub samples: Option<u32>,
+}
+
+impl SceneOverrides {
+    /// Reject out-of-range values, naming the flag.
+    pub fn check(&self) -> Result<()> {
+        check_side("--width", self.width)?;
+        check_side("--height", self.height)?;
+        if let Some(samples) = self.samples {
+            if ![1, 2, 4].contains(&samples) {
+                return Err(Error::field(
+                    "--samples",
+                    format!("must be 1, 2 or 4 (samples per axis), found {samples}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Replace the scene's fields by the flags given.
+    pub fn apply(&self, scene: &mut Scene) {
+        if let Some(width) = self.width {
+            scene.image.width = width;
+        }
+        if let Some(height) = self.height {
+            scene.image.height = height;
+        }
+        if let Some(samples) = self.samples {
+            scene.image.samples = samples;
+        }
+        if let Some(interpolation) = self.interpolation {
+            scene.shading.interpolation = interpolation.into();
+        }
+        if let Some(model) = self.model {
+            scene.shading.model = model.into();
+        }
+    }
+}
+
+fn check_side(flag: &str, value: Option<u32>) -> Result<()> {
+    match value {
+        Some(side) if !(1..=MAX_IMAGE_SIDE).contains(&side) => {
+            Err(Error::field(flag, format!("must be in 1..={MAX_IMAGE_SIDE}, found {side}")))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// A rayon pool of `threads` workers, or `None` for rayon's global pool (one
+/// worker per core).
+pub fn thread_pool(threads: Option<usize>) -> Result<Option<rayon::ThreadPool>> {
+    let Some(threads) = threads else { return Ok(None) };
+    if !(1..=MAX_THREADS).contains(&threads) {
+        return Err(Error::field("--threads", format!("must be in 1..={MAX_THREADS}, found {threads}")));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map(Some)
+        .map_err(|err| Error::field("--threads", format!("cannot start {threads} threads: {err}")))
+}
+
+/// Run `work` on `pool` (the renderer uses rayon's current pool), or on the
+/// global pool.
+pub fn run_in<T: Send>(pool: Option<&rayon::ThreadPool>, work: impl FnOnce() -> T + Send) -> T {
+    match pool {
+        Some(pool) => pool.install(work),
+        None => work(),
+    }
+}
+
+/// The scene at `path`, or the built-in demo; with the name to report.
+pub fn load_scene(path: Option<&Path>) -> Result<(Scene, String)> {
+    match path {
+        Some(path) => Ok((glint::scene::file::load(path)?, path.display().to_string())),
+        None => Ok((glint::scene::demo(), "demo".to_string())),
+    }
+}
+
+/// Write `text` to standard output. A closed pipe (`glint info | head`) is
+/// not an error.
+pub fn print_stdout(text: &str) -> Result<()> {
+    let mut stdout = std::io::stdout().lock();
+    match stdout.write_all(text.as_bytes()).and_then(|()| stdout.flush()) {
+        Err(err) if err.kind() != std::io::ErrorKind::BrokenPipe => Err(Error::io(PathBuf::from("<stdout>"), &err)),
+        _ => Ok(()),
+    }
+}
+
+/// One line to standard error; a failure to write it cannot be reported.
+pub fn print_stderr(line: &str) {
+    let _ = writeln!(std::io::stderr().lock(), "{line}");
+}
+
+/// The name `--interpolation` and scene files use.
+pub fn interpolation_name(interpolation: Interpolation) -> &'static str {
+    match interpolation {
+        Interpolation::Flat => "flat",
+        Interpolation::Gouraud => "gouraud",
+        Interpolation::Phong => "phong",
+    }
+}
+
+/// The name `--model` and scene files use.
+pub fn model_name(model: Model) -> &'static str {
+    match model {
+        Model::BlinnPhong => "blinn-phong",
+        Model::Phong => "phong",
+        Model::Lambert => "lambert",
+    }
+}
+
+/// The name `--output` and scene files use.
+pub fn encoding_name(encoding: OutputEncoding) -> &'static str {
+    match encoding {
+        OutputEncoding::None => "none",
+        OutputEncoding::Srgb => "srgb",
+    }
+}
+
+/// An `f32` as the JSON number of its shortest decimal form (0.1, not
+/// 0.10000000149011612); `null` when not finite.
+pub fn json_number(value: f32) -> serde_json::Value {
+    // Display gives the shortest string that reads back as the same f32.
+    match value.to_string().parse::<f64>() {
+        Ok(decimal) if value.is_finite() => serde_json::Value::from(decimal),
+        _ => serde_json::Value::Null,
+    }
+}
+
+/// A vector as a JSON array of three numbers.
+pub fn json_vec3(v: Vec3) -> serde_json::Value {
+    serde_json::Value::Array(v.to_array().into_iter().map(json_number).collect())
+}
+
+/// A number for people: at most 6 significant digits (like C's `%g`), no
+/// trailing zeros, so that `1.5999999` reads `1.6` and `0.992157` stays.
+pub fn text_number(value: f32) -> String {
+    if value == 0.0 || !value.is_finite() {
+        return if value == 0.0 { "0".to_string() } else { value.to_string() };
+    }
+    let magnitude = f64::from(value.abs()).log10().floor() as i32;
+    let decimals = (5 - magnitude).clamp(0, 45) as usize;
+    let text = format!("{value:.decimals$}");
+    let text = if text.contains('.') { text.trim_end_matches('0').trim_end_matches('.') } else { &text };
+    if text == "-0" {
+        "0".to_string()
+    } else {
+        text.to_string()
+    }
+}
+
+/// A vector as `(x, y, z)`, each component by [`text_number`].
+pub fn text_vec3(v: Vec3) -> String {
+    format!("({}, {}, {})", text_number(v.x), text_number(v.y), text_number(v.z))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flags_out_of_range_name_the_flag() {
+        let mut flags =
+            SceneOverrides { width: Some(0), height: None, interpolation: None, model: None, samples: None };
+        assert_eq!(flags.check().unwrap_err().to_string(), "--width: must be in 1..=16384, found 0");
+        flags.width = Some(16384);
+        flags.height = Some(16385);
+        assert!(flags.check().unwrap_err().to_string().starts_with("--height: "));
+        flags.height = Some(1);
+        flags.samples = Some(3);
+        assert_eq!(flags.check().unwrap_err().to_string(), "--samples: must be 1, 2 or 4 (samples per axis), found 3");
+        flags.samples = Some(4);
+        assert!(flags.check().is_ok());
+    }
+
+    #[test]
+    fn overrides_replace_only_what_is_given() {
+        let mut scene = Scene::default();
+        let flags = SceneOverrides {
+            width: Some(64),
+            height: None,
+            interpolation: Some(InterpolationArg::Gouraud),
+            model: Some(ModelArg::Lambert),
+            samples: Some(2),
+        };
+        flags.apply(&mut scene);
+        assert_eq!((scene.image.width, scene.image.height, scene.image.samples), (64, 600, 2));
+        assert_eq!(scene.shading.interpolation, Interpolation::Gouraud);
+        assert_eq!(scene.shading.model, Model::Lambert);
+    }
+
+    #[test]
+    fn thread_counts_are_bounded() {
+        assert_eq!(thread_pool(Some(0)).unwrap_err().to_string(), "--threads: must be in 1..=1024, found 0");
+        assert!(thread_pool(Some(1_000_000)).is_err());
+        assert!(thread_pool(None).unwrap().is_none());
+        let pool = thread_pool(Some(3)).unwrap().unwrap();
+        assert_eq!(run_in(Some(&pool), rayon::current_num_threads), 3);
+    }
+
+    #[test]
+    fn text_numbers_have_six_significant_digits() {
+        assert_eq!(text_number(1.599_999_9), "1.6");
+        assert_eq!(text_number(0.992_157), "0.992157");
+        assert_eq!(text_number(-0.394_055_22), "-0.394055");
+        assert_eq!(text_number(27.8974), "27.8974");
+        assert_eq!(text_number(36144.0), "36144");
+        assert_eq!(text_number(1234567.0), "1234567");
+        assert_eq!(text_number(0.000_012_5), "0.0000125");
+        assert_eq!(text_number(-0.0), "0");
+        assert_eq!(text_number(f32::INFINITY), "inf");
+        assert_eq!(text_vec3(Vec3::new(0.0, 1.0, -2.5)), "(0, 1, -2.5)");
+    }
+
+    #[test]
+    fn json_numbers_are_shortest_decimals() {
+        assert_eq!(json_number(0.1).to_string(), "0.1");
+        assert_eq!(json_number(27.8974).to_string(), "27.8974");
+        assert_eq!(json_number(f32::INFINITY), serde_json::Value::Null);
+        assert_eq!(json_vec3(Vec3::new(1.0, -0.5, 0.0)).to_string(), "[1.0,-0.5,0.0]");
+    }
+}

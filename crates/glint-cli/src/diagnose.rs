@@ -1,0 +1,198 @@
+//! Explanations for empty and black pictures.
+//!
+//! A renderer that silently writes a black image leaves the user guessing
+//! between a dozen causes. The pipeline counts what happened to every
+//! triangle ([`glint::RenderStats`]); from those counts, the scene's lights
+//! and materials and the pixels themselves this module names the likely cause
+//! in one line. These are warnings: the picture is still written.
+
+use glint::{Aov, Cull, Frame, Scene};
+
+use crate::common::text_vec3;
+
+/// A colour channel below this quantizes to 0 in an 8-bit file.
+const BLACK: f32 = 0.5 / 255.0;
+
+/// Warnings (without the `glint: warning:` prefix) about why `frame`, rendered
+/// from `scene`, shows nothing or only black surfaces. Empty when the picture
+/// looks normal.
+pub fn diagnose(scene: &Scene, frame: &Frame) -> Vec<String> {
+    let stats = frame.stats;
+    let triangles = stats.triangles.max(scene.triangle_count());
+    if triangles == 0 {
+        return vec!["the scene has no triangles: the picture is only the background".to_string()];
+    }
+    if stats.covered_pixels == 0 {
+        return vec![nothing_visible(scene, frame)];
+    }
+    if covered_pixels_are_black(frame) {
+        return vec![black_surfaces(scene)];
+    }
+    Vec::new()
+}
+
+fn nothing_visible(scene: &Scene, frame: &Frame) -> String {
+    let stats = frame.stats;
+    let total = stats.triangles;
+    let camera = &scene.camera;
+    if stats.outside == total {
+        format!(
+            "nothing is visible: all {total} triangles are outside the view (camera looking away? eye = {}, target = {})",
+            text_vec3(camera.eye),
+            text_vec3(camera.target)
+        )
+    } else if stats.culled == total {
+        let side = match scene.shading.cull {
+            Cull::Front => "front",
+            Cull::Back | Cull::None => "back",
+        };
+        format!(
+            "nothing is visible: all {total} triangles were culled as {side} faces (try cull = \"none\" in [shading], or check the winding: front faces are counter-clockwise as the camera sees them)"
+        )
+    } else if stats.degenerate == total {
+        format!("nothing is visible: all {total} triangles are degenerate (zero area or non-finite positions)")
+    } else {
+        format!(
+            "nothing is visible: of {total} triangles {} are outside the view, {} culled, {} degenerate, and the {} rasterized cover no pixel centre (too small or too far away? eye = {}, target = {})",
+            stats.outside,
+            stats.culled,
+            stats.degenerate,
+            stats.rasterized,
+            text_vec3(camera.eye),
+            text_vec3(camera.target)
+        )
+    }
+}
+
+/// Whether every pixel a surface covers has a colour that writes as black.
+/// Covered pixels are told by the alpha AOV when the frame has it; without it
+/// every pixel counts (so a non-black background means "not black").
+fn covered_pixels_are_black(frame: &Frame) -> bool {
+    let alpha = frame.aov(Aov::Alpha).map(|buffer| buffer.data.as_slice());
+    frame.color.chunks_exact(4).enumerate().all(|(pixel, rgba)| {
+        let covered = match alpha {
+            Some(alpha) => alpha.get(pixel).is_some_and(|&a| a > 0.0),
+            None => true,
+        };
+        !covered || rgba[..3].iter().all(|&c| c < BLACK)
+    })
+}
+
+fn black_surfaces(scene: &Scene) -> String {
+    let emits = scene.objects.iter().flat_map(|o| &o.materials).any(|m| m.emission.max_element() > 0.0);
+    if scene.lights.is_empty() && !emits {
+        "the picture is black: the scene has no lights and no material emits (add a light)".to_string()
+    } else {
+        let kinds: Vec<&str> = scene.lights.iter().map(|l| l.kind_name()).collect();
+        format!(
+            "the picture is black: every lit colour came out 0 with {} light(s) [{}] (are all lights behind the surfaces? check their positions and directions)",
+            scene.lights.len(),
+            kinds.join(", ")
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use glam::{Mat4, Vec3};
+    use glint::{AovBuffer, DirectionalLight, Light, LightColor, Material, Mesh, Object, RenderStats};
+
+    use super::*;
+
+    fn one_triangle_scene() -> Scene {
+        let mesh = Mesh {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            normals: vec![Vec3::Z; 3],
+            triangles: vec![[0, 1, 2]],
+            triangle_materials: Vec::new(),
+            materials: Vec::new(),
+        };
+        let mut scene = Scene::default();
+        scene.objects.push(Object::new("tri", Arc::new(mesh), Material::default(), Mat4::IDENTITY));
+        scene
+    }
+
+    /// A 2 x 1 frame: pixel 0 has colour `left` and alpha 1, pixel 1 is
+    /// background colour `right` with alpha 0.
+    fn frame(left: [f32; 3], right: [f32; 3], stats: RenderStats) -> Frame {
+        Frame {
+            width: 2,
+            height: 1,
+            color: vec![left[0], left[1], left[2], 1.0, right[0], right[1], right[2], 1.0],
+            aovs: vec![AovBuffer { aov: Aov::Alpha, data: vec![1.0, 0.0] }],
+            stats,
+        }
+    }
+
+    fn stats(outside: usize, culled: usize, degenerate: usize, covered_pixels: usize) -> RenderStats {
+        RenderStats {
+            triangles: 1,
+            outside,
+            culled,
+            degenerate,
+            rasterized: 1 - outside - culled - degenerate,
+            covered_pixels,
+        }
+    }
+
+    #[test]
+    fn an_empty_scene_says_so() {
+        let scene = Scene::default();
+        let frame = frame([0.0; 3], [0.0; 3], RenderStats::default());
+        let warnings = diagnose(&scene, &frame);
+        assert_eq!(warnings.len(), 1);
+        assert!(warnings[0].contains("no triangles"), "{warnings:?}");
+    }
+
+    #[test]
+    fn all_outside_names_the_camera() {
+        let scene = one_triangle_scene();
+        let warnings = diagnose(&scene, &frame([0.0; 3], [0.0; 3], stats(1, 0, 0, 0)));
+        assert_eq!(warnings.len(), 1);
+        assert!(warnings[0].contains("camera looking away?"), "{warnings:?}");
+        assert!(warnings[0].contains("eye = (0, 1, 5), target = (0, 0, 0)"), "{warnings:?}");
+    }
+
+    #[test]
+    fn all_culled_suggests_cull_none() {
+        let scene = one_triangle_scene();
+        let warnings = diagnose(&scene, &frame([0.0; 3], [0.0; 3], stats(0, 1, 0, 0)));
+        assert!(
+            warnings[0].contains("culled as back faces") && warnings[0].contains("cull = \"none\""),
+            "{warnings:?}"
+        );
+    }
+
+    #[test]
+    fn all_degenerate_says_degenerate() {
+        let scene = one_triangle_scene();
+        let warnings = diagnose(&scene, &frame([0.0; 3], [0.0; 3], stats(0, 0, 1, 0)));
+        assert!(warnings[0].contains("degenerate"), "{warnings:?}");
+    }
+
+    #[test]
+    fn black_without_lights_says_no_lights() {
+        let scene = one_triangle_scene();
+        let warnings = diagnose(&scene, &frame([0.0; 3], [0.0; 3], stats(0, 0, 0, 1)));
+        assert!(warnings[0].contains("no lights"), "{warnings:?}");
+    }
+
+    #[test]
+    fn black_with_lights_suggests_lights_behind() {
+        let mut scene = one_triangle_scene();
+        scene.lights.push(Light::Directional(DirectionalLight { direction: Vec3::Z, color: LightColor::default() }));
+        // The covered pixel is black; the background (not covered) is grey.
+        let warnings = diagnose(&scene, &frame([0.0; 3], [0.5; 3], stats(0, 0, 0, 1)));
+        assert!(warnings[0].contains("behind the surfaces") && warnings[0].contains("[directional]"), "{warnings:?}");
+    }
+
+    #[test]
+    fn a_lit_picture_has_no_warnings() {
+        let scene = one_triangle_scene();
+        // 1/255 quantizes to 1, not black.
+        assert!(diagnose(&scene, &frame([0.0, 1.0 / 255.0, 0.0], [0.0; 3], stats(0, 0, 0, 1))).is_empty());
+        assert!(diagnose(&scene, &frame([0.8, 0.2, 0.1], [0.0; 3], stats(0, 0, 0, 1))).is_empty());
+    }
+}

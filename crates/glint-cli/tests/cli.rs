@@ -1,0 +1,588 @@
+//! End-to-end tests of the `glint` binary: every bad input gives exit status
+//! 2, exactly one `glint: error:` line naming the file and line or field, and
+//! no output or temporary file; the good paths write valid files of the right
+//! size and channels.
+//!
+//! Scenes with one deliberate mistake are written into a fresh temporary
+//! directory per test, so that the expected line number is visible next to
+//! the text; `tests/data/` holds the good scenes.
+
+use std::fs::File;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// What a run of `glint` produced.
+struct Run {
+    status: Option<i32>,
+    stdout: String,
+    stderr: String,
+}
+
+/// Run `glint` with `args` in `dir`.
+fn glint(dir: &Path, args: &[&str]) -> Run {
+    let output = Command::new(env!("CARGO_BIN_EXE_glint")).args(args).current_dir(dir).output().expect("run glint");
+    Run {
+        status: output.status.code(),
+        stdout: String::from_utf8_lossy(&output.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&output.stderr).into_owned(),
+    }
+}
+
+fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests").join("data").join(name)
+}
+
+/// The sorted names in `dir`, hidden files included.
+fn entries(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .expect("read dir")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+/// A small valid scene, one statement per line; tests append or replace
+/// lines and know the line numbers.
+const BASE: &[&str] = &[
+    "[image]",                      // 1
+    "width = 32",                   // 2
+    "height = 24",                  // 3
+    "",                             // 4
+    "[camera]",                     // 5
+    "eye = [0.0, 0.0, 4.0]",        // 6
+    "target = [0.0, 0.0, 0.0]",     // 7
+    "",                             // 8
+    "[[lights]]",                   // 9
+    "type = \"directional\"",       // 10
+    "direction = [0.0, 0.0, -1.0]", // 11
+    "",                             // 12
+    "[[objects]]",                  // 13
+    "shape = \"sphere\"",           // 14
+    "segments = 16",                // 15
+    "rings = 8",                    // 16
+    "material = \"brass\"",         // 17
+];
+
+/// `BASE` with line `number` (1-based) replaced by `line`.
+fn base_with(number: usize, line: &str) -> String {
+    let mut lines: Vec<&str> = BASE.to_vec();
+    lines[number - 1] = line;
+    lines.join("\n") + "\n"
+}
+
+/// `BASE` followed by `more`; the first of `more` is line 18.
+fn base_plus(more: &[&str]) -> String {
+    let mut lines: Vec<&str> = BASE.to_vec();
+    lines.extend_from_slice(more);
+    lines.join("\n") + "\n"
+}
+
+/// Assert a failed run: status 2, one line, `glint: error:` first, every
+/// `needle` in it.
+fn assert_error(run: &Run, needles: &[&str]) {
+    assert_eq!(run.status, Some(2), "stderr: {}", run.stderr);
+    let lines: Vec<&str> = run.stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "stderr must be one line: {:?}", run.stderr);
+    assert!(lines[0].starts_with("glint: error: "), "{:?}", run.stderr);
+    for needle in needles {
+        assert!(lines[0].contains(needle), "{needle:?} missing from {:?}", lines[0]);
+    }
+    assert!(run.stdout.is_empty(), "stdout: {:?}", run.stdout);
+}
+
+/// Write `files` (name, text) into a fresh directory, run `glint render
+/// scene.toml -o out.png` there, assert the error, and that the directory
+/// holds nothing but the input files afterwards.
+fn assert_render_error(files: &[(&str, &str)], needles: &[&str]) {
+    let dir = tempfile::tempdir().expect("tempdir");
+    for (name, text) in files {
+        std::fs::write(dir.path().join(name), text).expect("write input");
+    }
+    let before = entries(dir.path());
+    let run = glint(dir.path(), &["render", "scene.toml", "-o", "out.png", "--aov", "depth"]);
+    assert_error(&run, needles);
+    assert_eq!(entries(dir.path()), before, "no output or temporary file may be left");
+}
+
+#[test]
+fn missing_scene_file() {
+    assert_render_error(&[], &["scene.toml", "no such file"]);
+}
+
+#[test]
+fn malformed_toml_line() {
+    assert_render_error(&[("scene.toml", &base_with(3, "height = = 24"))], &["scene.toml:3:"]);
+}
+
+#[test]
+fn unknown_field() {
+    assert_render_error(
+        &[("scene.toml", &base_plus(&["shine = 3"]))],
+        &["scene.toml:18:", "objects[0].shine", "unknown"],
+    );
+}
+
+#[test]
+fn negative_shininess() {
+    let scene = base_with(17, "material = { preset = \"brass\", shininess = -1.0 }");
+    assert_render_error(&[("scene.toml", &scene)], &["scene.toml:17:", "objects[0].material.shininess"]);
+}
+
+#[test]
+fn spot_cutoff_95() {
+    let scene = base_plus(&["", "[[lights]]", "type = \"spot\"", "position = [0.0, 3.0, 0.0]", "cutoff = 95.0"]);
+    assert_render_error(&[("scene.toml", &scene)], &["scene.toml:22:", "lights[1].cutoff", "95"]);
+}
+
+#[test]
+fn zero_length_direction() {
+    let scene = base_with(11, "direction = [0.0, 0.0, 0.0]");
+    assert_render_error(&[("scene.toml", &scene)], &["scene.toml:11:", "lights[0].direction"]);
+}
+
+#[test]
+fn attenuation_all_zero() {
+    let scene = base_plus(&["", "[[lights]]", "type = \"point\"", "attenuation = [0.0, 0.0, 0.0]"]);
+    assert_render_error(&[("scene.toml", &scene)], &["scene.toml:21:", "lights[1].attenuation"]);
+}
+
+#[test]
+fn nan_in_a_colour() {
+    let scene = base_plus(&["", "[[lights]]", "type = \"point\"", "color = [nan, 0.5, 0.5]"]);
+    assert_render_error(&[("scene.toml", &scene)], &["scene.toml:21:", "lights[1].color[0]"]);
+}
+
+#[test]
+fn obj_face_index_out_of_range() {
+    let scene = base_plus(&["", "[[objects]]", "mesh = \"tri.obj\""]);
+    let obj = "# one triangle with a bad corner\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n";
+    assert_render_error(&[("scene.toml", &scene), ("tri.obj", obj)], &["tri.obj:5"]);
+}
+
+#[test]
+fn obj_malformed_vertex_line() {
+    let scene = base_plus(&["", "[[objects]]", "mesh = \"tri.obj\""]);
+    let obj = "v 0 0 0\nv 1 zero 0\nv 0 1 0\nf 1 2 3\n";
+    assert_render_error(&[("scene.toml", &scene), ("tri.obj", obj)], &["tri.obj:2"]);
+}
+
+#[test]
+fn missing_obj_file() {
+    let scene = base_plus(&["", "[[objects]]", "mesh = \"nowhere.obj\""]);
+    assert_render_error(&[("scene.toml", &scene)], &["scene.toml", "objects[1].mesh", "nowhere.obj"]);
+}
+
+#[test]
+fn width_0_in_the_scene() {
+    assert_render_error(&[("scene.toml", &base_with(2, "width = 0"))], &["scene.toml:2:", "image.width"]);
+}
+
+#[test]
+fn width_100000_in_the_scene() {
+    assert_render_error(
+        &[("scene.toml", &base_with(2, "width = 100000"))],
+        &["scene.toml:2:", "image.width", "100000"],
+    );
+}
+
+/// Run `glint render scene.toml -o OUT FLAGS` on a good scene in a fresh
+/// directory; assert the error and that only the scene is left.
+fn assert_flag_error(out: &str, flags: &[&str], needles: &[&str]) {
+    let dir = tempfile::tempdir().expect("tempdir");
+    std::fs::write(dir.path().join("scene.toml"), base_plus(&[])).expect("write scene");
+    let mut args = vec!["render", "scene.toml", "-o", out];
+    args.extend_from_slice(flags);
+    assert_error(&glint(dir.path(), &args), needles);
+    assert_eq!(entries(dir.path()), vec!["scene.toml".to_string()]);
+}
+
+#[test]
+fn width_0_flag() {
+    assert_flag_error("out.png", &["--width", "0"], &["--width", "1..=16384", "0"]);
+}
+
+#[test]
+fn height_100000_flag() {
+    assert_flag_error("out.png", &["--height", "100000"], &["--height", "100000"]);
+}
+
+#[test]
+fn samples_3_flag() {
+    assert_flag_error("out.png", &["--samples", "3"], &["--samples", "3"]);
+}
+
+#[test]
+fn threads_0_and_absurd_thread_counts() {
+    assert_flag_error("out.png", &["--threads", "0"], &["--threads", "0"]);
+    assert_flag_error("out.png", &["--threads", "100000"], &["--threads", "100000"]);
+}
+
+#[test]
+fn unknown_output_extension() {
+    assert_flag_error("x.bmp", &[], &["x.bmp", ".png, .exr or .npy"]);
+}
+
+#[test]
+fn output_directory_that_does_not_exist() {
+    assert_flag_error("no/such/dir/x.png", &[], &["no/such/dir/x.png", "does not exist"]);
+}
+
+#[cfg(unix)]
+#[test]
+fn unwritable_output_directory() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().expect("tempdir");
+    std::fs::write(dir.path().join("scene.toml"), base_plus(&[])).expect("write scene");
+    let locked = dir.path().join("locked");
+    std::fs::create_dir(&locked).unwrap();
+    std::fs::set_permissions(&locked, std::fs::Permissions::from_mode(0o555)).unwrap();
+    // Permissions do not stop root; /sys refuses new files to everyone.
+    let probe = locked.join("probe");
+    let target = if File::create(&probe).is_ok() {
+        std::fs::remove_file(&probe).unwrap();
+        if !Path::new("/sys").is_dir() {
+            eprintln!("skipped: running as root and there is no /sys to stand in for an unwritable directory");
+            return;
+        }
+        PathBuf::from("/sys/glint-test-output.png")
+    } else {
+        locked.join("x.png")
+    };
+    let target_text = target.to_string_lossy().into_owned();
+    let run = glint(dir.path(), &["render", "scene.toml", "-o", &target_text, "--aov", "normal"]);
+    assert_error(&run, &[&target_text, "cannot create a file"]);
+    assert!(!target.exists());
+    assert!(entries(&locked).is_empty(), "{:?}", entries(&locked));
+    assert_eq!(entries(dir.path()), vec!["locked".to_string(), "scene.toml".to_string()]);
+}
+
+#[test]
+fn bad_bench_and_info_inputs() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    assert_error(&glint(dir.path(), &["bench", "--frames", "0"]), &["--frames", "0"]);
+    assert_error(&glint(dir.path(), &["bench", "gone.toml"]), &["gone.toml"]);
+    assert_error(&glint(dir.path(), &["info", "gone.toml"]), &["gone.toml"]);
+    assert!(entries(dir.path()).is_empty());
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    assert_eq!(glint(dir.path(), &["render", "-o", "x.png", "--aov", "shadow"]).status, Some(2));
+    assert_eq!(glint(dir.path(), &["render"]).status, Some(2));
+    assert_eq!(glint(dir.path(), &["paint"]).status, Some(2));
+    assert!(entries(dir.path()).is_empty());
+}
+
+// ---------------------------------------------------------------------------
+// Good paths.
+
+struct Png {
+    width: u32,
+    height: u32,
+    color: png::ColorType,
+    depth: png::BitDepth,
+    bytes: Vec<u8>,
+}
+
+fn read_png(path: &Path) -> Png {
+    let decoder = png::Decoder::new(File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())));
+    let mut reader = decoder.read_info().expect("png header");
+    let mut bytes = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut bytes).expect("png data");
+    bytes.truncate(info.buffer_size());
+    Png { width: info.width, height: info.height, color: info.color_type, depth: info.bit_depth, bytes }
+}
+
+/// NPY v1.0: (shape text from the header, values).
+fn read_npy(path: &Path) -> (String, Vec<f32>) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert_eq!(&bytes[..8], b"\x93NUMPY\x01\x00", "magic and version");
+    let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    assert_eq!((10 + header_len) % 64, 0, "data aligned to 64 bytes");
+    let header = std::str::from_utf8(&bytes[10..10 + header_len]).expect("ascii header");
+    assert!(header.starts_with("{'descr': '<f4', 'fortran_order': False, 'shape': ("), "{header}");
+    let shape = header.split("'shape': ").nth(1).and_then(|s| s.split(')').next()).expect("shape").to_string() + ")";
+    let values =
+        bytes[10 + header_len..].chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+    (shape, values)
+}
+
+#[test]
+fn render_demo_makes_an_800x600_rgba_png() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let run = glint(dir.path(), &["render", "-o", "x.png"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let line = run.stderr.trim_end();
+    assert!(line.starts_with("wrote x.png (800x600, ") && line.ends_with(" ms)"), "{line}");
+    assert!(!line.contains('\n'), "one line: {line}");
+    let image = read_png(&dir.path().join("x.png"));
+    assert_eq!((image.width, image.height), (800, 600));
+    assert_eq!((image.color, image.depth), (png::ColorType::Rgba, png::BitDepth::Eight));
+    // The demo is opaque and not uniform.
+    assert!(image.bytes.chunks_exact(4).all(|p| p[3] == 255));
+    assert!(image.bytes.chunks_exact(4).any(|p| p[..3] != image.bytes[..3]));
+    assert_eq!(entries(dir.path()), vec!["x.png".to_string()]);
+}
+
+#[test]
+fn render_writes_png_aovs_beside_the_output() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    std::fs::create_dir(dir.path().join("renders")).unwrap();
+    let args =
+        ["render", "-o", "renders/x.png", "--width", "64", "--height", "48", "--aov", "depth,normal,alpha,object_id"];
+    let run = glint(dir.path(), &args);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let renders = dir.path().join("renders");
+    assert_eq!(entries(&renders), ["alpha.aov.png", "depth.aov.png", "normal.aov.png", "object_id.aov.png", "x.png"]);
+
+    let color = read_png(&renders.join("x.png"));
+    assert_eq!((color.width, color.height, color.color), (64, 48, png::ColorType::Rgba));
+    let expected = [
+        ("depth.aov.png", png::ColorType::Grayscale, png::BitDepth::Sixteen),
+        ("normal.aov.png", png::ColorType::Rgb, png::BitDepth::Eight),
+        ("alpha.aov.png", png::ColorType::Grayscale, png::BitDepth::Eight),
+        ("object_id.aov.png", png::ColorType::Grayscale, png::BitDepth::Sixteen),
+    ];
+    for (name, color_type, depth) in expected {
+        let image = read_png(&renders.join(name));
+        assert_eq!((image.width, image.height), (64, 48), "{name}");
+        assert_eq!((image.color, image.depth), (color_type, depth), "{name}");
+    }
+    // The demo shows background at the top and objects below: both the
+    // empty value 0 and real object ids (>= 1) appear.
+    let ids = read_png(&renders.join("object_id.aov.png")).bytes;
+    let ids: Vec<u16> = ids.chunks_exact(2).map(|b| u16::from_be_bytes([b[0], b[1]])).collect();
+    assert!(ids.contains(&0) && ids.iter().any(|&id| id >= 1), "{ids:?}");
+}
+
+#[test]
+fn render_writes_npy_aovs_with_their_shapes() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let scene = data("sphere.toml");
+    let scene = scene.to_str().unwrap();
+    let run = glint(dir.path(), &["render", scene, "-o", "x.npy", "--aov", "depth,normal,alpha,object_id"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    assert!(run.stderr.starts_with("wrote x.npy and 4 AOVs beside it (48x32, 528 triangles, "), "{}", run.stderr);
+
+    let (shape, color) = read_npy(&dir.path().join("x.npy"));
+    assert_eq!(shape, "(32, 48, 4)");
+    assert_eq!(color.len(), 32 * 48 * 4);
+    let (shape, depth) = read_npy(&dir.path().join("depth.aov.npy"));
+    assert_eq!(shape, "(32, 48, 1)");
+    // The sphere of radius 1 seen from distance 4: its depths lie in [3, 5]
+    // and the corners are empty (infinite).
+    assert!(depth.iter().filter(|d| d.is_finite()).all(|&d| (3.0..=5.0).contains(&d)), "{depth:?}");
+    assert!(depth[0].is_infinite());
+    let (shape, normal) = read_npy(&dir.path().join("normal.aov.npy"));
+    assert_eq!(shape, "(32, 48, 3)");
+    for n in normal.chunks_exact(3) {
+        let length = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        assert!(length == 0.0 || (length - 1.0).abs() < 1e-3, "normal {n:?}");
+    }
+    let (shape, alpha) = read_npy(&dir.path().join("alpha.aov.npy"));
+    assert_eq!(shape, "(32, 48, 1)");
+    assert!(alpha.iter().all(|a| (0.0..=1.0).contains(a)));
+    let (shape, ids) = read_npy(&dir.path().join("object_id.aov.npy"));
+    assert_eq!(shape, "(32, 48, 1)");
+    // One object: id 0 where covered, -1 where empty, and the two agree
+    // with the depth.
+    for (id, d) in ids.iter().zip(&depth) {
+        assert_eq!(*id, if d.is_finite() { 0.0 } else { -1.0 });
+    }
+}
+
+#[test]
+fn render_writes_exr_aovs_with_their_channels() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let scene = data("sphere.toml");
+    let args =
+        ["render", scene.to_str().unwrap(), "-o", "x.exr", "--aov", "depth,normal,alpha,object_id", "--threads", "1"];
+    let run = glint(dir.path(), &args);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let expected: [(&str, &[&str]); 5] = [
+        ("x.exr", &["A", "B", "G", "R"]),
+        ("depth.aov.exr", &["Z"]),
+        ("normal.aov.exr", &["B", "G", "R"]),
+        ("alpha.aov.exr", &["A"]),
+        ("object_id.aov.exr", &["id"]),
+    ];
+    for (name, channels) in expected {
+        let image = exr::prelude::read_first_flat_layer_from_file(dir.path().join(name)).expect(name);
+        let layer = image.layer_data;
+        assert_eq!((layer.size.width(), layer.size.height()), (48, 32), "{name}");
+        let names: Vec<String> = layer.channel_data.list.iter().map(|c| c.name.to_string()).collect();
+        assert_eq!(names, channels, "{name}");
+        for channel in &layer.channel_data.list {
+            assert!(matches!(channel.sample_data, exr::prelude::FlatSamples::F32(_)), "{name} is f32");
+        }
+    }
+}
+
+#[test]
+fn flags_override_the_scene() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let scene = data("sphere.toml");
+    let args = ["render", scene.to_str().unwrap(), "-o", "x.png", "--width", "20", "--height", "10", "--samples", "2"];
+    let args: Vec<&str> =
+        args.into_iter().chain(["--interpolation", "gouraud", "--model", "lambert", "--output", "srgb"]).collect();
+    let run = glint(dir.path(), &args);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let image = read_png(&dir.path().join("x.png"));
+    assert_eq!((image.width, image.height), (20, 10));
+}
+
+#[test]
+fn bench_prints_one_json_line() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let scene = data("sphere.toml");
+    let run = glint(dir.path(), &["bench", scene.to_str().unwrap(), "--frames", "3", "--threads", "1"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let lines: Vec<&str> = run.stdout.lines().collect();
+    assert_eq!(lines.len(), 1, "{:?}", run.stdout);
+    let report: serde_json::Value = serde_json::from_str(lines[0]).expect("JSON");
+    for field in [
+        "scene",
+        "width",
+        "height",
+        "samples",
+        "triangles",
+        "lights",
+        "ambient_lights",
+        "threads",
+        "interpolation",
+        "model",
+        "frames",
+        "ms_median",
+        "ms_min",
+        "ms_mean",
+    ] {
+        assert!(report.get(field).is_some(), "{field} missing from {report}");
+    }
+    assert_eq!(report["scene"], scene.to_str().unwrap());
+    assert_eq!((report["width"].as_u64(), report["height"].as_u64()), (Some(48), Some(32)));
+    assert_eq!(report["triangles"], 528);
+    assert_eq!((report["lights"].as_u64(), report["ambient_lights"].as_u64()), (Some(2), Some(1)));
+    assert_eq!((report["threads"].as_u64(), report["frames"].as_u64()), (Some(1), Some(3)));
+    assert_eq!((report["interpolation"].as_str(), report["model"].as_str()), (Some("phong"), Some("blinn-phong")));
+    let (min, median, mean) = (
+        report["ms_min"].as_f64().unwrap(),
+        report["ms_median"].as_f64().unwrap(),
+        report["ms_mean"].as_f64().unwrap(),
+    );
+    assert!(0.0 <= min && min <= median && min <= mean, "{report}");
+    assert!(entries(dir.path()).is_empty(), "bench writes no files");
+}
+
+#[test]
+fn bench_takes_the_overrides() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let args = ["bench", "--frames", "1", "--width", "40", "--height", "30", "--samples", "1", "--model", "phong"];
+    let run = glint(dir.path(), &args);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let report: serde_json::Value = serde_json::from_str(run.stdout.trim()).expect("JSON");
+    assert_eq!(report["scene"], "demo");
+    assert_eq!(
+        (report["width"].as_u64(), report["height"].as_u64(), report["samples"].as_u64()),
+        (Some(40), Some(30), Some(1))
+    );
+    assert_eq!(report["model"], "phong");
+}
+
+#[test]
+fn info_describes_the_scene() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let scene = data("sphere.toml");
+    let run = glint(dir.path(), &["info", scene.to_str().unwrap()]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    assert!(run.stdout.contains("brass"), "{}", run.stdout);
+    assert!(
+        run.stdout.contains("[0] ball: 266 vertices, 528 triangles, world bounds (-1, -1, -1) .. (1, 1, 1)"),
+        "{}",
+        run.stdout
+    );
+    assert!(run.stdout.contains("[1] directional: direction (-0.57735, -0.57735, -0.57735)"), "{}", run.stdout);
+
+    let run = glint(dir.path(), &["info", scene.to_str().unwrap(), "--json"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let info: serde_json::Value = serde_json::from_str(&run.stdout).expect("one JSON object");
+    assert_eq!(info["triangles"], 528);
+    assert_eq!(info["objects"][0]["materials"][0]["name"], "brass");
+    assert_eq!(info["objects"][0]["world_bounds"]["min"], serde_json::json!([-1.0, -1.0, -1.0]));
+    assert_eq!(info["lights"][0]["kind"], "ambient");
+    assert_eq!(info["camera"]["eye"], serde_json::json!([0.0, 0.0, 4.0]));
+
+    let run = glint(dir.path(), &["info"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    assert!(run.stdout.contains("brass"));
+}
+
+#[test]
+fn materials_lists_the_presets() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let run = glint(dir.path(), &["materials"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    assert!(run.stdout.lines().any(|l| l.starts_with("brass ") && l.contains("27.8974")), "{}", run.stdout);
+    let run = glint(dir.path(), &["materials", "--json"]);
+    let presets: serde_json::Value = serde_json::from_str(&run.stdout).expect("JSON");
+    let brass = presets.as_array().unwrap().iter().find(|p| p["name"] == "brass").expect("brass");
+    assert_eq!(brass["specular"], serde_json::json!([0.992157, 0.941176, 0.807843]));
+}
+
+#[test]
+fn a_camera_looking_away_is_diagnosed() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let scene = data("looking-away.toml");
+    let run = glint(dir.path(), &["render", scene.to_str().unwrap(), "-o", "away.png"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let warning = run.stderr.lines().find(|l| l.starts_with("glint: warning: ")).expect("a warning");
+    assert!(warning.contains("outside the view"), "{warning}");
+    assert!(
+        warning.contains("camera looking away?") && warning.contains("eye = (0, 0, 4), target = (0, 0, 8)"),
+        "{warning}"
+    );
+    // The picture is still written: all background.
+    let image = read_png(&dir.path().join("away.png"));
+    assert!(image.bytes.chunks_exact(4).all(|p| p == [0, 0, 0, 255]));
+}
+
+#[test]
+fn a_scene_without_lights_is_diagnosed() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // BASE without its light (lines 9-11).
+    let scene: Vec<&str> = BASE.iter().enumerate().filter(|(i, _)| !(8..=10).contains(i)).map(|(_, l)| *l).collect();
+    std::fs::write(dir.path().join("scene.toml"), scene.join("\n")).unwrap();
+    let run = glint(dir.path(), &["render", "scene.toml", "-o", "dark.png"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    assert!(
+        run.stderr.contains("glint: warning: the picture is black") && run.stderr.contains("no lights"),
+        "{}",
+        run.stderr
+    );
+}
+
+#[test]
+fn a_normal_render_has_no_warning() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let scene = data("sphere.toml");
+    let run = glint(dir.path(), &["render", scene.to_str().unwrap(), "-o", "x.png"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    assert_eq!(run.stderr.lines().count(), 1, "{}", run.stderr);
+    assert!(!run.stderr.contains("warning"));
+}
+
+#[test]
+fn help_teaches_every_flag() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let run = glint(dir.path(), &["render", "--help"]);
+    assert_eq!(run.status, Some(0));
+    for flag in
+        ["--out", "--width", "--height", "--interpolation", "--model", "--samples", "--output", "--threads", "--aov"]
+    {
+        assert!(run.stdout.contains(flag), "{flag} missing from help:\n{}", run.stdout);
+    }
+    assert!(run.stdout.contains("object_id") && run.stdout.contains("blinn-phong"));
+    let run = glint(dir.path(), &["bench", "--help"]);
+    assert!(run.stdout.contains("--frames") && run.stdout.contains("[default: 10]"), "{}", run.stdout);
+}
