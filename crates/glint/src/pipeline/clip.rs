@@ -62,8 +62,9 @@ fn plane_distance(v: Vec4, plane: usize) -> f32 {
 pub fn outcode(v: Vec4) -> u8 {
     let mut code = 0;
     for plane in 0..6 {
-        // `!(d >= 0)` so that NaN counts as outside.
-        if !(plane_distance(v, plane) >= 0.0) {
+        // NaN counts as outside.
+        let d = plane_distance(v, plane);
+        if d.is_nan() || d < 0.0 {
             code |= 1 << plane;
         }
     }
@@ -71,6 +72,9 @@ pub fn outcode(v: Vec4) -> u8 {
 }
 
 /// What clipping did to a triangle.
+// Returned by value on the stack; boxing the polygon would allocate once per
+// clipped triangle.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy)]
 pub enum ClipResult {
     /// All three corners inside: draw as is.

@@ -102,7 +102,7 @@ impl Viewport {
         let mut z = [0f32; 3];
         let mut inv_w = [0f32; 3];
         for (i, v) in corners.iter().enumerate() {
-            if !v.clip.is_finite() || !(v.clip.w > 0.0) {
+            if !v.clip.is_finite() || v.clip.w <= 0.0 {
                 return Err(Rejected::Degenerate);
             }
             let (sx, sy, sz, iw) = self.project(v);

@@ -225,16 +225,7 @@ fn positive_pow(x: f32, n: f32) -> f32 {
 /// The bracket of the equation for one light, scaled by `factor = att * spot`,
 /// added into `terms`.
 #[inline(always)]
-fn add_light(
-    terms: &mut Terms,
-    m: &Material,
-    model: Model,
-    n: Vec3,
-    v: Vec3,
-    l: Vec3,
-    color: &LightColor,
-    factor: f32,
-) {
+fn add_light(terms: &mut Terms, m: &Material, model: Model, [n, v]: [Vec3; 2], l: Vec3, color: &LightColor, factor: f32) {
     terms.ambient += factor * m.ambient * color.ambient;
     let n_dot_l = n.dot(l);
     // B_j: no diffuse or specular from a light below the surface.
@@ -257,13 +248,13 @@ fn add_light(
 pub fn shade_fragment(m: &Material, lights: &LightSet, model: Model, p: Vec3, n: Vec3, v: Vec3) -> Terms {
     let mut terms = Terms { emission: m.emission, ambient: m.ambient * lights.global_ambient, ..Terms::default() };
     for d in &lights.directional {
-        add_light(&mut terms, m, model, n, v, d.to_light, &d.color, 1.0);
+        add_light(&mut terms, m, model, [n, v], d.to_light, &d.color, 1.0);
     }
     for s in &lights.point {
         let to_light = s.position - p;
         let r = to_light.length();
         let l = if r > 0.0 { to_light / r } else { Vec3::ZERO };
-        add_light(&mut terms, m, model, n, v, l, &s.color, s.attenuation.at(r));
+        add_light(&mut terms, m, model, [n, v], l, &s.color, s.attenuation.at(r));
     }
     for s in &lights.spot {
         let to_light = s.position - p;
@@ -273,7 +264,7 @@ pub fn shade_fragment(m: &Material, lights: &LightSet, model: Model, p: Vec3, n:
         // Outside the cone the whole light is dropped, its ambient included.
         if spot_dot >= s.cos_cutoff {
             let spot = if s.exponent == 0.0 { 1.0 } else { positive_pow(spot_dot, s.exponent) };
-            add_light(&mut terms, m, model, n, v, l, &s.color, s.attenuation.at(r) * spot);
+            add_light(&mut terms, m, model, [n, v], l, &s.color, s.attenuation.at(r) * spot);
         }
     }
     terms
