@@ -5,8 +5,14 @@
 //! unit normal, every index is in range, every triangle has a material slot.
 //! The pipeline then never checks these per fragment.
 
+pub mod normals;
+pub mod obj;
+pub mod shapes;
+pub mod teapot;
+
 use glam::Vec3;
 
+use crate::error::{Error, Result};
 use crate::material::Material;
 
 /// A material as a mesh file names it (an MTL `newmtl`).
@@ -44,5 +50,115 @@ impl Mesh {
     pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
         let first = *self.positions.first()?;
         Some(self.positions.iter().fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p))))
+    }
+
+    /// Check the invariants the pipeline relies on: finite positions; one
+    /// finite, non-zero normal per vertex (the pipeline renormalizes, so
+    /// meshes built in code need not pass unit normals); every
+    /// triangle index in range; `triangle_materials` empty, or one entry per
+    /// triangle indexing `materials` (all 0 when `materials` is empty).
+    ///
+    /// The first violation is returned as an [`Error::Field`] on `mesh` whose
+    /// message names the vertex or triangle.
+    pub fn validate(&self) -> Result<()> {
+        let fail = |message: String| Err(Error::field("mesh", message));
+        let vertex_count = self.positions.len();
+        if self.normals.len() != vertex_count {
+            return fail(format!("{} normals for {} vertices", self.normals.len(), vertex_count));
+        }
+        if let Some((i, p)) = self.positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+            return fail(format!("vertex {i}: position {p} is not finite"));
+        }
+        if let Some((i, n)) = self.normals.iter().enumerate().find(|(_, n)| !n.is_finite()) {
+            return fail(format!("vertex {i}: normal {n} is not finite"));
+        }
+        if let Some((i, n)) = self.normals.iter().enumerate().find(|(_, n)| n.length_squared() < 1e-24) {
+            return fail(format!("vertex {i}: normal {n} has zero length"));
+        }
+        for (t, tri) in self.triangles.iter().enumerate() {
+            if let Some(&bad) = tri.iter().find(|&&i| i as usize >= vertex_count) {
+                return fail(format!("triangle {t}: vertex index {bad} out of range ({vertex_count} vertices)"));
+            }
+        }
+        if self.triangle_materials.is_empty() {
+            return Ok(());
+        }
+        if self.triangle_materials.len() != self.triangles.len() {
+            return fail(format!(
+                "{} material indices for {} triangles",
+                self.triangle_materials.len(),
+                self.triangles.len()
+            ));
+        }
+        let slots = self.materials.len().max(1);
+        if let Some((t, &m)) = self.triangle_materials.iter().enumerate().find(|(_, &m)| m as usize >= slots) {
+            return fail(format!("triangle {t}: material index {m} out of range ({} materials)", self.materials.len()));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn triangle() -> Mesh {
+        Mesh {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            normals: vec![Vec3::Z; 3],
+            triangles: vec![[0, 1, 2]],
+            ..Mesh::default()
+        }
+    }
+
+    fn message(mesh: &Mesh) -> String {
+        mesh.validate().unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_complete_mesh_is_valid() {
+        triangle().validate().unwrap();
+        let with_materials = Mesh {
+            triangle_materials: vec![1],
+            materials: vec![
+                NamedMaterial { name: "a".into(), material: Material::default() },
+                NamedMaterial { name: "b".into(), material: Material::default() },
+            ],
+            ..triangle()
+        };
+        with_materials.validate().unwrap();
+        // Without materials of its own, slot 0 (the object's material) is allowed.
+        Mesh { triangle_materials: vec![0], ..triangle() }.validate().unwrap();
+    }
+
+    #[test]
+    fn violations_name_the_vertex_or_triangle() {
+        let mut m = triangle();
+        m.triangles.push([0, 2, 3]);
+        assert_eq!(message(&m), "mesh: triangle 1: vertex index 3 out of range (3 vertices)");
+
+        let mut m = triangle();
+        m.positions[2].y = f32::NAN;
+        assert_eq!(message(&m), "mesh: vertex 2: position [0, NaN, 0] is not finite");
+
+        let mut m = triangle();
+        m.normals[1] = Vec3::new(0.0, 0.0, f32::INFINITY);
+        assert_eq!(message(&m), "mesh: vertex 1: normal [0, 0, inf] is not finite");
+
+        let mut m = triangle();
+        m.normals[0] = Vec3::new(0.0, 0.0, 0.5);
+        m.validate().unwrap();
+        m.normals[0] = Vec3::ZERO;
+        assert_eq!(message(&m), "mesh: vertex 0: normal [0, 0, 0] has zero length");
+
+        let mut m = triangle();
+        m.normals.pop();
+        assert_eq!(message(&m), "mesh: 2 normals for 3 vertices");
+
+        let m = Mesh { triangle_materials: vec![0, 0], ..triangle() };
+        assert_eq!(message(&m), "mesh: 2 material indices for 1 triangles");
+
+        let m = Mesh { triangle_materials: vec![1], ..triangle() };
+        assert_eq!(message(&m), "mesh: triangle 0: material index 1 out of range (0 materials)");
     }
 }

@@ -1,6 +1,9 @@
 //! Scenes: what to render. The in-memory [`Scene`] here; the TOML/JSON file
-//! format in [`file`].
+//! format in [`file`](mod@file).
 
+pub mod file;
+
+use std::path::Path;
 use std::sync::Arc;
 
 use glam::{Mat4, Vec3};
@@ -9,6 +12,8 @@ use crate::camera::Camera;
 use crate::light::Light;
 use crate::material::Material;
 use crate::mesh::Mesh;
+
+pub use file::{load, parse_json, parse_toml, DEMO_TOML, MAX_SHAPE_TRIANGLES};
 
 /// How the final colour is encoded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -155,4 +160,15 @@ impl Scene {
     pub fn triangle_count(&self) -> usize {
         self.objects.iter().map(|o| o.mesh.triangle_count()).sum()
     }
+}
+
+/// The built-in demo scene ([`DEMO_TOML`]): the brass teapot beside a red
+/// plastic sphere on a plane, a row of small spheres in other presets, lit by
+/// an ambient, a directional, a point and a spot light. Built-in shapes only,
+/// so it needs no files.
+pub fn demo() -> Scene {
+    // The text is part of the crate and a test parses it, so a failure here
+    // is a bug in glint, never a user's error.
+    parse_toml(DEMO_TOML, Path::new("demo.toml"), Path::new("."))
+        .unwrap_or_else(|err| panic!("the built-in demo scene does not parse: {err}"))
 }

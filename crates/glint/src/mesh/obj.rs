@@ -1,0 +1,871 @@
+//! Wavefront OBJ meshes with their MTL materials, through the `tobj` crate.
+//!
+//! Design rule: every problem is reported with its file and line. `tobj`
+//! reports errors without a line (and panics on a few malformed inputs, such
+//! as `Kd` with two numbers), so glint reads each file once itself first: it
+//! checks every statement it uses, in file order, and stops at the first bad
+//! one with an [`Error::Syntax`] naming it. Only text that passed is handed to
+//! `tobj`, which then assembles models and materials.
+//!
+//! What is read:
+//! - `v x y z [w]` (divided by `w`), `vn`, `f` with `v`, `v/vt`, `v//vn` or
+//!   `v/vt/vn` vertices and negative (relative) indices; polygons are split
+//!   into triangle fans (convex polygons come out right). Every index must
+//!   refer to an element defined before the face. All models (`o`, `g`) of a
+//!   file are merged into one [`Mesh`].
+//! - Normals: the file's `vn`, renormalized, when every face vertex has one;
+//!   if any face vertex lacks one, all normals are generated
+//!   ([`NormalWeighting::Angle`]), since mixing given and generated normals
+//!   across a surface shows seams. A zero-length `vn` is replaced by the
+//!   generated normal of that vertex. Vertices are shared by position (and
+//!   given normal), whatever their texture coordinates.
+//! - Materials: `mtllib` (several files on one line are allowed) and
+//!   `usemtl`; [`Mesh::materials`] lists the libraries' materials in file
+//!   order, and `triangle_materials` indexes it. Faces before the first
+//!   `usemtl` get an extra last material named `default` (OpenGL's default
+//!   material). A `usemtl` naming no material of the libraries loaded before
+//!   it is an error; without any `mtllib` the names are ignored and the mesh
+//!   has no materials (the scene's material applies).
+//! - MTL statements `Ka Kd Ks Ke` (`r g b`, or `r` alone for grey), `Ns`
+//!   (the shininess, used as given), `d` (opacity) or `Tr` (1 - opacity) and
+//!   `illum`: 0 is unlit, the colour is `Kd` (emission = `Kd`, no ambient,
+//!   diffuse or specular); 1 has no specular term; 2 and above, or no
+//!   `illum`, use every term. Absent values are OpenGL's defaults: `Ka` 0.2,
+//!   `Kd` 0.8, `Ks` 0, `Ke` 0, `Ns` 0, opacity 1.
+//!
+//! What is ignored: texture coordinates and texture maps (`vt`, `map_Kd`,
+//! `bump` and the like; textures are not supported yet), vertex colours,
+//! smoothing groups, polylines (`l`), points, free-form geometry and MTL
+//! statements not listed above (`Ni`, `Tf`, physically based extensions).
+//! Text that is not UTF-8 is read with replacement characters; a leading
+//! byte order mark is skipped.
+
+use std::cell::Cell;
+use std::collections::{HashMap, HashSet};
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+
+use super::normals::{vertex_normals, NormalWeighting};
+use super::{Mesh, NamedMaterial};
+use crate::error::{Error, Result};
+use crate::material::Material;
+
+/// Load an OBJ file and the MTL files it names (relative to the OBJ's
+/// folder) into one triangle mesh. See the module documentation for what is
+/// supported; every error names the file and, for a bad statement, its line.
+pub fn load(path: &Path) -> Result<Mesh> {
+    let text = read_text(path).map_err(|err| Error::io(path, &err))?;
+    let scanned = scan_obj(path, &text)?;
+
+    let options = tobj::LoadOptions { single_index: true, triangulate: true, ignore_points: true, ignore_lines: true };
+    let next_library = Cell::new(0usize);
+    let mut reader = scanned.tobj_text.as_bytes();
+    let loaded = tobj::load_obj_buf(&mut reader, &options, |_| {
+        // tobj asks once per `mtllib` statement, in file order; the scan has
+        // already read and checked each one.
+        let k = next_library.get();
+        next_library.set(k + 1);
+        let library = scanned.libraries.get(k).map(String::as_str).unwrap_or_default();
+        tobj::load_mtl_buf(&mut library.as_bytes())
+    });
+    let unexpected = |err: tobj::LoadError| Error::Field {
+        path: Some(path.to_path_buf()),
+        field: "obj".into(),
+        message: format!("tobj could not load the checked file: {err}"),
+    };
+    let (models, materials) = loaded.map_err(unexpected)?;
+    let materials = materials.map_err(unexpected)?;
+
+    let mesh = assemble(&models, &materials, scanned.faces).map_err(|err| err.in_file(path))?;
+    mesh.validate().map_err(|err| err.in_file(path))?;
+    Ok(mesh)
+}
+
+/// The file as text: invalid UTF-8 replaced, a byte order mark removed.
+fn read_text(path: &Path) -> std::io::Result<String> {
+    let bytes = std::fs::read(path)?;
+    let text = String::from_utf8_lossy(&bytes);
+    Ok(text.strip_prefix('\u{feff}').unwrap_or(&text).to_owned())
+}
+
+/// What the operating system said, briefly.
+fn io_reason(err: &std::io::Error) -> String {
+    match err.kind() {
+        std::io::ErrorKind::NotFound => "no such file".to_owned(),
+        _ => err.to_string(),
+    }
+}
+
+fn syntax(path: &Path, line: usize, message: String) -> Error {
+    Error::Syntax { path: path.to_path_buf(), line, message }
+}
+
+/// A statement as quoted in messages: at most 60 characters.
+fn quote(statement: &str) -> String {
+    match statement.char_indices().nth(57) {
+        Some((cut, _)) if statement.chars().count() > 60 => format!("{}...", &statement[..cut]),
+        _ => statement.to_owned(),
+    }
+}
+
+/// The text after a statement's keyword.
+fn argument<'a>(line: &'a str, keyword: &str) -> &'a str {
+    line[keyword.len()..].trim()
+}
+
+/// Parse a statement's numeric arguments.
+fn numbers<'a>(tokens: impl Iterator<Item = &'a str>) -> Result<Vec<f32>, String> {
+    tokens
+        .map(|t| {
+            t.parse::<f32>().map_err(|_| {
+                let hint = if t.starts_with('#') { " (comments must be on lines of their own)" } else { "" };
+                format!("`{t}` is not a number{hint}")
+            })
+        })
+        .collect()
+}
+
+/// The result of checking an OBJ file.
+struct Scanned {
+    /// The statements tobj is to read, one line per line of the file: `v`
+    /// (without vertex colours), `vn`, `f`, `o`, `g`, `mtllib` and `usemtl`.
+    tobj_text: String,
+    /// For each `mtllib` statement in order, its libraries' checked text.
+    libraries: Vec<String>,
+    /// Number of faces with at least three vertices.
+    faces: usize,
+}
+
+/// How many elements of each kind precede the current line.
+#[derive(Default)]
+struct Counts {
+    positions: usize,
+    texcoords: usize,
+    normals: usize,
+}
+
+/// Check every statement of an OBJ file that glint uses, reading and checking
+/// its material libraries as they are named.
+fn scan_obj(path: &Path, text: &str) -> Result<Scanned> {
+    let folder = path.parent().unwrap_or(Path::new(""));
+    let names_libraries = text.lines().any(|l| l.split_whitespace().next() == Some("mtllib"));
+    let mut counts = Counts::default();
+    let mut libraries = Vec::new();
+    let mut library_names: Vec<&str> = Vec::new();
+    let mut materials: HashSet<String> = HashSet::new();
+    let mut faces = 0;
+    let mut tobj_text = String::with_capacity(text.len());
+
+    for (index, raw) in text.lines().enumerate() {
+        let line_number = index + 1;
+        let line = raw.trim();
+        let fail = |message: String| Err(syntax(path, line_number, format!("{}: {message}", quote(line))));
+        let mut tokens = line.split_whitespace();
+        let keyword = tokens.next().unwrap_or_default();
+        let kept: String = match keyword {
+            "v" => {
+                let values = match numbers(tokens.clone()) {
+                    Ok(values) => values,
+                    Err(message) => return fail(message),
+                };
+                let mut xyz = match values.len() {
+                    3 | 4 | 6 => Vec3::new(values[0], values[1], values[2]),
+                    n => {
+                        return fail(format!(
+                            "a vertex needs 3 numbers (x y z), 4 (x y z w) or 6 (x y z r g b), found {n}"
+                        ))
+                    }
+                };
+                if values.len() == 4 {
+                    if values[3] == 0.0 {
+                        return fail("the weight w is 0".into());
+                    }
+                    xyz /= values[3];
+                }
+                if !xyz.is_finite() {
+                    return fail(format!("position {xyz} is not finite"));
+                }
+                counts.positions += 1;
+                // Vertex colours are not used; tobj need not see them.
+                tokens.take(if values.len() == 4 { 4 } else { 3 }).fold("v".to_owned(), |s, t| s + " " + t)
+            }
+            "vt" => {
+                match numbers(tokens) {
+                    Ok(values) if (1..=3).contains(&values.len()) => {}
+                    Ok(values) => {
+                        return fail(format!("a texture coordinate needs 1 to 3 numbers, found {}", values.len()))
+                    }
+                    Err(message) => return fail(message),
+                }
+                counts.texcoords += 1;
+                String::new()
+            }
+            "vn" => {
+                let values = match numbers(tokens) {
+                    Ok(values) => values,
+                    Err(message) => return fail(message),
+                };
+                if values.len() != 3 {
+                    return fail(format!("a normal needs 3 numbers (x y z), found {}", values.len()));
+                }
+                if !values.iter().all(|v| v.is_finite()) {
+                    return fail("the normal is not finite".into());
+                }
+                counts.normals += 1;
+                line.to_owned()
+            }
+            "f" => {
+                let corners: Vec<&str> = tokens.collect();
+                if corners.len() < 3 {
+                    return fail(format!("a face needs at least 3 vertices, found {}", corners.len()));
+                }
+                for corner in &corners {
+                    if let Err(message) = check_face_vertex(corner, &counts) {
+                        return fail(message);
+                    }
+                }
+                faces += 1;
+                line.to_owned()
+            }
+            "o" | "g" => format!("{keyword} {}", argument(line, keyword)),
+            "mtllib" => {
+                let spec = argument(line, keyword);
+                if spec.is_empty() {
+                    return fail("no file name".into());
+                }
+                let mut combined = String::new();
+                for file in library_files(folder, spec) {
+                    let text = match read_text(&file) {
+                        Ok(text) => text,
+                        Err(err) => {
+                            return fail(format!(
+                                "cannot read material library {}: {}",
+                                file.display(),
+                                io_reason(&err)
+                            ))
+                        }
+                    };
+                    combined += &scan_mtl(&file, &text, &mut materials)?;
+                    combined.push('\n');
+                }
+                libraries.push(combined);
+                library_names.push(spec);
+                format!("mtllib {spec}")
+            }
+            "usemtl" => {
+                let name = argument(line, keyword);
+                if name.is_empty() {
+                    return fail("no material name".into());
+                }
+                if names_libraries && !materials.contains(name) {
+                    let loaded = if library_names.is_empty() {
+                        "no material library is named before this line".to_owned()
+                    } else {
+                        format!("it is not in {}", library_names.join(", "))
+                    };
+                    return fail(format!("unknown material `{name}`: {loaded}"));
+                }
+                format!("usemtl {name}")
+            }
+            _ => String::new(),
+        };
+        tobj_text += &kept;
+        tobj_text.push('\n');
+    }
+    Ok(Scanned { tobj_text, libraries, faces })
+}
+
+/// The files an `mtllib` argument names: the whole argument if such a file
+/// exists (names may contain spaces), else its whitespace-separated words.
+fn library_files(folder: &Path, spec: &str) -> Vec<PathBuf> {
+    let whole = folder.join(spec);
+    if whole.is_file() || !spec.contains(char::is_whitespace) {
+        vec![whole]
+    } else {
+        spec.split_whitespace().map(|name| folder.join(name)).collect()
+    }
+}
+
+/// Check one `f` vertex (`v`, `v/vt`, `v//vn` or `v/vt/vn`) against the
+/// elements defined so far; the error is the message without the statement.
+fn check_face_vertex(corner: &str, counts: &Counts) -> Result<(), String> {
+    let parts: Vec<&str> = corner.split('/').collect();
+    if parts.len() > 3 {
+        return Err(format!("`{corner}`: a face vertex is v, v/vt, v//vn or v/vt/vn"));
+    }
+    if parts[0].is_empty() {
+        return Err(format!("`{corner}`: no vertex index"));
+    }
+    let kinds = [("vertex", counts.positions), ("texture coordinate", counts.texcoords), ("normal", counts.normals)];
+    for (part, (kind, defined)) in parts.iter().zip(kinds) {
+        if part.is_empty() {
+            continue;
+        }
+        let index: i64 = part.parse().map_err(|_| format!("`{part}` is not a {kind} index"))?;
+        if index == 0 {
+            return Err(format!("{kind} index 0 is invalid (OBJ indices start at 1)"));
+        }
+        if index.unsigned_abs() > defined as u64 {
+            return Err(format!("{kind} index {index} out of range ({defined} defined before this line)"));
+        }
+    }
+    Ok(())
+}
+
+/// Check every statement of an MTL file that glint uses; returns the text
+/// for tobj (the used statements, normalized) and adds the material names to
+/// `names`.
+fn scan_mtl(path: &Path, text: &str, names: &mut HashSet<String>) -> Result<String> {
+    let mut kept_text = String::with_capacity(text.len());
+    for (index, raw) in text.lines().enumerate() {
+        let line = raw.trim();
+        let fail = |message: String| Err(syntax(path, index + 1, format!("{}: {message}", quote(line))));
+        let mut tokens = line.split_whitespace();
+        let keyword = tokens.next().unwrap_or_default();
+        let single = |tokens: std::str::SplitWhitespace| match numbers(tokens) {
+            Ok(values) if values.len() == 1 && values[0].is_finite() => Ok(values[0]),
+            Ok(values) if values.len() == 1 => Err("the value is not finite".to_owned()),
+            Ok(values) => Err(format!("needs one number, found {}", values.len())),
+            Err(message) => Err(message),
+        };
+        let kept = match keyword {
+            "newmtl" => {
+                let name = argument(line, keyword);
+                if name.is_empty() {
+                    return fail("no material name".into());
+                }
+                names.insert(name.to_owned());
+                format!("newmtl {name}")
+            }
+            "Ka" | "Kd" | "Ks" | "Ke" => {
+                if let Some(form @ ("spectral" | "xyz")) = tokens.clone().next() {
+                    return fail(format!("the `{form}` form is not supported; give r g b"));
+                }
+                let values = match numbers(tokens) {
+                    Ok(values) => values,
+                    Err(message) => return fail(message),
+                };
+                let rgb = match values[..] {
+                    [grey] => [grey; 3],
+                    [r, g, b] => [r, g, b],
+                    _ => return fail(format!("a colour needs 3 numbers (r g b) or 1 (grey), found {}", values.len())),
+                };
+                if !rgb.iter().all(|c| c.is_finite() && *c >= 0.0) {
+                    return fail("colour components must be finite and >= 0".into());
+                }
+                format!("{keyword} {} {} {}", rgb[0], rgb[1], rgb[2])
+            }
+            "Ns" => match single(tokens) {
+                Ok(ns) if ns >= 0.0 => format!("Ns {ns}"),
+                Ok(_) => return fail("the shininess must be >= 0".into()),
+                Err(message) => return fail(message),
+            },
+            "d" | "Tr" => {
+                if tokens.clone().next() == Some("-halo") {
+                    return fail("`-halo` is not supported".into());
+                }
+                match single(tokens) {
+                    Ok(value) if (0.0..=1.0).contains(&value) => format!("{keyword} {value}"),
+                    Ok(_) => return fail("must be between 0 and 1".into()),
+                    Err(message) => return fail(message),
+                }
+            }
+            "illum" => match tokens.clone().next().map(str::parse::<u8>) {
+                Some(Ok(model)) if model <= 10 && tokens.clone().count() == 1 => format!("illum {model}"),
+                _ => return fail("the illumination model must be one integer from 0 to 10".into()),
+            },
+            _ => String::new(),
+        };
+        kept_text += &kept;
+        kept_text.push('\n');
+    }
+    Ok(kept_text)
+}
+
+/// Map an MTL material to glint's coefficients (see the module
+/// documentation for the rules).
+fn to_material(mtl: &tobj::Material) -> Material {
+    let rgb = |value: Option<[f32; 3]>, absent: f32| value.map(Vec3::from_array).unwrap_or(Vec3::splat(absent));
+    let emission = rgb(mtl.emissive, 0.0);
+    let ambient = rgb(mtl.ambient, 0.2);
+    let diffuse = rgb(mtl.diffuse, 0.8);
+    let specular = rgb(mtl.specular, 0.0);
+    let shininess = mtl.shininess.unwrap_or(0.0);
+    let transparency = mtl.unknown_param.get("Tr").and_then(|tr| tr.parse::<f32>().ok());
+    let opacity = mtl.dissolve.or(transparency.map(|tr| 1.0 - tr)).unwrap_or(1.0);
+    match mtl.illumination_model.unwrap_or(2) {
+        0 => Material {
+            emission: diffuse,
+            ambient: Vec3::ZERO,
+            diffuse: Vec3::ZERO,
+            specular: Vec3::ZERO,
+            shininess,
+            opacity,
+        },
+        1 => Material { emission, ambient, diffuse, specular: Vec3::ZERO, shininess, opacity },
+        _ => Material { emission, ambient, diffuse, specular, shininess, opacity },
+    }
+}
+
+/// Bit pattern of a vector for exact-equality keys, with -0 taken as +0.
+fn bits(v: Vec3) -> [u32; 3] {
+    (v + Vec3::ZERO).to_array().map(f32::to_bits)
+}
+
+/// Merge tobj's models into one mesh. `faces` is the number of faces the
+/// scan saw, for the message when no triangle is left.
+fn assemble(models: &[tobj::Model], materials: &[tobj::Material], faces: usize) -> Result<Mesh> {
+    let used: Vec<&tobj::Mesh> = models.iter().map(|m| &m.mesh).filter(|m| !m.indices.is_empty()).collect();
+    let given_normals = !used.is_empty() && used.iter().all(|m| m.normals.len() == m.positions.len());
+
+    // Share vertices by position (and given normal) across models; tobj
+    // splits them by texture coordinate and by model.
+    let mut shared: HashMap<([u32; 3], [u32; 3]), u32> = HashMap::new();
+    let mut positions = Vec::new();
+    let mut file_normals = Vec::new();
+    let mut triangles = Vec::new();
+    let mut slots: Vec<Option<usize>> = Vec::new();
+    for mesh in &used {
+        let vertex = |i: usize| Vec3::new(mesh.positions[3 * i], mesh.positions[3 * i + 1], mesh.positions[3 * i + 2]);
+        let normal = |i: usize| Vec3::new(mesh.normals[3 * i], mesh.normals[3 * i + 1], mesh.normals[3 * i + 2]);
+        let local: Vec<u32> = (0..mesh.positions.len() / 3)
+            .map(|i| {
+                let (p, n) = (vertex(i), if given_normals { normal(i) } else { Vec3::ZERO });
+                *shared.entry((bits(p), bits(n))).or_insert_with(|| {
+                    positions.push(p);
+                    file_normals.push(n.normalize_or_zero());
+                    positions.len() as u32 - 1
+                })
+            })
+            .collect();
+        for corners in mesh.indices.chunks_exact(3) {
+            let [a, b, c] = [0, 1, 2].map(|k| local[corners[k] as usize]);
+            if a != b && b != c && c != a {
+                triangles.push([a, b, c]);
+                slots.push(mesh.material_id);
+            }
+        }
+    }
+    if triangles.is_empty() {
+        let why = if faces == 0 { "the file has no faces" } else { "every face is degenerate" };
+        return Err(Error::field("mesh", format!("no triangles ({why})")));
+    }
+
+    let needs_generated = !given_normals || file_normals.contains(&Vec3::ZERO);
+    let generated =
+        if needs_generated { vertex_normals(&positions, &triangles, NormalWeighting::Angle) } else { Vec::new() };
+    let normals = if given_normals {
+        file_normals.iter().enumerate().map(|(i, &n)| if n == Vec3::ZERO { generated[i] } else { n }).collect()
+    } else {
+        generated
+    };
+
+    let mut named: Vec<NamedMaterial> =
+        materials.iter().map(|m| NamedMaterial { name: m.name.clone(), material: to_material(m) }).collect();
+    let triangle_materials = if named.is_empty() {
+        Vec::new()
+    } else {
+        let default_slot = named.len() as u32;
+        if slots.iter().any(Option::is_none) {
+            named.push(NamedMaterial { name: "default".into(), material: Material::default() });
+        }
+        slots.iter().map(|slot| slot.map_or(default_slot, |s| s as u32)).collect()
+    };
+
+    Ok(Mesh { positions, normals, triangles, triangle_materials, materials: named })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn data(name: &str) -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/obj").join(name)
+    }
+
+    /// A temporary OBJ file (and `<name>.mtl` beside it when given) in a
+    /// folder of its own, removed with the folder when dropped.
+    struct Temporary {
+        folder: PathBuf,
+        obj: PathBuf,
+    }
+
+    impl Temporary {
+        fn new(name: &str, text: &str, mtl: Option<&str>) -> Self {
+            let folder = std::env::temp_dir().join(format!("glint-obj-test-{}-{name}", std::process::id()));
+            std::fs::create_dir_all(&folder).unwrap();
+            if let Some(mtl) = mtl {
+                std::fs::write(folder.join(format!("{name}.mtl")), mtl).unwrap();
+            }
+            let obj = folder.join(format!("{name}.obj"));
+            std::fs::write(&obj, text).unwrap();
+            Temporary { folder, obj }
+        }
+
+        fn path(&self) -> &Path {
+            &self.obj
+        }
+    }
+
+    impl Drop for Temporary {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_dir_all(&self.folder);
+        }
+    }
+
+    /// The line and message of a syntax error in `file`.
+    fn syntax_error(result: Result<Mesh>, file: &Path) -> (usize, String) {
+        match result {
+            Err(Error::Syntax { path, line, message }) => {
+                assert_eq!(path, file);
+                (line, message)
+            }
+            other => panic!("expected a syntax error in {}, got {other:?}", file.display()),
+        }
+    }
+
+    fn assert_close(a: Vec3, b: Vec3) {
+        assert!((a - b).length() < 1e-6, "{a} != {b}");
+    }
+
+    #[test]
+    fn quad_with_materials_from_mtl() {
+        let mesh = load(&data("quad_materials.obj")).unwrap();
+        assert_eq!(mesh.positions, vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y]);
+        // `vn 0 0 2`, renormalized.
+        assert_eq!(mesh.normals, vec![Vec3::Z; 4]);
+        assert_eq!(mesh.triangles, vec![[0, 1, 2], [0, 2, 3]]);
+
+        // MTL order, not order of use.
+        let names: Vec<&str> = mesh.materials.iter().map(|m| m.name.as_str()).collect();
+        assert_eq!(names, ["glow", "matte", "shiny", "clear"]);
+        assert_eq!(mesh.triangle_materials, vec![1, 0]);
+
+        let m = |i: usize| mesh.materials[i].material;
+        // illum 0: unlit, colour Kd (Ka is ignored).
+        assert_eq!(
+            m(0),
+            Material {
+                emission: Vec3::new(1.0, 0.5, 0.25),
+                ambient: Vec3::ZERO,
+                diffuse: Vec3::ZERO,
+                specular: Vec3::ZERO,
+                shininess: 0.0,
+                opacity: 1.0
+            }
+        );
+        // illum 1: Ks dropped; Ka absent, so OpenGL's 0.2.
+        assert_eq!(
+            m(1),
+            Material {
+                emission: Vec3::ZERO,
+                ambient: Vec3::splat(0.2),
+                diffuse: Vec3::new(0.4, 0.5, 0.6),
+                specular: Vec3::ZERO,
+                shininess: 10.0,
+                opacity: 1.0
+            }
+        );
+        // illum 2: everything; `Kd 0.5` is grey.
+        assert_eq!(
+            m(2),
+            Material {
+                emission: Vec3::new(0.05, 0.0, 0.0),
+                ambient: Vec3::new(0.1, 0.2, 0.3),
+                diffuse: Vec3::splat(0.5),
+                specular: Vec3::splat(0.8),
+                shininess: 96.0,
+                opacity: 0.75
+            }
+        );
+        // No illum, only `Tr 0.25`: full model, OpenGL defaults, opacity 0.75.
+        assert_eq!(m(3), Material { opacity: 0.75, ..Material::default() });
+    }
+
+    #[test]
+    fn missing_normals_are_generated_angle_weighted() {
+        // A tetrahedron O, X, Y, Z with texture coordinates that differ per
+        // face: the vertices are still shared (4, not 12).
+        let mesh = load(&data("tetra_no_normals.obj")).unwrap();
+        assert_eq!(mesh.positions.len(), 4);
+        assert_eq!(mesh.triangle_count(), 4);
+        let at = |p: Vec3| mesh.positions.iter().position(|&q| q == p).unwrap();
+        assert!(mesh.triangle_materials.is_empty() && mesh.materials.is_empty());
+        // At O three right angles, normals -Z, -Y, -X.
+        assert_close(mesh.normals[at(Vec3::ZERO)], Vec3::splat(-1.0) / 3.0f32.sqrt());
+        // At X: 45 degrees of the -Z and of the -Y face, 60 of the slanted one.
+        let (q, t) = (std::f64::consts::FRAC_PI_4, std::f64::consts::FRAC_PI_3 / 3.0f64.sqrt());
+        let sum = [t, t - q, t - q];
+        let len = (sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]).sqrt();
+        let expected = Vec3::new((sum[0] / len) as f32, (sum[1] / len) as f32, (sum[2] / len) as f32);
+        assert_close(mesh.normals[at(Vec3::X)], expected);
+        // Outward everywhere.
+        let centre = Vec3::splat(0.25);
+        for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
+            assert!((*p - centre).dot(*n) > 0.0);
+        }
+    }
+
+    #[test]
+    fn negative_indices_count_back_from_the_face() {
+        let mesh = load(&data("negative_indices.obj")).unwrap();
+        let corners: Vec<[Vec3; 3]> = mesh.triangles.iter().map(|t| t.map(|i| mesh.positions[i as usize])).collect();
+        let (o, x, xy, y) = (Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y);
+        let (oz, xz, yz) = (Vec3::Z, Vec3::new(1.0, 0.0, 1.0), Vec3::new(0.0, 1.0, 1.0));
+        // The quad `f -4 -3 -2 -1` as a fan, then `f -3 -2 -1` after three more `v`.
+        assert_eq!(corners, vec![[o, x, xy], [o, xy, y], [oz, xz, yz]]);
+    }
+
+    #[test]
+    fn mixed_normals_are_all_generated() {
+        // One face gives `vn 1 0 0`, the other none: all generated, +Z.
+        let mesh = load(&data("mixed_normals.obj")).unwrap();
+        assert_eq!(mesh.normals, vec![Vec3::Z; 4]);
+    }
+
+    #[test]
+    fn bad_number_names_its_line() {
+        let file = data("bad_number.obj");
+        let (line, message) = syntax_error(load(&file), &file);
+        assert_eq!(line, 3);
+        assert_eq!(message, "v 1.0 abc 0: `abc` is not a number");
+    }
+
+    #[test]
+    fn index_out_of_range_names_its_line() {
+        let file = data("index_out_of_range.obj");
+        let (line, message) = syntax_error(load(&file), &file);
+        assert_eq!(line, 6);
+        assert_eq!(message, "f 1 2 99: vertex index 99 out of range (3 defined before this line)");
+    }
+
+    #[test]
+    fn missing_mtl_names_the_obj_line_and_the_library() {
+        let file = data("missing_mtl.obj");
+        let (line, message) = syntax_error(load(&file), &file);
+        assert_eq!(line, 2);
+        let missing = data("does_not_exist.mtl");
+        assert_eq!(
+            message,
+            format!("mtllib does_not_exist.mtl: cannot read material library {}: no such file", missing.display())
+        );
+    }
+
+    #[test]
+    fn nan_vertex_names_its_line() {
+        let file = data("nan_vertex.obj");
+        let (line, message) = syntax_error(load(&file), &file);
+        assert_eq!(line, 4);
+        assert!(message.starts_with("v nan 0 0: position"), "{message}");
+    }
+
+    #[test]
+    fn empty_file_has_no_triangles() {
+        let file = data("empty.obj");
+        match load(&file) {
+            Err(err @ Error::Field { .. }) => {
+                assert_eq!(err.to_string(), format!("{}: mesh: no triangles (the file has no faces)", file.display()))
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn bad_mtl_value_names_the_mtl_line() {
+        let file = data("bad_mtl.obj");
+        let mtl = data("bad_mtl.mtl");
+        let (line, message) = syntax_error(load(&file), &mtl);
+        assert_eq!(line, 3);
+        assert_eq!(message, "Kd 0.5 x 0.2: `x` is not a number");
+    }
+
+    #[test]
+    fn missing_obj_is_an_io_error() {
+        let file = data("no_such_file.obj");
+        match load(&file) {
+            Err(Error::Io { path, message }) => assert_eq!((path, message.as_str()), (file, "no such file")),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn malformed_statements_name_their_lines() {
+        // (OBJ text, MTL text, line, message)
+        let cases: &[(&str, Option<&str>, usize, &str)] = &[
+            (
+                "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n",
+                None,
+                4,
+                "f -1 -2 -4: vertex index -4 out of range (3 defined before this line)",
+            ),
+            (
+                "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n",
+                None,
+                4,
+                "f 0 1 2: vertex index 0 is invalid (OBJ indices start at 1)",
+            ),
+            ("v 0 0 0\nv 1 0 0\nf 1 2\n", None, 3, "f 1 2: a face needs at least 3 vertices, found 2"),
+            (
+                "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//2 3//1\n",
+                None,
+                5,
+                "f 1//1 2//2 3//1: normal index 2 out of range (1 defined before this line)",
+            ),
+            (
+                "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1 2/1 3/1\n",
+                None,
+                4,
+                "f 1/1 2/1 3/1: texture coordinate index 1 out of range (0 defined before this line)",
+            ),
+            ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/a 2 3\n", None, 4, "f 1/a 2 3: `a` is not a texture coordinate index"),
+            (
+                "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1/1/1 2 3\n",
+                None,
+                4,
+                "f 1/1/1/1 2 3: `1/1/1/1`: a face vertex is v, v/vt, v//vn or v/vt/vn",
+            ),
+            (
+                "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 3 2 4\nv 1 1 0\n",
+                None,
+                4,
+                "f 3 2 4: vertex index 4 out of range (3 defined before this line)",
+            ),
+            (
+                "v 0 0 0 # origin\n",
+                None,
+                1,
+                "v 0 0 0 # origin: `#` is not a number (comments must be on lines of their own)",
+            ),
+            ("v 0 0\n", None, 1, "v 0 0: a vertex needs 3 numbers (x y z), 4 (x y z w) or 6 (x y z r g b), found 2"),
+            ("v 1 1 1 0\n", None, 1, "v 1 1 1 0: the weight w is 0"),
+            ("v 1e39 0 0\n", None, 1, "v 1e39 0 0: position [inf, 0, 0] is not finite"),
+            ("vn 0 nan 1\n", None, 1, "vn 0 nan 1: the normal is not finite"),
+            ("mtllib\n", None, 1, "mtllib: no file name"),
+            ("usemtl\n", None, 1, "usemtl: no material name"),
+        ];
+        for (k, (obj, mtl, line, message)) in cases.iter().enumerate() {
+            let file = Temporary::new(&format!("malformed{k}"), obj, *mtl);
+            assert_eq!(syntax_error(load(file.path()), file.path()), (*line, message.to_string()), "case {k}");
+        }
+    }
+
+    #[test]
+    fn malformed_materials_name_their_lines() {
+        let obj = "mtllib lib.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n";
+        let cases: &[(&str, usize, &str)] = &[
+            // tobj itself would panic on a two-number colour.
+            ("newmtl a\nKd 0.5 0.5\n", 2, "Kd 0.5 0.5: a colour needs 3 numbers (r g b) or 1 (grey), found 2"),
+            ("newmtl a\nKs -1 0 0\n", 2, "Ks -1 0 0: colour components must be finite and >= 0"),
+            (
+                "newmtl a\nKa spectral file.rfl\n",
+                2,
+                "Ka spectral file.rfl: the `spectral` form is not supported; give r g b",
+            ),
+            ("newmtl a\n\nNs -3\n", 3, "Ns -3: the shininess must be >= 0"),
+            ("newmtl a\nd 1.5\n", 2, "d 1.5: must be between 0 and 1"),
+            ("newmtl a\nTr\n", 2, "Tr: needs one number, found 0"),
+            ("newmtl a\nillum 2.5\n", 2, "illum 2.5: the illumination model must be one integer from 0 to 10"),
+            ("newmtl a\nillum 11\n", 2, "illum 11: the illumination model must be one integer from 0 to 10"),
+            ("newmtl\n", 1, "newmtl: no material name"),
+        ];
+        for (k, (mtl, line, message)) in cases.iter().enumerate() {
+            let file =
+                Temporary::new(&format!("badmtl{k}"), &obj.replace("lib.mtl", &format!("badmtl{k}.mtl")), Some(mtl));
+            let library = file.path().with_extension("mtl");
+            assert_eq!(syntax_error(load(file.path()), &library), (*line, message.to_string()), "case {k}");
+        }
+    }
+
+    #[test]
+    fn unknown_material_is_an_error_only_with_a_library() {
+        let faces = "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl wood\nf 1 2 3\n";
+        let with =
+            Temporary::new("unknown_material", &format!("mtllib unknown_material.mtl\n{faces}"), Some("newmtl a\n"));
+        let (line, message) = syntax_error(load(with.path()), with.path());
+        assert_eq!(line, 5);
+        assert_eq!(message, "usemtl wood: unknown material `wood`: it is not in unknown_material.mtl");
+
+        // Named before the library that defines it: tobj would not find it either.
+        let early = Temporary::new(
+            "used_early",
+            "usemtl a\nmtllib used_early.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+            Some("newmtl a\n"),
+        );
+        let (line, message) = syntax_error(load(early.path()), early.path());
+        assert_eq!(line, 1);
+        assert_eq!(message, "usemtl a: unknown material `a`: no material library is named before this line");
+
+        // No library at all: the name is ignored, the scene's material applies.
+        let mesh = load(Temporary::new("no_library", faces, None).path()).unwrap();
+        assert!(mesh.materials.is_empty() && mesh.triangle_materials.is_empty());
+    }
+
+    #[test]
+    fn faces_before_usemtl_get_the_default_material() {
+        let obj = "mtllib pre.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nusemtl red\nf 2 4 3\n";
+        let mesh = load(Temporary::new("pre", obj, Some("newmtl red\nKd 1 0 0\n")).path()).unwrap();
+        let names: Vec<&str> = mesh.materials.iter().map(|m| m.name.as_str()).collect();
+        assert_eq!(names, ["red", "default"]);
+        assert_eq!(mesh.materials[1].material, Material::default());
+        assert_eq!(mesh.triangle_materials, vec![1, 0]);
+    }
+
+    #[test]
+    fn several_libraries_on_one_line_keep_their_order() {
+        let obj = "mtllib first lib.mtl\nmtllib second.mtl third.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n\
+                   usemtl four\nf 1 2 3\nusemtl one\nf 1 2 3\n";
+        let file = Temporary::new("libs", obj, None);
+        let folder = file.path().parent().unwrap();
+        let libraries = [
+            ("first lib.mtl", "newmtl one\n"),
+            ("second.mtl", "newmtl two\nnewmtl three\n"),
+            ("third.mtl", "newmtl four\n"),
+        ];
+        for (name, text) in libraries {
+            std::fs::write(folder.join(name), text).unwrap();
+        }
+        let mesh = load(file.path()).unwrap();
+        let names: Vec<&str> = mesh.materials.iter().map(|m| m.name.as_str()).collect();
+        assert_eq!(names, ["one", "two", "three", "four"]);
+        assert_eq!(mesh.triangle_materials, vec![3, 0]);
+    }
+
+    #[test]
+    fn ignored_statements_do_not_disturb() {
+        // A byte order mark, CRLF line ends, vertex colours, a weight, a
+        // polyline of three points (tobj alone would make it a triangle),
+        // smoothing groups, free-form and texture statements, a polygon.
+        let obj = "\u{feff}# test\r\nv 0 0 0 1 0 0\r\nv 2 0 0 2\r\nv 1 1 0\r\nv 0 1 0 0.5 0.5 0.5\r\n\
+                   vt 0.5\r\nvp 0.1 0.2\r\ns 1\r\nl 1 2 3\r\ng part one\r\nf 1/1 2/1 3/1 4/1\r\ns off\r\n";
+        let mesh = load(Temporary::new("ignored", obj, None).path()).unwrap();
+        assert_eq!(mesh.positions, vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y]);
+        assert_eq!(mesh.triangles, vec![[0, 1, 2], [0, 2, 3]]);
+        assert_eq!(mesh.normals, vec![Vec3::Z; 4]);
+    }
+
+    #[test]
+    fn zero_length_normal_falls_back_to_the_generated_one() {
+        let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 0\nvn 0 0 3\nf 1//1 2//2 3//2\n";
+        let mesh = load(Temporary::new("zero_normal", obj, None).path()).unwrap();
+        assert_eq!(mesh.normals, vec![Vec3::Z; 3]);
+    }
+
+    #[test]
+    fn degenerate_faces_only() {
+        let file = Temporary::new("degenerate", "v 0 0 0\nv 1 0 0\nf 1 1 2\n", None);
+        let err = load(file.path()).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            format!("{}: mesh: no triangles (every face is degenerate)", file.path().display())
+        );
+    }
+
+    #[test]
+    fn long_statements_are_shortened_in_messages() {
+        let long = format!("v 1 2 {}x", "3".repeat(80));
+        let file = Temporary::new("long", &long, None);
+        let (_, message) = syntax_error(load(file.path()), file.path());
+        assert!(message.starts_with(&format!("{}...: `", &long[..57])), "{message}");
+    }
+}
