@@ -106,8 +106,7 @@ mod tests {
             positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
             normals: vec![Vec3::Z; 3],
             triangles: vec![[0, 1, 2]],
-            triangle_materials: Vec::new(),
-            materials: Vec::new(),
+            ..Mesh::default()
         };
         let mut scene = Scene::default();
         scene.objects.push(Object::new("tri", Arc::new(mesh), Material::default(), Mat4::IDENTITY));

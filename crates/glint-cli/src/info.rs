@@ -317,8 +317,8 @@ mod tests {
             positions: vec![Vec3::ZERO, Vec3::ONE, Vec3::new(0.5, 0.2, 0.9)],
             normals: vec![Vec3::Z; 3],
             triangles: vec![[0, 1, 2]],
-            triangle_materials: Vec::new(),
             materials: vec![NamedMaterial { name: "shiny".to_string(), material: Material::default() }],
+            ..Mesh::default()
         }
     }
 

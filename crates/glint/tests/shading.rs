@@ -193,3 +193,32 @@ fn supersampling_box_filters_partial_coverage() {
     assert_eq!(f.pixel(15, 10), [0.0, 0.0, 1.0, 1.0]);
     assert_eq!(f.aov(Aov::Alpha).unwrap().data[10 * 32 + 16], 0.5);
 }
+
+#[test]
+fn vertex_colours_replace_ambient_and_diffuse() {
+    // Colour material: k_a = k_d = the vertex colour. Under an ambient light
+    // of 0.5 and a head-on directional light of 1, the colour is
+    // c * 0.5 + c * 1 * (N.L = 1) = 1.5 c in every interpolation mode.
+    let c = Vec3::new(0.2, 0.4, 0.6);
+    let mut mesh = quad();
+    mesh.colors = vec![c; 4];
+    let lights = vec![Light::Ambient { color: Vec3::splat(0.5) }, headlight()];
+    for interpolation in [Interpolation::Flat, Interpolation::Gouraud, Interpolation::Phong] {
+        let mut s = scene(Material::default(), lights.clone(), 2.0);
+        s.shading.interpolation = interpolation;
+        s.objects[0].mesh = Arc::new(mesh.clone());
+        let f = render(&s, &RenderOptions::default()).unwrap();
+        let [r, g, b, _] = f.pixel(7, 20);
+        let expected = c * 1.5;
+        assert!((Vec3::new(r, g, b) - expected).abs().max_element() < 1e-6, "{interpolation:?}: {r} {g} {b}");
+    }
+    // An object without colours beside it keeps its material.
+    let mut s = scene(Material::default(), lights, 2.0);
+    s.objects[0].mesh = Arc::new(mesh);
+    s.objects[0].world_from_object = Mat4::from_translation(Vec3::new(-1.0, 0.0, 0.0));
+    s.objects.push(Object::new("plain", Arc::new(quad()), Material::default(), Mat4::from_translation(Vec3::X)));
+    let f = render(&s, &RenderOptions::default()).unwrap();
+    assert!((f.pixel(4, 16)[1] - 0.6).abs() < 1e-6);
+    // Default material: 0.2 * 0.5 + 0.8 * 1.
+    assert!((f.pixel(28, 16)[1] - 0.9).abs() < 1e-6);
+}

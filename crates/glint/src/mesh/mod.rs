@@ -31,6 +31,10 @@ pub struct Mesh {
     pub positions: Vec<Vec3>,
     /// One unit normal per vertex (same length as `positions`).
     pub normals: Vec<Vec3>,
+    /// Per-vertex linear RGB colours, or empty. Where present they replace
+    /// the material's ambient and diffuse coefficients (OpenGL's
+    /// `glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE)`).
+    pub colors: Vec<Vec3>,
     /// Triangles, counter-clockwise when seen from the front.
     pub triangles: Vec<[u32; 3]>,
     /// Per-triangle index into `materials`; empty when the mesh has no
@@ -74,6 +78,12 @@ impl Mesh {
         }
         if let Some((i, n)) = self.normals.iter().enumerate().find(|(_, n)| n.length_squared() < 1e-24) {
             return fail(format!("vertex {i}: normal {n} has zero length"));
+        }
+        if !self.colors.is_empty() && self.colors.len() != vertex_count {
+            return fail(format!("{} colors for {} vertices", self.colors.len(), vertex_count));
+        }
+        if let Some((i, c)) = self.colors.iter().enumerate().find(|(_, c)| !c.is_finite()) {
+            return fail(format!("vertex {i}: color {c} is not finite"));
         }
         for (t, tri) in self.triangles.iter().enumerate() {
             if let Some(&bad) = tri.iter().find(|&&i| i as usize >= vertex_count) {
@@ -150,6 +160,12 @@ mod tests {
         m.validate().unwrap();
         m.normals[0] = Vec3::ZERO;
         assert_eq!(message(&m), "mesh: vertex 0: normal [0, 0, 0] has zero length");
+
+        let mut m = triangle();
+        m.colors = vec![Vec3::ONE; 2];
+        assert_eq!(message(&m), "mesh: 2 colors for 3 vertices");
+        m.colors = vec![Vec3::ONE, Vec3::splat(f32::NAN), Vec3::ONE];
+        assert_eq!(message(&m), "mesh: vertex 1: color [1, NaN, 1] is not finite");
 
         let mut m = triangle();
         m.normals.pop();

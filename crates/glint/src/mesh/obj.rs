@@ -473,7 +473,7 @@ fn assemble(models: &[tobj::Model], materials: &[tobj::Material], faces: usize) 
         slots.iter().map(|slot| slot.map_or(default_slot, |s| s as u32)).collect()
     };
 
-    Ok(Mesh { positions, normals, triangles, triangle_materials, materials: named })
+    Ok(Mesh { positions, normals, colors: Vec::new(), triangles, triangle_materials, materials: named })
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@
 use glam::{Vec3, Vec4};
 
 use super::raster::SetupTriangle;
-use super::vertex::{LitSide, VertexOutputs, Viewer, WorldGeometry};
+use super::vertex::{with_color, LitSide, VertexOutputs, Viewer, WorldGeometry};
 use crate::scene::{Interpolation, ShadingSettings};
 use crate::shade::{shade_fragment, LightSet, Terms};
 
@@ -77,6 +77,14 @@ impl ShadeContext<'_> {
                     n = world.face_normal(tri);
                 }
                 let n = sign * n;
+                let colored;
+                let material = if world.colors.is_empty() {
+                    material
+                } else {
+                    let c = idx.map(|i| world.colors[i]);
+                    colored = with_color(*material, c[0] * w.x + c[1] * w.y + c[2] * w.z);
+                    &colored
+                };
                 let terms = shade_fragment(material, self.lights, self.shading.model, position, n, self.viewer.at(position));
                 (terms.total().clamp(Vec3::ZERO, Vec3::ONE), terms, n)
             }

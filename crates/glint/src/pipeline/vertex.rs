@@ -23,6 +23,10 @@ pub struct WorldGeometry {
     pub positions: Vec<Vec3>,
     /// World-space unit vertex normals (inverse transpose, renormalized).
     pub normals: Vec<Vec3>,
+    /// Per-vertex colours, `w = 1` where the object has them (they replace
+    /// the material's ambient and diffuse) and `w = 0` where it has not;
+    /// empty when no object has vertex colours.
+    pub colors: Vec<Vec4>,
     /// The material of each vertex (a vertex shared by triangles of several
     /// materials is split, so Gouraud lighting has one material per vertex).
     pub vertex_material: Vec<u32>,
@@ -55,6 +59,7 @@ impl WorldGeometry {
     /// Validate every object of `scene` and move it to world space.
     pub fn new(scene: &Scene) -> Result<WorldGeometry> {
         let mut world = WorldGeometry::default();
+        let any_colors = scene.objects.iter().any(|o| !o.mesh.colors.is_empty());
         for (object_index, object) in scene.objects.iter().enumerate() {
             let field = format!("objects[{object_index}]");
             let mesh = &*object.mesh;
@@ -102,6 +107,13 @@ impl WorldGeometry {
                 world.normals.push((normal_from_object * *n).normalize_or_zero());
             }
             world.vertex_material.extend(std::iter::repeat_n(u32::MAX, mesh.positions.len()));
+            if any_colors {
+                if mesh.colors.is_empty() {
+                    world.colors.extend(std::iter::repeat_n(Vec4::ZERO, mesh.positions.len()));
+                } else {
+                    world.colors.extend(mesh.colors.iter().map(|c| c.extend(1.0)));
+                }
+            }
             for (t, tri) in mesh.triangles.iter().enumerate() {
                 let material = slot_of(t);
                 let mut out = [0u32; 3];
@@ -116,6 +128,9 @@ impl WorldGeometry {
                             let idx = world.positions.len() as u32;
                             world.positions.push(world.positions[(base + v) as usize]);
                             world.normals.push(world.normals[(base + v) as usize]);
+                            if any_colors {
+                                world.colors.push(world.colors[(base + v) as usize]);
+                            }
                             world.vertex_material.push(material);
                             idx
                         });
@@ -141,6 +156,16 @@ impl WorldGeometry {
         Ok(world)
     }
 
+    /// The material of vertex `i`, with its vertex colour applied.
+    #[inline]
+    pub fn vertex_material(&self, i: usize) -> Material {
+        let m = self.materials[self.vertex_material[i] as usize];
+        match self.colors.get(i) {
+            Some(c) => with_color(m, *c),
+            None => m,
+        }
+    }
+
     /// The unit geometric normal of triangle `t` (counter-clockwise winding).
     #[inline]
     pub fn face_normal(&self, t: usize) -> Vec3 {
@@ -153,6 +178,18 @@ impl WorldGeometry {
     pub fn centroid(&self, t: usize) -> Vec3 {
         let [a, b, c] = self.triangles[t].map(|i| self.positions[i as usize]);
         (a + b + c) / 3.0
+    }
+}
+
+/// `m` with a vertex colour applied: where `c.w > 0` the colour replaces the
+/// ambient and diffuse coefficients (colour material).
+#[inline(always)]
+pub fn with_color(m: Material, c: Vec4) -> Material {
+    if c.w > 0.0 {
+        let rgb = c.truncate();
+        Material { ambient: rgb, diffuse: rgb, ..m }
+    } else {
+        m
     }
 }
 
@@ -235,7 +272,7 @@ impl VertexOutputs {
             Interpolation::Gouraud => {
                 let vertex = |sign: f32| {
                     move |i: usize| {
-                        (world.materials[world.vertex_material[i] as usize], world.positions[i], sign * world.normals[i])
+                        (world.vertex_material(i), world.positions[i], sign * world.normals[i])
                     }
                 };
                 let n = world.positions.len();
@@ -251,11 +288,13 @@ impl VertexOutputs {
                 // Faceted: the face normal, lit once at the centroid.
                 let face = |sign: f32| {
                     move |t: usize| {
-                        (
-                            world.materials[world.triangle_material[t] as usize],
-                            world.centroid(t),
-                            sign * world.face_normal(t),
-                        )
+                        let mut m = world.materials[world.triangle_material[t] as usize];
+                        if !world.colors.is_empty() {
+                            // The colour at the centroid: the corners' mean.
+                            let c = world.triangles[t].map(|i| world.colors[i as usize]);
+                            m = with_color(m, (c[0] + c[1] + c[2]) / 3.0);
+                        }
+                        (m, world.centroid(t), sign * world.face_normal(t))
                     }
                 };
                 let n = world.triangles.len();
