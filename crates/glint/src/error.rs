@@ -58,9 +58,7 @@ impl Error {
     /// Attach a file to a field error that has none yet.
     pub fn in_file(self, file: impl Into<PathBuf>) -> Self {
         match self {
-            Error::Field { path: None, field, message } => {
-                Error::Field { path: Some(file.into()), field, message }
-            }
+            Error::Field { path: None, field, message } => Error::Field { path: Some(file.into()), field, message },
             other => other,
         }
     }

@@ -25,16 +25,8 @@ pub enum Aov {
 
 impl Aov {
     /// Every AOV, in a fixed order.
-    pub const ALL: [Aov; 8] = [
-        Aov::Depth,
-        Aov::Normal,
-        Aov::Alpha,
-        Aov::ObjectId,
-        Aov::Emission,
-        Aov::Ambient,
-        Aov::Diffuse,
-        Aov::Specular,
-    ];
+    pub const ALL: [Aov; 8] =
+        [Aov::Depth, Aov::Normal, Aov::Alpha, Aov::ObjectId, Aov::Emission, Aov::Ambient, Aov::Diffuse, Aov::Specular];
 
     /// The name used on the command line and in file names.
     pub fn name(self) -> &'static str {

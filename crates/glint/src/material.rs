@@ -64,6 +64,7 @@ const SGI: &str = "SGI teapots.c (Kilgard 1994)";
 const SEEDS: &str = "the seeds' guidance (CSE 457)";
 
 /// Every preset, in the order of the reference table.
+#[rustfmt::skip]
 pub const PRESETS: &[Preset] = &[
     Preset { name: "emerald", source: SGI, material: mat([0.0215, 0.1745, 0.0215], [0.07568, 0.61424, 0.07568], [0.633, 0.727811, 0.633], 76.8) },
     Preset { name: "jade", source: SGI, material: mat([0.135, 0.2225, 0.1575], [0.54, 0.89, 0.63], [0.316228, 0.316228, 0.316228], 12.8) },
@@ -101,11 +102,8 @@ impl Material {
     /// Look a preset up by name. Case, `_` and `-` are forgiven:
     /// `"Red_Plastic"` finds `"red plastic"`.
     pub fn preset(name: &str) -> Option<Material> {
-        let wanted: String = name
-            .trim()
-            .chars()
-            .map(|c| if c == '_' || c == '-' { ' ' } else { c.to_ascii_lowercase() })
-            .collect();
+        let wanted: String =
+            name.trim().chars().map(|c| if c == '_' || c == '-' { ' ' } else { c.to_ascii_lowercase() }).collect();
         PRESETS.iter().find(|p| p.name == wanted).map(|p| p.material)
     }
 }

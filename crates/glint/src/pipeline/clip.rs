@@ -95,10 +95,7 @@ pub fn clip_triangle(v: [Vec4; 3]) -> ClipResult {
         return ClipResult::Outside;
     }
     let corner = |i: usize, bary: Vec3| ClipVertex { clip: v[i], bary };
-    let mut poly = ClippedPolygon {
-        vertices: [corner(0, Vec3::X); MAX_CLIPPED_VERTICES],
-        len: 3,
-    };
+    let mut poly = ClippedPolygon { vertices: [corner(0, Vec3::X); MAX_CLIPPED_VERTICES], len: 3 };
     poly.vertices[1] = corner(1, Vec3::Y);
     poly.vertices[2] = corner(2, Vec3::Z);
     let crossed = codes[0] | codes[1] | codes[2];
@@ -159,7 +156,10 @@ mod tests {
 
     #[test]
     fn inside_and_outside_are_classified_without_cutting() {
-        assert!(matches!(clip_triangle([v(0., 0., 0., 1.), v(0.5, 0., 0., 1.), v(0., 0.5, 0., 1.)]), ClipResult::Inside));
+        assert!(matches!(
+            clip_triangle([v(0., 0., 0., 1.), v(0.5, 0., 0., 1.), v(0., 0.5, 0., 1.)]),
+            ClipResult::Inside
+        ));
         // All behind the near plane (z < -w).
         assert!(matches!(
             clip_triangle([v(0., 0., -2., 1.), v(0.5, 0., -3., 1.), v(0., 0.5, -2., 1.)]),
@@ -193,7 +193,11 @@ mod tests {
         let ClipResult::Clipped(p1) = clip_triangle([a, b, c1]) else { panic!() };
         let ClipResult::Clipped(p2) = clip_triangle([b, a, c2]) else { panic!() };
         let near_points = |p: &ClippedPolygon| -> Vec<Vec4> {
-            p.vertices[..p.len].iter().map(|v| v.clip).filter(|c| c.z + c.w == 0.0 || (c.z + c.w).abs() < 1e-6).collect()
+            p.vertices[..p.len]
+                .iter()
+                .map(|v| v.clip)
+                .filter(|c| c.z + c.w == 0.0 || (c.z + c.w).abs() < 1e-6)
+                .collect()
         };
         let s1 = near_points(&p1);
         let s2 = near_points(&p2);

@@ -85,7 +85,8 @@ impl ShadeContext<'_> {
                     colored = with_color(*material, c[0] * w.x + c[1] * w.y + c[2] * w.z);
                     &colored
                 };
-                let terms = shade_fragment(material, self.lights, self.shading.model, position, n, self.viewer.at(position));
+                let terms =
+                    shade_fragment(material, self.lights, self.shading.model, position, n, self.viewer.at(position));
                 (terms.total().clamp(Vec3::ZERO, Vec3::ONE), terms, n)
             }
             Interpolation::Gouraud => {

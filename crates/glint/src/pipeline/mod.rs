@@ -70,7 +70,10 @@ pub fn validate_image(image: &ImageSettings) -> Result<()> {
 
 fn validate_view(view: &CameraMatrices) -> Result<()> {
     if !view.view_from_world.is_finite() || !view.clip_from_view.is_finite() {
-        return Err(Error::field("camera", "the view or projection matrix is not finite (eye == target, or up parallel to the view direction?)"));
+        return Err(Error::field(
+            "camera",
+            "the view or projection matrix is not finite (eye == target, or up parallel to the view direction?)",
+        ));
     }
     Ok(())
 }
@@ -158,8 +161,7 @@ impl PreparedScene {
         validate_image(image)?;
         validate_view(view)?;
         let world = &self.world;
-        let viewer =
-            if shading.local_viewer { Viewer::Local(view.eye()) } else { Viewer::Infinite(view.backward()) };
+        let viewer = if shading.local_viewer { Viewer::Local(view.eye()) } else { Viewer::Infinite(view.backward()) };
         let keep_terms = options.aovs.any_term();
 
         // Transform (and light vertices or faces).
@@ -223,8 +225,7 @@ impl PreparedScene {
             depth_row: -view.view_from_world.row(2),
             keep_terms,
         };
-        stats.covered_pixels =
-            bands.par_iter_mut().map(|band| render_band(&ctx, &triangles, &bins, image, band)).sum();
+        stats.covered_pixels = bands.par_iter_mut().map(|band| render_band(&ctx, &triangles, &bins, image, band)).sum();
 
         Ok(Frame { width: image.width, height: image.height, color, aovs, stats })
     }

@@ -133,7 +133,8 @@ impl Viewport {
         let (min_x, max_x) = (x.iter().min().copied().unwrap_or(0), x.iter().max().copied().unwrap_or(0));
         let (min_y, max_y) = (y.iter().min().copied().unwrap_or(0), y.iter().max().copied().unwrap_or(0));
         // Sample i is a candidate when its centre i*ONE + HALF lies in [min, max].
-        let first = |min: i32| (min as i64 - HALF).div_euclid(ONE) + i64::from((min as i64 - HALF).rem_euclid(ONE) != 0);
+        let first =
+            |min: i32| (min as i64 - HALF).div_euclid(ONE) + i64::from((min as i64 - HALF).rem_euclid(ONE) != 0);
         let last = |max: i32| (max as i64 - HALF).div_euclid(ONE);
         let x0 = first(min_x).max(0);
         let y0 = first(min_y).max(0);
@@ -287,16 +288,10 @@ impl VisibilityBuffer {
             i64::from(!is_top_left(x_0, y_0, x_1, y_1)),
         ];
         // Stepping one sample right changes edge a->b by -(b.y - a.y) * ONE.
-        let step_x = [
-            -(y_2 as i64 - y_1 as i64) * ONE,
-            -(y_0 as i64 - y_2 as i64) * ONE,
-            -(y_1 as i64 - y_0 as i64) * ONE,
-        ];
-        let step_y = [
-            (x_2 as i64 - x_1 as i64) * ONE,
-            (x_0 as i64 - x_2 as i64) * ONE,
-            (x_1 as i64 - x_0 as i64) * ONE,
-        ];
+        let step_x =
+            [-(y_2 as i64 - y_1 as i64) * ONE, -(y_0 as i64 - y_2 as i64) * ONE, -(y_1 as i64 - y_0 as i64) * ONE];
+        let step_y =
+            [(x_2 as i64 - x_1 as i64) * ONE, (x_0 as i64 - x_2 as i64) * ONE, (x_1 as i64 - x_0 as i64) * ONE];
         // Depth is linear in screen space: z = z0 + dzdx (x - x0) + dzdy (y - y0),
         // with x, y the sample centre in samples.
         // Weight k = edge k / area, so one sample step changes it by step / area.

@@ -41,7 +41,9 @@ pub struct WorldGeometry {
 }
 
 fn check_material(field: &str, m: &Material) -> Result<()> {
-    for (name, v) in [("emission", m.emission), ("ambient", m.ambient), ("diffuse", m.diffuse), ("specular", m.specular)] {
+    for (name, v) in
+        [("emission", m.emission), ("ambient", m.ambient), ("diffuse", m.diffuse), ("specular", m.specular)]
+    {
         if !v.is_finite() {
             return Err(Error::field(format!("{field}.{name}"), "must be finite"));
         }
@@ -270,11 +272,8 @@ impl VertexOutputs {
         let (front, back) = match interpolation {
             Interpolation::Phong => (LitSide::default(), LitSide::default()),
             Interpolation::Gouraud => {
-                let vertex = |sign: f32| {
-                    move |i: usize| {
-                        (world.vertex_material(i), world.positions[i], sign * world.normals[i])
-                    }
-                };
+                let vertex =
+                    |sign: f32| move |i: usize| (world.vertex_material(i), world.positions[i], sign * world.normals[i]);
                 let n = world.positions.len();
                 let front = light_items(n, keep_terms, vertex(1.0), lights, model, viewer);
                 let back = if two_sided {
@@ -299,8 +298,11 @@ impl VertexOutputs {
                 };
                 let n = world.triangles.len();
                 let front = light_items(n, keep_terms, face(1.0), lights, model, viewer);
-                let back =
-                    if two_sided { light_items(n, keep_terms, face(-1.0), lights, model, viewer) } else { LitSide::default() };
+                let back = if two_sided {
+                    light_items(n, keep_terms, face(-1.0), lights, model, viewer)
+                } else {
+                    LitSide::default()
+                };
                 (front, back)
             }
         };

@@ -161,10 +161,8 @@ impl LightSet {
                 }
                 Light::Directional(d) => {
                     check_color(i, &d.color)?;
-                    set.directional.push(DirectionalSource {
-                        to_light: -unit(i, "direction", d.direction)?,
-                        color: d.color,
-                    });
+                    set.directional
+                        .push(DirectionalSource { to_light: -unit(i, "direction", d.direction)?, color: d.color });
                 }
                 Light::Point(p) => {
                     check_color(i, &p.color)?;
@@ -225,7 +223,15 @@ fn positive_pow(x: f32, n: f32) -> f32 {
 /// The bracket of the equation for one light, scaled by `factor = att * spot`,
 /// added into `terms`.
 #[inline(always)]
-fn add_light(terms: &mut Terms, m: &Material, model: Model, [n, v]: [Vec3; 2], l: Vec3, color: &LightColor, factor: f32) {
+fn add_light(
+    terms: &mut Terms,
+    m: &Material,
+    model: Model,
+    [n, v]: [Vec3; 2],
+    l: Vec3,
+    color: &LightColor,
+    factor: f32,
+) {
     terms.ambient += factor * m.ambient * color.ambient;
     let n_dot_l = n.dot(l);
     // B_j: no diffuse or specular from a light below the surface.
@@ -337,7 +343,14 @@ mod tests {
     fn diffuse_at_45_degrees() {
         // L at 45 degrees from N: k_d D cos 45 = 0.8 / sqrt 2.
         let m = only(0.0, 0.0, 0.8, 0.0, 0.0);
-        let t = shade(&m, &[directional(Vec3::new(-1.0, -1.0, 0.0), white())], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        let t = shade(
+            &m,
+            &[directional(Vec3::new(-1.0, -1.0, 0.0), white())],
+            Model::BlinnPhong,
+            Vec3::ZERO,
+            Vec3::Y,
+            Vec3::Y,
+        );
         assert!(close(t.diffuse, Vec3::splat(0.8 / 2f32.sqrt())));
     }
 
@@ -361,7 +374,14 @@ mod tests {
     fn blinn_specular_at_a_known_angle() {
         // L at 45 degrees, V = N: H bisects them, 22.5 degrees from N.
         let m = only(0.0, 0.0, 0.0, 1.0, 10.0);
-        let t = shade(&m, &[directional(Vec3::new(-1.0, -1.0, 0.0), white())], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        let t = shade(
+            &m,
+            &[directional(Vec3::new(-1.0, -1.0, 0.0), white())],
+            Model::BlinnPhong,
+            Vec3::ZERO,
+            Vec3::Y,
+            Vec3::Y,
+        );
         let expected = (22.5f64.to_radians().cos()).powf(10.0) as f32;
         assert!(close(t.specular, Vec3::splat(expected)), "{:?} vs {expected}", t.specular);
     }
@@ -392,7 +412,14 @@ mod tests {
     fn b_gates_diffuse_and_specular_below_the_horizon() {
         let m = only(0.0, 0.0, 0.8, 1.0, 0.0);
         // The light travels up, i.e. shines on the surface from below.
-        let t = shade(&m, &[directional(Vec3::new(0.3, 1.0, 0.0), white())], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        let t = shade(
+            &m,
+            &[directional(Vec3::new(0.3, 1.0, 0.0), white())],
+            Model::BlinnPhong,
+            Vec3::ZERO,
+            Vec3::Y,
+            Vec3::Y,
+        );
         assert_eq!((t.diffuse, t.specular), (Vec3::ZERO, Vec3::ZERO));
         // Grazing exactly (N.L = 0) is also unlit: B = 0 when N.L <= 0.
         let t = shade(&m, &[directional(Vec3::X, white())], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
@@ -403,7 +430,14 @@ mod tests {
     fn shininess_zero_gives_a_flat_specular_where_lit() {
         // (N.H)^0 = 1 wherever B = 1 and N.H > 0.
         let m = only(0.0, 0.0, 0.0, 0.25, 0.0);
-        let t = shade(&m, &[directional(Vec3::new(-1.0, -0.2, 0.0), white())], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        let t = shade(
+            &m,
+            &[directional(Vec3::new(-1.0, -0.2, 0.0), white())],
+            Model::BlinnPhong,
+            Vec3::ZERO,
+            Vec3::Y,
+            Vec3::Y,
+        );
         assert!(close(t.specular, Vec3::splat(0.25)));
     }
 
