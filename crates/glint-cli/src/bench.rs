@@ -77,7 +77,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         let mut times_ms = Vec::with_capacity(args.frames);
         for _ in 0..args.frames {
             let start = Instant::now();
-            last = prepared.render(&view, &scene.image, &scene.shading, &options)?;
+            // Into the same frame: a dataset loop reuses its buffers too.
+            prepared.render_into(&view, &scene.image, &scene.shading, &options, &mut last)?;
             times_ms.push(start.elapsed().as_secs_f64() * 1e3);
         }
         Ok((times_ms, rayon::current_num_threads(), last))

@@ -141,6 +141,11 @@ pub struct Frame {
 }
 
 impl Frame {
+    /// A 0 x 0 frame, to be filled by [`crate::PreparedScene::render_into`].
+    pub fn empty() -> Frame {
+        Frame { width: 0, height: 0, color: Vec::new(), aovs: Vec::new(), stats: RenderStats::default() }
+    }
+
     /// The buffer of `aov`, if it was asked for.
     pub fn aov(&self, aov: Aov) -> Option<&AovBuffer> {
         self.aovs.iter().find(|b| b.aov == aov)

@@ -64,6 +64,7 @@ pub mod output;
 pub mod pipeline;
 pub mod scene;
 pub mod shade;
+pub mod wide;
 
 pub use camera::{Camera, CameraMatrices, Projection};
 pub use error::{Error, Result};

@@ -165,7 +165,7 @@ mod tests {
         m.colors = vec![Vec3::ONE; 2];
         assert_eq!(message(&m), "mesh: 2 colors for 3 vertices");
         m.colors = vec![Vec3::ONE, Vec3::splat(f32::NAN), Vec3::ONE];
-        assert_eq!(message(&m), "mesh: vertex 1: color [1, NaN, 1] is not finite");
+        assert_eq!(message(&m), "mesh: vertex 1: color [NaN, NaN, NaN] is not finite");
 
         let mut m = triangle();
         m.normals.pop();

@@ -476,6 +476,65 @@ fn assemble(models: &[tobj::Model], materials: &[tobj::Material], faces: usize) 
     Ok(Mesh { positions, normals, colors: Vec::new(), triangles, triangle_materials, materials: named })
 }
 
+/// Write `mesh` to `path` as a Wavefront OBJ file that [`load`] reads back
+/// exactly: a comment line, one `v x y z` and one `vn x y z` line per vertex,
+/// then one `f a//a b//b c//c` line per triangle (1-based, the vertex's
+/// position and normal share its index).
+///
+/// Numbers are printed in the shortest form that parses back to the same
+/// `f32` (`0.70710677`, `1e-7`), so positions round-trip bit for bit; [`load`]
+/// renormalizes the normals, which moves a unit normal by at most a rounding
+/// step. Vertex colours and materials are not written.
+///
+/// The mesh is checked first ([`Mesh::validate`]). The file is replaced
+/// atomically: the text goes to a temporary file beside `path`, is synced,
+/// and is then renamed over `path`; on any error the temporary file is
+/// removed and `path` is left as it was.
+pub fn write(path: &Path, mesh: &Mesh) -> Result<()> {
+    use std::io::Write as _;
+
+    mesh.validate().map_err(|err| err.in_file(path))?;
+    let file_name = path.file_name().ok_or_else(|| Error::Field {
+        path: Some(path.to_path_buf()),
+        field: "obj".into(),
+        message: "is not a file name".into(),
+    })?;
+    let folder = match path.parent() {
+        Some(parent) if !parent.as_os_str().is_empty() => parent,
+        _ => Path::new("."),
+    };
+    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let serial = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let temporary = folder.join(format!(".{}.tmp-{}-{serial}", file_name.to_string_lossy(), std::process::id()));
+    let file = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&temporary)
+        .map_err(|err| Error::io(path, &err))?;
+
+    let fill = |file: std::fs::File| -> std::io::Result<()> {
+        let mut out = std::io::BufWriter::with_capacity(1 << 20, file);
+        writeln!(out, "# {} vertices, {} triangles, written by glint", mesh.positions.len(), mesh.triangles.len())?;
+        for p in &mesh.positions {
+            writeln!(out, "v {:?} {:?} {:?}", p.x, p.y, p.z)?;
+        }
+        for n in &mesh.normals {
+            writeln!(out, "vn {:?} {:?} {:?}", n.x, n.y, n.z)?;
+        }
+        for &[a, b, c] in &mesh.triangles {
+            let [a, b, c] = [a, b, c].map(|i| u64::from(i) + 1);
+            writeln!(out, "f {a}//{a} {b}//{b} {c}//{c}")?;
+        }
+        out.into_inner().map_err(|err| err.into_error())?.sync_all()
+    };
+    let result = fill(file).and_then(|()| std::fs::rename(&temporary, path)).map_err(|err| Error::io(path, &err));
+    if result.is_err() {
+        // Ours and incomplete; a failure to remove it must not hide the error.
+        let _ = std::fs::remove_file(&temporary);
+    }
+    result
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -867,5 +926,66 @@ mod tests {
         let file = Temporary::new("long", &long, None);
         let (_, message) = syntax_error(load(file.path()), file.path());
         assert!(message.starts_with(&format!("{}...: `", &long[..57])), "{message}");
+    }
+
+    /// Every triangle corner of `a` and `b`: the same position bit for bit,
+    /// the same normal to within rounding.
+    fn assert_same_triangles(a: &Mesh, b: &Mesh) {
+        assert_eq!(a.triangles.len(), b.triangles.len());
+        for (t, (ta, tb)) in a.triangles.iter().zip(&b.triangles).enumerate() {
+            for k in 0..3 {
+                let (i, j) = (ta[k] as usize, tb[k] as usize);
+                assert_eq!(a.positions[i], b.positions[j], "triangle {t} corner {k}");
+                assert!((a.normals[i] - b.normals[j]).length() < 1e-6, "triangle {t} corner {k}");
+            }
+        }
+    }
+
+    #[test]
+    fn write_round_trips_through_load() {
+        use crate::mesh::{shapes, teapot};
+
+        let folder = std::env::temp_dir().join(format!("glint-obj-write-{}", std::process::id()));
+        std::fs::create_dir_all(&folder).unwrap();
+        // Numbers whose shortest form needs care: tiny, huge, negative zero, 1/3.
+        let awkward = Mesh {
+            positions: vec![Vec3::new(1e-8, -0.0, 1.0 / 3.0), Vec3::new(3.4028235e38, 0.1, -7.0), Vec3::Y],
+            normals: vec![Vec3::new(0.6, 0.0, 0.8), Vec3::Z, Vec3::new(-1e-3, 0.0, 1.0).normalize()],
+            triangles: vec![[0, 1, 2]],
+            ..Mesh::default()
+        };
+        let meshes = [
+            ("awkward", awkward),
+            ("teapot", teapot::teapot(6)),
+            ("sphere", shapes::uv_sphere(0.7, 12, 7)),
+            ("cube", shapes::cube(2.0)),
+            ("torus", shapes::torus(1.0, 0.3, 9, 5)),
+        ];
+        for (name, mesh) in &meshes {
+            let path = folder.join(format!("{name}.obj"));
+            write(&path, mesh).unwrap();
+            let back = load(&path).unwrap();
+            assert_eq!(back.positions.len(), mesh.positions.len(), "{name}");
+            assert_same_triangles(mesh, &back);
+        }
+        let text = std::fs::read_to_string(folder.join("awkward.obj")).unwrap();
+        assert!(text.contains("v 1e-8 -0.0 0.33333334\n"), "{text}");
+        assert!(text.ends_with("f 1//1 2//2 3//3\n"), "{text}");
+
+        // A missing folder: an error naming the file, nothing written.
+        let nowhere = folder.join("no such folder").join("x.obj");
+        let err = write(&nowhere, &meshes[0].1).unwrap_err();
+        assert!(err.to_string().starts_with(&nowhere.display().to_string()), "{err}");
+        // An invalid mesh is refused before anything is created.
+        let broken = Mesh { normals: Vec::new(), ..meshes[0].1.clone() };
+        let err = write(&folder.join("broken.obj"), &broken).unwrap_err();
+        assert!(err.to_string().contains("3 vertices"), "{err}");
+        let mut left: Vec<String> = std::fs::read_dir(&folder)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(left, ["awkward.obj", "cube.obj", "sphere.obj", "teapot.obj", "torus.obj"]);
+        let _ = std::fs::remove_dir_all(&folder);
     }
 }

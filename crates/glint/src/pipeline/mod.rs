@@ -158,6 +158,22 @@ impl PreparedScene {
         shading: &ShadingSettings,
         options: &RenderOptions,
     ) -> Result<Frame> {
+        let mut frame = Frame::empty();
+        self.render_into(view, image, shading, options, &mut frame)?;
+        Ok(frame)
+    }
+
+    /// Render one view into `frame`, reusing its buffers when they already
+    /// have the right sizes (many views in a row allocate nothing per view
+    /// for the picture itself).
+    pub fn render_into(
+        &self,
+        view: &CameraMatrices,
+        image: &ImageSettings,
+        shading: &ShadingSettings,
+        options: &RenderOptions,
+        frame: &mut Frame,
+    ) -> Result<()> {
         validate_image(image)?;
         validate_view(view)?;
         let world = &self.world;
@@ -201,9 +217,20 @@ impl PreparedScene {
         // Bin, then rasterize, shade and resolve bands of tiles in parallel.
         let bins = TileBins::new(&triangles, viewport, TILE_PIXELS * image.samples);
         let (w, h) = (image.width as usize, image.height as usize);
-        let mut color = vec![0.0f32; w * h * 4];
-        let mut aovs: Vec<AovBuffer> =
-            options.aovs.iter().map(|aov| AovBuffer { aov, data: vec![0.0; w * h * aov.channels()] }).collect();
+        // Every pixel is written below, so reused buffers need no clearing.
+        let mut color = std::mem::take(&mut frame.color);
+        color.resize(w * h * 4, 0.0);
+        let mut old_aovs = std::mem::take(&mut frame.aovs);
+        let mut aovs: Vec<AovBuffer> = options
+            .aovs
+            .iter()
+            .map(|aov| {
+                let reused = old_aovs.iter_mut().find(|b| b.aov == aov).map(|b| std::mem::take(&mut b.data));
+                let mut data = reused.unwrap_or_default();
+                data.resize(w * h * aov.channels(), 0.0);
+                AovBuffer { aov, data }
+            })
+            .collect();
         let band_rows = TILE_PIXELS as usize;
         let mut bands: Vec<Band<'_>> = color
             .chunks_mut(band_rows * w * 4)
@@ -226,8 +253,10 @@ impl PreparedScene {
             keep_terms,
         };
         stats.covered_pixels = bands.par_iter_mut().map(|band| render_band(&ctx, &triangles, &bins, image, band)).sum();
+        drop(bands);
 
-        Ok(Frame { width: image.width, height: image.height, color, aovs, stats })
+        *frame = Frame { width: image.width, height: image.height, color, aovs, stats };
+        Ok(())
     }
 }
 

@@ -54,6 +54,13 @@ pub struct SetupTriangle {
     pub front: bool,
     /// Inclusive sample bounds `[x0, y0, x1, y1]`, clamped to the image.
     pub bounds: [i32; 4],
+    /// Whether the triangle is a piece of a clipped one (`bary` is not the
+    /// identity).
+    pub clipped: bool,
+    /// Planes `q_k = a_k dx + b_k dy + c_k` of `weight_k / w_k` over the
+    /// sample grid, with `(dx, dy)` the offset from sample `(bounds[0],
+    /// bounds[1])`: perspective-correct weights are `q_k / sum q`.
+    pub persp: [[f32; 3]; 3],
 }
 
 /// Why a triangle produced nothing to rasterize.
@@ -143,7 +150,7 @@ impl Viewport {
         if x0 > x1 || y0 > y1 {
             return Err(Rejected::Offscreen);
         }
-        Ok(SetupTriangle {
+        let mut t = SetupTriangle {
             x,
             y,
             z,
@@ -152,7 +159,22 @@ impl Viewport {
             triangle,
             front,
             bounds: [x0 as i32, y0 as i32, x1 as i32, y1 as i32],
-        })
+            clipped: bary != [Vec3::X, Vec3::Y, Vec3::Z],
+            persp: [[0.0; 3]; 3],
+        };
+        // Weight k is edge k / area: linear over the grid, one sample step
+        // changes edge a->b by -(b.y - a.y) ONE in x and (b.x - a.x) ONE in y.
+        let e = t.edges_at(t.bounds[0], t.bounds[1]);
+        let inv_area = 1.0 / t.area2() as f64;
+        let [x0f, x1f, x2f] = t.x.map(|v| v as f64);
+        let [y0f, y1f, y2f] = t.y.map(|v| v as f64);
+        let steps = [(y2f - y1f, x2f - x1f), (y0f - y2f, x0f - x2f), (y1f - y0f, x1f - x0f)];
+        for k in 0..3 {
+            let iw = t.inv_w[k] as f64 * inv_area;
+            let (dy, dx) = steps[k];
+            t.persp[k] = [(-dy * ONE as f64 * iw) as f32, (dx * ONE as f64 * iw) as f32, (e[k] as f64 * iw) as f32];
+        }
+        Ok(t)
     }
 }
 
@@ -203,11 +225,16 @@ impl SetupTriangle {
     /// centre of sample `(sx, sy)`.
     #[inline(always)]
     pub fn original_weights(&self, sx: i32, sy: i32) -> Vec3 {
-        let l = self.screen_weights(sx, sy);
-        let q = [l[0] * self.inv_w[0] as f64, l[1] * self.inv_w[1] as f64, l[2] * self.inv_w[2] as f64];
+        let dx = (sx - self.bounds[0]) as f32;
+        let dy = (sy - self.bounds[1]) as f32;
+        let q = self.persp.map(|[a, b, c]| a * dx + b * dy + c);
         let s = 1.0 / (q[0] + q[1] + q[2]);
-        let w = [(q[0] * s) as f32, (q[1] * s) as f32, (q[2] * s) as f32];
-        self.bary[0] * w[0] + self.bary[1] * w[1] + self.bary[2] * w[2]
+        let w = Vec3::new(q[0] * s, q[1] * s, q[2] * s);
+        if self.clipped {
+            self.bary[0] * w.x + self.bary[1] * w.y + self.bary[2] * w.z
+        } else {
+            w
+        }
     }
 }
 

@@ -5,14 +5,16 @@
 //! Design rule: a band (one row of tiles) owns disjoint slices of every
 //! output buffer, so bands run in parallel with no locks and no copies, and
 //! each pixel's value depends only on the triangles in submission order:
-//! output is identical for any number of threads.
+//! output is identical for any number of threads. Scratch buffers are
+//! allocated once per band and reused for each of its tiles; nothing is
+//! allocated per sample.
 
 use glam::Vec3;
 
-use super::fragment::{Fragment, ShadeContext};
+use super::fragment::{PhongQueue, ShadeContext};
 use super::raster::{SetupTriangle, TileBins, VisibilityBuffer, NO_TRIANGLE, TILE_PIXELS};
 use crate::frame::Aov;
-use crate::scene::{ImageSettings, OutputEncoding};
+use crate::scene::{ImageSettings, Interpolation, OutputEncoding};
 use crate::shade::Terms;
 
 /// The slices of the frame's buffers that one band of rows owns.
@@ -26,7 +28,8 @@ pub struct Band<'a> {
     pub aovs: Vec<(Aov, &'a mut [f32])>,
 }
 
-/// The sRGB transfer function (IEC 61966-2-1) on a value in [0, 1].
+/// The sRGB transfer function (IEC 61966-2-1) on a value in [0, 1]
+/// (within 2e-5 of the exact curve: the power goes through [`crate::wide::pow`]).
 #[inline]
 pub fn srgb_encode(c: f32) -> f32 {
     if c <= 0.003_130_8 {
@@ -35,8 +38,26 @@ pub fn srgb_encode(c: f32) -> f32 {
         // Exact at white (1.055 - 0.055 rounds below 1 in f32).
         1.0
     } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
+        1.055 * crate::wide::pow(c, 1.0 / 2.4) - 0.055
     }
+}
+
+/// Clamp to [0, 1] and apply the output encoding.
+#[inline(always)]
+fn encode(rgb: Vec3, output: OutputEncoding) -> Vec3 {
+    let rgb = rgb.clamp(Vec3::ZERO, Vec3::ONE);
+    match output {
+        OutputEncoding::None => rgb,
+        OutputEncoding::Srgb => Vec3::new(srgb_encode(rgb.x), srgb_encode(rgb.y), srgb_encode(rgb.z)),
+    }
+}
+
+/// Per-band scratch memory, sized for one tile's samples.
+struct TileScratch {
+    vis: VisibilityBuffer,
+    queue: PhongQueue,
+    color: Vec<Vec3>,
+    terms: Vec<Terms>,
 }
 
 /// Rasterize, shade and resolve every tile of `band`; returns the number of
@@ -50,79 +71,180 @@ pub fn render_band(
 ) -> usize {
     let s = image.samples as i32;
     let ts = bins.tile_samples as i32;
+    let capacity = (ts * ts) as usize;
+    let mut scratch = TileScratch {
+        vis: VisibilityBuffer::with_capacity(capacity),
+        queue: PhongQueue::with_capacity(if ctx.shading.interpolation == Interpolation::Phong { capacity } else { 0 }),
+        color: vec![Vec3::ZERO; capacity],
+        terms: if ctx.keep_terms { vec![Terms::default(); capacity] } else { Vec::new() },
+    };
     let (width_px, height_px) = (image.width as i32, image.height as i32);
-    let mut vis = VisibilityBuffer::with_capacity((ts * ts) as usize);
     let band_y0 = band.row as i32 * TILE_PIXELS as i32;
     let mut covered_pixels = 0;
-    let samples_per_pixel = (s * s) as f32;
-    let want_nearest = band.aovs.iter().any(|(a, _)| matches!(a, Aov::Depth | Aov::Normal | Aov::ObjectId));
     for column in 0..bins.columns {
         let tile = (band.row * bins.columns + column) as usize;
         let px0 = column as i32 * TILE_PIXELS as i32;
         let px1 = (px0 + TILE_PIXELS as i32).min(width_px);
         let py1 = (band_y0 + TILE_PIXELS as i32).min(height_px);
         let rect = [px0 * s, band_y0 * s, (px1 - px0) * s, (py1 - band_y0) * s];
+        let vis = &mut scratch.vis;
         vis.reset(rect);
         for &i in &bins.bins[tile] {
             vis.rasterize(&triangles[i as usize], i);
         }
-        for py in band_y0..py1 {
-            for px in px0..px1 {
-                let mut covered = 0u32;
-                let mut color_sum = Vec3::ZERO;
-                let mut opacity_sum = 0.0f32;
-                let mut terms_sum = Terms::default();
-                let mut nearest: Option<(f32, Fragment)> = None;
-                for j in 0..s {
-                    let sy = py * s + j;
-                    for i in 0..s {
-                        let sx = px * s + i;
-                        let slot = ((sy - rect[1]) * rect[2] + (sx - rect[0])) as usize;
-                        let t = vis.triangle[slot];
-                        if t == NO_TRIANGLE {
-                            continue;
-                        }
-                        let f = ctx.shade_sample(&triangles[t as usize], sx, sy);
-                        covered += 1;
-                        color_sum += f.color;
-                        opacity_sum += f.opacity;
-                        if ctx.keep_terms {
-                            terms_sum = terms_sum.add(&f.terms);
-                        }
-                        let z = vis.depth[slot];
-                        if want_nearest && nearest.is_none_or(|(nz, _)| z < nz) {
-                            nearest = Some((z, f));
-                        }
+        shade_tile(ctx, triangles, &mut scratch);
+        let pixels = [px0, band_y0, px1, py1];
+        covered_pixels += if s == 1 && band.aovs.is_empty() && !image.transparent {
+            resolve_tile_plain(image, band, &scratch, pixels)
+        } else {
+            resolve_tile(ctx, triangles, image, band, &scratch, pixels)
+        };
+    }
+    covered_pixels
+}
+
+/// Shade every visible sample of the tile into `scratch.color` (and
+/// `scratch.terms`).
+fn shade_tile(ctx: &ShadeContext<'_>, triangles: &[SetupTriangle], scratch: &mut TileScratch) {
+    let TileScratch { vis, queue, color, terms } = scratch;
+    let [rx, ry, rw, rh] = vis.rect;
+    let phong = ctx.shading.interpolation == Interpolation::Phong;
+    queue.clear();
+    for row in 0..rh {
+        for col in 0..rw {
+            let slot = (row * rw + col) as usize;
+            let t = vis.triangle[slot];
+            if t == NO_TRIANGLE {
+                continue;
+            }
+            let tri = &triangles[t as usize];
+            if phong {
+                ctx.queue_phong(queue, slot as u32, tri, rx + col, ry + row);
+            } else {
+                let (c, ts) = ctx.interpolated_color(tri, rx + col, ry + row);
+                color[slot] = c;
+                if ctx.keep_terms {
+                    terms[slot] = ts;
+                }
+            }
+        }
+    }
+    if phong {
+        let keep_terms = ctx.keep_terms;
+        ctx.light_queue(queue, |slot, c, ts| {
+            color[slot as usize] = c;
+            if keep_terms {
+                terms[slot as usize] = *ts;
+            }
+        });
+    }
+}
+
+/// The common case of [`resolve_tile`]: one sample per pixel, an opaque
+/// image and no AOVs; each pixel is its sample's colour or the background.
+fn resolve_tile_plain(
+    image: &ImageSettings,
+    band: &mut Band<'_>,
+    scratch: &TileScratch,
+    [px0, band_y0, px1, py1]: [i32; 4],
+) -> usize {
+    let vis = &scratch.vis;
+    let [rx, ry, rw, _] = vis.rect;
+    let width_px = image.width as i32;
+    let background = encode(image.background, image.output).extend(1.0).to_array();
+    let mut covered_pixels = 0;
+    for py in band_y0..py1 {
+        let row = ((py - ry) * rw - rx) as isize;
+        let out_row = ((py - band_y0) * width_px) as usize;
+        for px in px0..px1 {
+            let slot = (row + px as isize) as usize;
+            let rgba = if vis.triangle[slot] == NO_TRIANGLE {
+                background
+            } else {
+                covered_pixels += 1;
+                encode(scratch.color[slot], image.output).extend(1.0).to_array()
+            };
+            let pixel = out_row + px as usize;
+            band.color[4 * pixel..4 * pixel + 4].copy_from_slice(&rgba);
+        }
+    }
+    covered_pixels
+}
+
+/// Box-filter, encode and write the pixels `[px0, py0, px1, py1)` of a shaded tile.
+fn resolve_tile(
+    ctx: &ShadeContext<'_>,
+    triangles: &[SetupTriangle],
+    image: &ImageSettings,
+    band: &mut Band<'_>,
+    scratch: &TileScratch,
+    [px0, band_y0, px1, py1]: [i32; 4],
+) -> usize {
+    let s = image.samples as i32;
+    let vis = &scratch.vis;
+    let rect = vis.rect;
+    let width_px = image.width as i32;
+    let samples_per_pixel = (s * s) as f32;
+    let want_surface = band.aovs.iter().any(|(a, _)| matches!(a, Aov::Depth | Aov::Normal | Aov::ObjectId));
+    let want_opacity = image.transparent || band.aovs.iter().any(|(a, _)| *a == Aov::Alpha);
+    let mut covered_pixels = 0;
+    for py in band_y0..py1 {
+        for px in px0..px1 {
+            let mut covered = 0u32;
+            let mut color_sum = Vec3::ZERO;
+            let mut opacity_sum = 0.0f32;
+            let mut terms_sum = Terms::default();
+            // The nearest covered sample: (depth, slot, triangle, sx, sy).
+            let mut nearest: Option<(f32, u32, i32, i32)> = None;
+            for j in 0..s {
+                let sy = py * s + j;
+                for i in 0..s {
+                    let sx = px * s + i;
+                    let slot = ((sy - rect[1]) * rect[2] + (sx - rect[0])) as usize;
+                    let t = vis.triangle[slot];
+                    if t == NO_TRIANGLE {
+                        continue;
+                    }
+                    covered += 1;
+                    color_sum += scratch.color[slot];
+                    if want_opacity {
+                        opacity_sum += ctx.opacity(&triangles[t as usize]);
+                    }
+                    if ctx.keep_terms {
+                        terms_sum = terms_sum.add(&scratch.terms[slot]);
+                    }
+                    let z = vis.depth[slot];
+                    if want_surface && nearest.is_none_or(|(nz, ..)| z < nz) {
+                        nearest = Some((z, t, sx, sy));
                     }
                 }
-                covered_pixels += usize::from(covered > 0);
-                let uncovered = samples_per_pixel - covered as f32;
-                let (rgb, alpha) = if image.transparent {
-                    let rgb = if covered > 0 { color_sum / covered as f32 } else { image.background };
-                    (rgb, opacity_sum / samples_per_pixel)
-                } else {
-                    ((color_sum + image.background * uncovered) / samples_per_pixel, 1.0)
-                };
-                let rgb = rgb.clamp(Vec3::ZERO, Vec3::ONE);
-                let rgb = match image.output {
-                    OutputEncoding::None => rgb,
-                    OutputEncoding::Srgb => Vec3::new(srgb_encode(rgb.x), srgb_encode(rgb.y), srgb_encode(rgb.z)),
-                };
-                let pixel = ((py - band_y0) * width_px + px) as usize;
-                band.color[4 * pixel..4 * pixel + 4].copy_from_slice(&[rgb.x, rgb.y, rgb.z, alpha]);
-                let terms = terms_sum.scale(1.0 / samples_per_pixel);
-                for (aov, data) in band.aovs.iter_mut() {
-                    let near = nearest.map(|(_, f)| f);
-                    match aov {
-                        Aov::Depth => data[pixel] = near.map_or(f32::INFINITY, |f| f.depth),
-                        Aov::Alpha => data[pixel] = opacity_sum / samples_per_pixel,
-                        Aov::ObjectId => data[pixel] = near.map_or(-1.0, |f| f.object as f32),
-                        Aov::Normal => put3(data, pixel, near.map_or(Vec3::ZERO, |f| f.normal)),
-                        Aov::Emission => put3(data, pixel, terms.emission),
-                        Aov::Ambient => put3(data, pixel, terms.ambient),
-                        Aov::Diffuse => put3(data, pixel, terms.diffuse),
-                        Aov::Specular => put3(data, pixel, terms.specular),
-                    }
+            }
+            covered_pixels += usize::from(covered > 0);
+            let uncovered = samples_per_pixel - covered as f32;
+            let (rgb, alpha) = if image.transparent {
+                let rgb = if covered > 0 { color_sum / covered as f32 } else { image.background };
+                (rgb, opacity_sum / samples_per_pixel)
+            } else {
+                ((color_sum + image.background * uncovered) / samples_per_pixel, 1.0)
+            };
+            let rgb = encode(rgb, image.output);
+            let pixel = ((py - band_y0) * width_px + px) as usize;
+            band.color[4 * pixel..4 * pixel + 4].copy_from_slice(&[rgb.x, rgb.y, rgb.z, alpha]);
+            if band.aovs.is_empty() {
+                continue;
+            }
+            let terms = terms_sum.scale(1.0 / samples_per_pixel);
+            let surface = nearest.map(|(_, t, sx, sy)| ctx.surface(&triangles[t as usize], sx, sy));
+            for (aov, data) in band.aovs.iter_mut() {
+                match aov {
+                    Aov::Depth => data[pixel] = surface.map_or(f32::INFINITY, |f| f.depth),
+                    Aov::Alpha => data[pixel] = opacity_sum / samples_per_pixel,
+                    Aov::ObjectId => data[pixel] = surface.map_or(-1.0, |f| f.object as f32),
+                    Aov::Normal => put3(data, pixel, surface.map_or(Vec3::ZERO, |f| f.normal)),
+                    Aov::Emission => put3(data, pixel, terms.emission),
+                    Aov::Ambient => put3(data, pixel, terms.ambient),
+                    Aov::Diffuse => put3(data, pixel, terms.diffuse),
+                    Aov::Specular => put3(data, pixel, terms.specular),
                 }
             }
         }

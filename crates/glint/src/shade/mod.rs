@@ -20,6 +20,7 @@ use crate::error::{Error, Result};
 use crate::light::{Attenuation, Light, LightColor};
 use crate::material::Material;
 use crate::scene::Model;
+use crate::wide::{self, Lanes, V3};
 
 /// The four terms of the equation at one point; the colour is their sum
 /// (before clamping).
@@ -209,71 +210,153 @@ impl LightSet {
     }
 }
 
-/// `x^n` for `x > 0`; 0 otherwise. OpenGL leaves `0^0` to the
-/// implementation; glint (like Mesa) gives no highlight when `x <= 0`.
-#[inline(always)]
-fn positive_pow(x: f32, n: f32) -> f32 {
-    if x > 0.0 {
-        x.powf(n)
-    } else {
-        0.0
+/// The material coefficients of every lane.
+#[derive(Debug, Clone, Copy)]
+pub struct MaterialLanes<T> {
+    /// `k_e`.
+    pub emission: V3<T>,
+    /// `k_a`.
+    pub ambient: V3<T>,
+    /// `k_d`.
+    pub diffuse: V3<T>,
+    /// `k_s`.
+    pub specular: V3<T>,
+    /// `n_s`.
+    pub shininess: T,
+}
+
+impl MaterialLanes<f32> {
+    /// One material as a single lane.
+    #[inline(always)]
+    pub fn one(m: &Material) -> Self {
+        MaterialLanes {
+            emission: V3::from_vec3(m.emission),
+            ambient: V3::from_vec3(m.ambient),
+            diffuse: V3::from_vec3(m.diffuse),
+            specular: V3::from_vec3(m.specular),
+            shininess: m.shininess,
+        }
     }
 }
 
-/// The bracket of the equation for one light, scaled by `factor = att * spot`,
-/// added into `terms`.
+/// The four terms of every lane.
+#[derive(Debug, Clone, Copy)]
+pub struct TermsLanes<T> {
+    /// `k_e`.
+    pub emission: V3<T>,
+    /// The ambient terms.
+    pub ambient: V3<T>,
+    /// The diffuse terms.
+    pub diffuse: V3<T>,
+    /// The specular terms.
+    pub specular: V3<T>,
+}
+
+impl TermsLanes<f32> {
+    /// As [`Terms`].
+    #[inline(always)]
+    pub fn to_terms(self) -> Terms {
+        Terms {
+            emission: self.emission.to_vec3(),
+            ambient: self.ambient.to_vec3(),
+            diffuse: self.diffuse.to_vec3(),
+            specular: self.specular.to_vec3(),
+        }
+    }
+}
+
+/// The bracket of the equation for one light, scaled by `factor = att * spot`
+/// (zero where the light does not reach), added into `terms`.
 #[inline(always)]
-fn add_light(
-    terms: &mut Terms,
-    m: &Material,
+fn add_light<T: Lanes>(
+    terms: &mut TermsLanes<T>,
+    m: &MaterialLanes<T>,
     model: Model,
-    [n, v]: [Vec3; 2],
-    l: Vec3,
+    [n, v]: [V3<T>; 2],
+    l: V3<T>,
     color: &LightColor,
-    factor: f32,
+    factor: T,
 ) {
-    terms.ambient += factor * m.ambient * color.ambient;
+    let zero = T::splat(0.0);
+    terms.ambient = terms.ambient + (m.ambient * V3::splat(color.ambient)).scale(factor);
     let n_dot_l = n.dot(l);
     // B_j: no diffuse or specular from a light below the surface.
-    if n_dot_l > 0.0 {
-        terms.diffuse += (factor * n_dot_l) * m.diffuse * color.diffuse;
-        let highlight = match model {
-            Model::BlinnPhong => positive_pow(n.dot((l + v).normalize_or_zero()), m.shininess),
-            Model::Phong => positive_pow((2.0 * n_dot_l * n - l).dot(v), m.shininess),
-            Model::Lambert => 0.0,
-        };
-        terms.specular += (factor * highlight) * m.specular * color.specular;
-    }
+    let lit = n_dot_l.gt(zero);
+    let diffuse_factor = T::select(lit, factor * n_dot_l, zero);
+    terms.diffuse = terms.diffuse + (m.diffuse * V3::splat(color.diffuse)).scale(diffuse_factor);
+    let cosine = match model {
+        Model::BlinnPhong => n.dot((l + v).normalize_or_zero()),
+        Model::Phong => (n.scale(T::splat(2.0) * n_dot_l) - l).dot(v),
+        Model::Lambert => return,
+    };
+    let highlight = T::select(lit, factor * wide::pow(cosine, m.shininess), zero);
+    terms.specular = terms.specular + (m.specular * V3::splat(color.specular)).scale(highlight);
 }
 
-/// Evaluate the illumination equation at a surface point.
+/// Unit vector and distance from `p` to `position`.
+#[inline(always)]
+fn towards<T: Lanes>(position: Vec3, p: V3<T>) -> (V3<T>, T) {
+    let d = V3::splat(position) - p;
+    let r = d.dot(d).sqrt();
+    (d.normalize_or_zero(), r)
+}
+
+/// The illumination equation for any number of lanes at once.
+///
+/// `p` is the world position, `n` the unit normal, `v` the unit vector
+/// towards the viewer, per lane.
+#[inline(always)]
+pub fn shade_lanes<T: Lanes>(
+    m: &MaterialLanes<T>,
+    lights: &LightSet,
+    model: Model,
+    p: V3<T>,
+    n: V3<T>,
+    v: V3<T>,
+) -> TermsLanes<T> {
+    let zero = V3::splat(Vec3::ZERO);
+    let mut terms = TermsLanes {
+        emission: m.emission,
+        ambient: m.ambient * V3::splat(lights.global_ambient),
+        diffuse: zero,
+        specular: zero,
+    };
+    for d in &lights.directional {
+        add_light(&mut terms, m, model, [n, v], V3::splat(d.to_light), &d.color, T::splat(1.0));
+    }
+    for s in &lights.point {
+        let (l, r) = towards(s.position, p);
+        let att = T::splat(1.0)
+            / (T::splat(s.attenuation.constant)
+                + r * (T::splat(s.attenuation.linear) + r * T::splat(s.attenuation.quadratic)));
+        add_light(&mut terms, m, model, [n, v], l, &s.color, att);
+    }
+    for s in &lights.spot {
+        let (l, r) = towards(s.position, p);
+        let att = T::splat(1.0)
+            / (T::splat(s.attenuation.constant)
+                + r * (T::splat(s.attenuation.linear) + r * T::splat(s.attenuation.quadratic)));
+        let spot_dot = -l.dot(V3::splat(s.axis));
+        // Outside the cone the whole light is dropped, its ambient included.
+        let inside = spot_dot.ge(T::splat(s.cos_cutoff));
+        if !T::any(inside) {
+            continue;
+        }
+        let spot = wide::pow(spot_dot, T::splat(s.exponent));
+        add_light(&mut terms, m, model, [n, v], l, &s.color, T::select(inside, att * spot, T::splat(0.0)));
+    }
+    terms
+}
+
+/// Evaluate the illumination equation at one surface point.
 ///
 /// `p` is the world position, `n` the unit normal, `v` the unit vector
 /// towards the viewer (see [`crate::scene::ShadingSettings::local_viewer`]).
+/// The same code as [`shade_lanes`] on eight lanes, so results agree bit for
+/// bit with the SIMD path.
 #[inline]
 pub fn shade_fragment(m: &Material, lights: &LightSet, model: Model, p: Vec3, n: Vec3, v: Vec3) -> Terms {
-    let mut terms = Terms { emission: m.emission, ambient: m.ambient * lights.global_ambient, ..Terms::default() };
-    for d in &lights.directional {
-        add_light(&mut terms, m, model, [n, v], d.to_light, &d.color, 1.0);
-    }
-    for s in &lights.point {
-        let to_light = s.position - p;
-        let r = to_light.length();
-        let l = if r > 0.0 { to_light / r } else { Vec3::ZERO };
-        add_light(&mut terms, m, model, [n, v], l, &s.color, s.attenuation.at(r));
-    }
-    for s in &lights.spot {
-        let to_light = s.position - p;
-        let r = to_light.length();
-        let l = if r > 0.0 { to_light / r } else { Vec3::ZERO };
-        let spot_dot = -l.dot(s.axis);
-        // Outside the cone the whole light is dropped, its ambient included.
-        if spot_dot >= s.cos_cutoff {
-            let spot = if s.exponent == 0.0 { 1.0 } else { positive_pow(spot_dot, s.exponent) };
-            add_light(&mut terms, m, model, [n, v], l, &s.color, s.attenuation.at(r) * spot);
-        }
-    }
-    terms
+    shade_lanes(&MaterialLanes::one(m), lights, model, V3::from_vec3(p), V3::from_vec3(n), V3::from_vec3(v)).to_terms()
 }
 
 #[cfg(test)]

@@ -1,0 +1,326 @@
+//! The one home for SIMD.
+//!
+//! Design rule: shading math is written once, generically over [`Lanes`],
+//! and instantiated for `f32` (the scalar path) and [`f32x8`] (eight samples
+//! at a time). Only operations that IEEE 754 rounds identically lane by lane
+//! are used — add, subtract, multiply, divide, square root, compares and
+//! selects, bit casts — and never a fused multiply-add, so the scalar and the
+//! SIMD path give bit-identical results on every machine, whatever
+//! instruction set the `wide` crate picks (SSE2, AVX2, NEON or plain scalar).
+//!
+//! [`pow`] replaces `powf` (a libm call per lane) by `exp2(n log2 x)` with
+//! series whose truncation error is below 1e-8; the result is within 1e-5
+//! relative of the exact power over the shading range (x in (0, 1], n in
+//! [0, 128]; the f32 rounding of `n log2 x` dominates), 1/400 of an 8-bit
+//! step at most (see the tests).
+
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+use glam::Vec3;
+pub use wide::f32x8;
+use wide::{i32x8, CmpGe, CmpGt};
+
+/// A number of `f32` lanes processed together.
+pub trait Lanes:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self>
+{
+    /// A per-lane boolean.
+    type Mask: Copy;
+    /// Every lane `v`.
+    fn splat(v: f32) -> Self;
+    /// `self > o` per lane.
+    fn gt(self, o: Self) -> Self::Mask;
+    /// `self >= o` per lane.
+    fn ge(self, o: Self) -> Self::Mask;
+    /// Per lane: `a` where `m`, else `b`.
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// Both masks.
+    fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    /// Whether any lane of the mask is set.
+    fn any(m: Self::Mask) -> bool;
+    /// Correctly rounded square root.
+    fn sqrt(self) -> Self;
+    /// `x = m 2^e` with `m` in [1, 2), for positive normal `x`: `(e, m)`.
+    fn split_exponent(self) -> (Self, Self);
+    /// `2^i` for integral `i` in [-127, 127]; `2^-127` flushes to 0.
+    fn exp2_integral(self) -> Self;
+
+    /// `self` where `self > o`, else `o`.
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        Self::select(self.gt(o), self, o)
+    }
+}
+
+impl Lanes for f32 {
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(v: f32) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> bool {
+        self > o
+    }
+    #[inline(always)]
+    fn ge(self, o: Self) -> bool {
+        self >= o
+    }
+    #[inline(always)]
+    fn select(m: bool, a: Self, b: Self) -> Self {
+        if m {
+            a
+        } else {
+            b
+        }
+    }
+    #[inline(always)]
+    fn and(a: bool, b: bool) -> bool {
+        a & b
+    }
+    #[inline(always)]
+    fn any(m: bool) -> bool {
+        m
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f32::sqrt(self)
+    }
+    #[inline(always)]
+    fn split_exponent(self) -> (Self, Self) {
+        let bits = self.to_bits() as i32;
+        let e = ((bits >> 23) - 127) as f32;
+        let m = f32::from_bits(((bits & 0x007f_ffff) | 0x3f80_0000) as u32);
+        (e, m)
+    }
+    #[inline(always)]
+    fn exp2_integral(self) -> Self {
+        f32::from_bits((((self as i32) + 127) << 23) as u32)
+    }
+}
+
+impl Lanes for f32x8 {
+    type Mask = f32x8;
+    #[inline(always)]
+    fn splat(v: f32) -> Self {
+        f32x8::splat(v)
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> f32x8 {
+        self.cmp_gt(o)
+    }
+    #[inline(always)]
+    fn ge(self, o: Self) -> f32x8 {
+        self.cmp_ge(o)
+    }
+    #[inline(always)]
+    fn select(m: f32x8, a: Self, b: Self) -> Self {
+        m.blend(a, b)
+    }
+    #[inline(always)]
+    fn and(a: f32x8, b: f32x8) -> f32x8 {
+        a & b
+    }
+    #[inline(always)]
+    fn any(m: f32x8) -> bool {
+        m.any()
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f32x8::sqrt(self)
+    }
+    #[inline(always)]
+    fn split_exponent(self) -> (Self, Self) {
+        let bits: i32x8 = bytemuck::cast(self);
+        let shifted: i32x8 = bits >> 23;
+        let e = (shifted - i32x8::splat(127)).round_float();
+        let m: f32x8 = bytemuck::cast((bits & i32x8::splat(0x007f_ffff)) | i32x8::splat(0x3f80_0000));
+        (e, m)
+    }
+    #[inline(always)]
+    fn exp2_integral(self) -> Self {
+        // The value is integral, so truncation is exact.
+        let biased: i32x8 = self.trunc_int() + i32x8::splat(127);
+        bytemuck::cast(biased << 23)
+    }
+}
+
+/// A 3-vector of lanes (structure of arrays).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct V3<T> {
+    /// x of every lane.
+    pub x: T,
+    /// y of every lane.
+    pub y: T,
+    /// z of every lane.
+    pub z: T,
+}
+
+impl<T: Lanes> V3<T> {
+    /// The same vector in every lane.
+    #[inline(always)]
+    pub fn splat(v: Vec3) -> Self {
+        V3 { x: T::splat(v.x), y: T::splat(v.y), z: T::splat(v.z) }
+    }
+    /// Lane-wise dot product, summed x, y, z in that order.
+    #[inline(always)]
+    pub fn dot(self, o: Self) -> T {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+    /// Every component times `s`.
+    #[inline(always)]
+    pub fn scale(self, s: T) -> Self {
+        V3 { x: self.x * s, y: self.y * s, z: self.z * s }
+    }
+    /// Unit vector, or zero where the length is zero.
+    #[inline(always)]
+    pub fn normalize_or_zero(self) -> Self {
+        let len = self.dot(self).sqrt();
+        let positive = len.gt(T::splat(0.0));
+        let inv = T::select(positive, T::splat(1.0) / T::select(positive, len, T::splat(1.0)), T::splat(0.0));
+        self.scale(inv)
+    }
+}
+
+impl<T: Lanes> Add for V3<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        V3 { x: self.x + o.x, y: self.y + o.y, z: self.z + o.z }
+    }
+}
+
+impl<T: Lanes> Sub for V3<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        V3 { x: self.x - o.x, y: self.y - o.y, z: self.z - o.z }
+    }
+}
+
+/// Component-wise product.
+impl<T: Lanes> Mul for V3<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        V3 { x: self.x * o.x, y: self.y * o.y, z: self.z * o.z }
+    }
+}
+
+impl V3<f32> {
+    /// As a glam vector.
+    #[inline(always)]
+    pub fn to_vec3(self) -> Vec3 {
+        Vec3::new(self.x, self.y, self.z)
+    }
+    /// From a glam vector.
+    #[inline(always)]
+    pub fn from_vec3(v: Vec3) -> Self {
+        V3 { x: v.x, y: v.y, z: v.z }
+    }
+}
+
+const SQRT_2: f32 = std::f32::consts::SQRT_2;
+/// `2 / (k ln 2)` for k = 1, 3, 5, 7, 9: the series of `log2((1+t)/(1-t))`.
+const LOG2_SERIES: [f32; 5] = [
+    2.0 / std::f32::consts::LN_2,
+    2.0 / (3.0 * std::f32::consts::LN_2),
+    2.0 / (5.0 * std::f32::consts::LN_2),
+    2.0 / (7.0 * std::f32::consts::LN_2),
+    2.0 / (9.0 * std::f32::consts::LN_2),
+];
+/// `ln(2)^k / k!` for k = 1..7: the series of `2^f`.
+const EXP2_SERIES: [f32; 7] = [
+    std::f32::consts::LN_2,
+    0.240_226_5,
+    0.055_504_11,
+    0.009_618_129,
+    0.001_333_355_8,
+    0.000_154_035_3,
+    0.000_015_252_734,
+];
+/// Adding and subtracting 1.5 * 2^23 rounds to the nearest integer (ties
+/// to even) in pure f32 arithmetic, identically in every lane type.
+const ROUNDER: f32 = 12_582_912.0;
+
+/// `x^n` for `x > 0`, and 0 where `x <= 0` (no highlight without a positive
+/// cosine; `0^0` is 0 here, as in Mesa's lighting).
+#[inline(always)]
+pub fn pow<T: Lanes>(x: T, n: T) -> T {
+    let positive = x.gt(T::splat(0.0));
+    let x = T::select(positive, x, T::splat(1.0));
+    let (mut e, mut m) = x.split_exponent();
+    // Centre the mantissa on 1 so the series converges fast (|t| < 0.172).
+    let big = m.gt(T::splat(SQRT_2));
+    m = T::select(big, m * T::splat(0.5), m);
+    e = T::select(big, e + T::splat(1.0), e);
+    let t = (m - T::splat(1.0)) / (m + T::splat(1.0));
+    let t2 = t * t;
+    let c = LOG2_SERIES;
+    let series =
+        T::splat(c[0]) + t2 * (T::splat(c[1]) + t2 * (T::splat(c[2]) + t2 * (T::splat(c[3]) + t2 * T::splat(c[4]))));
+    let log2x = e + t * series;
+    // 2^y = 2^i 2^f with i integral and f in [-0.5, 0.5].
+    let y = (n * log2x).max(T::splat(-127.0));
+    let i = (y + T::splat(ROUNDER)) - T::splat(ROUNDER);
+    let f = y - i;
+    let k = EXP2_SERIES;
+    let p = T::splat(1.0)
+        + f * (T::splat(k[0])
+            + f * (T::splat(k[1])
+                + f * (T::splat(k[2])
+                    + f * (T::splat(k[3]) + f * (T::splat(k[4]) + f * (T::splat(k[5]) + f * T::splat(k[6])))))));
+    T::select(positive, p * i.exp2_integral(), T::splat(0.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pow_matches_powf_over_the_shading_range() {
+        let mut worst = 0.0f64;
+        for xi in 1..=2000 {
+            let x = xi as f32 / 2000.0;
+            for ni in 0..=256 {
+                let n = ni as f32 * 0.5;
+                let exact = (x as f64).powf(n as f64);
+                let got = pow(x, n) as f64;
+                // Relative error where the result is a normal f32; below
+                // that the result must simply be negligible.
+                if exact > 1e-36 {
+                    worst = worst.max(((got - exact) / exact).abs());
+                } else {
+                    assert!(got < 1e-35, "{x}^{n} = {got}, expected {exact}");
+                }
+            }
+        }
+        assert!(worst < 1e-5, "worst relative error {worst}");
+    }
+
+    #[test]
+    fn pow_edge_cases() {
+        assert_eq!(pow(1.0f32, 128.0), 1.0);
+        assert_eq!(pow(0.3f32, 0.0), 1.0);
+        assert_eq!(pow(0.0f32, 0.0), 0.0);
+        assert_eq!(pow(-0.5f32, 3.0), 0.0);
+        assert_eq!(pow(1e-30f32, 128.0), 0.0);
+        assert!((pow(0.5f32, 1.0) - 0.5).abs() < 1e-7);
+    }
+
+    #[test]
+    fn simd_lanes_equal_the_scalar_path_bit_for_bit() {
+        let xs: [f32; 8] = [0.999, 0.5, 1e-3, 0.0, -0.2, 0.7, 0.123_456, 1.0];
+        let ns: [f32; 8] = [128.0, 1.0, 10.0, 0.0, 5.0, 27.897_4, 76.8, 0.0];
+        let simd = pow(f32x8::from(xs), f32x8::from(ns)).to_array();
+        for i in 0..8 {
+            assert_eq!(simd[i].to_bits(), pow(xs[i], ns[i]).to_bits(), "lane {i}");
+        }
+        let v = V3 { x: f32x8::from(xs), y: f32x8::from(ns), z: f32x8::splat(0.25) }.normalize_or_zero();
+        for i in 0..8 {
+            let s = V3 { x: xs[i], y: ns[i], z: 0.25 }.normalize_or_zero();
+            assert_eq!(v.x.to_array()[i].to_bits(), s.x.to_bits());
+            assert_eq!(v.y.to_array()[i].to_bits(), s.y.to_bits());
+        }
+    }
+}
