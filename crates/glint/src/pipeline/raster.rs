@@ -113,8 +113,8 @@ impl Viewport {
                 return Err(Rejected::Degenerate);
             }
             let (sx, sy, sz, iw) = self.project(v);
-            x[i] = (sx * ONE as f64).round() as i32;
-            y[i] = (sy * ONE as f64).round() as i32;
+            x[i] = snap(sx);
+            y[i] = snap(sy);
             z[i] = sz;
             inv_w[i] = iw;
         }
@@ -176,6 +176,17 @@ impl Viewport {
         }
         Ok(t)
     }
+}
+
+/// A screen coordinate (in samples) to the 1/256 grid, rounding half up.
+/// `floor` by truncation and correction: `f64::round` is a libm call on
+/// baseline x86-64, and this runs three times per triangle. The guard band
+/// keeps `v` far inside the i32 range.
+#[inline(always)]
+fn snap(v: f64) -> i32 {
+    let r = v * ONE as f64 + 0.5;
+    let t = r as i64;
+    (t - i64::from((t as f64) > r)) as i32
 }
 
 /// The edge function of `a -> b` at `p`: positive on the inside of a
@@ -331,22 +342,33 @@ impl VisibilityBuffer {
         let z0 = t.z[0];
         let mut row = t.edges_at(x0, y0);
         for sy in y0..=y1 {
-            let mut e = row;
-            let dy = (sy as f64 + 0.5 - fy0) as f32;
-            let row_base = ((sy - ry) * rw) as usize;
-            for sx in x0..=x1 {
-                if e[0] - bias[0] >= 0 && e[1] - bias[1] >= 0 && e[2] - bias[2] >= 0 {
-                    let dx = (sx as f64 + 0.5 - fx0) as f32;
-                    let z = z0 + dzdx * dx + dzdy * dy;
-                    let slot = row_base + (sx - rx) as usize;
-                    if z < self.depth[slot] {
-                        self.depth[slot] = z;
-                        self.triangle[slot] = index;
-                    }
+            // The samples of this row inside all three edges form one span:
+            // solve each edge's inequality for x instead of testing every
+            // sample of the bounding box.
+            let (mut first, mut last) = (x0 as i64, x1 as i64);
+            for k in 0..3 {
+                // Inside when row[k] - bias[k] + step_x[k] * (x - x0) >= 0.
+                let value = row[k] - bias[k];
+                let step = step_x[k];
+                if step > 0 {
+                    first = first.max(x0 as i64 + (-value).div_euclid(step) + i64::from((-value).rem_euclid(step) != 0));
+                } else if step < 0 {
+                    last = last.min(x0 as i64 + value.div_euclid(-step));
+                } else if value < 0 {
+                    last = first - 1;
                 }
-                e[0] += step_x[0];
-                e[1] += step_x[1];
-                e[2] += step_x[2];
+            }
+            let dy = (sy as f64 + 0.5 - fy0) as f32;
+            let row_base = ((sy - ry) * rw - rx) as isize;
+            let z_row = z0 + dzdy * dy;
+            for sx in first as i32..=last as i32 {
+                let dx = (sx as f64 + 0.5 - fx0) as f32;
+                let z = z_row + dzdx * dx;
+                let slot = (row_base + sx as isize) as usize;
+                if z < self.depth[slot] {
+                    self.depth[slot] = z;
+                    self.triangle[slot] = index;
+                }
             }
             row[0] += step_y[0];
             row[1] += step_y[1];

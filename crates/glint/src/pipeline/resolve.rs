@@ -86,21 +86,72 @@ pub fn render_band(
         let px0 = column as i32 * TILE_PIXELS as i32;
         let px1 = (px0 + TILE_PIXELS as i32).min(width_px);
         let py1 = (band_y0 + TILE_PIXELS as i32).min(height_px);
-        let rect = [px0 * s, band_y0 * s, (px1 - px0) * s, (py1 - band_y0) * s];
-        let vis = &mut scratch.vis;
-        vis.reset(rect);
-        for &i in &bins.bins[tile] {
-            vis.rasterize(&triangles[i as usize], i);
+        let tile_pixels = [px0, band_y0, px1, py1];
+        let bin = &bins.bins[tile];
+        // Only the pixels some triangle's bounds touch need the full path;
+        // the rest of the tile (all of it, for an empty bin) is background.
+        let Some(cover) = covered_rect(bin, triangles, s, tile_pixels) else {
+            fill_background(image, band, tile_pixels);
+            continue;
+        };
+        let [cx0, cy0, cx1, cy1] = cover;
+        scratch.vis.reset([cx0 * s, cy0 * s, (cx1 - cx0) * s, (cy1 - cy0) * s]);
+        for &i in bin {
+            scratch.vis.rasterize(&triangles[i as usize], i);
         }
         shade_tile(ctx, triangles, &mut scratch);
-        let pixels = [px0, band_y0, px1, py1];
         covered_pixels += if s == 1 && band.aovs.is_empty() && !image.transparent {
-            resolve_tile_plain(image, band, &scratch, pixels)
+            resolve_tile_plain(image, band, &scratch, cover)
         } else {
-            resolve_tile(ctx, triangles, image, band, &scratch, pixels)
+            resolve_tile(ctx, triangles, image, band, &scratch, cover)
         };
+        // The four strips of the tile around the covered rectangle.
+        fill_background(image, band, [px0, band_y0, px1, cy0]);
+        fill_background(image, band, [px0, cy1, px1, py1]);
+        fill_background(image, band, [px0, cy0, cx0, cy1]);
+        fill_background(image, band, [cx1, cy0, px1, cy1]);
     }
     covered_pixels
+}
+
+/// The pixel rectangle `[x0, y0, x1, y1)` of the tile that the bounds of
+/// the binned triangles touch, or `None` for an empty bin.
+fn covered_rect(bin: &[u32], triangles: &[SetupTriangle], s: i32, [px0, py0, px1, py1]: [i32; 4]) -> Option<[i32; 4]> {
+    let mut r = [i32::MAX, i32::MAX, i32::MIN, i32::MIN];
+    for &i in bin {
+        let b = triangles[i as usize].bounds;
+        r = [r[0].min(b[0] / s), r[1].min(b[1] / s), r[2].max(b[2] / s + 1), r[3].max(b[3] / s + 1)];
+    }
+    let r = [r[0].max(px0), r[1].max(py0), r[2].min(px1), r[3].min(py1)];
+    (r[0] < r[2] && r[1] < r[3]).then_some(r)
+}
+
+/// Write the background (and the AOVs' empty values) to the pixels
+/// `[x0, y0, x1, y1)` of the band.
+fn fill_background(image: &ImageSettings, band: &mut Band<'_>, [x0, y0, x1, y1]: [i32; 4]) {
+    if x0 >= x1 || y0 >= y1 {
+        return;
+    }
+    let band_y0 = band.row as i32 * TILE_PIXELS as i32;
+    let width_px = image.width as i32;
+    let alpha = if image.transparent { 0.0 } else { 1.0 };
+    let rgba = encode(image.background, image.output).extend(alpha).to_array();
+    for y in y0..y1 {
+        let row = ((y - band_y0) * width_px) as usize;
+        let (a, b) = (row + x0 as usize, row + x1 as usize);
+        for px in band.color[4 * a..4 * b].chunks_exact_mut(4) {
+            px.copy_from_slice(&rgba);
+        }
+        for (aov, data) in band.aovs.iter_mut() {
+            let (value, channels) = match aov {
+                Aov::Depth => (f32::INFINITY, 1),
+                Aov::ObjectId => (-1.0, 1),
+                Aov::Alpha => (0.0, 1),
+                _ => (0.0, 3),
+            };
+            data[channels * a..channels * b].fill(value);
+        }
+    }
 }
 
 /// Shade every visible sample of the tile into `scratch.color` (and
@@ -146,14 +197,15 @@ fn resolve_tile_plain(
     image: &ImageSettings,
     band: &mut Band<'_>,
     scratch: &TileScratch,
-    [px0, band_y0, px1, py1]: [i32; 4],
+    [px0, py0, px1, py1]: [i32; 4],
 ) -> usize {
+    let band_y0 = band.row as i32 * TILE_PIXELS as i32;
     let vis = &scratch.vis;
     let [rx, ry, rw, _] = vis.rect;
     let width_px = image.width as i32;
     let background = encode(image.background, image.output).extend(1.0).to_array();
     let mut covered_pixels = 0;
-    for py in band_y0..py1 {
+    for py in py0..py1 {
         let row = ((py - ry) * rw - rx) as isize;
         let out_row = ((py - band_y0) * width_px) as usize;
         for px in px0..px1 {
@@ -178,8 +230,9 @@ fn resolve_tile(
     image: &ImageSettings,
     band: &mut Band<'_>,
     scratch: &TileScratch,
-    [px0, band_y0, px1, py1]: [i32; 4],
+    [px0, py0, px1, py1]: [i32; 4],
 ) -> usize {
+    let band_y0 = band.row as i32 * TILE_PIXELS as i32;
     let s = image.samples as i32;
     let vis = &scratch.vis;
     let rect = vis.rect;
@@ -188,7 +241,7 @@ fn resolve_tile(
     let want_surface = band.aovs.iter().any(|(a, _)| matches!(a, Aov::Depth | Aov::Normal | Aov::ObjectId));
     let want_opacity = image.transparent || band.aovs.iter().any(|(a, _)| *a == Aov::Alpha);
     let mut covered_pixels = 0;
-    for py in band_y0..py1 {
+    for py in py0..py1 {
         for px in px0..px1 {
             let mut covered = 0u32;
             let mut color_sum = Vec3::ZERO;
