@@ -13,7 +13,7 @@ use glam::{Vec3, Vec4};
 use super::raster::SetupTriangle;
 use super::vertex::{with_color, LitSide, VertexOutputs, Viewer, WorldGeometry};
 use crate::scene::{Interpolation, ShadingSettings};
-use crate::shade::{shade_lanes, LightSet, MaterialLanes, Terms, TermsLanes};
+use crate::shade::{shade_lanes, LightSet, MaterialLanes, Terms};
 use crate::wide::{f32x8, V3};
 
 /// Everything shading needs for one view, shared read-only by all tiles.
@@ -187,7 +187,7 @@ impl ShadeContext<'_> {
             };
             let material = self.material_lanes(queue, start, lanes);
             let terms = shade_lanes(&material, self.lights, self.shading.model, p, normal, v);
-            let lane_terms = unpack(&terms);
+            let lane_terms = terms.unpack();
             for (i, t) in lane_terms.iter().enumerate().take(lanes) {
                 out(queue.slot[start + i], t.total().clamp(Vec3::ZERO, Vec3::ONE), t);
             }
@@ -195,12 +195,12 @@ impl ShadeContext<'_> {
         }
     }
 
-    /// The materials of lanes `start..start + lanes`, splatted when they
-    /// share one material (the common case) and gathered otherwise.
+    /// The materials of lanes `start..start + lanes` (the last repeated past
+    /// the end), vertex colours applied.
     #[inline(always)]
     fn material_lanes(&self, queue: &PhongQueue, start: usize, lanes: usize) -> MaterialLanes<f32x8> {
         let world = self.world;
-        let at = |i: usize| {
+        MaterialLanes::gather(&std::array::from_fn(|i| {
             let k = start + i.min(lanes - 1);
             let m = world.materials[queue.material[k] as usize];
             if queue.color.is_empty() {
@@ -208,31 +208,7 @@ impl ShadeContext<'_> {
             } else {
                 with_color(m, queue.color[k])
             }
-        };
-        let first = queue.material[start];
-        if queue.color.is_empty() && queue.material[start..start + lanes].iter().all(|&m| m == first) {
-            let m = world.materials[first as usize];
-            return MaterialLanes {
-                emission: V3::splat(m.emission),
-                ambient: V3::splat(m.ambient),
-                diffuse: V3::splat(m.diffuse),
-                specular: V3::splat(m.specular),
-                shininess: f32x8::splat(m.shininess),
-            };
-        }
-        let ms: [crate::material::Material; 8] = std::array::from_fn(at);
-        let lane3 = |f: &dyn Fn(&crate::material::Material) -> Vec3| V3 {
-            x: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&ms[i]).x)),
-            y: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&ms[i]).y)),
-            z: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&ms[i]).z)),
-        };
-        MaterialLanes {
-            emission: lane3(&|m| m.emission),
-            ambient: lane3(&|m| m.ambient),
-            diffuse: lane3(&|m| m.diffuse),
-            specular: lane3(&|m| m.specular),
-            shininess: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| ms[i].shininess)),
-        }
+        }))
     }
 
     /// The colour (clamped) and terms of a Gouraud or flat sample.
@@ -271,17 +247,4 @@ impl ShadeContext<'_> {
     pub fn opacity(&self, t: &SetupTriangle) -> f32 {
         self.world.materials[self.world.triangle_material[t.triangle as usize] as usize].opacity
     }
-}
-
-/// The eight lanes of a block of terms as scalar terms.
-#[inline(always)]
-fn unpack(t: &TermsLanes<f32x8>) -> [Terms; 8] {
-    let v = |c: &V3<f32x8>| (c.x.to_array(), c.y.to_array(), c.z.to_array());
-    let (e, a, d, s) = (v(&t.emission), v(&t.ambient), v(&t.diffuse), v(&t.specular));
-    std::array::from_fn(|i| Terms {
-        emission: Vec3::new(e.0[i], e.1[i], e.2[i]),
-        ambient: Vec3::new(a.0[i], a.1[i], a.2[i]),
-        diffuse: Vec3::new(d.0[i], d.1[i], d.2[i]),
-        specular: Vec3::new(s.0[i], s.1[i], s.2[i]),
-    })
 }

@@ -28,9 +28,9 @@ use crate::frame::{Aov, AovBuffer, AovSet, Frame, RenderStats};
 use crate::scene::{Cull, ImageSettings, Scene, ShadingSettings};
 use crate::shade::LightSet;
 
-use clip::{clip_triangle, ClipResult, ClipVertex};
+use clip::{clip_triangle, ClipResult};
 use fragment::ShadeContext;
-use raster::{Rejected, SetupTriangle, TileBins, Viewport, TILE_PIXELS};
+use raster::{Rejected, ScreenVertex, SetupList, SetupTriangle, TileBins, Viewport, RUN_BITS, TILE_PIXELS};
 use resolve::{render_band, Band};
 use vertex::{VertexOutputs, Viewer, WorldGeometry};
 
@@ -83,6 +83,7 @@ fn validate_view(view: &CameraMatrices) -> Result<()> {
 fn setup_chunk(
     world: &WorldGeometry,
     clip: &[Vec4],
+    screen: &[ScreenVertex],
     first: usize,
     count: usize,
     viewport: Viewport,
@@ -92,9 +93,9 @@ fn setup_chunk(
     let keep_back = cull != Cull::Back;
     let mut out = Vec::with_capacity(count);
     let mut stats = RenderStats { triangles: count, ..RenderStats::default() };
-    let corner = |clip: Vec4, bary: Vec3| ClipVertex { clip, bary };
     for t in first..first + count {
-        let [a, b, c] = world.triangles[t].map(|i| clip[i as usize]);
+        let corners = world.triangles[t];
+        let [a, b, c] = corners.map(|i| clip[i as usize]);
         let before = out.len();
         let mut reason = Rejected::Offscreen;
         let mut push = |r: Result<SetupTriangle, Rejected>| match r {
@@ -108,8 +109,8 @@ fn setup_chunk(
         };
         match clip_triangle([a, b, c]) {
             ClipResult::Inside => {
-                let v = [corner(a, Vec3::X), corner(b, Vec3::Y), corner(c, Vec3::Z)];
-                push(viewport.setup([&v[0], &v[1], &v[2]], t as u32, keep_front, keep_back));
+                let projected = corners.map(|i| screen[i as usize]);
+                push(viewport.setup_projected(projected, [Vec3::X, Vec3::Y, Vec3::Z], t as u32, keep_front, keep_back));
             }
             ClipResult::Outside => {}
             ClipResult::Clipped(poly) => {
@@ -194,25 +195,30 @@ impl PreparedScene {
 
         // Clip, set up and cull, in parallel chunks kept in order.
         let viewport = Viewport { width: image.width * image.samples, height: image.height * image.samples };
+        // Each run of CHUNK triangles makes at most 7 pieces per triangle.
+        const _: () = assert!(7 * CHUNK < 1 << RUN_BITS);
+        // Project every vertex once; triangles that need no clipping use these.
+        let screen: Vec<ScreenVertex> = vertex.clip.par_iter().map(|&c| viewport.project(c)).collect();
         const CHUNK: usize = 4096;
         let n = world.triangles.len();
         let chunks: Vec<(Vec<SetupTriangle>, RenderStats)> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let first = c * CHUNK;
-                setup_chunk(world, &vertex.clip, first, CHUNK.min(n - first), viewport, shading.cull)
+                setup_chunk(world, &vertex.clip, &screen, first, CHUNK.min(n - first), viewport, shading.cull)
             })
             .collect();
         let mut stats = RenderStats::default();
-        let mut triangles = Vec::with_capacity(chunks.iter().map(|c| c.0.len()).sum());
+        let mut runs = Vec::with_capacity(chunks.len());
         for (tris, s) in chunks {
-            triangles.extend_from_slice(&tris);
+            runs.push(tris);
             stats.triangles += s.triangles;
             stats.outside += s.outside;
             stats.culled += s.culled;
             stats.degenerate += s.degenerate;
             stats.rasterized += s.rasterized;
         }
+        let triangles = SetupList::new(runs);
 
         // Bin, then rasterize, shade and resolve bands of tiles in parallel.
         let bins = TileBins::new(&triangles, viewport, TILE_PIXELS * image.samples);

@@ -83,15 +83,33 @@ pub struct Viewport {
     pub height: u32,
 }
 
+/// A vertex projected to the snapped sample grid.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ScreenVertex {
+    /// Snapped x, in 1/256 samples.
+    pub x: i32,
+    /// Snapped y, in 1/256 samples (down).
+    pub y: i32,
+    /// NDC depth.
+    pub z: f32,
+    /// 1 / w.
+    pub inv_w: f32,
+    /// False for a non-finite vertex or one at or behind the eye plane.
+    pub valid: bool,
+}
+
 impl Viewport {
-    /// Screen position (in samples, y down) of a clip-space point, and its
-    /// NDC z and 1/w.
+    /// Project a clip-space point to the sample grid (y down), with its NDC
+    /// z and 1/w.
     #[inline]
-    fn project(&self, v: &ClipVertex) -> (f64, f64, f32, f32) {
-        let inv_w = 1.0 / v.clip.w as f64;
-        let x = (v.clip.x as f64 * inv_w + 1.0) * 0.5 * self.width as f64;
-        let y = (1.0 - v.clip.y as f64 * inv_w) * 0.5 * self.height as f64;
-        (x, y, (v.clip.z as f64 * inv_w) as f32, inv_w as f32)
+    pub fn project(&self, clip: glam::Vec4) -> ScreenVertex {
+        if !clip.is_finite() || clip.w <= 0.0 {
+            return ScreenVertex::default();
+        }
+        let inv_w = 1.0 / clip.w as f64;
+        let x = (clip.x as f64 * inv_w + 1.0) * 0.5 * self.width as f64;
+        let y = (1.0 - clip.y as f64 * inv_w) * 0.5 * self.height as f64;
+        ScreenVertex { x: snap(x), y: snap(y), z: (clip.z as f64 * inv_w) as f32, inv_w: inv_w as f32, valid: true }
     }
 
     /// Snap, orient, cull and bound the triangle `(a, b, c)`, a piece of
@@ -104,21 +122,28 @@ impl Viewport {
         keep_front: bool,
         keep_back: bool,
     ) -> Result<SetupTriangle, Rejected> {
-        let mut x = [0i32; 3];
-        let mut y = [0i32; 3];
-        let mut z = [0f32; 3];
-        let mut inv_w = [0f32; 3];
-        for (i, v) in corners.iter().enumerate() {
-            if !v.clip.is_finite() || v.clip.w <= 0.0 {
-                return Err(Rejected::Degenerate);
-            }
-            let (sx, sy, sz, iw) = self.project(v);
-            x[i] = snap(sx);
-            y[i] = snap(sy);
-            z[i] = sz;
-            inv_w[i] = iw;
+        let projected = corners.map(|v| self.project(v.clip));
+        self.setup_projected(projected, corners.map(|v| v.bary), triangle, keep_front, keep_back)
+    }
+
+    /// [`Viewport::setup`] for corners already projected (the vertex stage
+    /// projects each shared vertex once) with barycentrics `bary`.
+    #[inline]
+    pub fn setup_projected(
+        &self,
+        corners: [ScreenVertex; 3],
+        mut bary: [Vec3; 3],
+        triangle: u32,
+        keep_front: bool,
+        keep_back: bool,
+    ) -> Result<SetupTriangle, Rejected> {
+        if !(corners[0].valid && corners[1].valid && corners[2].valid) {
+            return Err(Rejected::Degenerate);
         }
-        let mut bary = corners.map(|v| v.bary);
+        let mut x = corners.map(|v| v.x);
+        let mut y = corners.map(|v| v.y);
+        let mut z = corners.map(|v| v.z);
+        let mut inv_w = corners.map(|v| v.inv_w);
         let area = edge(x[0], y[0], x[1], y[1], x[2] as i64, y[2] as i64);
         if area == 0 {
             return Err(Rejected::Degenerate);
@@ -249,6 +274,41 @@ impl SetupTriangle {
     }
 }
 
+/// Bits of a [`SetupList`] index that address a triangle within its run.
+pub const RUN_BITS: u32 = 15;
+
+/// Setup triangles in submission order, kept in the runs the parallel setup
+/// produced rather than copied into one array. Index `i` is run
+/// `i >> RUN_BITS`, element `i & (2^RUN_BITS - 1)`.
+#[derive(Debug, Clone, Default)]
+pub struct SetupList {
+    runs: Vec<Vec<SetupTriangle>>,
+}
+
+impl SetupList {
+    /// The list of `runs`, each shorter than `2^RUN_BITS`.
+    pub fn new(runs: Vec<Vec<SetupTriangle>>) -> SetupList {
+        debug_assert!(runs.iter().all(|r| r.len() < 1 << RUN_BITS));
+        SetupList { runs }
+    }
+
+    /// The triangle with index `i`.
+    #[inline(always)]
+    pub fn get(&self, i: u32) -> &SetupTriangle {
+        &self.runs[(i >> RUN_BITS) as usize][(i & ((1 << RUN_BITS) - 1)) as usize]
+    }
+
+    /// Number of triangles.
+    pub fn len(&self) -> usize {
+        self.runs.iter().map(Vec::len).sum()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.runs.iter().all(Vec::is_empty)
+    }
+}
+
 /// The triangles overlapping each tile, in submission order.
 #[derive(Debug, Clone)]
 pub struct TileBins {
@@ -258,25 +318,49 @@ pub struct TileBins {
     pub rows: u32,
     /// Tile edge in samples.
     pub tile_samples: u32,
-    /// For each tile (row-major), indices into the setup triangle list.
+    /// For each tile (row-major), [`SetupList`] indices.
     pub bins: Vec<Vec<u32>>,
 }
 
 impl TileBins {
     /// Bin `triangles` by their bounds into tiles of `tile_samples` samples.
-    pub fn new(triangles: &[SetupTriangle], viewport: Viewport, tile_samples: u32) -> TileBins {
+    ///
+    /// Runs of triangles are binned in parallel, then each tile's lists are
+    /// joined in run order, so every bin stays in submission order.
+    pub fn new(triangles: &SetupList, viewport: Viewport, tile_samples: u32) -> TileBins {
+        use rayon::prelude::*;
         let columns = viewport.width.div_ceil(tile_samples);
         let rows = viewport.height.div_ceil(tile_samples);
-        let mut bins = vec![Vec::new(); (columns * rows) as usize];
+        let tiles = (columns * rows) as usize;
         let ts = tile_samples as i32;
-        for (i, t) in triangles.iter().enumerate() {
-            let [x0, y0, x1, y1] = t.bounds;
-            for ty in (y0 / ts)..=(y1 / ts) {
-                for tx in (x0 / ts)..=(x1 / ts) {
-                    bins[(ty as u32 * columns + tx as u32) as usize].push(i as u32);
+        let runs: Vec<Vec<Vec<u32>>> = triangles
+            .runs
+            .par_iter()
+            .enumerate()
+            .map(|(r, run)| {
+                let mut bins = vec![Vec::new(); tiles];
+                for (k, t) in run.iter().enumerate() {
+                    let [x0, y0, x1, y1] = t.bounds;
+                    let index = ((r as u32) << RUN_BITS) | k as u32;
+                    for ty in (y0 / ts)..=(y1 / ts) {
+                        for tx in (x0 / ts)..=(x1 / ts) {
+                            bins[(ty as u32 * columns + tx as u32) as usize].push(index);
+                        }
+                    }
                 }
-            }
-        }
+                bins
+            })
+            .collect();
+        let bins = (0..tiles)
+            .into_par_iter()
+            .map(|tile| {
+                let mut bin = Vec::with_capacity(runs.iter().map(|r| r[tile].len()).sum());
+                for run in &runs {
+                    bin.extend_from_slice(&run[tile]);
+                }
+                bin
+            })
+            .collect();
         TileBins { columns, rows, tile_samples, bins }
     }
 }
@@ -351,7 +435,8 @@ impl VisibilityBuffer {
                 let value = row[k] - bias[k];
                 let step = step_x[k];
                 if step > 0 {
-                    first = first.max(x0 as i64 + (-value).div_euclid(step) + i64::from((-value).rem_euclid(step) != 0));
+                    first =
+                        first.max(x0 as i64 + (-value).div_euclid(step) + i64::from((-value).rem_euclid(step) != 0));
                 } else if step < 0 {
                     last = last.min(x0 as i64 + value.div_euclid(-step));
                 } else if value < 0 {

@@ -12,7 +12,7 @@
 use glam::Vec3;
 
 use super::fragment::{PhongQueue, ShadeContext};
-use super::raster::{SetupTriangle, TileBins, VisibilityBuffer, NO_TRIANGLE, TILE_PIXELS};
+use super::raster::{SetupList, TileBins, VisibilityBuffer, NO_TRIANGLE, TILE_PIXELS};
 use crate::frame::Aov;
 use crate::scene::{ImageSettings, Interpolation, OutputEncoding};
 use crate::shade::Terms;
@@ -64,7 +64,7 @@ struct TileScratch {
 /// pixels with at least one covered sample.
 pub fn render_band(
     ctx: &ShadeContext<'_>,
-    triangles: &[SetupTriangle],
+    triangles: &SetupList,
     bins: &TileBins,
     image: &ImageSettings,
     band: &mut Band<'_>,
@@ -97,7 +97,7 @@ pub fn render_band(
         let [cx0, cy0, cx1, cy1] = cover;
         scratch.vis.reset([cx0 * s, cy0 * s, (cx1 - cx0) * s, (cy1 - cy0) * s]);
         for &i in bin {
-            scratch.vis.rasterize(&triangles[i as usize], i);
+            scratch.vis.rasterize(triangles.get(i), i);
         }
         shade_tile(ctx, triangles, &mut scratch);
         covered_pixels += if s == 1 && band.aovs.is_empty() && !image.transparent {
@@ -116,10 +116,10 @@ pub fn render_band(
 
 /// The pixel rectangle `[x0, y0, x1, y1)` of the tile that the bounds of
 /// the binned triangles touch, or `None` for an empty bin.
-fn covered_rect(bin: &[u32], triangles: &[SetupTriangle], s: i32, [px0, py0, px1, py1]: [i32; 4]) -> Option<[i32; 4]> {
+fn covered_rect(bin: &[u32], triangles: &SetupList, s: i32, [px0, py0, px1, py1]: [i32; 4]) -> Option<[i32; 4]> {
     let mut r = [i32::MAX, i32::MAX, i32::MIN, i32::MIN];
     for &i in bin {
-        let b = triangles[i as usize].bounds;
+        let b = triangles.get(i).bounds;
         r = [r[0].min(b[0] / s), r[1].min(b[1] / s), r[2].max(b[2] / s + 1), r[3].max(b[3] / s + 1)];
     }
     let r = [r[0].max(px0), r[1].max(py0), r[2].min(px1), r[3].min(py1)];
@@ -156,7 +156,7 @@ fn fill_background(image: &ImageSettings, band: &mut Band<'_>, [x0, y0, x1, y1]:
 
 /// Shade every visible sample of the tile into `scratch.color` (and
 /// `scratch.terms`).
-fn shade_tile(ctx: &ShadeContext<'_>, triangles: &[SetupTriangle], scratch: &mut TileScratch) {
+fn shade_tile(ctx: &ShadeContext<'_>, triangles: &SetupList, scratch: &mut TileScratch) {
     let TileScratch { vis, queue, color, terms } = scratch;
     let [rx, ry, rw, rh] = vis.rect;
     let phong = ctx.shading.interpolation == Interpolation::Phong;
@@ -168,7 +168,7 @@ fn shade_tile(ctx: &ShadeContext<'_>, triangles: &[SetupTriangle], scratch: &mut
             if t == NO_TRIANGLE {
                 continue;
             }
-            let tri = &triangles[t as usize];
+            let tri = triangles.get(t);
             if phong {
                 ctx.queue_phong(queue, slot as u32, tri, rx + col, ry + row);
             } else {
@@ -226,7 +226,7 @@ fn resolve_tile_plain(
 /// Box-filter, encode and write the pixels `[px0, py0, px1, py1)` of a shaded tile.
 fn resolve_tile(
     ctx: &ShadeContext<'_>,
-    triangles: &[SetupTriangle],
+    triangles: &SetupList,
     image: &ImageSettings,
     band: &mut Band<'_>,
     scratch: &TileScratch,
@@ -261,7 +261,7 @@ fn resolve_tile(
                     covered += 1;
                     color_sum += scratch.color[slot];
                     if want_opacity {
-                        opacity_sum += ctx.opacity(&triangles[t as usize]);
+                        opacity_sum += ctx.opacity(triangles.get(t));
                     }
                     if ctx.keep_terms {
                         terms_sum = terms_sum.add(&scratch.terms[slot]);
@@ -287,7 +287,7 @@ fn resolve_tile(
                 continue;
             }
             let terms = terms_sum.scale(1.0 / samples_per_pixel);
-            let surface = nearest.map(|(_, t, sx, sy)| ctx.surface(&triangles[t as usize], sx, sy));
+            let surface = nearest.map(|(_, t, sx, sy)| ctx.surface(triangles.get(t), sx, sy));
             for (aov, data) in band.aovs.iter_mut() {
                 match aov {
                     Aov::Depth => data[pixel] = surface.map_or(f32::INFINITY, |f| f.depth),

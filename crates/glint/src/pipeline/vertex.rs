@@ -14,7 +14,12 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::material::Material;
 use crate::scene::{Model, Scene};
-use crate::shade::{shade_fragment, LightSet, Terms};
+use crate::shade::{shade_eight, LightSet, Terms};
+use crate::wide::V3;
+
+/// The most triangles a scene may have: setup triangles are addressed by
+/// 32-bit indices (see [`super::raster::SetupList`]).
+pub const MAX_TRIANGLES: usize = 1 << 29;
 
 /// All objects of a scene moved to world space and concatenated.
 #[derive(Debug, Clone, Default)]
@@ -155,6 +160,9 @@ impl WorldGeometry {
         if world.positions.len() > u32::MAX as usize / 2 {
             return Err(Error::field("objects", "too many vertices (at most 2^31)"));
         }
+        if world.triangles.len() > MAX_TRIANGLES {
+            return Err(Error::field("objects", format!("too many triangles (at most {MAX_TRIANGLES})")));
+        }
         Ok(world)
     }
 
@@ -224,18 +232,28 @@ pub struct LitSide {
     pub terms: Vec<Terms>,
 }
 
-/// Shade `count` items, each given by `(material, position, normal)`.
+/// Shade `count` items, each given by `(material, position, normal)`,
+/// eight at a time.
 fn light_items<F>(count: usize, keep_terms: bool, item: F, lights: &LightSet, model: Model, viewer: Viewer) -> LitSide
 where
     F: Fn(usize) -> (Material, Vec3, Vec3) + Sync,
 {
-    let shaded: Vec<Terms> = (0..count)
-        .into_par_iter()
-        .map(|i| {
-            let (m, p, n) = item(i);
-            shade_fragment(&m, lights, model, p, n, viewer.at(p))
-        })
-        .collect();
+    let mut shaded = vec![Terms::default(); count];
+    shaded.par_chunks_mut(8).enumerate().for_each(|(c, out)| {
+        let first = 8 * c;
+        let last = first + out.len() - 1;
+        // Lanes past the end repeat the last item; their results are dropped.
+        let lanes = shade_eight(
+            lights,
+            model,
+            |i| item((first + i).min(last)),
+            |p| match viewer {
+                Viewer::Local(eye) => (V3::splat(eye) - p).normalize_or_zero(),
+                Viewer::Infinite(v) => V3::splat(v),
+            },
+        );
+        out.copy_from_slice(&lanes[..out.len()]);
+    });
     let color = shaded.par_iter().map(|t| t.total().clamp(Vec3::ZERO, Vec3::ONE)).collect();
     LitSide { color, terms: if keep_terms { shaded } else { Vec::new() } }
 }

@@ -20,7 +20,7 @@ use crate::error::{Error, Result};
 use crate::light::{Attenuation, Light, LightColor};
 use crate::material::Material;
 use crate::scene::Model;
-use crate::wide::{self, Lanes, V3};
+use crate::wide::{self, f32x8, Lanes, V3};
 
 /// The four terms of the equation at one point; the colour is their sum
 /// (before clamping).
@@ -239,6 +239,32 @@ impl MaterialLanes<f32> {
     }
 }
 
+impl MaterialLanes<f32x8> {
+    /// Eight materials, one per lane; splatted when they are all the same
+    /// (the common case), gathered otherwise.
+    #[inline(always)]
+    pub fn gather(ms: &[Material; 8]) -> Self {
+        if ms.iter().all(|m| m == &ms[0]) {
+            let m = &ms[0];
+            return MaterialLanes {
+                emission: V3::splat(m.emission),
+                ambient: V3::splat(m.ambient),
+                diffuse: V3::splat(m.diffuse),
+                specular: V3::splat(m.specular),
+                shininess: f32x8::splat(m.shininess),
+            };
+        }
+        let lane = |f: fn(&Material) -> f32| f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&ms[i])));
+        MaterialLanes {
+            emission: V3 { x: lane(|m| m.emission.x), y: lane(|m| m.emission.y), z: lane(|m| m.emission.z) },
+            ambient: V3 { x: lane(|m| m.ambient.x), y: lane(|m| m.ambient.y), z: lane(|m| m.ambient.z) },
+            diffuse: V3 { x: lane(|m| m.diffuse.x), y: lane(|m| m.diffuse.y), z: lane(|m| m.diffuse.z) },
+            specular: V3 { x: lane(|m| m.specular.x), y: lane(|m| m.specular.y), z: lane(|m| m.specular.z) },
+            shininess: lane(|m| m.shininess),
+        }
+    }
+}
+
 /// The four terms of every lane.
 #[derive(Debug, Clone, Copy)]
 pub struct TermsLanes<T> {
@@ -263,6 +289,42 @@ impl TermsLanes<f32> {
             specular: self.specular.to_vec3(),
         }
     }
+}
+
+impl TermsLanes<f32x8> {
+    /// The eight lanes as scalar terms.
+    #[inline(always)]
+    pub fn unpack(&self) -> [Terms; 8] {
+        let v = |c: &V3<f32x8>| (c.x.to_array(), c.y.to_array(), c.z.to_array());
+        let (e, a, d, s) = (v(&self.emission), v(&self.ambient), v(&self.diffuse), v(&self.specular));
+        std::array::from_fn(|i| Terms {
+            emission: Vec3::new(e.0[i], e.1[i], e.2[i]),
+            ambient: Vec3::new(a.0[i], a.1[i], a.2[i]),
+            diffuse: Vec3::new(d.0[i], d.1[i], d.2[i]),
+            specular: Vec3::new(s.0[i], s.1[i], s.2[i]),
+        })
+    }
+}
+
+/// Light eight points at once: `items(i)` gives lane `i`'s material,
+/// position and unit normal; `viewer(p)` its `V`.
+#[inline]
+pub fn shade_eight(
+    lights: &LightSet,
+    model: Model,
+    items: impl Fn(usize) -> (Material, Vec3, Vec3),
+    viewer: impl Fn(V3<f32x8>) -> V3<f32x8>,
+) -> [Terms; 8] {
+    let lanes: [(Material, Vec3, Vec3); 8] = std::array::from_fn(items);
+    let v3 = |f: &dyn Fn(&(Material, Vec3, Vec3)) -> Vec3| V3 {
+        x: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&lanes[i]).x)),
+        y: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&lanes[i]).y)),
+        z: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&lanes[i]).z)),
+    };
+    let p = v3(&|l| l.1);
+    let n = v3(&|l| l.2);
+    let material = MaterialLanes::gather(&lanes.map(|l| l.0));
+    shade_lanes(&material, lights, model, p, n, viewer(p)).unpack()
 }
 
 /// The bracket of the equation for one light, scaled by `factor = att * spot`
