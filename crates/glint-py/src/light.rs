@@ -1,0 +1,418 @@
+//! The four kinds of light: `AmbientLight`, `DirectionalLight`, `PointLight`
+//! and `SpotLight`, checked as the scene format checks them.
+
+use glam::{DVec3, Vec3};
+use glint::{Attenuation, DirectionalLight, Light, LightColor, PointLight, SpotLight};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+
+use crate::arrays::{color as read_color, decimal, dvec3, tuple3, vec3};
+
+/// A direction normalized in `f64` and rounded once (as the scene format does).
+fn direction(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec3> {
+    let v = DVec3::from_array(dvec3(obj, name)?);
+    v.try_normalize()
+        .map(|u| u.as_vec3())
+        .ok_or_else(|| PyValueError::new_err(format!("{name}: must be a non-zero vector, got {v}")))
+}
+
+fn attenuation(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Attenuation> {
+    let Some(obj) = obj else { return Ok(Attenuation::default()) };
+    let [a, b, c] = dvec3(obj, "attenuation")?;
+    if a < 0.0 || b < 0.0 || c < 0.0 || (a == 0.0 && b == 0.0 && c == 0.0) {
+        return Err(PyValueError::new_err(format!(
+            "attenuation: each of (constant, linear, quadratic) must be >= 0 and not all 0, got ({a}, {b}, {c})"
+        )));
+    }
+    Ok(Attenuation { constant: a as f32, linear: b as f32, quadratic: c as f32 })
+}
+
+/// The intensities of a directional, point or spot light: `color` sets
+/// diffuse and specular; `diffuse` and `specular` override it.
+fn light_color(
+    color_arg: Option<&Bound<'_, PyAny>>,
+    ambient: Option<&Bound<'_, PyAny>>,
+    diffuse: Option<&Bound<'_, PyAny>>,
+    specular: Option<&Bound<'_, PyAny>>,
+) -> PyResult<LightColor> {
+    let base = match color_arg {
+        Some(c) => read_color(c, "color")?,
+        None => Vec3::ONE,
+    };
+    let pick = |v: Option<&Bound<'_, PyAny>>, name: &str, default: Vec3| v.map_or(Ok(default), |v| read_color(v, name));
+    Ok(LightColor {
+        ambient: pick(ambient, "ambient", Vec3::ZERO)?,
+        diffuse: pick(diffuse, "diffuse", base)?,
+        specular: pick(specular, "specular", base)?,
+    })
+}
+
+fn color_kwargs<'py>(py: Python<'py>, c: &LightColor, kwargs: &Bound<'py, PyDict>) -> PyResult<()> {
+    let _ = py;
+    kwargs.set_item("ambient", tuple3(c.ambient))?;
+    kwargs.set_item("diffuse", tuple3(c.diffuse))?;
+    kwargs.set_item("specular", tuple3(c.specular))?;
+    Ok(())
+}
+
+fn fmt(v: Vec3) -> String {
+    format!("({}, {}, {})", v.x, v.y, v.z)
+}
+
+/// `glint._glint._rebuild(cls, kwargs)`: the pickling constructor.
+#[pyfunction]
+pub fn _rebuild<'py>(cls: &Bound<'py, PyAny>, kwargs: &Bound<'py, PyDict>) -> PyResult<Bound<'py, PyAny>> {
+    cls.call((), Some(kwargs))
+}
+
+fn reduce<'py>(
+    obj: &Bound<'py, PyAny>,
+    kwargs: Bound<'py, PyDict>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+    let py = obj.py();
+    let rebuild = py.import("glint._glint")?.getattr("_rebuild")?;
+    Ok((rebuild, (obj.get_type(), kwargs).into_pyobject(py)?))
+}
+
+/// Light that adds to the global ambient: `AmbientLight(color)`.
+#[pyclass(name = "AmbientLight", module = "glint", frozen, eq)]
+#[derive(Clone, Copy, PartialEq)]
+pub struct PyAmbientLight {
+    color: Vec3,
+}
+
+#[pymethods]
+impl PyAmbientLight {
+    /// `color`: the ambient intensity added to the global ambient.
+    #[new]
+    fn new(color: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(PyAmbientLight { color: read_color(color, "color")? })
+    }
+
+    /// The ambient intensity.
+    #[getter]
+    fn color(&self) -> (f64, f64, f64) {
+        tuple3(self.color)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("glint.AmbientLight(color={})", fmt(self.color))
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let kwargs = PyDict::new(slf.py());
+        kwargs.set_item("color", tuple3(slf.get().color))?;
+        reduce(slf.as_any(), kwargs)
+    }
+}
+
+/// A light at infinity shining along `direction` (the way the light travels).
+#[pyclass(name = "DirectionalLight", module = "glint", frozen, eq)]
+#[derive(Clone, Copy, PartialEq)]
+pub struct PyDirectionalLight {
+    inner: DirectionalLight,
+}
+
+#[pymethods]
+impl PyDirectionalLight {
+    /// `DirectionalLight(direction=(0, 0, -1), color=1, ambient=0, diffuse=color, specular=color)`.
+    #[new]
+    #[pyo3(signature = (direction=None, color=None, *, ambient=None, diffuse=None, specular=None))]
+    fn new(
+        direction: Option<&Bound<'_, PyAny>>,
+        color: Option<&Bound<'_, PyAny>>,
+        ambient: Option<&Bound<'_, PyAny>>,
+        diffuse: Option<&Bound<'_, PyAny>>,
+        specular: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let dir = match direction {
+            Some(d) => self::direction(d, "direction")?,
+            None => Vec3::NEG_Z,
+        };
+        Ok(PyDirectionalLight {
+            inner: DirectionalLight { direction: dir, color: light_color(color, ambient, diffuse, specular)? },
+        })
+    }
+
+    /// The unit direction the light travels.
+    #[getter]
+    fn direction(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.direction)
+    }
+
+    /// `A_j`.
+    #[getter]
+    fn ambient(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.color.ambient)
+    }
+
+    /// `D_j`.
+    #[getter]
+    fn diffuse(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.color.diffuse)
+    }
+
+    /// `S_j`.
+    #[getter]
+    fn specular(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.color.specular)
+    }
+
+    fn __repr__(&self) -> String {
+        let c = &self.inner.color;
+        format!(
+            "glint.DirectionalLight(direction={}, ambient={}, diffuse={}, specular={})",
+            fmt(self.inner.direction),
+            fmt(c.ambient),
+            fmt(c.diffuse),
+            fmt(c.specular)
+        )
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let kwargs = PyDict::new(slf.py());
+        let l = slf.get().inner;
+        kwargs.set_item("direction", tuple3(l.direction))?;
+        color_kwargs(slf.py(), &l.color, &kwargs)?;
+        reduce(slf.as_any(), kwargs)
+    }
+}
+
+/// A point light at `position`, radiating equally in all directions.
+#[pyclass(name = "PointLight", module = "glint", frozen, eq)]
+#[derive(Clone, Copy, PartialEq)]
+pub struct PyPointLight {
+    inner: PointLight,
+}
+
+#[pymethods]
+impl PyPointLight {
+    /// `PointLight(position=(0, 0, 0), color=1, ambient=0, diffuse=color, specular=color,
+    /// attenuation=(1, 0, 0))`; the factor is `1 / (a + b r + c r^2)`.
+    #[new]
+    #[pyo3(signature = (position=None, color=None, *, ambient=None, diffuse=None, specular=None, attenuation=None))]
+    fn new(
+        position: Option<&Bound<'_, PyAny>>,
+        color: Option<&Bound<'_, PyAny>>,
+        ambient: Option<&Bound<'_, PyAny>>,
+        diffuse: Option<&Bound<'_, PyAny>>,
+        specular: Option<&Bound<'_, PyAny>>,
+        attenuation: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        Ok(PyPointLight {
+            inner: PointLight {
+                position: position.map_or(Ok(Vec3::ZERO), |p| vec3(p, "position"))?,
+                attenuation: self::attenuation(attenuation)?,
+                color: light_color(color, ambient, diffuse, specular)?,
+            },
+        })
+    }
+
+    /// World-space position.
+    #[getter]
+    fn position(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.position)
+    }
+
+    /// `(constant, linear, quadratic)`.
+    #[getter]
+    fn attenuation(&self) -> (f64, f64, f64) {
+        let a = self.inner.attenuation;
+        (decimal(a.constant), decimal(a.linear), decimal(a.quadratic))
+    }
+
+    /// `A_j`.
+    #[getter]
+    fn ambient(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.color.ambient)
+    }
+
+    /// `D_j`.
+    #[getter]
+    fn diffuse(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.color.diffuse)
+    }
+
+    /// `S_j`.
+    #[getter]
+    fn specular(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.color.specular)
+    }
+
+    fn __repr__(&self) -> String {
+        let (l, c) = (&self.inner, &self.inner.color);
+        format!(
+            "glint.PointLight(position={}, ambient={}, diffuse={}, specular={}, attenuation=({}, {}, {}))",
+            fmt(l.position),
+            fmt(c.ambient),
+            fmt(c.diffuse),
+            fmt(c.specular),
+            l.attenuation.constant,
+            l.attenuation.linear,
+            l.attenuation.quadratic
+        )
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let kwargs = PyDict::new(slf.py());
+        let l = slf.get().inner;
+        kwargs.set_item("position", tuple3(l.position))?;
+        kwargs.set_item("attenuation", slf.get().attenuation())?;
+        color_kwargs(slf.py(), &l.color, &kwargs)?;
+        reduce(slf.as_any(), kwargs)
+    }
+}
+
+/// A point light restricted to a cone of half-angle `cutoff` (degrees)
+/// around `direction`, with falloff `(-L . S)^exponent`.
+#[pyclass(name = "SpotLight", module = "glint", frozen, eq)]
+#[derive(Clone, Copy, PartialEq)]
+pub struct PySpotLight {
+    inner: SpotLight,
+}
+
+#[pymethods]
+impl PySpotLight {
+    /// `SpotLight(position=(0, 0, 0), direction=(0, 0, -1), cutoff=90, exponent=0, color=1,
+    /// ambient=0, diffuse=color, specular=color, attenuation=(1, 0, 0))`.
+    #[new]
+    #[pyo3(signature = (position=None, direction=None, cutoff=90.0, exponent=0.0, color=None, *, ambient=None, diffuse=None, specular=None, attenuation=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        position: Option<&Bound<'_, PyAny>>,
+        direction: Option<&Bound<'_, PyAny>>,
+        cutoff: f64,
+        exponent: f64,
+        color: Option<&Bound<'_, PyAny>>,
+        ambient: Option<&Bound<'_, PyAny>>,
+        diffuse: Option<&Bound<'_, PyAny>>,
+        specular: Option<&Bound<'_, PyAny>>,
+        attenuation: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        if !(cutoff > 0.0 && cutoff <= 90.0) {
+            return Err(PyValueError::new_err(format!("cutoff: must be in (0, 90] degrees, got {cutoff}")));
+        }
+        if !(0.0..=128.0).contains(&exponent) {
+            return Err(PyValueError::new_err(format!("exponent: must be in [0, 128], got {exponent}")));
+        }
+        Ok(PySpotLight {
+            inner: SpotLight {
+                position: position.map_or(Ok(Vec3::ZERO), |p| vec3(p, "position"))?,
+                direction: direction.map_or(Ok(Vec3::NEG_Z), |d| self::direction(d, "direction"))?,
+                cutoff_deg: cutoff as f32,
+                exponent: exponent as f32,
+                attenuation: self::attenuation(attenuation)?,
+                color: light_color(color, ambient, diffuse, specular)?,
+            },
+        })
+    }
+
+    /// World-space position.
+    #[getter]
+    fn position(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.position)
+    }
+
+    /// The unit axis of the cone, the way the light points.
+    #[getter]
+    fn direction(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.direction)
+    }
+
+    /// Half-angle of the cone, degrees.
+    #[getter]
+    fn cutoff(&self) -> f64 {
+        decimal(self.inner.cutoff_deg)
+    }
+
+    /// Angular falloff exponent.
+    #[getter]
+    fn exponent(&self) -> f64 {
+        decimal(self.inner.exponent)
+    }
+
+    /// `(constant, linear, quadratic)`.
+    #[getter]
+    fn attenuation(&self) -> (f64, f64, f64) {
+        let a = self.inner.attenuation;
+        (decimal(a.constant), decimal(a.linear), decimal(a.quadratic))
+    }
+
+    /// `A_j`.
+    #[getter]
+    fn ambient(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.color.ambient)
+    }
+
+    /// `D_j`.
+    #[getter]
+    fn diffuse(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.color.diffuse)
+    }
+
+    /// `S_j`.
+    #[getter]
+    fn specular(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.color.specular)
+    }
+
+    fn __repr__(&self) -> String {
+        let (l, c) = (&self.inner, &self.inner.color);
+        format!(
+            "glint.SpotLight(position={}, direction={}, cutoff={}, exponent={}, ambient={}, diffuse={}, specular={}, attenuation=({}, {}, {}))",
+            fmt(l.position),
+            fmt(l.direction),
+            l.cutoff_deg,
+            l.exponent,
+            fmt(c.ambient),
+            fmt(c.diffuse),
+            fmt(c.specular),
+            l.attenuation.constant,
+            l.attenuation.linear,
+            l.attenuation.quadratic
+        )
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let kwargs = PyDict::new(slf.py());
+        let l = slf.get().inner;
+        kwargs.set_item("position", tuple3(l.position))?;
+        kwargs.set_item("direction", tuple3(l.direction))?;
+        kwargs.set_item("cutoff", decimal(l.cutoff_deg))?;
+        kwargs.set_item("exponent", decimal(l.exponent))?;
+        kwargs.set_item("attenuation", slf.get().attenuation())?;
+        color_kwargs(slf.py(), &l.color, &kwargs)?;
+        reduce(slf.as_any(), kwargs)
+    }
+}
+
+/// A core light from any of the four classes.
+pub fn from_python(obj: &Bound<'_, PyAny>) -> PyResult<Light> {
+    if let Ok(l) = obj.cast::<PyAmbientLight>() {
+        return Ok(Light::Ambient { color: l.get().color });
+    }
+    if let Ok(l) = obj.cast::<PyDirectionalLight>() {
+        return Ok(Light::Directional(l.get().inner));
+    }
+    if let Ok(l) = obj.cast::<PyPointLight>() {
+        return Ok(Light::Point(l.get().inner));
+    }
+    if let Ok(l) = obj.cast::<PySpotLight>() {
+        return Ok(Light::Spot(l.get().inner));
+    }
+    let type_name = obj.get_type().name()?;
+    Err(PyValueError::new_err(format!(
+        "light: must be a glint.AmbientLight, DirectionalLight, PointLight or SpotLight, got {type_name}"
+    )))
+}
+
+/// The Python object of a core light.
+pub fn to_python<'py>(py: Python<'py>, light: &Light) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match *light {
+        Light::Ambient { color } => Bound::new(py, PyAmbientLight { color })?.into_any(),
+        Light::Directional(inner) => Bound::new(py, PyDirectionalLight { inner })?.into_any(),
+        Light::Point(inner) => Bound::new(py, PyPointLight { inner })?.into_any(),
+        Light::Spot(inner) => Bound::new(py, PySpotLight { inner })?.into_any(),
+    })
+}

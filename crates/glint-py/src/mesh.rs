@@ -1,0 +1,265 @@
+//! `glint.Mesh`: an immutable triangle mesh, from NumPy arrays, an OBJ file or
+//! a built-in shape. Meshes are shared (not copied) by the objects that use
+//! them.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use glint::mesh::normals::{vertex_normals, NormalWeighting};
+use glint::mesh::shapes::{self, MAX_ICOSPHERE_SUBDIVISIONS, MAX_SEGMENTS};
+use glint::mesh::teapot::{self, MAX_TEAPOT_SUBDIVISIONS};
+use glint::Mesh;
+use numpy::ndarray::Array2;
+use numpy::{PyArray1, PyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use crate::arrays::{self, tuple3, vec3_rows, vec3s_to_numpy};
+use crate::error::to_py_err;
+
+/// An indexed triangle mesh in object space.
+#[pyclass(name = "Mesh", module = "glint", frozen)]
+#[derive(Clone)]
+pub struct PyMesh {
+    /// The core mesh, shared with the scenes that use it.
+    pub inner: Arc<Mesh>,
+    /// A default object name (the shape or file name).
+    pub name: String,
+}
+
+/// A mesh from Python arrays, every argument checked.
+pub fn from_arrays(
+    vertices: &Bound<'_, PyAny>,
+    faces: &Bound<'_, PyAny>,
+    normals: Option<&Bound<'_, PyAny>>,
+    colors: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Mesh> {
+    let positions = arrays::float_rows(vertices, "vertices", &[3])?;
+    let count = positions.nrows();
+    arrays::check_count(count, "vertices")?;
+    let triangles = arrays::faces(faces, "faces", count)?;
+    arrays::check_count(triangles.len(), "faces")?;
+    let positions = vec3_rows(&positions);
+    let same_rows = |rows: &Array2<f32>, name: &str| -> PyResult<()> {
+        if rows.nrows() != count {
+            return Err(PyValueError::new_err(format!(
+                "{name}: {} rows for {count} vertices; give one per vertex",
+                rows.nrows()
+            )));
+        }
+        Ok(())
+    };
+    let normals = match normals.filter(|n| !n.is_none()) {
+        Some(n) => {
+            let rows = arrays::float_rows(n, "normals", &[3])?;
+            same_rows(&rows, "normals")?;
+            let normals = vec3_rows(&rows);
+            if let Some(i) = normals.iter().position(|n| n.length_squared() < 1e-24) {
+                return Err(PyValueError::new_err(format!("normals[{i}]: has zero length")));
+            }
+            normals
+        }
+        None => vertex_normals(&positions, &triangles, NormalWeighting::default()),
+    };
+    let colors = match colors.filter(|c| !c.is_none()) {
+        Some(c) => {
+            let rows = arrays::colors(c, "colors")?;
+            same_rows(&rows, "colors")?;
+            vec3_rows(&rows)
+        }
+        None => Vec::new(),
+    };
+    let mesh = Mesh { positions, normals, colors, triangles, ..Mesh::default() };
+    mesh.validate().map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(mesh)
+}
+
+fn positive(value: f64, name: &str) -> PyResult<f32> {
+    if !(value.is_finite() && value > 0.0) {
+        return Err(PyValueError::new_err(format!("{name}: must be a finite number > 0, got {value}")));
+    }
+    Ok(value as f32)
+}
+
+fn count_in(value: i64, name: &str, low: u32, high: u32) -> PyResult<u32> {
+    if value < low as i64 || value > high as i64 {
+        return Err(PyValueError::new_err(format!("{name}: must be in {low}..={high}, got {value}")));
+    }
+    Ok(value as u32)
+}
+
+impl PyMesh {
+    fn shape(mesh: Mesh, name: &str) -> PyMesh {
+        PyMesh { inner: Arc::new(mesh), name: name.to_string() }
+    }
+}
+
+#[pymethods]
+impl PyMesh {
+    /// `Mesh(vertices, faces, normals=None, colors=None)`: `vertices` (N, 3)
+    /// floats, `faces` (M, 3) integer indices (counter-clockwise seen from the
+    /// front), `normals` (N, 3) (computed, angle-weighted, when omitted),
+    /// `colors` (N, 3) or (N, 4) linear RGB floats or uint8 (divided by 255;
+    /// alpha ignored), which replace the material's ambient and diffuse.
+    #[new]
+    #[pyo3(signature = (vertices, faces, normals=None, colors=None))]
+    fn new(
+        vertices: &Bound<'_, PyAny>,
+        faces: &Bound<'_, PyAny>,
+        normals: Option<&Bound<'_, PyAny>>,
+        colors: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        Ok(PyMesh { inner: Arc::new(from_arrays(vertices, faces, normals, colors)?), name: "mesh".to_string() })
+    }
+
+    /// Read a Wavefront OBJ file (and the MTL files it names).
+    #[staticmethod]
+    fn load_obj(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let mesh = py.detach(|| glint::mesh::obj::load(&path)).map_err(to_py_err)?;
+        Ok(PyMesh { inner: Arc::new(mesh), name: path.display().to_string() })
+    }
+
+    /// A latitude-longitude sphere centred at the origin, poles on y.
+    #[staticmethod]
+    #[pyo3(signature = (radius=1.0, segments=64, rings=32))]
+    fn sphere(radius: f64, segments: i64, rings: i64) -> PyResult<Self> {
+        let mesh = shapes::uv_sphere(
+            positive(radius, "radius")?,
+            count_in(segments, "segments", 3, MAX_SEGMENTS)?,
+            count_in(rings, "rings", 2, MAX_SEGMENTS)?,
+        );
+        Ok(Self::shape(mesh, "sphere"))
+    }
+
+    /// A subdivided icosahedron centred at the origin.
+    #[staticmethod]
+    #[pyo3(signature = (radius=1.0, subdivisions=3))]
+    fn icosphere(radius: f64, subdivisions: i64) -> PyResult<Self> {
+        let mesh = shapes::icosphere(
+            positive(radius, "radius")?,
+            count_in(subdivisions, "subdivisions", 0, MAX_ICOSPHERE_SUBDIVISIONS)?,
+        );
+        Ok(Self::shape(mesh, "icosphere"))
+    }
+
+    /// A cube of edge `size` centred at the origin.
+    #[staticmethod]
+    #[pyo3(signature = (size=1.0))]
+    fn cube(size: f64) -> PyResult<Self> {
+        Ok(Self::shape(shapes::cube(positive(size, "size")?), "cube"))
+    }
+
+    /// A square in the XZ plane facing +y, of edge `size`.
+    #[staticmethod]
+    #[pyo3(signature = (size=2.0, subdivisions=1))]
+    fn plane(size: f64, subdivisions: i64) -> PyResult<Self> {
+        let mesh = shapes::plane(positive(size, "size")?, count_in(subdivisions, "subdivisions", 1, MAX_SEGMENTS)?);
+        Ok(Self::shape(mesh, "plane"))
+    }
+
+    /// A torus around y.
+    #[staticmethod]
+    #[pyo3(signature = (major_radius=1.0, minor_radius=0.25, major_segments=64, minor_segments=32))]
+    fn torus(major_radius: f64, minor_radius: f64, major_segments: i64, minor_segments: i64) -> PyResult<Self> {
+        let major = positive(major_radius, "major_radius")?;
+        let minor = positive(minor_radius, "minor_radius")?;
+        if minor >= major {
+            return Err(PyValueError::new_err(format!(
+                "minor_radius: must be less than major_radius ({major_radius}), got {minor_radius}"
+            )));
+        }
+        let mesh = shapes::torus(
+            major,
+            minor,
+            count_in(major_segments, "major_segments", 3, MAX_SEGMENTS)?,
+            count_in(minor_segments, "minor_segments", 3, MAX_SEGMENTS)?,
+        );
+        Ok(Self::shape(mesh, "torus"))
+    }
+
+    /// A capped cylinder, axis y, centred at the origin.
+    #[staticmethod]
+    #[pyo3(signature = (radius=0.5, height=1.0, segments=64))]
+    fn cylinder(radius: f64, height: f64, segments: i64) -> PyResult<Self> {
+        let mesh = shapes::cylinder(
+            positive(radius, "radius")?,
+            positive(height, "height")?,
+            count_in(segments, "segments", 3, MAX_SEGMENTS)?,
+        );
+        Ok(Self::shape(mesh, "cylinder"))
+    }
+
+    /// The Utah teapot (3.15 tall, standing on y = 0, spout towards +x).
+    #[staticmethod]
+    #[pyo3(signature = (subdivisions=8))]
+    fn teapot(subdivisions: i64) -> PyResult<Self> {
+        let mesh = teapot::teapot(count_in(subdivisions, "subdivisions", 1, MAX_TEAPOT_SUBDIVISIONS)?);
+        Ok(Self::shape(mesh, "teapot"))
+    }
+
+    /// Vertex positions, (N, 3) float32 (a copy).
+    #[getter]
+    fn vertices<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f32>> {
+        vec3s_to_numpy(py, &self.inner.positions)
+    }
+
+    /// Unit vertex normals, (N, 3) float32 (a copy).
+    #[getter]
+    fn normals<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f32>> {
+        vec3s_to_numpy(py, &self.inner.normals)
+    }
+
+    /// Per-vertex colours, (N, 3) float32 (a copy), or None.
+    #[getter]
+    fn colors<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f32>>> {
+        (!self.inner.colors.is_empty()).then(|| vec3s_to_numpy(py, &self.inner.colors))
+    }
+
+    /// Triangles, (M, 3) uint32 vertex indices (a copy).
+    #[getter]
+    fn faces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<u32>> {
+        let flat: Vec<u32> = self.inner.triangles.iter().flatten().copied().collect();
+        let array = Array2::from_shape_vec((self.inner.triangles.len(), 3), flat).expect("3 per row");
+        PyArray2::from_owned_array(py, array)
+    }
+
+    /// Per-triangle material slot, (M,) uint32, or None when the mesh has no
+    /// materials of its own.
+    #[getter]
+    fn face_materials<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<u32>>> {
+        (!self.inner.triangle_materials.is_empty()).then(|| PyArray1::from_slice(py, &self.inner.triangle_materials))
+    }
+
+    /// Names of the materials of the mesh file (its MTL), possibly empty.
+    #[getter]
+    fn material_names(&self) -> Vec<String> {
+        self.inner.materials.iter().map(|m| m.name.clone()).collect()
+    }
+
+    /// Number of vertices.
+    #[getter]
+    fn vertex_count(&self) -> usize {
+        self.inner.positions.len()
+    }
+
+    /// Number of triangles.
+    #[getter]
+    fn triangle_count(&self) -> usize {
+        self.inner.triangles.len()
+    }
+
+    /// Object-space bounds `((min x, y, z), (max x, y, z))`, or None when empty.
+    fn bounds(&self) -> Option<arrays::Bounds> {
+        self.inner.bounds().map(|(lo, hi)| (tuple3(lo), tuple3(hi)))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "glint.Mesh({:?}, {} vertices, {} triangles{})",
+            self.name,
+            self.inner.positions.len(),
+            self.inner.triangles.len(),
+            if self.inner.colors.is_empty() { "" } else { ", vertex colours" }
+        )
+    }
+}

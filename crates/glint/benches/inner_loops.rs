@@ -1,0 +1,119 @@
+//! Criterion micro-benchmarks of the inner loops: the power function, the
+//! illumination equation (scalar against eight lanes) and triangle
+//! rasterization into a tile. `cargo bench -p glint`.
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use glam::{Vec3, Vec4};
+use glint::pipeline::clip::ClipVertex;
+use glint::pipeline::raster::{Viewport, VisibilityBuffer};
+use glint::shade::{shade_fragment, shade_lanes, LightSet, MaterialLanes};
+use glint::wide::{f32x8, pow, V3};
+use glint::{Attenuation, DirectionalLight, Light, LightColor, Material, Model, PointLight, SpotLight};
+
+fn eight_lights() -> LightSet {
+    let c = LightColor::default();
+    let mut lights = vec![Light::Ambient { color: Vec3::splat(0.1) }];
+    for d in [Vec3::new(-1.0, -1.0, -1.0), Vec3::new(1.0, -0.5, -1.0), Vec3::new(0.0, 1.0, -1.0)] {
+        lights.push(Light::Directional(DirectionalLight { direction: d, color: c }));
+    }
+    for p in [Vec3::new(2.0, 2.0, 3.0), Vec3::new(-2.0, 1.0, 3.0), Vec3::new(0.0, -3.0, 2.0)] {
+        lights.push(Light::Point(PointLight { position: p, attenuation: Attenuation::default(), color: c }));
+    }
+    for (p, d) in [(Vec3::new(0.0, 3.0, 3.0), Vec3::new(0.0, -1.0, -1.0)), (Vec3::new(3.0, 0.0, 3.0), Vec3::new(-1.0, 0.0, -1.0))] {
+        lights.push(Light::Spot(SpotLight {
+            position: p,
+            direction: d,
+            cutoff_deg: 30.0,
+            exponent: 4.0,
+            attenuation: Attenuation::default(),
+            color: c,
+        }));
+    }
+    LightSet::new(&lights).unwrap()
+}
+
+fn bench_pow(c: &mut Criterion) {
+    let xs: Vec<f32> = (0..1024).map(|i| (i as f32 + 0.5) / 1024.0).collect();
+    let mut g = c.benchmark_group("pow");
+    g.throughput(Throughput::Elements(xs.len() as u64));
+    g.bench_function("libm powf", |b| b.iter(|| xs.iter().map(|&x| black_box(x).powf(27.9)).sum::<f32>()));
+    g.bench_function("wide::pow scalar", |b| b.iter(|| xs.iter().map(|&x| pow(black_box(x), 27.9)).sum::<f32>()));
+    g.bench_function("wide::pow f32x8", |b| {
+        b.iter(|| {
+            xs.chunks_exact(8)
+                .map(|c| pow(f32x8::from(<[f32; 8]>::try_from(black_box(c)).unwrap()), f32x8::splat(27.9)))
+                .fold(f32x8::splat(0.0), |a, v| a + v)
+        })
+    });
+    g.finish();
+}
+
+fn bench_shade(c: &mut Criterion) {
+    let lights = eight_lights();
+    let m = Material::preset("brass").unwrap();
+    let normals: Vec<Vec3> =
+        (0..1024).map(|i| Vec3::new((i as f32 * 0.37).sin(), (i as f32 * 0.11).cos(), 1.0).normalize()).collect();
+    let mut g = c.benchmark_group("shade, 8 lights, Blinn-Phong");
+    g.throughput(Throughput::Elements(normals.len() as u64));
+    g.bench_function("scalar", |b| {
+        b.iter(|| {
+            normals
+                .iter()
+                .map(|&n| shade_fragment(&m, &lights, Model::BlinnPhong, Vec3::ZERO, black_box(n), Vec3::Z).total().x)
+                .sum::<f32>()
+        })
+    });
+    let lanes = MaterialLanes::gather(&[m; 8]);
+    g.bench_function("f32x8", |b| {
+        b.iter(|| {
+            normals
+                .chunks_exact(8)
+                .map(|c| {
+                    let n = V3 {
+                        x: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].x)),
+                        y: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].y)),
+                        z: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].z)),
+                    };
+                    let t = shade_lanes(&lanes, &lights, Model::BlinnPhong, V3::splat(Vec3::ZERO), black_box(n), V3::splat(Vec3::Z));
+                    t.diffuse.x + t.specular.x
+                })
+                .fold(f32x8::splat(0.0), |a, v| a + v)
+        })
+    });
+    g.finish();
+}
+
+fn bench_raster(c: &mut Criterion) {
+    // A 64x64 tile covered by a grid of 512 small triangles (about 8 samples each).
+    let viewport = Viewport { width: 64, height: 64 };
+    let mut tris = Vec::new();
+    let clip = |x: f32, y: f32| ClipVertex { clip: Vec4::new(x / 32.0 - 1.0, 1.0 - y / 32.0, 0.5, 1.0), bary: Vec3::X };
+    for j in 0..16 {
+        for i in 0..16 {
+            let (x, y) = (i as f32 * 4.0, j as f32 * 4.0);
+            let (a, b, c2, d) = (clip(x, y), clip(x + 4.0, y), clip(x + 4.0, y + 4.0), clip(x, y + 4.0));
+            for corners in [[&a, &d, &b], [&b, &d, &c2]] {
+                if let Ok(t) = viewport.setup(corners, 0, true, true) {
+                    tris.push(t);
+                }
+            }
+        }
+    }
+    let mut vis = VisibilityBuffer::with_capacity(64 * 64);
+    let mut g = c.benchmark_group("raster");
+    g.throughput(Throughput::Elements(tris.len() as u64));
+    g.bench_function("512 small triangles into a 64x64 tile", |b| {
+        b.iter(|| {
+            vis.reset([0, 0, 64, 64]);
+            for (i, t) in tris.iter().enumerate() {
+                vis.rasterize(black_box(t), i as u32);
+            }
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench_pow, bench_shade, bench_raster);
+criterion_main!(benches);

@@ -1,0 +1,99 @@
+"""Materials and the four kinds of light."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import glint
+
+
+def test_default_material_is_opengls():
+    m = glint.Material()
+    assert (m.ambient, m.diffuse, m.specular, m.emission) == ((0.2,) * 3, (0.8,) * 3, (0,) * 3, (0,) * 3)
+    assert (m.shininess, m.opacity) == (0, 1)
+
+
+def test_presets():
+    names = glint.Material.presets()
+    assert len(names) == 27 and names[0] == "emerald" and "red plastic" in names and "planet" in names
+    brass = glint.Material.preset("brass")
+    assert brass.shininess == pytest.approx(27.8974)
+    assert glint.Material.preset("Red_Plastic") == glint.Material.preset("red plastic")
+    shiny = glint.Material.preset("brass", shininess=90, specular=1)
+    assert shiny.shininess == 90 and shiny.specular == (1, 1, 1) and shiny.diffuse == brass.diffuse
+    assert brass.replace(opacity=0.5).opacity == 0.5
+    with pytest.raises(ValueError, match="unknown material preset"):
+        glint.Material.preset("vibranium")
+    assert "glint.Material(diffuse=" in repr(brass)
+
+
+def test_bad_material_values():
+    with pytest.raises(ValueError, match="shininess: must be finite and >= 0"):
+        glint.Material(shininess=-1)
+    with pytest.raises(ValueError, match="opacity: must be in \\[0, 1\\]"):
+        glint.Material(opacity=2)
+    with pytest.raises(ValueError, match="diffuse: element 0 .* not finite"):
+        glint.Material(diffuse=(float("nan"), 0, 0))
+
+
+def test_emission_and_opacity_render():
+    scene = glint.Scene(width=16, height=16)
+    glow = glint.Material(diffuse=0, ambient=0, emission=(0.25, 0.5, 1), opacity=0.5)
+    scene.add_shape("cube", size=1.5, material=glow)
+    scene.camera = glint.Camera.look_at((0, 0, 4), (0, 0, 0))
+    frame = glint.render(scene, aovs=("alpha", "emission"))
+    assert np.allclose(frame.color[8, 8], [0.25, 0.5, 1])
+    assert frame.alpha[8, 8] == 0.5
+    assert np.allclose(frame.emission[8, 8], [0.25, 0.5, 1])
+
+
+def lit(light, **shading):
+    scene = glint.Scene(width=24, height=24, **shading)
+    scene.add_shape("plane", size=4, material=glint.Material(ambient=1, diffuse=1, specular=0))
+    scene.add_light(light)
+    scene.camera = glint.Camera.look_at((0, 3, 0.001), (0, 0, 0), fov_y=60)
+    return glint.render(scene).color
+
+
+def test_every_light_type_lights_the_plane():
+    ambient = lit(glint.AmbientLight((0.3, 0.2, 0.1)))
+    assert np.allclose(ambient, [0.3, 0.2, 0.1])
+    directional = lit(glint.DirectionalLight((0, -1, 0), (0.5, 0.5, 0.5)))
+    assert np.allclose(directional, 0.5, atol=1e-6)
+    point = lit(glint.PointLight((0, 1, 0), 1, attenuation=(0, 0, 1)))
+    assert point[12, 12, 0] > point[1, 1, 0]  # brighter under the light, falls off with distance
+    spot = lit(glint.SpotLight((0, 2, 0), (0, -1, 0), cutoff=20, exponent=0))
+    assert spot[12, 12, 0] > 0.9 and spot[0, 0, 0] == 0  # a pool of light with a hard edge
+    ambient_part = lit(glint.DirectionalLight((0, -1, 0), 0, ambient=(0.2, 0, 0)))
+    assert np.allclose(ambient_part, [0.2, 0, 0])
+
+
+def test_light_attributes():
+    spot = glint.SpotLight((1, 2, 3), (0, -2, 0), cutoff=30, exponent=5, color=(1, 0.5, 0.25), specular=0,
+                           attenuation=(1, 0.1, 0.01))
+    assert spot.position == (1, 2, 3) and spot.direction == (0, -1, 0)
+    assert (spot.cutoff, spot.exponent) == (30, 5)
+    assert spot.diffuse == (1, 0.5, 0.25) and spot.specular == (0, 0, 0) and spot.ambient == (0, 0, 0)
+    assert spot.attenuation == pytest.approx((1, 0.1, 0.01))
+    assert glint.DirectionalLight().direction == (0, 0, -1)
+    assert glint.PointLight().position == (0, 0, 0)
+    assert "glint.SpotLight(position=(1, 2, 3)" in repr(spot)
+    assert glint.AmbientLight(0.5).color == (0.5, 0.5, 0.5)
+
+
+@pytest.mark.parametrize(
+    "make, message",
+    [
+        (lambda: glint.SpotLight(cutoff=95), "cutoff: must be in (0, 90] degrees, got 95"),
+        (lambda: glint.SpotLight(cutoff=0), "cutoff: must be in (0, 90]"),
+        (lambda: glint.SpotLight(exponent=200), "exponent: must be in [0, 128]"),
+        (lambda: glint.PointLight(attenuation=(0, 0, 0)), "attenuation: each of (constant, linear, quadratic)"),
+        (lambda: glint.PointLight(attenuation=(1, -1, 0)), "attenuation: each of"),
+        (lambda: glint.DirectionalLight(color=(1, 1, float("inf"))), "color: element 2 (inf) is not finite"),
+    ],
+)
+def test_bad_lights(make, message):
+    with pytest.raises(ValueError) as info:
+        make()
+    assert message in str(info.value)
