@@ -11,6 +11,7 @@ mod common;
 mod diagnose;
 mod info;
 mod materials;
+mod mesh;
 mod render;
 
 use std::process::ExitCode;
@@ -29,7 +30,8 @@ Examples:
   glint render scene.toml -o out.png --width 320 --height 240 --interpolation gouraud
   glint bench scene.toml --frames 20 --threads 4
   glint info scene.toml --json
-  glint materials";
+  glint materials
+  glint mesh teapot --subdivisions 16 -o teapot.obj";
 
 /// A headless CPU renderer of the classic shading pipeline: Blinn-Phong,
 /// OpenGL's lights and materials, z-buffer rasterization.
@@ -64,6 +66,13 @@ enum Command {
     Info(info::InfoArgs),
     /// List the named material presets a scene file may use.
     Materials(materials::MaterialsArgs),
+    /// Write a built-in shape (the mesh a scene's `shape` gets) as an OBJ file.
+    ///
+    /// The same generator, defaults and limits as the scene file's shapes;
+    /// a flag the shape does not take is an error. The file has `v`, `vn`
+    /// and `f a//a b//b c//c` lines, numbers in the shortest form that reads
+    /// back to the same 32-bit float, and is replaced atomically.
+    Mesh(mesh::MeshArgs),
 }
 
 fn run(command: &Command) -> glint::Result<()> {
@@ -72,6 +81,7 @@ fn run(command: &Command) -> glint::Result<()> {
         Command::Bench(args) => bench::run(args),
         Command::Info(args) => info::run(args),
         Command::Materials(args) => materials::run(args),
+        Command::Mesh(args) => mesh::run(args),
     }
 }
 
@@ -83,6 +93,10 @@ fn one_line(error: &glint::Error) -> String {
 }
 
 fn main() -> ExitCode {
+    if let Err(message) = glint::check_cpu() {
+        print_stderr(&format!("glint: error: {message}"));
+        return ExitCode::from(ERROR_STATUS);
+    }
     // Help and version exit 0 here, usage errors 2.
     let cli = Cli::try_parse().unwrap_or_else(|err| err.exit());
     match run(&cli.command) {

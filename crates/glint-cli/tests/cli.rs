@@ -586,3 +586,77 @@ fn help_teaches_every_flag() {
     let run = glint(dir.path(), &["bench", "--help"]);
     assert!(run.stdout.contains("--frames") && run.stdout.contains("[default: 10]"), "{}", run.stdout);
 }
+
+#[test]
+fn mesh_writes_the_shape_a_scene_gets() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let run = glint(dir.path(), &["mesh", "teapot", "--subdivisions", "4", "-o", "teapot.obj"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    assert!(run.stdout.is_empty());
+    assert_eq!(run.stderr.lines().count(), 1, "{}", run.stderr);
+    // 64 n^2 - 8 n triangles for n subdivisions.
+    assert!(run.stderr.starts_with("wrote teapot.obj: teapot, ") && run.stderr.contains(", 992 triangles"));
+    assert_eq!(entries(dir.path()), ["teapot.obj"]);
+    let text = std::fs::read_to_string(dir.path().join("teapot.obj")).unwrap();
+    let count = |tag: &str| text.lines().filter(|l| l.split(' ').next() == Some(tag)).count();
+    assert_eq!(count("f"), 992);
+    assert_eq!(count("v"), count("vn"));
+    assert!(text
+        .lines()
+        .filter(|l| l.starts_with("f "))
+        .all(|l| { l.split(' ').skip(1).all(|corner| matches!(corner.split_once("//"), Some((v, n)) if v == n)) }));
+
+    // Rendered from the file and as a built-in shape: the same picture.
+    let scene = |object: &str| {
+        format!(
+            "[image]\nwidth = 48\nheight = 32\n[camera]\neye = [4.0, 3.0, 5.0]\ntarget = [0.0, 1.2, 0.0]\n\
+             [[lights]]\ntype = \"directional\"\ndirection = [-1.0, -1.0, -1.0]\n\
+             [[objects]]\n{object}\nmaterial = \"brass\"\n"
+        )
+    };
+    std::fs::write(dir.path().join("file.toml"), scene("mesh = \"teapot.obj\"")).unwrap();
+    std::fs::write(dir.path().join("shape.toml"), scene("shape = \"teapot\"\nsubdivisions = 4")).unwrap();
+    for name in ["file", "shape"] {
+        let run = glint(dir.path(), &["render", &format!("{name}.toml"), "-o", &format!("{name}.npy")]);
+        assert_eq!(run.status, Some(0), "{}", run.stderr);
+    }
+    let (shape, from_file) = read_npy(&dir.path().join("file.npy"));
+    let (_, from_shape) = read_npy(&dir.path().join("shape.npy"));
+    assert!(shape.contains("(32, 48, 4)"), "{shape}");
+    let worst = from_file.iter().zip(&from_shape).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+    assert!(worst < 1e-4, "largest difference {worst}");
+    assert!(from_file.chunks_exact(4).any(|p| p[0] > 0.1), "the teapot is in the picture");
+
+    // Every shape with its defaults.
+    for shape in ["sphere", "icosphere", "cube", "plane", "torus", "cylinder", "teapot"] {
+        let run = glint(dir.path(), &["mesh", shape, "-o", &format!("{shape}.obj")]);
+        assert_eq!(run.status, Some(0), "{shape}: {}", run.stderr);
+    }
+    let run = glint(dir.path(), &["mesh", "sphere", "--segments", "8", "--rings", "4", "--radius", "2", "-o", "s.obj"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    assert!(run.stderr.contains("26 vertices, 48 triangles"), "{}", run.stderr);
+}
+
+#[test]
+fn mesh_rejects_bad_flags_naming_them() {
+    let cases: &[(&[&str], &[&str])] = &[
+        (&["cube", "--segments", "8", "-o", "c.obj"], &["--segments", "a cube has no such parameter", "--size"]),
+        (&["sphere", "--segments", "2", "-o", "s.obj"], &["--segments", "3..=2048", "found 2"]),
+        (&["teapot", "--subdivisions", "0", "-o", "t.obj"], &["--subdivisions", "1..=128"]),
+        (&["plane", "--size=-1", "-o", "p.obj"], &["--size", "> 0", "found -1"]),
+        (&["torus", "--minor-radius", "1.5", "-o", "t.obj"], &["--minor-radius", "less than the major radius 1"]),
+        (&["cube", "-o", "c.png"], &["c.png", "--out", ".obj"]),
+        (&["cube", "-o", "missing/c.obj"], &["missing/c.obj"]),
+    ];
+    for (args, needles) in cases {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let mut all = vec!["mesh"];
+        all.extend_from_slice(args);
+        assert_error(&glint(dir.path(), &all), needles);
+        assert!(entries(dir.path()).is_empty(), "{args:?} left {:?}", entries(dir.path()));
+    }
+    let dir = tempfile::tempdir().expect("tempdir");
+    let run = glint(dir.path(), &["mesh", "dodecahedron", "-o", "d.obj"]);
+    assert_eq!(run.status, Some(2));
+    assert!(run.stderr.contains("teapot"), "{}", run.stderr);
+}

@@ -287,6 +287,7 @@ fn thread_count() -> PyResult<usize> {
 /// The extension module.
 #[pymodule]
 fn _glint(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    glint::check_cpu().map_err(pyo3::exceptions::PyImportError::new_err)?;
     let py = m.py();
     m.add("SceneError", py.get_type::<error::SceneError>())?;
     m.add_class::<PyScene>()?;

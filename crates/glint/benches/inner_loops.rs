@@ -21,7 +21,9 @@ fn eight_lights() -> LightSet {
     for p in [Vec3::new(2.0, 2.0, 3.0), Vec3::new(-2.0, 1.0, 3.0), Vec3::new(0.0, -3.0, 2.0)] {
         lights.push(Light::Point(PointLight { position: p, attenuation: Attenuation::default(), color: c }));
     }
-    for (p, d) in [(Vec3::new(0.0, 3.0, 3.0), Vec3::new(0.0, -1.0, -1.0)), (Vec3::new(3.0, 0.0, 3.0), Vec3::new(-1.0, 0.0, -1.0))] {
+    for (p, d) in
+        [(Vec3::new(0.0, 3.0, 3.0), Vec3::new(0.0, -1.0, -1.0)), (Vec3::new(3.0, 0.0, 3.0), Vec3::new(-1.0, 0.0, -1.0))]
+    {
         lights.push(Light::Spot(SpotLight {
             position: p,
             direction: d,
@@ -76,7 +78,14 @@ fn bench_shade(c: &mut Criterion) {
                         y: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].y)),
                         z: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].z)),
                     };
-                    let t = shade_lanes(&lanes, &lights, Model::BlinnPhong, V3::splat(Vec3::ZERO), black_box(n), V3::splat(Vec3::Z));
+                    let t = shade_lanes(
+                        &lanes,
+                        &lights,
+                        Model::BlinnPhong,
+                        V3::splat(Vec3::ZERO),
+                        black_box(n),
+                        V3::splat(Vec3::Z),
+                    );
                     t.diffuse.x + t.specular.x
                 })
                 .fold(f32x8::splat(0.0), |a, v| a + v)
