@@ -85,16 +85,9 @@ def bench_glint(glint: Path, doc: dict, frames: int, threads: int | None) -> dic
     cmd = [str(glint), "bench", str(path), "--frames", str(frames)]
     if threads:
         cmd += ["--threads", str(threads)]
-    # wait4 gives this child's own peak resident set (in KiB on Linux).
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    out = proc.stdout.read()  # a line of JSON; stderr is at most a line too
-    err = proc.stderr.read()
-    _, status, usage = os.wait4(proc.pid, 0)
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    if proc.returncode:
-        raise SystemExit(f"{' '.join(cmd)} failed: {err.strip()}")
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    # glint reports its own peak resident set (VmHWM), loading included.
     result = json.loads(out.strip().splitlines()[-1])
-    result["peak_rss_mb"] = usage.ru_maxrss / 1024
     return result
 
 

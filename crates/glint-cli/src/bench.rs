@@ -102,6 +102,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         ms_mean: ms(timings.mean),
         ms_max: ms(timings.max),
         covered_pixels: last.stats.covered_pixels,
+        peak_rss_mb: peak_rss_mb(),
     };
     let line = serde_json::to_string(&report)
         .map_err(|err| Error::field("bench", format!("cannot encode the report as JSON: {err}")))?;
@@ -132,6 +133,17 @@ struct Report {
     ms_max: f64,
     /// Pixels covered in the last frame: 0 means the benchmark drew nothing.
     covered_pixels: usize,
+    /// The process's peak resident memory in MiB (Linux `VmHWM`), scene
+    /// loading included; `null` where the system does not say.
+    peak_rss_mb: Option<f64>,
+}
+
+/// The peak resident set of this process, from `/proc/self/status`.
+fn peak_rss_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
 }
 
 #[cfg(test)]
