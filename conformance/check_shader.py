@@ -322,6 +322,69 @@ def run_flat(rng: np.random.Generator) -> bool:
     return ok
 
 
+def run_shininess_zero() -> bool:
+    """Shininess 0, where x^0 = 1 (also for x = 0, as OpenGL's LIT defines).
+
+    A plane seen from below (its back face, one-sided, culling off) under a
+    grazing directional light from above, the infinite viewer: N.L > 0 and
+    N.H < 0 everywhere, so the specular term is k_s S (N.H)+^0 = k_s S. The
+    colour is the same at every pixel; fixed function (Gouraud) and the shader
+    must both give the float64 value. Then the case the reference refuses:
+    fixed function with shininess 0 and an attenuated light (Mesa's shortcut
+    for shininess 0 computes k_s S (N.L)^(N.L) there).
+    """
+    doc = {
+        "image": {"width": 64, "height": 48},
+        "shading": {"local_viewer": False, "cull": "none"},
+        "camera": {"eye": [0.0, -2.0, 3.0], "fov_y": 30.0, "near": 0.5, "far": 20.0},
+        "lights": [
+            {"type": "ambient", "color": [0.1, 0.1, 0.1]},
+            {"type": "directional", "direction": [0.0, -0.2, -1.0], "diffuse": [0.3, 0.3, 0.3], "specular": [0.5] * 3},
+        ],
+        "objects": [
+            {
+                "mesh": "plane",
+                "material": {"ambient": [0.3] * 3, "diffuse": [0.5] * 3, "specular": [0.9, 0.8, 0.7], "shininess": 0},
+            }
+        ],
+    }
+    ok = True
+    for interpolation in ("gouraud", "phong"):
+        case = {**doc, "shading": {**doc["shading"], "interpolation": interpolation}}
+        sc = parse_scene(case, {"plane": mesh("plane")})
+        out = render_mesa(sc)
+        covered = out["covered"]
+        n_eye = sc.view_from_world()[:3, :3] @ np.array([0.0, 1.0, 0.0])
+        ys, xs = np.nonzero(covered)
+        want = shade(
+            out["surface_position"][ys, xs],
+            np.broadcast_to(n_eye, (len(ys), 3)),
+            np.zeros(len(ys), dtype=bool),
+            sc.objects[0].material,
+            eye_lights(sc),
+            sc.global_ambient,
+            local_viewer=False,
+        )
+        err = float(np.abs(out["color"][ys, xs, :3] - want).max())
+        passed = err < TOLERANCE and len(ys) > 1000 and float(want[:, 0].min()) > 0.5
+        ok &= passed
+        verdict = "PASS" if passed else "FAIL"
+        print(f"{verdict}  shininess 0 where N.H < 0 < N.L ({interpolation}): k_s S (N.H)+^0 = k_s S")
+        print(f"      max |Mesa - f64| at {len(ys)} pixels = {err:.2e} (tolerance {TOLERANCE:g})")
+    attenuated = {
+        **doc,
+        "shading": {**doc["shading"], "interpolation": "gouraud"},
+        "lights": [{"type": "point", "position": [0.0, 2.0, 0.0], "attenuation": [1.0, 0.0, 0.1]}],
+    }
+    try:
+        render_mesa(attenuated, {"plane": mesh("plane")})
+        refused = False
+    except SceneError:
+        refused = True
+    print(f"{'PASS' if refused else 'FAIL'}  fixed function refuses shininess 0 with an attenuated light")
+    return ok and refused
+
+
 def run_case(title: str, doc: dict, kind: str, rng: np.random.Generator) -> bool:
     sc = parse_scene(doc, {kind: mesh(kind)})
     t0 = time.perf_counter()
@@ -407,6 +470,7 @@ def main() -> int:
             print(f"{'PASS' if refused else 'FAIL'}  fixed function refuses {title}")
             results.append(refused)
     results.append(run_flat(rng))
+    results.append(run_shininess_zero())
     print(f"{sum(results)} passed, {len(results) - sum(results)} failed")
     return 0 if all(results) else 1
 

@@ -120,6 +120,7 @@ def discontinuity_mask(
     covered: np.ndarray,
     *,
     object_id: np.ndarray | None = None,
+    sheet_id: np.ndarray | None = None,
     triangle_id: np.ndarray | None = None,
     surface: dict | None = None,
     other_covered: np.ndarray | None = None,
@@ -128,8 +129,9 @@ def discontinuity_mask(
     radius: int = 0,
 ) -> np.ndarray:
     """Pixels within one pixel of a colour discontinuity: a coverage edge (of
-    either picture), an object outline, an occlusion outline (a depth jump),
-    and for flat shading any triangle edge. "Within one pixel" is the 3 x 3
+    either picture), an object outline, an occlusion outline (a depth jump,
+    or the boundary between two sheets of one mesh, `sheet_id`, where they
+    pass through each other), and for flat shading any triangle edge. "Within one pixel" is the 3 x 3
     neighbourhood; `radius` grows the mask further. `surface` holds the
     reference's `surface_position`, `face_normal`, `footprint` and
     `perspective` (see `occlusion_edges`)."""
@@ -138,6 +140,8 @@ def discontinuity_mask(
         mask |= label_edges(other_covered)
     if object_id is not None:
         mask |= label_edges(object_id)
+    if sheet_id is not None:
+        mask |= label_edges(sheet_id)
     if surface is not None:
         mask |= occlusion_edges(
             surface["surface_position"],
@@ -232,9 +236,28 @@ def compare(
 # Pictures
 
 
-def write_png(path: str | Path, image: np.ndarray) -> None:
+def _paeth_filtered(rows: np.ndarray, bpp: int) -> np.ndarray:
+    """PNG filter type 4 (Paeth) of every row of `rows` (H x W*bpp bytes),
+    each row prefixed by its filter byte."""
+    raw = rows.astype(np.int16)
+    a = np.zeros_like(raw)
+    a[:, bpp:] = raw[:, :-bpp]  # left
+    b = np.zeros_like(raw)
+    b[1:] = raw[:-1]  # up
+    c = np.zeros_like(raw)
+    c[1:, bpp:] = raw[:-1, :-bpp]  # up-left
+    p = a + b - c
+    pa, pb, pc = np.abs(p - a), np.abs(p - b), np.abs(p - c)
+    predictor = np.where((pa <= pb) & (pa <= pc), a, np.where(pb <= pc, b, c))
+    filtered = ((raw - predictor) % 256).astype(np.uint8)
+    return np.concatenate([np.full((len(rows), 1), 4, dtype=np.uint8), filtered], axis=1)
+
+
+def write_png(path: str | Path, image: np.ndarray, compact: bool = False) -> None:
     """Write an 8-bit H x W x 3 (RGB) or H x W x 4 (RGBA) picture, or a float
-    one in [0, 1] (rounded), as PNG: signature, IHDR, one zlib IDAT, IEND."""
+    one in [0, 1] (rounded), as PNG: signature, IHDR, one zlib IDAT, IEND.
+    Rows are stored unfiltered, or with `compact` Paeth-filtered and
+    compressed harder (smaller files, for pictures that are committed)."""
     a = np.asarray(image)
     if a.dtype != np.uint8:
         a = quantize(a).astype(np.uint8)
@@ -246,10 +269,14 @@ def write_png(path: str | Path, image: np.ndarray) -> None:
     def chunk(tag: bytes, data: bytes) -> bytes:
         return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
 
-    rows = np.concatenate([np.zeros((h, 1), dtype=np.uint8), a.reshape(h, w * channels)], axis=1)  # filter 0
+    flat = a.reshape(h, w * channels)
+    if compact:
+        rows = _paeth_filtered(flat, channels)
+    else:
+        rows = np.concatenate([np.zeros((h, 1), dtype=np.uint8), flat], axis=1)  # filter 0
     png = b"\x89PNG\r\n\x1a\n"
     png += chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, color_type, 0, 0, 0))
-    png += chunk(b"IDAT", zlib.compress(rows.tobytes(), 6))
+    png += chunk(b"IDAT", zlib.compress(rows.tobytes(), 9 if compact else 6))
     png += chunk(b"IEND", b"")
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     Path(path).write_bytes(png)

@@ -51,6 +51,18 @@ for line in open(sys.argv[1]):
         sys.exit(1)
 PY
 then
+    # A fresh Debian has python3 without pip.
+    if ! "$python" -m pip --version >/dev/null 2>&1; then
+        echo "conformance/install.sh: apt-get install python3-pip (no pip for $python)"
+        export DEBIAN_FRONTEND=noninteractive
+        log="$(mktemp)"
+        if ! { apt-get update -qq && apt-get install -y -qq --no-install-recommends python3-pip; } >"$log" 2>&1; then
+            cat "$log" >&2
+            rm -f "$log"
+            exit 1
+        fi
+        rm -f "$log"
+    fi
     echo "conformance/install.sh: pip install -r requirements.txt"
     pip_flags=(--quiet --disable-pip-version-check --no-input --root-user-action=ignore)
     # Debian's own python3 refuses system-wide installs (PEP 668); this script

@@ -42,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from meshes import Mesh, face_normals
+from meshes import Mesh, face_normals, sheets
 from scene import Scene, SceneError, parse_scene
 
 os.environ.setdefault("LIBGL_ALWAYS_SOFTWARE", "1")
@@ -361,6 +361,7 @@ def _compile(vertex: str, fragment: str, defines: str = "") -> int:
 
 
 _PROGRAMS: dict[tuple, int] = {}
+_SHEETS: dict[int, tuple] = {}  # id(mesh) -> (mesh, sheet label per triangle)
 
 
 def _program(kind: str, lights: int = 0, geometry_outputs: bool = False) -> int:
@@ -484,6 +485,28 @@ class MesaRenderer:
             for obj in scene.objects:
                 if obj.material.shininess > 128.0:
                     raise SceneError(f"object {obj.name!r}: shininess {obj.material.shininess} > 128, OpenGL's limit")
+            # Mesa's fixed-function vertex program (ffvertex_prog.c) has a
+            # shortcut for shininess 0 that overwrites the exponent of its LIT
+            # instruction with N.L; the lights that take its attenuated path
+            # (attenuation other than (1, 0, 0), or a spot cone) then get a
+            # specular term k_s S (N.L)^(N.L) instead of k_s S. Such scenes
+            # are refused rather than compared with a wrong reference.
+            shiny_zero = [
+                o.name
+                for o in scene.objects
+                if o.material.shininess == 0.0 and any(o.material.specular) and scene.model != "lambert"
+            ]
+            attenuated = [
+                j
+                for j, lt in enumerate(scene.lights)
+                if any(lt.specular) and (tuple(lt.attenuation) != (1.0, 0.0, 0.0) or lt.spot_cutoff != 180.0)
+            ]
+            if shiny_zero and attenuated:
+                raise SceneError(
+                    f"object {shiny_zero[0]!r} has shininess 0 and light {attenuated[0]} is attenuated or a spot: "
+                    "Mesa's fixed function computes that specular term wrongly (k_s S (N.L)^(N.L)); "
+                    'compare it with interpolation = "phong"'
+                )
         else:
             # Each light takes 8 uniforms, each padded to a vec4 by the worst implementations.
             needed = 4 * (8 * len(scene.lights) + 10)
@@ -688,11 +711,15 @@ class MesaRenderer:
             # The ids, depth and position of one sample near the pixel centre.
             centre = (slice(s // 2, None, s), slice(s // 2, None, s))
             obj, tri, depth_eye, position = obj_hi[centre], tri_hi[centre], ids[..., 2][centre], position_hi[centre]
-            # A pixel whose samples are not all alike holds an edge.
-            ob, tb = blocks(obj_hi), blocks(tri_hi)
-            out["edge_in_pixel"] = (ob.min(axis=(1, 3)) != ob.max(axis=(1, 3))) | (
-                tb.min(axis=(1, 3)) != tb.max(axis=(1, 3))
-            )
+            # A pixel whose samples see different objects or sheets (or, flat,
+            # different triangles) holds an edge. Triangles of one smooth
+            # sheet meeting inside a pixel are no discontinuity; occlusions
+            # within a sheet show as depth jumps between the centre samples.
+            labels = [obj_hi, self._sheet_ids(obj_hi, tri_hi)] + ([tri_hi] if sc.interpolation == "flat" else [])
+            out["edge_in_pixel"] = np.zeros((h, w), dtype=bool)
+            for label in labels:
+                b = blocks(label)
+                out["edge_in_pixel"] |= b.min(axis=(1, 3)) != b.max(axis=(1, 3))
         else:
             coverage = covered_hi.astype(np.float32)
             obj, tri, depth_eye, position = obj_hi, tri_hi, ids[..., 2], position_hi
@@ -705,6 +732,7 @@ class MesaRenderer:
         out["coverage"] = coverage.astype(np.float32)
         out["object_id"] = obj
         out["triangle_id"] = np.where(obj >= 0, tri, -1)
+        out["sheet_id"] = self._sheet_ids(obj, tri)
         out["surface_position"] = np.where((obj >= 0)[..., None], position, 0.0).astype(np.float32)
         out["face_normal"] = self._face_normals(obj, tri)
         out["perspective"] = np.array(sc.projection == "perspective")
@@ -721,6 +749,20 @@ class MesaRenderer:
             normal = self.fb.read(4)
             out["eye_normal"] = normal[..., :3]
             out["front_facing"] = normal[..., 3] > 0.0
+        return out
+
+    def _sheet_ids(self, obj: np.ndarray, tri: np.ndarray) -> np.ndarray:
+        """A label per pixel for the connected sheet of the visible mesh
+        (`meshes.sheets`), distinct across objects; -1 where empty."""
+        out = np.full(obj.shape, -1, dtype=np.int64)
+        base = 0
+        for i, o in enumerate(self.scene.objects):
+            labels = _SHEETS.get(id(o.mesh))
+            if labels is None or labels[0] is not o.mesh:
+                labels = _SHEETS[id(o.mesh)] = (o.mesh, sheets(o.mesh))
+            here = obj == i
+            out[here] = base + labels[1][tri[here]]
+            base += int(labels[1].max()) + 1 if len(labels[1]) else 1
         return out
 
     def _face_normals(self, obj: np.ndarray, tri: np.ndarray) -> np.ndarray:
@@ -767,7 +809,7 @@ def render_mesa(
     relative to. Returns float32 `color` (H x W x 4 RGBA, row 0 at the top, as
     `glint render -o x.npy` writes it), `depth` (H x W eye-space depth -z_eye,
     infinite where empty, as glint's depth AOV), `covered` (H x W bool), and
-    `object_id`, `triangle_id` (-1 where empty), `coverage` (fraction of
+    `object_id`, `triangle_id`, `sheet_id` (-1 where empty; see `meshes.sheets`), `coverage` (fraction of
     samples), `surface_position` (eye space), `face_normal` (eye-space
     geometric normal of the visible triangle), `footprint` (a pixel's size at
     that depth) and `perspective` for the occlusion test, `edge_in_pixel` when

@@ -135,10 +135,78 @@ def plane(size: float = 2.0, subdivisions: int = 1) -> Mesh:
     return Mesh(pos, normals, _grid_triangles(subdivisions, subdivisions, wrap_cols=False))
 
 
+def open_cap(radius: float = 1.0, segments: int = 64, rings: int = 24, theta_max_deg: float = 100.0) -> Mesh:
+    """An open mesh: the part of a UV sphere from the north pole (+y) down to
+    the polar angle `theta_max_deg`, without a bottom (a bowl upside down).
+    Outward analytic normals, counter-clockwise seen from outside; the pole is
+    split as in `uv_sphere`. 2 * segments * rings - segments triangles."""
+    if segments < 3 or rings < 1 or not 0.0 < theta_max_deg < 180.0:
+        raise ValueError("open_cap: segments >= 3, rings >= 1, 0 < theta_max < 180")
+    theta = np.linspace(0.0, math.radians(theta_max_deg), rings + 1)
+    phi = np.arange(segments + 1) * (2.0 * math.pi / segments)
+    phi[-1] = 0.0
+    t, p = np.meshgrid(theta, phi, indexing="ij")
+    n = np.stack([np.sin(t) * np.cos(p), np.cos(t), -np.sin(t) * np.sin(p)], axis=-1)
+    n[0, :] = (0.0, 1.0, 0.0)
+    normals = n.reshape(-1, 3)
+    tris = _grid_triangles(rings, segments, wrap_cols=False)
+    keep = np.ones(len(tris), dtype=bool)
+    keep[np.arange(2 * segments).reshape(segments, 2)[:, 1]] = False  # the pole's degenerate halves
+    return Mesh(radius * normals, normals, tris[keep])
+
+
+def triangle(a, b, c, normal=None) -> Mesh:
+    """One triangle (counter-clockwise a, b, c), all three vertices carrying
+    `normal` (default: its face normal)."""
+    pos = np.array([a, b, c], dtype=np.float64)
+    if normal is None:
+        normal = np.cross(pos[1] - pos[0], pos[2] - pos[0])
+    n = np.tile(np.asarray(normal, dtype=np.float64) / np.linalg.norm(normal), (3, 1))
+    return Mesh(pos, n, np.array([[0, 1, 2]]))
+
+
 def face_normals(mesh: Mesh) -> np.ndarray:
     """Unit geometric normals of the triangles (counter-clockwise winding), float64."""
     p = mesh.positions.astype(np.float64)[mesh.triangles]
     return _normalize(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]))
+
+
+def sheets(mesh: Mesh) -> np.ndarray:
+    """A label per triangle: its connected sheet, two triangles being
+    connected when they share an edge (vertex positions compared, so that
+    vertices differing only in their normal are one). Separate sheets of one
+    mesh, such as the teapot's spout and body, may pass through each other:
+    the curve where they intersect is an occlusion outline that no depth jump
+    reveals."""
+    count = mesh.triangle_count
+    if count == 0:
+        return np.zeros(0, dtype=np.int64)
+    _, welded = np.unique(mesh.positions, axis=0, return_inverse=True)
+    corners = welded.reshape(-1)[mesh.triangles].astype(np.int64)
+    edges = np.concatenate([corners[:, [0, 1]], corners[:, [1, 2]], corners[:, [2, 0]]])
+    edges.sort(axis=1)
+    key = edges[:, 0] * (int(corners.max()) + 1) + edges[:, 1]
+    owner = np.tile(np.arange(count), 3)
+    order = np.argsort(key, kind="stable")
+    key, owner = key[order], owner[order]
+    same = key[1:] == key[:-1]
+    a, b = owner[:-1][same], owner[1:][same]  # triangles sharing an edge
+    parent = np.arange(count)
+    while True:
+        # Hook each pair's two roots onto the smaller one, then shortcut.
+        ra, rb = parent[a], parent[b]
+        low = np.minimum(ra, rb)
+        before = parent.copy()
+        np.minimum.at(parent, ra, low)
+        np.minimum.at(parent, rb, low)
+        while True:
+            jumped = parent[parent]
+            if np.array_equal(jumped, parent):
+                break
+            parent = jumped
+        if np.array_equal(parent, before):
+            break
+    return np.unique(parent, return_inverse=True)[1].reshape(-1)
 
 
 def unshared(mesh: Mesh) -> Mesh:
@@ -170,12 +238,56 @@ def write_obj(path: str | Path, mesh: Mesh, comment: str = "") -> None:
     tmp.replace(path)
 
 
+def _read_regular_obj(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """The fast path of `read_obj` for files laid out as `write_obj` and
+    `glint mesh` write them: comment lines, then a block of `v x y z` lines,
+    a block of `vn x y z` lines and a block of triangles `f a//b c//d e//f`
+    (positive indices). Returns positions, normals (float64) and the (v, vn)
+    corner pairs (0-based, int64, K x 2), or None for any other file, which
+    the general reader then handles."""
+    text = Path(path).read_text()
+    body_start = 0
+    while text.startswith("#", body_start):  # leading comment lines
+        body_start = text.find("\n", body_start) + 1
+        if body_start == 0:
+            return None
+    body = "\n" + text[body_start:]
+    vn_at, f_at = body.find("\nvn "), body.find("\nf ")
+    if not body.startswith("\nv ") or not 0 < vn_at < f_at:
+        return None
+    blocks = {"v ": body[:vn_at], "vn ": body[vn_at:f_at], "f ": body[f_at:]}
+    arrays = {}
+    for tag, block in blocks.items():
+        block = block.rstrip("\n")
+        lines = block.count("\n")
+        # Every line of the block starts with the tag and has nothing else.
+        if block.count("\n" + tag) != lines or "#" in block or "/" in block.replace("//", ""):
+            return None
+        numbers = block.replace("\n" + tag, " ").replace("//", " ").split()
+        per_line = 6 if tag == "f " else 3
+        if len(numbers) != per_line * lines:
+            return None
+        try:
+            arrays[tag] = np.array(numbers, dtype=np.int64 if tag == "f " else np.float64).reshape(lines, per_line)
+        except ValueError:
+            return None
+    vs, vns = arrays["v "], arrays["vn "]
+    pairs = arrays["f "].reshape(-1, 2) - 1
+    if pairs.min() < 0 or pairs[:, 0].max() >= len(vs) or pairs[:, 1].max() >= len(vns):
+        return None  # the general reader names the bad line
+    return vs, vns, pairs
+
+
 def read_obj(path: str | Path) -> Mesh:
     """Read an OBJ with `vn` normals: polygons are fan-triangulated, each
     distinct (position, normal) pair becomes one vertex, normals are
     renormalized in float32 (as glint's loader does). Faces without normals
     are an error: the conformance meshes always carry them."""
     path = Path(path)
+    regular = _read_regular_obj(path)
+    if regular is not None:
+        vs, vns, pairs = regular
+        return _indexed_mesh(vs, vns, pairs, has_mtl=False)
     vs: list[list[float]] = []
     vns: list[list[float]] = []
     corners: list[tuple[int, int]] = []  # (v, vn) per triangle corner, 0-based
@@ -213,10 +325,16 @@ def read_obj(path: str | Path) -> Mesh:
                 raise ValueError(f"{path}:{lineno}: {err}") from None
     if not corners:
         raise ValueError(f"{path}: no triangles")
-    pairs = np.asarray(corners, dtype=np.int64)
-    unique, inverse = np.unique(pairs, axis=0, return_inverse=True)
-    positions = np.asarray(vs, dtype=np.float32)[unique[:, 0]]
-    normals = np.asarray(vns, dtype=np.float32)[unique[:, 1]]
+    return _indexed_mesh(vs, vns, np.asarray(corners, dtype=np.int64), has_mtl=has_mtl)
+
+
+def _indexed_mesh(vs, vns, pairs: np.ndarray, has_mtl: bool) -> Mesh:
+    """One vertex per distinct (position index, normal index) pair of the
+    triangle corners `pairs` (K x 2, 0-based), normals renormalized in float32."""
+    key = pairs[:, 0] * max(len(vns), 1) + pairs[:, 1]
+    unique, inverse = np.unique(key, return_inverse=True)
+    positions = np.asarray(vs, dtype=np.float32).reshape(-1, 3)[unique // max(len(vns), 1)]
+    normals = np.asarray(vns, dtype=np.float32).reshape(-1, 3)[unique % max(len(vns), 1)]
     normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
     return Mesh(positions, normals, inverse.reshape(-1, 3), has_mtl=has_mtl)
 
@@ -229,6 +347,7 @@ def read_obj(path: str | Path) -> Mesh:
 #: is rewritten, so changing a generator's parameters regenerates its file.
 SUITE_MESHES = {
     "sphere.obj": ("UV sphere r=1, 64 segments, 32 rings, smooth", lambda: uv_sphere(1.0, 64, 32)),
+    "sphere_coarse.obj": ("UV sphere r=1, 16 segments, 8 rings, smooth", lambda: uv_sphere(1.0, 16, 8)),
     "sphere_fine.obj": ("UV sphere r=1, 256 segments, 128 rings, smooth", lambda: uv_sphere(1.0, 256, 128)),
     "sphere_faceted.obj": (
         "UV sphere r=1, 24 segments, 12 rings, unshared face normals",
@@ -240,27 +359,112 @@ SUITE_MESHES = {
         lambda: unshared(torus(1.0, 0.35, 32, 16)),
     ),
     "plane.obj": ("plane 4 x 4 in XZ, 32 x 32 cells, normal +y", lambda: plane(4.0, 32)),
+    "plane_fine.obj": ("plane 4 x 4 in XZ, 96 x 96 cells, normal +y", lambda: plane(4.0, 96)),
+    "plane_one.obj": ("plane 4 x 4 in XZ, 1 cell (2 triangles), normal +y", lambda: plane(4.0, 1)),
+    "floor.obj": ("plane 24 x 24 in XZ, 6 x 6 cells, normal +y", lambda: plane(24.0, 6)),
+    "bowl.obj": (
+        "open sphere cap r=1 from the pole to 110 degrees, 64 segments, 24 rings, smooth",
+        lambda: open_cap(1.0, 64, 24, 110.0),
+    ),
+    "bowl_faceted.obj": (
+        "open sphere cap r=1 from the pole to 110 degrees, 24 segments, 8 rings, unshared face normals",
+        lambda: unshared(open_cap(1.0, 24, 8, 110.0)),
+    ),
+    "near_triangle.obj": (
+        "one triangle (-3,-1,-6) (0,-0.6,4) (3,-1,-6), face normal",
+        lambda: triangle((-3.0, -1.0, -6.0), (0.0, -0.6, 4.0), (3.0, -1.0, -6.0)),
+    ),
+}
+
+#: Meshes made by glint itself (`glint mesh ARGS -o FILE`), so that Mesa draws
+#: glint's own triangles: file name -> (description, arguments). The
+#: description is put first in the file; a file older than the glint binary
+#: is made again.
+GLINT_MESHES = {
+    "teapot_10k.obj": ("glint's teapot, 13 subdivisions: 10,712 triangles", ["teapot", "--subdivisions", "13"]),
+    "teapot_100k.obj": ("glint's teapot, 40 subdivisions: 102,080 triangles", ["teapot", "--subdivisions", "40"]),
+    "teapot_1m.obj": ("glint's teapot, 125 subdivisions: 999,000 triangles", ["teapot", "--subdivisions", "125"]),
+    "sphere_1m.obj": (
+        "glint's UV sphere r=1, 1000 segments, 501 rings: 1,000,000 triangles",
+        ["sphere", "--segments", "1000", "--rings", "501"],
+    ),
+}
+
+#: Meshes derived from another suite mesh: file name -> (description, source
+#: file, function of the source Mesh). Made again when the source is newer.
+DERIVED_MESHES = {
+    "teapot_faceted.obj": (
+        "glint's 10k teapot with unshared face normals",
+        "teapot_10k.obj",
+        unshared,
+    ),
 }
 
 MESH_DIR = Path(__file__).resolve().parent / "meshes"
 
 
-def ensure_suite_meshes(directory: str | Path = MESH_DIR) -> list[Path]:
+def _is_current(path: Path, description: str, newer_than: Path | None = None) -> bool:
+    if not path.exists():
+        return False
+    if newer_than is not None and newer_than.exists() and newer_than.stat().st_mtime > path.stat().st_mtime:
+        return False
+    with open(path) as f:
+        return f.readline().rstrip("\n") == f"# {description}"
+
+
+def _glint_mesh(glint: Path, arguments: list[str], path: Path, description: str) -> None:
+    """`glint mesh ARGUMENTS`, with `# description` put in front."""
+    import shutil
+    import subprocess
+
+    raw = path.with_name(path.name + ".glint.obj")
+    done = subprocess.run([str(glint), "mesh", *arguments, "-o", str(raw)], capture_output=True, text=True, timeout=600)
+    if done.returncode != 0:
+        raise RuntimeError(f"glint mesh {' '.join(arguments)} failed: {done.stderr.strip()}")
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w") as out, open(raw) as src:
+        out.write(f"# {description}\n")
+        shutil.copyfileobj(src, out, 1 << 20)
+    raw.unlink()
+    tmp.replace(path)
+
+
+def ensure_suite_meshes(
+    directory: str | Path = MESH_DIR, glint: str | Path | None = None, only: set[str] | None = None
+) -> list[Path]:
     """Write the suite's OBJ files that are missing or out of date; returns
-    the paths written."""
+    the paths written. The meshes made by glint (GLINT_MESHES, and what
+    derives from them) need the `glint` binary; without it, the files already
+    there are kept and missing ones stay missing (the scenes that use them
+    then fail to load, naming the file). `only`: the file names wanted
+    (default: all of them)."""
     directory = Path(directory)
     written = []
+    if only is not None:
+        only = set(only) | {DERIVED_MESHES[name][1] for name in only if name in DERIVED_MESHES}
+    wanted = lambda name: only is None or name in only  # noqa: E731
     for name, (description, make) in SUITE_MESHES.items():
         path = directory / name
-        if path.exists():
-            with open(path) as f:
-                if f.readline().rstrip("\n") == f"# {description}":
-                    continue
-        write_obj(path, make(), description)
-        written.append(path)
+        if wanted(name) and not _is_current(path, description):
+            write_obj(path, make(), description)
+            written.append(path)
+    binary = Path(glint) if glint is not None else None
+    for name, (description, arguments) in GLINT_MESHES.items():
+        path = directory / name
+        if wanted(name) and binary is not None and not _is_current(path, description, binary):
+            path.parent.mkdir(parents=True, exist_ok=True)
+            _glint_mesh(binary, arguments, path, description)
+            written.append(path)
+    for name, (description, source, derive) in DERIVED_MESHES.items():
+        path, source_path = directory / name, directory / source
+        if wanted(name) and source_path.exists() and not _is_current(path, description, source_path):
+            write_obj(path, derive(read_obj(source_path)), description)
+            written.append(path)
     return written
 
 
 if __name__ == "__main__":
-    for p in ensure_suite_meshes():
+    import sys
+
+    for p in ensure_suite_meshes(glint=sys.argv[1] if len(sys.argv) > 1 else None):
         print(f"wrote {p}")

@@ -1,6 +1,6 @@
 """The conformance suite: every scene rendered by glint and by Mesa, compared.
 
-    python conformance/run.py [SCENE.toml ...] [--glint PATH] [--out DIR] [--mesa-only]
+    python conformance/run.py [SCENE.toml ...] [--subset ci] [--glint PATH] [--out DIR] [--mesa-only] [--report]
 
 Scenes default to conformance/scenes/*.toml; the suite's OBJ meshes are written
 first (conformance/meshes/, see meshes.py). For each scene, under OUT/NAME/:
@@ -10,6 +10,11 @@ glint.npy --aov depth,alpha`), glint.png, diff.png (the
 difference amplified 32 times; magenta: covered by one renderer only; dim blue:
 exempt discontinuity pixels), exempt.png (the pixels excused from the 8/255
 rule) and metrics.json. OUT/report.json collects them.
+
+--subset ci runs the scenes marked with a `# ci` line in their leading
+comment (a third of the suite, every interpolation and light type: what CI
+runs). --report also writes docs/conformance.md and its pictures under
+docs/images/conformance/ (see report.py).
 
 The glint binary is --glint, else $GLINT, else target/release/glint
 (`cargo build --release -p glint-cli`). Exit status: 0 when every scene passes
@@ -25,6 +30,7 @@ import os
 import subprocess
 import sys
 import time
+import tomllib
 from dataclasses import asdict
 from pathlib import Path
 
@@ -35,14 +41,18 @@ sys.path.insert(0, str(HERE))
 
 from compare import compare, difference_image, discontinuity_mask, write_png  # noqa: E402
 from mesa import context, render_mesa  # noqa: E402
-from meshes import ensure_suite_meshes  # noqa: E402
+from meshes import MESH_DIR, ensure_suite_meshes  # noqa: E402
+from report import GALLERY, scene_title, write_report  # noqa: E402
 from scene import SceneError, load_scene  # noqa: E402
 
 REPO = HERE.parent
 
 
 def glint_binary(explicit: str | None) -> Path | None:
-    for candidate in (explicit, os.environ.get("GLINT"), str(REPO / "target" / "release" / "glint")):
+    """--glint (only it, when given), else $GLINT, else target/release/glint;
+    None when that is not an executable file."""
+    candidates = [explicit] if explicit else [os.environ.get("GLINT"), str(REPO / "target" / "release" / "glint")]
+    for candidate in candidates:
         if candidate and Path(candidate).is_file() and os.access(candidate, os.X_OK):
             return Path(candidate)
     return None
@@ -68,11 +78,47 @@ def render_glint(binary: Path, scene_path: Path, out_dir: Path) -> tuple[np.ndar
     return color, alpha > 0.0, depth, ms
 
 
-def run_scene(scene_path: Path, out_root: Path, binary: Path | None) -> dict:
+def in_ci_subset(scene_path: Path) -> bool:
+    """Whether the scene's leading comment has a line `# ci`."""
+    for line in scene_path.read_text().splitlines():
+        if not line.startswith("#"):
+            return False
+        if line.strip() == "# ci":
+            return True
+    return False
+
+
+def suite_meshes_used(scenes: list[Path]) -> set[str]:
+    """The names of the suite's mesh files (conformance/meshes/) that the
+    scenes refer to."""
+    names = set()
+    for path in scenes:
+        try:
+            with open(path, "rb") as f:
+                doc = tomllib.load(f)
+        except (OSError, tomllib.TOMLDecodeError):
+            continue  # reported when the scene is run
+        for obj in doc.get("objects", []):
+            mesh = obj.get("mesh") if isinstance(obj, dict) else None
+            if isinstance(mesh, str):
+                target = (path.parent / mesh).resolve()
+                if target.parent == MESH_DIR.resolve():
+                    names.add(target.name)
+    return names
+
+
+def glint_version(binary: Path) -> str:
+    done = subprocess.run([str(binary), "--version"], capture_output=True, text=True, timeout=60)
+    return done.stdout.strip() or f"{binary} (no --version)"
+
+
+def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: dict | None = None) -> dict:
+    """Render and compare one scene; `pictures`, when given, receives the
+    glint, Mesa and difference pictures (for the report's gallery)."""
     name = scene_path.stem
     out_dir = out_root / name
     out_dir.mkdir(parents=True, exist_ok=True)
-    row: dict = {"scene": name}
+    row: dict = {"scene": name, "title": scene_title(scene_path), "ci": in_ci_subset(scene_path)}
     doc, sc = load_scene(scene_path)
     row["interpolation"], row["triangles"] = sc.interpolation, sum(o.mesh.triangle_count for o in sc.objects)
     t0 = time.perf_counter()
@@ -98,14 +144,21 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None) -> dict:
     exempt = discontinuity_mask(
         ref["covered"],
         object_id=ref["object_id"],
+        sheet_id=ref["sheet_id"],
         triangle_id=ref["triangle_id"],
         surface=ref,
         other_covered=test_covered,
         edge_in_pixel=ref.get("edge_in_pixel"),
         flat=sc.interpolation == "flat",
     )
+    if not ref["covered"].any():
+        row["error"] = "the reference covers no pixel: the scene tests nothing (camera or mesh misplaced?)"
+        return row
     m = compare(ref["color"], ref["covered"], test, test_covered, exempt)
-    write_png(out_dir / "diff.png", difference_image(ref["color"], ref["covered"], test, test_covered, exempt))
+    diff = difference_image(ref["color"], ref["covered"], test, test_covered, exempt)
+    write_png(out_dir / "diff.png", diff)
+    if pictures is not None:
+        pictures.update(glint=test[..., :3], mesa=ref["color"][..., :3], diff=diff)
     write_png(out_dir / "exempt.png", exempt.astype(np.uint8) * 255)
     row.update(asdict(m))
     # Eye-space depth agreement away from edges: catches camera mismatches.
@@ -124,10 +177,20 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--glint", help="the glint binary [default: $GLINT, else target/release/glint]")
     parser.add_argument("--out", type=Path, default=HERE / "out", help="output directory [default: conformance/out]")
     parser.add_argument("--mesa-only", action="store_true", help="render the references only")
+    parser.add_argument(
+        "--subset", choices=("all", "ci"), default="all", help="ci: the scenes marked `# ci` [default: all]"
+    )
+    parser.add_argument("--report", action="store_true", help="also write docs/conformance.md and its pictures")
     args = parser.parse_args(argv)
-    ensure_suite_meshes()
     scenes = args.scenes or sorted((HERE / "scenes").glob("*.toml"))
-    binary = None if args.mesa_only else glint_binary(args.glint)
+    if args.subset == "ci":
+        scenes = [path for path in scenes if in_ci_subset(path)]
+    if args.report and args.mesa_only:
+        parser.error("--report needs glint's pictures: drop --mesa-only")
+    binary = glint_binary(args.glint)
+    ensure_suite_meshes(glint=binary, only=suite_meshes_used(scenes))
+    if args.mesa_only:
+        binary = None
     if binary is None and not args.mesa_only:
         print(
             "glint binary not found (cargo build --release -p glint-cli, or --glint PATH); "
@@ -137,11 +200,13 @@ def main(argv: list[str]) -> int:
     ctx = context()
     print(f"reference: Mesa {ctx.version} via {ctx.backend}, {ctx.renderer}")
     rows, ok = [], True
+    gallery: dict[str, dict] = {}
     for path in scenes:
+        pictures = gallery.setdefault(path.stem, {}) if args.report and path.stem in GALLERY else None
         try:
-            row = run_scene(path, args.out, binary)
-        except SceneError as err:
-            row = {"scene": path.stem, "error": str(err)}
+            row = run_scene(path, args.out, binary, pictures)
+        except (SceneError, ValueError, OSError) as err:
+            row = {"scene": path.stem, "title": scene_title(path), "ci": in_ci_subset(path), "error": str(err)}
         rows.append(row)
         if row.get("id_coverage_mismatch"):
             print(f"warning: {row['scene']}: the id pass covers {row['id_coverage_mismatch']} pixels differently")
@@ -170,6 +235,18 @@ def main(argv: list[str]) -> int:
         print(f"{sum(r['passed'] for r in compared)} passed, {sum(not r['passed'] for r in compared)} failed")
     if binary is None and not args.mesa_only:
         return 1  # nothing was compared
+    if args.report:
+        doc = REPO / "docs" / "conformance.md"
+        write_report(
+            rows,
+            ctx,
+            glint_version(binary),
+            doc,
+            REPO / "docs" / "images" / "conformance",
+            {k: v for k, v in gallery.items() if v},
+            "python conformance/run.py --report",
+        )
+        print(f"wrote {doc}")
     return 0 if ok else 1
 
 

@@ -29,7 +29,20 @@ from compare import (  # noqa: E402
     quantize,
     write_png,
 )
-from meshes import face_normals, plane, read_obj, torus, unshared, uv_sphere, write_obj  # noqa: E402
+from meshes import (  # noqa: E402
+    _read_regular_obj,
+    ensure_suite_meshes,
+    face_normals,
+    open_cap,
+    plane,
+    read_obj,
+    sheets,
+    torus,
+    triangle,
+    unshared,
+    uv_sphere,
+    write_obj,
+)
 from reference import EyeLight, shade  # noqa: E402
 from scene import Material, SceneError, look_at, parse_scene, perspective, world_from_object  # noqa: E402
 
@@ -224,6 +237,78 @@ class Meshes(unittest.TestCase):
         np.testing.assert_allclose(back.normals[back.triangles], mesh.normals[mesh.triangles], atol=1e-7)
 
 
+class MoreMeshes(unittest.TestCase):
+    def test_open_cap_is_open_and_outward(self):
+        cap = open_cap(1.0, 8, 3, 90.0)
+        self.assertEqual(cap.triangle_count, 2 * 8 * 3 - 8)
+        fn = face_normals(cap)
+        centroids = cap.positions[cap.triangles].mean(axis=1)
+        self.assertTrue(np.all(np.sum(fn * centroids, axis=1) > 0))
+        # The rim (8 edges at the equator) is used by one triangle each: open.
+        # Vertices are welded by position first (the seam and the pole are split).
+        _, welded = np.unique(cap.positions, axis=0, return_inverse=True)
+        t = welded.reshape(-1)[cap.triangles].astype(np.int64)
+        edges = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+        directed = {tuple(e) for e in edges.tolist()}
+        boundary = [e for e in directed if (e[1], e[0]) not in directed]
+        self.assertEqual(len(boundary), 8)
+        rim = np.unique(cap.positions, axis=0)[np.array(boundary).reshape(-1)]
+        np.testing.assert_allclose(rim[:, 1], 0.0, atol=1e-6)
+
+    def test_triangle_faces_its_normal(self):
+        tri = triangle((0, 0, 0), (1, 0, 0), (0, 1, 0))
+        np.testing.assert_allclose(tri.normals, np.tile([0, 0, 1], (3, 1)))
+
+    def test_sheets_separate_meshes_that_only_pass_through_each_other(self):
+        a, b = uv_sphere(1.0, 8, 4), uv_sphere(1.0, 8, 4)
+        both = type(a)(
+            np.concatenate([a.positions, b.positions + [0.5, 0.0, 0.0]]),
+            np.concatenate([a.normals, b.normals]),
+            np.concatenate([a.triangles, b.triangles + len(a.positions)]),
+        )
+        labels = sheets(both)
+        self.assertEqual(len(set(labels[: a.triangle_count].tolist())), 1)
+        self.assertEqual(len(set(labels.tolist())), 2)
+        # Unshared (faceted) vertices are welded by position: still one sheet.
+        self.assertEqual(len(set(sheets(unshared(torus(1.0, 0.3, 8, 5))).tolist())), 1)
+        # Two triangles touching at one corner only are two sheets.
+        two = type(a)(
+            [[0, 0, 0], [1, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0]],
+            np.tile([0.0, 0.0, 1.0], (5, 1)),
+            [[0, 1, 2], [0, 3, 4]],
+        )
+        self.assertEqual(sheets(two).tolist(), [0, 1])
+
+    def test_fast_obj_reader_agrees_with_the_general_one(self):
+        mesh = unshared(torus(1.0, 0.3, 8, 5))
+        with tempfile.TemporaryDirectory() as d:
+            path = Path(d) / "t.obj"
+            write_obj(path, mesh, "two\nlines")
+            self.assertIsNotNone(_read_regular_obj(path))
+            fast = read_obj(path)
+            # The same file with a quad and a comment after a statement: the general path.
+            text = path.read_text() + "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0 # corner\nvn 0 0 1\n"
+            n = len(mesh.positions)
+            text += f"f {n + 1}//{n + 1} {n + 2}//{n + 1} {n + 3}//{n + 1} {n + 4}//{n + 1}\n"
+            path.write_text(text)
+            self.assertIsNone(_read_regular_obj(path))
+            general = read_obj(path)
+        self.assertEqual(general.triangle_count, fast.triangle_count + 2)
+        np.testing.assert_array_equal(
+            general.positions[general.triangles][: fast.triangle_count], fast.positions[fast.triangles]
+        )
+        np.testing.assert_array_equal(
+            general.normals[general.triangles][: fast.triangle_count], fast.normals[fast.triangles]
+        )
+
+    def test_only_the_meshes_asked_for_are_written(self):
+        with tempfile.TemporaryDirectory() as d:
+            written = ensure_suite_meshes(d, only={"plane_one.obj", "near_triangle.obj"})
+            self.assertEqual(sorted(p.name for p in written), ["near_triangle.obj", "plane_one.obj"])
+            self.assertEqual(ensure_suite_meshes(d, only={"plane_one.obj"}), [])  # up to date
+            self.assertEqual(read_obj(Path(d) / "plane_one.obj").triangle_count, 2)
+
+
 class Comparison(unittest.TestCase):
     def test_metrics_on_a_known_difference(self):
         ref = np.full((4, 5, 4), 0.4, dtype=np.float32)  # 102 / 255, away from a rounding tie
@@ -269,6 +354,35 @@ class Comparison(unittest.TestCase):
         pos = np.stack([xx * depth, yy * depth, -depth], axis=-1)
         normal = np.broadcast_to(np.array([1.0, 0.0, 1.0]) / math.sqrt(2.0), pos.shape)
         self.assertFalse(occlusion_edges(pos, normal, covered, depth / w).any())
+
+    def test_sheet_boundaries_are_exempt(self):
+        covered = np.ones((4, 6), dtype=bool)
+        sheet = np.zeros((4, 6), dtype=np.int64)
+        sheet[:, 3:] = 1
+        mask = discontinuity_mask(covered, sheet_id=sheet)
+        self.assertTrue(np.all(mask[:, 2:4]) and not mask[:, :2].any() and not mask[:, 4:].any())
+
+    def test_compact_png_decodes_to_the_picture(self):
+        rng = np.random.default_rng(3)
+        img = (rng.random((5, 7, 3)) * 255).astype(np.uint8)
+        img[2] = img[1]
+        with tempfile.TemporaryDirectory() as d:
+            write_png(Path(d) / "c.png", img, compact=True)
+            data = (Path(d) / "c.png").read_bytes()
+        length = struct.unpack(">I", data[33:37])[0]
+        rows = np.frombuffer(zlib.decompress(data[41 : 41 + length]), dtype=np.uint8).reshape(5, 1 + 21)
+        self.assertTrue(np.all(rows[:, 0] == 4))  # Paeth
+        out = np.zeros((5, 21), dtype=np.int64)
+        for y in range(5):
+            for x in range(21):
+                a = out[y, x - 3] if x >= 3 else 0
+                b = out[y - 1, x] if y else 0
+                c = out[y - 1, x - 3] if y and x >= 3 else 0
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                predictor = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
+                out[y, x] = (int(rows[y, 1 + x]) + predictor) % 256
+        np.testing.assert_array_equal(out.reshape(5, 7, 3), img)
 
     def test_png_writer(self):
         img = np.zeros((2, 3, 3), dtype=np.uint8)
@@ -335,11 +449,65 @@ class MesaRendering(unittest.TestCase):
                 lit, np.broadcast_to([1.0, 0.0, 0.0], lit.shape), atol=1e-6, err_msg=interpolation
             )
 
+    def test_fixed_function_refuses_shininess_0_with_an_attenuated_light(self):
+        doc = self._doc()
+        doc["shading"]["interpolation"] = "gouraud"
+        doc["objects"][0]["material"] = {"specular": [1, 1, 1], "shininess": 0}
+        doc["lights"] = [{"type": "point", "position": [0, 0, 3], "attenuation": [1, 0, 0.1]}]
+        with self.assertRaises(SceneError) as caught:
+            self.render(doc, {"s": uv_sphere(1.0, 16, 8)})
+        self.assertIn("shininess 0", str(caught.exception))
+        # Unattenuated, or per pixel, it is drawn.
+        doc["lights"][0]["attenuation"] = [1, 0, 0]
+        self.assertTrue(self.render(doc, {"s": uv_sphere(1.0, 16, 8)})["covered"].any())
+        doc["lights"][0]["attenuation"] = [1, 0, 0.1]
+        doc["shading"]["interpolation"] = "phong"
+        self.assertTrue(self.render(doc, {"s": uv_sphere(1.0, 16, 8)})["covered"].any())
+
+    def test_sheet_ids_follow_the_objects(self):
+        out = self.render(self._doc(), {"s": uv_sphere(1.0, 32, 16)})
+        np.testing.assert_array_equal(out["sheet_id"] >= 0, out["covered"])
+
     def test_discontinuity_mask_flags_object_outline(self):
         out = self.render(self._doc(), {"s": uv_sphere(1.0, 32, 16)})
         mask = discontinuity_mask(out["covered"], object_id=out["object_id"], surface=out)
         self.assertTrue(mask[out["covered"] & ~dilate(~out["covered"], 2)].sum() == 0)
         self.assertTrue(mask[out["covered"] & dilate(~out["covered"], 1)].all())
+
+
+class Runner(unittest.TestCase):
+    def test_ci_marker_titles_and_meshes_used(self):
+        from report import scene_title
+        from run import in_ci_subset, suite_meshes_used
+
+        with tempfile.TemporaryDirectory() as d:
+            marked = Path(d) / "a.toml"
+            marked.write_text(
+                '# Emission alone: a sphere. More text.\n# ci\n\n[[objects]]\nmesh = "../meshes/sphere.obj"\n'
+            )
+            late = Path(d) / "b.toml"
+            late.write_text('# A title\n\n# ci\n[[objects]]\nmesh = "elsewhere.obj"\n')
+            self.assertTrue(in_ci_subset(marked))
+            self.assertFalse(in_ci_subset(late))  # only the leading comment counts
+            self.assertEqual(scene_title(marked), "Emission alone: a sphere")
+            self.assertEqual(scene_title(late), "A title")
+            self.assertEqual(suite_meshes_used([marked, late]), set())  # not under conformance/meshes
+        here = Path(__file__).resolve().parent / "scenes"
+        scenes = sorted(here.glob("*.toml"))
+        self.assertGreaterEqual(len(scenes), 30)
+        ci = [p for p in scenes if in_ci_subset(p)]
+        self.assertGreaterEqual(3 * len(ci), len(scenes) - 2)  # about a third
+        interpolations = set()
+        lights = set()
+        for path in ci:
+            text = path.read_text()
+            interpolations |= {i for i in ("flat", "gouraud", "phong") if f'interpolation = "{i}"' in text}
+            lights |= {t for t in ("ambient", "directional", "point", "spot") if f'type = "{t}"' in text}
+        self.assertEqual(interpolations, {"flat", "gouraud", "phong"})
+        self.assertEqual(lights, {"ambient", "directional", "point", "spot"})
+        self.assertIn("teapot_10k.obj", suite_meshes_used(ci))
+        for path in scenes:
+            self.assertTrue(path.read_text().startswith("# "), f"{path.name}: starts with what it tests")
 
 
 if __name__ == "__main__":

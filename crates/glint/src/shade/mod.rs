@@ -587,6 +587,23 @@ mod tests {
     }
 
     #[test]
+    fn zero_to_the_zero_is_one_as_opengl_defines() {
+        // Shininess 0 with the light above the surface (B = 1) but the half
+        // vector below it (N.H < 0, a back face seen one-sided): OpenGL's
+        // 0^0 = 1 gives the full k_s S; so does Phong's (R.V)^0 with R.V < 0.
+        let m = only(0.0, 0.0, 0.0, 0.5, 0.0);
+        let light = [directional(Vec3::new(-0.99, -0.14, 0.0), white())];
+        let v = Vec3::new(-1.0, -0.5, 0.0).normalize();
+        for model in [Model::BlinnPhong, Model::Phong] {
+            let t = shade(&m, &light, model, Vec3::ZERO, Vec3::Y, v);
+            assert!(close(t.specular, Vec3::splat(0.5)), "{model:?}: {:?}", t.specular);
+        }
+        // With any positive shininess there is no highlight there.
+        let t = shade(&Material { shininess: 1.0, ..m }, &light, Model::BlinnPhong, Vec3::ZERO, Vec3::Y, v);
+        assert_eq!(t.specular, Vec3::ZERO);
+    }
+
+    #[test]
     fn point_light_attenuation_at_a_known_distance() {
         // r = 3, (a, b, c) = (1, 0.5, 0.25): 1 / (1 + 1.5 + 2.25) = 1 / 4.75.
         let m = only(0.0, 0.5, 0.8, 0.0, 0.0);

@@ -243,8 +243,9 @@ const EXP2_SERIES: [f32; 7] = [
 /// to even) in pure f32 arithmetic, identically in every lane type.
 const ROUNDER: f32 = 12_582_912.0;
 
-/// `x^n` for `x > 0`, and 0 where `x <= 0` (no highlight without a positive
-/// cosine; `0^0` is 0 here, as in Mesa's lighting).
+/// `max(x, 0)^n` for `n >= 0`, with `0^0 = 1` as OpenGL defines it (so
+/// shininess 0 gives the full `k_s S` wherever `B` lets the light in, even
+/// where `N.H <= 0`).
 #[inline(always)]
 pub fn pow<T: Lanes>(x: T, n: T) -> T {
     let positive = x.gt(T::splat(0.0));
@@ -270,7 +271,8 @@ pub fn pow<T: Lanes>(x: T, n: T) -> T {
             + f * (T::splat(k[1])
                 + f * (T::splat(k[2])
                     + f * (T::splat(k[3]) + f * (T::splat(k[4]) + f * (T::splat(k[5]) + f * T::splat(k[6])))))));
-    T::select(positive, p * i.exp2_integral(), T::splat(0.0))
+    let at_zero = T::select(n.gt(T::splat(0.0)), T::splat(0.0), T::splat(1.0));
+    T::select(positive, p * i.exp2_integral(), at_zero)
 }
 
 #[cfg(test)]
@@ -302,7 +304,10 @@ mod tests {
     fn pow_edge_cases() {
         assert_eq!(pow(1.0f32, 128.0), 1.0);
         assert_eq!(pow(0.3f32, 0.0), 1.0);
-        assert_eq!(pow(0.0f32, 0.0), 0.0);
+        // OpenGL: 0^0 = 1, and a negative cosine counts as 0.
+        assert_eq!(pow(0.0f32, 0.0), 1.0);
+        assert_eq!(pow(-0.5f32, 0.0), 1.0);
+        assert_eq!(pow(0.0f32, 2.0), 0.0);
         assert_eq!(pow(-0.5f32, 3.0), 0.0);
         assert_eq!(pow(1e-30f32, 128.0), 0.0);
         assert!((pow(0.5f32, 1.0) - 0.5).abs() < 1e-7);

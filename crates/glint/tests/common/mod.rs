@@ -221,14 +221,9 @@ pub fn barycentric_2d(p: DVec2, a: DVec2, b: DVec2, c: DVec2) -> DVec3 {
     DVec3::new(wa, wb, 1.0 - wa - wb)
 }
 
-/// `x^n` for `x > 0`, else 0: no highlight when the half vector (or the
-/// reflection) points away (the choice glint documents for OpenGL's `0^0`).
+/// `max(x, 0)^n` with OpenGL's `0^0 = 1` (`f64::powf` gives 1 for `0^0`).
 fn positive_pow(x: f64, n: f64) -> f64 {
-    if x > 0.0 {
-        x.powf(n)
-    } else {
-        0.0
-    }
+    x.max(0.0).powf(n)
 }
 
 fn dv(v: Vec3) -> DVec3 {

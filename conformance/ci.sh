@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# CI for the conformance suite (issue 3), from a clean machine: installs Mesa's
+# software OpenGL and the pinned Python packages (install.sh), tests the
+# suite's own machinery, validates the reference against float64 NumPy
+# (check_shader.py), builds the release CLI, and compares glint with Mesa on
+# the CI third of the scenes (those marked `# ci`: every interpolation and
+# every light type). Exit status 0 only when all of it passes.
+#
+#   bash conformance/ci.sh            # the CI subset
+#   bash conformance/ci.sh --all      # every scene (python conformance/run.py)
+#
+# GLINT=PATH uses that binary instead of building target/release/glint;
+# PYTHON selects the interpreter (default python3, >= 3.11).
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+python="${PYTHON:-python3}"
+subset=(--subset ci)
+if [[ "${1:-}" == "--all" ]]; then
+    subset=()
+elif [[ $# -gt 0 ]]; then
+    echo "usage: bash conformance/ci.sh [--all]" >&2
+    exit 2
+fi
+
+echo "== conformance: install (Mesa llvmpipe, EGL/OSMesa, Python packages)"
+PYTHON="$python" bash conformance/install.sh
+
+echo "== conformance: unit tests of the suite"
+"$python" -m unittest discover -s conformance -p 'test_*.py'
+
+echo "== conformance: the reference against float64 (check_shader.py)"
+"$python" conformance/check_shader.py
+
+glint="${GLINT:-}"
+if [[ -z "$glint" ]]; then
+    echo "== conformance: cargo build --release -p glint-cli"
+    cargo build --release --quiet -p glint-cli
+    glint="target/release/glint"
+fi
+
+echo "== conformance: glint against Mesa (run.py ${subset[*]:-all scenes})"
+"$python" conformance/run.py "${subset[@]}" --glint "$glint"
