@@ -17,4 +17,11 @@ cargo test --workspace --quiet
 echo "== python package (pytest)"
 bash python/run_tests.sh
 
+echo "== conformance: glint against Mesa llvmpipe (the CI subset; --all: bash conformance/ci.sh --all)"
+if [ "$(id -u)" = 0 ] || python3 -c "import OpenGL, numpy" 2>/dev/null; then
+  bash conformance/ci.sh
+else
+  echo "skipped: conformance/install.sh needs root once (apt: Mesa's llvmpipe); run it, then this again"
+fi
+
 echo "all checks passed"
