@@ -136,12 +136,17 @@ fn fill_background(image: &ImageSettings, band: &mut Band<'_>, [x0, y0, x1, y1]:
     let width_px = image.width as i32;
     let alpha = if image.transparent { 0.0 } else { 1.0 };
     let rgba = encode(image.background, image.output).extend(alpha).to_array();
+    // One row of background, then a plain copy per row (a tile is at most
+    // TILE_PIXELS wide).
+    let mut template = [0.0f32; 4 * TILE_PIXELS as usize];
+    for px in template.chunks_exact_mut(4) {
+        px.copy_from_slice(&rgba);
+    }
+    let n = 4 * (x1 - x0) as usize;
     for y in y0..y1 {
         let row = ((y - band_y0) * width_px) as usize;
         let (a, b) = (row + x0 as usize, row + x1 as usize);
-        for px in band.color[4 * a..4 * b].chunks_exact_mut(4) {
-            px.copy_from_slice(&rgba);
-        }
+        band.color[4 * a..4 * b].copy_from_slice(&template[..n]);
         for (aov, data) in band.aovs.iter_mut() {
             let (value, channels) = match aov {
                 Aov::Depth => (f32::INFINITY, 1),
