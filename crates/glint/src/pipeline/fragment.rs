@@ -63,7 +63,7 @@ pub struct PhongQueue {
     pub slot: Vec<u32>,
     /// World positions.
     pub position: [Vec<f32>; 3],
-    /// Unit shading normals.
+    /// Interpolated shading normals, not yet normalized.
     pub normal: [Vec<f32>; 3],
     /// World material index.
     pub material: Vec<u32>,
@@ -151,7 +151,15 @@ impl ShadeContext<'_> {
         let idx = world.triangles[tri].map(|i| i as usize);
         let w = t.original_weights(sx, sy);
         let p = blend3(idx.map(|i| world.positions[i]), w);
-        let n = self.normal_at(t, idx, w);
+        // Unnormalized: `light_queue` normalizes eight at a time. Where the
+        // vertex normals cancel, the face normal stands in.
+        let mut n = blend3(idx.map(|i| world.normals[i]), w);
+        if n.length_squared() == 0.0 {
+            n = world.face_normal(tri);
+        }
+        if self.flipped(t) {
+            n = -n;
+        }
         queue.slot.push(slot);
         for k in 0..3 {
             queue.position[k].push(p[k]);
@@ -180,7 +188,8 @@ impl ShadeContext<'_> {
                 x: gather(&queue.normal[0], start),
                 y: gather(&queue.normal[1], start),
                 z: gather(&queue.normal[2], start),
-            };
+            }
+            .normalize_or_zero();
             let v = match self.viewer {
                 Viewer::Local(eye) => (V3::splat(eye) - p).normalize_or_zero(),
                 Viewer::Infinite(v) => V3::splat(v),
