@@ -6,6 +6,8 @@
 
 use glam::Vec3;
 
+use crate::wide::Lanes;
+
 /// OpenGL's per-light split of intensity into the three terms it feeds.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LightColor {
@@ -43,10 +45,10 @@ impl Default for Attenuation {
 }
 
 impl Attenuation {
-    /// The factor at distance `r`.
-    #[inline]
-    pub fn at(&self, r: f32) -> f32 {
-        1.0 / (self.constant + r * (self.linear + r * self.quadratic))
+    /// The factor at distance `r`, for any number of lanes.
+    #[inline(always)]
+    pub fn at<T: Lanes>(&self, r: T) -> T {
+        T::splat(1.0) / (T::splat(self.constant) + r * (T::splat(self.linear) + r * T::splat(self.quadratic)))
     }
 }
 

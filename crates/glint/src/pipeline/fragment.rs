@@ -190,10 +190,7 @@ impl ShadeContext<'_> {
                 z: gather(&queue.normal[2], start),
             }
             .normalize_or_zero();
-            let v = match self.viewer {
-                Viewer::Local(eye) => (V3::splat(eye) - p).normalize_or_zero(),
-                Viewer::Infinite(v) => V3::splat(v),
-            };
+            let v = self.viewer.at(p);
             let material = self.material_lanes(queue, start, lanes);
             let terms = shade_lanes(&material, self.lights, self.shading.model, p, normal, v);
             let lane_terms = terms.unpack();

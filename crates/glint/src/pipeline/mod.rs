@@ -269,7 +269,8 @@ impl PreparedScene {
 /// Render `scene` through its own camera.
 pub fn render(scene: &Scene, options: &RenderOptions) -> Result<Frame> {
     let prepared = PreparedScene::new(scene)?;
-    validate_image(&scene.image)?;
+    // A zero-sized image gives a non-finite aspect here; `render_into`
+    // checks the image first and names the field.
     let view = CameraMatrices::new(&scene.camera, scene.image.width, scene.image.height);
     prepared.render(&view, &scene.image, &scene.shading, options)
 }

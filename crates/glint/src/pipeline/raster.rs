@@ -42,8 +42,6 @@ pub struct SetupTriangle {
     pub y: [i32; 3],
     /// NDC depth of the corners.
     pub z: [f32; 3],
-    /// 1 / w of the corners (for perspective-correct interpolation).
-    pub inv_w: [f32; 3],
     /// Barycentric coordinates of the corners in the original triangle
     /// (the identity for a triangle that was not clipped).
     pub bary: [Vec3; 3],
@@ -179,7 +177,6 @@ impl Viewport {
             x,
             y,
             z,
-            inv_w,
             bary,
             triangle,
             front,
@@ -195,7 +192,7 @@ impl Viewport {
         let [y0f, y1f, y2f] = t.y.map(|v| v as f64);
         let steps = [(y2f - y1f, x2f - x1f), (y0f - y2f, x0f - x2f), (y1f - y0f, x1f - x0f)];
         for k in 0..3 {
-            let iw = t.inv_w[k] as f64 * inv_area;
+            let iw = inv_w[k] as f64 * inv_area;
             let (dy, dx) = steps[k];
             t.persp[k] = [(-dy * ONE as f64 * iw) as f32, (dx * ONE as f64 * iw) as f32, (e[k] as f64 * iw) as f32];
         }
@@ -246,15 +243,6 @@ impl SetupTriangle {
     #[inline(always)]
     pub fn area2(&self) -> i64 {
         edge(self.x[0], self.y[0], self.x[1], self.y[1], self.x[2] as i64, self.y[2] as i64)
-    }
-
-    /// Screen-space (linear) barycentric weights of the corners at the centre
-    /// of sample `(sx, sy)`.
-    #[inline(always)]
-    pub fn screen_weights(&self, sx: i32, sy: i32) -> [f64; 3] {
-        let e = self.edges_at(sx, sy);
-        let inv = 1.0 / self.area2() as f64;
-        [e[0] as f64 * inv, e[1] as f64 * inv, e[2] as f64 * inv]
     }
 
     /// Perspective-correct weights of the original triangle's corners at the

@@ -15,7 +15,7 @@ use crate::error::{Error, Result};
 use crate::material::Material;
 use crate::scene::{Model, Scene};
 use crate::shade::{shade_eight, LightSet, Terms};
-use crate::wide::V3;
+use crate::wide::{Lanes, V3};
 
 /// The most triangles a scene may have: setup triangles are addressed by
 /// 32-bit indices (see [`super::raster::SetupList`]).
@@ -213,12 +213,12 @@ pub enum Viewer {
 }
 
 impl Viewer {
-    /// `V` at world point `p`.
+    /// `V` at world points `p`, for any number of lanes.
     #[inline(always)]
-    pub fn at(&self, p: Vec3) -> Vec3 {
+    pub fn at<T: Lanes>(&self, p: V3<T>) -> V3<T> {
         match *self {
-            Viewer::Local(eye) => (eye - p).normalize_or_zero(),
-            Viewer::Infinite(v) => v,
+            Viewer::Local(eye) => (V3::splat(eye) - p).normalize_or_zero(),
+            Viewer::Infinite(v) => V3::splat(v),
         }
     }
 }
@@ -243,15 +243,7 @@ where
         let first = 8 * c;
         let last = first + out.len() - 1;
         // Lanes past the end repeat the last item; their results are dropped.
-        let lanes = shade_eight(
-            lights,
-            model,
-            |i| item((first + i).min(last)),
-            |p| match viewer {
-                Viewer::Local(eye) => (V3::splat(eye) - p).normalize_or_zero(),
-                Viewer::Infinite(v) => V3::splat(v),
-            },
-        );
+        let lanes = shade_eight(lights, model, |i| item((first + i).min(last)), |p| viewer.at(p));
         out.copy_from_slice(&lanes[..out.len()]);
     });
     let color = shaded.par_iter().map(|t| t.total().clamp(Vec3::ZERO, Vec3::ONE)).collect();

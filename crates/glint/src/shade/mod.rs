@@ -355,12 +355,6 @@ fn add_light<T: Lanes>(
     terms.specular = terms.specular + (m.specular * V3::splat(color.specular)).scale(highlight);
 }
 
-/// `1 / (a + b r + c r^2)` per lane.
-#[inline(always)]
-fn attenuation<T: Lanes>(a: &Attenuation, r: T) -> T {
-    T::splat(1.0) / (T::splat(a.constant) + r * (T::splat(a.linear) + r * T::splat(a.quadratic)))
-}
-
 /// Unit vector and distance from `p` to `position`.
 #[inline(always)]
 fn towards<T: Lanes>(position: Vec3, p: V3<T>) -> (V3<T>, T) {
@@ -394,12 +388,12 @@ pub fn shade_lanes<T: Lanes>(
     }
     for s in &lights.point {
         let (l, r) = towards(s.position, p);
-        let att = attenuation(&s.attenuation, r);
+        let att = s.attenuation.at(r);
         add_light(&mut terms, m, model, [n, v], l, &s.color, att);
     }
     for s in &lights.spot {
         let (l, r) = towards(s.position, p);
-        let att = attenuation(&s.attenuation, r);
+        let att = s.attenuation.at(r);
         let spot_dot = -l.dot(V3::splat(s.axis));
         // Outside the cone the whole light is dropped, its ambient included.
         let inside = spot_dot.ge(T::splat(s.cos_cutoff));
