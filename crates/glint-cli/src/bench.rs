@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Args;
-use glint::{CameraMatrices, Error, Light, PreparedScene, RenderOptions, Result};
+use glint::{CameraMatrices, Error, Light, PreparedScene, RenderOptions, Result, StageTimes};
 use serde::Serialize;
 
 use crate::common::{interpolation_name, load_scene, model_name, print_stdout, run_in, thread_pool, SceneOverrides};
@@ -54,6 +54,30 @@ impl Timings {
     }
 }
 
+/// The median of each stage's time over the timed frames, in milliseconds.
+#[derive(Debug, Serialize)]
+struct StageMedians {
+    vertex: f64,
+    setup: f64,
+    binning: f64,
+    tiles: f64,
+}
+
+impl StageMedians {
+    fn of(stages: &[StageTimes]) -> StageMedians {
+        let median = |f: fn(&StageTimes) -> std::time::Duration| {
+            let times: Vec<f64> = stages.iter().map(|s| f(s).as_secs_f64() * 1e3).collect();
+            ms(Timings::of(&times).median)
+        };
+        StageMedians {
+            vertex: median(|s| s.vertex),
+            setup: median(|s| s.setup),
+            binning: median(|s| s.binning),
+            tiles: median(|s| s.tiles),
+        }
+    }
+}
+
 /// Round to microseconds for the report.
 fn ms(value: f64) -> f64 {
     (value * 1e3).round() / 1e3
@@ -70,18 +94,19 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     args.overrides.apply(&mut scene);
 
     let options = RenderOptions::default();
-    let (times_ms, threads, last) = run_in(pool.as_ref(), || -> Result<_> {
+    let (times_ms, stages, threads, last) = run_in(pool.as_ref(), || -> Result<_> {
         let prepared = PreparedScene::new(&scene)?;
         let view = CameraMatrices::new(&scene.camera, scene.image.width, scene.image.height);
         let mut last = prepared.render(&view, &scene.image, &scene.shading, &options)?;
         let mut times_ms = Vec::with_capacity(args.frames);
+        let mut stages = Vec::with_capacity(args.frames);
         for _ in 0..args.frames {
             let start = Instant::now();
             // Into the same frame: a dataset loop reuses its buffers too.
-            prepared.render_into(&view, &scene.image, &scene.shading, &options, &mut last)?;
+            stages.push(prepared.render_into(&view, &scene.image, &scene.shading, &options, &mut last)?);
             times_ms.push(start.elapsed().as_secs_f64() * 1e3);
         }
-        Ok((times_ms, rayon::current_num_threads(), last))
+        Ok((times_ms, stages, rayon::current_num_threads(), last))
     })?;
 
     let timings = Timings::of(&times_ms);
@@ -101,6 +126,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         ms_min: ms(timings.min),
         ms_mean: ms(timings.mean),
         ms_max: ms(timings.max),
+        stages_ms_median: StageMedians::of(&stages),
         covered_pixels: last.stats.covered_pixels,
         peak_rss_mb: peak_rss_mb(),
     };
@@ -131,6 +157,8 @@ struct Report {
     ms_min: f64,
     ms_mean: f64,
     ms_max: f64,
+    /// Median time of each pipeline stage.
+    stages_ms_median: StageMedians,
     /// Pixels covered in the last frame: 0 means the benchmark drew nothing.
     covered_pixels: usize,
     /// The process's peak resident memory in MiB (Linux `VmHWM`), scene

@@ -124,6 +124,20 @@ pub struct RenderStats {
     pub covered_pixels: usize,
 }
 
+/// Wall-clock time of each pipeline stage of one render (see
+/// [`crate::PreparedScene::render_into`]): where a frame's time goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct StageTimes {
+    /// World to clip space, plus Gouraud or flat vertex lighting.
+    pub vertex: std::time::Duration,
+    /// Projection, clipping, culling and triangle setup.
+    pub setup: std::time::Duration,
+    /// Binning the set-up triangles into tiles.
+    pub binning: std::time::Duration,
+    /// Rasterizing, shading and resolving the tiles (and the background).
+    pub tiles: std::time::Duration,
+}
+
 /// A rendered picture.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {

@@ -19,12 +19,14 @@ pub mod raster;
 pub mod resolve;
 pub mod vertex;
 
+use std::time::Instant;
+
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
 
 use crate::camera::CameraMatrices;
 use crate::error::{Error, Result};
-use crate::frame::{Aov, AovBuffer, AovSet, Frame, RenderStats};
+use crate::frame::{Aov, AovBuffer, AovSet, Frame, RenderStats, StageTimes};
 use crate::scene::{Cull, ImageSettings, Scene, ShadingSettings};
 use crate::shade::LightSet;
 
@@ -166,7 +168,7 @@ impl PreparedScene {
 
     /// Render one view into `frame`, reusing its buffers when they already
     /// have the right sizes (many views in a row allocate nothing per view
-    /// for the picture itself).
+    /// for the picture itself). Returns how long each stage took.
     pub fn render_into(
         &self,
         view: &CameraMatrices,
@@ -174,7 +176,13 @@ impl PreparedScene {
         shading: &ShadingSettings,
         options: &RenderOptions,
         frame: &mut Frame,
-    ) -> Result<()> {
+    ) -> Result<StageTimes> {
+        let mut clock = Instant::now();
+        let mut lap = || {
+            let now = Instant::now();
+            std::mem::replace(&mut clock, now).elapsed()
+        };
+        let mut times = StageTimes::default();
         validate_image(image)?;
         validate_view(view)?;
         let world = &self.world;
@@ -192,6 +200,7 @@ impl PreparedScene {
             shading.two_sided,
             keep_terms,
         );
+        times.vertex = lap();
 
         // Clip, set up and cull, in parallel chunks kept in order.
         let viewport = Viewport { width: image.width * image.samples, height: image.height * image.samples };
@@ -219,9 +228,11 @@ impl PreparedScene {
             stats.rasterized += s.rasterized;
         }
         let triangles = SetupList::new(runs);
+        times.setup = lap();
 
         // Bin, then rasterize, shade and resolve bands of tiles in parallel.
         let bins = TileBins::new(&triangles, viewport, TILE_PIXELS * image.samples);
+        times.binning = lap();
         let (w, h) = (image.width as usize, image.height as usize);
         // Every pixel is written below, so reused buffers need no clearing.
         let mut color = std::mem::take(&mut frame.color);
@@ -260,9 +271,10 @@ impl PreparedScene {
         };
         stats.covered_pixels = bands.par_iter_mut().map(|band| render_band(&ctx, &triangles, &bins, image, band)).sum();
         drop(bands);
+        times.tiles = lap();
 
         *frame = Frame { width: image.width, height: image.height, color, aovs, stats };
-        Ok(())
+        Ok(times)
     }
 }
 
