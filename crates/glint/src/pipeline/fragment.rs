@@ -56,6 +56,46 @@ pub struct SurfaceSample {
     pub object: u32,
 }
 
+/// One set-up triangle's interpolation data (see [`ShadeContext::corners`]):
+/// its weight planes and the values at its corners.
+#[derive(Debug, Clone, Copy)]
+pub struct Corners {
+    persp: [[f32; 3]; 3],
+    origin: [i32; 2],
+    /// World positions (Phong).
+    position: [Vec3; 3],
+    /// Unit vertex normals (Phong), before the two-sided flip.
+    normal: [Vec3; 3],
+    /// -1 for a back face lit two-sided, else 1.
+    flip: f32,
+    /// The flipped face normal, for where the vertex normals cancel.
+    face_normal: Vec3,
+    /// Lit vertex colours (Gouraud).
+    color: [Vec3; 3],
+    /// Vertex colours (Phong, when the scene has them).
+    vertex_color: [Vec4; 3],
+    material: u32,
+}
+
+impl Corners {
+    /// Perspective-correct weights of the corners at the centre of sample
+    /// `(sx, sy)`.
+    #[inline(always)]
+    pub fn weights(&self, sx: i32, sy: i32) -> Vec3 {
+        let dx = (sx - self.origin[0]) as f32;
+        let dy = (sy - self.origin[1]) as f32;
+        let q = self.persp.map(|[a, b, c]| a * dx + b * dy + c);
+        let s = 1.0 / (q[0] + q[1] + q[2]);
+        Vec3::new(q[0] * s, q[1] * s, q[2] * s)
+    }
+
+    /// The Gouraud colour at sample `(sx, sy)`.
+    #[inline(always)]
+    pub fn gouraud(&self, sx: i32, sy: i32) -> Vec3 {
+        blend3(self.color, self.weights(sx, sy))
+    }
+}
+
 /// Visible samples waiting to be lit, as a structure of arrays.
 #[derive(Debug, Default)]
 pub struct PhongQueue {
@@ -104,12 +144,17 @@ impl PhongQueue {
     }
 }
 
-/// Lane `i` of eight gathered from `v[start..]`, repeating the last element
-/// past the end (those lanes are computed and discarded).
+/// Eight lanes of `v` from `start`; past the end the last element repeats
+/// (those lanes are computed and discarded).
 #[inline(always)]
-fn gather(v: &[f32], start: usize) -> f32x8 {
-    let last = v.len() - 1;
-    f32x8::from(std::array::from_fn::<f32, 8, _>(|i| v[(start + i).min(last)]))
+fn load8(v: &[f32], start: usize) -> f32x8 {
+    match v.get(start..start + 8) {
+        Some(lanes) => f32x8::from(<[f32; 8]>::try_from(lanes).unwrap_or([0.0; 8])),
+        None => {
+            let last = v.len() - 1;
+            f32x8::from(std::array::from_fn::<f32, 8, _>(|i| v[(start + i).min(last)]))
+        }
+    }
 }
 
 impl ShadeContext<'_> {
@@ -143,59 +188,121 @@ impl ShadeContext<'_> {
         }
     }
 
-    /// Queue sample `slot` at `(sx, sy)` of triangle `t` for Phong lighting.
+    /// What interpolating over set-up triangle `t` needs, fetched once for
+    /// a run of its samples.
     #[inline]
-    pub fn queue_phong(&self, queue: &mut PhongQueue, slot: u32, t: &SetupTriangle, sx: i32, sy: i32) {
+    pub fn corners(&self, t: &SetupTriangle) -> Corners {
         let world = self.world;
         let tri = t.triangle as usize;
         let idx = world.triangles[tri].map(|i| i as usize);
-        let w = t.original_weights(sx, sy);
-        let p = blend3(idx.map(|i| world.positions[i]), w);
+        // A clipped piece's corners are blends of the original corners: the
+        // original weights are linear in the piece's, so blending the
+        // corner values once gives the same interpolant.
+        let piece = |values: [Vec3; 3]| -> [Vec3; 3] {
+            if t.clipped {
+                t.bary.map(|b| blend3(values, b))
+            } else {
+                values
+            }
+        };
+        let phong = self.shading.interpolation == Interpolation::Phong;
+        let (position, normal, face_normal) = if phong {
+            let sign = if self.flipped(t) { -1.0 } else { 1.0 };
+            (
+                piece(idx.map(|i| world.positions[i])),
+                piece(idx.map(|i| world.normals[i])),
+                sign * world.face_normal(tri),
+            )
+        } else {
+            ([Vec3::ZERO; 3], [Vec3::ZERO; 3], Vec3::ZERO)
+        };
+        let color = if phong || self.shading.interpolation == Interpolation::Flat {
+            [Vec3::ZERO; 3]
+        } else {
+            let side = if self.flipped(t) { &self.vertex.back } else { &self.vertex.front };
+            piece(idx.map(|i| side.color[i]))
+        };
+        let vertex_color = if phong && !world.colors.is_empty() {
+            let c = idx.map(|i| world.colors[i]);
+            if t.clipped {
+                t.bary.map(|b| c[0] * b.x + c[1] * b.y + c[2] * b.z)
+            } else {
+                c
+            }
+        } else {
+            [Vec4::ZERO; 3]
+        };
+        Corners {
+            persp: t.persp,
+            origin: [t.bounds[0], t.bounds[1]],
+            position,
+            normal,
+            flip: if self.flipped(t) { -1.0 } else { 1.0 },
+            face_normal,
+            color,
+            vertex_color,
+            material: world.triangle_material[tri],
+        }
+    }
+
+    /// Queue sample `slot` at `(sx, sy)` of the triangle of `c` for Phong
+    /// lighting.
+    #[inline(always)]
+    pub fn queue_phong(&self, queue: &mut PhongQueue, slot: u32, c: &Corners, sx: i32, sy: i32) {
+        let w = c.weights(sx, sy);
+        let p = blend3(c.position, w);
         // Unnormalized: `light_queue` normalizes eight at a time. Where the
         // vertex normals cancel, the face normal stands in.
-        let mut n = blend3(idx.map(|i| world.normals[i]), w);
-        if n.length_squared() == 0.0 {
-            n = world.face_normal(tri);
-        }
-        if self.flipped(t) {
-            n = -n;
-        }
+        let n = blend3(c.normal, w);
+        let n = if n.length_squared() == 0.0 { c.face_normal } else { n * c.flip };
         queue.slot.push(slot);
         for k in 0..3 {
             queue.position[k].push(p[k]);
             queue.normal[k].push(n[k]);
         }
-        queue.material.push(world.triangle_material[tri]);
-        if !world.colors.is_empty() {
-            let c = idx.map(|i| world.colors[i]);
-            queue.color.push(c[0] * w.x + c[1] * w.y + c[2] * w.z);
+        queue.material.push(c.material);
+        if !self.world.colors.is_empty() {
+            let [c0, c1, c2] = c.vertex_color;
+            queue.color.push(c0 * w.x + c1 * w.y + c2 * w.z);
         }
     }
 
-    /// Light every queued sample, eight at a time; `out(slot, colour, terms)`
-    /// receives each clamped colour and its terms.
-    pub fn light_queue(&self, queue: &PhongQueue, mut out: impl FnMut(u32, Vec3, &Terms)) {
+    /// Light every queued sample, eight at a time, writing each clamped
+    /// colour to `color[slot]` and, when given, its terms to `terms[slot]`.
+    pub fn light_queue(&self, queue: &PhongQueue, color: &mut [Vec3], mut terms: Option<&mut [Terms]>) {
         let n = queue.len();
+        let (zero, one) = (f32x8::splat(0.0), f32x8::splat(1.0));
         let mut start = 0;
         while start < n {
             let lanes = (n - start).min(8);
             let p = V3 {
-                x: gather(&queue.position[0], start),
-                y: gather(&queue.position[1], start),
-                z: gather(&queue.position[2], start),
+                x: load8(&queue.position[0], start),
+                y: load8(&queue.position[1], start),
+                z: load8(&queue.position[2], start),
             };
             let normal = V3 {
-                x: gather(&queue.normal[0], start),
-                y: gather(&queue.normal[1], start),
-                z: gather(&queue.normal[2], start),
+                x: load8(&queue.normal[0], start),
+                y: load8(&queue.normal[1], start),
+                z: load8(&queue.normal[2], start),
             }
             .normalize_or_zero();
             let v = self.viewer.at(p);
             let material = self.material_lanes(queue, start, lanes);
-            let terms = shade_lanes(&material, self.lights, self.shading.model, p, normal, v);
-            let lane_terms = terms.unpack();
-            for (i, t) in lane_terms.iter().enumerate().take(lanes) {
-                out(queue.slot[start + i], t.total().clamp(Vec3::ZERO, Vec3::ONE), t);
+            let t = shade_lanes(&material, self.lights, self.shading.model, p, normal, v);
+            // The colour is the terms' sum in the order `Terms::total` adds
+            // them, clamped as `Vec3::clamp` does: the same bits as the
+            // scalar path.
+            let total = t.emission + t.ambient + t.diffuse + t.specular;
+            let [r, g, b] = [total.x, total.y, total.z].map(|c| c.max(zero).min(one).to_array());
+            let slots = &queue.slot[start..start + lanes];
+            for (i, &slot) in slots.iter().enumerate() {
+                color[slot as usize] = Vec3::new(r[i], g[i], b[i]);
+            }
+            if let Some(terms) = terms.as_deref_mut() {
+                let lane_terms = t.unpack();
+                for (i, &slot) in slots.iter().enumerate() {
+                    terms[slot as usize] = lane_terms[i];
+                }
             }
             start += 8;
         }
@@ -206,6 +313,11 @@ impl ShadeContext<'_> {
     #[inline(always)]
     fn material_lanes(&self, queue: &PhongQueue, start: usize, lanes: usize) -> MaterialLanes<f32x8> {
         let world = self.world;
+        let ids = &queue.material[start..start + lanes];
+        // The common case: one material and no vertex colours.
+        if queue.color.is_empty() && ids.iter().all(|&m| m == ids[0]) {
+            return MaterialLanes::splat(&world.materials[ids[0] as usize]);
+        }
         MaterialLanes::gather(&std::array::from_fn(|i| {
             let k = start + i.min(lanes - 1);
             let m = world.materials[queue.material[k] as usize];

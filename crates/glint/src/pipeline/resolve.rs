@@ -16,6 +16,7 @@ use super::raster::{SetupList, TileBins, VisibilityBuffer, NO_TRIANGLE, TILE_PIX
 use crate::frame::Aov;
 use crate::scene::{ImageSettings, Interpolation, OutputEncoding};
 use crate::shade::Terms;
+use crate::wide::stream;
 
 /// The slices of the frame's buffers that one band of rows owns.
 #[derive(Debug)]
@@ -111,6 +112,9 @@ pub fn render_band(
         fill_background(image, band, [px0, cy0, cx0, cy1]);
         fill_background(image, band, [cx1, cy0, px1, cy1]);
     }
+    // The colour went out by streaming stores: make them visible before the
+    // band is reported done.
+    stream::stream_fence();
     covered_pixels
 }
 
@@ -136,17 +140,10 @@ fn fill_background(image: &ImageSettings, band: &mut Band<'_>, [x0, y0, x1, y1]:
     let width_px = image.width as i32;
     let alpha = if image.transparent { 0.0 } else { 1.0 };
     let rgba = encode(image.background, image.output).extend(alpha).to_array();
-    // One row of background, then a plain copy per row (a tile is at most
-    // TILE_PIXELS wide).
-    let mut template = [0.0f32; 4 * TILE_PIXELS as usize];
-    for px in template.chunks_exact_mut(4) {
-        px.copy_from_slice(&rgba);
-    }
-    let n = 4 * (x1 - x0) as usize;
     for y in y0..y1 {
         let row = ((y - band_y0) * width_px) as usize;
         let (a, b) = (row + x0 as usize, row + x1 as usize);
-        band.color[4 * a..4 * b].copy_from_slice(&template[..n]);
+        stream::fill(&mut band.color[4 * a..4 * b], rgba);
         for (aov, data) in band.aovs.iter_mut() {
             let (value, channels) = match aov {
                 Aov::Depth => (f32::INFINITY, 1),
@@ -164,35 +161,57 @@ fn fill_background(image: &ImageSettings, band: &mut Band<'_>, [x0, y0, x1, y1]:
 fn shade_tile(ctx: &ShadeContext<'_>, triangles: &SetupList, scratch: &mut TileScratch) {
     let TileScratch { vis, queue, color, terms } = scratch;
     let [rx, ry, rw, rh] = vis.rect;
-    let phong = ctx.shading.interpolation == Interpolation::Phong;
+    let interpolation = ctx.shading.interpolation;
     queue.clear();
-    for row in 0..rh {
-        for col in 0..rw {
-            let slot = (row * rw + col) as usize;
-            let t = vis.triangle[slot];
-            if t == NO_TRIANGLE {
-                continue;
+    if interpolation == Interpolation::Flat || ctx.keep_terms {
+        // Per sample: flat colours need no interpolation, and the terms
+        // AOVs are rare enough not to need the fast path.
+        for row in 0..rh {
+            for col in 0..rw {
+                let slot = (row * rw + col) as usize;
+                let t = vis.triangle[slot];
+                if t == NO_TRIANGLE {
+                    continue;
+                }
+                let tri = triangles.get(t);
+                if interpolation == Interpolation::Phong {
+                    ctx.queue_phong(queue, slot as u32, &ctx.corners(tri), rx + col, ry + row);
+                } else {
+                    let (c, ts) = ctx.interpolated_color(tri, rx + col, ry + row);
+                    color[slot] = c;
+                    if ctx.keep_terms {
+                        terms[slot] = ts;
+                    }
+                }
             }
-            let tri = triangles.get(t);
-            if phong {
-                ctx.queue_phong(queue, slot as u32, tri, rx + col, ry + row);
-            } else {
-                let (c, ts) = ctx.interpolated_color(tri, rx + col, ry + row);
-                color[slot] = c;
-                if ctx.keep_terms {
-                    terms[slot] = ts;
+        }
+    } else {
+        // Neighbouring samples mostly share a triangle: fetch its corners
+        // once per run.
+        let mut current = NO_TRIANGLE;
+        let mut corners = None;
+        for row in 0..rh {
+            for col in 0..rw {
+                let slot = (row * rw + col) as usize;
+                let t = vis.triangle[slot];
+                if t == NO_TRIANGLE {
+                    continue;
+                }
+                if t != current {
+                    current = t;
+                    corners = Some(ctx.corners(triangles.get(t)));
+                }
+                let Some(c) = corners.as_ref() else { continue };
+                if interpolation == Interpolation::Phong {
+                    ctx.queue_phong(queue, slot as u32, c, rx + col, ry + row);
+                } else {
+                    color[slot] = c.gouraud(rx + col, ry + row);
                 }
             }
         }
     }
-    if phong {
-        let keep_terms = ctx.keep_terms;
-        ctx.light_queue(queue, |slot, c, ts| {
-            color[slot as usize] = c;
-            if keep_terms {
-                terms[slot as usize] = *ts;
-            }
-        });
+    if interpolation == Interpolation::Phong {
+        ctx.light_queue(queue, color, if ctx.keep_terms { Some(terms) } else { None });
     }
 }
 
@@ -222,7 +241,7 @@ fn resolve_tile_plain(
                 encode(scratch.color[slot], image.output).extend(1.0).to_array()
             };
             let pixel = out_row + px as usize;
-            band.color[4 * pixel..4 * pixel + 4].copy_from_slice(&rgba);
+            stream::store(&mut band.color[4 * pixel..], rgba);
         }
     }
     covered_pixels
@@ -287,7 +306,7 @@ fn resolve_tile(
             };
             let rgb = encode(rgb, image.output);
             let pixel = ((py - band_y0) * width_px + px) as usize;
-            band.color[4 * pixel..4 * pixel + 4].copy_from_slice(&[rgb.x, rgb.y, rgb.z, alpha]);
+            stream::store(&mut band.color[4 * pixel..], [rgb.x, rgb.y, rgb.z, alpha]);
             if band.aovs.is_empty() {
                 continue;
             }

@@ -103,6 +103,47 @@ pub struct SpotSource {
     pub color: LightColor,
 }
 
+impl SpotSource {
+    /// The falloff `max(x, 0)^exponent` for any number of lanes. A small
+    /// integral exponent (the common 0 to 8) is a few exact products
+    /// instead of [`wide::pow`]; the choice is per light, so every lane and
+    /// the scalar path take the same branch.
+    #[inline(always)]
+    fn falloff<T: Lanes>(&self, x: T) -> T {
+        let e = self.exponent;
+        if e == e.trunc() && e <= 8.0 {
+            let x = x.max(T::splat(0.0));
+            let mut result = T::splat(1.0);
+            let mut square = x;
+            let mut k = e as u32;
+            // Binary powering: exact for 0 and 1, within a few ulps above.
+            while k > 0 {
+                if k & 1 == 1 {
+                    result = result * square;
+                }
+                k >>= 1;
+                if k > 0 {
+                    square = square * square;
+                }
+            }
+            result
+        } else {
+            wide::pow(x, T::splat(e))
+        }
+    }
+}
+
+/// Distance attenuation `1 / (a + b r + c r^2)`, or the constant `1 / a`
+/// when `b = c = 0` (OpenGL's default), which needs no per-lane division.
+#[inline(always)]
+fn attenuate<T: Lanes>(a: &Attenuation, r: T) -> T {
+    if a.linear == 0.0 && a.quadratic == 0.0 {
+        T::splat(1.0 / a.constant)
+    } else {
+        a.at(r)
+    }
+}
+
 /// A scene's lights, validated and sorted by kind.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LightSet {
@@ -240,19 +281,24 @@ impl MaterialLanes<f32> {
 }
 
 impl MaterialLanes<f32x8> {
+    /// The same material in every lane.
+    #[inline(always)]
+    pub fn splat(m: &Material) -> Self {
+        MaterialLanes {
+            emission: V3::splat(m.emission),
+            ambient: V3::splat(m.ambient),
+            diffuse: V3::splat(m.diffuse),
+            specular: V3::splat(m.specular),
+            shininess: f32x8::splat(m.shininess),
+        }
+    }
+
     /// Eight materials, one per lane; splatted when they are all the same
     /// (the common case), gathered otherwise.
     #[inline(always)]
     pub fn gather(ms: &[Material; 8]) -> Self {
         if ms.iter().all(|m| m == &ms[0]) {
-            let m = &ms[0];
-            return MaterialLanes {
-                emission: V3::splat(m.emission),
-                ambient: V3::splat(m.ambient),
-                diffuse: V3::splat(m.diffuse),
-                specular: V3::splat(m.specular),
-                shininess: f32x8::splat(m.shininess),
-            };
+            return MaterialLanes::splat(&ms[0]);
         }
         let lane = |f: fn(&Material) -> f32| f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&ms[i])));
         MaterialLanes {
@@ -340,7 +386,10 @@ fn add_light<T: Lanes>(
     factor: T,
 ) {
     let zero = T::splat(0.0);
-    terms.ambient = terms.ambient + (m.ambient * V3::splat(color.ambient)).scale(factor);
+    // Most lights have no ambient part: adding its zero would change nothing.
+    if color.ambient != Vec3::ZERO {
+        terms.ambient = terms.ambient + (m.ambient * V3::splat(color.ambient)).scale(factor);
+    }
     let n_dot_l = n.dot(l);
     // B_j: no diffuse or specular from a light below the surface.
     let lit = n_dot_l.gt(zero);
@@ -358,9 +407,7 @@ fn add_light<T: Lanes>(
 /// Unit vector and distance from `p` to `position`.
 #[inline(always)]
 fn towards<T: Lanes>(position: Vec3, p: V3<T>) -> (V3<T>, T) {
-    let d = V3::splat(position) - p;
-    let r = d.dot(d).sqrt();
-    (d.normalize_or_zero(), r)
+    (V3::splat(position) - p).normalize_with_length()
 }
 
 /// The illumination equation for any number of lanes at once.
@@ -388,19 +435,19 @@ pub fn shade_lanes<T: Lanes>(
     }
     for s in &lights.point {
         let (l, r) = towards(s.position, p);
-        let att = s.attenuation.at(r);
+        let att = attenuate(&s.attenuation, r);
         add_light(&mut terms, m, model, [n, v], l, &s.color, att);
     }
     for s in &lights.spot {
         let (l, r) = towards(s.position, p);
-        let att = s.attenuation.at(r);
+        let att = attenuate(&s.attenuation, r);
         let spot_dot = -l.dot(V3::splat(s.axis));
         // Outside the cone the whole light is dropped, its ambient included.
         let inside = spot_dot.ge(T::splat(s.cos_cutoff));
         if !T::any(inside) {
             continue;
         }
-        let spot = wide::pow(spot_dot, T::splat(s.exponent));
+        let spot = s.falloff(spot_dot);
         add_light(&mut terms, m, model, [n, v], l, &s.color, T::select(inside, att * spot, T::splat(0.0)));
     }
     terms
