@@ -68,8 +68,9 @@ pub struct Corners {
     normal: [Vec3; 3],
     /// -1 for a back face lit two-sided, else 1.
     flip: f32,
-    /// The flipped face normal, for where the vertex normals cancel.
-    face_normal: Vec3,
+    /// The original triangle, for its face normal where the vertex normals
+    /// cancel (rare, so not fetched up front).
+    triangle: u32,
     /// Lit vertex colours (Gouraud).
     color: [Vec3; 3],
     /// Vertex colours (Phong, when the scene has them).
@@ -96,51 +97,102 @@ impl Corners {
     }
 }
 
-/// Visible samples waiting to be lit, as a structure of arrays.
+/// Visible samples waiting to be lit, as a structure of arrays of fixed
+/// capacity (one tile's samples); [`PhongQueue::writer`] fills it.
 #[derive(Debug, Default)]
 pub struct PhongQueue {
+    len: usize,
     /// Index of the sample in the tile.
-    pub slot: Vec<u32>,
+    slot: Vec<u32>,
     /// World positions.
-    pub position: [Vec<f32>; 3],
+    position: [Vec<f32>; 3],
     /// Interpolated shading normals, not yet normalized.
-    pub normal: [Vec<f32>; 3],
+    normal: [Vec<f32>; 3],
     /// World material index.
-    pub material: Vec<u32>,
-    /// Interpolated vertex colour (`w > 0`: colour material applies).
-    pub color: Vec<Vec4>,
+    material: Vec<u32>,
+    /// Interpolated vertex colour (`w > 0`: colour material applies); empty
+    /// when the scene has no vertex colours.
+    color: Vec<Vec4>,
 }
 
 impl PhongQueue {
-    /// An empty queue with room for `capacity` samples.
-    pub fn with_capacity(capacity: usize) -> PhongQueue {
-        let v = || Vec::with_capacity(capacity);
+    /// An empty queue with room for `capacity` samples, with vertex colours
+    /// when `colors`.
+    pub fn with_capacity(capacity: usize, colors: bool) -> PhongQueue {
+        let v = || vec![0.0; capacity];
         PhongQueue {
-            slot: Vec::with_capacity(capacity),
+            len: 0,
+            slot: vec![0; capacity],
             position: [v(), v(), v()],
             normal: [v(), v(), v()],
-            material: Vec::with_capacity(capacity),
-            color: Vec::with_capacity(capacity),
+            material: vec![0; capacity],
+            color: if colors { vec![Vec4::ZERO; capacity] } else { Vec::new() },
         }
     }
 
-    /// Forget every queued sample, keeping the memory.
-    pub fn clear(&mut self) {
-        self.slot.clear();
-        self.position.iter_mut().for_each(Vec::clear);
-        self.normal.iter_mut().for_each(Vec::clear);
-        self.material.clear();
-        self.color.clear();
+    /// Empty the queue and return a writer that appends to it. The writer
+    /// keeps the arrays and the count in locals, so appending a sample is a
+    /// few stores (no capacity checks, no length fields in memory).
+    pub fn writer(&mut self) -> QueueWriter<'_> {
+        let [px, py, pz] = &mut self.position;
+        let [nx, ny, nz] = &mut self.normal;
+        QueueWriter {
+            count: 0,
+            total: &mut self.len,
+            slot: &mut self.slot,
+            position: [px, py, pz],
+            normal: [nx, ny, nz],
+            material: &mut self.material,
+            color: &mut self.color,
+        }
     }
 
     /// Number of queued samples.
     pub fn len(&self) -> usize {
-        self.slot.len()
+        self.len
     }
 
     /// Whether the queue is empty.
     pub fn is_empty(&self) -> bool {
-        self.slot.is_empty()
+        self.len == 0
+    }
+}
+
+/// Appends samples to a [`PhongQueue`]; the queue's length is set when the
+/// writer is dropped.
+#[derive(Debug)]
+pub struct QueueWriter<'a> {
+    count: usize,
+    total: &'a mut usize,
+    slot: &'a mut [u32],
+    position: [&'a mut [f32]; 3],
+    normal: [&'a mut [f32]; 3],
+    material: &'a mut [u32],
+    color: &'a mut [Vec4],
+}
+
+impl QueueWriter<'_> {
+    /// Append one sample. At most the queue's capacity samples fit (a tile
+    /// queues each of its samples at most once).
+    #[inline(always)]
+    fn push(&mut self, slot: u32, p: Vec3, n: Vec3, material: u32, color: impl FnOnce() -> Vec4) {
+        let i = self.count;
+        self.slot[i] = slot;
+        for k in 0..3 {
+            self.position[k][i] = p[k];
+            self.normal[k][i] = n[k];
+        }
+        self.material[i] = material;
+        if !self.color.is_empty() {
+            self.color[i] = color();
+        }
+        self.count = i + 1;
+    }
+}
+
+impl Drop for QueueWriter<'_> {
+    fn drop(&mut self) {
+        *self.total = self.count;
     }
 }
 
@@ -206,15 +258,10 @@ impl ShadeContext<'_> {
             }
         };
         let phong = self.shading.interpolation == Interpolation::Phong;
-        let (position, normal, face_normal) = if phong {
-            let sign = if self.flipped(t) { -1.0 } else { 1.0 };
-            (
-                piece(idx.map(|i| world.positions[i])),
-                piece(idx.map(|i| world.normals[i])),
-                sign * world.face_normal(tri),
-            )
+        let (position, normal) = if phong {
+            (piece(idx.map(|i| world.positions[i])), piece(idx.map(|i| world.normals[i])))
         } else {
-            ([Vec3::ZERO; 3], [Vec3::ZERO; 3], Vec3::ZERO)
+            ([Vec3::ZERO; 3], [Vec3::ZERO; 3])
         };
         let color = if phong || self.shading.interpolation == Interpolation::Flat {
             [Vec3::ZERO; 3]
@@ -238,7 +285,7 @@ impl ShadeContext<'_> {
             position,
             normal,
             flip: if self.flipped(t) { -1.0 } else { 1.0 },
-            face_normal,
+            triangle: t.triangle,
             color,
             vertex_color,
             material: world.triangle_material[tri],
@@ -248,23 +295,15 @@ impl ShadeContext<'_> {
     /// Queue sample `slot` at `(sx, sy)` of the triangle of `c` for Phong
     /// lighting.
     #[inline(always)]
-    pub fn queue_phong(&self, queue: &mut PhongQueue, slot: u32, c: &Corners, sx: i32, sy: i32) {
+    pub fn queue_phong(&self, queue: &mut QueueWriter<'_>, slot: u32, c: &Corners, sx: i32, sy: i32) {
         let w = c.weights(sx, sy);
         let p = blend3(c.position, w);
         // Unnormalized: `light_queue` normalizes eight at a time. Where the
         // vertex normals cancel, the face normal stands in.
         let n = blend3(c.normal, w);
-        let n = if n.length_squared() == 0.0 { c.face_normal } else { n * c.flip };
-        queue.slot.push(slot);
-        for k in 0..3 {
-            queue.position[k].push(p[k]);
-            queue.normal[k].push(n[k]);
-        }
-        queue.material.push(c.material);
-        if !self.world.colors.is_empty() {
-            let [c0, c1, c2] = c.vertex_color;
-            queue.color.push(c0 * w.x + c1 * w.y + c2 * w.z);
-        }
+        let n = if n.length_squared() == 0.0 { self.world.face_normal(c.triangle as usize) } else { n } * c.flip;
+        let [c0, c1, c2] = c.vertex_color;
+        queue.push(slot, p, n, c.material, || c0 * w.x + c1 * w.y + c2 * w.z);
     }
 
     /// Light every queued sample, eight at a time, writing each clamped
@@ -276,14 +315,14 @@ impl ShadeContext<'_> {
         while start < n {
             let lanes = (n - start).min(8);
             let p = V3 {
-                x: load8(&queue.position[0], start),
-                y: load8(&queue.position[1], start),
-                z: load8(&queue.position[2], start),
+                x: load8(&queue.position[0][..n], start),
+                y: load8(&queue.position[1][..n], start),
+                z: load8(&queue.position[2][..n], start),
             };
             let normal = V3 {
-                x: load8(&queue.normal[0], start),
-                y: load8(&queue.normal[1], start),
-                z: load8(&queue.normal[2], start),
+                x: load8(&queue.normal[0][..n], start),
+                y: load8(&queue.normal[1][..n], start),
+                z: load8(&queue.normal[2][..n], start),
             }
             .normalize_or_zero();
             let v = self.viewer.at(p);

@@ -75,7 +75,10 @@ pub fn render_band(
     let capacity = (ts * ts) as usize;
     let mut scratch = TileScratch {
         vis: VisibilityBuffer::with_capacity(capacity),
-        queue: PhongQueue::with_capacity(if ctx.shading.interpolation == Interpolation::Phong { capacity } else { 0 }),
+        queue: PhongQueue::with_capacity(
+            if ctx.shading.interpolation == Interpolation::Phong { capacity } else { 0 },
+            !ctx.world.colors.is_empty(),
+        ),
         color: vec![Vec3::ZERO; capacity],
         terms: if ctx.keep_terms { vec![Terms::default(); capacity] } else { Vec::new() },
     };
@@ -162,7 +165,7 @@ fn shade_tile(ctx: &ShadeContext<'_>, triangles: &SetupList, scratch: &mut TileS
     let TileScratch { vis, queue, color, terms } = scratch;
     let [rx, ry, rw, rh] = vis.rect;
     let interpolation = ctx.shading.interpolation;
-    queue.clear();
+    let mut writer = queue.writer();
     if interpolation == Interpolation::Flat || ctx.keep_terms {
         // Per sample: flat colours need no interpolation, and the terms
         // AOVs are rare enough not to need the fast path.
@@ -175,7 +178,7 @@ fn shade_tile(ctx: &ShadeContext<'_>, triangles: &SetupList, scratch: &mut TileS
                 }
                 let tri = triangles.get(t);
                 if interpolation == Interpolation::Phong {
-                    ctx.queue_phong(queue, slot as u32, &ctx.corners(tri), rx + col, ry + row);
+                    ctx.queue_phong(&mut writer, slot as u32, &ctx.corners(tri), rx + col, ry + row);
                 } else {
                     let (c, ts) = ctx.interpolated_color(tri, rx + col, ry + row);
                     color[slot] = c;
@@ -203,13 +206,14 @@ fn shade_tile(ctx: &ShadeContext<'_>, triangles: &SetupList, scratch: &mut TileS
                 }
                 let Some(c) = corners.as_ref() else { continue };
                 if interpolation == Interpolation::Phong {
-                    ctx.queue_phong(queue, slot as u32, c, rx + col, ry + row);
+                    ctx.queue_phong(&mut writer, slot as u32, c, rx + col, ry + row);
                 } else {
                     color[slot] = c.gouraud(rx + col, ry + row);
                 }
             }
         }
     }
+    drop(writer);
     if interpolation == Interpolation::Phong {
         ctx.light_queue(queue, color, if ctx.keep_terms { Some(terms) } else { None });
     }

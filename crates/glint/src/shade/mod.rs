@@ -391,8 +391,12 @@ fn add_light<T: Lanes>(
         terms.ambient = terms.ambient + (m.ambient * V3::splat(color.ambient)).scale(factor);
     }
     let n_dot_l = n.dot(l);
-    // B_j: no diffuse or specular from a light below the surface.
+    // B_j: no diffuse or specular from a light below the surface. Where no
+    // lane is lit, both terms would add exact zeros: skip them.
     let lit = n_dot_l.gt(zero);
+    if !T::any(lit) {
+        return;
+    }
     let diffuse_factor = T::select(lit, factor * n_dot_l, zero);
     terms.diffuse = terms.diffuse + (m.diffuse * V3::splat(color.diffuse)).scale(diffuse_factor);
     let cosine = match model {
