@@ -143,6 +143,7 @@ def run_matrix(glint: Path, mesa: Mesa | None, frames: int, quick: bool) -> list
             "mesa_ms": m,
             "ratio": g["ms_median"] / m if m else None,
             "peak_rss_mb": g["peak_rss_mb"],
+            "stages": g.get("stages_ms_median"),
         }
         rows.append(row)
         ratio = f"{row['ratio']:.3f}" if row["ratio"] else "-"
@@ -220,16 +221,18 @@ def machine() -> str:
 
 def table(rows: list[dict]) -> str:
     lines = [
-        "| triangles | lights | interpolation | size | glint ms | Mesa ms | glint / Mesa | glint peak RSS |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| triangles | lights | interpolation | size | glint ms | Mesa ms | glint / Mesa | glint stages: vertex / setup / binning / tiles ms | glint peak RSS |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in rows:
         mesa = f"{r['mesa_ms']:.1f}" if r["mesa_ms"] else "-"
         ratio = f"{r['ratio']:.3f}" if r["ratio"] else "-"
         rss = f"{r['peak_rss_mb']:.0f} MB" if r["peak_rss_mb"] else "-"
+        st = r.get("stages")
+        stages = " / ".join(f"{st[k]:.1f}" for k in ("vertex", "setup", "binning", "tiles")) if st else "-"
         lines.append(
             f"| {r['triangles']} | {r['lights']} | {r['interpolation']} | {r['size']} | {r['glint_ms']:.1f} | {mesa} "
-            f"| {ratio} | {rss} |"
+            f"| {ratio} | {stages} | {rss} |"
         )
     return "\n".join(lines)
 

@@ -32,7 +32,7 @@ use crate::shade::LightSet;
 
 use clip::{clip_triangle, ClipResult};
 use fragment::ShadeContext;
-use raster::{Rejected, ScreenVertex, SetupList, SetupTriangle, TileBins, Viewport, RUN_BITS, TILE_PIXELS};
+use raster::{Rejected, ScreenVertex, SetupList, SetupTriangle, TileBins, TileRect, Viewport, RUN_BITS, TILE_PIXELS};
 use resolve::{render_band, Band};
 use vertex::{VertexOutputs, Viewer, WorldGeometry};
 
@@ -80,8 +80,19 @@ fn validate_view(view: &CameraMatrices) -> Result<()> {
     Ok(())
 }
 
-/// Clipping and setup of a run of triangles: the setup triangles in order,
-/// and what happened to the others.
+/// What clipping and setup make of a run of triangles.
+struct SetupRun {
+    /// The setup triangles, in order.
+    triangles: Vec<SetupTriangle>,
+    /// The tiles each of them overlaps.
+    rects: Vec<TileRect>,
+    /// What happened to the others.
+    stats: RenderStats,
+}
+
+/// Clipping and setup of a run of triangles, binned into tiles of
+/// `tile_samples`.
+#[allow(clippy::too_many_arguments)]
 fn setup_chunk(
     world: &WorldGeometry,
     clip: &[Vec4],
@@ -90,18 +101,22 @@ fn setup_chunk(
     count: usize,
     viewport: Viewport,
     cull: Cull,
-) -> (Vec<SetupTriangle>, RenderStats) {
+    tile_samples: u32,
+) -> SetupRun {
     let keep_front = cull != Cull::Front;
     let keep_back = cull != Cull::Back;
     let mut out = Vec::with_capacity(count);
+    let mut rects = Vec::with_capacity(count);
     let mut stats = RenderStats { triangles: count, ..RenderStats::default() };
     for t in first..first + count {
         let corners = world.triangles[t];
-        let [a, b, c] = corners.map(|i| clip[i as usize]);
         let before = out.len();
         let mut reason = Rejected::Offscreen;
         let mut push = |r: Result<SetupTriangle, Rejected>| match r {
-            Ok(s) => out.push(s),
+            Ok(s) => {
+                rects.push(TileBins::tile_rect(s.bounds, tile_samples));
+                out.push(s);
+            }
             // Remember the most telling reason: culled over degenerate over off screen.
             Err(e) => {
                 if e == Rejected::Culled || (e == Rejected::Degenerate && reason == Rejected::Offscreen) {
@@ -109,16 +124,20 @@ fn setup_chunk(
                 }
             }
         };
-        match clip_triangle([a, b, c]) {
-            ClipResult::Inside => {
-                let projected = corners.map(|i| screen[i as usize]);
-                push(viewport.setup_projected(projected, [Vec3::X, Vec3::Y, Vec3::Z], t as u32, keep_front, keep_back));
-            }
-            ClipResult::Outside => {}
-            ClipResult::Clipped(poly) => {
-                let v = &poly.vertices;
-                for k in 1..poly.len - 1 {
-                    push(viewport.setup([&v[0], &v[k], &v[k + 1]], t as u32, keep_front, keep_back));
+        let (a, b, c) = (&screen[corners[0] as usize], &screen[corners[1] as usize], &screen[corners[2] as usize]);
+        // Trivial accept and reject by the corners' outcodes, as
+        // `clip_triangle` decides; only triangles crossing a plane are cut.
+        if a.outcode | b.outcode | c.outcode == 0 {
+            push(viewport.setup_projected([a, b, c], [Vec3::X, Vec3::Y, Vec3::Z], t as u32, keep_front, keep_back));
+        } else if a.outcode & b.outcode & c.outcode != 0 {
+        } else {
+            match clip_triangle(corners.map(|i| clip[i as usize])) {
+                ClipResult::Inside | ClipResult::Outside => {}
+                ClipResult::Clipped(poly) => {
+                    let v = &poly.vertices;
+                    for k in 1..poly.len - 1 {
+                        push(viewport.setup([&v[0], &v[k], &v[k + 1]], t as u32, keep_front, keep_back));
+                    }
                 }
             }
         }
@@ -133,7 +152,7 @@ fn setup_chunk(
             }
         }
     }
-    (out, stats)
+    SetupRun { triangles: out, rects, stats }
 }
 
 impl PreparedScene {
@@ -210,17 +229,21 @@ impl PreparedScene {
         let screen: Vec<ScreenVertex> = vertex.clip.par_iter().map(|&c| viewport.project(c)).collect();
         const CHUNK: usize = 4096;
         let n = world.triangles.len();
-        let chunks: Vec<(Vec<SetupTriangle>, RenderStats)> = (0..n.div_ceil(CHUNK))
+        let tile_samples = TILE_PIXELS * image.samples;
+        let chunks: Vec<SetupRun> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let first = c * CHUNK;
-                setup_chunk(world, &vertex.clip, &screen, first, CHUNK.min(n - first), viewport, shading.cull)
+                let count = CHUNK.min(n - first);
+                setup_chunk(world, &vertex.clip, &screen, first, count, viewport, shading.cull, tile_samples)
             })
             .collect();
         let mut stats = RenderStats::default();
         let mut runs = Vec::with_capacity(chunks.len());
-        for (tris, s) in chunks {
-            runs.push(tris);
+        let mut rects = Vec::with_capacity(chunks.len());
+        for SetupRun { triangles, rects: r, stats: s } in chunks {
+            runs.push(triangles);
+            rects.push(r);
             stats.triangles += s.triangles;
             stats.outside += s.outside;
             stats.culled += s.culled;
@@ -231,7 +254,8 @@ impl PreparedScene {
         times.setup = lap();
 
         // Bin, then rasterize, shade and resolve bands of tiles in parallel.
-        let bins = TileBins::new(&triangles, viewport, TILE_PIXELS * image.samples);
+        let bins = TileBins::new(&rects, viewport, tile_samples);
+        drop(rects);
         times.binning = lap();
         let (w, h) = (image.width as usize, image.height as usize);
         // Every pixel is written below, so reused buffers need no clearing.

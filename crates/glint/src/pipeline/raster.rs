@@ -18,7 +18,7 @@
 
 use glam::Vec3;
 
-use super::clip::ClipVertex;
+use super::clip::{outcode, ClipVertex};
 
 /// Fractional bits of snapped screen coordinates.
 pub const SUBPIXEL_BITS: u32 = 8;
@@ -28,6 +28,10 @@ const HALF: i64 = ONE / 2;
 /// Tile edge in pixels. A tile's samples (at most 256 x 256 with 4x4
 /// supersampling) stay in the core's cache while it is rasterized and shaded.
 pub const TILE_PIXELS: u32 = 64;
+
+/// Bounding boxes (clamped to the tile) narrower than this many samples are
+/// rasterized by testing every sample rather than by solving for spans.
+const SMALL_WIDTH: i32 = 4;
 
 /// Marks an empty sample in the visibility buffer.
 pub const NO_TRIANGLE: u32 = u32::MAX;
@@ -40,8 +44,10 @@ pub struct SetupTriangle {
     pub x: [i32; 3],
     /// Snapped y of the corners, in 1/256 samples (down).
     pub y: [i32; 3],
-    /// NDC depth of the corners.
-    pub z: [f32; 3],
+    /// The depth plane `[z0, dzdx, dzdy]`: NDC depth at a sample centre
+    /// `(x, y)` (in samples) is `(z0 + dzdy (y - y_0)) + dzdx (x - x_0)`,
+    /// with `(x_0, y_0)` corner 0 and `z0` its depth.
+    pub depth: [f32; 3],
     /// Barycentric coordinates of the corners in the original triangle
     /// (the identity for a triangle that was not clipped).
     pub bary: [Vec3; 3],
@@ -59,6 +65,9 @@ pub struct SetupTriangle {
     /// sample grid, with `(dx, dy)` the offset from sample `(bounds[0],
     /// bounds[1])`: perspective-correct weights are `q_k / sum q`.
     pub persp: [[f32; 3]; 3],
+    /// Bit `k` set when edge `k` (opposite corner `k`) is not a top or left
+    /// edge, so that a sample exactly on it is outside (the fill rule).
+    bias: u8,
 }
 
 /// Why a triangle produced nothing to rasterize.
@@ -84,6 +93,9 @@ pub struct Viewport {
 /// A vertex projected to the snapped sample grid.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ScreenVertex {
+    /// The clip-space position's [`outcode`]: zero inside every clipping
+    /// plane.
+    pub outcode: u8,
     /// Snapped x, in 1/256 samples.
     pub x: i32,
     /// Snapped y, in 1/256 samples (down).
@@ -101,13 +113,21 @@ impl Viewport {
     /// z and 1/w.
     #[inline]
     pub fn project(&self, clip: glam::Vec4) -> ScreenVertex {
+        let outcode = outcode(clip);
         if !clip.is_finite() || clip.w <= 0.0 {
-            return ScreenVertex::default();
+            return ScreenVertex { outcode, ..ScreenVertex::default() };
         }
         let inv_w = 1.0 / clip.w as f64;
         let x = (clip.x as f64 * inv_w + 1.0) * 0.5 * self.width as f64;
         let y = (1.0 - clip.y as f64 * inv_w) * 0.5 * self.height as f64;
-        ScreenVertex { x: snap(x), y: snap(y), z: (clip.z as f64 * inv_w) as f32, inv_w: inv_w as f32, valid: true }
+        ScreenVertex {
+            outcode,
+            x: snap(x),
+            y: snap(y),
+            z: (clip.z as f64 * inv_w) as f32,
+            inv_w: inv_w as f32,
+            valid: true,
+        }
     }
 
     /// Snap, orient, cull and bound the triangle `(a, b, c)`, a piece of
@@ -120,16 +140,16 @@ impl Viewport {
         keep_front: bool,
         keep_back: bool,
     ) -> Result<SetupTriangle, Rejected> {
-        let projected = corners.map(|v| self.project(v.clip));
-        self.setup_projected(projected, corners.map(|v| v.bary), triangle, keep_front, keep_back)
+        let [a, b, c] = corners.map(|v| self.project(v.clip));
+        self.setup_projected([&a, &b, &c], corners.map(|v| v.bary), triangle, keep_front, keep_back)
     }
 
     /// [`Viewport::setup`] for corners already projected (the vertex stage
     /// projects each shared vertex once) with barycentrics `bary`.
-    #[inline]
+    #[inline(always)]
     pub fn setup_projected(
         &self,
-        corners: [ScreenVertex; 3],
+        corners: [&ScreenVertex; 3],
         mut bary: [Vec3; 3],
         triangle: u32,
         keep_front: bool,
@@ -140,18 +160,19 @@ impl Viewport {
         }
         let mut x = corners.map(|v| v.x);
         let mut y = corners.map(|v| v.y);
-        let mut z = corners.map(|v| v.z);
-        let mut inv_w = corners.map(|v| v.inv_w);
         let area = edge(x[0], y[0], x[1], y[1], x[2] as i64, y[2] as i64);
         if area == 0 {
             return Err(Rejected::Degenerate);
         }
         // With y pointing down, a negative signed area is counter-clockwise
-        // as seen on screen: a front face (GL_CCW).
+        // as seen on screen: a front face (GL_CCW). Culling needs nothing
+        // but the snapped corners.
         let front = area < 0;
         if (front && !keep_front) || (!front && !keep_back) {
             return Err(Rejected::Culled);
         }
+        let mut z = corners.map(|v| v.z);
+        let mut inv_w = corners.map(|v| v.inv_w);
         // Rasterize every triangle with positive orientation.
         if front {
             x.swap(1, 2);
@@ -160,12 +181,13 @@ impl Viewport {
             inv_w.swap(1, 2);
             bary.swap(1, 2);
         }
-        let (min_x, max_x) = (x.iter().min().copied().unwrap_or(0), x.iter().max().copied().unwrap_or(0));
-        let (min_y, max_y) = (y.iter().min().copied().unwrap_or(0), y.iter().max().copied().unwrap_or(0));
-        // Sample i is a candidate when its centre i*ONE + HALF lies in [min, max].
-        let first =
-            |min: i32| (min as i64 - HALF).div_euclid(ONE) + i64::from((min as i64 - HALF).rem_euclid(ONE) != 0);
-        let last = |max: i32| (max as i64 - HALF).div_euclid(ONE);
+        let (min_x, max_x) = (x[0].min(x[1]).min(x[2]), x[0].max(x[1]).max(x[2]));
+        let (min_y, max_y) = (y[0].min(y[1]).min(y[2]), y[0].max(y[1]).max(y[2]));
+        // Sample i is a candidate when its centre i*ONE + HALF lies in
+        // [min, max]: the first is ceil((min - HALF) / ONE), the last
+        // floor((max - HALF) / ONE) (an arithmetic shift floors).
+        let first = |min: i32| (min as i64 - HALF + ONE - 1) >> SUBPIXEL_BITS;
+        let last = |max: i32| (max as i64 - HALF) >> SUBPIXEL_BITS;
         let x0 = first(min_x).max(0);
         let y0 = first(min_y).max(0);
         let x1 = last(max_x).min(self.width as i64 - 1);
@@ -173,16 +195,20 @@ impl Viewport {
         if x0 > x1 || y0 > y1 {
             return Err(Rejected::Offscreen);
         }
+        let bias = u8::from(!is_top_left(x[1], y[1], x[2], y[2]))
+            | u8::from(!is_top_left(x[2], y[2], x[0], y[0])) << 1
+            | u8::from(!is_top_left(x[0], y[0], x[1], y[1])) << 2;
         let mut t = SetupTriangle {
             x,
             y,
-            z,
+            depth: [z[0], 0.0, 0.0],
             bary,
             triangle,
             front,
             bounds: [x0 as i32, y0 as i32, x1 as i32, y1 as i32],
             clipped: bary != [Vec3::X, Vec3::Y, Vec3::Z],
             persp: [[0.0; 3]; 3],
+            bias,
         };
         // Weight k is edge k / area: linear over the grid, one sample step
         // changes edge a->b by -(b.y - a.y) ONE in x and (b.x - a.x) ONE in y.
@@ -196,6 +222,13 @@ impl Viewport {
             let (dy, dx) = steps[k];
             t.persp[k] = [(-dy * ONE as f64 * iw) as f32, (dx * ONE as f64 * iw) as f32, (e[k] as f64 * iw) as f32];
         }
+        // Depth is linear in screen space; weight k = edge k / area, so one
+        // sample step changes it by the edge's step / area.
+        let dz1 = (z[1] - z[0]) as f64;
+        let dz2 = (z[2] - z[0]) as f64;
+        let [step_x, step_y] = t.steps();
+        t.depth[1] = ((step_x[1] as f64 * dz1 + step_x[2] as f64 * dz2) * inv_area) as f32;
+        t.depth[2] = ((step_y[1] as f64 * dz1 + step_y[2] as f64 * dz2) * inv_area) as f32;
         Ok(t)
     }
 }
@@ -237,6 +270,16 @@ impl SetupTriangle {
         let [x0, x1, x2] = self.x;
         let [y0, y1, y2] = self.y;
         [edge(x1, y1, x2, y2, px, py), edge(x2, y2, x0, y0, px, py), edge(x0, y0, x1, y1, px, py)]
+    }
+
+    /// How the edge functions change per sample step: `[step_x, step_y]`.
+    /// Stepping one sample right changes edge a->b by -(b.y - a.y) ONE, one
+    /// sample down by (b.x - a.x) ONE.
+    #[inline(always)]
+    fn steps(&self) -> [[i64; 3]; 2] {
+        let [x0, x1, x2] = self.x.map(i64::from);
+        let [y0, y1, y2] = self.y.map(i64::from);
+        [[-(y2 - y1) * ONE, -(y0 - y2) * ONE, -(y1 - y0) * ONE], [(x2 - x1) * ONE, (x0 - x2) * ONE, (x1 - x0) * ONE]]
     }
 
     /// Twice the snapped area, in (1/256 sample)^2; always positive.
@@ -297,6 +340,10 @@ impl SetupList {
     }
 }
 
+/// The tiles a triangle's bounds overlap, inclusive: `[x0, y0, x1, y1]` in
+/// tiles.
+pub type TileRect = [u16; 4];
+
 /// The triangles overlapping each tile, in submission order.
 #[derive(Debug, Clone)]
 pub struct TileBins {
@@ -304,52 +351,94 @@ pub struct TileBins {
     pub columns: u32,
     /// Tile rows.
     pub rows: u32,
-    /// Tile edge in samples.
+    /// Tile edge in samples (a power of two).
     pub tile_samples: u32,
-    /// For each tile (row-major), [`SetupList`] indices.
-    pub bins: Vec<Vec<u32>>,
+    /// [`SetupList`] indices of every tile (row-major), one tile after the
+    /// other; see [`TileBins::bin`].
+    pub indices: Vec<u32>,
+    /// Tile `t`'s indices are `indices[offsets[t]..offsets[t + 1]]`.
+    pub offsets: Vec<usize>,
 }
 
 impl TileBins {
-    /// Bin `triangles` by their bounds into tiles of `tile_samples` samples.
+    /// The tiles of `tile_samples` samples (a power of two) that sample
+    /// bounds `[x0, y0, x1, y1]` (inclusive, inside the image) overlap.
+    #[inline(always)]
+    pub fn tile_rect(bounds: [i32; 4], tile_samples: u32) -> TileRect {
+        let shift = tile_samples.trailing_zeros();
+        bounds.map(|v| (v as u32 >> shift) as u16)
+    }
+
+    /// Bin triangles by their tile rectangles: `rects[r][k]` is that of
+    /// [`SetupList`] index `(r << RUN_BITS) | k`.
     ///
-    /// Runs of triangles are binned in parallel, then each tile's lists are
-    /// joined in run order, so every bin stays in submission order.
-    pub fn new(triangles: &SetupList, viewport: Viewport, tile_samples: u32) -> TileBins {
+    /// A counting sort: groups of runs count their triangles per tile in
+    /// parallel, a prefix sum over (tile, group) gives every group its place
+    /// in every tile, and the groups scatter in parallel. Each tile's indices
+    /// come out in submission order.
+    pub fn new(rects: &[Vec<TileRect>], viewport: Viewport, tile_samples: u32) -> TileBins {
         use rayon::prelude::*;
+        use std::sync::atomic::{AtomicU32, Ordering};
+        assert!(tile_samples.is_power_of_two(), "tile edge must be a power of two");
         let columns = viewport.width.div_ceil(tile_samples);
         let rows = viewport.height.div_ceil(tile_samples);
         let tiles = (columns * rows) as usize;
-        let ts = tile_samples as i32;
-        let runs: Vec<Vec<Vec<u32>>> = triangles
-            .runs
-            .par_iter()
-            .enumerate()
-            .map(|(r, run)| {
-                let mut bins = vec![Vec::new(); tiles];
-                for (k, t) in run.iter().enumerate() {
-                    let [x0, y0, x1, y1] = t.bounds;
-                    let index = ((r as u32) << RUN_BITS) | k as u32;
-                    for ty in (y0 / ts)..=(y1 / ts) {
-                        for tx in (x0 / ts)..=(x1 / ts) {
-                            bins[(ty as u32 * columns + tx as u32) as usize].push(index);
+        // A few groups per thread balance the work; each holds a counter per tile.
+        let groups = (2 * rayon::current_num_threads()).clamp(1, 16);
+        let per_group = rects.len().div_ceil(groups).max(1);
+        let mut cursors: Vec<Vec<usize>> = rects
+            .par_chunks(per_group)
+            .map(|group| {
+                let mut counts = vec![0usize; tiles];
+                for r in group.iter().flatten() {
+                    for ty in r[1] as usize..=r[3] as usize {
+                        for tx in r[0] as usize..=r[2] as usize {
+                            counts[ty * columns as usize + tx] += 1;
                         }
                     }
                 }
-                bins
+                counts
             })
             .collect();
-        let bins = (0..tiles)
-            .into_par_iter()
-            .map(|tile| {
-                let mut bin = Vec::with_capacity(runs.iter().map(|r| r[tile].len()).sum());
-                for run in &runs {
-                    bin.extend_from_slice(&run[tile]);
+        // Counts to the first slot of each (group, tile).
+        let mut offsets = Vec::with_capacity(tiles + 1);
+        let mut total = 0;
+        for tile in 0..tiles {
+            offsets.push(total);
+            for group in cursors.iter_mut() {
+                let n = group[tile];
+                group[tile] = total;
+                total += n;
+            }
+        }
+        offsets.push(total);
+        // Every slot is written exactly once, by one group; relaxed atomic
+        // stores are plain stores, and keep this free of `unsafe`.
+        let indices: Vec<AtomicU32> = (0..total).map(|_| AtomicU32::new(0)).collect();
+        rects.par_chunks(per_group).zip(cursors.par_iter_mut()).enumerate().for_each(|(g, (group, cursor))| {
+            for (j, run) in group.iter().enumerate() {
+                let run_bits = ((g * per_group + j) as u32) << RUN_BITS;
+                for (k, r) in run.iter().enumerate() {
+                    for ty in r[1] as usize..=r[3] as usize {
+                        for tx in r[0] as usize..=r[2] as usize {
+                            let slot = &mut cursor[ty * columns as usize + tx];
+                            indices[*slot].store(run_bits | k as u32, Ordering::Relaxed);
+                            *slot += 1;
+                        }
+                    }
                 }
-                bin
-            })
-            .collect();
-        TileBins { columns, rows, tile_samples, bins }
+            }
+        });
+        // In place: `AtomicU32` and `u32` have the same layout.
+        let indices = indices.into_iter().map(AtomicU32::into_inner).collect();
+        TileBins { columns, rows, tile_samples, indices, offsets }
+    }
+
+    /// The [`SetupList`] indices of tile `tile` (row-major), in submission
+    /// order.
+    #[inline(always)]
+    pub fn bin(&self, tile: usize) -> &[u32] {
+        &self.indices[self.offsets[tile]..self.offsets[tile + 1]]
     }
 }
 
@@ -389,38 +478,47 @@ impl VisibilityBuffer {
         if x0 > x1 || y0 > y1 {
             return;
         }
-        let [x_0, x_1, x_2] = t.x;
-        let [y_0, y_1, y_2] = t.y;
         // Fill-rule bias: on a non-top-left edge, zero is outside.
-        let bias = [
-            i64::from(!is_top_left(x_1, y_1, x_2, y_2)),
-            i64::from(!is_top_left(x_2, y_2, x_0, y_0)),
-            i64::from(!is_top_left(x_0, y_0, x_1, y_1)),
-        ];
-        // Stepping one sample right changes edge a->b by -(b.y - a.y) * ONE.
-        let step_x =
-            [-(y_2 as i64 - y_1 as i64) * ONE, -(y_0 as i64 - y_2 as i64) * ONE, -(y_1 as i64 - y_0 as i64) * ONE];
-        let step_y =
-            [(x_2 as i64 - x_1 as i64) * ONE, (x_0 as i64 - x_2 as i64) * ONE, (x_1 as i64 - x_0 as i64) * ONE];
-        // Depth is linear in screen space: z = z0 + dzdx (x - x0) + dzdy (y - y0),
-        // with x, y the sample centre in samples.
-        // Weight k = edge k / area, so one sample step changes it by step / area.
-        let inv_area = 1.0 / t.area2() as f64;
-        let (fx0, fy0) = (x_0 as f64 / ONE as f64, y_0 as f64 / ONE as f64);
-        let dz1 = (t.z[1] - t.z[0]) as f64;
-        let dz2 = (t.z[2] - t.z[0]) as f64;
-        let dzdx = ((step_x[1] as f64 * dz1 + step_x[2] as f64 * dz2) * inv_area) as f32;
-        let dzdy = ((step_y[1] as f64 * dz1 + step_y[2] as f64 * dz2) * inv_area) as f32;
-        let z0 = t.z[0];
+        let bias = [0, 1, 2].map(|k| i64::from((t.bias >> k) & 1));
+        let [step_x, step_y] = t.steps();
+        let [z0, dzdx, dzdy] = t.depth;
+        let (fx0, fy0) = (t.x[0] as f64 / ONE as f64, t.y[0] as f64 / ONE as f64);
         let mut row = t.edges_at(x0, y0);
+        row = [row[0] - bias[0], row[1] - bias[1], row[2] - bias[2]];
+        // Inside where all three biased edge values are >= 0.
+        if x1 - x0 < SMALL_WIDTH {
+            // A narrow box (most triangles of a dense mesh cover a sample or
+            // two): test each sample directly, which finds the same samples
+            // as the span solve below without its divisions.
+            for sy in y0..=y1 {
+                let dy = (sy as f64 + 0.5 - fy0) as f32;
+                let row_base = ((sy - ry) * rw - rx) as isize;
+                let z_row = z0 + dzdy * dy;
+                let mut e = row;
+                for sx in x0..=x1 {
+                    if (e[0] | e[1] | e[2]) >= 0 {
+                        let dx = (sx as f64 + 0.5 - fx0) as f32;
+                        let z = z_row + dzdx * dx;
+                        let slot = (row_base + sx as isize) as usize;
+                        if z < self.depth[slot] {
+                            self.depth[slot] = z;
+                            self.triangle[slot] = index;
+                        }
+                    }
+                    e = [e[0] + step_x[0], e[1] + step_x[1], e[2] + step_x[2]];
+                }
+                row = [row[0] + step_y[0], row[1] + step_y[1], row[2] + step_y[2]];
+            }
+            return;
+        }
         for sy in y0..=y1 {
             // The samples of this row inside all three edges form one span:
             // solve each edge's inequality for x instead of testing every
             // sample of the bounding box.
             let (mut first, mut last) = (x0 as i64, x1 as i64);
             for k in 0..3 {
-                // Inside when row[k] - bias[k] + step_x[k] * (x - x0) >= 0.
-                let value = row[k] - bias[k];
+                // Inside when row[k] + step_x[k] * (x - x0) >= 0.
+                let value = row[k];
                 let step = step_x[k];
                 if step > 0 {
                     first =

@@ -14,8 +14,8 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::material::Material;
 use crate::scene::{Model, Scene};
-use crate::shade::{shade_eight, LightSet, Terms};
-use crate::wide::{Lanes, V3};
+use crate::shade::{shade_lanes, LightSet, MaterialLanes, Terms};
+use crate::wide::{f32x8, Lanes, V3};
 
 /// The most triangles a scene may have: setup triangles are addressed by
 /// 32-bit indices (see [`super::raster::SetupList`]).
@@ -232,22 +232,89 @@ pub struct LitSide {
     pub terms: Vec<Terms>,
 }
 
-/// Shade `count` items, each given by `(material, position, normal)`,
-/// eight at a time.
-fn light_items<F>(count: usize, keep_terms: bool, item: F, lights: &LightSet, model: Model, viewer: Viewer) -> LitSide
+/// Items lit per rayon task: large enough to amortize the task, small
+/// enough to balance two or more threads.
+const LIGHT_CHUNK: usize = 1024;
+
+/// One item to light: index into the materials, the colour that replaces
+/// the material's (see [`with_color`]) if any, position and unit normal.
+type Item = (u32, Option<Vec4>, Vec3, Vec3);
+
+/// Shade `count` items, each given by `item(i)`, eight at a time, writing
+/// the clamped colours (and the terms only when `keep_terms`) straight into
+/// the outputs.
+fn light_items<F>(
+    count: usize,
+    keep_terms: bool,
+    materials: &[Material],
+    item: F,
+    lights: &LightSet,
+    model: Model,
+    viewer: Viewer,
+) -> LitSide
 where
-    F: Fn(usize) -> (Material, Vec3, Vec3) + Sync,
+    F: Fn(usize) -> Item + Sync,
 {
-    let mut shaded = vec![Terms::default(); count];
-    shaded.par_chunks_mut(8).enumerate().for_each(|(c, out)| {
-        let first = 8 * c;
-        let last = first + out.len() - 1;
-        // Lanes past the end repeat the last item; their results are dropped.
-        let lanes = shade_eight(lights, model, |i| item((first + i).min(last)), |p| viewer.at(p));
-        out.copy_from_slice(&lanes[..out.len()]);
-    });
-    let color = shaded.par_iter().map(|t| t.total().clamp(Vec3::ZERO, Vec3::ONE)).collect();
-    LitSide { color, terms: if keep_terms { shaded } else { Vec::new() } }
+    // Lights items `first..first + color.len()`; `terms` is empty or as long
+    // as `color`.
+    let light_chunk = |first: usize, color: &mut [Vec3], terms: &mut [Terms]| {
+        for (g, out) in color.chunks_mut(8).enumerate() {
+            let start = first + 8 * g;
+            let last = start + out.len() - 1;
+            // Lanes past the end repeat the last item; their results are dropped.
+            let lanes: [Item; 8] = std::array::from_fn(|i| item((start + i).min(last)));
+            let p = V3 {
+                x: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].2.x)),
+                y: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].2.y)),
+                z: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].2.z)),
+            };
+            let n = V3 {
+                x: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].3.x)),
+                y: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].3.y)),
+                z: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].3.z)),
+            };
+            let material = if lanes.iter().all(|l| l.0 == lanes[0].0 && l.1.is_none()) {
+                // One material in every lane (the common case): what
+                // `MaterialLanes::gather` would splat, without comparing.
+                let m = &materials[lanes[0].0 as usize];
+                MaterialLanes {
+                    emission: V3::splat(m.emission),
+                    ambient: V3::splat(m.ambient),
+                    diffuse: V3::splat(m.diffuse),
+                    specular: V3::splat(m.specular),
+                    shininess: f32x8::splat(m.shininess),
+                }
+            } else {
+                MaterialLanes::gather(&lanes.map(|(m, c, _, _)| {
+                    let m = materials[m as usize];
+                    c.map_or(m, |c| with_color(m, c))
+                }))
+            };
+            let shaded = shade_lanes(&material, lights, model, p, n, viewer.at(p)).unpack();
+            for (o, t) in out.iter_mut().zip(&shaded) {
+                *o = t.total().clamp(Vec3::ZERO, Vec3::ONE);
+            }
+            if !terms.is_empty() {
+                terms[8 * g..8 * g + out.len()].copy_from_slice(&shaded[..out.len()]);
+            }
+        }
+    };
+    let mut color = vec![Vec3::ZERO; count];
+    let mut terms = Vec::new();
+    if keep_terms {
+        terms = vec![Terms::default(); count];
+        color
+            .par_chunks_mut(LIGHT_CHUNK)
+            .zip(terms.par_chunks_mut(LIGHT_CHUNK))
+            .enumerate()
+            .for_each(|(c, (color, terms))| light_chunk(c * LIGHT_CHUNK, color, terms));
+    } else {
+        color
+            .par_chunks_mut(LIGHT_CHUNK)
+            .enumerate()
+            .for_each(|(c, color)| light_chunk(c * LIGHT_CHUNK, color, &mut []));
+    }
+    LitSide { color, terms }
 }
 
 /// Per-view work on vertices (and, for faceted shading, on faces).
@@ -282,12 +349,21 @@ impl VertexOutputs {
         let (front, back) = match interpolation {
             Interpolation::Phong => (LitSide::default(), LitSide::default()),
             Interpolation::Gouraud => {
-                let vertex =
-                    |sign: f32| move |i: usize| (world.vertex_material(i), world.positions[i], sign * world.normals[i]);
+                let vertex = |sign: f32| {
+                    move |i: usize| {
+                        (
+                            world.vertex_material[i],
+                            world.colors.get(i).copied(),
+                            world.positions[i],
+                            sign * world.normals[i],
+                        )
+                    }
+                };
                 let n = world.positions.len();
-                let front = light_items(n, keep_terms, vertex(1.0), lights, model, viewer);
+                let m = &world.materials;
+                let front = light_items(n, keep_terms, m, vertex(1.0), lights, model, viewer);
                 let back = if two_sided {
-                    light_items(n, keep_terms, vertex(-1.0), lights, model, viewer)
+                    light_items(n, keep_terms, m, vertex(-1.0), lights, model, viewer)
                 } else {
                     LitSide::default()
                 };
@@ -297,19 +373,19 @@ impl VertexOutputs {
                 // Faceted: the face normal, lit once at the centroid.
                 let face = |sign: f32| {
                     move |t: usize| {
-                        let mut m = world.materials[world.triangle_material[t] as usize];
-                        if !world.colors.is_empty() {
-                            // The colour at the centroid: the corners' mean.
+                        // The colour at the centroid: the corners' mean.
+                        let color = (!world.colors.is_empty()).then(|| {
                             let c = world.triangles[t].map(|i| world.colors[i as usize]);
-                            m = with_color(m, (c[0] + c[1] + c[2]) / 3.0);
-                        }
-                        (m, world.centroid(t), sign * world.face_normal(t))
+                            (c[0] + c[1] + c[2]) / 3.0
+                        });
+                        (world.triangle_material[t], color, world.centroid(t), sign * world.face_normal(t))
                     }
                 };
                 let n = world.triangles.len();
-                let front = light_items(n, keep_terms, face(1.0), lights, model, viewer);
+                let m = &world.materials;
+                let front = light_items(n, keep_terms, m, face(1.0), lights, model, viewer);
                 let back = if two_sided {
-                    light_items(n, keep_terms, face(-1.0), lights, model, viewer)
+                    light_items(n, keep_terms, m, face(-1.0), lights, model, viewer)
                 } else {
                     LitSide::default()
                 };
