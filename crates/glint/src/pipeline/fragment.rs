@@ -40,6 +40,19 @@ fn blend3(values: [Vec3; 3], w: Vec3) -> Vec3 {
     values[0] * w.x + values[1] * w.y + values[2] * w.z
 }
 
+/// The values at the corners of set-up triangle `t`, given the values at
+/// the original triangle's corners. A clipped piece's corners are blends of
+/// the original corners; the original weights are linear in the piece's,
+/// so blending the corner values once gives the same interpolant.
+#[inline(always)]
+fn piece(t: &SetupTriangle, values: [Vec3; 3]) -> [Vec3; 3] {
+    if t.clipped {
+        t.bary.map(|b| blend3(values, b))
+    } else {
+        values
+    }
+}
+
 #[inline(always)]
 fn blend_terms(side: &LitSide, idx: [usize; 3], w: Vec3) -> Terms {
     side.terms[idx[0]].scale(w.x).add(&side.terms[idx[1]].scale(w.y)).add(&side.terms[idx[2]].scale(w.z))
@@ -56,45 +69,65 @@ pub struct SurfaceSample {
     pub object: u32,
 }
 
-/// One set-up triangle's interpolation data (see [`ShadeContext::corners`]):
-/// its weight planes and the values at its corners.
+/// The perspective-correct weight planes of one set-up triangle.
 #[derive(Debug, Clone, Copy)]
-pub struct Corners {
+pub struct WeightPlanes {
     persp: [[f32; 3]; 3],
     origin: [i32; 2],
-    /// World positions (Phong).
-    position: [Vec3; 3],
-    /// Unit vertex normals (Phong), before the two-sided flip.
-    normal: [Vec3; 3],
-    /// -1 for a back face lit two-sided, else 1.
-    flip: f32,
-    /// The original triangle, for its face normal where the vertex normals
-    /// cancel (rare, so not fetched up front).
-    triangle: u32,
-    /// Lit vertex colours (Gouraud).
-    color: [Vec3; 3],
-    /// Vertex colours (Phong, when the scene has them).
-    vertex_color: [Vec4; 3],
-    material: u32,
 }
 
-impl Corners {
-    /// Perspective-correct weights of the corners at the centre of sample
-    /// `(sx, sy)`.
+impl WeightPlanes {
+    /// The planes of `t`.
     #[inline(always)]
-    pub fn weights(&self, sx: i32, sy: i32) -> Vec3 {
+    pub fn of(t: &SetupTriangle) -> WeightPlanes {
+        WeightPlanes { persp: t.persp, origin: [t.bounds[0], t.bounds[1]] }
+    }
+
+    /// Weights of the triangle's corners at the centre of sample `(sx, sy)`
+    /// (the same arithmetic as [`SetupTriangle::original_weights`] before
+    /// the clipped-piece blend).
+    #[inline(always)]
+    pub fn at(&self, sx: i32, sy: i32) -> Vec3 {
         let dx = (sx - self.origin[0]) as f32;
         let dy = (sy - self.origin[1]) as f32;
         let q = self.persp.map(|[a, b, c]| a * dx + b * dy + c);
         let s = 1.0 / (q[0] + q[1] + q[2]);
         Vec3::new(q[0] * s, q[1] * s, q[2] * s)
     }
+}
 
+/// A set-up triangle's lit corner colours (see [`ShadeContext::gouraud_corners`]).
+#[derive(Debug, Clone, Copy)]
+pub struct GouraudCorners {
+    weights: WeightPlanes,
+    color: [Vec3; 3],
+}
+
+impl GouraudCorners {
     /// The Gouraud colour at sample `(sx, sy)`.
     #[inline(always)]
-    pub fn gouraud(&self, sx: i32, sy: i32) -> Vec3 {
-        blend3(self.color, self.weights(sx, sy))
+    pub fn at(&self, sx: i32, sy: i32) -> Vec3 {
+        blend3(self.color, self.weights.at(sx, sy))
     }
+}
+
+/// What Phong interpolation needs of a set-up triangle (see
+/// [`ShadeContext::phong_corners`]).
+#[derive(Debug, Clone, Copy)]
+pub struct PhongCorners {
+    weights: WeightPlanes,
+    /// World positions.
+    position: [Vec3; 3],
+    /// Unit vertex normals, before the two-sided flip.
+    normal: [Vec3; 3],
+    /// -1 for a back face lit two-sided, else 1.
+    flip: f32,
+    /// The original triangle, for its face normal where the vertex normals
+    /// cancel (rare, so not fetched up front).
+    triangle: u32,
+    /// Vertex colours, when the scene has them.
+    vertex_color: [Vec4; 3],
+    material: u32,
 }
 
 /// Visible samples waiting to be lit, as a structure of arrays of fixed
@@ -240,53 +273,38 @@ impl ShadeContext<'_> {
         }
     }
 
-    /// What interpolating over set-up triangle `t` needs, fetched once for
-    /// a run of its samples.
-    #[inline]
-    pub fn corners(&self, t: &SetupTriangle) -> Corners {
+    /// The lit corner colours of set-up triangle `t`, fetched once for a
+    /// run of its samples.
+    #[inline(always)]
+    pub fn gouraud_corners(&self, t: &SetupTriangle) -> GouraudCorners {
+        let side = if self.flipped(t) { &self.vertex.back } else { &self.vertex.front };
+        let idx = self.world.triangles[t.triangle as usize].map(|i| i as usize);
+        GouraudCorners { weights: WeightPlanes::of(t), color: piece(t, idx.map(|i| side.color[i])) }
+    }
+
+    /// What Phong interpolation needs of set-up triangle `t`, fetched once
+    /// for a run of its samples.
+    #[inline(always)]
+    pub fn phong_corners(&self, t: &SetupTriangle) -> PhongCorners {
         let world = self.world;
         let tri = t.triangle as usize;
         let idx = world.triangles[tri].map(|i| i as usize);
-        // A clipped piece's corners are blends of the original corners: the
-        // original weights are linear in the piece's, so blending the
-        // corner values once gives the same interpolant.
-        let piece = |values: [Vec3; 3]| -> [Vec3; 3] {
-            if t.clipped {
-                t.bary.map(|b| blend3(values, b))
-            } else {
-                values
-            }
-        };
-        let phong = self.shading.interpolation == Interpolation::Phong;
-        let (position, normal) = if phong {
-            (piece(idx.map(|i| world.positions[i])), piece(idx.map(|i| world.normals[i])))
+        let vertex_color = if world.colors.is_empty() {
+            [Vec4::ZERO; 3]
         } else {
-            ([Vec3::ZERO; 3], [Vec3::ZERO; 3])
-        };
-        let color = if phong || self.shading.interpolation == Interpolation::Flat {
-            [Vec3::ZERO; 3]
-        } else {
-            let side = if self.flipped(t) { &self.vertex.back } else { &self.vertex.front };
-            piece(idx.map(|i| side.color[i]))
-        };
-        let vertex_color = if phong && !world.colors.is_empty() {
             let c = idx.map(|i| world.colors[i]);
             if t.clipped {
                 t.bary.map(|b| c[0] * b.x + c[1] * b.y + c[2] * b.z)
             } else {
                 c
             }
-        } else {
-            [Vec4::ZERO; 3]
         };
-        Corners {
-            persp: t.persp,
-            origin: [t.bounds[0], t.bounds[1]],
-            position,
-            normal,
+        PhongCorners {
+            weights: WeightPlanes::of(t),
+            position: piece(t, idx.map(|i| world.positions[i])),
+            normal: piece(t, idx.map(|i| world.normals[i])),
             flip: if self.flipped(t) { -1.0 } else { 1.0 },
             triangle: t.triangle,
-            color,
             vertex_color,
             material: world.triangle_material[tri],
         }
@@ -295,8 +313,8 @@ impl ShadeContext<'_> {
     /// Queue sample `slot` at `(sx, sy)` of the triangle of `c` for Phong
     /// lighting.
     #[inline(always)]
-    pub fn queue_phong(&self, queue: &mut QueueWriter<'_>, slot: u32, c: &Corners, sx: i32, sy: i32) {
-        let w = c.weights(sx, sy);
+    pub fn queue_phong(&self, queue: &mut QueueWriter<'_>, slot: u32, c: &PhongCorners, sx: i32, sy: i32) {
+        let w = c.weights.at(sx, sy);
         let p = blend3(c.position, w);
         // Unnormalized: `light_queue` normalizes eight at a time. Where the
         // vertex normals cancel, the face normal stands in.

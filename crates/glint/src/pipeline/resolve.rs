@@ -12,7 +12,7 @@
 use glam::Vec3;
 
 use super::fragment::{PhongQueue, ShadeContext};
-use super::raster::{SetupList, TileBins, VisibilityBuffer, NO_TRIANGLE, TILE_PIXELS};
+use super::raster::{SetupList, SetupTriangle, TileBins, VisibilityBuffer, NO_TRIANGLE, TILE_PIXELS};
 use crate::frame::Aov;
 use crate::scene::{ImageSettings, Interpolation, OutputEncoding};
 use crate::shade::Terms;
@@ -91,7 +91,7 @@ pub fn render_band(
         let px1 = (px0 + TILE_PIXELS as i32).min(width_px);
         let py1 = (band_y0 + TILE_PIXELS as i32).min(height_px);
         let tile_pixels = [px0, band_y0, px1, py1];
-        let bin = &bins.bins[tile];
+        let bin = bins.bin(tile);
         // Only the pixels some triangle's bounds touch need the full path;
         // the rest of the tile (all of it, for an empty bin) is background.
         let Some(cover) = covered_rect(bin, triangles, s, tile_pixels) else {
@@ -163,59 +163,71 @@ fn fill_background(image: &ImageSettings, band: &mut Band<'_>, [x0, y0, x1, y1]:
 /// `scratch.terms`).
 fn shade_tile(ctx: &ShadeContext<'_>, triangles: &SetupList, scratch: &mut TileScratch) {
     let TileScratch { vis, queue, color, terms } = scratch;
-    let [rx, ry, rw, rh] = vis.rect;
     let interpolation = ctx.shading.interpolation;
     let mut writer = queue.writer();
     if interpolation == Interpolation::Flat || ctx.keep_terms {
         // Per sample: flat colours need no interpolation, and the terms
         // AOVs are rare enough not to need the fast path.
-        for row in 0..rh {
-            for col in 0..rw {
-                let slot = (row * rw + col) as usize;
-                let t = vis.triangle[slot];
-                if t == NO_TRIANGLE {
-                    continue;
-                }
-                let tri = triangles.get(t);
+        for_each_sample(
+            vis,
+            triangles,
+            |t| *t,
+            |t, slot, sx, sy| {
                 if interpolation == Interpolation::Phong {
-                    ctx.queue_phong(&mut writer, slot as u32, &ctx.corners(tri), rx + col, ry + row);
+                    ctx.queue_phong(&mut writer, slot as u32, &ctx.phong_corners(t), sx, sy);
                 } else {
-                    let (c, ts) = ctx.interpolated_color(tri, rx + col, ry + row);
+                    let (c, ts) = ctx.interpolated_color(t, sx, sy);
                     color[slot] = c;
                     if ctx.keep_terms {
                         terms[slot] = ts;
                     }
                 }
-            }
-        }
+            },
+        );
+    } else if interpolation == Interpolation::Phong {
+        for_each_sample(
+            vis,
+            triangles,
+            |t| ctx.phong_corners(t),
+            |c, slot, sx, sy| ctx.queue_phong(&mut writer, slot as u32, c, sx, sy),
+        );
     } else {
-        // Neighbouring samples mostly share a triangle: fetch its corners
-        // once per run.
-        let mut current = NO_TRIANGLE;
-        let mut corners = None;
-        for row in 0..rh {
-            for col in 0..rw {
-                let slot = (row * rw + col) as usize;
-                let t = vis.triangle[slot];
-                if t == NO_TRIANGLE {
-                    continue;
-                }
-                if t != current {
-                    current = t;
-                    corners = Some(ctx.corners(triangles.get(t)));
-                }
-                let Some(c) = corners.as_ref() else { continue };
-                if interpolation == Interpolation::Phong {
-                    ctx.queue_phong(&mut writer, slot as u32, c, rx + col, ry + row);
-                } else {
-                    color[slot] = c.gouraud(rx + col, ry + row);
-                }
-            }
-        }
+        for_each_sample(vis, triangles, |t| ctx.gouraud_corners(t), |c, slot, sx, sy| color[slot] = c.at(sx, sy));
     }
     drop(writer);
     if interpolation == Interpolation::Phong {
         ctx.light_queue(queue, color, if ctx.keep_terms { Some(terms) } else { None });
+    }
+}
+
+/// Call `sample(&data, slot, sx, sy)` for every covered sample of the tile,
+/// in row order, where `data = fetch(triangle)`: neighbouring samples mostly
+/// share a triangle, so `fetch` runs once per run of them.
+#[inline(always)]
+fn for_each_sample<C>(
+    vis: &VisibilityBuffer,
+    triangles: &SetupList,
+    fetch: impl Fn(&SetupTriangle) -> C,
+    mut sample: impl FnMut(&C, usize, i32, i32),
+) {
+    let [rx, ry, rw, rh] = vis.rect;
+    let mut current = NO_TRIANGLE;
+    let mut data = None;
+    for row in 0..rh {
+        for col in 0..rw {
+            let slot = (row * rw + col) as usize;
+            let t = vis.triangle[slot];
+            if t == NO_TRIANGLE {
+                continue;
+            }
+            if t != current {
+                current = t;
+                data = Some(fetch(triangles.get(t)));
+            }
+            if let Some(d) = data.as_ref() {
+                sample(d, slot, rx + col, ry + row);
+            }
+        }
     }
 }
 
