@@ -52,6 +52,42 @@ pub struct RenderOptions {
 pub struct PreparedScene {
     world: WorldGeometry,
     lights: LightSet,
+    scratch: Scratch,
+}
+
+/// The per-view buffers of the vertex, setup and binning stages, kept
+/// between renders: views in a row reuse them instead of allocating (and
+/// page-faulting) some 100 MB per view at a million triangles. A render
+/// that finds them taken (another thread rendering the same scene) makes
+/// its own. Clones start empty.
+#[derive(Debug, Default)]
+struct Scratch(std::sync::Mutex<Option<Box<Buffers>>>);
+
+impl Clone for Scratch {
+    fn clone(&self) -> Scratch {
+        Scratch::default()
+    }
+}
+
+impl Scratch {
+    fn take(&self) -> Box<Buffers> {
+        self.0.try_lock().ok().and_then(|mut b| b.take()).unwrap_or_default()
+    }
+
+    fn put(&self, buffers: Box<Buffers>) {
+        if let Ok(mut b) = self.0.try_lock() {
+            *b = Some(buffers);
+        }
+    }
+}
+
+#[derive(Debug, Default)]
+struct Buffers {
+    vertex: VertexOutputs,
+    screen: Vec<ScreenVertex>,
+    triangles: Vec<Vec<SetupTriangle>>,
+    rects: Vec<Vec<TileRect>>,
+    bins: TileBins,
 }
 
 /// Check the image settings; errors name the field.
@@ -80,20 +116,13 @@ fn validate_view(view: &CameraMatrices) -> Result<()> {
     Ok(())
 }
 
-/// What clipping and setup make of a run of triangles.
-struct SetupRun {
-    /// The setup triangles, in order.
-    triangles: Vec<SetupTriangle>,
-    /// The tiles each of them overlaps.
-    rects: Vec<TileRect>,
-    /// What happened to the others.
-    stats: RenderStats,
-}
-
-/// Clipping and setup of a run of triangles, binned into tiles of
-/// `tile_samples`.
+/// Clipping and setup of a run of triangles: the setup triangles in order
+/// into `out` and the tiles each overlaps (of `tile_samples`) into `rects`,
+/// both cleared first; returns what happened to the others.
 #[allow(clippy::too_many_arguments)]
 fn setup_chunk(
+    out: &mut Vec<SetupTriangle>,
+    rects: &mut Vec<TileRect>,
     world: &WorldGeometry,
     clip: &[Vec4],
     screen: &[ScreenVertex],
@@ -102,11 +131,11 @@ fn setup_chunk(
     viewport: Viewport,
     cull: Cull,
     tile_samples: u32,
-) -> SetupRun {
+) -> RenderStats {
     let keep_front = cull != Cull::Front;
     let keep_back = cull != Cull::Back;
-    let mut out = Vec::with_capacity(count);
-    let mut rects = Vec::with_capacity(count);
+    out.clear();
+    rects.clear();
     let mut stats = RenderStats { triangles: count, ..RenderStats::default() };
     for t in first..first + count {
         let corners = world.triangles[t];
@@ -152,14 +181,18 @@ fn setup_chunk(
             }
         }
     }
-    SetupRun { triangles: out, rects, stats }
+    stats
 }
 
 impl PreparedScene {
     /// Validate the scene's objects and lights and move the geometry to
     /// world space.
     pub fn new(scene: &Scene) -> Result<PreparedScene> {
-        Ok(PreparedScene { world: WorldGeometry::new(scene)?, lights: LightSet::new(&scene.lights)? })
+        Ok(PreparedScene {
+            world: WorldGeometry::new(scene)?,
+            lights: LightSet::new(&scene.lights)?,
+            scratch: Scratch::default(),
+        })
     }
 
     /// The world-space geometry.
@@ -209,7 +242,9 @@ impl PreparedScene {
         let keep_terms = options.aovs.any_term();
 
         // Transform (and light vertices or faces).
-        let vertex = VertexOutputs::new(
+        let mut buffers = self.scratch.take();
+        let mut vertex = std::mem::take(&mut buffers.vertex);
+        vertex.compute(
             world,
             view.clip_from_world(),
             &self.lights,
@@ -226,24 +261,27 @@ impl PreparedScene {
         // Each run of CHUNK triangles makes at most 7 pieces per triangle.
         const _: () = assert!(7 * CHUNK < 1 << RUN_BITS);
         // Project every vertex once; triangles that need no clipping use these.
-        let screen: Vec<ScreenVertex> = vertex.clip.par_iter().map(|&c| viewport.project(c)).collect();
+        let screen = &mut buffers.screen;
+        screen.clear();
+        screen.par_extend(vertex.clip.par_iter().map(|&c| viewport.project(c)));
         const CHUNK: usize = 4096;
         let n = world.triangles.len();
         let tile_samples = TILE_PIXELS * image.samples;
-        let chunks: Vec<SetupRun> = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|c| {
+        let (mut runs, rects) = (std::mem::take(&mut buffers.triangles), &mut buffers.rects);
+        runs.resize_with(n.div_ceil(CHUNK), Vec::new);
+        rects.resize_with(n.div_ceil(CHUNK), Vec::new);
+        let chunks: Vec<RenderStats> = runs
+            .par_iter_mut()
+            .zip(rects.par_iter_mut())
+            .enumerate()
+            .map(|(c, (out, rects))| {
                 let first = c * CHUNK;
                 let count = CHUNK.min(n - first);
-                setup_chunk(world, &vertex.clip, &screen, first, count, viewport, shading.cull, tile_samples)
+                setup_chunk(out, rects, world, &vertex.clip, screen, first, count, viewport, shading.cull, tile_samples)
             })
             .collect();
         let mut stats = RenderStats::default();
-        let mut runs = Vec::with_capacity(chunks.len());
-        let mut rects = Vec::with_capacity(chunks.len());
-        for SetupRun { triangles, rects: r, stats: s } in chunks {
-            runs.push(triangles);
-            rects.push(r);
+        for s in chunks {
             stats.triangles += s.triangles;
             stats.outside += s.outside;
             stats.culled += s.culled;
@@ -254,8 +292,8 @@ impl PreparedScene {
         times.setup = lap();
 
         // Bin, then rasterize, shade and resolve bands of tiles in parallel.
-        let bins = TileBins::new(&rects, viewport, tile_samples);
-        drop(rects);
+        let mut bins = std::mem::take(&mut buffers.bins);
+        bins.rebuild(&buffers.rects, viewport, tile_samples);
         times.binning = lap();
         let (w, h) = (image.width as usize, image.height as usize);
         // Every pixel is written below, so reused buffers need no clearing.
@@ -296,6 +334,10 @@ impl PreparedScene {
         stats.covered_pixels = bands.par_iter_mut().map(|band| render_band(&ctx, &triangles, &bins, image, band)).sum();
         drop(bands);
         times.tiles = lap();
+        buffers.vertex = vertex;
+        buffers.triangles = triangles.into_runs();
+        buffers.bins = bins;
+        self.scratch.put(buffers);
 
         *frame = Frame { width: image.width, height: image.height, color, aovs, stats };
         Ok(times)
@@ -309,4 +351,43 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<Frame> {
     // checks the image first and names the field.
     let view = CameraMatrices::new(&scene.camera, scene.image.width, scene.image.height);
     prepared.render(&view, &scene.image, &scene.shading, options)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Interpolation, Model};
+
+    /// Views in a row through one `PreparedScene` (reusing its buffers, and
+    /// one frame's) give the same frames, bit for bit, as fresh renders, for
+    /// every interpolation, with and without terms and two-sided lighting.
+    #[test]
+    fn reused_buffers_give_the_same_frames_as_fresh_renders() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../conformance/scenes");
+        let scene = Scene::load(dir.join("26_two_sided_bowl_gouraud.toml")).unwrap();
+        let prepared = PreparedScene::new(&scene).unwrap();
+        let mut frame = Frame::empty();
+        let mut settings = Vec::new();
+        for interpolation in [Interpolation::Gouraud, Interpolation::Phong, Interpolation::Flat] {
+            for two_sided in [true, false] {
+                for aovs in [AovSet::ALL, AovSet::NONE] {
+                    settings.push((interpolation, two_sided, aovs));
+                }
+            }
+        }
+        for (k, &(interpolation, two_sided, aovs)) in settings.iter().chain(settings.iter().rev()).enumerate() {
+            let shading = ShadingSettings { interpolation, two_sided, model: Model::BlinnPhong, ..scene.shading };
+            let mut image = scene.image;
+            // A different size every other view, so buffers shrink and grow.
+            image.width = if k % 2 == 0 { 96 } else { 64 };
+            image.samples = if k % 3 == 0 { 2 } else { 1 };
+            let mut camera = scene.camera;
+            camera.eye += Vec3::new(0.1 * k as f32, 0.0, 0.0);
+            let view = CameraMatrices::new(&camera, image.width, image.height);
+            let options = RenderOptions { aovs };
+            prepared.render_into(&view, &image, &shading, &options, &mut frame).unwrap();
+            let fresh = PreparedScene::new(&scene).unwrap().render(&view, &image, &shading, &options).unwrap();
+            assert!(frame == fresh, "view {k} ({interpolation:?}, two-sided {two_sided}) differs from a fresh render");
+        }
+    }
 }

@@ -323,6 +323,11 @@ impl SetupList {
         SetupList { runs }
     }
 
+    /// The runs back, to reuse their buffers.
+    pub fn into_runs(self) -> Vec<Vec<SetupTriangle>> {
+        self.runs
+    }
+
     /// The triangle with index `i`.
     #[inline(always)]
     pub fn get(&self, i: u32) -> &SetupTriangle {
@@ -345,7 +350,7 @@ impl SetupList {
 pub type TileRect = [u16; 4];
 
 /// The triangles overlapping each tile, in submission order.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct TileBins {
     /// Tiles per row.
     pub columns: u32,
@@ -377,6 +382,13 @@ impl TileBins {
     /// in every tile, and the groups scatter in parallel. Each tile's indices
     /// come out in submission order.
     pub fn new(rects: &[Vec<TileRect>], viewport: Viewport, tile_samples: u32) -> TileBins {
+        let mut bins = TileBins::default();
+        bins.rebuild(rects, viewport, tile_samples);
+        bins
+    }
+
+    /// As [`TileBins::new`], into `self`, reusing its buffers.
+    pub fn rebuild(&mut self, rects: &[Vec<TileRect>], viewport: Viewport, tile_samples: u32) {
         use rayon::prelude::*;
         use std::sync::atomic::{AtomicU32, Ordering};
         assert!(tile_samples.is_power_of_two(), "tile edge must be a power of two");
@@ -401,7 +413,8 @@ impl TileBins {
             })
             .collect();
         // Counts to the first slot of each (group, tile).
-        let mut offsets = Vec::with_capacity(tiles + 1);
+        let mut offsets = std::mem::take(&mut self.offsets);
+        offsets.clear();
         let mut total = 0;
         for tile in 0..tiles {
             offsets.push(total);
@@ -414,7 +427,11 @@ impl TileBins {
         offsets.push(total);
         // Every slot is written exactly once, by one group; relaxed atomic
         // stores are plain stores, and keep this free of `unsafe`.
-        let indices: Vec<AtomicU32> = (0..total).map(|_| AtomicU32::new(0)).collect();
+        // The old buffer, in place (`AtomicU32` and `u32` have the same
+        // layout, so collecting reuses the allocation).
+        let mut indices: Vec<AtomicU32> = std::mem::take(&mut self.indices).into_iter().map(AtomicU32::new).collect();
+        indices.truncate(total);
+        indices.resize_with(total, || AtomicU32::new(0));
         rects.par_chunks(per_group).zip(cursors.par_iter_mut()).enumerate().for_each(|(g, (group, cursor))| {
             for (j, run) in group.iter().enumerate() {
                 let run_bits = ((g * per_group + j) as u32) << RUN_BITS;
@@ -429,9 +446,9 @@ impl TileBins {
                 }
             }
         });
-        // In place: `AtomicU32` and `u32` have the same layout.
+        // In place again.
         let indices = indices.into_iter().map(AtomicU32::into_inner).collect();
-        TileBins { columns, rows, tile_samples, indices, offsets }
+        *self = TileBins { columns, rows, tile_samples, indices, offsets };
     }
 
     /// The [`SetupList`] indices of tile `tile` (row-major), in submission

@@ -242,8 +242,10 @@ type Item = (u32, Option<Vec4>, Vec3, Vec3);
 
 /// Shade `count` items, each given by `item(i)`, eight at a time, writing
 /// the clamped colours (and the terms only when `keep_terms`) straight into
-/// the outputs.
+/// `out`, whose buffers are reused.
+#[allow(clippy::too_many_arguments)]
 fn light_items<F>(
+    out: &mut LitSide,
     count: usize,
     keep_terms: bool,
     materials: &[Material],
@@ -251,8 +253,7 @@ fn light_items<F>(
     lights: &LightSet,
     model: Model,
     viewer: Viewer,
-) -> LitSide
-where
+) where
     F: Fn(usize) -> Item + Sync,
 {
     // Lights items `first..first + color.len()`; `terms` is empty or as long
@@ -299,22 +300,23 @@ where
             }
         }
     };
-    let mut color = vec![Vec3::ZERO; count];
-    let mut terms = Vec::new();
+    // Every element is overwritten below; resizing only sets the length.
+    let LitSide { color, terms } = out;
+    color.resize(count, Vec3::ZERO);
     if keep_terms {
-        terms = vec![Terms::default(); count];
+        terms.resize(count, Terms::default());
         color
             .par_chunks_mut(LIGHT_CHUNK)
             .zip(terms.par_chunks_mut(LIGHT_CHUNK))
             .enumerate()
             .for_each(|(c, (color, terms))| light_chunk(c * LIGHT_CHUNK, color, terms));
     } else {
+        terms.clear();
         color
             .par_chunks_mut(LIGHT_CHUNK)
             .enumerate()
             .for_each(|(c, color)| light_chunk(c * LIGHT_CHUNK, color, &mut []));
     }
-    LitSide { color, terms }
 }
 
 /// Per-view work on vertices (and, for faceted shading, on faces).
@@ -344,10 +346,38 @@ impl VertexOutputs {
         two_sided: bool,
         keep_terms: bool,
     ) -> VertexOutputs {
+        let mut out = VertexOutputs::default();
+        out.compute(world, clip_from_world, lights, interpolation, model, viewer, two_sided, keep_terms);
+        out
+    }
+
+    /// As [`VertexOutputs::new`], into `self`, reusing its buffers (views
+    /// in a row then allocate, and page-fault, nothing here).
+    #[allow(clippy::too_many_arguments)]
+    pub fn compute(
+        &mut self,
+        world: &WorldGeometry,
+        clip_from_world: Mat4,
+        lights: &LightSet,
+        interpolation: crate::scene::Interpolation,
+        model: Model,
+        viewer: Viewer,
+        two_sided: bool,
+        keep_terms: bool,
+    ) {
         use crate::scene::Interpolation;
-        let clip = world.positions.par_iter().map(|p| clip_from_world * p.extend(1.0)).collect();
-        let (front, back) = match interpolation {
-            Interpolation::Phong => (LitSide::default(), LitSide::default()),
+        self.clip.clear();
+        self.clip.par_extend(world.positions.par_iter().map(|p| clip_from_world * p.extend(1.0)));
+        let VertexOutputs { front, back, .. } = self;
+        let clear = |side: &mut LitSide| {
+            side.color.clear();
+            side.terms.clear();
+        };
+        match interpolation {
+            Interpolation::Phong => {
+                clear(front);
+                clear(back);
+            }
             Interpolation::Gouraud => {
                 let vertex = |sign: f32| {
                     move |i: usize| {
@@ -361,13 +391,12 @@ impl VertexOutputs {
                 };
                 let n = world.positions.len();
                 let m = &world.materials;
-                let front = light_items(n, keep_terms, m, vertex(1.0), lights, model, viewer);
-                let back = if two_sided {
-                    light_items(n, keep_terms, m, vertex(-1.0), lights, model, viewer)
+                light_items(front, n, keep_terms, m, vertex(1.0), lights, model, viewer);
+                if two_sided {
+                    light_items(back, n, keep_terms, m, vertex(-1.0), lights, model, viewer);
                 } else {
-                    LitSide::default()
-                };
-                (front, back)
+                    clear(back);
+                }
             }
             Interpolation::Flat => {
                 // Faceted: the face normal, lit once at the centroid.
@@ -383,15 +412,13 @@ impl VertexOutputs {
                 };
                 let n = world.triangles.len();
                 let m = &world.materials;
-                let front = light_items(n, keep_terms, m, face(1.0), lights, model, viewer);
-                let back = if two_sided {
-                    light_items(n, keep_terms, m, face(-1.0), lights, model, viewer)
+                light_items(front, n, keep_terms, m, face(1.0), lights, model, viewer);
+                if two_sided {
+                    light_items(back, n, keep_terms, m, face(-1.0), lights, model, viewer);
                 } else {
-                    LitSide::default()
-                };
-                (front, back)
+                    clear(back);
+                }
             }
-        };
-        VertexOutputs { clip, front, back }
+        }
     }
 }
