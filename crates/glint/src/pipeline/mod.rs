@@ -363,8 +363,10 @@ mod tests {
     /// every interpolation, with and without terms and two-sided lighting.
     #[test]
     fn reused_buffers_give_the_same_frames_as_fresh_renders() {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../conformance/scenes");
-        let scene = Scene::load(dir.join("26_two_sided_bowl_gouraud.toml")).unwrap();
+        // The demo teapot, without culling, so back faces show through its
+        // open spout and two-sided lighting matters.
+        let mut scene = crate::scene::demo();
+        scene.shading.cull = Cull::None;
         let prepared = PreparedScene::new(&scene).unwrap();
         let mut frame = Frame::empty();
         let mut settings = Vec::new();
@@ -380,6 +382,7 @@ mod tests {
             let mut image = scene.image;
             // A different size every other view, so buffers shrink and grow.
             image.width = if k % 2 == 0 { 96 } else { 64 };
+            image.height = 72;
             image.samples = if k % 3 == 0 { 2 } else { 1 };
             let mut camera = scene.camera;
             camera.eye += Vec3::new(0.1 * k as f32, 0.0, 0.0);
@@ -387,6 +390,7 @@ mod tests {
             let options = RenderOptions { aovs };
             prepared.render_into(&view, &image, &shading, &options, &mut frame).unwrap();
             let fresh = PreparedScene::new(&scene).unwrap().render(&view, &image, &shading, &options).unwrap();
+            assert!(fresh.stats.covered_pixels > 500, "view {k} shows too little of the teapot");
             assert!(frame == fresh, "view {k} ({interpolation:?}, two-sided {two_sided}) differs from a fresh render");
         }
     }
