@@ -277,14 +277,7 @@ fn light_items<F>(
             let material = if lanes.iter().all(|l| l.0 == lanes[0].0 && l.1.is_none()) {
                 // One material in every lane (the common case): what
                 // `MaterialLanes::gather` would splat, without comparing.
-                let m = &materials[lanes[0].0 as usize];
-                MaterialLanes {
-                    emission: V3::splat(m.emission),
-                    ambient: V3::splat(m.ambient),
-                    diffuse: V3::splat(m.diffuse),
-                    specular: V3::splat(m.specular),
-                    shininess: f32x8::splat(m.shininess),
-                }
+                MaterialLanes::splat(&materials[lanes[0].0 as usize])
             } else {
                 MaterialLanes::gather(&lanes.map(|(m, c, _, _)| {
                     let m = materials[m as usize];
