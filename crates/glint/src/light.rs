@@ -45,9 +45,15 @@ impl Default for Attenuation {
 }
 
 impl Attenuation {
-    /// The factor at distance `r`, for any number of lanes.
+    /// The factor at distance `r`, for any number of lanes. Without linear
+    /// and quadratic terms (OpenGL's default) it is the constant `1 / a`,
+    /// computed once instead of per lane (the same value for any finite `r`,
+    /// which is multiplied by zeros).
     #[inline(always)]
     pub fn at<T: Lanes>(&self, r: T) -> T {
+        if self.linear == 0.0 && self.quadratic == 0.0 {
+            return T::splat(1.0 / self.constant);
+        }
         T::splat(1.0) / (T::splat(self.constant) + r * (T::splat(self.linear) + r * T::splat(self.quadratic)))
     }
 }

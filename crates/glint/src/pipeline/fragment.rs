@@ -10,7 +10,7 @@
 
 use glam::{Vec3, Vec4};
 
-use super::raster::SetupTriangle;
+use super::raster::{SetupTriangle, WeightPlanes};
 use super::vertex::{with_color, LitSide, VertexOutputs, Viewer, WorldGeometry};
 use crate::scene::{Interpolation, ShadingSettings};
 use crate::shade::{shade_lanes, LightSet, MaterialLanes, Terms};
@@ -67,33 +67,6 @@ pub struct SurfaceSample {
     pub depth: f32,
     /// Scene object index.
     pub object: u32,
-}
-
-/// The perspective-correct weight planes of one set-up triangle.
-#[derive(Debug, Clone, Copy)]
-pub struct WeightPlanes {
-    persp: [[f32; 3]; 3],
-    origin: [i32; 2],
-}
-
-impl WeightPlanes {
-    /// The planes of `t`.
-    #[inline(always)]
-    pub fn of(t: &SetupTriangle) -> WeightPlanes {
-        WeightPlanes { persp: t.persp, origin: [t.bounds[0], t.bounds[1]] }
-    }
-
-    /// Weights of the triangle's corners at the centre of sample `(sx, sy)`
-    /// (the same arithmetic as [`SetupTriangle::original_weights`] before
-    /// the clipped-piece blend).
-    #[inline(always)]
-    pub fn at(&self, sx: i32, sy: i32) -> Vec3 {
-        let dx = (sx - self.origin[0]) as f32;
-        let dy = (sy - self.origin[1]) as f32;
-        let q = self.persp.map(|[a, b, c]| a * dx + b * dy + c);
-        let s = 1.0 / (q[0] + q[1] + q[2]);
-        Vec3::new(q[0] * s, q[1] * s, q[2] * s)
-    }
 }
 
 /// A set-up triangle's lit corner colours (see [`ShadeContext::gouraud_corners`]).
@@ -279,7 +252,7 @@ impl ShadeContext<'_> {
     pub fn gouraud_corners(&self, t: &SetupTriangle) -> GouraudCorners {
         let side = if self.flipped(t) { &self.vertex.back } else { &self.vertex.front };
         let idx = self.world.triangles[t.triangle as usize].map(|i| i as usize);
-        GouraudCorners { weights: WeightPlanes::of(t), color: piece(t, idx.map(|i| side.color[i])) }
+        GouraudCorners { weights: t.weight_planes(), color: piece(t, idx.map(|i| side.color[i])) }
     }
 
     /// What Phong interpolation needs of set-up triangle `t`, fetched once
@@ -300,7 +273,7 @@ impl ShadeContext<'_> {
             }
         };
         PhongCorners {
-            weights: WeightPlanes::of(t),
+            weights: t.weight_planes(),
             position: piece(t, idx.map(|i| world.positions[i])),
             normal: piece(t, idx.map(|i| world.normals[i])),
             flip: if self.flipped(t) { -1.0 } else { 1.0 },

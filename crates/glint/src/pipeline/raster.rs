@@ -288,20 +288,44 @@ impl SetupTriangle {
         edge(self.x[0], self.y[0], self.x[1], self.y[1], self.x[2] as i64, self.y[2] as i64)
     }
 
+    /// The perspective-correct weight planes of this triangle's own corners,
+    /// as a small copy that shading keeps for a run of samples.
+    #[inline(always)]
+    pub fn weight_planes(&self) -> WeightPlanes {
+        WeightPlanes { persp: self.persp, origin: [self.bounds[0], self.bounds[1]] }
+    }
+
     /// Perspective-correct weights of the original triangle's corners at the
     /// centre of sample `(sx, sy)`.
     #[inline(always)]
     pub fn original_weights(&self, sx: i32, sy: i32) -> Vec3 {
-        let dx = (sx - self.bounds[0]) as f32;
-        let dy = (sy - self.bounds[1]) as f32;
-        let q = self.persp.map(|[a, b, c]| a * dx + b * dy + c);
-        let s = 1.0 / (q[0] + q[1] + q[2]);
-        let w = Vec3::new(q[0] * s, q[1] * s, q[2] * s);
+        let w = self.weight_planes().at(sx, sy);
         if self.clipped {
             self.bary[0] * w.x + self.bary[1] * w.y + self.bary[2] * w.z
         } else {
             w
         }
+    }
+}
+
+/// The perspective-correct weight planes of a set-up triangle (see
+/// [`SetupTriangle::persp`]).
+#[derive(Debug, Clone, Copy)]
+pub struct WeightPlanes {
+    persp: [[f32; 3]; 3],
+    origin: [i32; 2],
+}
+
+impl WeightPlanes {
+    /// Weights of the set-up triangle's corners at the centre of sample
+    /// `(sx, sy)`.
+    #[inline(always)]
+    pub fn at(&self, sx: i32, sy: i32) -> Vec3 {
+        let dx = (sx - self.origin[0]) as f32;
+        let dy = (sy - self.origin[1]) as f32;
+        let q = self.persp.map(|[a, b, c]| a * dx + b * dy + c);
+        let s = 1.0 / (q[0] + q[1] + q[2]);
+        Vec3::new(q[0] * s, q[1] * s, q[2] * s)
     }
 }
 

@@ -133,17 +133,6 @@ impl SpotSource {
     }
 }
 
-/// Distance attenuation `1 / (a + b r + c r^2)`, or the constant `1 / a`
-/// when `b = c = 0` (OpenGL's default), which needs no per-lane division.
-#[inline(always)]
-fn attenuate<T: Lanes>(a: &Attenuation, r: T) -> T {
-    if a.linear == 0.0 && a.quadratic == 0.0 {
-        T::splat(1.0 / a.constant)
-    } else {
-        a.at(r)
-    }
-}
-
 /// A scene's lights, validated and sorted by kind.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LightSet {
@@ -352,27 +341,6 @@ impl TermsLanes<f32x8> {
     }
 }
 
-/// Light eight points at once: `items(i)` gives lane `i`'s material,
-/// position and unit normal; `viewer(p)` its `V`.
-#[inline]
-pub fn shade_eight(
-    lights: &LightSet,
-    model: Model,
-    items: impl Fn(usize) -> (Material, Vec3, Vec3),
-    viewer: impl Fn(V3<f32x8>) -> V3<f32x8>,
-) -> [Terms; 8] {
-    let lanes: [(Material, Vec3, Vec3); 8] = std::array::from_fn(items);
-    let v3 = |f: &dyn Fn(&(Material, Vec3, Vec3)) -> Vec3| V3 {
-        x: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&lanes[i]).x)),
-        y: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&lanes[i]).y)),
-        z: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&lanes[i]).z)),
-    };
-    let p = v3(&|l| l.1);
-    let n = v3(&|l| l.2);
-    let material = MaterialLanes::gather(&lanes.map(|l| l.0));
-    shade_lanes(&material, lights, model, p, n, viewer(p)).unpack()
-}
-
 /// The bracket of the equation for one light, scaled by `factor = att * spot`
 /// (zero where the light does not reach), added into `terms`.
 #[inline(always)]
@@ -439,12 +407,12 @@ pub fn shade_lanes<T: Lanes>(
     }
     for s in &lights.point {
         let (l, r) = towards(s.position, p);
-        let att = attenuate(&s.attenuation, r);
+        let att = s.attenuation.at(r);
         add_light(&mut terms, m, model, [n, v], l, &s.color, att);
     }
     for s in &lights.spot {
         let (l, r) = towards(s.position, p);
-        let att = attenuate(&s.attenuation, r);
+        let att = s.attenuation.at(r);
         let spot_dot = -l.dot(V3::splat(s.axis));
         // Outside the cone the whole light is dropped, its ambient included.
         let inside = spot_dot.ge(T::splat(s.cos_cutoff));
