@@ -508,6 +508,16 @@ impl VisibilityBuffer {
         self.triangle[..n].fill(NO_TRIANGLE);
     }
 
+    /// The depth test (GL_LESS): sample `slot` takes triangle `index` where
+    /// `z` is nearer than what it holds.
+    #[inline(always)]
+    fn keep_nearer(&mut self, slot: usize, z: f32, index: u32) {
+        if z < self.depth[slot] {
+            self.depth[slot] = z;
+            self.triangle[slot] = index;
+        }
+    }
+
     /// Rasterize triangle `index` (`t`) into the tile: keep each covered
     /// sample where it is nearer than what is there.
     pub fn rasterize(&mut self, t: &SetupTriangle, index: u32) {
@@ -540,11 +550,7 @@ impl VisibilityBuffer {
                     if (e[0] | e[1] | e[2]) >= 0 {
                         let dx = (sx as f64 + 0.5 - fx0) as f32;
                         let z = z_row + dzdx * dx;
-                        let slot = (row_base + sx as isize) as usize;
-                        if z < self.depth[slot] {
-                            self.depth[slot] = z;
-                            self.triangle[slot] = index;
-                        }
+                        self.keep_nearer((row_base + sx as isize) as usize, z, index);
                     }
                     e = [e[0] + step_x[0], e[1] + step_x[1], e[2] + step_x[2]];
                 }
@@ -576,11 +582,7 @@ impl VisibilityBuffer {
             for sx in first as i32..=last as i32 {
                 let dx = (sx as f64 + 0.5 - fx0) as f32;
                 let z = z_row + dzdx * dx;
-                let slot = (row_base + sx as isize) as usize;
-                if z < self.depth[slot] {
-                    self.depth[slot] = z;
-                    self.triangle[slot] = index;
-                }
+                self.keep_nearer((row_base + sx as isize) as usize, z, index);
             }
             row[0] += step_y[0];
             row[1] += step_y[1];
