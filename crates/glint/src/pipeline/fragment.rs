@@ -367,10 +367,16 @@ impl ShadeContext<'_> {
         match self.shading.interpolation {
             Interpolation::Flat => (side.color[tri], if self.keep_terms { side.terms[tri] } else { Terms::default() }),
             _ => {
-                let idx = self.world.triangles[tri].map(|i| i as usize);
-                let w = t.original_weights(sx, sy);
-                let color = blend3(idx.map(|i| side.color[i]), w);
-                (color, if self.keep_terms { blend_terms(side, idx, w) } else { Terms::default() })
+                // The colour exactly as the run path computes it, so asking
+                // for term AOVs does not move it by a rounding.
+                let color = self.gouraud_corners(t).at(sx, sy);
+                let terms = if self.keep_terms {
+                    let idx = self.world.triangles[tri].map(|i| i as usize);
+                    blend_terms(side, idx, t.original_weights(sx, sy))
+                } else {
+                    Terms::default()
+                };
+                (color, terms)
             }
         }
     }

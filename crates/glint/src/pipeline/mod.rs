@@ -358,6 +358,22 @@ mod tests {
     use super::*;
     use crate::scene::{Interpolation, Model};
 
+    /// Asking for AOVs (the term AOVs take another shading path) leaves
+    /// the colour exactly as it is without them, for every interpolation.
+    #[test]
+    fn aovs_do_not_change_the_colour() {
+        let mut scene = crate::scene::demo();
+        scene.image.width = 160;
+        scene.image.height = 120;
+        for interpolation in [Interpolation::Gouraud, Interpolation::Phong, Interpolation::Flat] {
+            scene.shading.interpolation = interpolation;
+            let plain = render(&scene, &RenderOptions { aovs: AovSet::NONE }).unwrap();
+            let with_aovs = render(&scene, &RenderOptions { aovs: AovSet::ALL }).unwrap();
+            assert!(plain.stats.covered_pixels > 1000);
+            assert!(plain.color == with_aovs.color, "{interpolation:?}: the colour depends on the AOVs asked for");
+        }
+    }
+
     /// Views in a row through one `PreparedScene` (reusing its buffers, and
     /// one frame's) give the same frames, bit for bit, as fresh renders, for
     /// every interpolation, with and without terms and two-sided lighting.
