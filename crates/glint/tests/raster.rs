@@ -62,7 +62,7 @@ fn coverage_counts(setup: &[SetupTriangle], viewport: Viewport) -> (Vec<u32>, Ve
     for (i, t) in setup.iter().enumerate() {
         vis.reset([0, 0, viewport.width as i32, viewport.height as i32]);
         vis.rasterize(t, i as u32);
-        for (s, &hit) in vis.triangle[..n].iter().enumerate() {
+        for (s, hit) in row_major(&vis, viewport).into_iter().enumerate() {
             if hit != NO_TRIANGLE {
                 assert_eq!(hit, i as u32, "a buffer holding one triangle names another");
                 counts[s] += 1;
@@ -73,15 +73,23 @@ fn coverage_counts(setup: &[SetupTriangle], viewport: Viewport) -> (Vec<u32>, Ve
     (counts, owner)
 }
 
-/// All of `setup` rasterized into one buffer, in order.
-fn rasterize_all(setup: &[SetupTriangle], viewport: Viewport) -> VisibilityBuffer {
+/// The triangle index of every sample of a buffer covering all of
+/// `viewport`, row by row.
+fn row_major(vis: &VisibilityBuffer, viewport: Viewport) -> Vec<u32> {
+    let (w, h) = (viewport.width as i32, viewport.height as i32);
+    (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).map(|(x, y)| vis.triangle[vis.slot(x, y)]).collect()
+}
+
+/// The triangle index of every sample (row by row) with all of `setup`
+/// rasterized into one buffer, in order.
+fn rasterize_all(setup: &[SetupTriangle], viewport: Viewport) -> Vec<u32> {
     let n = (viewport.width * viewport.height) as usize;
     let mut vis = VisibilityBuffer::with_capacity(n);
     vis.reset([0, 0, viewport.width as i32, viewport.height as i32]);
     for (i, t) in setup.iter().enumerate() {
         vis.rasterize(t, i as u32);
     }
-    vis
+    row_major(&vis, viewport)
 }
 
 /// The clip-space vertex that lands on screen point `p` (in samples) with NDC
@@ -237,7 +245,7 @@ fn check_partition(grid: &JitteredGrid, origin: DVec2, cell: DVec2, perspective:
             let s = (j * vp.width + i) as usize;
             prop_assert_eq!(counts[s], u32::from(inside), "sample ({}, {}) at {:?}", i, j, c);
             // Drawn all together, each sample shows its one owner.
-            prop_assert_eq!(all.triangle[s], owner[s], "sample ({}, {}) in the shared buffer", i, j);
+            prop_assert_eq!(all[s], owner[s], "sample ({}, {}) in the shared buffer", i, j);
         }
     }
     Ok(())
@@ -352,7 +360,7 @@ proptest! {
             for i in 0..vp.width {
                 let s = (j * vp.width + i) as usize;
                 prop_assert!(counts[s] <= 1, "sample ({}, {}) drawn {} times", i, j, counts[s]);
-                prop_assert_eq!(all.triangle[s], owner[s]);
+                prop_assert_eq!(all[s], owner[s]);
                 if let Some(visible) = robust_class(sample_centre(i, j), |p| ground.visible_at(p, vp)) {
                     prop_assert_eq!(counts[s], u32::from(visible), "sample ({}, {})", i, j);
                     checked += u32::from(visible);
@@ -379,7 +387,7 @@ fn masks(triangles: &[[DVec2; 3]], viewport: Viewport) -> Vec<Vec<bool>> {
             let mut vis = VisibilityBuffer::with_capacity(n);
             vis.reset([0, 0, viewport.width as i32, viewport.height as i32]);
             vis.rasterize(&t, 0);
-            vis.triangle[..n].iter().map(|&i| i != NO_TRIANGLE).collect()
+            row_major(&vis, viewport).into_iter().map(|i| i != NO_TRIANGLE).collect()
         })
         .collect()
 }
@@ -1130,4 +1138,44 @@ fn frames_are_bit_identical_for_any_thread_count() {
         assert!(frames[1] == frames[0], "2 threads differ from 1 ({interpolation:?})");
         assert!(frames[2] == frames[0], "3 threads differ from 1 ({interpolation:?})");
     }
+}
+
+/// Every covered sample holds the depth plane's value at its centre, the
+/// offsets from corner 0 taken in f64 and rounded once (as the setup's doc
+/// states), whether the triangle is rasterized by the narrow-box loop or by
+/// eight-sample spans, and wherever a span starts and ends.
+#[test]
+fn rasterized_depth_is_the_plane_at_every_sample_in_both_loops() {
+    let vp = Viewport { width: 61, height: 23 };
+    let mut rng = Rng::new(7);
+    let mut spans = 0;
+    for k in 0..200 {
+        // Narrow boxes (under 4 samples) and wide ones, at odd positions.
+        let size = if k % 2 == 0 { 3.5 } else { 60.0 };
+        let mut p = || DVec2::new(rng.uniform(-2.0, size), rng.uniform(-2.0, 25.0));
+        let corners = [p(), p(), p()];
+        let z = [rng.uniform(-0.9, 0.9), rng.uniform(-0.9, 0.9), rng.uniform(-0.9, 0.9)];
+        let v: Vec<ClipVertex> =
+            (0..3).map(|i| ClipVertex { clip: clip_at(corners[i], z[i], 1.0, vp), bary: Vec3::X }).collect();
+        let Ok(t) = vp.setup([&v[0], &v[1], &v[2]], 0, true, true) else { continue };
+        let mut vis = VisibilityBuffer::with_capacity(0);
+        vis.reset([0, 0, vp.width as i32, vp.height as i32]);
+        vis.rasterize(&t, 5);
+        spans += usize::from(t.bounds[2] - t.bounds[0] >= 4);
+        let [z0, dzdx, dzdy] = t.depth;
+        let offset = |s: i32, corner: i32| (s as f64 + 0.5 - corner as f64 / 256.0) as f32;
+        for sy in 0..vp.height as i32 {
+            for sx in 0..vp.width as i32 {
+                let slot = vis.slot(sx, sy);
+                if vis.triangle[slot] == NO_TRIANGLE {
+                    assert_eq!(vis.depth[slot], f32::INFINITY);
+                    continue;
+                }
+                assert_eq!(vis.triangle[slot], 5);
+                let expected = (z0 + dzdy * offset(sy, t.y[0])) + dzdx * offset(sx, t.x[0]);
+                assert_eq!(vis.depth[slot], expected, "triangle {k}, sample ({sx}, {sy})");
+            }
+        }
+    }
+    assert!(spans > 50, "too few wide triangles: {spans}");
 }

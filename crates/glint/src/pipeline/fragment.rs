@@ -1,20 +1,23 @@
 //! The shade stage: for each visible sample, interpolate what the chosen
 //! interpolation needs from the original triangle, then evaluate the
-//! equation (Phong, eight samples at a time) or look the colour up (Gouraud,
-//! flat).
+//! equation (Phong) or blend the lit corner colours (Gouraud, flat).
 //!
-//! Design rule: interpolation is scalar and writes a structure of arrays
-//! ([`PhongQueue`]); lighting then runs over that queue in blocks of eight
-//! lanes through [`crate::shade::shade_lanes`], whose scalar instance gives
-//! the same bits, so the block size never changes a picture.
+//! Design rule: samples are shaded in [`Block`]s of eight neighbours of a
+//! tile row, one SIMD lane each. A block is interpolated once per distinct
+//! triangle among its lanes (one, inside a triangle of a coarse mesh), each
+//! pass writing its triangle's lanes, and then lit in one call of
+//! [`crate::shade::shade_lanes`]. Every lane's arithmetic is the scalar
+//! path's (the same generic code, no fused multiply-adds), so which samples
+//! share a block never changes a picture.
 
 use glam::{Vec3, Vec4};
 
-use super::raster::{SetupTriangle, WeightPlanes};
+use super::raster::{SetupList, SetupTriangle, WeightPlanes, NO_TRIANGLE};
 use super::vertex::{with_color, LitSide, VertexOutputs, Viewer, WorldGeometry};
 use crate::scene::{Interpolation, ShadingSettings};
-use crate::shade::{shade_lanes, LightSet, MaterialLanes, Terms};
-use crate::wide::{f32x8, V3};
+use crate::shade::{shade_lanes, LightSet, MaterialLanes, Terms, TermsLanes};
+use crate::wide::{f32x8, i32x8, V3};
+use wide::CmpEq;
 
 /// Everything shading needs for one view, shared read-only by all tiles.
 #[derive(Debug, Clone, Copy)]
@@ -103,116 +106,41 @@ pub struct PhongCorners {
     material: u32,
 }
 
-/// Visible samples waiting to be lit, as a structure of arrays of fixed
-/// capacity (one tile's samples); [`PhongQueue::writer`] fills it.
-#[derive(Debug, Default)]
-pub struct PhongQueue {
-    len: usize,
-    /// Index of the sample in the tile.
-    slot: Vec<u32>,
-    /// World positions.
-    position: [Vec<f32>; 3],
-    /// Interpolated shading normals, not yet normalized.
-    normal: [Vec<f32>; 3],
-    /// World material index.
-    material: Vec<u32>,
-    /// Interpolated vertex colour (`w > 0`: colour material applies); empty
-    /// when the scene has no vertex colours.
-    color: Vec<Vec4>,
+/// Eight neighbouring samples of one tile row, one lane each: lane `i` is
+/// sample `(sx + i, sy)`, showing setup triangle `ids[i]` (or
+/// [`NO_TRIANGLE`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Block {
+    /// Sample column of lane 0.
+    pub sx: i32,
+    /// Sample row.
+    pub sy: i32,
+    /// The visible triangle of each lane.
+    pub ids: [u32; 8],
 }
 
-impl PhongQueue {
-    /// An empty queue with room for `capacity` samples, with vertex colours
-    /// when `colors`.
-    pub fn with_capacity(capacity: usize, colors: bool) -> PhongQueue {
-        let v = || vec![0.0; capacity];
-        PhongQueue {
-            len: 0,
-            slot: vec![0; capacity],
-            position: [v(), v(), v()],
-            normal: [v(), v(), v()],
-            material: vec![0; capacity],
-            color: if colors { vec![Vec4::ZERO; capacity] } else { Vec::new() },
-        }
-    }
-
-    /// Empty the queue and return a writer that appends to it. The writer
-    /// keeps the arrays and the count in locals, so appending a sample is a
-    /// few stores (no capacity checks, no length fields in memory).
-    pub fn writer(&mut self) -> QueueWriter<'_> {
-        let [px, py, pz] = &mut self.position;
-        let [nx, ny, nz] = &mut self.normal;
-        QueueWriter {
-            count: 0,
-            total: &mut self.len,
-            slot: &mut self.slot,
-            position: [px, py, pz],
-            normal: [nx, ny, nz],
-            material: &mut self.material,
-            color: &mut self.color,
-        }
-    }
-
-    /// Number of queued samples.
-    pub fn len(&self) -> usize {
-        self.len
-    }
-
-    /// Whether the queue is empty.
-    pub fn is_empty(&self) -> bool {
-        self.len == 0
-    }
-}
-
-/// Appends samples to a [`PhongQueue`]; the queue's length is set when the
-/// writer is dropped.
-#[derive(Debug)]
-pub struct QueueWriter<'a> {
-    count: usize,
-    total: &'a mut usize,
-    slot: &'a mut [u32],
-    position: [&'a mut [f32]; 3],
-    normal: [&'a mut [f32]; 3],
-    material: &'a mut [u32],
-    color: &'a mut [Vec4],
-}
-
-impl QueueWriter<'_> {
-    /// Append one sample. At most the queue's capacity samples fit (a tile
-    /// queues each of its samples at most once).
+impl Block {
+    /// Call `f(triangle, lanes)` once for every distinct triangle of the
+    /// block, in lane order of first appearance, with the mask of its lanes.
     #[inline(always)]
-    fn push(&mut self, slot: u32, p: Vec3, n: Vec3, material: u32, color: impl FnOnce() -> Vec4) {
-        let i = self.count;
-        self.slot[i] = slot;
-        for k in 0..3 {
-            self.position[k][i] = p[k];
-            self.normal[k][i] = n[k];
+    pub fn for_each_triangle(&self, mut f: impl FnMut(u32, f32x8)) {
+        let ids: i32x8 = bytemuck::cast(self.ids);
+        let mut left = !(ids.cmp_eq(i32x8::splat(NO_TRIANGLE as i32)).move_mask() as u32) & 0xff;
+        while left != 0 {
+            let t = self.ids[left.trailing_zeros() as usize];
+            let lanes = ids.cmp_eq(i32x8::splat(t as i32));
+            left &= !(lanes.move_mask() as u32);
+            f(t, bytemuck::cast(lanes));
         }
-        self.material[i] = material;
-        if !self.color.is_empty() {
-            self.color[i] = color();
-        }
-        self.count = i + 1;
     }
 }
 
-impl Drop for QueueWriter<'_> {
-    fn drop(&mut self) {
-        *self.total = self.count;
-    }
-}
-
-/// Eight lanes of `v` from `start`; past the end the last element repeats
-/// (those lanes are computed and discarded).
+/// [`blend3`] on eight lanes of weights.
 #[inline(always)]
-fn load8(v: &[f32], start: usize) -> f32x8 {
-    match v.get(start..start + 8) {
-        Some(lanes) => f32x8::from(<[f32; 8]>::try_from(lanes).unwrap_or([0.0; 8])),
-        None => {
-            let last = v.len() - 1;
-            f32x8::from(std::array::from_fn::<f32, 8, _>(|i| v[(start + i).min(last)]))
-        }
-    }
+fn blend_lanes(values: [Vec3; 3], [w0, w1, w2]: [f32x8; 3]) -> V3<f32x8> {
+    let channel =
+        |k: usize| f32x8::splat(values[0][k]) * w0 + f32x8::splat(values[1][k]) * w1 + f32x8::splat(values[2][k]) * w2;
+    V3 { x: channel(0), y: channel(1), z: channel(2) }
 }
 
 impl ShadeContext<'_> {
@@ -283,80 +211,75 @@ impl ShadeContext<'_> {
         }
     }
 
-    /// Queue sample `slot` at `(sx, sy)` of the triangle of `c` for Phong
-    /// lighting.
+    /// The Gouraud colours of the lanes of `block` (garbage in empty lanes).
     #[inline(always)]
-    pub fn queue_phong(&self, queue: &mut QueueWriter<'_>, slot: u32, c: &PhongCorners, sx: i32, sy: i32) {
-        let w = c.weights.at(sx, sy);
-        let p = blend3(c.position, w);
-        // Unnormalized: `light_queue` normalizes eight at a time. Where the
-        // vertex normals cancel, the face normal stands in.
-        let n = blend3(c.normal, w);
-        let n = if n.length_squared() == 0.0 { self.world.face_normal(c.triangle as usize) } else { n } * c.flip;
-        let [c0, c1, c2] = c.vertex_color;
-        queue.push(slot, p, n, c.material, || c0 * w.x + c1 * w.y + c2 * w.z);
+    pub fn gouraud_block(&self, triangles: &SetupList, block: &Block) -> V3<f32x8> {
+        let zero = f32x8::splat(0.0);
+        let mut rgb = V3 { x: zero, y: zero, z: zero };
+        block.for_each_triangle(|t, lanes| {
+            let c = self.gouraud_corners(triangles.get(t));
+            let here = blend_lanes(c.color, c.weights.at_lanes(block.sx, block.sy));
+            rgb = V3::select(lanes, here, rgb);
+        });
+        rgb
     }
 
-    /// Light every queued sample, eight at a time, writing each clamped
-    /// colour to `color[slot]` and, when given, its terms to `terms[slot]`.
-    pub fn light_queue(&self, queue: &PhongQueue, color: &mut [Vec3], mut terms: Option<&mut [Terms]>) {
-        let n = queue.len();
-        let (zero, one) = (f32x8::splat(0.0), f32x8::splat(1.0));
-        let mut start = 0;
-        while start < n {
-            let lanes = (n - start).min(8);
-            let p = V3 {
-                x: load8(&queue.position[0][..n], start),
-                y: load8(&queue.position[1][..n], start),
-                z: load8(&queue.position[2][..n], start),
-            };
-            let normal = V3 {
-                x: load8(&queue.normal[0][..n], start),
-                y: load8(&queue.normal[1][..n], start),
-                z: load8(&queue.normal[2][..n], start),
+    /// Phong-light the lanes of `block` (garbage in empty lanes): the
+    /// position, normal and material interpolated per lane as
+    /// [`ShadeContext::phong_corners`] gives them, then the equation.
+    #[inline(always)]
+    pub fn phong_block(&self, triangles: &SetupList, block: &Block) -> TermsLanes<f32x8> {
+        let world = self.world;
+        let zero = f32x8::splat(0.0);
+        let zero3 = V3 { x: zero, y: zero, z: zero };
+        let (mut p, mut n) = (zero3, zero3);
+        let mut vertex_color = [zero; 4];
+        let mut materials = [0u32; 8];
+        let mut one_material = None;
+        let mut mixed = false;
+        block.for_each_triangle(|t, lanes| {
+            let c = self.phong_corners(triangles.get(t));
+            let w = c.weights.at_lanes(block.sx, block.sy);
+            p = V3::select(lanes, blend_lanes(c.position, w), p);
+            // Unnormalized, as the scalar path has it before lighting; where
+            // the vertex normals cancel, the face normal stands in.
+            let mut normal = blend_lanes(c.normal, w);
+            let cancel = normal.dot(normal).cmp_eq(zero) & lanes;
+            if cancel.any() {
+                normal = V3::select(cancel, V3::splat(world.face_normal(c.triangle as usize)), normal);
             }
-            .normalize_or_zero();
-            let v = self.viewer.at(p);
-            let material = self.material_lanes(queue, start, lanes);
-            let t = shade_lanes(&material, self.lights, self.shading.model, p, normal, v);
-            // The colour is the terms' sum in the order `Terms::total` adds
-            // them, clamped as `Vec3::clamp` does: the same bits as the
-            // scalar path.
-            let total = t.emission + t.ambient + t.diffuse + t.specular;
-            let [r, g, b] = [total.x, total.y, total.z].map(|c| c.max(zero).min(one).to_array());
-            let slots = &queue.slot[start..start + lanes];
-            for (i, &slot) in slots.iter().enumerate() {
-                color[slot as usize] = Vec3::new(r[i], g[i], b[i]);
-            }
-            if let Some(terms) = terms.as_deref_mut() {
-                let lane_terms = t.unpack();
-                for (i, &slot) in slots.iter().enumerate() {
-                    terms[slot as usize] = lane_terms[i];
+            n = V3::select(lanes, normal.scale(f32x8::splat(c.flip)), n);
+            if !world.colors.is_empty() {
+                for k in 0..4 {
+                    let [c0, c1, c2] = c.vertex_color.map(|v| f32x8::splat(v[k]));
+                    vertex_color[k] = lanes.blend(c0 * w[0] + c1 * w[1] + c2 * w[2], vertex_color[k]);
                 }
             }
-            start += 8;
-        }
-    }
-
-    /// The materials of lanes `start..start + lanes` (the last repeated past
-    /// the end), vertex colours applied.
-    #[inline(always)]
-    fn material_lanes(&self, queue: &PhongQueue, start: usize, lanes: usize) -> MaterialLanes<f32x8> {
-        let world = self.world;
-        let ids = &queue.material[start..start + lanes];
-        // The common case: one material and no vertex colours.
-        if queue.color.is_empty() && ids.iter().all(|&m| m == ids[0]) {
-            return MaterialLanes::splat(&world.materials[ids[0] as usize]);
-        }
-        MaterialLanes::gather(&std::array::from_fn(|i| {
-            let k = start + i.min(lanes - 1);
-            let m = world.materials[queue.material[k] as usize];
-            if queue.color.is_empty() {
-                m
-            } else {
-                with_color(m, queue.color[k])
+            let bits = lanes.move_mask() as u32;
+            for (i, m) in materials.iter_mut().enumerate() {
+                if bits >> i & 1 != 0 {
+                    *m = c.material;
+                }
             }
-        }))
+            mixed |= one_material.is_some_and(|m| m != c.material);
+            one_material.get_or_insert(c.material);
+        });
+        let first = one_material.unwrap_or(0);
+        let material = if world.colors.is_empty() && !mixed {
+            MaterialLanes::splat(&world.materials[first as usize])
+        } else {
+            let colors = vertex_color.map(|c| c.to_array());
+            MaterialLanes::gather(&std::array::from_fn(|i| {
+                let covered = block.ids[i] != NO_TRIANGLE;
+                let m = world.materials[if covered { materials[i] } else { first } as usize];
+                if world.colors.is_empty() || !covered {
+                    m
+                } else {
+                    with_color(m, Vec4::new(colors[0][i], colors[1][i], colors[2][i], colors[3][i]))
+                }
+            }))
+        };
+        shade_lanes(&material, self.lights, self.shading.model, p, n.normalize_or_zero(), self.viewer.at(p))
     }
 
     /// The colour (clamped) and terms of a Gouraud or flat sample.

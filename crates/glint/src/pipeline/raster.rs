@@ -19,6 +19,8 @@
 use glam::Vec3;
 
 use super::clip::{outcode, ClipVertex};
+use crate::wide::{f32x8, i32x8, lane_index, Lanes};
+use wide::{CmpGt, CmpLt};
 
 /// Fractional bits of snapped screen coordinates.
 pub const SUBPIXEL_BITS: u32 = 8;
@@ -244,6 +246,23 @@ fn snap(v: f64) -> i32 {
     (t - i64::from((t as f64) > r)) as i32
 }
 
+/// The offset in samples from corner coordinate `corner` (in 1/256 sample)
+/// to the centre of sample `sample`, rounded once to f32 (the integer
+/// difference is exact; scaling by 1/256 is exact too).
+#[inline(always)]
+fn offset(sample: i32, corner: i32) -> f32 {
+    (sample as i64 * ONE + HALF - corner as i64) as f32 * (1.0 / ONE as f32)
+}
+
+/// [`offset`] for the eight samples `sample + i`, lane `i`: the same bits
+/// (the integer difference fits i32 for every snapped coordinate, guard
+/// band included).
+#[inline(always)]
+fn offset_lanes(sample: i32, corner: i32) -> f32x8 {
+    let steps = lane_index() * i32x8::splat(ONE as i32);
+    f32x8::from_i32x8(i32x8::splat(sample * ONE as i32 + HALF as i32 - corner) + steps) * f32x8::splat(1.0 / ONE as f32)
+}
+
 /// The edge function of `a -> b` at `p`: positive on the inside of a
 /// positively oriented triangle. Exact in i64 for coordinates below 2^30.
 #[inline(always)]
@@ -321,11 +340,23 @@ impl WeightPlanes {
     /// `(sx, sy)`.
     #[inline(always)]
     pub fn at(&self, sx: i32, sy: i32) -> Vec3 {
-        let dx = (sx - self.origin[0]) as f32;
-        let dy = (sy - self.origin[1]) as f32;
-        let q = self.persp.map(|[a, b, c]| a * dx + b * dy + c);
-        let s = 1.0 / (q[0] + q[1] + q[2]);
-        Vec3::new(q[0] * s, q[1] * s, q[2] * s)
+        let [a, b, c] = self.weights((sx - self.origin[0]) as f32, (sy - self.origin[1]) as f32);
+        Vec3::new(a, b, c)
+    }
+
+    /// [`WeightPlanes::at`] for the eight samples `(sx + i, sy)`, lane `i`:
+    /// the same arithmetic, so the same bits.
+    #[inline(always)]
+    pub fn at_lanes(&self, sx: i32, sy: i32) -> [f32x8; 3] {
+        let dx = f32x8::from_i32x8(i32x8::splat(sx - self.origin[0]) + lane_index());
+        self.weights(dx, f32x8::splat((sy - self.origin[1]) as f32))
+    }
+
+    #[inline(always)]
+    fn weights<T: Lanes>(&self, dx: T, dy: T) -> [T; 3] {
+        let q = self.persp.map(|[a, b, c]| T::splat(a) * dx + T::splat(b) * dy + T::splat(c));
+        let s = T::splat(1.0) / (q[0] + q[1] + q[2]);
+        [q[0] * s, q[1] * s, q[2] * s]
     }
 }
 
@@ -484,28 +515,53 @@ impl TileBins {
 }
 
 /// Depth and triangle index per sample of one tile.
+///
+/// Rows are [`VisibilityBuffer::stride`] samples apart, a multiple of
+/// [`LANES`], so the shade and resolve stages read and write eight
+/// neighbouring samples of a row with whole-vector loads and stores; the
+/// samples past a row's end are empty.
 #[derive(Debug, Clone)]
 pub struct VisibilityBuffer {
     /// Sample rectangle of the tile: `[x0, y0, width, height]`.
     pub rect: [i32; 4],
+    /// Distance between rows in the arrays: `width` rounded up to [`LANES`].
+    pub stride: i32,
     /// NDC depth of the nearest fragment; +inf where empty.
     pub depth: Vec<f32>,
     /// Setup-triangle index of the nearest fragment, or [`NO_TRIANGLE`].
     pub triangle: Vec<u32>,
 }
 
+/// Samples of a row read or written together by the SIMD loops.
+pub const LANES: i32 = 8;
+
 impl VisibilityBuffer {
-    /// An empty buffer able to hold `capacity` samples.
+    /// An empty buffer able to hold `capacity` samples (it grows when a
+    /// larger rectangle is reset into it).
     pub fn with_capacity(capacity: usize) -> VisibilityBuffer {
-        VisibilityBuffer { rect: [0; 4], depth: vec![f32::INFINITY; capacity], triangle: vec![NO_TRIANGLE; capacity] }
+        let n = capacity + LANES as usize;
+        VisibilityBuffer { rect: [0; 4], stride: 0, depth: vec![f32::INFINITY; n], triangle: vec![NO_TRIANGLE; n] }
     }
 
     /// Clear for the tile with sample rectangle `rect`.
     pub fn reset(&mut self, rect: [i32; 4]) {
-        let n = (rect[2] * rect[3]) as usize;
         self.rect = rect;
+        self.stride = (rect[2] + LANES - 1) / LANES * LANES;
+        // Eight samples of slack: a span's last vector may run past the end.
+        let n = (self.stride * rect[3]) as usize + LANES as usize;
+        if self.depth.len() < n {
+            self.depth.resize(n, f32::INFINITY);
+            self.triangle.resize(n, NO_TRIANGLE);
+        }
         self.depth[..n].fill(f32::INFINITY);
         self.triangle[..n].fill(NO_TRIANGLE);
+    }
+
+    /// The index in [`VisibilityBuffer::depth`] and
+    /// [`VisibilityBuffer::triangle`] of sample `(sx, sy)` of the rectangle.
+    #[inline(always)]
+    pub fn slot(&self, sx: i32, sy: i32) -> usize {
+        ((sy - self.rect[1]) * self.stride + (sx - self.rect[0])) as usize
     }
 
     /// The depth test (GL_LESS): sample `slot` takes triangle `index` where
@@ -522,6 +578,7 @@ impl VisibilityBuffer {
     /// sample where it is nearer than what is there.
     pub fn rasterize(&mut self, t: &SetupTriangle, index: u32) {
         let [rx, ry, rw, rh] = self.rect;
+        let stride = self.stride;
         let x0 = t.bounds[0].max(rx);
         let y0 = t.bounds[1].max(ry);
         let x1 = t.bounds[2].min(rx + rw - 1);
@@ -533,7 +590,6 @@ impl VisibilityBuffer {
         let bias = [0, 1, 2].map(|k| i64::from((t.bias >> k) & 1));
         let [step_x, step_y] = t.steps();
         let [z0, dzdx, dzdy] = t.depth;
-        let (fx0, fy0) = (t.x[0] as f64 / ONE as f64, t.y[0] as f64 / ONE as f64);
         let mut row = t.edges_at(x0, y0);
         row = [row[0] - bias[0], row[1] - bias[1], row[2] - bias[2]];
         // Inside where all three biased edge values are >= 0.
@@ -542,14 +598,12 @@ impl VisibilityBuffer {
             // two): test each sample directly, which finds the same samples
             // as the span solve below without its divisions.
             for sy in y0..=y1 {
-                let dy = (sy as f64 + 0.5 - fy0) as f32;
-                let row_base = ((sy - ry) * rw - rx) as isize;
-                let z_row = z0 + dzdy * dy;
+                let row_base = ((sy - ry) * stride - rx) as isize;
+                let z_row = z0 + dzdy * offset(sy, t.y[0]);
                 let mut e = row;
                 for sx in x0..=x1 {
                     if (e[0] | e[1] | e[2]) >= 0 {
-                        let dx = (sx as f64 + 0.5 - fx0) as f32;
-                        let z = z_row + dzdx * dx;
+                        let z = z_row + dzdx * offset(sx, t.x[0]);
                         self.keep_nearer((row_base + sx as isize) as usize, z, index);
                     }
                     e = [e[0] + step_x[0], e[1] + step_x[1], e[2] + step_x[2]];
@@ -558,6 +612,7 @@ impl VisibilityBuffer {
             }
             return;
         }
+        let (dzdx_lanes, index_lanes) = (f32x8::splat(dzdx), i32x8::splat(index as i32));
         for sy in y0..=y1 {
             // The samples of this row inside all three edges form one span:
             // solve each edge's inequality for x instead of testing every
@@ -576,13 +631,24 @@ impl VisibilityBuffer {
                     last = first - 1;
                 }
             }
-            let dy = (sy as f64 + 0.5 - fy0) as f32;
-            let row_base = ((sy - ry) * rw - rx) as isize;
-            let z_row = z0 + dzdy * dy;
-            for sx in first as i32..=last as i32 {
-                let dx = (sx as f64 + 0.5 - fx0) as f32;
-                let z = z_row + dzdx * dx;
-                self.keep_nearer((row_base + sx as isize) as usize, z, index);
+            let row_base = ((sy - ry) * stride - rx) as isize;
+            let z_row = f32x8::splat(z0 + dzdy * offset(sy, t.y[0]));
+            // Eight samples at a time, the depth as `offset` and the narrow
+            // path compute it; lanes past the span keep what they hold.
+            let (first, last) = (first as i32, last as i32);
+            for sx in (first..=last).step_by(LANES as usize) {
+                let slot = (row_base + sx as isize) as usize;
+                let z = z_row + dzdx_lanes * offset_lanes(sx, t.x[0]);
+                let in_span: f32x8 = bytemuck::cast(i32x8::splat(last - sx).cmp_gt(lane_index() - i32x8::splat(1)));
+                let depth: &mut [f32; 8] =
+                    (&mut self.depth[slot..slot + 8]).try_into().expect("eight samples of slack");
+                let old = f32x8::from(*depth);
+                let nearer = z.cmp_lt(old) & in_span;
+                *depth = nearer.blend(z, old).to_array();
+                let ids: &mut [u32; 8] =
+                    (&mut self.triangle[slot..slot + 8]).try_into().expect("eight samples of slack");
+                let old_ids: i32x8 = bytemuck::cast(*ids);
+                *ids = bytemuck::cast(bytemuck::cast::<f32x8, i32x8>(nearer).blend(index_lanes, old_ids));
             }
             row[0] += step_y[0];
             row[1] += step_y[1];

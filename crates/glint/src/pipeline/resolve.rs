@@ -11,12 +11,13 @@
 
 use glam::Vec3;
 
-use super::fragment::{PhongQueue, ShadeContext};
-use super::raster::{SetupList, SetupTriangle, TileBins, VisibilityBuffer, NO_TRIANGLE, TILE_PIXELS};
+use super::fragment::{Block, ShadeContext};
+use super::raster::{SetupList, SetupTriangle, TileBins, VisibilityBuffer, LANES, NO_TRIANGLE, TILE_PIXELS};
 use crate::frame::Aov;
 use crate::scene::{ImageSettings, Interpolation, OutputEncoding};
 use crate::shade::Terms;
-use crate::wide::stream;
+use crate::wide::{f32x8, i32x8, stream, Lanes};
+use wide::CmpEq;
 
 /// The slices of the frame's buffers that one band of rows owns.
 #[derive(Debug)]
@@ -29,36 +30,47 @@ pub struct Band<'a> {
     pub aovs: Vec<(Aov, &'a mut [f32])>,
 }
 
-/// The sRGB transfer function (IEC 61966-2-1) on a value in [0, 1]
-/// (within 2e-5 of the exact curve: the power goes through [`crate::wide::pow`]).
-#[inline]
-pub fn srgb_encode(c: f32) -> f32 {
-    if c <= 0.003_130_8 {
-        12.92 * c
-    } else if c >= 1.0 {
-        // Exact at white (1.055 - 0.055 rounds below 1 in f32).
-        1.0
-    } else {
-        1.055 * crate::wide::pow(c, 1.0 / 2.4) - 0.055
+/// The sRGB transfer function (IEC 61966-2-1) on values in [0, 1], any
+/// number of lanes (within 2e-5 of the exact curve: the power goes through
+/// [`crate::wide::pow`]).
+#[inline(always)]
+pub fn srgb_encode<T: Lanes>(c: T) -> T {
+    let curve = T::splat(1.055) * crate::wide::pow(c, T::splat(1.0 / 2.4)) - T::splat(0.055);
+    // Exact at white (1.055 - 0.055 rounds below 1 in f32).
+    let upper = T::select(c.ge(T::splat(1.0)), T::splat(1.0), curve);
+    T::select(c.gt(T::splat(0.003_130_8)), upper, T::splat(12.92) * c)
+}
+
+/// Clamp to [0, 1] and apply the output encoding, one channel of any number
+/// of lanes (NaN becomes 0).
+#[inline(always)]
+fn encode_channel<T: Lanes>(c: T, output: OutputEncoding) -> T {
+    let c = c.max(T::splat(0.0)).min(T::splat(1.0));
+    match output {
+        OutputEncoding::None => c,
+        OutputEncoding::Srgb => srgb_encode(c),
     }
 }
 
 /// Clamp to [0, 1] and apply the output encoding.
 #[inline(always)]
 fn encode(rgb: Vec3, output: OutputEncoding) -> Vec3 {
-    let rgb = rgb.clamp(Vec3::ZERO, Vec3::ONE);
-    match output {
-        OutputEncoding::None => rgb,
-        OutputEncoding::Srgb => Vec3::new(srgb_encode(rgb.x), srgb_encode(rgb.y), srgb_encode(rgb.z)),
-    }
+    Vec3::new(encode_channel(rgb.x, output), encode_channel(rgb.y, output), encode_channel(rgb.z, output))
 }
 
 /// Per-band scratch memory, sized for one tile's samples.
 struct TileScratch {
     vis: VisibilityBuffer,
-    queue: PhongQueue,
-    color: Vec<Vec3>,
+    /// Shaded colour of every sample, channel by channel (slots as in `vis`).
+    color: [Vec<f32>; 3],
     terms: Vec<Terms>,
+}
+
+impl TileScratch {
+    #[inline(always)]
+    fn color_at(&self, slot: usize) -> Vec3 {
+        Vec3::new(self.color[0][slot], self.color[1][slot], self.color[2][slot])
+    }
 }
 
 /// Rasterize, shade and resolve every tile of `band`; returns the number of
@@ -73,14 +85,11 @@ pub fn render_band(
     let s = image.samples as i32;
     let ts = bins.tile_samples as i32;
     let capacity = (ts * ts) as usize;
+    let vis = VisibilityBuffer::with_capacity(capacity);
     let mut scratch = TileScratch {
-        vis: VisibilityBuffer::with_capacity(capacity),
-        queue: PhongQueue::with_capacity(
-            if ctx.shading.interpolation == Interpolation::Phong { capacity } else { 0 },
-            !ctx.world.colors.is_empty(),
-        ),
-        color: vec![Vec3::ZERO; capacity],
-        terms: if ctx.keep_terms { vec![Terms::default(); capacity] } else { Vec::new() },
+        color: std::array::from_fn(|_| vec![0.0; vis.depth.len()]),
+        terms: if ctx.keep_terms { vec![Terms::default(); vis.depth.len()] } else { Vec::new() },
+        vis,
     };
     let (width_px, height_px) = (image.width as i32, image.height as i32);
     let band_y0 = band.row as i32 * TILE_PIXELS as i32;
@@ -162,77 +171,87 @@ fn fill_background(image: &ImageSettings, band: &mut Band<'_>, [x0, y0, x1, y1]:
 /// Shade every visible sample of the tile into `scratch.color` (and
 /// `scratch.terms`).
 fn shade_tile(ctx: &ShadeContext<'_>, triangles: &SetupList, scratch: &mut TileScratch) {
-    let TileScratch { vis, queue, color, terms } = scratch;
+    let TileScratch { vis, color, terms } = scratch;
     let interpolation = ctx.shading.interpolation;
-    let mut writer = queue.writer();
-    if interpolation == Interpolation::Flat || ctx.keep_terms {
-        // Per sample: flat colours need no interpolation, and the terms
-        // AOVs are rare enough not to need the fast path.
-        for_each_sample(
-            vis,
-            triangles,
-            |t| *t,
-            |t, slot, sx, sy| {
-                if interpolation == Interpolation::Phong {
-                    ctx.queue_phong(&mut writer, slot as u32, &ctx.phong_corners(t), sx, sy);
-                } else {
-                    let (c, ts) = ctx.interpolated_color(t, sx, sy);
-                    color[slot] = c;
-                    if ctx.keep_terms {
-                        terms[slot] = ts;
+    let [red, green, blue] = color;
+    match interpolation {
+        Interpolation::Phong => for_each_block(vis, |block, slot| {
+            let t = ctx.phong_block(triangles, &block);
+            // The colour is the terms' sum in the order `Terms::total` adds
+            // them, clamped as `Vec3::clamp` does: the scalar path's bits.
+            let total = t.emission + t.ambient + t.diffuse + t.specular;
+            let (zero, one) = (f32x8::splat(0.0), f32x8::splat(1.0));
+            for (plane, c) in [&mut *red, &mut *green, &mut *blue].into_iter().zip([total.x, total.y, total.z]) {
+                plane[slot..slot + 8].copy_from_slice(&c.max(zero).min(one).to_array());
+            }
+            if ctx.keep_terms {
+                for (i, lane) in t.unpack().into_iter().enumerate() {
+                    if block.ids[i] != NO_TRIANGLE {
+                        terms[slot + i] = lane;
                     }
                 }
-            },
-        );
-    } else if interpolation == Interpolation::Phong {
-        for_each_sample(
-            vis,
-            triangles,
-            |t| ctx.phong_corners(t),
-            |c, slot, sx, sy| ctx.queue_phong(&mut writer, slot as u32, c, sx, sy),
-        );
-    } else {
-        for_each_sample(vis, triangles, |t| ctx.gouraud_corners(t), |c, slot, sx, sy| color[slot] = c.at(sx, sy));
-    }
-    drop(writer);
-    if interpolation == Interpolation::Phong {
-        ctx.light_queue(queue, color, if ctx.keep_terms { Some(terms) } else { None });
+            }
+        }),
+        Interpolation::Gouraud if !ctx.keep_terms => for_each_block(vis, |block, slot| {
+            let rgb = ctx.gouraud_block(triangles, &block);
+            red[slot..slot + 8].copy_from_slice(&rgb.x.to_array());
+            green[slot..slot + 8].copy_from_slice(&rgb.y.to_array());
+            blue[slot..slot + 8].copy_from_slice(&rgb.z.to_array());
+        }),
+        // Per sample: flat colours need no interpolation, and the terms
+        // AOVs are rare enough not to need the fast path.
+        _ => {
+            for_each_sample(vis, triangles, |t, slot, sx, sy| {
+                let (c, ts) = ctx.interpolated_color(t, sx, sy);
+                [red[slot], green[slot], blue[slot]] = c.to_array();
+                if ctx.keep_terms {
+                    terms[slot] = ts;
+                }
+            });
+        }
     }
 }
 
-/// Call `sample(&data, slot, sx, sy)` for every covered sample of the tile,
-/// in row order, where `data = fetch(triangle)`: neighbouring samples mostly
-/// share a triangle, so `fetch` runs once per run of them.
+/// Call `shade(block, slot)` for every [`Block`] of eight neighbouring
+/// samples of a tile row that shows some triangle, `slot` being its first
+/// lane's.
 #[inline(always)]
-fn for_each_sample<C>(
+fn for_each_block(vis: &VisibilityBuffer, mut shade: impl FnMut(Block, usize)) {
+    let [rx, ry, rw, rh] = vis.rect;
+    for row in 0..rh {
+        for col in (0..rw).step_by(LANES as usize) {
+            let slot = vis.slot(rx + col, ry + row);
+            let ids: [u32; 8] = vis.triangle[slot..slot + 8].try_into().unwrap_or([NO_TRIANGLE; 8]);
+            if ids != [NO_TRIANGLE; 8] {
+                shade(Block { sx: rx + col, sy: ry + row, ids }, slot);
+            }
+        }
+    }
+}
+
+/// Call `sample(triangle, slot, sx, sy)` for every covered sample of the
+/// tile, in row order.
+#[inline(always)]
+fn for_each_sample(
     vis: &VisibilityBuffer,
     triangles: &SetupList,
-    fetch: impl Fn(&SetupTriangle) -> C,
-    mut sample: impl FnMut(&C, usize, i32, i32),
+    mut sample: impl FnMut(&SetupTriangle, usize, i32, i32),
 ) {
     let [rx, ry, rw, rh] = vis.rect;
-    let mut current = NO_TRIANGLE;
-    let mut data = None;
-    for row in 0..rh {
-        for col in 0..rw {
-            let slot = (row * rw + col) as usize;
+    for sy in ry..ry + rh {
+        for sx in rx..rx + rw {
+            let slot = vis.slot(sx, sy);
             let t = vis.triangle[slot];
-            if t == NO_TRIANGLE {
-                continue;
-            }
-            if t != current {
-                current = t;
-                data = Some(fetch(triangles.get(t)));
-            }
-            if let Some(d) = data.as_ref() {
-                sample(d, slot, rx + col, ry + row);
+            if t != NO_TRIANGLE {
+                sample(triangles.get(t), slot, sx, sy);
             }
         }
     }
 }
 
 /// The common case of [`resolve_tile`]: one sample per pixel, an opaque
-/// image and no AOVs; each pixel is its sample's colour or the background.
+/// image and no AOVs; each pixel is its sample's colour or the background,
+/// eight at a time.
 fn resolve_tile_plain(
     image: &ImageSettings,
     band: &mut Band<'_>,
@@ -241,23 +260,25 @@ fn resolve_tile_plain(
 ) -> usize {
     let band_y0 = band.row as i32 * TILE_PIXELS as i32;
     let vis = &scratch.vis;
-    let [rx, ry, rw, _] = vis.rect;
     let width_px = image.width as i32;
-    let background = encode(image.background, image.output).extend(1.0).to_array();
+    let background = encode(image.background, image.output).to_array().map(f32x8::splat);
+    let one = f32x8::splat(1.0);
     let mut covered_pixels = 0;
     for py in py0..py1 {
-        let row = ((py - ry) * rw - rx) as isize;
         let out_row = ((py - band_y0) * width_px) as usize;
-        for px in px0..px1 {
-            let slot = (row + px as isize) as usize;
-            let rgba = if vis.triangle[slot] == NO_TRIANGLE {
-                background
-            } else {
-                covered_pixels += 1;
-                encode(scratch.color[slot], image.output).extend(1.0).to_array()
-            };
+        for px in (px0..px1).step_by(LANES as usize) {
+            let slot = vis.slot(px, py);
+            let ids: i32x8 =
+                bytemuck::cast::<[u32; 8], i32x8>(vis.triangle[slot..slot + 8].try_into().unwrap_or([NO_TRIANGLE; 8]));
+            let empty: f32x8 = bytemuck::cast(ids.cmp_eq(i32x8::splat(NO_TRIANGLE as i32)));
+            let count = (px1 - px).min(LANES) as usize;
+            covered_pixels += (!(empty.move_mask() as u32) & ((1 << count) - 1)).count_ones() as usize;
+            let rgb: [f32x8; 3] = std::array::from_fn(|k| {
+                let c = f32x8::from(<[f32; 8]>::try_from(&scratch.color[k][slot..slot + 8]).unwrap_or([0.0; 8]));
+                empty.blend(background[k], encode_channel(c, image.output))
+            });
             let pixel = out_row + px as usize;
-            stream::store(&mut band.color[4 * pixel..], rgba);
+            stream::store_lanes(&mut band.color[4 * pixel..], [rgb[0], rgb[1], rgb[2], one], count);
         }
     }
     covered_pixels
@@ -275,7 +296,6 @@ fn resolve_tile(
     let band_y0 = band.row as i32 * TILE_PIXELS as i32;
     let s = image.samples as i32;
     let vis = &scratch.vis;
-    let rect = vis.rect;
     let width_px = image.width as i32;
     let samples_per_pixel = (s * s) as f32;
     let want_surface = band.aovs.iter().any(|(a, _)| matches!(a, Aov::Depth | Aov::Normal | Aov::ObjectId));
@@ -293,13 +313,13 @@ fn resolve_tile(
                 let sy = py * s + j;
                 for i in 0..s {
                     let sx = px * s + i;
-                    let slot = ((sy - rect[1]) * rect[2] + (sx - rect[0])) as usize;
+                    let slot = vis.slot(sx, sy);
                     let t = vis.triangle[slot];
                     if t == NO_TRIANGLE {
                         continue;
                     }
                     covered += 1;
-                    color_sum += scratch.color[slot];
+                    color_sum += scratch.color_at(slot);
                     if want_opacity {
                         opacity_sum += ctx.opacity(triangles.get(t));
                     }

@@ -18,7 +18,8 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 
 use glam::Vec3;
 pub use wide::f32x8;
-use wide::{i32x8, CmpGe, CmpGt};
+pub use wide::i32x8;
+use wide::{CmpEq, CmpGe, CmpGt};
 
 /// A number of `f32` lanes processed together.
 pub trait Lanes:
@@ -49,6 +50,12 @@ pub trait Lanes:
     #[inline(always)]
     fn max(self, o: Self) -> Self {
         Self::select(self.gt(o), self, o)
+    }
+
+    /// `self` where `self < o`, else `o`.
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        Self::select(o.gt(self), self, o)
     }
 }
 
@@ -145,6 +152,20 @@ impl Lanes for f32x8 {
     }
 }
 
+/// `[0, 1, ..., 7]`: lane `i` of a run of eight samples is `i` samples
+/// right of the first.
+#[inline(always)]
+pub fn lane_index() -> i32x8 {
+    i32x8::from([0, 1, 2, 3, 4, 5, 6, 7])
+}
+
+/// Lane `i` set where bit `i` of `bits` is.
+#[inline(always)]
+pub fn mask_from_bits(bits: u32) -> f32x8 {
+    let lane_bits = i32x8::from([1, 2, 4, 8, 16, 32, 64, 128]);
+    bytemuck::cast((i32x8::splat(bits as i32) & lane_bits).cmp_eq(lane_bits))
+}
+
 /// A 3-vector of lanes (structure of arrays).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct V3<T> {
@@ -176,6 +197,12 @@ impl<T: Lanes> V3<T> {
     #[inline(always)]
     pub fn normalize_or_zero(self) -> Self {
         self.normalize_with_length().0
+    }
+
+    /// Per lane: `a` where `m`, else `b`.
+    #[inline(always)]
+    pub fn select(m: T::Mask, a: Self, b: Self) -> Self {
+        V3 { x: T::select(m, a.x, b.x), y: T::select(m, a.y, b.y), z: T::select(m, a.z, b.z) }
     }
 
     /// [`V3::normalize_or_zero`] and the length, from one square root.
@@ -334,6 +361,16 @@ pub mod stream {
             return;
         }
         dst.copy_from_slice(&rgba);
+    }
+
+    /// Write the first `count` (at most 8) of eight pixels given channel by
+    /// channel, `[r, g, b, a]` lanes: pixel `i` to `dst[4 i..4 i + 4]`.
+    #[inline(always)]
+    pub fn store_lanes(dst: &mut [f32], rgba: [super::f32x8; 4], count: usize) {
+        let [r, g, b, a] = rgba.map(|c| c.to_array());
+        for (i, px) in dst[..4 * count].chunks_exact_mut(4).enumerate() {
+            store(px, [r[i], g[i], b[i], a[i]]);
+        }
     }
 
     /// Order every streaming store made so far by this thread before its
