@@ -43,19 +43,6 @@ fn blend3(values: [Vec3; 3], w: Vec3) -> Vec3 {
     values[0] * w.x + values[1] * w.y + values[2] * w.z
 }
 
-/// The values at the corners of set-up triangle `t`, given the values at
-/// the original triangle's corners. A clipped piece's corners are blends of
-/// the original corners; the original weights are linear in the piece's,
-/// so blending the corner values once gives the same interpolant.
-#[inline(always)]
-fn piece(t: &SetupTriangle, values: [Vec3; 3]) -> [Vec3; 3] {
-    if t.clipped {
-        t.bary.map(|b| blend3(values, b))
-    } else {
-        values
-    }
-}
-
 #[inline(always)]
 fn blend_terms(side: &LitSide, idx: [usize; 3], w: Vec3) -> Terms {
     side.terms[idx[0]].scale(w.x).add(&side.terms[idx[1]].scale(w.y)).add(&side.terms[idx[2]].scale(w.z))
@@ -180,7 +167,7 @@ impl ShadeContext<'_> {
     pub fn gouraud_corners(&self, t: &SetupTriangle) -> GouraudCorners {
         let side = if self.flipped(t) { &self.vertex.back } else { &self.vertex.front };
         let idx = self.world.triangles[t.triangle as usize].map(|i| i as usize);
-        GouraudCorners { weights: t.weight_planes(), color: piece(t, idx.map(|i| side.color[i])) }
+        GouraudCorners { weights: t.weight_planes(), color: idx.map(|i| side.color[i]) }
     }
 
     /// What Phong interpolation needs of set-up triangle `t`, fetched once
@@ -190,20 +177,11 @@ impl ShadeContext<'_> {
         let world = self.world;
         let tri = t.triangle as usize;
         let idx = world.triangles[tri].map(|i| i as usize);
-        let vertex_color = if world.colors.is_empty() {
-            [Vec4::ZERO; 3]
-        } else {
-            let c = idx.map(|i| world.colors[i]);
-            if t.clipped {
-                t.bary.map(|b| c[0] * b.x + c[1] * b.y + c[2] * b.z)
-            } else {
-                c
-            }
-        };
+        let vertex_color = if world.colors.is_empty() { [Vec4::ZERO; 3] } else { idx.map(|i| world.colors[i]) };
         PhongCorners {
             weights: t.weight_planes(),
-            position: piece(t, idx.map(|i| world.positions[i])),
-            normal: piece(t, idx.map(|i| world.normals[i])),
+            position: idx.map(|i| world.positions[i]),
+            normal: idx.map(|i| world.normals[i]),
             flip: if self.flipped(t) { -1.0 } else { 1.0 },
             triangle: t.triangle,
             vertex_color,

@@ -50,9 +50,6 @@ pub struct SetupTriangle {
     /// `(x, y)` (in samples) is `(z0 + dzdy (y - y_0)) + dzdx (x - x_0)`,
     /// with `(x_0, y_0)` corner 0 and `z0` its depth.
     pub depth: [f32; 3],
-    /// Barycentric coordinates of the corners in the original triangle
-    /// (the identity for a triangle that was not clipped).
-    pub bary: [Vec3; 3],
     /// Index of the original triangle in the world geometry.
     pub triangle: u32,
     /// True when the triangle faces the camera (counter-clockwise on screen
@@ -60,12 +57,14 @@ pub struct SetupTriangle {
     pub front: bool,
     /// Inclusive sample bounds `[x0, y0, x1, y1]`, clamped to the image.
     pub bounds: [i32; 4],
-    /// Whether the triangle is a piece of a clipped one (`bary` is not the
-    /// identity).
-    pub clipped: bool,
-    /// Planes `q_k = a_k dx + b_k dy + c_k` of `weight_k / w_k` over the
-    /// sample grid, with `(dx, dy)` the offset from sample `(bounds[0],
-    /// bounds[1])`: perspective-correct weights are `q_k / sum q`.
+    /// Planes `q_j = a_j dx + b_j dy + c_j` over the sample grid, with
+    /// `(dx, dy)` the offset from sample `(bounds[0], bounds[1])`, such that
+    /// the perspective-correct weights of the *original* triangle's corners
+    /// `j` (in its own order, whatever the orientation or clipping) are
+    /// `q_j / sum q`. For a piece of a clipped triangle these are the
+    /// piece's planes (`weight_k / w_k`) blended by its corners'
+    /// barycentrics, which is again a plane; so shading never needs to know
+    /// whether a triangle was clipped.
     pub persp: [[f32; 3]; 3],
     /// Bit `k` set when edge `k` (opposite corner `k`) is not a top or left
     /// edge, so that a sample exactly on it is outside (the fill rule).
@@ -175,6 +174,7 @@ impl Viewport {
         }
         let mut z = corners.map(|v| v.z);
         let mut inv_w = corners.map(|v| v.inv_w);
+        let clipped = bary != [Vec3::X, Vec3::Y, Vec3::Z];
         // Rasterize every triangle with positive orientation.
         if front {
             x.swap(1, 2);
@@ -204,11 +204,9 @@ impl Viewport {
             x,
             y,
             depth: [z[0], 0.0, 0.0],
-            bary,
             triangle,
             front,
             bounds: [x0 as i32, y0 as i32, x1 as i32, y1 as i32],
-            clipped: bary != [Vec3::X, Vec3::Y, Vec3::Z],
             persp: [[0.0; 3]; 3],
             bias,
         };
@@ -219,10 +217,26 @@ impl Viewport {
         let [x0f, x1f, x2f] = t.x.map(|v| v as f64);
         let [y0f, y1f, y2f] = t.y.map(|v| v as f64);
         let steps = [(y2f - y1f, x2f - x1f), (y0f - y2f, x0f - x2f), (y1f - y0f, x1f - x0f)];
-        for k in 0..3 {
+        let corner_planes: [[f64; 3]; 3] = std::array::from_fn(|k| {
             let iw = inv_w[k] as f64 * inv_area;
             let (dy, dx) = steps[k];
-            t.persp[k] = [(-dy * ONE as f64 * iw) as f32, (dx * ONE as f64 * iw) as f32, (e[k] as f64 * iw) as f32];
+            [-dy * ONE as f64 * iw, dx * ONE as f64 * iw, e[k] as f64 * iw]
+        });
+        // To the original corners: plane j = sum over corners k of
+        // bary[k][j] plane k; for an unclipped triangle that is undoing the
+        // swap above.
+        if clipped {
+            for j in 0..3 {
+                let weight = |k: usize| bary[k][j] as f64;
+                t.persp[j] = std::array::from_fn(|c| {
+                    (weight(0) * corner_planes[0][c]
+                        + weight(1) * corner_planes[1][c]
+                        + weight(2) * corner_planes[2][c]) as f32
+                });
+            }
+        } else {
+            let order = if front { [0, 2, 1] } else { [0, 1, 2] };
+            t.persp = order.map(|k| corner_planes[k].map(|v| v as f32));
         }
         // Depth is linear in screen space; weight k = edge k / area, so one
         // sample step changes it by the edge's step / area.
@@ -307,8 +321,8 @@ impl SetupTriangle {
         edge(self.x[0], self.y[0], self.x[1], self.y[1], self.x[2] as i64, self.y[2] as i64)
     }
 
-    /// The perspective-correct weight planes of this triangle's own corners,
-    /// as a small copy that shading keeps for a run of samples.
+    /// The perspective-correct weight planes of the original triangle's
+    /// corners, as a small copy that shading keeps for a run of samples.
     #[inline(always)]
     pub fn weight_planes(&self) -> WeightPlanes {
         WeightPlanes { persp: self.persp, origin: [self.bounds[0], self.bounds[1]] }
@@ -318,12 +332,7 @@ impl SetupTriangle {
     /// centre of sample `(sx, sy)`.
     #[inline(always)]
     pub fn original_weights(&self, sx: i32, sy: i32) -> Vec3 {
-        let w = self.weight_planes().at(sx, sy);
-        if self.clipped {
-            self.bary[0] * w.x + self.bary[1] * w.y + self.bary[2] * w.z
-        } else {
-            w
-        }
+        self.weight_planes().at(sx, sy)
     }
 }
 
@@ -336,7 +345,7 @@ pub struct WeightPlanes {
 }
 
 impl WeightPlanes {
-    /// Weights of the set-up triangle's corners at the centre of sample
+    /// Weights of the original triangle's corners at the centre of sample
     /// `(sx, sy)`.
     #[inline(always)]
     pub fn at(&self, sx: i32, sy: i32) -> Vec3 {
