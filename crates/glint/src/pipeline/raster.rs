@@ -226,14 +226,14 @@ impl Viewport {
         // bary[k][j] plane k; for an unclipped triangle that is undoing the
         // swap above.
         if clipped {
-            for j in 0..3 {
+            t.persp = std::array::from_fn(|j| {
                 let weight = |k: usize| bary[k][j] as f64;
-                t.persp[j] = std::array::from_fn(|c| {
+                std::array::from_fn(|c| {
                     (weight(0) * corner_planes[0][c]
                         + weight(1) * corner_planes[1][c]
                         + weight(2) * corner_planes[2][c]) as f32
-                });
-            }
+                })
+            });
         } else {
             let order = if front { [0, 2, 1] } else { [0, 1, 2] };
             t.persp = order.map(|k| corner_planes[k].map(|v| v as f32));
