@@ -367,8 +367,38 @@ pub mod stream {
     /// channel, `[r, g, b, a]` lanes: pixel `i` to `dst[4 i..4 i + 4]`.
     #[inline(always)]
     pub fn store_lanes(dst: &mut [f32], rgba: [super::f32x8; 4], count: usize) {
+        let dst = &mut dst[..4 * count];
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+        if aligned(dst) {
+            use std::arch::x86_64::*;
+            let [r, g, b, a] = rgba.map(bytemuck::cast::<super::f32x8, __m256>);
+            // SAFETY: AVX is enabled at compile time; every store is to
+            // pixel k < count of `dst`, which is 16-byte aligned.
+            unsafe {
+                // A 4 x 8 transpose: `pixels[k]` holds pixel k in its low half
+                // and pixel k + 4 in its high half.
+                let (rg_lo, rg_hi) = (_mm256_unpacklo_ps(r, g), _mm256_unpackhi_ps(r, g));
+                let (ba_lo, ba_hi) = (_mm256_unpacklo_ps(b, a), _mm256_unpackhi_ps(b, a));
+                let pixels = [
+                    _mm256_shuffle_ps::<0x44>(rg_lo, ba_lo),
+                    _mm256_shuffle_ps::<0xee>(rg_lo, ba_lo),
+                    _mm256_shuffle_ps::<0x44>(rg_hi, ba_hi),
+                    _mm256_shuffle_ps::<0xee>(rg_hi, ba_hi),
+                ];
+                let base = dst.as_mut_ptr();
+                for (k, &p) in pixels.iter().enumerate() {
+                    if k < count {
+                        _mm_stream_ps(base.add(4 * k), _mm256_castps256_ps128(p));
+                    }
+                    if k + 4 < count {
+                        _mm_stream_ps(base.add(4 * (k + 4)), _mm256_extractf128_ps::<1>(p));
+                    }
+                }
+            }
+            return;
+        }
         let [r, g, b, a] = rgba.map(|c| c.to_array());
-        for (i, px) in dst[..4 * count].chunks_exact_mut(4).enumerate() {
+        for (i, px) in dst.chunks_exact_mut(4).enumerate() {
             store(px, [r[i], g[i], b[i], a[i]]);
         }
     }
@@ -428,6 +458,24 @@ mod tests {
                     _ => [0.0; 4],
                 };
                 assert_eq!(px, expected, "pixel {k}, offset {offset}");
+            }
+        }
+    }
+
+    #[test]
+    fn lane_stores_write_each_pixel_in_order() {
+        let channel = |c: usize| f32x8::from(std::array::from_fn::<f32, 8, _>(|i| (10 * i + c) as f32));
+        let rgba = [channel(1), channel(2), channel(3), channel(4)];
+        let mut buffer = vec![0.0f32; 4 * 8 + 1];
+        for offset in [0, 1] {
+            for count in 0..=8 {
+                buffer.fill(-1.0);
+                stream::store_lanes(&mut buffer[offset..], rgba, count);
+                stream::stream_fence();
+                for (k, px) in buffer[offset..offset + 32].chunks_exact(4).enumerate() {
+                    let expected = if k < count { std::array::from_fn(|c| (10 * k + c + 1) as f32) } else { [-1.0; 4] };
+                    assert_eq!(px, expected, "pixel {k} of {count}, offset {offset}");
+                }
             }
         }
     }
