@@ -54,7 +54,8 @@ impl Attenuation {
         if self.linear == 0.0 && self.quadratic == 0.0 {
             return T::splat(1.0 / self.constant);
         }
-        T::splat(1.0) / (T::splat(self.constant) + r * (T::splat(self.linear) + r * T::splat(self.quadratic)))
+        let polynomial = r.mul_add(r.mul_add(T::splat(self.quadratic), T::splat(self.linear)), T::splat(self.constant));
+        T::splat(1.0) / polynomial
     }
 }
 

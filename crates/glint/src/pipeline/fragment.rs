@@ -16,7 +16,7 @@ use super::raster::{SetupList, SetupTriangle, WeightPlanes, NO_TRIANGLE};
 use super::vertex::{with_color, LitSide, VertexOutputs, Viewer, WorldGeometry};
 use crate::scene::{Interpolation, ShadingSettings};
 use crate::shade::{shade_lanes, LightSet, MaterialLanes, Terms, TermsLanes};
-use crate::wide::{f32x8, i32x8, V3};
+use crate::wide::{f32x8, i32x8, Lanes, V3};
 use wide::CmpEq;
 
 /// Everything shading needs for one view, shared read-only by all tiles.
@@ -70,7 +70,8 @@ impl GouraudCorners {
     /// The Gouraud colour at sample `(sx, sy)`.
     #[inline(always)]
     pub fn at(&self, sx: i32, sy: i32) -> Vec3 {
-        blend3(self.color, self.weights.at(sx, sy))
+        let w = self.weights.at(sx, sy);
+        blend(self.color, [w.x, w.y, w.z]).to_vec3()
     }
 }
 
@@ -122,11 +123,11 @@ impl Block {
     }
 }
 
-/// [`blend3`] on eight lanes of weights.
+/// The values at the corners blended by weights `w`, any number of lanes
+/// (fused: `v0 w0 + v1 w1 + v2 w2` rounded twice, not five times).
 #[inline(always)]
-fn blend_lanes(values: [Vec3; 3], [w0, w1, w2]: [f32x8; 3]) -> V3<f32x8> {
-    let channel =
-        |k: usize| f32x8::splat(values[0][k]) * w0 + f32x8::splat(values[1][k]) * w1 + f32x8::splat(values[2][k]) * w2;
+fn blend<T: Lanes>(values: [Vec3; 3], [w0, w1, w2]: [T; 3]) -> V3<T> {
+    let channel = |k: usize| T::splat(values[2][k]).mul_add(w2, T::splat(values[1][k]).mul_add(w1, T::splat(values[0][k]) * w0));
     V3 { x: channel(0), y: channel(1), z: channel(2) }
 }
 
@@ -196,7 +197,7 @@ impl ShadeContext<'_> {
         let mut rgb = V3 { x: zero, y: zero, z: zero };
         block.for_each_triangle(|t, lanes| {
             let c = self.gouraud_corners(triangles.get(t));
-            let here = blend_lanes(c.color, c.weights.at_lanes(block.sx, block.sy));
+            let here = blend(c.color, c.weights.at_lanes(block.sx, block.sy));
             rgb = V3::select(lanes, here, rgb);
         });
         rgb
@@ -218,10 +219,10 @@ impl ShadeContext<'_> {
         block.for_each_triangle(|t, lanes| {
             let c = self.phong_corners(triangles.get(t));
             let w = c.weights.at_lanes(block.sx, block.sy);
-            p = V3::select(lanes, blend_lanes(c.position, w), p);
+            p = V3::select(lanes, blend(c.position, w), p);
             // Unnormalized, as the scalar path has it before lighting; where
             // the vertex normals cancel, the face normal stands in.
-            let mut normal = blend_lanes(c.normal, w);
+            let mut normal = blend(c.normal, w);
             let cancel = normal.dot(normal).cmp_eq(zero) & lanes;
             if cancel.any() {
                 normal = V3::select(cancel, V3::splat(world.face_normal(c.triangle as usize)), normal);
@@ -230,7 +231,7 @@ impl ShadeContext<'_> {
             if !world.colors.is_empty() {
                 for k in 0..4 {
                     let [c0, c1, c2] = c.vertex_color.map(|v| f32x8::splat(v[k]));
-                    vertex_color[k] = lanes.blend(c0 * w[0] + c1 * w[1] + c2 * w[2], vertex_color[k]);
+                    vertex_color[k] = lanes.blend(c2.mul_add(w[2], c1.mul_add(w[1], c0 * w[0])), vertex_color[k]);
                 }
             }
             let bits = lanes.move_mask() as u32;

@@ -363,7 +363,7 @@ impl WeightPlanes {
 
     #[inline(always)]
     fn weights<T: Lanes>(&self, dx: T, dy: T) -> [T; 3] {
-        let q = self.persp.map(|[a, b, c]| T::splat(a) * dx + T::splat(b) * dy + T::splat(c));
+        let q = self.persp.map(|[a, b, c]| T::splat(a).mul_add(dx, T::splat(b).mul_add(dy, T::splat(c))));
         let s = T::splat(1.0) / (q[0] + q[1] + q[2]);
         [q[0] * s, q[1] * s, q[2] * s]
     }

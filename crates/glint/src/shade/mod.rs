@@ -356,7 +356,7 @@ fn add_light<T: Lanes>(
     let zero = T::splat(0.0);
     // Most lights have no ambient part: adding its zero would change nothing.
     if color.ambient != Vec3::ZERO {
-        terms.ambient = terms.ambient + (m.ambient * V3::splat(color.ambient)).scale(factor);
+        terms.ambient = (m.ambient * V3::splat(color.ambient)).mul_add(factor, terms.ambient);
     }
     let n_dot_l = n.dot(l);
     // B_j: no diffuse or specular from a light below the surface. Where no
@@ -366,14 +366,23 @@ fn add_light<T: Lanes>(
         return;
     }
     let diffuse_factor = T::select(lit, factor * n_dot_l, zero);
-    terms.diffuse = terms.diffuse + (m.diffuse * V3::splat(color.diffuse)).scale(diffuse_factor);
-    let cosine = match model {
-        Model::BlinnPhong => n.dot((l + v).normalize_or_zero()),
-        Model::Phong => (n.scale(T::splat(2.0) * n_dot_l) - l).dot(v),
+    terms.diffuse = (m.diffuse * V3::splat(color.diffuse)).mul_add(diffuse_factor, terms.diffuse);
+    let power = match model {
+        Model::BlinnPhong => {
+            // (N.H)^n with H = (L + V) / |L + V|, as (N.(L + V))^2 / |L + V|^2
+            // to the power n / 2: the same value without the square root
+            // and the division that normalizing H costs. Where N.(L + V) <= 0
+            // (H = 0 included) the power sees 0, as `pow` clamps N.H.
+            let h = l + v;
+            let n_dot_h = n.dot(h);
+            let squared = T::select(n_dot_h.gt(zero), n_dot_h * n_dot_h / h.dot(h), zero);
+            wide::pow(squared, m.shininess * T::splat(0.5))
+        }
+        Model::Phong => wide::pow((n.scale(T::splat(2.0) * n_dot_l) - l).dot(v), m.shininess),
         Model::Lambert => return,
     };
-    let highlight = T::select(lit, factor * wide::pow(cosine, m.shininess), zero);
-    terms.specular = terms.specular + (m.specular * V3::splat(color.specular)).scale(highlight);
+    let highlight = T::select(lit, factor * power, zero);
+    terms.specular = (m.specular * V3::splat(color.specular)).mul_add(highlight, terms.specular);
 }
 
 /// Unit vector and distance from `p` to `position`.

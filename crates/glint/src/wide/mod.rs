@@ -3,10 +3,14 @@
 //! Design rule: shading math is written once, generically over [`Lanes`],
 //! and instantiated for `f32` (the scalar path) and [`f32x8`] (eight samples
 //! at a time). Only operations that IEEE 754 rounds identically lane by lane
-//! are used — add, subtract, multiply, divide, square root, compares and
-//! selects, bit casts — and never a fused multiply-add, so the scalar and the
-//! SIMD path give bit-identical results on every machine, whatever
-//! instruction set the `wide` crate picks (SSE2, AVX2, NEON or plain scalar).
+//! are used — add, subtract, multiply, divide, square root, fused
+//! multiply-add, compares and selects, bit casts — so the scalar and the SIMD
+//! path give bit-identical results on every machine, whatever instruction
+//! set the `wide` crate picks (SSE2, AVX2, NEON or plain scalar). A fused
+//! multiply-add is written only as [`Lanes::mul_add`], which is fused on
+//! every path: the FMA instruction where the build has it, else
+//! `f32::mul_add` lane by lane (correctly rounded in software), never a
+//! multiply and an add that would round twice.
 //!
 //! [`pow`] replaces `powf` (a libm call per lane) by `exp2(n log2 x)` with
 //! series whose truncation error is below 1e-8; the result is within 1e-5
@@ -45,6 +49,8 @@ pub trait Lanes:
     fn split_exponent(self) -> (Self, Self);
     /// `2^i` for integral `i` in [-127, 127]; `2^-127` flushes to 0.
     fn exp2_integral(self) -> Self;
+    /// `self * m + a`, rounded once.
+    fn mul_add(self, m: Self, a: Self) -> Self;
 
     /// `self` where `self > o`, else `o`.
     #[inline(always)]
@@ -61,6 +67,10 @@ pub trait Lanes:
 
 impl Lanes for f32 {
     type Mask = bool;
+    #[inline(always)]
+    fn mul_add(self, m: Self, a: Self) -> Self {
+        f32::mul_add(self, m, a)
+    }
     #[inline(always)]
     fn splat(v: f32) -> Self {
         v
@@ -108,6 +118,19 @@ impl Lanes for f32 {
 
 impl Lanes for f32x8 {
     type Mask = f32x8;
+    #[inline(always)]
+    fn mul_add(self, m: Self, a: Self) -> Self {
+        #[cfg(all(target_feature = "avx", target_feature = "fma"))]
+        {
+            f32x8::mul_add(self, m, a)
+        }
+        // `wide` would multiply and add here, rounding twice.
+        #[cfg(not(all(target_feature = "avx", target_feature = "fma")))]
+        {
+            let (x, y, z) = (self.to_array(), m.to_array(), a.to_array());
+            f32x8::from(std::array::from_fn::<f32, 8, _>(|i| x[i].mul_add(y[i], z[i])))
+        }
+    }
     #[inline(always)]
     fn splat(v: f32) -> Self {
         f32x8::splat(v)
@@ -183,10 +206,16 @@ impl<T: Lanes> V3<T> {
     pub fn splat(v: Vec3) -> Self {
         V3 { x: T::splat(v.x), y: T::splat(v.y), z: T::splat(v.z) }
     }
-    /// Lane-wise dot product, summed x, y, z in that order.
+    /// Lane-wise dot product, summed x, y, z in that order (two fused
+    /// multiply-adds).
     #[inline(always)]
     pub fn dot(self, o: Self) -> T {
-        self.x * o.x + self.y * o.y + self.z * o.z
+        self.z.mul_add(o.z, self.y.mul_add(o.y, self.x * o.x))
+    }
+    /// `self * m + a` component by component, each rounded once.
+    #[inline(always)]
+    pub fn mul_add(self, m: T, a: Self) -> Self {
+        V3 { x: self.x.mul_add(m, a.x), y: self.y.mul_add(m, a.y), z: self.z.mul_add(m, a.z) }
     }
     /// Every component times `s`.
     #[inline(always)]
@@ -290,20 +319,19 @@ pub fn pow<T: Lanes>(x: T, n: T) -> T {
     e = T::select(big, e + T::splat(1.0), e);
     let t = (m - T::splat(1.0)) / (m + T::splat(1.0));
     let t2 = t * t;
-    let c = LOG2_SERIES;
-    let series =
-        T::splat(c[0]) + t2 * (T::splat(c[1]) + t2 * (T::splat(c[2]) + t2 * (T::splat(c[3]) + t2 * T::splat(c[4]))));
-    let log2x = e + t * series;
+    let c = LOG2_SERIES.map(T::splat);
+    let series = t2.mul_add(t2.mul_add(t2.mul_add(t2.mul_add(c[4], c[3]), c[2]), c[1]), c[0]);
+    let log2x = t.mul_add(series, e);
     // 2^y = 2^i 2^f with i integral and f in [-0.5, 0.5].
     let y = (n * log2x).max(T::splat(-127.0));
     let i = (y + T::splat(ROUNDER)) - T::splat(ROUNDER);
     let f = y - i;
-    let k = EXP2_SERIES;
-    let p = T::splat(1.0)
-        + f * (T::splat(k[0])
-            + f * (T::splat(k[1])
-                + f * (T::splat(k[2])
-                    + f * (T::splat(k[3]) + f * (T::splat(k[4]) + f * (T::splat(k[5]) + f * T::splat(k[6])))))));
+    let k = EXP2_SERIES.map(T::splat);
+    let mut p = k[6];
+    for &coefficient in k[..6].iter().rev() {
+        p = f.mul_add(p, coefficient);
+    }
+    let p = f.mul_add(p, T::splat(1.0));
     let at_zero = T::select(n.gt(T::splat(0.0)), T::splat(0.0), T::splat(1.0));
     T::select(positive, p * i.exp2_integral(), at_zero)
 }
