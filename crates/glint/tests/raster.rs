@@ -1142,16 +1142,17 @@ fn frames_are_bit_identical_for_any_thread_count() {
 
 /// Every covered sample holds the depth plane's value at its centre, the
 /// offsets from corner 0 taken in f64 and rounded once (as the setup's doc
-/// states), whether the triangle is rasterized by the narrow-box loop or by
-/// eight-sample spans, and wherever a span starts and ends.
+/// states), whichever loop rasterizes the triangle (narrow boxes sample by
+/// sample, boxes up to 32 wide eight samples at a time, wider ones by
+/// spans), and wherever a span starts and ends.
 #[test]
 fn rasterized_depth_is_the_plane_at_every_sample_in_both_loops() {
     let vp = Viewport { width: 61, height: 23 };
     let mut rng = Rng::new(7);
-    let mut spans = 0;
-    for k in 0..200 {
-        // Narrow boxes (under 4 samples) and wide ones, at odd positions.
-        let size = if k % 2 == 0 { 3.5 } else { 60.0 };
+    let mut widths = [0; 3];
+    for k in 0..300 {
+        // Narrow boxes (under 4 samples), middling and wide ones, at odd positions.
+        let size = [3.5, 20.0, 60.0][k % 3];
         let mut p = || DVec2::new(rng.uniform(-2.0, size), rng.uniform(-2.0, 25.0));
         let corners = [p(), p(), p()];
         let z = [rng.uniform(-0.9, 0.9), rng.uniform(-0.9, 0.9), rng.uniform(-0.9, 0.9)];
@@ -1161,7 +1162,8 @@ fn rasterized_depth_is_the_plane_at_every_sample_in_both_loops() {
         let mut vis = VisibilityBuffer::with_capacity(0);
         vis.reset([0, 0, vp.width as i32, vp.height as i32]);
         vis.rasterize(&t, 5);
-        spans += usize::from(t.bounds[2] - t.bounds[0] >= 4);
+        let width = t.bounds[2] - t.bounds[0];
+        widths[usize::from(width >= 4) + usize::from(width >= 32)] += 1;
         let [z0, dzdx, dzdy] = t.depth;
         let offset = |s: i32, corner: i32| (s as f64 + 0.5 - corner as f64 / 256.0) as f32;
         for sy in 0..vp.height as i32 {
@@ -1177,5 +1179,5 @@ fn rasterized_depth_is_the_plane_at_every_sample_in_both_loops() {
             }
         }
     }
-    assert!(spans > 50, "too few wide triangles: {spans}");
+    assert!(widths.iter().all(|&n| n > 30), "too few boxes of some width class: {widths:?}");
 }

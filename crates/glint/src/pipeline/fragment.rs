@@ -127,7 +127,8 @@ impl Block {
 /// (fused: `v0 w0 + v1 w1 + v2 w2` rounded twice, not five times).
 #[inline(always)]
 fn blend<T: Lanes>(values: [Vec3; 3], [w0, w1, w2]: [T; 3]) -> V3<T> {
-    let channel = |k: usize| T::splat(values[2][k]).mul_add(w2, T::splat(values[1][k]).mul_add(w1, T::splat(values[0][k]) * w0));
+    let channel =
+        |k: usize| T::splat(values[2][k]).mul_add(w2, T::splat(values[1][k]).mul_add(w1, T::splat(values[0][k]) * w0));
     V3 { x: channel(0), y: channel(1), z: channel(2) }
 }
 

@@ -32,8 +32,13 @@ const HALF: i64 = ONE / 2;
 pub const TILE_PIXELS: u32 = 64;
 
 /// Bounding boxes (clamped to the tile) narrower than this many samples are
-/// rasterized by testing every sample rather than by solving for spans.
-const SMALL_WIDTH: i32 = 4;
+/// rasterized by testing eight samples of a row at a time against the
+/// edges, in i32 lanes, rather than by solving each row for its span (three
+/// 64-bit divisions a row, worth it for long spans only).
+const BOX_WIDTH: i32 = 32;
+
+/// Boxes narrower than this test their samples one by one.
+const NARROW_WIDTH: i32 = 4;
 
 /// Marks an empty sample in the visibility buffer.
 pub const NO_TRIANGLE: u32 = u32::MAX;
@@ -583,6 +588,20 @@ impl VisibilityBuffer {
         }
     }
 
+    /// [`VisibilityBuffer::keep_nearer`] on the eight samples from `slot`: those of
+    /// `lanes` where `z` is nearer than what they hold take it and triangle
+    /// `index` (splatted); the others keep their values.
+    #[inline(always)]
+    fn keep_nearer_lanes(&mut self, slot: usize, z: f32x8, lanes: f32x8, index: i32x8) {
+        let depth: &mut [f32; 8] = (&mut self.depth[slot..slot + 8]).try_into().expect("eight samples of slack");
+        let old = f32x8::from(*depth);
+        let nearer = z.cmp_lt(old) & lanes;
+        *depth = nearer.blend(z, old).to_array();
+        let ids: &mut [u32; 8] = (&mut self.triangle[slot..slot + 8]).try_into().expect("eight samples of slack");
+        let old_ids: i32x8 = bytemuck::cast(*ids);
+        *ids = bytemuck::cast(bytemuck::cast::<f32x8, i32x8>(nearer).blend(index, old_ids));
+    }
+
     /// Rasterize triangle `index` (`t`) into the tile: keep each covered
     /// sample where it is nearer than what is there.
     pub fn rasterize(&mut self, t: &SetupTriangle, index: u32) {
@@ -601,11 +620,11 @@ impl VisibilityBuffer {
         let [z0, dzdx, dzdy] = t.depth;
         let mut row = t.edges_at(x0, y0);
         row = [row[0] - bias[0], row[1] - bias[1], row[2] - bias[2]];
+        let (dzdx_lanes, index_lanes) = (f32x8::splat(dzdx), i32x8::splat(index as i32));
         // Inside where all three biased edge values are >= 0.
-        if x1 - x0 < SMALL_WIDTH {
-            // A narrow box (most triangles of a dense mesh cover a sample or
-            // two): test each sample directly, which finds the same samples
-            // as the span solve below without its divisions.
+        if x1 - x0 < NARROW_WIDTH {
+            // A box of a few columns (most triangles of a dense mesh): each
+            // sample tested directly, cheaper than a vector per row.
             for sy in y0..=y1 {
                 let row_base = ((sy - ry) * stride - rx) as isize;
                 let z_row = z0 + dzdy * offset(sy, t.y[0]);
@@ -621,7 +640,31 @@ impl VisibilityBuffer {
             }
             return;
         }
-        let (dzdx_lanes, index_lanes) = (f32x8::splat(dzdx), i32x8::splat(index as i32));
+        // The box test computes the edge values in i32 lanes: exact while
+        // every value it forms (up to eight steps past the box's right edge)
+        // stays below 2^31.
+        let (w, h) = ((x1 - x0) as i64 + LANES as i64, (y1 - y0) as i64);
+        let fits = (0..3).all(|k| row[k].abs() + step_x[k].abs() * w + step_y[k].abs() * h < 1 << 31);
+        if x1 - x0 < BOX_WIDTH && fits {
+            let lane_steps: [i32x8; 3] = std::array::from_fn(|k| lane_index() * i32x8::splat(step_x[k] as i32));
+            for sy in y0..=y1 {
+                let row_base = ((sy - ry) * stride - rx) as isize;
+                let z_row = f32x8::splat(z0 + dzdy * offset(sy, t.y[0]));
+                for sx in (x0..=x1).step_by(LANES as usize) {
+                    let ahead = (sx - x0) as i64;
+                    let e: [i32x8; 3] =
+                        std::array::from_fn(|k| i32x8::splat((row[k] + step_x[k] * ahead) as i32) + lane_steps[k]);
+                    let in_box = i32x8::splat(x1 - sx).cmp_gt(lane_index() - i32x8::splat(1));
+                    let inside: f32x8 = bytemuck::cast((e[0] | e[1] | e[2]).cmp_gt(i32x8::splat(-1)) & in_box);
+                    if inside.any() {
+                        let z = z_row + dzdx_lanes * offset_lanes(sx, t.x[0]);
+                        self.keep_nearer_lanes((row_base + sx as isize) as usize, z, inside, index_lanes);
+                    }
+                }
+                row = [row[0] + step_y[0], row[1] + step_y[1], row[2] + step_y[2]];
+            }
+            return;
+        }
         for sy in y0..=y1 {
             // The samples of this row inside all three edges form one span:
             // solve each edge's inequality for x instead of testing every
@@ -649,15 +692,7 @@ impl VisibilityBuffer {
                 let slot = (row_base + sx as isize) as usize;
                 let z = z_row + dzdx_lanes * offset_lanes(sx, t.x[0]);
                 let in_span: f32x8 = bytemuck::cast(i32x8::splat(last - sx).cmp_gt(lane_index() - i32x8::splat(1)));
-                let depth: &mut [f32; 8] =
-                    (&mut self.depth[slot..slot + 8]).try_into().expect("eight samples of slack");
-                let old = f32x8::from(*depth);
-                let nearer = z.cmp_lt(old) & in_span;
-                *depth = nearer.blend(z, old).to_array();
-                let ids: &mut [u32; 8] =
-                    (&mut self.triangle[slot..slot + 8]).try_into().expect("eight samples of slack");
-                let old_ids: i32x8 = bytemuck::cast(*ids);
-                *ids = bytemuck::cast(bytemuck::cast::<f32x8, i32x8>(nearer).blend(index_lanes, old_ids));
+                self.keep_nearer_lanes(slot, z, in_span, index_lanes);
             }
             row[0] += step_y[0];
             row[1] += step_y[1];
