@@ -494,7 +494,7 @@ mod tests {
     fn lane_stores_write_each_pixel_in_order() {
         let channel = |c: usize| f32x8::from(std::array::from_fn::<f32, 8, _>(|i| (10 * i + c) as f32));
         let rgba = [channel(1), channel(2), channel(3), channel(4)];
-        let mut buffer = vec![0.0f32; 4 * 8 + 1];
+        let mut buffer = [0.0f32; 4 * 8 + 1];
         for offset in [0, 1] {
             for count in 0..=8 {
                 buffer.fill(-1.0);
