@@ -1181,3 +1181,40 @@ fn rasterized_depth_is_the_plane_at_every_sample_in_both_loops() {
     }
     assert!(widths.iter().all(|&n| n > 30), "too few boxes of some width class: {widths:?}");
 }
+
+/// Eight points projected at once give what one at a time gives: every
+/// field for points inside the clipping planes, and the outcode, validity,
+/// depth and 1/w for the rest (their snapped x and y are never read).
+#[test]
+fn projecting_eight_points_at_once_matches_one_at_a_time() {
+    let vp = Viewport { width: 1920, height: 1080 };
+    let mut rng = Rng::new(11);
+    let special = [f32::NAN, f32::INFINITY, -f32::INFINITY, 0.0, -0.0, 1e-30, -1.0, 40.0];
+    let mut inside = 0;
+    for k in 0..400 {
+        let points: [Vec4; 8] = std::array::from_fn(|i| {
+            let mut c = Vec4::new(
+                rng.uniform(-6.0, 6.0) as f32,
+                rng.uniform(-6.0, 6.0) as f32,
+                rng.uniform(-2.0, 2.0) as f32,
+                rng.uniform(-0.5, 2.0) as f32,
+            );
+            if (k + i) % 7 == 0 {
+                c[(k + i) % 4] = special[(k / 7 + i) % special.len()];
+            }
+            c
+        });
+        let eight = vp.project_eight(&points);
+        for (i, &p) in points.iter().enumerate() {
+            let one = vp.project(p);
+            let got = eight[i];
+            assert_eq!((got.outcode, got.valid), (one.outcode, one.valid), "point {p:?}");
+            assert_eq!((got.z.to_bits(), got.inv_w.to_bits()), (one.z.to_bits(), one.inv_w.to_bits()), "point {p:?}");
+            if one.outcode == 0 {
+                inside += 1;
+                assert_eq!((got.x, got.y), (one.x, one.y), "point {p:?}");
+            }
+        }
+    }
+    assert!(inside > 300, "too few points inside the clipping planes: {inside}");
+}

@@ -36,6 +36,9 @@ use raster::{Rejected, ScreenVertex, SetupList, SetupTriangle, TileBins, TileRec
 use resolve::{render_band, Band};
 use vertex::{VertexOutputs, Viewer, WorldGeometry};
 
+/// Vertices projected per parallel task.
+const PROJECT_CHUNK: usize = 4096;
+
 /// The largest image edge, in pixels.
 pub const MAX_IMAGE_SIZE: u32 = 16384;
 
@@ -262,8 +265,17 @@ impl PreparedScene {
         const _: () = assert!(7 * CHUNK < 1 << RUN_BITS);
         // Project every vertex once; triangles that need no clipping use these.
         let screen = &mut buffers.screen;
-        screen.clear();
-        screen.par_extend(vertex.clip.par_iter().map(|&c| viewport.project(c)));
+        screen.resize(vertex.clip.len(), ScreenVertex::default());
+        screen.par_chunks_mut(PROJECT_CHUNK).zip(vertex.clip.par_chunks(PROJECT_CHUNK)).for_each(|(out, clip)| {
+            let (eights, rest) = clip.as_chunks::<8>();
+            let (out_eights, out_rest) = out.split_at_mut(8 * eights.len());
+            for (o, c) in out_eights.chunks_exact_mut(8).zip(eights) {
+                o.copy_from_slice(&viewport.project_eight(c));
+            }
+            for (o, &c) in out_rest.iter_mut().zip(rest) {
+                *o = viewport.project(c);
+            }
+        });
         const CHUNK: usize = 4096;
         let n = world.triangles.len();
         let tile_samples = TILE_PIXELS * image.samples;

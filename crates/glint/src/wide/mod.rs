@@ -22,7 +22,7 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 
 use glam::Vec3;
 pub use wide::f32x8;
-pub use wide::i32x8;
+pub use wide::{f64x4, i32x8};
 use wide::{CmpEq, CmpGe, CmpGt};
 
 /// A number of `f32` lanes processed together.
