@@ -267,10 +267,11 @@ impl PreparedScene {
         let screen = &mut buffers.screen;
         screen.resize(vertex.clip.len(), ScreenVertex::default());
         screen.par_chunks_mut(PROJECT_CHUNK).zip(vertex.clip.par_chunks(PROJECT_CHUNK)).for_each(|(out, clip)| {
-            let (eights, rest) = clip.as_chunks::<8>();
-            let (out_eights, out_rest) = out.split_at_mut(8 * eights.len());
+            let eights = clip.chunks_exact(8);
+            let rest = eights.remainder();
+            let (out_eights, out_rest) = out.split_at_mut(clip.len() - rest.len());
             for (o, c) in out_eights.chunks_exact_mut(8).zip(eights) {
-                o.copy_from_slice(&viewport.project_eight(c));
+                o.copy_from_slice(&viewport.project_eight(c.try_into().expect("eight points")));
             }
             for (o, &c) in out_rest.iter_mut().zip(rest) {
                 *o = viewport.project(c);
