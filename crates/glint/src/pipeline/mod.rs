@@ -27,14 +27,14 @@ use rayon::prelude::*;
 use crate::camera::CameraMatrices;
 use crate::error::{Error, Result};
 use crate::frame::{Aov, AovBuffer, AovSet, Frame, RenderStats, StageTimes};
-use crate::scene::{Cull, ImageSettings, Scene, ShadingSettings};
+use crate::scene::{Cull, ImageSettings, Interpolation, Scene, ShadingSettings};
 use crate::shade::LightSet;
 
 use clip::{clip_triangle, ClipResult};
 use fragment::ShadeContext;
 use raster::{Rejected, ScreenVertex, SetupList, SetupTriangle, TileBins, TileRect, Viewport, RUN_BITS, TILE_PIXELS};
 use resolve::{render_band, Band};
-use vertex::{VertexOutputs, Viewer, WorldGeometry};
+use vertex::{NeededVertices, VertexOutputs, Viewer, WorldGeometry};
 
 /// Vertices projected per parallel task.
 const PROJECT_CHUNK: usize = 4096;
@@ -87,6 +87,7 @@ impl Scratch {
 #[derive(Debug, Default)]
 struct Buffers {
     vertex: VertexOutputs,
+    needed: NeededVertices,
     screen: Vec<ScreenVertex>,
     triangles: Vec<Vec<SetupTriangle>>,
     rects: Vec<Vec<TileRect>>,
@@ -134,6 +135,7 @@ fn setup_chunk(
     viewport: Viewport,
     cull: Cull,
     tile_samples: u32,
+    needed: Option<(&NeededVertices, bool)>,
 ) -> RenderStats {
     let keep_front = cull != Cull::Front;
     let keep_back = cull != Cull::Back;
@@ -146,6 +148,9 @@ fn setup_chunk(
         let mut reason = Rejected::Offscreen;
         let mut push = |r: Result<SetupTriangle, Rejected>| match r {
             Ok(s) => {
+                if let Some((needed, two_sided)) = needed {
+                    needed.mark(corners, two_sided && !s.front);
+                }
                 rects.push(TileBins::tile_rect(s.bounds, tile_samples));
                 out.push(s);
             }
@@ -247,16 +252,7 @@ impl PreparedScene {
         // Transform (and light vertices or faces).
         let mut buffers = self.scratch.take();
         let mut vertex = std::mem::take(&mut buffers.vertex);
-        vertex.compute(
-            world,
-            view.clip_from_world(),
-            &self.lights,
-            shading.interpolation,
-            shading.model,
-            viewer,
-            shading.two_sided,
-            keep_terms,
-        );
+        vertex.transform(world, view.clip_from_world());
         times.vertex = lap();
 
         // Clip, set up and cull, in parallel chunks kept in order.
@@ -283,6 +279,12 @@ impl PreparedScene {
         let (mut runs, rects) = (std::mem::take(&mut buffers.triangles), &mut buffers.rects);
         runs.resize_with(n.div_ceil(CHUNK), Vec::new);
         rects.resize_with(n.div_ceil(CHUNK), Vec::new);
+        // Gouraud lights only the vertices that set-up triangles use (half
+        // of a closed mesh's, with back faces culled): setup marks them.
+        let gouraud = shading.interpolation == Interpolation::Gouraud;
+        let needed = &mut buffers.needed;
+        needed.reset(if gouraud { world.positions.len() } else { 0 }, shading.two_sided);
+        let needed = gouraud.then_some((&*needed, shading.two_sided));
         let chunks: Vec<RenderStats> = runs
             .par_iter_mut()
             .zip(rects.par_iter_mut())
@@ -290,7 +292,19 @@ impl PreparedScene {
             .map(|(c, (out, rects))| {
                 let first = c * CHUNK;
                 let count = CHUNK.min(n - first);
-                setup_chunk(out, rects, world, &vertex.clip, screen, first, count, viewport, shading.cull, tile_samples)
+                setup_chunk(
+                    out,
+                    rects,
+                    world,
+                    &vertex.clip,
+                    screen,
+                    first,
+                    count,
+                    viewport,
+                    shading.cull,
+                    tile_samples,
+                    needed,
+                )
             })
             .collect();
         let mut stats = RenderStats::default();
@@ -303,6 +317,19 @@ impl PreparedScene {
         }
         let triangles = SetupList::new(runs);
         times.setup = lap();
+
+        // Light the vertices (Gouraud) or faces (flat).
+        vertex.light(
+            world,
+            &self.lights,
+            shading.interpolation,
+            shading.model,
+            viewer,
+            shading.two_sided,
+            keep_terms,
+            needed.map(|(n, _)| n),
+        );
+        times.vertex += lap();
 
         // Bin, then rasterize, shade and resolve bands of tiles in parallel.
         let mut bins = std::mem::take(&mut buffers.bins);

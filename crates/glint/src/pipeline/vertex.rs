@@ -10,6 +10,7 @@ use std::collections::HashMap;
 
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::error::{Error, Result};
 use crate::material::Material;
@@ -240,9 +241,53 @@ const LIGHT_CHUNK: usize = 1024;
 /// the material's (see [`with_color`]) if any, position and unit normal.
 type Item = (u32, Option<Vec4>, Vec3, Vec3);
 
+/// Which vertices' lit colours the set-up triangles read, per side: a flag
+/// per run of eight vertices (the lanes lit together), set by the setup of
+/// every triangle that uses a vertex of the run.
+///
+/// Flags are only ever set to `true` during a view, by any number of
+/// threads at once, so relaxed stores suffice and the result does not
+/// depend on their order.
+#[derive(Debug, Default)]
+pub struct NeededVertices {
+    /// Front colours needed, per run of eight vertices.
+    pub front: Vec<AtomicBool>,
+    /// Back colours needed (two-sided lighting only), per run of eight.
+    pub back: Vec<AtomicBool>,
+}
+
+impl NeededVertices {
+    /// Clear for `count` vertices, back flags only when `two_sided`.
+    pub fn reset(&mut self, count: usize, two_sided: bool) {
+        let clear = |flags: &mut Vec<AtomicBool>, n: usize| {
+            flags.truncate(n);
+            flags.iter().for_each(|f| f.store(false, Ordering::Relaxed));
+            flags.resize_with(n, || AtomicBool::new(false));
+        };
+        clear(&mut self.front, count.div_ceil(8));
+        clear(&mut self.back, if two_sided { count.div_ceil(8) } else { 0 });
+    }
+
+    /// Mark the corners `corners` of a triangle shown with its back side
+    /// lit (`back`) or its front.
+    #[inline(always)]
+    pub fn mark(&self, corners: [u32; 3], back: bool) {
+        let flags = if back { &self.back } else { &self.front };
+        for i in corners {
+            let flag = &flags[i as usize / 8];
+            // Read first: a flag is written once, not once per triangle, so
+            // threads marking neighbouring runs do not fight over its line.
+            if !flag.load(Ordering::Relaxed) {
+                flag.store(true, Ordering::Relaxed);
+            }
+        }
+    }
+}
+
 /// Shade `count` items, each given by `item(i)`, eight at a time, writing
 /// the clamped colours (and the terms only when `keep_terms`) straight into
-/// `out`, whose buffers are reused.
+/// `out`, whose buffers are reused. With `needed`, runs of eight items none
+/// of which is needed are skipped.
 #[allow(clippy::too_many_arguments)]
 fn light_items<F>(
     out: &mut LitSide,
@@ -253,6 +298,7 @@ fn light_items<F>(
     lights: &LightSet,
     model: Model,
     viewer: Viewer,
+    needed: Option<&[AtomicBool]>,
 ) where
     F: Fn(usize) -> Item + Sync,
 {
@@ -262,6 +308,10 @@ fn light_items<F>(
         for (g, out) in color.chunks_mut(8).enumerate() {
             let start = first + 8 * g;
             let last = start + out.len() - 1;
+            // `start` is a multiple of eight: one flag covers the lanes.
+            if needed.is_some_and(|flags| !flags[start / 8].load(Ordering::Relaxed)) {
+                continue;
+            }
             // Lanes past the end repeat the last item; their results are dropped.
             let lanes: [Item; 8] = std::array::from_fn(|i| item((start + i).min(last)));
             let p = V3 {
@@ -284,12 +334,17 @@ fn light_items<F>(
                     c.map_or(m, |c| with_color(m, c))
                 }))
             };
-            let shaded = shade_lanes(&material, lights, model, p, n, viewer.at(p)).unpack();
-            for (o, t) in out.iter_mut().zip(&shaded) {
-                *o = t.total().clamp(Vec3::ZERO, Vec3::ONE);
+            let shaded = shade_lanes(&material, lights, model, p, n, viewer.at(p));
+            // `Terms::total` clamped, lane by lane: the same additions in the
+            // same order, and the same clamp.
+            let total = shaded.emission + shaded.ambient + shaded.diffuse + shaded.specular;
+            let (zero, one) = (f32x8::splat(0.0), f32x8::splat(1.0));
+            let [r, g_, b] = [total.x, total.y, total.z].map(|c| c.max(zero).min(one).to_array());
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = Vec3::new(r[i], g_[i], b[i]);
             }
             if !terms.is_empty() {
-                terms[8 * g..8 * g + out.len()].copy_from_slice(&shaded[..out.len()]);
+                terms[8 * g..8 * g + out.len()].copy_from_slice(&shaded.unpack()[..out.len()]);
             }
         }
     };
@@ -358,9 +413,38 @@ impl VertexOutputs {
         two_sided: bool,
         keep_terms: bool,
     ) {
-        use crate::scene::Interpolation;
+        self.transform(world, clip_from_world);
+        self.light(world, lights, interpolation, model, viewer, two_sided, keep_terms, None);
+    }
+
+    /// Transform every vertex to clip space (the first half of
+    /// [`VertexOutputs::compute`]).
+    pub fn transform(&mut self, world: &WorldGeometry, clip_from_world: Mat4) {
         self.clip.clear();
         self.clip.par_extend(world.positions.par_iter().map(|p| clip_from_world * p.extend(1.0)));
+    }
+
+    /// For Gouraud and flat interpolation, evaluate the equation at the
+    /// vertices or faces (the second half of [`VertexOutputs::compute`]).
+    ///
+    /// With `needed`, Gouraud lights only the runs of eight vertices it
+    /// marks, front colours by `needed.front` and back colours by
+    /// `needed.back`; the colours of the others are left as they were
+    /// (set-up triangles mark every corner they read, so no picture sees
+    /// them).
+    #[allow(clippy::too_many_arguments)]
+    pub fn light(
+        &mut self,
+        world: &WorldGeometry,
+        lights: &LightSet,
+        interpolation: crate::scene::Interpolation,
+        model: Model,
+        viewer: Viewer,
+        two_sided: bool,
+        keep_terms: bool,
+        needed: Option<&NeededVertices>,
+    ) {
+        use crate::scene::Interpolation;
         let VertexOutputs { front, back, .. } = self;
         let clear = |side: &mut LitSide| {
             side.color.clear();
@@ -384,9 +468,11 @@ impl VertexOutputs {
                 };
                 let n = world.positions.len();
                 let m = &world.materials;
-                light_items(front, n, keep_terms, m, vertex(1.0), lights, model, viewer);
+                let front_needed = needed.map(|v| &v.front[..]);
+                light_items(front, n, keep_terms, m, vertex(1.0), lights, model, viewer, front_needed);
                 if two_sided {
-                    light_items(back, n, keep_terms, m, vertex(-1.0), lights, model, viewer);
+                    let back_needed = needed.map(|v| &v.back[..]);
+                    light_items(back, n, keep_terms, m, vertex(-1.0), lights, model, viewer, back_needed);
                 } else {
                     clear(back);
                 }
@@ -405,9 +491,9 @@ impl VertexOutputs {
                 };
                 let n = world.triangles.len();
                 let m = &world.materials;
-                light_items(front, n, keep_terms, m, face(1.0), lights, model, viewer);
+                light_items(front, n, keep_terms, m, face(1.0), lights, model, viewer, None);
                 if two_sided {
-                    light_items(back, n, keep_terms, m, face(-1.0), lights, model, viewer);
+                    light_items(back, n, keep_terms, m, face(-1.0), lights, model, viewer, None);
                 } else {
                     clear(back);
                 }
