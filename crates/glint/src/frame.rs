@@ -118,7 +118,8 @@ pub struct RenderStats {
     /// Degenerate (zero-area or non-finite) triangles skipped.
     pub degenerate: usize,
     /// Triangles sent to the rasterizer after clipping (a clipped triangle may
-    /// become several).
+    /// become several), counting the small ones that setup finds cover no
+    /// sample centre (they would draw nothing).
     pub rasterized: usize,
     /// Pixels with at least one covered sample.
     pub covered_pixels: usize,

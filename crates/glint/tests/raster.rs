@@ -1218,3 +1218,67 @@ fn projecting_eight_points_at_once_matches_one_at_a_time() {
     }
     assert!(inside > 300, "too few points inside the clipping planes: {inside}");
 }
+
+/// Triangles within a 2 x 2 box of samples are tested at setup: one that
+/// covers no sample centre is rejected as `Uncovered` (and the frame counts
+/// it as rasterized), one that covers some is set up and draws exactly the
+/// centres inside it, by an f64 point-in-triangle test on its corners.
+#[test]
+fn tiny_triangles_are_kept_exactly_when_they_cover_a_sample_centre() {
+    let vp = Viewport { width: 8, height: 8 };
+    let mut rng = Rng::new(3);
+    let (mut kept, mut dropped) = (0, 0);
+    let inside = |tri: &[DVec2; 3], p: DVec2| {
+        let side = |a: DVec2, b: DVec2| (b - a).perp_dot(p - a);
+        let s = [side(tri[0], tri[1]), side(tri[1], tri[2]), side(tri[2], tri[0])];
+        s.iter().all(|&v| v > 0.0) || s.iter().all(|&v| v < 0.0)
+    };
+    for _ in 0..20000 {
+        let origin = DVec2::new(rng.uniform(1.0, 6.0), rng.uniform(1.0, 6.0));
+        let mut corner = || origin + DVec2::new(rng.uniform(0.0, 1.4), rng.uniform(0.0, 1.4));
+        let tri = [corner(), corner(), corner()];
+        let v = tri.map(|p| ClipVertex { clip: clip_at(p, 0.0, 1.0, vp), bary: Vec3::X });
+        let setup = vp.setup([&v[0], &v[1], &v[2]], 0, true, true);
+        // The expected coverage, where no centre lies within 0.02 sample of
+        // an edge's line (the 1/256-sample snap may decide those either way).
+        let near_an_edge = |p: DVec2| {
+            (0..3).any(|k| {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                ((b - a).perp_dot(p - a) / (b - a).length()).abs() < 0.02
+            })
+        };
+        let mut expected = Vec::new();
+        let mut robust = true;
+        for j in 0..vp.height {
+            for i in 0..vp.width {
+                let c = sample_centre(i, j);
+                robust &= !near_an_edge(c);
+                if inside(&tri, c) {
+                    expected.push((i as i32, j as i32));
+                }
+            }
+        }
+        if !robust {
+            continue;
+        }
+        match setup {
+            Ok(t) => {
+                let mut vis = VisibilityBuffer::with_capacity(0);
+                vis.reset([0, 0, vp.width as i32, vp.height as i32]);
+                vis.rasterize(&t, 0);
+                let drawn: Vec<(i32, i32)> = (0..vp.height as i32)
+                    .flat_map(|y| (0..vp.width as i32).map(move |x| (x, y)))
+                    .filter(|&(x, y)| vis.triangle[vis.slot(x, y)] != NO_TRIANGLE)
+                    .collect();
+                assert_eq!(drawn, expected, "triangle {tri:?}");
+                kept += usize::from(!drawn.is_empty());
+            }
+            Err(Rejected::Uncovered) => {
+                assert!(expected.is_empty(), "triangle {tri:?} covers {expected:?} but was dropped");
+                dropped += 1;
+            }
+            Err(e) => assert!(expected.is_empty() && e != Rejected::Culled, "triangle {tri:?}: {e:?}"),
+        }
+    }
+    assert!(kept > 500 && dropped > 500, "kept {kept}, dropped {dropped}");
+}

@@ -146,6 +146,7 @@ fn setup_chunk(
         let corners = world.triangles[t];
         let before = out.len();
         let mut reason = Rejected::Offscreen;
+        let mut uncovered = 0;
         let mut push = |r: Result<SetupTriangle, Rejected>| match r {
             Ok(s) => {
                 if let Some((needed, two_sided)) = needed {
@@ -154,6 +155,9 @@ fn setup_chunk(
                 rects.push(TileBins::tile_rect(s.bounds, tile_samples));
                 out.push(s);
             }
+            // A piece too small to cover a sample went through setup: it
+            // counts as rasterized (drawing nothing).
+            Err(Rejected::Uncovered) => uncovered += 1,
             // Remember the most telling reason: culled over degenerate over off screen.
             Err(e) => {
                 if e == Rejected::Culled || (e == Rejected::Degenerate && reason == Rejected::Offscreen) {
@@ -178,14 +182,14 @@ fn setup_chunk(
                 }
             }
         }
-        let pieces = out.len() - before;
+        let pieces = out.len() - before + uncovered;
         if pieces > 0 {
             stats.rasterized += pieces;
         } else {
             match reason {
                 Rejected::Culled => stats.culled += 1,
                 Rejected::Degenerate => stats.degenerate += 1,
-                Rejected::Offscreen => stats.outside += 1,
+                Rejected::Offscreen | Rejected::Uncovered => stats.outside += 1,
             }
         }
     }

@@ -83,8 +83,11 @@ pub enum Rejected {
     Degenerate,
     /// Removed by face culling.
     Culled,
-    /// Covers no sample centre of the image.
+    /// Its bounds hold no sample centre of the image.
     Offscreen,
+    /// A small triangle on screen that covers none of the sample centres of
+    /// its bounds (it would rasterize to nothing); counted as rasterized.
+    Uncovered,
 }
 
 /// Converts clip space to the snapped sample grid for one image.
@@ -259,6 +262,23 @@ impl Viewport {
         // Weight k is edge k / area: linear over the grid, one sample step
         // changes edge a->b by -(b.y - a.y) ONE in x and (b.x - a.x) ONE in y.
         let e = t.edges_at(t.bounds[0], t.bounds[1]);
+        // A box of at most 2 x 2 samples (most triangles of a dense mesh):
+        // test its sample centres now, as the rasterizer would, and drop a
+        // triangle that covers none before computing its planes, storing,
+        // binning and rasterizing it.
+        if x1 - x0 <= 1 && y1 - y0 <= 1 {
+            let [step_x, step_y] = t.steps();
+            let biased: [i64; 3] = std::array::from_fn(|k| e[k] - i64::from((bias >> k) & 1));
+            let covers = |dx: i64, dy: i64| {
+                let v: [i64; 3] = std::array::from_fn(|k| biased[k] + step_x[k] * dx + step_y[k] * dy);
+                (v[0] | v[1] | v[2]) >= 0
+            };
+            let (w, h) = (x1 - x0, y1 - y0);
+            if !(covers(0, 0) || (w > 0 && covers(1, 0)) || (h > 0 && covers(0, 1)) || (w > 0 && h > 0 && covers(1, 1)))
+            {
+                return Err(Rejected::Uncovered);
+            }
+        }
         let inv_area = 1.0 / t.area2() as f64;
         let [x0f, x1f, x2f] = t.x.map(|v| v as f64);
         let [y0f, y1f, y2f] = t.y.map(|v| v as f64);
