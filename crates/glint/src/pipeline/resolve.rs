@@ -112,10 +112,10 @@ pub fn render_band(
         for &i in bin {
             scratch.vis.rasterize(triangles.get(i), i);
         }
-        shade_tile(ctx, triangles, &mut scratch);
         covered_pixels += if s == 1 && band.aovs.is_empty() && !image.transparent {
-            resolve_tile_plain(image, band, &scratch, cover)
+            shade_and_resolve_plain(ctx, triangles, image, band, &scratch.vis, cover)
         } else {
+            shade_tile(ctx, triangles, &mut scratch);
             resolve_tile(ctx, triangles, image, band, &scratch, cover)
         };
         // The four strips of the tile around the covered rectangle.
@@ -249,36 +249,68 @@ fn for_each_sample(
     }
 }
 
-/// The common case of [`resolve_tile`]: one sample per pixel, an opaque
-/// image and no AOVs; each pixel is its sample's colour or the background,
-/// eight at a time.
-fn resolve_tile_plain(
+/// The common case, one sample per pixel, an opaque image and no AOVs,
+/// shaded and resolved in one pass: each block of eight pixels is shaded
+/// (as [`shade_tile`] would), encoded, and written with the background in
+/// its empty lanes, straight into the frame.
+fn shade_and_resolve_plain(
+    ctx: &ShadeContext<'_>,
+    triangles: &SetupList,
     image: &ImageSettings,
     band: &mut Band<'_>,
-    scratch: &TileScratch,
+    vis: &VisibilityBuffer,
     [px0, py0, px1, py1]: [i32; 4],
 ) -> usize {
     let band_y0 = band.row as i32 * TILE_PIXELS as i32;
-    let vis = &scratch.vis;
     let width_px = image.width as i32;
     let background = encode(image.background, image.output).to_array().map(f32x8::splat);
-    let one = f32x8::splat(1.0);
+    let (zero, one) = (f32x8::splat(0.0), f32x8::splat(1.0));
     let mut covered_pixels = 0;
     for py in py0..py1 {
         let out_row = ((py - band_y0) * width_px) as usize;
         for px in (px0..px1).step_by(LANES as usize) {
             let slot = vis.slot(px, py);
-            let ids: i32x8 =
-                bytemuck::cast::<[u32; 8], i32x8>(vis.triangle[slot..slot + 8].try_into().unwrap_or([NO_TRIANGLE; 8]));
-            let empty: f32x8 = bytemuck::cast(ids.cmp_eq(i32x8::splat(NO_TRIANGLE as i32)));
+            let ids: [u32; 8] = vis.triangle[slot..slot + 8].try_into().unwrap_or([NO_TRIANGLE; 8]);
             let count = (px1 - px).min(LANES) as usize;
-            covered_pixels += (!(empty.move_mask() as u32) & ((1 << count) - 1)).count_ones() as usize;
-            let rgb: [f32x8; 3] = std::array::from_fn(|k| {
-                let c = f32x8::from(<[f32; 8]>::try_from(&scratch.color[k][slot..slot + 8]).unwrap_or([0.0; 8]));
-                empty.blend(background[k], encode_channel(c, image.output))
-            });
             let pixel = out_row + px as usize;
-            stream::store_lanes(&mut band.color[4 * pixel..], [rgb[0], rgb[1], rgb[2], one], count);
+            let block = Block { sx: px, sy: py, ids };
+            let rgb = match ctx.shading.interpolation {
+                _ if ids == [NO_TRIANGLE; 8] => {
+                    stream::store_lanes(
+                        &mut band.color[4 * pixel..],
+                        [background[0], background[1], background[2], one],
+                        count,
+                    );
+                    continue;
+                }
+                Interpolation::Phong => {
+                    // Clamped as `shade_tile` clamps (encoding clamps again,
+                    // which changes nothing).
+                    let t = ctx.phong_block(triangles, &block);
+                    let total = t.emission + t.ambient + t.diffuse + t.specular;
+                    [total.x, total.y, total.z].map(|c| c.max(zero).min(one))
+                }
+                Interpolation::Gouraud => {
+                    let c = ctx.gouraud_block(triangles, &block);
+                    [c.x, c.y, c.z]
+                }
+                Interpolation::Flat => {
+                    let mut rgb = [[0.0f32; 8]; 3];
+                    for (i, &t) in ids.iter().enumerate() {
+                        if t != NO_TRIANGLE {
+                            let c = ctx.interpolated_color(triangles.get(t), px + i as i32, py).0;
+                            [rgb[0][i], rgb[1][i], rgb[2][i]] = c.to_array();
+                        }
+                    }
+                    rgb.map(f32x8::from)
+                }
+            };
+            let empty: f32x8 =
+                bytemuck::cast(bytemuck::cast::<[u32; 8], i32x8>(ids).cmp_eq(i32x8::splat(NO_TRIANGLE as i32)));
+            covered_pixels += (!(empty.move_mask() as u32) & ((1 << count) - 1)).count_ones() as usize;
+            let out: [f32x8; 3] =
+                std::array::from_fn(|k| empty.blend(background[k], encode_channel(rgb[k], image.output)));
+            stream::store_lanes(&mut band.color[4 * pixel..], [out[0], out[1], out[2], one], count);
         }
     }
     covered_pixels
