@@ -240,7 +240,7 @@ def table(rows: list[dict]) -> str:
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--glint", action="append", type=Path, help="glint binary (repeat to compare binaries)")
-    parser.add_argument("--frames", type=int, default=10)
+    parser.add_argument("--frames", type=int, default=30)
     parser.add_argument("--quick", action="store_true", help="10k and 100k only, no sweep")
     parser.add_argument("--report", action="store_true", help="rewrite the table and plot in docs/performance.md")
     parser.add_argument("--no-mesa", action="store_true")

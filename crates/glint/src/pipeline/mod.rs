@@ -120,6 +120,46 @@ fn validate_view(view: &CameraMatrices) -> Result<()> {
     Ok(())
 }
 
+/// Where [`setup_chunk`] puts the pieces of one triangle, and what it
+/// remembers of those it rejects. A method rather than a closure so that
+/// it is always inlined (measured: an out-of-line closure taking the
+/// 96-byte result by value cost a fifth of the setup stage).
+struct SetupSink<'a> {
+    out: &'a mut Vec<SetupTriangle>,
+    rects: &'a mut Vec<TileRect>,
+    needed: Option<(&'a NeededVertices, bool)>,
+    tile_samples: u32,
+    /// The original triangle's vertices.
+    corners: [u32; 3],
+    /// The most telling reason a piece was rejected: culled over degenerate
+    /// over off screen.
+    reason: Rejected,
+    /// Pieces too small to cover a sample: they went through setup and
+    /// count as rasterized (drawing nothing).
+    uncovered: usize,
+}
+
+impl SetupSink<'_> {
+    #[inline(always)]
+    fn take(&mut self, piece: std::result::Result<SetupTriangle, Rejected>) {
+        match piece {
+            Ok(s) => {
+                if let Some((needed, two_sided)) = self.needed {
+                    needed.mark(self.corners, two_sided && !s.front);
+                }
+                self.rects.push(TileBins::tile_rect(s.bounds, self.tile_samples));
+                self.out.push(s);
+            }
+            Err(Rejected::Uncovered) => self.uncovered += 1,
+            Err(e) => {
+                if e == Rejected::Culled || (e == Rejected::Degenerate && self.reason == Rejected::Offscreen) {
+                    self.reason = e;
+                }
+            }
+        }
+    }
+}
+
 /// Clipping and setup of a run of triangles: the setup triangles in order
 /// into `out` and the tiles each overlaps (of `tile_samples`) into `rects`,
 /// both cleared first; returns what happened to the others.
@@ -142,34 +182,18 @@ fn setup_chunk(
     out.clear();
     rects.clear();
     let mut stats = RenderStats { triangles: count, ..RenderStats::default() };
+    let mut sink = SetupSink { out, rects, needed, tile_samples, corners: [0; 3], reason: Rejected::Offscreen, uncovered: 0 };
     for t in first..first + count {
         let corners = world.triangles[t];
-        let before = out.len();
-        let mut reason = Rejected::Offscreen;
-        let mut uncovered = 0;
-        let mut push = |r: Result<SetupTriangle, Rejected>| match r {
-            Ok(s) => {
-                if let Some((needed, two_sided)) = needed {
-                    needed.mark(corners, two_sided && !s.front);
-                }
-                rects.push(TileBins::tile_rect(s.bounds, tile_samples));
-                out.push(s);
-            }
-            // A piece too small to cover a sample went through setup: it
-            // counts as rasterized (drawing nothing).
-            Err(Rejected::Uncovered) => uncovered += 1,
-            // Remember the most telling reason: culled over degenerate over off screen.
-            Err(e) => {
-                if e == Rejected::Culled || (e == Rejected::Degenerate && reason == Rejected::Offscreen) {
-                    reason = e;
-                }
-            }
-        };
+        let before = sink.out.len();
+        sink.corners = corners;
+        sink.reason = Rejected::Offscreen;
+        sink.uncovered = 0;
         let (a, b, c) = (&screen[corners[0] as usize], &screen[corners[1] as usize], &screen[corners[2] as usize]);
         // Trivial accept and reject by the corners' outcodes, as
         // `clip_triangle` decides; only triangles crossing a plane are cut.
         if a.outcode | b.outcode | c.outcode == 0 {
-            push(viewport.setup_projected([a, b, c], [Vec3::X, Vec3::Y, Vec3::Z], t as u32, keep_front, keep_back));
+            sink.take(viewport.setup_projected([a, b, c], [Vec3::X, Vec3::Y, Vec3::Z], t as u32, keep_front, keep_back));
         } else if a.outcode & b.outcode & c.outcode != 0 {
         } else {
             match clip_triangle(corners.map(|i| clip[i as usize])) {
@@ -177,16 +201,16 @@ fn setup_chunk(
                 ClipResult::Clipped(poly) => {
                     let v = &poly.vertices;
                     for k in 1..poly.len - 1 {
-                        push(viewport.setup([&v[0], &v[k], &v[k + 1]], t as u32, keep_front, keep_back));
+                        sink.take(viewport.setup([&v[0], &v[k], &v[k + 1]], t as u32, keep_front, keep_back));
                     }
                 }
             }
         }
-        let pieces = out.len() - before + uncovered;
+        let pieces = sink.out.len() - before + sink.uncovered;
         if pieces > 0 {
             stats.rasterized += pieces;
         } else {
-            match reason {
+            match sink.reason {
                 Rejected::Culled => stats.culled += 1,
                 Rejected::Degenerate => stats.degenerate += 1,
                 Rejected::Offscreen | Rejected::Uncovered => stats.outside += 1,

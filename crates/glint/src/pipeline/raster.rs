@@ -74,6 +74,10 @@ pub struct SetupTriangle {
     /// Bit `k` set when edge `k` (opposite corner `k`) is not a top or left
     /// edge, so that a sample exactly on it is outside (the fill rule).
     bias: u8,
+    /// For bounds of at most 2 x 2 samples, the samples covered, found at
+    /// setup: bit `dx + 2 dy` for sample `(bounds[0] + dx, bounds[1] + dy)`
+    /// (never 0: such a triangle is dropped). 0 for larger bounds.
+    small_coverage: u8,
 }
 
 /// Why a triangle produced nothing to rasterize.
@@ -258,6 +262,7 @@ impl Viewport {
             bounds: [x0 as i32, y0 as i32, x1 as i32, y1 as i32],
             persp: [[0.0; 3]; 3],
             bias,
+            small_coverage: 0,
         };
         // Weight k is edge k / area: linear over the grid, one sample step
         // changes edge a->b by -(b.y - a.y) ONE in x and (b.x - a.x) ONE in y.
@@ -274,8 +279,11 @@ impl Viewport {
                 (v[0] | v[1] | v[2]) >= 0
             };
             let (w, h) = (x1 - x0, y1 - y0);
-            if !(covers(0, 0) || (w > 0 && covers(1, 0)) || (h > 0 && covers(0, 1)) || (w > 0 && h > 0 && covers(1, 1)))
-            {
+            t.small_coverage = u8::from(covers(0, 0))
+                | u8::from(w > 0 && covers(1, 0)) << 1
+                | u8::from(h > 0 && covers(0, 1)) << 2
+                | u8::from(w > 0 && h > 0 && covers(1, 1)) << 3;
+            if t.small_coverage == 0 {
                 return Err(Rejected::Uncovered);
             }
         }
@@ -675,10 +683,21 @@ impl VisibilityBuffer {
         if x0 > x1 || y0 > y1 {
             return;
         }
+        let [z0, dzdx, dzdy] = t.depth;
+        if t.small_coverage != 0 {
+            // Coverage known from setup: only the depth test is left.
+            for k in 0..4 {
+                let (sx, sy) = (t.bounds[0] + (k & 1), t.bounds[1] + (k >> 1));
+                if t.small_coverage >> k & 1 != 0 && (x0..=x1).contains(&sx) && (y0..=y1).contains(&sy) {
+                    let z = (z0 + dzdy * offset(sy, t.y[0])) + dzdx * offset(sx, t.x[0]);
+                    self.keep_nearer(((sy - ry) * stride + (sx - rx)) as usize, z, index);
+                }
+            }
+            return;
+        }
         // Fill-rule bias: on a non-top-left edge, zero is outside.
         let bias = [0, 1, 2].map(|k| i64::from((t.bias >> k) & 1));
         let [step_x, step_y] = t.steps();
-        let [z0, dzdx, dzdy] = t.depth;
         let mut row = t.edges_at(x0, y0);
         row = [row[0] - bias[0], row[1] - bias[1], row[2] - bias[2]];
         let (dzdx_lanes, index_lanes) = (f32x8::splat(dzdx), i32x8::splat(index as i32));
