@@ -108,18 +108,38 @@ pub struct Block {
 }
 
 impl Block {
-    /// Call `f(triangle, lanes)` once for every distinct triangle of the
-    /// block, in lane order of first appearance, with the mask of its lanes.
+    /// Every distinct triangle of the block, in lane order of first
+    /// appearance, with the mask of its lanes.
     #[inline(always)]
-    pub fn for_each_triangle(&self, mut f: impl FnMut(u32, f32x8)) {
+    pub fn triangles(&self) -> BlockTriangles {
         let ids: i32x8 = bytemuck::cast(self.ids);
-        let mut left = !(ids.cmp_eq(i32x8::splat(NO_TRIANGLE as i32)).move_mask() as u32) & 0xff;
-        while left != 0 {
-            let t = self.ids[left.trailing_zeros() as usize];
-            let lanes = ids.cmp_eq(i32x8::splat(t as i32));
-            left &= !(lanes.move_mask() as u32);
-            f(t, bytemuck::cast(lanes));
+        let left = !(ids.cmp_eq(i32x8::splat(NO_TRIANGLE as i32)).move_mask() as u32) & 0xff;
+        BlockTriangles { ids, left }
+    }
+}
+
+/// The iterator of [`Block::triangles`]: `(triangle, lanes)`. An iterator
+/// rather than a callback, so that the per-triangle work stays inlined in
+/// the shading loop (a callback was compiled out of line).
+#[derive(Debug, Clone, Copy)]
+pub struct BlockTriangles {
+    ids: i32x8,
+    /// Covered lanes not yet returned.
+    left: u32,
+}
+
+impl Iterator for BlockTriangles {
+    type Item = (u32, f32x8);
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<(u32, f32x8)> {
+        if self.left == 0 {
+            return None;
         }
+        let t = self.ids.as_array_ref()[self.left.trailing_zeros() as usize] as u32;
+        let lanes = self.ids.cmp_eq(i32x8::splat(t as i32));
+        self.left &= !(lanes.move_mask() as u32);
+        Some((t, bytemuck::cast(lanes)))
     }
 }
 
@@ -196,11 +216,11 @@ impl ShadeContext<'_> {
     pub fn gouraud_block(&self, triangles: &SetupList, block: &Block) -> V3<f32x8> {
         let zero = f32x8::splat(0.0);
         let mut rgb = V3 { x: zero, y: zero, z: zero };
-        block.for_each_triangle(|t, lanes| {
+        for (t, lanes) in block.triangles() {
             let c = self.gouraud_corners(triangles.get(t));
             let here = blend(c.color, c.weights.at_lanes(block.sx, block.sy));
             rgb = V3::select(lanes, here, rgb);
-        });
+        }
         rgb
     }
 
@@ -217,7 +237,7 @@ impl ShadeContext<'_> {
         let mut materials = [0u32; 8];
         let mut one_material = None;
         let mut mixed = false;
-        block.for_each_triangle(|t, lanes| {
+        for (t, lanes) in block.triangles() {
             let c = self.phong_corners(triangles.get(t));
             let w = c.weights.at_lanes(block.sx, block.sy);
             p = V3::select(lanes, blend(c.position, w), p);
@@ -243,7 +263,7 @@ impl ShadeContext<'_> {
             }
             mixed |= one_material.is_some_and(|m| m != c.material);
             one_material.get_or_insert(c.material);
-        });
+        }
         let first = one_material.unwrap_or(0);
         let material = if world.colors.is_empty() && !mixed {
             MaterialLanes::splat(&world.materials[first as usize])

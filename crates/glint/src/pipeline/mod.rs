@@ -182,7 +182,8 @@ fn setup_chunk(
     out.clear();
     rects.clear();
     let mut stats = RenderStats { triangles: count, ..RenderStats::default() };
-    let mut sink = SetupSink { out, rects, needed, tile_samples, corners: [0; 3], reason: Rejected::Offscreen, uncovered: 0 };
+    let mut sink =
+        SetupSink { out, rects, needed, tile_samples, corners: [0; 3], reason: Rejected::Offscreen, uncovered: 0 };
     for t in first..first + count {
         let corners = world.triangles[t];
         let before = sink.out.len();
@@ -193,7 +194,13 @@ fn setup_chunk(
         // Trivial accept and reject by the corners' outcodes, as
         // `clip_triangle` decides; only triangles crossing a plane are cut.
         if a.outcode | b.outcode | c.outcode == 0 {
-            sink.take(viewport.setup_projected([a, b, c], [Vec3::X, Vec3::Y, Vec3::Z], t as u32, keep_front, keep_back));
+            sink.take(viewport.setup_projected(
+                [a, b, c],
+                [Vec3::X, Vec3::Y, Vec3::Z],
+                t as u32,
+                keep_front,
+                keep_back,
+            ));
         } else if a.outcode & b.outcode & c.outcode != 0 {
         } else {
             match clip_triangle(corners.map(|i| clip[i as usize])) {
