@@ -325,13 +325,15 @@ impl Viewport {
 
 /// A screen coordinate (in samples) to the 1/256 grid, rounding half up.
 /// `floor` by truncation and correction: `f64::round` is a libm call on
-/// baseline x86-64, and this runs three times per triangle. The guard band
-/// keeps `v` far inside the i32 range.
+/// baseline x86-64, and this runs once per vertex. The guard band keeps `v`
+/// far inside the i32 range for every vertex a triangle inside the clipping
+/// planes uses; vertices beyond it (whose result is never read) saturate
+/// rather than overflow.
 #[inline(always)]
 fn snap(v: f64) -> i32 {
     let r = v * ONE as f64 + 0.5;
     let t = r as i64;
-    (t - i64::from((t as f64) > r)) as i32
+    t.saturating_sub(i64::from((t as f64) > r)) as i32
 }
 
 /// The offset in samples from corner coordinate `corner` (in 1/256 sample)
