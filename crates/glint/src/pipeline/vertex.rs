@@ -381,51 +381,15 @@ pub struct VertexOutputs {
 }
 
 impl VertexOutputs {
-    /// Transform every vertex to clip space and, for Gouraud and flat
-    /// interpolation, evaluate the equation at the vertices or faces.
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        world: &WorldGeometry,
-        clip_from_world: Mat4,
-        lights: &LightSet,
-        interpolation: crate::scene::Interpolation,
-        model: Model,
-        viewer: Viewer,
-        two_sided: bool,
-        keep_terms: bool,
-    ) -> VertexOutputs {
-        let mut out = VertexOutputs::default();
-        out.compute(world, clip_from_world, lights, interpolation, model, viewer, two_sided, keep_terms);
-        out
-    }
-
-    /// As [`VertexOutputs::new`], into `self`, reusing its buffers (views
-    /// in a row then allocate, and page-fault, nothing here).
-    #[allow(clippy::too_many_arguments)]
-    pub fn compute(
-        &mut self,
-        world: &WorldGeometry,
-        clip_from_world: Mat4,
-        lights: &LightSet,
-        interpolation: crate::scene::Interpolation,
-        model: Model,
-        viewer: Viewer,
-        two_sided: bool,
-        keep_terms: bool,
-    ) {
-        self.transform(world, clip_from_world);
-        self.light(world, lights, interpolation, model, viewer, two_sided, keep_terms, None);
-    }
-
-    /// Transform every vertex to clip space (the first half of
-    /// [`VertexOutputs::compute`]).
+    /// Transform every vertex to clip space. Views in a row reuse the
+    /// buffers (they then allocate, and page-fault, nothing here).
     pub fn transform(&mut self, world: &WorldGeometry, clip_from_world: Mat4) {
         self.clip.clear();
         self.clip.par_extend(world.positions.par_iter().map(|p| clip_from_world * p.extend(1.0)));
     }
 
     /// For Gouraud and flat interpolation, evaluate the equation at the
-    /// vertices or faces (the second half of [`VertexOutputs::compute`]).
+    /// vertices or faces (after [`VertexOutputs::transform`] and setup).
     ///
     /// With `needed`, Gouraud lights only the runs of eight vertices it
     /// marks, front colours by `needed.front` and back colours by
