@@ -343,7 +343,7 @@ pub fn pow<T: Lanes>(x: T, n: T) -> T {
 /// first read each cache line from memory and later write it back, where a
 /// streaming store writes it once (measured here: a 1080p float frame fills
 /// 2.3x faster). The values stored are the same either way, so pictures do
-/// not depend on which path runs. Call [`stream_fence`] before other threads
+/// not depend on which path runs. Call [`stream_fence`](stream::stream_fence) before other threads
 /// may read what was stored.
 pub mod stream {
     /// Whether the slice starts on a 16-byte boundary (one RGBA `f32` pixel),
