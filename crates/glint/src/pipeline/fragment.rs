@@ -7,8 +7,9 @@
 //! triangle among its lanes (one, inside a triangle of a coarse mesh), each
 //! pass writing its triangle's lanes, and then lit in one call of
 //! [`crate::shade::shade_lanes`]. Every lane's arithmetic is the scalar
-//! path's (the same generic code, no fused multiply-adds), so which samples
-//! share a block never changes a picture.
+//! path's (the same generic code, multiply-adds fused on both through
+//! [`Lanes::mul_add`]), so which samples share a block never changes a
+//! picture.
 
 use glam::{Vec3, Vec4};
 
@@ -183,8 +184,8 @@ impl ShadeContext<'_> {
         }
     }
 
-    /// The lit corner colours of set-up triangle `t`, fetched once for a
-    /// run of its samples.
+    /// The lit corner colours of set-up triangle `t`, fetched once per block
+    /// it shows in.
     #[inline(always)]
     pub fn gouraud_corners(&self, t: &SetupTriangle) -> GouraudCorners {
         let side = if self.flipped(t) { &self.vertex.back } else { &self.vertex.front };
@@ -193,7 +194,7 @@ impl ShadeContext<'_> {
     }
 
     /// What Phong interpolation needs of set-up triangle `t`, fetched once
-    /// for a run of its samples.
+    /// per block it shows in.
     #[inline(always)]
     pub fn phong_corners(&self, t: &SetupTriangle) -> PhongCorners {
         let world = self.world;
@@ -290,8 +291,8 @@ impl ShadeContext<'_> {
         match self.shading.interpolation {
             Interpolation::Flat => (side.color[tri], if self.keep_terms { side.terms[tri] } else { Terms::default() }),
             _ => {
-                // The colour exactly as the run path computes it, so asking
-                // for term AOVs does not move it by a rounding.
+                // The colour exactly as the block path computes it, so
+                // asking for term AOVs does not move it by a rounding.
                 let color = self.gouraud_corners(t).at(sx, sy);
                 let terms = if self.keep_terms {
                     let idx = self.world.triangles[tri].map(|i| i as usize);

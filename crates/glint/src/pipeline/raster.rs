@@ -267,13 +267,13 @@ impl Viewport {
         // Weight k is edge k / area: linear over the grid, one sample step
         // changes edge a->b by -(b.y - a.y) ONE in x and (b.x - a.x) ONE in y.
         let e = t.edges_at(t.bounds[0], t.bounds[1]);
+        let [step_x, step_y] = t.steps();
         // A box of at most 2 x 2 samples (most triangles of a dense mesh):
         // test its sample centres now, as the rasterizer would, and drop a
         // triangle that covers none before computing its planes, storing,
         // binning and rasterizing it.
         if x1 - x0 <= 1 && y1 - y0 <= 1 {
-            let [step_x, step_y] = t.steps();
-            let biased: [i64; 3] = std::array::from_fn(|k| e[k] - i64::from((bias >> k) & 1));
+            let biased = t.with_fill_rule(e);
             let covers = |dx: i64, dy: i64| {
                 let v: [i64; 3] = std::array::from_fn(|k| biased[k] + step_x[k] * dx + step_y[k] * dy);
                 (v[0] | v[1] | v[2]) >= 0
@@ -316,7 +316,6 @@ impl Viewport {
         // sample step changes it by the edge's step / area.
         let dz1 = (z[1] - z[0]) as f64;
         let dz2 = (z[2] - z[0]) as f64;
-        let [step_x, step_y] = t.steps();
         t.depth[1] = ((step_x[1] as f64 * dz1 + step_x[2] as f64 * dz2) * inv_area) as f32;
         t.depth[2] = ((step_y[1] as f64 * dz1 + step_y[2] as f64 * dz2) * inv_area) as f32;
         Ok(t)
@@ -379,6 +378,14 @@ impl SetupTriangle {
         let [x0, x1, x2] = self.x;
         let [y0, y1, y2] = self.y;
         [edge(x1, y1, x2, y2, px, py), edge(x2, y2, x0, y0, px, py), edge(x0, y0, x1, y1, px, py)]
+    }
+
+    /// Edge values `e` (as [`SetupTriangle::edges_at`] gives them) with the
+    /// fill-rule bias applied: a sample is inside where all three are >= 0
+    /// (on a non-top-left edge, zero is outside).
+    #[inline(always)]
+    fn with_fill_rule(&self, e: [i64; 3]) -> [i64; 3] {
+        std::array::from_fn(|k| e[k] - i64::from((self.bias >> k) & 1))
     }
 
     /// How the edge functions change per sample step: `[step_x, step_y]`.
@@ -649,6 +656,13 @@ impl VisibilityBuffer {
         ((sy - self.rect[1]) * self.stride + (sx - self.rect[0])) as usize
     }
 
+    /// The triangles of the eight samples from `slot` (a row's samples
+    /// from a multiple of [`LANES`] lie in one row, padding included).
+    #[inline(always)]
+    pub fn block_ids(&self, slot: usize) -> [u32; 8] {
+        self.triangle[slot..slot + 8].try_into().unwrap_or([NO_TRIANGLE; 8])
+    }
+
     /// The depth test (GL_LESS): sample `slot` takes triangle `index` where
     /// `z` is nearer than what it holds.
     #[inline(always)]
@@ -697,11 +711,8 @@ impl VisibilityBuffer {
             }
             return;
         }
-        // Fill-rule bias: on a non-top-left edge, zero is outside.
-        let bias = [0, 1, 2].map(|k| i64::from((t.bias >> k) & 1));
         let [step_x, step_y] = t.steps();
-        let mut row = t.edges_at(x0, y0);
-        row = [row[0] - bias[0], row[1] - bias[1], row[2] - bias[2]];
+        let mut row = t.with_fill_rule(t.edges_at(x0, y0));
         let (dzdx_lanes, index_lanes) = (f32x8::splat(dzdx), i32x8::splat(index as i32));
         // Inside where all three biased edge values are >= 0.
         if x1 - x0 < NARROW_WIDTH {

@@ -177,12 +177,9 @@ fn shade_tile(ctx: &ShadeContext<'_>, triangles: &SetupList, scratch: &mut TileS
     match interpolation {
         Interpolation::Phong => for_each_block(vis, |block, slot| {
             let t = ctx.phong_block(triangles, &block);
-            // The colour is the terms' sum in the order `Terms::total` adds
-            // them, clamped as `Vec3::clamp` does: the scalar path's bits.
-            let total = t.emission + t.ambient + t.diffuse + t.specular;
-            let (zero, one) = (f32x8::splat(0.0), f32x8::splat(1.0));
+            let total = t.clamped_total();
             for (plane, c) in [&mut *red, &mut *green, &mut *blue].into_iter().zip([total.x, total.y, total.z]) {
-                plane[slot..slot + 8].copy_from_slice(&c.max(zero).min(one).to_array());
+                plane[slot..slot + 8].copy_from_slice(&c.to_array());
             }
             if ctx.keep_terms {
                 for (i, lane) in t.unpack().into_iter().enumerate() {
@@ -221,7 +218,7 @@ fn for_each_block(vis: &VisibilityBuffer, mut shade: impl FnMut(Block, usize)) {
     for row in 0..rh {
         for col in (0..rw).step_by(LANES as usize) {
             let slot = vis.slot(rx + col, ry + row);
-            let ids: [u32; 8] = vis.triangle[slot..slot + 8].try_into().unwrap_or([NO_TRIANGLE; 8]);
+            let ids = vis.block_ids(slot);
             if ids != [NO_TRIANGLE; 8] {
                 shade(Block { sx: rx + col, sy: ry + row, ids }, slot);
             }
@@ -264,13 +261,13 @@ fn shade_and_resolve_plain(
     let band_y0 = band.row as i32 * TILE_PIXELS as i32;
     let width_px = image.width as i32;
     let background = encode(image.background, image.output).to_array().map(f32x8::splat);
-    let (zero, one) = (f32x8::splat(0.0), f32x8::splat(1.0));
+    let one = f32x8::splat(1.0);
     let mut covered_pixels = 0;
     for py in py0..py1 {
         let out_row = ((py - band_y0) * width_px) as usize;
         for px in (px0..px1).step_by(LANES as usize) {
             let slot = vis.slot(px, py);
-            let ids: [u32; 8] = vis.triangle[slot..slot + 8].try_into().unwrap_or([NO_TRIANGLE; 8]);
+            let ids = vis.block_ids(slot);
             let count = (px1 - px).min(LANES) as usize;
             let pixel = out_row + px as usize;
             let block = Block { sx: px, sy: py, ids };
@@ -286,9 +283,8 @@ fn shade_and_resolve_plain(
                 Interpolation::Phong => {
                     // Clamped as `shade_tile` clamps (encoding clamps again,
                     // which changes nothing).
-                    let t = ctx.phong_block(triangles, &block);
-                    let total = t.emission + t.ambient + t.diffuse + t.specular;
-                    [total.x, total.y, total.z].map(|c| c.max(zero).min(one))
+                    let c = ctx.phong_block(triangles, &block).clamped_total();
+                    [c.x, c.y, c.z]
                 }
                 Interpolation::Gouraud => {
                     let c = ctx.gouraud_block(triangles, &block);

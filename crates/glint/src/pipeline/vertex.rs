@@ -335,11 +335,8 @@ fn light_items<F>(
                 }))
             };
             let shaded = shade_lanes(&material, lights, model, p, n, viewer.at(p));
-            // `Terms::total` clamped, lane by lane: the same additions in the
-            // same order, and the same clamp.
-            let total = shaded.emission + shaded.ambient + shaded.diffuse + shaded.specular;
-            let (zero, one) = (f32x8::splat(0.0), f32x8::splat(1.0));
-            let [r, g_, b] = [total.x, total.y, total.z].map(|c| c.max(zero).min(one).to_array());
+            let total = shaded.clamped_total();
+            let [r, g_, b] = [total.x, total.y, total.z].map(|c| c.to_array());
             for (i, o) in out.iter_mut().enumerate() {
                 *o = Vec3::new(r[i], g_[i], b[i]);
             }

@@ -327,6 +327,16 @@ impl TermsLanes<f32> {
 }
 
 impl TermsLanes<f32x8> {
+    /// [`Terms::total`] clamped to [0, 1], lane by lane: the same additions
+    /// in the same order and the same clamp as the scalar path, so the same
+    /// bits.
+    #[inline(always)]
+    pub fn clamped_total(&self) -> V3<f32x8> {
+        let total = self.emission + self.ambient + self.diffuse + self.specular;
+        let (zero, one) = (f32x8::splat(0.0), f32x8::splat(1.0));
+        V3 { x: total.x.max(zero).min(one), y: total.y.max(zero).min(one), z: total.z.max(zero).min(one) }
+    }
+
     /// The eight lanes as scalar terms.
     #[inline(always)]
     pub fn unpack(&self) -> [Terms; 8] {
