@@ -1272,6 +1272,8 @@ fn tiny_triangles_are_kept_exactly_when_they_cover_a_sample_centre() {
                     .collect();
                 assert_eq!(drawn, expected, "triangle {tri:?}");
                 kept += usize::from(!drawn.is_empty());
+                let [x0, y0, x1, y1] = vis.drawn_blocks().expect("a kept triangle touches a sample");
+                assert!(drawn.iter().all(|&(x, y)| (x0..x1).contains(&x) && (y0..y1).contains(&y)));
             }
             Err(Rejected::Uncovered) => {
                 assert!(expected.is_empty(), "triangle {tri:?} covers {expected:?} but was dropped");
@@ -1281,4 +1283,62 @@ fn tiny_triangles_are_kept_exactly_when_they_cover_a_sample_centre() {
         }
     }
     assert!(kept > 500 && dropped > 500, "kept {kept}, dropped {dropped}");
+}
+
+/// The rectangle the shade stage walks after rasterizing a tile holds every
+/// covered sample, lies in the tile, starts on a whole block of eight from
+/// the tile's left edge, and is `None` while nothing touched the tile.
+#[test]
+fn drawn_rectangle_holds_every_covered_sample_of_the_tile() {
+    let vp = Viewport { width: 64, height: 48 };
+    let tile = [13, 8, 40, 30];
+    let mut rng = Rng::new(11);
+    let mut vis = VisibilityBuffer::with_capacity(0);
+    let (mut touched, mut untouched) = (0, 0);
+    for _ in 0..3000 {
+        vis.reset(tile);
+        assert_eq!(vis.drawn_blocks(), None);
+        for k in 0..1 + (rng.next_u64() % 3) as u32 {
+            let mut corner = || DVec2::new(rng.uniform(-4.0, 68.0), rng.uniform(-4.0, 52.0));
+            let origin = corner();
+            let size = rng.uniform(0.5, 20.0);
+            let tri = [
+                origin,
+                origin + DVec2::new(size, rng.uniform(-size, size)),
+                origin + DVec2::new(rng.uniform(-size, size), size),
+            ];
+            let v = tri.map(|p| ClipVertex { clip: clip_at(p, 0.0, 1.0, vp), bary: Vec3::X });
+            if let Ok(t) = vp.setup([&v[0], &v[1], &v[2]], k, true, true) {
+                vis.rasterize(&t, k);
+            }
+        }
+        let [tx, ty, tw, th] = tile;
+        let covered: Vec<(i32, i32)> = (ty..ty + th)
+            .flat_map(|y| (tx..tx + tw).map(move |x| (x, y)))
+            .filter(|&(x, y)| vis.triangle[vis.slot(x, y)] != NO_TRIANGLE)
+            .collect();
+        match vis.drawn_blocks() {
+            None => {
+                assert!(covered.is_empty(), "{covered:?} covered outside the drawn rectangle");
+                untouched += 1;
+            }
+            Some([x0, y0, x1, y1]) => {
+                assert_eq!((x0 - tx) % 8, 0, "block-aligned left edge");
+                assert!(
+                    x0 >= tx && y0 >= ty && x1 <= tx + tw && y1 <= ty + th,
+                    "{:?} outside the tile",
+                    [x0, y0, x1, y1]
+                );
+                for &(x, y) in &covered {
+                    assert!(
+                        (x0..x1).contains(&x) && (y0..y1).contains(&y),
+                        "({x}, {y}) outside {:?}",
+                        [x0, y0, x1, y1]
+                    );
+                }
+                touched += usize::from(!covered.is_empty());
+            }
+        }
+    }
+    assert!(touched > 500 && untouched > 100, "touched {touched}, untouched {untouched}");
 }

@@ -622,22 +622,36 @@ pub struct VisibilityBuffer {
     pub depth: Vec<f32>,
     /// Setup-triangle index of the nearest fragment, or [`NO_TRIANGLE`].
     pub triangle: Vec<u32>,
+    /// Inclusive sample bounds `[x0, y0, x1, y1]` of what the triangles
+    /// rasterized since the last reset could touch (their bounds clamped to
+    /// the rectangle), empty (`x0 > x1`) when none could.
+    drawn: [i32; 4],
 }
 
 /// Samples of a row read or written together by the SIMD loops.
 pub const LANES: i32 = 8;
+
+/// [`VisibilityBuffer::drawn`] before anything is rasterized.
+const NOTHING_DRAWN: [i32; 4] = [i32::MAX, i32::MAX, i32::MIN, i32::MIN];
 
 impl VisibilityBuffer {
     /// An empty buffer able to hold `capacity` samples (it grows when a
     /// larger rectangle is reset into it).
     pub fn with_capacity(capacity: usize) -> VisibilityBuffer {
         let n = capacity + LANES as usize;
-        VisibilityBuffer { rect: [0; 4], stride: 0, depth: vec![f32::INFINITY; n], triangle: vec![NO_TRIANGLE; n] }
+        VisibilityBuffer {
+            rect: [0; 4],
+            stride: 0,
+            depth: vec![f32::INFINITY; n],
+            triangle: vec![NO_TRIANGLE; n],
+            drawn: NOTHING_DRAWN,
+        }
     }
 
     /// Clear for the tile with sample rectangle `rect`.
     pub fn reset(&mut self, rect: [i32; 4]) {
         self.rect = rect;
+        self.drawn = NOTHING_DRAWN;
         self.stride = (rect[2] + LANES - 1) / LANES * LANES;
         // Eight samples of slack: a span's last vector may run past the end.
         let n = (self.stride * rect[3]) as usize + LANES as usize;
@@ -647,6 +661,18 @@ impl VisibilityBuffer {
         }
         self.depth[..n].fill(f32::INFINITY);
         self.triangle[..n].fill(NO_TRIANGLE);
+    }
+
+    /// The sample rectangle `[x0, y0, x1, y1)` outside which every sample is
+    /// still empty, its left edge moved left to a whole block of [`LANES`]
+    /// from the rectangle's (so that [`VisibilityBuffer::block_ids`] reads
+    /// aligned blocks); `None` when nothing rasterized since the reset
+    /// could touch a sample. Found while rasterizing, so a tile's triangles
+    /// are read once, not once more to bound them.
+    pub fn drawn_blocks(&self) -> Option<[i32; 4]> {
+        let [x0, y0, x1, y1] = self.drawn;
+        let aligned = self.rect[0] + (x0 - self.rect[0]) / LANES * LANES;
+        (x0 <= x1 && y0 <= y1).then_some([aligned, y0, x1 + 1, y1 + 1])
     }
 
     /// The index in [`VisibilityBuffer::depth`] and
@@ -699,6 +725,8 @@ impl VisibilityBuffer {
         if x0 > x1 || y0 > y1 {
             return;
         }
+        let d = self.drawn;
+        self.drawn = [d[0].min(x0), d[1].min(y0), d[2].max(x1), d[3].max(y1)];
         let [z0, dzdx, dzdy] = t.depth;
         if t.small_coverage != 0 {
             // Coverage known from setup: only the depth test is left.

@@ -101,17 +101,23 @@ pub fn render_band(
         let py1 = (band_y0 + TILE_PIXELS as i32).min(height_px);
         let tile_pixels = [px0, band_y0, px1, py1];
         let bin = bins.bin(tile);
-        // Only the pixels some triangle's bounds touch need the full path;
-        // the rest of the tile (all of it, for an empty bin) is background.
-        let Some(cover) = covered_rect(bin, triangles, s, tile_pixels) else {
+        if bin.is_empty() {
             fill_background(image, band, tile_pixels);
             continue;
-        };
-        let [cx0, cy0, cx1, cy1] = cover;
-        scratch.vis.reset([cx0 * s, cy0 * s, (cx1 - cx0) * s, (cy1 - cy0) * s]);
+        }
+        scratch.vis.reset([px0 * s, band_y0 * s, (px1 - px0) * s, (py1 - band_y0) * s]);
         for &i in bin {
             scratch.vis.rasterize(triangles.get(i), i);
         }
+        // Only the pixels some triangle's bounds touch need the full path;
+        // the rest of the tile (all of it, when the bin's triangles miss
+        // its samples) is background.
+        let Some([dx0, dy0, dx1, dy1]) = scratch.vis.drawn_blocks() else {
+            fill_background(image, band, tile_pixels);
+            continue;
+        };
+        let cover = [dx0 / s, dy0 / s, (dx1 + s - 1) / s, (dy1 + s - 1) / s];
+        let [cx0, cy0, cx1, cy1] = cover;
         covered_pixels += if s == 1 && band.aovs.is_empty() && !image.transparent {
             shade_and_resolve_plain(ctx, triangles, image, band, &scratch.vis, cover)
         } else {
@@ -128,18 +134,6 @@ pub fn render_band(
     // band is reported done.
     stream::stream_fence();
     covered_pixels
-}
-
-/// The pixel rectangle `[x0, y0, x1, y1)` of the tile that the bounds of
-/// the binned triangles touch, or `None` for an empty bin.
-fn covered_rect(bin: &[u32], triangles: &SetupList, s: i32, [px0, py0, px1, py1]: [i32; 4]) -> Option<[i32; 4]> {
-    let mut r = [i32::MAX, i32::MAX, i32::MIN, i32::MIN];
-    for &i in bin {
-        let b = triangles.get(i).bounds;
-        r = [r[0].min(b[0] / s), r[1].min(b[1] / s), r[2].max(b[2] / s + 1), r[3].max(b[3] / s + 1)];
-    }
-    let r = [r[0].max(px0), r[1].max(py0), r[2].min(px1), r[3].min(py1)];
-    (r[0] < r[2] && r[1] < r[3]).then_some(r)
 }
 
 /// Write the background (and the AOVs' empty values) to the pixels
@@ -214,13 +208,13 @@ fn shade_tile(ctx: &ShadeContext<'_>, triangles: &SetupList, scratch: &mut TileS
 /// lane's.
 #[inline(always)]
 fn for_each_block(vis: &VisibilityBuffer, mut shade: impl FnMut(Block, usize)) {
-    let [rx, ry, rw, rh] = vis.rect;
-    for row in 0..rh {
-        for col in (0..rw).step_by(LANES as usize) {
-            let slot = vis.slot(rx + col, ry + row);
+    let Some([x0, y0, x1, y1]) = vis.drawn_blocks() else { return };
+    for sy in y0..y1 {
+        for sx in (x0..x1).step_by(LANES as usize) {
+            let slot = vis.slot(sx, sy);
             let ids = vis.block_ids(slot);
             if ids != [NO_TRIANGLE; 8] {
-                shade(Block { sx: rx + col, sy: ry + row, ids }, slot);
+                shade(Block { sx, sy, ids }, slot);
             }
         }
     }
@@ -234,9 +228,9 @@ fn for_each_sample(
     triangles: &SetupList,
     mut sample: impl FnMut(&SetupTriangle, usize, i32, i32),
 ) {
-    let [rx, ry, rw, rh] = vis.rect;
-    for sy in ry..ry + rh {
-        for sx in rx..rx + rw {
+    let Some([x0, y0, x1, y1]) = vis.drawn_blocks() else { return };
+    for sy in y0..y1 {
+        for sx in x0..x1 {
             let slot = vis.slot(sx, sy);
             let t = vis.triangle[slot];
             if t != NO_TRIANGLE {
