@@ -222,3 +222,45 @@ fn vertex_colours_replace_ambient_and_diffuse() {
     // Default material: 0.2 * 0.5 + 0.8 * 1.
     assert!((f.pixel(28, 16)[1] - 0.9).abs() < 1e-6);
 }
+
+/// Where a triangle's vertex normals cancel exactly, Phong shading uses its
+/// face normal (as the normal AOV does) rather than lighting a zero normal.
+/// The triangle's corner 0 (normal +z) sits on pixel column 0's centres and
+/// the opposite, vertical edge (normals -z) 16 columns right, so the
+/// interpolated normal `2 w0 - 1` is exactly zero down column 8 (every
+/// weight is a multiple of 1/16, exact in f32). There the colour must be
+/// the face normal's (+z), bit for bit: the same triangle with +z normals
+/// everywhere gives it.
+#[test]
+fn phong_uses_the_face_normal_where_vertex_normals_cancel() {
+    // Pixel (px, py) of the 32 x 32 view is world (px / 16 - 1, 1 - py / 16).
+    let at = |px: f32, py: f32| Vec3::new(px / 16.0 - 1.0, 1.0 - py / 16.0, 0.0);
+    let triangle = |normals: [Vec3; 3]| Mesh {
+        positions: vec![at(0.5, 16.0), at(16.5, 32.0), at(16.5, 0.0)],
+        normals: normals.to_vec(),
+        triangles: vec![[0, 1, 2]],
+        ..Default::default()
+    };
+    let render = |mesh: Mesh, aovs: &[Aov]| {
+        let mut s = scene(
+            Material { ambient: Vec3::splat(0.2), diffuse: Vec3::splat(0.6), ..Material::default() },
+            vec![headlight()],
+            5.0,
+        );
+        s.shading.interpolation = Interpolation::Phong;
+        s.objects[0].mesh = Arc::new(mesh);
+        glint::render(&s, &RenderOptions { aovs: aovs.iter().copied().collect() }).unwrap()
+    };
+    for aovs in [&[][..], &[Aov::Normal, Aov::Diffuse][..]] {
+        let cancelling = render(triangle([Vec3::Z, -Vec3::Z, -Vec3::Z]), aovs);
+        let facing = render(triangle([Vec3::Z; 3]), aovs);
+        for y in 10..22 {
+            let (got, want) = (cancelling.pixel(8, y), facing.pixel(8, y));
+            assert_eq!(got.map(f32::to_bits), want.map(f32::to_bits), "pixel (8, {y}) with AOVs {aovs:?}");
+            // Lit: a zero normal would leave the ambient term alone.
+            assert!(got[0] > 0.5, "pixel (8, {y}): {got:?}");
+            // One column right the normals point away from the light.
+            assert!(cancelling.pixel(9, y)[0] < 0.3, "pixel (9, {y})");
+        }
+    }
+}

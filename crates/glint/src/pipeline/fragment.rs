@@ -6,7 +6,8 @@
 //! tile row, one SIMD lane each. A block is interpolated once per distinct
 //! triangle among its lanes (one, inside a triangle of a coarse mesh), each
 //! pass writing its triangle's lanes, and then lit in one call of
-//! [`crate::shade::shade_lanes`]. Every lane's arithmetic is the scalar
+//! [`crate::shade::shade_lanes`] (two blocks at once where a tile row
+//! allows: [`ShadeContext::phong_pair`]). Every lane's arithmetic is the scalar
 //! path's (the same generic code, multiply-adds fused on both through
 //! [`Lanes::mul_add`]), so which samples share a block never changes a
 //! picture.
@@ -17,7 +18,7 @@ use super::raster::{SetupList, SetupTriangle, WeightPlanes, NO_TRIANGLE};
 use super::vertex::{with_color, LitSide, VertexOutputs, Viewer, WorldGeometry};
 use crate::scene::{Interpolation, ShadingSettings};
 use crate::shade::{shade_lanes, LightSet, MaterialLanes, Terms, TermsLanes};
-use crate::wide::{f32x8, i32x8, Lanes, V3};
+use crate::wide::{f32x8, i32x8, F32x16, Lanes, V3};
 use wide::CmpEq;
 
 /// Everything shading needs for one view, shared read-only by all tiles.
@@ -87,12 +88,18 @@ pub struct PhongCorners {
     normal: [Vec3; 3],
     /// -1 for a back face lit two-sided, else 1.
     flip: f32,
-    /// The original triangle, for its face normal where the vertex normals
-    /// cancel (rare, so not fetched up front).
-    triangle: u32,
     /// Vertex colours, when the scene has them.
     vertex_color: [Vec4; 3],
     material: u32,
+}
+
+/// The interpolated inputs of the equation at the lanes of a block.
+struct PhongInputs {
+    /// World position.
+    p: V3<f32x8>,
+    /// Unit shading normal.
+    n: V3<f32x8>,
+    material: MaterialLanes<f32x8>,
 }
 
 /// Eight neighbouring samples of one tile row, one lane each: lane `i` is
@@ -116,6 +123,19 @@ impl Block {
         let ids: i32x8 = bytemuck::cast(self.ids);
         let left = !(ids.cmp_eq(i32x8::splat(NO_TRIANGLE as i32)).move_mask() as u32) & 0xff;
         BlockTriangles { ids, left }
+    }
+
+    /// Whether no lane shows a triangle.
+    #[inline(always)]
+    pub fn is_empty(&self) -> bool {
+        self.ids == [NO_TRIANGLE; 8]
+    }
+
+    /// The lanes that show a triangle.
+    #[inline(always)]
+    pub fn covered(&self) -> f32x8 {
+        let ids: i32x8 = bytemuck::cast(self.ids);
+        bytemuck::cast(!ids.cmp_eq(i32x8::splat(NO_TRIANGLE as i32)))
     }
 }
 
@@ -206,7 +226,6 @@ impl ShadeContext<'_> {
             position: idx.map(|i| world.positions[i]),
             normal: idx.map(|i| world.normals[i]),
             flip: if self.flipped(t) { -1.0 } else { 1.0 },
-            triangle: t.triangle,
             vertex_color,
             material: world.triangle_material[tri],
         }
@@ -230,57 +249,91 @@ impl ShadeContext<'_> {
     /// [`ShadeContext::phong_corners`] gives them, then the equation.
     #[inline(always)]
     pub fn phong_block(&self, triangles: &SetupList, block: &Block) -> TermsLanes<f32x8> {
+        let PhongInputs { p, n, material } = self.phong_inputs(triangles, block);
+        shade_lanes(&material, self.lights, self.shading.model, p, n, self.viewer.at(p))
+    }
+
+    /// [`ShadeContext::phong_block`] of two blocks at once (`a` in lanes 0
+    /// to 7): the same values, lit in one pass of sixteen lanes.
+    #[inline(always)]
+    pub fn phong_pair(&self, triangles: &SetupList, a: &Block, b: &Block) -> TermsLanes<F32x16> {
+        let (a, b) = (self.phong_inputs(triangles, a), self.phong_inputs(triangles, b));
+        let p = V3::from_halves(a.p, b.p);
+        let material = MaterialLanes::from_halves(&a.material, &b.material);
+        shade_lanes(&material, self.lights, self.shading.model, p, V3::from_halves(a.n, b.n), self.viewer.at(p))
+    }
+
+    /// What the equation needs at the lanes of `block`, interpolated.
+    #[inline(always)]
+    fn phong_inputs(&self, triangles: &SetupList, block: &Block) -> PhongInputs {
         let world = self.world;
         let zero = f32x8::splat(0.0);
         let zero3 = V3 { x: zero, y: zero, z: zero };
         let (mut p, mut n) = (zero3, zero3);
         let mut vertex_color = [zero; 4];
-        let mut materials = [0u32; 8];
-        let mut one_material = None;
+        // The first triangle's material, and whether another differs.
+        let mut first_material = None;
         let mut mixed = false;
-        for (t, lanes) in block.triangles() {
+        for (k, (t, lanes)) in block.triangles().enumerate() {
             let c = self.phong_corners(triangles.get(t));
             let w = c.weights.at_lanes(block.sx, block.sy);
-            p = V3::select(lanes, blend(c.position, w), p);
-            // Unnormalized, as the scalar path has it before lighting; where
-            // the vertex normals cancel, the face normal stands in.
+            // Unnormalized, as the scalar path has it before lighting.
             let mut normal = blend(c.normal, w);
-            let cancel = normal.dot(normal).cmp_eq(zero) & lanes;
-            if cancel.any() {
-                normal = V3::select(cancel, V3::splat(world.face_normal(c.triangle as usize)), normal);
+            if c.flip != 1.0 {
+                normal = normal.scale(f32x8::splat(c.flip));
             }
-            n = V3::select(lanes, normal.scale(f32x8::splat(c.flip)), n);
+            if k == 0 {
+                // Every lane, as in `gouraud_block`: later triangles
+                // overwrite theirs, and the rest are empty.
+                (p, n) = (blend(c.position, w), normal);
+            } else {
+                p = V3::select(lanes, blend(c.position, w), p);
+                n = V3::select(lanes, normal, n);
+            }
             if !world.colors.is_empty() {
                 for k in 0..4 {
                     let [c0, c1, c2] = c.vertex_color.map(|v| f32x8::splat(v[k]));
                     vertex_color[k] = lanes.blend(c2.mul_add(w[2], c1.mul_add(w[1], c0 * w[0])), vertex_color[k]);
                 }
             }
-            let bits = lanes.move_mask() as u32;
-            for (i, m) in materials.iter_mut().enumerate() {
-                if bits >> i & 1 != 0 {
-                    *m = c.material;
+            mixed |= first_material.is_some_and(|m| m != c.material);
+            first_material.get_or_insert(c.material);
+        }
+        let covered = block.covered();
+        // Where the vertex normals cancel, the face normal stands in (rare:
+        // found once per block, then lane by lane).
+        let cancel = n.dot(n).cmp_eq(zero) & covered;
+        if cancel.any() {
+            let mut normal = [n.x.to_array(), n.y.to_array(), n.z.to_array()];
+            let lanes = cancel.move_mask();
+            for (i, &id) in block.ids.iter().enumerate() {
+                if lanes >> i & 1 != 0 {
+                    let t = triangles.get(id);
+                    let face = world.face_normal(t.triangle as usize) * if self.flipped(t) { -1.0 } else { 1.0 };
+                    [normal[0][i], normal[1][i], normal[2][i]] = face.to_array();
                 }
             }
-            mixed |= one_material.is_some_and(|m| m != c.material);
-            one_material.get_or_insert(c.material);
+            n = V3 { x: normal[0].into(), y: normal[1].into(), z: normal[2].into() };
         }
-        let first = one_material.unwrap_or(0);
+        let first = first_material.unwrap_or(0);
         let material = if world.colors.is_empty() && !mixed {
             MaterialLanes::splat(&world.materials[first as usize])
         } else {
             let colors = vertex_color.map(|c| c.to_array());
             MaterialLanes::gather(&std::array::from_fn(|i| {
-                let covered = block.ids[i] != NO_TRIANGLE;
-                let m = world.materials[if covered { materials[i] } else { first } as usize];
-                if world.colors.is_empty() || !covered {
+                let id = block.ids[i];
+                if id == NO_TRIANGLE {
+                    return world.materials[first as usize];
+                }
+                let m = world.materials[world.triangle_material[triangles.get(id).triangle as usize] as usize];
+                if world.colors.is_empty() {
                     m
                 } else {
                     with_color(m, Vec4::new(colors[0][i], colors[1][i], colors[2][i], colors[3][i]))
                 }
             }))
         };
-        shade_lanes(&material, self.lights, self.shading.model, p, n.normalize_or_zero(), self.viewer.at(p))
+        PhongInputs { p, n: n.normalize_or_zero(), material }
     }
 
     /// The colour (clamped) and terms of a Gouraud or flat sample.

@@ -16,7 +16,7 @@ use super::raster::{SetupList, SetupTriangle, TileBins, VisibilityBuffer, LANES,
 use crate::frame::Aov;
 use crate::scene::{ImageSettings, Interpolation, OutputEncoding};
 use crate::shade::Terms;
-use crate::wide::{f32x8, i32x8, stream, Lanes};
+use crate::wide::{f32x8, i32x8, stream, Lanes, V3};
 use wide::CmpEq;
 
 /// The slices of the frame's buffers that one band of rows owns.
@@ -242,8 +242,8 @@ fn for_each_sample(
 
 /// The common case, one sample per pixel, an opaque image and no AOVs,
 /// shaded and resolved in one pass: each block of eight pixels is shaded
-/// (as [`shade_tile`] would), encoded, and written with the background in
-/// its empty lanes, straight into the frame.
+/// (as [`shade_tile`] would; Phong two blocks at a time), encoded, and
+/// written with the background in its empty lanes, straight into the frame.
 fn shade_and_resolve_plain(
     ctx: &ShadeContext<'_>,
     triangles: &SetupList,
@@ -257,50 +257,68 @@ fn shade_and_resolve_plain(
     let background = encode(image.background, image.output).to_array().map(f32x8::splat);
     let one = f32x8::splat(1.0);
     let mut covered_pixels = 0;
+    // Encode and store the shaded lanes of `block` (`rgb` unclamped for
+    // Gouraud and flat, clamped for Phong: encoding clamps again, which
+    // changes nothing), the background in its empty ones.
+    let mut store = |color: &mut [f32], block: &Block, rgb: [f32x8; 3]| {
+        let count = (px1 - block.sx).min(LANES) as usize;
+        let empty: f32x8 =
+            bytemuck::cast(bytemuck::cast::<[u32; 8], i32x8>(block.ids).cmp_eq(i32x8::splat(NO_TRIANGLE as i32)));
+        covered_pixels += (!(empty.move_mask() as u32) & ((1 << count) - 1)).count_ones() as usize;
+        let out: [f32x8; 3] = std::array::from_fn(|k| empty.blend(background[k], encode_channel(rgb[k], image.output)));
+        let pixel = ((block.sy - band_y0) * width_px + block.sx) as usize;
+        stream::store_lanes(&mut color[4 * pixel..], [out[0], out[1], out[2], one], count);
+    };
+    let fill = |color: &mut [f32], block: &Block| {
+        let count = (px1 - block.sx).min(LANES) as usize;
+        let pixel = ((block.sy - band_y0) * width_px + block.sx) as usize;
+        stream::store_lanes(&mut color[4 * pixel..], [background[0], background[1], background[2], one], count);
+    };
+    let block_at = |px: i32, py: i32| {
+        let ids = if px < px1 { vis.block_ids(vis.slot(px, py)) } else { [NO_TRIANGLE; 8] };
+        Block { sx: px, sy: py, ids }
+    };
+    let interpolation = ctx.shading.interpolation;
+    // Phong steps two blocks at a time, the others one.
+    let step = if interpolation == Interpolation::Phong { 2 * LANES } else { LANES };
     for py in py0..py1 {
-        let out_row = ((py - band_y0) * width_px) as usize;
-        for px in (px0..px1).step_by(LANES as usize) {
-            let slot = vis.slot(px, py);
-            let ids = vis.block_ids(slot);
-            let count = (px1 - px).min(LANES) as usize;
-            let pixel = out_row + px as usize;
-            let block = Block { sx: px, sy: py, ids };
-            let rgb = match ctx.shading.interpolation {
-                _ if ids == [NO_TRIANGLE; 8] => {
-                    stream::store_lanes(
-                        &mut band.color[4 * pixel..],
-                        [background[0], background[1], background[2], one],
-                        count,
-                    );
-                    continue;
-                }
+        for px in (px0..px1).step_by(step as usize) {
+            let block = block_at(px, py);
+            match interpolation {
                 Interpolation::Phong => {
-                    // Clamped as `shade_tile` clamps (encoding clamps again,
-                    // which changes nothing).
-                    let c = ctx.phong_block(triangles, &block).clamped_total();
-                    [c.x, c.y, c.z]
+                    let next = block_at(px + LANES, py);
+                    let shaded = |b: &Block| ctx.phong_block(triangles, b).clamped_total();
+                    let (a, b) = match (block.is_empty(), next.is_empty()) {
+                        (false, false) => ctx.phong_pair(triangles, &block, &next).clamped_total().halves(),
+                        (false, true) => (shaded(&block), V3::splat(Vec3::ZERO)),
+                        (true, false) => (V3::splat(Vec3::ZERO), shaded(&next)),
+                        (true, true) => (V3::splat(Vec3::ZERO), V3::splat(Vec3::ZERO)),
+                    };
+                    for (block, c) in [(block, a), (next, b)] {
+                        if block.sx >= px1 {
+                        } else if block.is_empty() {
+                            fill(band.color, &block);
+                        } else {
+                            store(band.color, &block, [c.x, c.y, c.z]);
+                        }
+                    }
                 }
+                _ if block.is_empty() => fill(band.color, &block),
                 Interpolation::Gouraud => {
                     let c = ctx.gouraud_block(triangles, &block);
-                    [c.x, c.y, c.z]
+                    store(band.color, &block, [c.x, c.y, c.z]);
                 }
                 Interpolation::Flat => {
                     let mut rgb = [[0.0f32; 8]; 3];
-                    for (i, &t) in ids.iter().enumerate() {
+                    for (i, &t) in block.ids.iter().enumerate() {
                         if t != NO_TRIANGLE {
                             let c = ctx.interpolated_color(triangles.get(t), px + i as i32, py).0;
                             [rgb[0][i], rgb[1][i], rgb[2][i]] = c.to_array();
                         }
                     }
-                    rgb.map(f32x8::from)
+                    store(band.color, &block, rgb.map(f32x8::from));
                 }
-            };
-            let empty: f32x8 =
-                bytemuck::cast(bytemuck::cast::<[u32; 8], i32x8>(ids).cmp_eq(i32x8::splat(NO_TRIANGLE as i32)));
-            covered_pixels += (!(empty.move_mask() as u32) & ((1 << count) - 1)).count_ones() as usize;
-            let out: [f32x8; 3] =
-                std::array::from_fn(|k| empty.blend(background[k], encode_channel(rgb[k], image.output)));
-            stream::store_lanes(&mut band.color[4 * pixel..], [out[0], out[1], out[2], one], count);
+            }
         }
     }
     covered_pixels

@@ -20,7 +20,7 @@ use crate::error::{Error, Result};
 use crate::light::{Attenuation, Light, LightColor};
 use crate::material::Material;
 use crate::scene::Model;
-use crate::wide::{self, f32x8, Lanes, V3};
+use crate::wide::{self, f32x8, F32x16, Lanes, V3};
 
 /// The four terms of the equation at one point; the colour is their sum
 /// (before clamping).
@@ -300,6 +300,20 @@ impl MaterialLanes<f32x8> {
     }
 }
 
+impl MaterialLanes<F32x16> {
+    /// Two blocks' materials side by side (`a` in lanes 0 to 7).
+    #[inline(always)]
+    pub fn from_halves(a: &MaterialLanes<f32x8>, b: &MaterialLanes<f32x8>) -> Self {
+        MaterialLanes {
+            emission: V3::from_halves(a.emission, b.emission),
+            ambient: V3::from_halves(a.ambient, b.ambient),
+            diffuse: V3::from_halves(a.diffuse, b.diffuse),
+            specular: V3::from_halves(a.specular, b.specular),
+            shininess: F32x16::from_halves(a.shininess, b.shininess),
+        }
+    }
+}
+
 /// The four terms of every lane.
 #[derive(Debug, Clone, Copy)]
 pub struct TermsLanes<T> {
@@ -326,17 +340,19 @@ impl TermsLanes<f32> {
     }
 }
 
-impl TermsLanes<f32x8> {
+impl<T: Lanes> TermsLanes<T> {
     /// [`Terms::total`] clamped to [0, 1], lane by lane: the same additions
     /// in the same order and the same clamp as the scalar path, so the same
     /// bits.
     #[inline(always)]
-    pub fn clamped_total(&self) -> V3<f32x8> {
+    pub fn clamped_total(&self) -> V3<T> {
         let total = self.emission + self.ambient + self.diffuse + self.specular;
-        let (zero, one) = (f32x8::splat(0.0), f32x8::splat(1.0));
+        let (zero, one) = (T::splat(0.0), T::splat(1.0));
         V3 { x: total.x.max(zero).min(one), y: total.y.max(zero).min(one), z: total.z.max(zero).min(one) }
     }
+}
 
+impl TermsLanes<f32x8> {
     /// The eight lanes as scalar terms.
     #[inline(always)]
     pub fn unpack(&self) -> [Terms; 8] {
@@ -463,6 +479,7 @@ mod tests {
 
     use super::*;
     use crate::light::{DirectionalLight, PointLight, SpotLight};
+    use crate::wide::F32x16;
 
     const EPS: f32 = 1e-5;
 
@@ -735,6 +752,64 @@ mod tests {
         for (light, field) in bad {
             let err = LightSet::new(&[light]).unwrap_err().to_string();
             assert!(err.starts_with(field), "{err}");
+        }
+    }
+
+    /// Sixteen lanes (two eight-lane halves, the way tiles light two blocks
+    /// at once) give each lane exactly the scalar equation's terms, for
+    /// every light kind and model, lit and unlit lanes mixed.
+    #[test]
+    fn sixteen_lanes_equal_the_scalar_path_bit_for_bit() {
+        let lights = LightSet::new(&[
+            Light::Ambient { color: Vec3::splat(0.1) },
+            directional(Vec3::new(-1.0, -1.0, -1.0), white()),
+            Light::Point(PointLight {
+                position: Vec3::new(2.0, 2.0, 3.0),
+                attenuation: Attenuation { constant: 1.0, linear: 0.1, quadratic: 0.01 },
+                color: LightColor { ambient: Vec3::splat(0.2), ..white() },
+            }),
+            spot(30.0, 4.0),
+            spot(60.0, 2.5),
+        ])
+        .unwrap();
+        let m = Material { emission: Vec3::new(0.05, 0.0, 0.0), ..only(0.0, 0.3, 0.6, 0.8, 27.9) };
+        let lane = |i: usize| {
+            let a = i as f32 * 0.7;
+            let p = Vec3::new(a.sin(), (1.3 * a).cos() - 0.5, 0.2 * a - 1.0);
+            let n = Vec3::new((2.1 * a).cos(), 1.0 - 0.15 * i as f32, (0.9 * a).sin()).normalize();
+            (p, n, (Vec3::new(0.0, 0.0, 3.0) - p).normalize())
+        };
+        let gather = |f: &dyn Fn(usize) -> f32| {
+            F32x16::from_halves(
+                f32x8::from(std::array::from_fn::<f32, 8, _>(f)),
+                f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(i + 8))),
+            )
+        };
+        let v3 = |g: fn((Vec3, Vec3, Vec3)) -> Vec3| V3 {
+            x: gather(&|i| g(lane(i)).x),
+            y: gather(&|i| g(lane(i)).y),
+            z: gather(&|i| g(lane(i)).z),
+        };
+        let (p, n, v) = (v3(|l| l.0), v3(|l| l.1), v3(|l| l.2));
+        let material = MaterialLanes::from_halves(&MaterialLanes::splat(&m), &MaterialLanes::splat(&m));
+        for model in [Model::BlinnPhong, Model::Phong, Model::Lambert] {
+            let t = shade_lanes(&material, &lights, model, p, n, v);
+            let at = |c: &V3<F32x16>, i: usize| {
+                let pick = |x: F32x16| if i < 8 { x.lo.to_array()[i] } else { x.hi.to_array()[i - 8] };
+                Vec3::new(pick(c.x), pick(c.y), pick(c.z))
+            };
+            let mut lit = 0;
+            for i in 0..16 {
+                let (p, n, v) = lane(i);
+                let want = shade_fragment(&m, &lights, model, p, n, v);
+                let got = [at(&t.emission, i), at(&t.ambient, i), at(&t.diffuse, i), at(&t.specular, i)];
+                let want = [want.emission, want.ambient, want.diffuse, want.specular];
+                for (g, w) in got.iter().zip(want) {
+                    assert_eq!(g.to_array().map(f32::to_bits), w.to_array().map(f32::to_bits), "{model:?} lane {i}");
+                }
+                lit += usize::from(want[2] != Vec3::ZERO);
+            }
+            assert!((4..16).contains(&lit), "{model:?}: {lit} of 16 lanes lit; both kinds should be tested");
         }
     }
 }

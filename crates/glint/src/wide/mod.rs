@@ -1,8 +1,9 @@
 //! The one home for SIMD.
 //!
 //! Design rule: shading math is written once, generically over [`Lanes`],
-//! and instantiated for `f32` (the scalar path) and [`f32x8`] (eight samples
-//! at a time). Only operations that IEEE 754 rounds identically lane by lane
+//! and instantiated for `f32` (the scalar path), [`f32x8`] (eight samples
+//! at a time) and [`F32x16`] (two blocks of eight lit together, for two
+//! independent dependency chains in flight). Only operations that IEEE 754 rounds identically lane by lane
 //! are used — add, subtract, multiply, divide, square root, fused
 //! multiply-add, compares and selects, bit casts — so the scalar and the SIMD
 //! path give bit-identical results on every machine, whatever instruction
@@ -175,6 +176,94 @@ impl Lanes for f32x8 {
     }
 }
 
+/// Sixteen lanes as two [`f32x8`] halves: the lighting of two neighbouring
+/// blocks in one pass. Every operation is its halves' operations, so the
+/// results are the eight-lane (and the scalar) path's, bit for bit; the gain
+/// is two independent dependency chains in flight where one block's
+/// lighting (long chains of multiply-adds through `pow`) leaves the FMA
+/// units waiting on latency.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct F32x16 {
+    /// Lanes 0 to 7.
+    pub lo: f32x8,
+    /// Lanes 8 to 15.
+    pub hi: f32x8,
+}
+
+impl F32x16 {
+    /// The two halves as one.
+    #[inline(always)]
+    pub fn from_halves(lo: f32x8, hi: f32x8) -> Self {
+        F32x16 { lo, hi }
+    }
+}
+
+macro_rules! f32x16_binary {
+    ($($trait:ident $method:ident),*) => {$(
+        impl $trait for F32x16 {
+            type Output = Self;
+            #[inline(always)]
+            fn $method(self, o: Self) -> Self {
+                F32x16 { lo: self.lo.$method(o.lo), hi: self.hi.$method(o.hi) }
+            }
+        }
+    )*};
+}
+f32x16_binary!(Add add, Sub sub, Mul mul, Div div);
+
+impl Neg for F32x16 {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        F32x16 { lo: -self.lo, hi: -self.hi }
+    }
+}
+
+impl Lanes for F32x16 {
+    type Mask = F32x16;
+    #[inline(always)]
+    fn mul_add(self, m: Self, a: Self) -> Self {
+        F32x16 { lo: self.lo.mul_add(m.lo, a.lo), hi: self.hi.mul_add(m.hi, a.hi) }
+    }
+    #[inline(always)]
+    fn splat(v: f32) -> Self {
+        F32x16 { lo: f32x8::splat(v), hi: f32x8::splat(v) }
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> F32x16 {
+        F32x16 { lo: self.lo.cmp_gt(o.lo), hi: self.hi.cmp_gt(o.hi) }
+    }
+    #[inline(always)]
+    fn ge(self, o: Self) -> F32x16 {
+        F32x16 { lo: self.lo.cmp_ge(o.lo), hi: self.hi.cmp_ge(o.hi) }
+    }
+    #[inline(always)]
+    fn select(m: F32x16, a: Self, b: Self) -> Self {
+        F32x16 { lo: m.lo.blend(a.lo, b.lo), hi: m.hi.blend(a.hi, b.hi) }
+    }
+    #[inline(always)]
+    fn and(a: F32x16, b: F32x16) -> F32x16 {
+        F32x16 { lo: a.lo & b.lo, hi: a.hi & b.hi }
+    }
+    #[inline(always)]
+    fn any(m: F32x16) -> bool {
+        (m.lo | m.hi).any()
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        F32x16 { lo: self.lo.sqrt(), hi: self.hi.sqrt() }
+    }
+    #[inline(always)]
+    fn split_exponent(self) -> (Self, Self) {
+        let ((e0, m0), (e1, m1)) = (self.lo.split_exponent(), self.hi.split_exponent());
+        (F32x16 { lo: e0, hi: e1 }, F32x16 { lo: m0, hi: m1 })
+    }
+    #[inline(always)]
+    fn exp2_integral(self) -> Self {
+        F32x16 { lo: self.lo.exp2_integral(), hi: self.hi.exp2_integral() }
+    }
+}
+
 /// `[0, 1, ..., 7]`: lane `i` of a run of eight samples is `i` samples
 /// right of the first.
 #[inline(always)]
@@ -266,6 +355,24 @@ impl<T: Lanes> Mul for V3<T> {
     #[inline(always)]
     fn mul(self, o: Self) -> Self {
         V3 { x: self.x * o.x, y: self.y * o.y, z: self.z * o.z }
+    }
+}
+
+impl V3<F32x16> {
+    /// Two eight-lane vectors side by side (`lo` in lanes 0 to 7).
+    #[inline(always)]
+    pub fn from_halves(lo: V3<f32x8>, hi: V3<f32x8>) -> Self {
+        V3 {
+            x: F32x16::from_halves(lo.x, hi.x),
+            y: F32x16::from_halves(lo.y, hi.y),
+            z: F32x16::from_halves(lo.z, hi.z),
+        }
+    }
+
+    /// Lanes 0 to 7 and 8 to 15.
+    #[inline(always)]
+    pub fn halves(self) -> (V3<f32x8>, V3<f32x8>) {
+        (V3 { x: self.x.lo, y: self.y.lo, z: self.z.lo }, V3 { x: self.x.hi, y: self.y.hi, z: self.z.hi })
     }
 }
 
