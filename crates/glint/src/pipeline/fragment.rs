@@ -293,7 +293,8 @@ impl ShadeContext<'_> {
             if !world.colors.is_empty() {
                 for k in 0..4 {
                     let [c0, c1, c2] = c.vertex_color.map(|v| f32x8::splat(v[k]));
-                    vertex_color[k] = lanes.blend(c2.mul_add(w[2], c1.mul_add(w[1], c0 * w[0])), vertex_color[k]);
+                    vertex_color[k] =
+                        lanes.blend(Lanes::mul_add(c2, w[2], Lanes::mul_add(c1, w[1], c0 * w[0])), vertex_color[k]);
                 }
             }
             mixed |= first_material.is_some_and(|m| m != c.material);

@@ -391,7 +391,7 @@ fn add_light<T: Lanes>(
     if !T::any(lit) {
         return;
     }
-    let diffuse_factor = T::select(lit, factor * n_dot_l, zero);
+    let diffuse_factor = T::keep(lit, factor * n_dot_l);
     terms.diffuse = (m.diffuse * V3::splat(color.diffuse)).mul_add(diffuse_factor, terms.diffuse);
     let power = match model {
         Model::BlinnPhong => {
@@ -401,13 +401,13 @@ fn add_light<T: Lanes>(
             // (H = 0 included) the power sees 0, as `pow` clamps N.H.
             let h = l + v;
             let n_dot_h = n.dot(h);
-            let squared = T::select(n_dot_h.gt(zero), n_dot_h * n_dot_h / h.dot(h), zero);
+            let squared = T::keep(n_dot_h.gt(zero), n_dot_h * n_dot_h / h.dot(h));
             wide::pow(squared, m.shininess * T::splat(0.5))
         }
         Model::Phong => wide::pow((n.scale(T::splat(2.0) * n_dot_l) - l).dot(v), m.shininess),
         Model::Lambert => return,
     };
-    let highlight = T::select(lit, factor * power, zero);
+    let highlight = T::keep(lit, factor * power);
     terms.specular = (m.specular * V3::splat(color.specular)).mul_add(highlight, terms.specular);
 }
 
@@ -455,7 +455,7 @@ pub fn shade_lanes<T: Lanes>(
             continue;
         }
         let spot = s.falloff(spot_dot);
-        add_light(&mut terms, m, model, [n, v], l, &s.color, T::select(inside, att * spot, T::splat(0.0)));
+        add_light(&mut terms, m, model, [n, v], l, &s.color, T::keep(inside, att * spot));
     }
     terms
 }

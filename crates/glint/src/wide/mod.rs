@@ -64,6 +64,13 @@ pub trait Lanes:
     fn min(self, o: Self) -> Self {
         Self::select(o.gt(self), self, o)
     }
+
+    /// `a` where `m`, else +0 (a select against zero, which a bitwise and
+    /// does in one instruction).
+    #[inline(always)]
+    fn keep(m: Self::Mask, a: Self) -> Self {
+        Self::select(m, a, Self::splat(0.0))
+    }
 }
 
 impl Lanes for f32 {
@@ -168,6 +175,23 @@ impl Lanes for f32x8 {
         let m: f32x8 = bytemuck::cast((bits & i32x8::splat(0x007f_ffff)) | i32x8::splat(0x3f80_0000));
         (e, m)
     }
+    // x86's MAXPS and MINPS are exactly the selects above, `a > b ? a : b`
+    // and `a < b ? a : b` (NaN or equal: the second operand), in one
+    // instruction instead of a compare and a blend.
+    #[cfg(target_feature = "avx")]
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        self.fast_max(o)
+    }
+    #[cfg(target_feature = "avx")]
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        self.fast_min(o)
+    }
+    #[inline(always)]
+    fn keep(m: f32x8, a: Self) -> Self {
+        m & a
+    }
     #[inline(always)]
     fn exp2_integral(self) -> Self {
         // The value is integral, so truncation is exact.
@@ -220,10 +244,13 @@ impl Neg for F32x16 {
 }
 
 impl Lanes for F32x16 {
+    // Every method names the f32x8 `Lanes` method it forwards to: `wide`'s
+    // inherent methods of the same names (`mul_add`, `max`, `min`) round or
+    // treat NaN differently, and would win method lookup.
     type Mask = F32x16;
     #[inline(always)]
     fn mul_add(self, m: Self, a: Self) -> Self {
-        F32x16 { lo: self.lo.mul_add(m.lo, a.lo), hi: self.hi.mul_add(m.hi, a.hi) }
+        F32x16 { lo: Lanes::mul_add(self.lo, m.lo, a.lo), hi: Lanes::mul_add(self.hi, m.hi, a.hi) }
     }
     #[inline(always)]
     fn splat(v: f32) -> Self {
@@ -231,36 +258,48 @@ impl Lanes for F32x16 {
     }
     #[inline(always)]
     fn gt(self, o: Self) -> F32x16 {
-        F32x16 { lo: self.lo.cmp_gt(o.lo), hi: self.hi.cmp_gt(o.hi) }
+        F32x16 { lo: Lanes::gt(self.lo, o.lo), hi: Lanes::gt(self.hi, o.hi) }
     }
     #[inline(always)]
     fn ge(self, o: Self) -> F32x16 {
-        F32x16 { lo: self.lo.cmp_ge(o.lo), hi: self.hi.cmp_ge(o.hi) }
+        F32x16 { lo: Lanes::ge(self.lo, o.lo), hi: Lanes::ge(self.hi, o.hi) }
     }
     #[inline(always)]
     fn select(m: F32x16, a: Self, b: Self) -> Self {
-        F32x16 { lo: m.lo.blend(a.lo, b.lo), hi: m.hi.blend(a.hi, b.hi) }
+        F32x16 { lo: <f32x8 as Lanes>::select(m.lo, a.lo, b.lo), hi: <f32x8 as Lanes>::select(m.hi, a.hi, b.hi) }
     }
     #[inline(always)]
     fn and(a: F32x16, b: F32x16) -> F32x16 {
-        F32x16 { lo: a.lo & b.lo, hi: a.hi & b.hi }
+        F32x16 { lo: <f32x8 as Lanes>::and(a.lo, b.lo), hi: <f32x8 as Lanes>::and(a.hi, b.hi) }
     }
     #[inline(always)]
     fn any(m: F32x16) -> bool {
-        (m.lo | m.hi).any()
+        <f32x8 as Lanes>::any(m.lo | m.hi)
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        F32x16 { lo: self.lo.sqrt(), hi: self.hi.sqrt() }
+        F32x16 { lo: Lanes::sqrt(self.lo), hi: Lanes::sqrt(self.hi) }
     }
     #[inline(always)]
     fn split_exponent(self) -> (Self, Self) {
-        let ((e0, m0), (e1, m1)) = (self.lo.split_exponent(), self.hi.split_exponent());
+        let ((e0, m0), (e1, m1)) = (Lanes::split_exponent(self.lo), Lanes::split_exponent(self.hi));
         (F32x16 { lo: e0, hi: e1 }, F32x16 { lo: m0, hi: m1 })
     }
     #[inline(always)]
     fn exp2_integral(self) -> Self {
-        F32x16 { lo: self.lo.exp2_integral(), hi: self.hi.exp2_integral() }
+        F32x16 { lo: Lanes::exp2_integral(self.lo), hi: Lanes::exp2_integral(self.hi) }
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        F32x16 { lo: Lanes::max(self.lo, o.lo), hi: Lanes::max(self.hi, o.hi) }
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        F32x16 { lo: Lanes::min(self.lo, o.lo), hi: Lanes::min(self.hi, o.hi) }
+    }
+    #[inline(always)]
+    fn keep(m: F32x16, a: Self) -> Self {
+        F32x16 { lo: <f32x8 as Lanes>::keep(m.lo, a.lo), hi: <f32x8 as Lanes>::keep(m.hi, a.hi) }
     }
 }
 
@@ -328,7 +367,7 @@ impl<T: Lanes> V3<T> {
     pub fn normalize_with_length(self) -> (Self, T) {
         let len = self.dot(self).sqrt();
         let positive = len.gt(T::splat(0.0));
-        let inv = T::select(positive, T::splat(1.0) / T::select(positive, len, T::splat(1.0)), T::splat(0.0));
+        let inv = T::keep(positive, T::splat(1.0) / T::select(positive, len, T::splat(1.0)));
         (self.scale(inv), len)
     }
 }
@@ -641,6 +680,27 @@ mod tests {
             let s = V3 { x: xs[i], y: ns[i], z: 0.25 }.normalize_or_zero();
             assert_eq!(v.x.to_array()[i].to_bits(), s.x.to_bits());
             assert_eq!(v.y.to_array()[i].to_bits(), s.y.to_bits());
+        }
+    }
+
+    /// MAXPS and MINPS stand in for the compare-and-select on x86: the
+    /// same bits as the scalar path for NaN, signed zeros and infinities
+    /// in either operand; `keep` gives +0 where the mask is clear.
+    #[test]
+    fn max_min_and_keep_equal_the_scalar_path_bit_for_bit() {
+        let values = [f32::NAN, -0.0, 0.0, 1.0, -1.0, f32::INFINITY, f32::NEG_INFINITY, 1e-40];
+        for &b in &values {
+            let (a, o) = (f32x8::from(values), f32x8::splat(b));
+            let (max, min) = (Lanes::max(a, o).to_array(), Lanes::min(a, o).to_array());
+            let keep = f32x8::keep(a.gt(o), a).to_array();
+            let (a16, o16) = (F32x16::from_halves(o, a), F32x16::from_halves(o, o));
+            let (max16, min16) = (Lanes::max(a16, o16).hi.to_array(), Lanes::min(a16, o16).hi.to_array());
+            for (i, &x) in values.iter().enumerate() {
+                assert_eq!(max[i].to_bits(), Lanes::max(x, b).to_bits(), "max({x}, {b})");
+                assert_eq!(min[i].to_bits(), Lanes::min(x, b).to_bits(), "min({x}, {b})");
+                assert_eq!(keep[i].to_bits(), f32::keep(x > b, x).to_bits(), "keep({x} > {b})");
+                assert_eq!((max16[i].to_bits(), min16[i].to_bits()), (max[i].to_bits(), min[i].to_bits()));
+            }
         }
     }
 }
