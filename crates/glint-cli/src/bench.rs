@@ -128,6 +128,12 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         ms_max: ms(timings.max),
         stages_ms_median: StageMedians::of(&stages),
         covered_pixels: last.stats.covered_pixels,
+        triangle_fates: TriangleFates {
+            outside: last.stats.outside,
+            culled: last.stats.culled,
+            degenerate: last.stats.degenerate,
+            rasterized: last.stats.rasterized,
+        },
         peak_rss_mb: peak_rss_mb(),
     };
     let line = serde_json::to_string(&report)
@@ -161,9 +167,25 @@ struct Report {
     stages_ms_median: StageMedians,
     /// Pixels covered in the last frame: 0 means the benchmark drew nothing.
     covered_pixels: usize,
+    /// What became of the last frame's triangles.
+    triangle_fates: TriangleFates,
     /// The process's peak resident memory in MiB (Linux `VmHWM`), scene
     /// loading included; `null` where the system does not say.
     peak_rss_mb: Option<f64>,
+}
+
+/// [`glint::RenderStats`]' triangle counts.
+#[derive(Debug, Serialize)]
+struct TriangleFates {
+    /// Entirely outside the view volume.
+    outside: usize,
+    /// Removed by face culling.
+    culled: usize,
+    /// Zero area or non-finite.
+    degenerate: usize,
+    /// Set up for the rasterizer (pieces of clipped triangles counted one by
+    /// one), tiny ones found to cover no sample centre included.
+    rasterized: usize,
 }
 
 /// The peak resident set of this process, from `/proc/self/status`.
