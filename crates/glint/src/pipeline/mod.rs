@@ -33,7 +33,7 @@ use crate::shade::LightSet;
 use clip::{clip_triangle, ClipResult};
 use fragment::ShadeContext;
 use raster::{Rejected, ScreenVertex, SetupList, SetupTriangle, TileBins, TileRect, Viewport, RUN_BITS, TILE_PIXELS};
-use resolve::{render_band, Band};
+use resolve::{render_band, Band, TileScratch, TileScratchPool};
 use vertex::{NeededVertices, VertexOutputs, Viewer, WorldGeometry};
 
 /// Vertices projected per parallel task.
@@ -92,6 +92,7 @@ struct Buffers {
     triangles: Vec<Vec<SetupTriangle>>,
     rects: Vec<Vec<TileRect>>,
     bins: TileBins,
+    tiles: Vec<TileScratch>,
 }
 
 /// Check the image settings; errors name the field.
@@ -406,7 +407,10 @@ impl PreparedScene {
             depth_row: -view.view_from_world.row(2),
             keep_terms,
         };
-        stats.covered_pixels = bands.par_iter_mut().map(|band| render_band(&ctx, &triangles, &bins, image, band)).sum();
+        let pool = TileScratchPool::new(std::mem::take(&mut buffers.tiles));
+        stats.covered_pixels =
+            bands.par_iter_mut().map(|band| render_band(&ctx, &triangles, &bins, image, band, &pool)).sum();
+        buffers.tiles = pool.into_inner().unwrap_or_default();
         drop(bands);
         times.tiles = lap();
         buffers.vertex = vertex;

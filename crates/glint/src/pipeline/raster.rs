@@ -634,6 +634,13 @@ pub const LANES: i32 = 8;
 /// [`VisibilityBuffer::drawn`] before anything is rasterized.
 const NOTHING_DRAWN: [i32; 4] = [i32::MAX, i32::MAX, i32::MIN, i32::MIN];
 
+impl Default for VisibilityBuffer {
+    /// An empty buffer, grown by the first [`VisibilityBuffer::reset`].
+    fn default() -> VisibilityBuffer {
+        VisibilityBuffer::with_capacity(0)
+    }
+}
+
 impl VisibilityBuffer {
     /// An empty buffer able to hold `capacity` samples (it grows when a
     /// larger rectangle is reset into it).

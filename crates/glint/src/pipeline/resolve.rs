@@ -58,11 +58,15 @@ fn encode(rgb: Vec3, output: OutputEncoding) -> Vec3 {
     Vec3::new(encode_channel(rgb.x, output), encode_channel(rgb.y, output), encode_channel(rgb.z, output))
 }
 
-/// Per-band scratch memory, sized for one tile's samples.
-struct TileScratch {
+/// Scratch memory for one tile's samples, reused from tile to tile, band to
+/// band and frame to frame (see [`TileScratchPool`]).
+#[derive(Debug, Default)]
+pub struct TileScratch {
     vis: VisibilityBuffer,
-    /// Shaded colour of every sample, channel by channel (slots as in `vis`).
+    /// Shaded colour of every sample, channel by channel (slots as in
+    /// `vis`); sized on first use (the one-pass resolve needs none).
     color: [Vec<f32>; 3],
+    /// The terms of every sample; sized on first use, for the term AOVs.
     terms: Vec<Terms>,
 }
 
@@ -71,7 +75,27 @@ impl TileScratch {
     fn color_at(&self, slot: usize) -> Vec3 {
         Vec3::new(self.color[0][slot], self.color[1][slot], self.color[2][slot])
     }
+
+    /// Size the colour planes (and the terms, when kept) for the current
+    /// tile.
+    fn fit_planes(&mut self, keep_terms: bool) {
+        let n = self.vis.depth.len();
+        for plane in &mut self.color {
+            if plane.len() < n {
+                plane.resize(n, 0.0);
+            }
+        }
+        if keep_terms && self.terms.len() < n {
+            self.terms.resize(n, Terms::default());
+        }
+    }
 }
+
+/// The tile scratch of the bands being rendered: a band takes one when it
+/// meets its first tile with triangles (a band of background needs none)
+/// and gives it back when done, so a frame allocates nothing once the
+/// pool holds one per thread.
+pub type TileScratchPool = std::sync::Mutex<Vec<TileScratch>>;
 
 /// Rasterize, shade and resolve every tile of `band`; returns the number of
 /// pixels with at least one covered sample.
@@ -81,31 +105,33 @@ pub fn render_band(
     bins: &TileBins,
     image: &ImageSettings,
     band: &mut Band<'_>,
+    pool: &TileScratchPool,
 ) -> usize {
     let s = image.samples as i32;
-    let ts = bins.tile_samples as i32;
-    let capacity = (ts * ts) as usize;
-    let vis = VisibilityBuffer::with_capacity(capacity);
-    let mut scratch = TileScratch {
-        color: std::array::from_fn(|_| vec![0.0; vis.depth.len()]),
-        terms: if ctx.keep_terms { vec![Terms::default(); vis.depth.len()] } else { Vec::new() },
-        vis,
-    };
+    let take = || pool.lock().ok().and_then(|mut p| p.pop()).unwrap_or_default();
+    let mut scratch: Option<TileScratch> = None;
     let (width_px, height_px) = (image.width as i32, image.height as i32);
     let band_y0 = band.row as i32 * TILE_PIXELS as i32;
+    let band_y1 = (band_y0 + TILE_PIXELS as i32).min(height_px);
     let mut covered_pixels = 0;
+    // Columns `[x0, x1)` of background tiles not yet written: neighbouring
+    // empty tiles are filled together (a band of background in one sweep).
+    let mut pending_background: Option<[i32; 2]> = None;
     for column in 0..bins.columns {
         let tile = (band.row * bins.columns + column) as usize;
         let px0 = column as i32 * TILE_PIXELS as i32;
         let px1 = (px0 + TILE_PIXELS as i32).min(width_px);
-        let py1 = (band_y0 + TILE_PIXELS as i32).min(height_px);
-        let tile_pixels = [px0, band_y0, px1, py1];
         let bin = bins.bin(tile);
         if bin.is_empty() {
-            fill_background(image, band, tile_pixels);
+            let run = pending_background.get_or_insert([px0, px1]);
+            run[1] = px1;
             continue;
         }
-        scratch.vis.reset([px0 * s, band_y0 * s, (px1 - px0) * s, (py1 - band_y0) * s]);
+        if let Some([x0, x1]) = pending_background.take() {
+            fill_background(image, band, [x0, band_y0, x1, band_y1]);
+        }
+        let scratch = scratch.get_or_insert_with(take);
+        scratch.vis.reset([px0 * s, band_y0 * s, (px1 - px0) * s, (band_y1 - band_y0) * s]);
         for &i in bin {
             scratch.vis.rasterize(triangles.get(i), i);
         }
@@ -113,7 +139,7 @@ pub fn render_band(
         // the rest of the tile (all of it, when the bin's triangles miss
         // its samples) is background.
         let Some([dx0, dy0, dx1, dy1]) = scratch.vis.drawn_blocks() else {
-            fill_background(image, band, tile_pixels);
+            fill_background(image, band, [px0, band_y0, px1, band_y1]);
             continue;
         };
         let cover = [dx0 / s, dy0 / s, (dx1 + s - 1) / s, (dy1 + s - 1) / s];
@@ -121,14 +147,21 @@ pub fn render_band(
         covered_pixels += if s == 1 && band.aovs.is_empty() && !image.transparent {
             shade_and_resolve_plain(ctx, triangles, image, band, &scratch.vis, cover)
         } else {
-            shade_tile(ctx, triangles, &mut scratch);
-            resolve_tile(ctx, triangles, image, band, &scratch, cover)
+            scratch.fit_planes(ctx.keep_terms);
+            shade_tile(ctx, triangles, scratch);
+            resolve_tile(ctx, triangles, image, band, scratch, cover)
         };
         // The four strips of the tile around the covered rectangle.
         fill_background(image, band, [px0, band_y0, px1, cy0]);
-        fill_background(image, band, [px0, cy1, px1, py1]);
+        fill_background(image, band, [px0, cy1, px1, band_y1]);
         fill_background(image, band, [px0, cy0, cx0, cy1]);
         fill_background(image, band, [cx1, cy0, px1, cy1]);
+    }
+    if let Some([x0, x1]) = pending_background {
+        fill_background(image, band, [x0, band_y0, x1, band_y1]);
+    }
+    if let (Some(scratch), Ok(mut pool)) = (scratch, pool.lock()) {
+        pool.push(scratch);
     }
     // The colour went out by streaming stores: make them visible before the
     // band is reported done.
@@ -146,9 +179,14 @@ fn fill_background(image: &ImageSettings, band: &mut Band<'_>, [x0, y0, x1, y1]:
     let width_px = image.width as i32;
     let alpha = if image.transparent { 0.0 } else { 1.0 };
     let rgba = encode(image.background, image.output).extend(alpha).to_array();
-    for y in y0..y1 {
-        let row = ((y - band_y0) * width_px) as usize;
-        let (a, b) = (row + x0 as usize, row + x1 as usize);
+    let w = width_px as usize;
+    let (r0, r1) = ((y0 - band_y0) as usize, (y1 - band_y0) as usize);
+    // Whole rows are one run of memory: one sweep instead of one per row.
+    let (runs, len, stride) =
+        if x0 == 0 && x1 == width_px { (1, (r1 - r0) * w, 0) } else { (r1 - r0, (x1 - x0) as usize, w) };
+    let start = r0 * w + x0 as usize;
+    for k in 0..runs {
+        let (a, b) = (start + k * stride, start + k * stride + len);
         stream::fill(&mut band.color[4 * a..4 * b], rgba);
         for (aov, data) in band.aovs.iter_mut() {
             let (value, channels) = match aov {
