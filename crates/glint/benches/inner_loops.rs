@@ -1,5 +1,5 @@
 //! Criterion micro-benchmarks of the inner loops: the power function, the
-//! illumination equation (scalar against eight lanes) and triangle
+//! illumination equation (scalar, eight lanes, two blocks of eight) and triangle
 //! rasterization into a tile. `cargo bench -p glint`.
 
 use std::hint::black_box;
@@ -8,7 +8,7 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use glam::{Vec3, Vec4};
 use glint::pipeline::clip::ClipVertex;
 use glint::pipeline::raster::{Viewport, VisibilityBuffer};
-use glint::shade::{shade_fragment, shade_lanes, LightSet, MaterialLanes};
+use glint::shade::{shade_fragment, shade_lanes, LightSet, MaterialLanes, MaterialLightTable};
 use glint::wide::{f32x8, pow, V3};
 use glint::{Attenuation, DirectionalLight, Light, LightColor, Material, Model, PointLight, SpotLight};
 
@@ -67,26 +67,53 @@ fn bench_shade(c: &mut Criterion) {
                 .sum::<f32>()
         })
     });
+    // As the tiles light them: one material, its light products from the
+    // scene's table, eight lanes or two blocks of eight at once.
+    let table = MaterialLightTable::new(&[m], &lights);
     let lanes = MaterialLanes::gather(&[m; 8]);
+    let normal_lanes = |c: &[Vec3]| V3 {
+        x: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].x)),
+        y: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].y)),
+        z: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].z)),
+    };
     g.bench_function("f32x8", |b| {
         b.iter(|| {
             normals
                 .chunks_exact(8)
                 .map(|c| {
-                    let n = V3 {
-                        x: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].x)),
-                        y: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].y)),
-                        z: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].z)),
-                    };
+                    let n = black_box(normal_lanes(c));
                     let t = shade_lanes(
                         &lanes,
+                        Some(table.of(0)),
                         &lights,
                         Model::BlinnPhong,
                         V3::splat(Vec3::ZERO),
-                        black_box(n),
+                        n,
                         V3::splat(Vec3::Z),
                     );
                     t.diffuse.x + t.specular.x
+                })
+                .fold(f32x8::splat(0.0), |a, v| a + v)
+        })
+    });
+    let pair = MaterialLanes::from_halves(&lanes, &lanes);
+    g.bench_function("f32x16 (two blocks)", |b| {
+        b.iter(|| {
+            normals
+                .chunks_exact(16)
+                .map(|c| {
+                    let n = black_box(V3::from_halves(normal_lanes(&c[..8]), normal_lanes(&c[8..])));
+                    let t = shade_lanes(
+                        &pair,
+                        Some(table.of(0)),
+                        &lights,
+                        Model::BlinnPhong,
+                        V3::splat(Vec3::ZERO),
+                        n,
+                        V3::splat(Vec3::Z),
+                    );
+                    let sum = t.diffuse.x + t.specular.x;
+                    sum.lo + sum.hi
                 })
                 .fold(f32x8::splat(0.0), |a, v| a + v)
         })

@@ -17,7 +17,7 @@ use glam::{Vec3, Vec4};
 use super::raster::{SetupList, SetupTriangle, WeightPlanes, NO_TRIANGLE};
 use super::vertex::{with_color, LitSide, VertexOutputs, Viewer, WorldGeometry};
 use crate::scene::{Interpolation, ShadingSettings};
-use crate::shade::{shade_lanes, LightSet, MaterialLanes, Terms, TermsLanes};
+use crate::shade::{shade_lanes, LightSet, MaterialLanes, MaterialLightTable, Terms, TermsLanes};
 use crate::wide::{f32x8, i32x8, F32x16, Lanes, V3};
 use wide::CmpEq;
 
@@ -30,6 +30,8 @@ pub struct ShadeContext<'a> {
     pub vertex: &'a VertexOutputs,
     /// The lights.
     pub lights: &'a LightSet,
+    /// Every material's products with every light.
+    pub products: &'a MaterialLightTable,
     /// Shading settings.
     pub shading: ShadingSettings,
     /// How `V` is found.
@@ -100,6 +102,9 @@ struct PhongInputs {
     /// Unit shading normal.
     n: V3<f32x8>,
     material: MaterialLanes<f32x8>,
+    /// The material of every lane, when they share one and no vertex
+    /// colours replace it.
+    one_material: Option<u32>,
 }
 
 /// Eight neighbouring samples of one tile row, one lane each: lane `i` is
@@ -249,8 +254,9 @@ impl ShadeContext<'_> {
     /// [`ShadeContext::phong_corners`] gives them, then the equation.
     #[inline(always)]
     pub fn phong_block(&self, triangles: &SetupList, block: &Block) -> TermsLanes<f32x8> {
-        let PhongInputs { p, n, material } = self.phong_inputs(triangles, block);
-        shade_lanes(&material, self.lights, self.shading.model, p, n, self.viewer.at(p))
+        let PhongInputs { p, n, material, one_material } = self.phong_inputs(triangles, block);
+        let products = one_material.map(|m| self.products.of(m));
+        shade_lanes(&material, products, self.lights, self.shading.model, p, n, self.viewer.at(p))
     }
 
     /// [`ShadeContext::phong_block`] of two blocks at once (`a` in lanes 0
@@ -260,7 +266,17 @@ impl ShadeContext<'_> {
         let (a, b) = (self.phong_inputs(triangles, a), self.phong_inputs(triangles, b));
         let p = V3::from_halves(a.p, b.p);
         let material = MaterialLanes::from_halves(&a.material, &b.material);
-        shade_lanes(&material, self.lights, self.shading.model, p, V3::from_halves(a.n, b.n), self.viewer.at(p))
+        let one_material = a.one_material.filter(|&m| b.one_material == Some(m));
+        let products = one_material.map(|m| self.products.of(m));
+        shade_lanes(
+            &material,
+            products,
+            self.lights,
+            self.shading.model,
+            p,
+            V3::from_halves(a.n, b.n),
+            self.viewer.at(p),
+        )
     }
 
     /// What the equation needs at the lanes of `block`, interpolated.
@@ -317,7 +333,8 @@ impl ShadeContext<'_> {
             n = V3 { x: normal[0].into(), y: normal[1].into(), z: normal[2].into() };
         }
         let first = first_material.unwrap_or(0);
-        let material = if world.colors.is_empty() && !mixed {
+        let one_material = (world.colors.is_empty() && !mixed).then_some(first);
+        let material = if one_material.is_some() {
             MaterialLanes::splat(&world.materials[first as usize])
         } else {
             let colors = vertex_color.map(|c| c.to_array());
@@ -334,7 +351,7 @@ impl ShadeContext<'_> {
                 }
             }))
         };
-        PhongInputs { p, n: n.normalize_or_zero(), material }
+        PhongInputs { p, n: n.normalize_or_zero(), material, one_material }
     }
 
     /// The colour (clamped) and terms of a Gouraud or flat sample.

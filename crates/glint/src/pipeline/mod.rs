@@ -28,7 +28,7 @@ use crate::camera::CameraMatrices;
 use crate::error::{Error, Result};
 use crate::frame::{Aov, AovBuffer, AovSet, Frame, RenderStats, StageTimes};
 use crate::scene::{Cull, ImageSettings, Interpolation, Scene, ShadingSettings};
-use crate::shade::LightSet;
+use crate::shade::{LightSet, MaterialLightTable};
 
 use clip::{clip_triangle, ClipResult};
 use fragment::ShadeContext;
@@ -55,6 +55,7 @@ pub struct RenderOptions {
 pub struct PreparedScene {
     world: WorldGeometry,
     lights: LightSet,
+    products: MaterialLightTable,
     scratch: Scratch,
 }
 
@@ -232,11 +233,10 @@ impl PreparedScene {
     /// Validate the scene's objects and lights and move the geometry to
     /// world space.
     pub fn new(scene: &Scene) -> Result<PreparedScene> {
-        Ok(PreparedScene {
-            world: WorldGeometry::new(scene)?,
-            lights: LightSet::new(&scene.lights)?,
-            scratch: Scratch::default(),
-        })
+        let world = WorldGeometry::new(scene)?;
+        let lights = LightSet::new(&scene.lights)?;
+        let products = MaterialLightTable::new(&world.materials, &lights);
+        Ok(PreparedScene { world, lights, products, scratch: Scratch::default() })
     }
 
     /// The world-space geometry.
@@ -358,6 +358,7 @@ impl PreparedScene {
         vertex.light(
             world,
             &self.lights,
+            &self.products,
             shading.interpolation,
             shading.model,
             viewer,
@@ -402,6 +403,7 @@ impl PreparedScene {
             world,
             vertex: &vertex,
             lights: &self.lights,
+            products: &self.products,
             shading: *shading,
             viewer,
             depth_row: -view.view_from_world.row(2),

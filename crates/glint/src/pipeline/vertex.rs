@@ -15,7 +15,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use crate::error::{Error, Result};
 use crate::material::Material;
 use crate::scene::{Model, Scene};
-use crate::shade::{shade_lanes, LightSet, MaterialLanes, Terms};
+use crate::shade::{shade_lanes, LightSet, MaterialLanes, MaterialLightTable, Terms};
 use crate::wide::{f32x8, Lanes, V3};
 
 /// The most triangles a scene may have: setup triangles are addressed by
@@ -296,6 +296,7 @@ fn light_items<F>(
     materials: &[Material],
     item: F,
     lights: &LightSet,
+    products: &MaterialLightTable,
     model: Model,
     viewer: Viewer,
     needed: Option<&[AtomicBool]>,
@@ -324,17 +325,18 @@ fn light_items<F>(
                 y: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].3.y)),
                 z: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].3.z)),
             };
-            let material = if lanes.iter().all(|l| l.0 == lanes[0].0 && l.1.is_none()) {
+            let (material, one) = if lanes.iter().all(|l| l.0 == lanes[0].0 && l.1.is_none()) {
                 // One material in every lane (the common case): what
                 // `MaterialLanes::gather` would splat, without comparing.
-                MaterialLanes::splat(&materials[lanes[0].0 as usize])
+                (MaterialLanes::splat(&materials[lanes[0].0 as usize]), Some(products.of(lanes[0].0)))
             } else {
-                MaterialLanes::gather(&lanes.map(|(m, c, _, _)| {
+                let gathered = MaterialLanes::gather(&lanes.map(|(m, c, _, _)| {
                     let m = materials[m as usize];
                     c.map_or(m, |c| with_color(m, c))
-                }))
+                }));
+                (gathered, None)
             };
-            let shaded = shade_lanes(&material, lights, model, p, n, viewer.at(p));
+            let shaded = shade_lanes(&material, one, lights, model, p, n, viewer.at(p));
             let total = shaded.clamped_total();
             let [r, g_, b] = [total.x, total.y, total.z].map(|c| c.to_array());
             for (i, o) in out.iter_mut().enumerate() {
@@ -398,6 +400,7 @@ impl VertexOutputs {
         &mut self,
         world: &WorldGeometry,
         lights: &LightSet,
+        products: &MaterialLightTable,
         interpolation: crate::scene::Interpolation,
         model: Model,
         viewer: Viewer,
@@ -430,10 +433,10 @@ impl VertexOutputs {
                 let n = world.positions.len();
                 let m = &world.materials;
                 let front_needed = needed.map(|v| &v.front[..]);
-                light_items(front, n, keep_terms, m, vertex(1.0), lights, model, viewer, front_needed);
+                light_items(front, n, keep_terms, m, vertex(1.0), lights, products, model, viewer, front_needed);
                 if two_sided {
                     let back_needed = needed.map(|v| &v.back[..]);
-                    light_items(back, n, keep_terms, m, vertex(-1.0), lights, model, viewer, back_needed);
+                    light_items(back, n, keep_terms, m, vertex(-1.0), lights, products, model, viewer, back_needed);
                 } else {
                     clear(back);
                 }
@@ -452,9 +455,9 @@ impl VertexOutputs {
                 };
                 let n = world.triangles.len();
                 let m = &world.materials;
-                light_items(front, n, keep_terms, m, face(1.0), lights, model, viewer, None);
+                light_items(front, n, keep_terms, m, face(1.0), lights, products, model, viewer, None);
                 if two_sided {
-                    light_items(back, n, keep_terms, m, face(-1.0), lights, model, viewer, None);
+                    light_items(back, n, keep_terms, m, face(-1.0), lights, products, model, viewer, None);
                 } else {
                     clear(back);
                 }

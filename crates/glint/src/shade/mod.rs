@@ -240,6 +240,44 @@ impl LightSet {
     }
 }
 
+/// One material's coefficients times one light's colours: `[k_a A_j,
+/// k_d D_j, k_s S_j]`.
+pub type LightProducts = [Vec3; 3];
+
+/// Every material's [`LightProducts`] with every light, computed once per
+/// scene: where a block's lanes share a material, lighting loads these
+/// instead of multiplying them out per light and block.
+#[derive(Debug, Clone, Default)]
+pub struct MaterialLightTable {
+    products: Vec<LightProducts>,
+    lights: usize,
+}
+
+impl MaterialLightTable {
+    /// The table of `materials` under `lights`, lights in the order
+    /// [`shade_lanes`] visits them (directional, point, spot).
+    pub fn new(materials: &[Material], lights: &LightSet) -> MaterialLightTable {
+        let colors: Vec<&LightColor> = (lights.directional.iter().map(|d| &d.color))
+            .chain(lights.point.iter().map(|p| &p.color))
+            .chain(lights.spot.iter().map(|s| &s.color))
+            .collect();
+        let products = materials
+            .iter()
+            .flat_map(|m| {
+                colors.iter().map(|c| [m.ambient * c.ambient, m.diffuse * c.diffuse, m.specular * c.specular])
+            })
+            .collect();
+        MaterialLightTable { products, lights: colors.len() }
+    }
+
+    /// Material `material`'s products, one per light.
+    #[inline(always)]
+    pub fn of(&self, material: u32) -> &[LightProducts] {
+        let start = material as usize * self.lights;
+        &self.products[start..start + self.lights]
+    }
+}
+
 /// The material coefficients of every lane.
 #[derive(Debug, Clone, Copy)]
 pub struct MaterialLanes<T> {
@@ -368,11 +406,15 @@ impl TermsLanes<f32x8> {
 }
 
 /// The bracket of the equation for one light, scaled by `factor = att * spot`
-/// (zero where the light does not reach), added into `terms`.
+/// (zero where the light does not reach), added into `terms`. The
+/// coefficient products `k_a A_j`, `k_d D_j`, `k_s S_j` come from
+/// `products` when the lanes share one material, else lane by lane.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn add_light<T: Lanes>(
     terms: &mut TermsLanes<T>,
     m: &MaterialLanes<T>,
+    products: Option<&LightProducts>,
     model: Model,
     [n, v]: [V3<T>; 2],
     l: V3<T>,
@@ -380,9 +422,14 @@ fn add_light<T: Lanes>(
     factor: T,
 ) {
     let zero = T::splat(0.0);
+    // The same f32 products either way, so the same bits.
+    let product = |k: usize, coefficient: V3<T>, light: Vec3| match products {
+        Some(p) => V3::splat(p[k]),
+        None => coefficient * V3::splat(light),
+    };
     // Most lights have no ambient part: adding its zero would change nothing.
     if color.ambient != Vec3::ZERO {
-        terms.ambient = (m.ambient * V3::splat(color.ambient)).mul_add(factor, terms.ambient);
+        terms.ambient = product(0, m.ambient, color.ambient).mul_add(factor, terms.ambient);
     }
     let n_dot_l = n.dot(l);
     // B_j: no diffuse or specular from a light below the surface. Where no
@@ -392,7 +439,7 @@ fn add_light<T: Lanes>(
         return;
     }
     let diffuse_factor = T::keep(lit, factor * n_dot_l);
-    terms.diffuse = (m.diffuse * V3::splat(color.diffuse)).mul_add(diffuse_factor, terms.diffuse);
+    terms.diffuse = product(1, m.diffuse, color.diffuse).mul_add(diffuse_factor, terms.diffuse);
     let power = match model {
         Model::BlinnPhong => {
             // (N.H)^n with H = (L + V) / |L + V|, as (N.(L + V))^2 / |L + V|^2
@@ -408,7 +455,7 @@ fn add_light<T: Lanes>(
         Model::Lambert => return,
     };
     let highlight = T::keep(lit, factor * power);
-    terms.specular = (m.specular * V3::splat(color.specular)).mul_add(highlight, terms.specular);
+    terms.specular = product(2, m.specular, color.specular).mul_add(highlight, terms.specular);
 }
 
 /// Unit vector and distance from `p` to `position`.
@@ -420,10 +467,13 @@ fn towards<T: Lanes>(position: Vec3, p: V3<T>) -> (V3<T>, T) {
 /// The illumination equation for any number of lanes at once.
 ///
 /// `p` is the world position, `n` the unit normal, `v` the unit vector
-/// towards the viewer, per lane.
+/// towards the viewer, per lane. `products` is the material's row of a
+/// [`MaterialLightTable`] when every lane has that material (its products
+/// are then loaded instead of multiplied), or `None`.
 #[inline(always)]
 pub fn shade_lanes<T: Lanes>(
     m: &MaterialLanes<T>,
+    products: Option<&[LightProducts]>,
     lights: &LightSet,
     model: Model,
     p: V3<T>,
@@ -437,15 +487,18 @@ pub fn shade_lanes<T: Lanes>(
         diffuse: zero,
         specular: zero,
     };
-    for d in &lights.directional {
-        add_light(&mut terms, m, model, [n, v], V3::splat(d.to_light), &d.color, T::splat(1.0));
+    // Light j's products, j counting the lights in the order visited.
+    let (points, spots) = (lights.directional.len(), lights.directional.len() + lights.point.len());
+    let of = |j: usize| products.map(|row| &row[j]);
+    for (j, d) in lights.directional.iter().enumerate() {
+        add_light(&mut terms, m, of(j), model, [n, v], V3::splat(d.to_light), &d.color, T::splat(1.0));
     }
-    for s in &lights.point {
+    for (j, s) in lights.point.iter().enumerate() {
         let (l, r) = towards(s.position, p);
         let att = s.attenuation.at(r);
-        add_light(&mut terms, m, model, [n, v], l, &s.color, att);
+        add_light(&mut terms, m, of(points + j), model, [n, v], l, &s.color, att);
     }
-    for s in &lights.spot {
+    for (j, s) in lights.spot.iter().enumerate() {
         let (l, r) = towards(s.position, p);
         let att = s.attenuation.at(r);
         let spot_dot = -l.dot(V3::splat(s.axis));
@@ -455,7 +508,7 @@ pub fn shade_lanes<T: Lanes>(
             continue;
         }
         let spot = s.falloff(spot_dot);
-        add_light(&mut terms, m, model, [n, v], l, &s.color, T::keep(inside, att * spot));
+        add_light(&mut terms, m, of(spots + j), model, [n, v], l, &s.color, T::keep(inside, att * spot));
     }
     terms
 }
@@ -468,7 +521,8 @@ pub fn shade_lanes<T: Lanes>(
 /// bit with the SIMD path.
 #[inline]
 pub fn shade_fragment(m: &Material, lights: &LightSet, model: Model, p: Vec3, n: Vec3, v: Vec3) -> Terms {
-    shade_lanes(&MaterialLanes::one(m), lights, model, V3::from_vec3(p), V3::from_vec3(n), V3::from_vec3(v)).to_terms()
+    shade_lanes(&MaterialLanes::one(m), None, lights, model, V3::from_vec3(p), V3::from_vec3(n), V3::from_vec3(v))
+        .to_terms()
 }
 
 #[cfg(test)]
@@ -757,7 +811,8 @@ mod tests {
 
     /// Sixteen lanes (two eight-lane halves, the way tiles light two blocks
     /// at once) give each lane exactly the scalar equation's terms, for
-    /// every light kind and model, lit and unlit lanes mixed.
+    /// every light kind and model, lit and unlit lanes mixed, whether the
+    /// light products come from the scene's table or not.
     #[test]
     fn sixteen_lanes_equal_the_scalar_path_bit_for_bit() {
         let lights = LightSet::new(&[
@@ -792,8 +847,25 @@ mod tests {
         };
         let (p, n, v) = (v3(|l| l.0), v3(|l| l.1), v3(|l| l.2));
         let material = MaterialLanes::from_halves(&MaterialLanes::splat(&m), &MaterialLanes::splat(&m));
+        let table = MaterialLightTable::new(&[only(0.0, 1.0, 1.0, 1.0, 1.0), m], &lights);
         for model in [Model::BlinnPhong, Model::Phong, Model::Lambert] {
-            let t = shade_lanes(&material, &lights, model, p, n, v);
+            let t = shade_lanes(&material, None, &lights, model, p, n, v);
+            // The scene's table of light products gives the same bits as
+            // multiplying them out.
+            let from_table = shade_lanes(&material, Some(table.of(1)), &lights, model, p, n, v);
+            for (a, b) in [
+                (&t.emission, &from_table.emission),
+                (&t.ambient, &from_table.ambient),
+                (&t.diffuse, &from_table.diffuse),
+                (&t.specular, &from_table.specular),
+            ] {
+                for (x, y) in [(a.x, b.x), (a.y, b.y), (a.z, b.z)] {
+                    let bits = |v: F32x16| {
+                        [v.lo.to_array(), v.hi.to_array()].concat().iter().map(|f| f.to_bits()).collect::<Vec<_>>()
+                    };
+                    assert_eq!(bits(x), bits(y), "{model:?}: table products differ");
+                }
+            }
             let at = |c: &V3<F32x16>, i: usize| {
                 let pick = |x: F32x16| if i < 8 { x.lo.to_array()[i] } else { x.hi.to_array()[i - 8] };
                 Vec3::new(pick(c.x), pick(c.y), pick(c.z))
