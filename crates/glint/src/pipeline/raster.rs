@@ -774,22 +774,33 @@ impl VisibilityBuffer {
         let (w, h) = ((x1 - x0) as i64 + LANES as i64, (y1 - y0) as i64);
         let fits = (0..3).all(|k| row[k].abs() + step_x[k].abs() * w + step_y[k].abs() * h < 1 << 31);
         if x1 - x0 < BOX_WIDTH && fits {
-            let lane_steps: [i32x8; 3] = std::array::from_fn(|k| lane_index() * i32x8::splat(step_x[k] as i32));
+            // The edge values of a row's first eight samples, stepped eight
+            // samples right and one row down by integer adds (exact under
+            // `fits`; the steps past the last vector wrap unused).
+            let mut row_lanes: [i32x8; 3] =
+                std::array::from_fn(|k| i32x8::splat(row[k] as i32) + lane_index() * i32x8::splat(step_x[k] as i32));
+            let right = step_x.map(|s| i32x8::splat((s * LANES as i64) as i32));
+            let down = step_y.map(|s| i32x8::splat(s as i32));
+            // The last vector of a row: its lanes past the box are outside.
+            let last_x = x0 + (x1 - x0) / LANES * LANES;
+            let last_in_box = i32x8::splat(x1 - last_x).cmp_gt(lane_index() - i32x8::splat(1));
             for sy in y0..=y1 {
                 let row_base = ((sy - ry) * stride - rx) as isize;
                 let z_row = f32x8::splat(z0 + dzdy * offset(sy, t.y[0]));
+                let mut e = row_lanes;
                 for sx in (x0..=x1).step_by(LANES as usize) {
-                    let ahead = (sx - x0) as i64;
-                    let e: [i32x8; 3] =
-                        std::array::from_fn(|k| i32x8::splat((row[k] + step_x[k] * ahead) as i32) + lane_steps[k]);
-                    let in_box = i32x8::splat(x1 - sx).cmp_gt(lane_index() - i32x8::splat(1));
-                    let inside: f32x8 = bytemuck::cast((e[0] | e[1] | e[2]).cmp_gt(i32x8::splat(-1)) & in_box);
+                    let mut covered = (e[0] | e[1] | e[2]).cmp_gt(i32x8::splat(-1));
+                    if sx == last_x {
+                        covered = covered & last_in_box;
+                    }
+                    let inside: f32x8 = bytemuck::cast(covered);
                     if inside.any() {
                         let z = z_row + dzdx_lanes * offset_lanes(sx, t.x[0]);
                         self.keep_nearer_lanes((row_base + sx as isize) as usize, z, inside, index_lanes);
                     }
+                    e = [e[0] + right[0], e[1] + right[1], e[2] + right[2]];
                 }
-                row = [row[0] + step_y[0], row[1] + step_y[1], row[2] + step_y[2]];
+                row_lanes = [row_lanes[0] + down[0], row_lanes[1] + down[1], row_lanes[2] + down[2]];
             }
             return;
         }
