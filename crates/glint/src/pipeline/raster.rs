@@ -791,7 +791,7 @@ impl VisibilityBuffer {
                 for sx in (x0..=x1).step_by(LANES as usize) {
                     let mut covered = (e[0] | e[1] | e[2]).cmp_gt(i32x8::splat(-1));
                     if sx == last_x {
-                        covered = covered & last_in_box;
+                        covered &= last_in_box;
                     }
                     let inside: f32x8 = bytemuck::cast(covered);
                     if inside.any() {
