@@ -129,9 +129,10 @@ pub struct RenderStats {
 /// [`crate::PreparedScene::render_into`]): where a frame's time goes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct StageTimes {
-    /// World to clip space, plus Gouraud or flat vertex lighting.
+    /// Gouraud or flat lighting of the vertices or faces (zero for Phong).
     pub vertex: std::time::Duration,
-    /// Projection, clipping, culling and triangle setup.
+    /// World to clip space and the sample grid, clipping, culling and
+    /// triangle setup.
     pub setup: std::time::Duration,
     /// Binning the set-up triangles into tiles.
     pub binning: std::time::Duration,

@@ -3,7 +3,8 @@
 //! | stage | module | runs |
 //! | --- | --- | --- |
 //! | object to world space | [`vertex::WorldGeometry`] | once per scene |
-//! | world to clip space, Gouraud/flat lighting | [`vertex::VertexOutputs`] | per view, parallel over vertices |
+//! | world to clip space and the sample grid | [`raster::Viewport::project_eight`] | per view, parallel over vertices |
+//! | Gouraud/flat lighting | [`vertex::VertexOutputs`] | per view, parallel over vertices |
 //! | clipping | [`clip`] | per view, parallel over triangles |
 //! | setup, culling, binning | [`raster::Viewport::setup`], [`raster::TileBins`] | per view |
 //! | visibility (z-buffer) | [`raster::VisibilityBuffer`] | per tile |
@@ -21,7 +22,7 @@ pub mod vertex;
 
 use std::time::Instant;
 
-use glam::{Vec3, Vec4};
+use glam::{Mat4, Vec3};
 use rayon::prelude::*;
 
 use crate::camera::CameraMatrices;
@@ -170,7 +171,7 @@ fn setup_chunk(
     out: &mut Vec<SetupTriangle>,
     rects: &mut Vec<TileRect>,
     world: &WorldGeometry,
-    clip: &[Vec4],
+    clip_from_world: Mat4,
     screen: &[ScreenVertex],
     first: usize,
     count: usize,
@@ -205,7 +206,7 @@ fn setup_chunk(
             ));
         } else if a.outcode & b.outcode & c.outcode != 0 {
         } else {
-            match clip_triangle(corners.map(|i| clip[i as usize])) {
+            match clip_triangle(corners.map(|i| clip_from_world * world.positions[i as usize].extend(1.0))) {
                 ClipResult::Inside | ClipResult::Outside => {}
                 ClipResult::Clipped(poly) => {
                     let v = &poly.vertices;
@@ -285,28 +286,30 @@ impl PreparedScene {
         let viewer = if shading.local_viewer { Viewer::Local(view.eye()) } else { Viewer::Infinite(view.backward()) };
         let keep_terms = options.aovs.any_term();
 
-        // Transform (and light vertices or faces).
         let mut buffers = self.scratch.take();
         let mut vertex = std::mem::take(&mut buffers.vertex);
-        vertex.transform(world, view.clip_from_world());
-        times.vertex = lap();
 
-        // Clip, set up and cull, in parallel chunks kept in order.
+        // Transform, clip, set up and cull, in parallel chunks kept in order.
         let viewport = Viewport { width: image.width * image.samples, height: image.height * image.samples };
         // Each run of CHUNK triangles makes at most 7 pieces per triangle.
         const _: () = assert!(7 * CHUNK < 1 << RUN_BITS);
-        // Project every vertex once; triangles that need no clipping use these.
+        // Transform and project every vertex once; triangles that need no
+        // clipping use these. Clip-space positions are not kept: the few
+        // triangles that are clipped transform their corners again, with
+        // the same arithmetic, so their shared vertices snap alike.
+        let clip_from_world = view.clip_from_world();
+        let to_clip = |p: &Vec3| clip_from_world * p.extend(1.0);
         let screen = &mut buffers.screen;
-        screen.resize(vertex.clip.len(), ScreenVertex::default());
-        screen.par_chunks_mut(PROJECT_CHUNK).zip(vertex.clip.par_chunks(PROJECT_CHUNK)).for_each(|(out, clip)| {
-            let eights = clip.chunks_exact(8);
+        screen.resize(world.positions.len(), ScreenVertex::default());
+        screen.par_chunks_mut(PROJECT_CHUNK).zip(world.positions.par_chunks(PROJECT_CHUNK)).for_each(|(out, world)| {
+            let eights = world.chunks_exact(8);
             let rest = eights.remainder();
-            let (out_eights, out_rest) = out.split_at_mut(clip.len() - rest.len());
-            for (o, c) in out_eights.chunks_exact_mut(8).zip(eights) {
-                o.copy_from_slice(&viewport.project_eight(c.try_into().expect("eight points")));
+            let (out_eights, out_rest) = out.split_at_mut(world.len() - rest.len());
+            for (o, p) in out_eights.chunks_exact_mut(8).zip(eights) {
+                o.copy_from_slice(&viewport.project_eight(&std::array::from_fn(|i| to_clip(&p[i]))));
             }
-            for (o, &c) in out_rest.iter_mut().zip(rest) {
-                *o = viewport.project(c);
+            for (o, p) in out_rest.iter_mut().zip(rest) {
+                *o = viewport.project(to_clip(p));
             }
         });
         const CHUNK: usize = 4096;
@@ -332,7 +335,7 @@ impl PreparedScene {
                     out,
                     rects,
                     world,
-                    &vertex.clip,
+                    clip_from_world,
                     screen,
                     first,
                     count,

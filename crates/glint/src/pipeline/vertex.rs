@@ -8,7 +8,7 @@
 
 use std::collections::HashMap;
 
-use glam::{Mat3, Mat4, Vec3, Vec4};
+use glam::{Mat3, Vec3, Vec4};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -366,11 +366,9 @@ fn light_items<F>(
     }
 }
 
-/// Per-view work on vertices (and, for faceted shading, on faces).
+/// Per-view lighting of vertices (and, for faceted shading, of faces).
 #[derive(Debug, Clone, Default)]
 pub struct VertexOutputs {
-    /// Clip-space position of every world vertex.
-    pub clip: Vec<Vec4>,
     /// Gouraud: per-vertex front colours; flat: per-triangle front colours;
     /// Phong: empty.
     pub front: LitSide,
@@ -380,13 +378,6 @@ pub struct VertexOutputs {
 }
 
 impl VertexOutputs {
-    /// Transform every vertex to clip space. Views in a row reuse the
-    /// buffers (they then allocate, and page-fault, nothing here).
-    pub fn transform(&mut self, world: &WorldGeometry, clip_from_world: Mat4) {
-        self.clip.clear();
-        self.clip.par_extend(world.positions.par_iter().map(|p| clip_from_world * p.extend(1.0)));
-    }
-
     /// For Gouraud and flat interpolation, evaluate the equation at the
     /// vertices or faces (after [`VertexOutputs::transform`] and setup).
     ///
