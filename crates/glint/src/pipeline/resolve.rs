@@ -15,7 +15,7 @@ use super::fragment::{Block, ShadeContext};
 use super::raster::{SetupList, SetupTriangle, TileBins, VisibilityBuffer, LANES, NO_TRIANGLE, TILE_PIXELS};
 use crate::frame::Aov;
 use crate::scene::{ImageSettings, Interpolation, OutputEncoding};
-use crate::shade::Terms;
+use crate::shade::{Terms, TermsLanes};
 use crate::wide::{f32x8, i32x8, stream, Lanes, V3};
 use wide::CmpEq;
 
@@ -207,20 +207,31 @@ fn shade_tile(ctx: &ShadeContext<'_>, triangles: &SetupList, scratch: &mut TileS
     let interpolation = ctx.shading.interpolation;
     let [red, green, blue] = color;
     match interpolation {
-        Interpolation::Phong => for_each_block(vis, |block, slot| {
-            let t = ctx.phong_block(triangles, &block);
-            let total = t.clamped_total();
-            for (plane, c) in [&mut *red, &mut *green, &mut *blue].into_iter().zip([total.x, total.y, total.z]) {
-                plane[slot..slot + 8].copy_from_slice(&c.to_array());
-            }
-            if ctx.keep_terms {
-                for (i, lane) in t.unpack().into_iter().enumerate() {
-                    if block.ids[i] != NO_TRIANGLE {
-                        terms[slot + i] = lane;
+        Interpolation::Phong => {
+            let mut put = |block: &Block, slot: usize, t: &TermsLanes<f32x8>| {
+                let total = t.clamped_total();
+                for (plane, c) in [&mut *red, &mut *green, &mut *blue].into_iter().zip([total.x, total.y, total.z]) {
+                    plane[slot..slot + 8].copy_from_slice(&c.to_array());
+                }
+                if ctx.keep_terms {
+                    for (i, lane) in t.unpack().into_iter().enumerate() {
+                        if block.ids[i] != NO_TRIANGLE {
+                            terms[slot + i] = lane;
+                        }
                     }
                 }
-            }
-        }),
+            };
+            // Two blocks lit at once where both show something, as in the
+            // one-pass resolve.
+            for_each_block_pair(vis, |a, b| match b {
+                Some((b, b_slot)) => {
+                    let (ta, tb) = ctx.phong_pair(triangles, &a.0, &b).halves();
+                    put(&a.0, a.1, &ta);
+                    put(&b, b_slot, &tb);
+                }
+                None => put(&a.0, a.1, &ctx.phong_block(triangles, &a.0)),
+            });
+        }
         Interpolation::Gouraud if !ctx.keep_terms => for_each_block(vis, |block, slot| {
             let rgb = ctx.gouraud_block(triangles, &block);
             red[slot..slot + 8].copy_from_slice(&rgb.x.to_array());
@@ -254,6 +265,32 @@ fn for_each_block(vis: &VisibilityBuffer, mut shade: impl FnMut(Block, usize)) {
             if ids != [NO_TRIANGLE; 8] {
                 shade(Block { sx, sy, ids }, slot);
             }
+        }
+    }
+}
+
+/// [`for_each_block`] two at a time: `shade(first, second)` for the
+/// blocks that show some triangle, paired with the next such block of the
+/// same row when there is one.
+#[inline(always)]
+fn for_each_block_pair(vis: &VisibilityBuffer, mut shade: impl FnMut((Block, usize), Option<(Block, usize)>)) {
+    let Some([x0, y0, x1, y1]) = vis.drawn_blocks() else { return };
+    for sy in y0..y1 {
+        let mut pending: Option<(Block, usize)> = None;
+        for sx in (x0..x1).step_by(LANES as usize) {
+            let slot = vis.slot(sx, sy);
+            let ids = vis.block_ids(slot);
+            if ids == [NO_TRIANGLE; 8] {
+                continue;
+            }
+            let block = (Block { sx, sy, ids }, slot);
+            match pending.take() {
+                Some(first) => shade(first, Some(block)),
+                None => pending = Some(block),
+            }
+        }
+        if let Some(first) = pending {
+            shade(first, None);
         }
     }
 }

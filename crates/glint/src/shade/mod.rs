@@ -390,6 +390,21 @@ impl<T: Lanes> TermsLanes<T> {
     }
 }
 
+impl TermsLanes<F32x16> {
+    /// Lanes 0 to 7 and 8 to 15.
+    #[inline(always)]
+    pub fn halves(&self) -> (TermsLanes<f32x8>, TermsLanes<f32x8>) {
+        let (e0, e1) = self.emission.halves();
+        let (a0, a1) = self.ambient.halves();
+        let (d0, d1) = self.diffuse.halves();
+        let (s0, s1) = self.specular.halves();
+        (
+            TermsLanes { emission: e0, ambient: a0, diffuse: d0, specular: s0 },
+            TermsLanes { emission: e1, ambient: a1, diffuse: d1, specular: s1 },
+        )
+    }
+}
+
 impl TermsLanes<f32x8> {
     /// The eight lanes as scalar terms.
     #[inline(always)]
