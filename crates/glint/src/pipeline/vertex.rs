@@ -379,7 +379,7 @@ pub struct VertexOutputs {
 
 impl VertexOutputs {
     /// For Gouraud and flat interpolation, evaluate the equation at the
-    /// vertices or faces (after [`VertexOutputs::transform`] and setup).
+    /// vertices or faces (after setup).
     ///
     /// With `needed`, Gouraud lights only the runs of eight vertices it
     /// marks, front colours by `needed.front` and back colours by
