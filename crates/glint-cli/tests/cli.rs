@@ -472,6 +472,17 @@ fn bench_prints_one_json_line() {
         report["ms_mean"].as_f64().unwrap(),
     );
     assert!(0.0 <= min && min <= median && min <= mean, "{report}");
+    // Every triangle accounted for once (the sphere needs no clipping, so no
+    // triangle makes two pieces; "outside" includes tiny ones whose bounds
+    // hold no sample centre); from 4 radii away a sphere shows
+    // (1 - 1/4) / 2 = 37.5 % of its surface, so about 62.5 % face away.
+    let fates = &report["triangle_fates"];
+    let count = |k: &str| fates[k].as_u64().unwrap_or_else(|| panic!("triangle_fates.{k} missing from {report}"));
+    let (outside, culled, degenerate, rasterized) =
+        (count("outside"), count("culled"), count("degenerate"), count("rasterized"));
+    assert_eq!(outside + culled + degenerate + rasterized, 528, "{fates}");
+    assert!(rasterized > 100, "{fates}");
+    assert!((280..=380).contains(&culled), "{culled} of 528 culled, about 330 expected");
     assert!(entries(dir.path()).is_empty(), "bench writes no files");
 }
 
