@@ -299,8 +299,8 @@ impl ShadeContext<'_> {
                 normal = normal.scale(f32x8::splat(c.flip));
             }
             if k == 0 {
-                // Every lane, as in `gouraud_block`: later triangles
-                // overwrite theirs, and the rest are empty.
+                // Every lane, no select: later triangles overwrite
+                // theirs, and the rest are empty.
                 (p, n) = (blend(c.position, w), normal);
             } else {
                 p = V3::select(lanes, blend(c.position, w), p);
