@@ -177,7 +177,8 @@ struct Report {
 /// [`glint::RenderStats`]' triangle counts.
 #[derive(Debug, Serialize)]
 struct TriangleFates {
-    /// Entirely outside the view volume.
+    /// Entirely outside the view volume, or with no sample centre in
+    /// their bounds.
     outside: usize,
     /// Removed by face culling.
     culled: usize,

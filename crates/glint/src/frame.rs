@@ -111,7 +111,8 @@ pub struct AovBuffer {
 pub struct RenderStats {
     /// Triangles submitted.
     pub triangles: usize,
-    /// Triangles entirely outside the view volume.
+    /// Triangles entirely outside the view volume, or so small that their
+    /// bounds hold no sample centre of the image.
     pub outside: usize,
     /// Triangles discarded by face culling.
     pub culled: usize,
