@@ -16,8 +16,7 @@ use super::raster::{SetupList, SetupTriangle, TileBins, VisibilityBuffer, LANES,
 use crate::frame::Aov;
 use crate::scene::{ImageSettings, Interpolation, OutputEncoding};
 use crate::shade::{Terms, TermsLanes};
-use crate::wide::{f32x8, i32x8, stream, Lanes, V3};
-use wide::CmpEq;
+use crate::wide::{f32x8, stream, Lanes, V3};
 
 /// The slices of the frame's buffers that one band of rows owns.
 #[derive(Debug)]
@@ -271,7 +270,10 @@ fn for_each_block(vis: &VisibilityBuffer, mut shade: impl FnMut(Block, usize)) {
 
 /// [`for_each_block`] two at a time: `shade(first, second)` for the
 /// blocks that show some triangle, paired with the next such block of the
-/// same row when there is one.
+/// same row when there is one. The one-pass resolve pairs neighbouring
+/// blocks instead, writing empty ones as it goes: walking it through this
+/// (as an iterator, to keep the lighting inline) measured 3-6 % slower on
+/// 8-light Phong.
 #[inline(always)]
 fn for_each_block_pair(vis: &VisibilityBuffer, mut shade: impl FnMut((Block, usize), Option<(Block, usize)>)) {
     let Some([x0, y0, x1, y1]) = vis.drawn_blocks() else { return };
@@ -337,10 +339,10 @@ fn shade_and_resolve_plain(
     // changes nothing), the background in its empty ones.
     let mut store = |color: &mut [f32], block: &Block, rgb: [f32x8; 3]| {
         let count = (px1 - block.sx).min(LANES) as usize;
-        let empty: f32x8 =
-            bytemuck::cast(bytemuck::cast::<[u32; 8], i32x8>(block.ids).cmp_eq(i32x8::splat(NO_TRIANGLE as i32)));
-        covered_pixels += (!(empty.move_mask() as u32) & ((1 << count) - 1)).count_ones() as usize;
-        let out: [f32x8; 3] = std::array::from_fn(|k| empty.blend(background[k], encode_channel(rgb[k], image.output)));
+        let covered = block.covered();
+        covered_pixels += (covered.move_mask() as u32 & ((1 << count) - 1)).count_ones() as usize;
+        let out: [f32x8; 3] =
+            std::array::from_fn(|k| covered.blend(encode_channel(rgb[k], image.output), background[k]));
         let pixel = ((block.sy - band_y0) * width_px + block.sx) as usize;
         stream::store_lanes(&mut color[4 * pixel..], [out[0], out[1], out[2], one], count);
     };
