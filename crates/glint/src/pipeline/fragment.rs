@@ -185,6 +185,17 @@ impl ShadeContext<'_> {
         self.shading.two_sided && !t.front
     }
 
+    /// -1 for a triangle lit as a back face, else 1: what its normals are
+    /// multiplied by.
+    #[inline(always)]
+    fn flip_sign(&self, t: &SetupTriangle) -> f32 {
+        if self.flipped(t) {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+
     /// The interpolated unit normal of triangle `t` at weights `w`, falling
     /// back to the face normal where the vertex normals cancel.
     #[inline(always)]
@@ -230,7 +241,7 @@ impl ShadeContext<'_> {
             weights: t.weight_planes(),
             position: idx.map(|i| world.positions[i]),
             normal: idx.map(|i| world.normals[i]),
-            flip: if self.flipped(t) { -1.0 } else { 1.0 },
+            flip: self.flip_sign(t),
             vertex_color,
             material: world.triangle_material[tri],
         }
@@ -326,7 +337,7 @@ impl ShadeContext<'_> {
             for (i, &id) in block.ids.iter().enumerate() {
                 if lanes >> i & 1 != 0 {
                     let t = triangles.get(id);
-                    let face = world.face_normal(t.triangle as usize) * if self.flipped(t) { -1.0 } else { 1.0 };
+                    let face = world.face_normal(t.triangle as usize) * self.flip_sign(t);
                     [normal[0][i], normal[1][i], normal[2][i]] = face.to_array();
                 }
             }

@@ -22,7 +22,7 @@ pub mod vertex;
 
 use std::time::Instant;
 
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Vec3, Vec4};
 use rayon::prelude::*;
 
 use crate::camera::CameraMatrices;
@@ -39,6 +39,15 @@ use vertex::{NeededVertices, VertexOutputs, Viewer, WorldGeometry};
 
 /// Vertices projected per parallel task.
 const PROJECT_CHUNK: usize = 4096;
+
+/// A world position in clip space. The one place this is computed: the
+/// projection of every vertex and the corners of the triangles that are
+/// clipped must agree to the bit, so that the vertices they share snap
+/// alike.
+#[inline(always)]
+fn clip_position(clip_from_world: Mat4, p: Vec3) -> Vec4 {
+    clip_from_world * p.extend(1.0)
+}
 
 /// The largest image edge, in pixels.
 pub const MAX_IMAGE_SIZE: u32 = 16384;
@@ -206,7 +215,7 @@ fn setup_chunk(
             ));
         } else if a.outcode & b.outcode & c.outcode != 0 {
         } else {
-            match clip_triangle(corners.map(|i| clip_from_world * world.positions[i as usize].extend(1.0))) {
+            match clip_triangle(corners.map(|i| clip_position(clip_from_world, world.positions[i as usize]))) {
                 ClipResult::Inside | ClipResult::Outside => {}
                 ClipResult::Clipped(poly) => {
                     let v = &poly.vertices;
@@ -295,10 +304,10 @@ impl PreparedScene {
         const _: () = assert!(7 * CHUNK < 1 << RUN_BITS);
         // Transform and project every vertex once; triangles that need no
         // clipping use these. Clip-space positions are not kept: the few
-        // triangles that are clipped transform their corners again, with
-        // the same arithmetic, so their shared vertices snap alike.
+        // triangles that are clipped transform their corners again
+        // (`clip_position`, so their shared vertices snap alike).
         let clip_from_world = view.clip_from_world();
-        let to_clip = |p: &Vec3| clip_from_world * p.extend(1.0);
+        let to_clip = |p: &Vec3| clip_position(clip_from_world, *p);
         let screen = &mut buffers.screen;
         screen.resize(world.positions.len(), ScreenVertex::default());
         screen.par_chunks_mut(PROJECT_CHUNK).zip(world.positions.par_chunks(PROJECT_CHUNK)).for_each(|(out, world)| {
@@ -369,7 +378,7 @@ impl PreparedScene {
             keep_terms,
             needed.map(|(n, _)| n),
         );
-        times.vertex += lap();
+        times.vertex = lap();
 
         // Bin, then rasterize, shade and resolve bands of tiles in parallel.
         let mut bins = std::mem::take(&mut buffers.bins);

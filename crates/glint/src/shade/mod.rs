@@ -548,7 +548,6 @@ mod tests {
 
     use super::*;
     use crate::light::{DirectionalLight, PointLight, SpotLight};
-    use crate::wide::F32x16;
 
     const EPS: f32 = 1e-5;
 

@@ -3,11 +3,12 @@
 //! Design rule: shading math is written once, generically over [`Lanes`],
 //! and instantiated for `f32` (the scalar path), [`f32x8`] (eight samples
 //! at a time) and [`F32x16`] (two blocks of eight lit together, for two
-//! independent dependency chains in flight). Only operations that IEEE 754 rounds identically lane by lane
-//! are used — add, subtract, multiply, divide, square root, fused
-//! multiply-add, compares and selects, bit casts — so the scalar and the SIMD
-//! path give bit-identical results on every machine, whatever instruction
-//! set the `wide` crate picks (SSE2, AVX2, NEON or plain scalar). A fused
+//! independent dependency chains in flight). Only operations that IEEE 754
+//! rounds identically lane by lane are used — add, subtract, multiply,
+//! divide, square root, fused multiply-add, compares and selects, bit casts
+//! — so the scalar and the SIMD path give bit-identical results on every
+//! machine, whatever instruction set the `wide` crate picks (SSE2, AVX2,
+//! NEON or plain scalar). A fused
 //! multiply-add is written only as [`Lanes::mul_add`], which is fused on
 //! every path: the FMA instruction where the build has it, else
 //! `f32::mul_add` lane by lane (correctly rounded in software), never a
