@@ -14,6 +14,7 @@ mod common;
 use glam::{DVec2, DVec3, Mat4, Vec3, Vec4};
 use glint::pipeline::clip::{clip_triangle, ClipResult, ClipVertex};
 use glint::pipeline::raster::{Rejected, SetupTriangle, Viewport, VisibilityBuffer, NO_TRIANGLE};
+use glint::wide::f32x8;
 use glint::{
     Aov, AovSet, Cull, DirectionalLight, Frame, Interpolation, Light, LightColor, Material, Mesh, Object, PointLight,
     Projection, RenderOptions, RenderStats, Scene, SpotLight,
@@ -1204,7 +1205,8 @@ fn projecting_eight_points_at_once_matches_one_at_a_time() {
             }
             c
         });
-        let eight = vp.project_eight(&points);
+        let lanes = [0, 1, 2, 3].map(|k| f32x8::from(points.map(|p| p[k])));
+        let eight = vp.project_eight(lanes);
         for (i, &p) in points.iter().enumerate() {
             let one = vp.project(p);
             let got = eight[i];

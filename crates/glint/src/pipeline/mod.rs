@@ -30,6 +30,7 @@ use crate::error::{Error, Result};
 use crate::frame::{Aov, AovBuffer, AovSet, Frame, RenderStats, StageTimes};
 use crate::scene::{Cull, ImageSettings, Interpolation, Scene, ShadingSettings};
 use crate::shade::{LightSet, MaterialLightTable};
+use crate::wide::f32x8;
 
 use clip::{clip_triangle, ClipResult};
 use fragment::ShadeContext;
@@ -44,9 +45,28 @@ const PROJECT_CHUNK: usize = 4096;
 /// projection of every vertex and the corners of the triangles that are
 /// clipped must agree to the bit, so that the vertices they share snap
 /// alike.
+///
+/// The sum is written out, column by coordinate added left to right, so
+/// that [`clip_positions_eight`] can repeat it lane by lane whatever glam's
+/// backend does (w = 1: the last column is added as it is).
 #[inline(always)]
 fn clip_position(clip_from_world: Mat4, p: Vec3) -> Vec4 {
-    clip_from_world * p.extend(1.0)
+    let m = clip_from_world;
+    m.x_axis * p.x + m.y_axis * p.y + m.z_axis * p.z + m.w_axis
+}
+
+/// [`clip_position`] of eight points, coordinate by coordinate (`[x, y, z,
+/// w]`, lane `i` point `i`): the same operations in the same order, so the
+/// same bits.
+#[inline(always)]
+fn clip_positions_eight(clip_from_world: Mat4, p: &[Vec3]) -> [f32x8; 4] {
+    let coordinate = |k: usize| f32x8::from(std::array::from_fn::<f32, 8, _>(|i| p[i][k]));
+    let (x, y, z) = (coordinate(0), coordinate(1), coordinate(2));
+    let cols = clip_from_world.to_cols_array_2d();
+    std::array::from_fn(|r| {
+        let c = |k: usize| f32x8::splat(cols[k][r]);
+        c(0) * x + c(1) * y + c(2) * z + c(3)
+    })
 }
 
 /// The largest image edge, in pixels.
@@ -315,7 +335,7 @@ impl PreparedScene {
             let rest = eights.remainder();
             let (out_eights, out_rest) = out.split_at_mut(world.len() - rest.len());
             for (o, p) in out_eights.chunks_exact_mut(8).zip(eights) {
-                o.copy_from_slice(&viewport.project_eight(&std::array::from_fn(|i| to_clip(&p[i]))));
+                o.copy_from_slice(&viewport.project_eight(clip_positions_eight(clip_from_world, p)));
             }
             for (o, p) in out_rest.iter_mut().zip(rest) {
                 *o = viewport.project(to_clip(p));
@@ -450,6 +470,29 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<Frame> {
 mod tests {
     use super::*;
     use crate::scene::{Interpolation, Model};
+
+    /// Eight points transformed at once are the bits of one at a time, and
+    /// of glam's own `Mat4 * Vec4` (whose order `clip_position` repeats).
+    #[test]
+    fn clip_positions_of_eight_points_match_one_at_a_time() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / (1u64 << 24) as f32 * 8.0 - 4.0
+        };
+        for _ in 0..200 {
+            let m = Mat4::from_cols_array(&std::array::from_fn(|_| next()));
+            let points: [Vec3; 8] = std::array::from_fn(|_| Vec3::new(next(), next(), next()) * 100.0);
+            let lanes = clip_positions_eight(m, &points).map(|c| c.to_array());
+            for (i, &p) in points.iter().enumerate() {
+                let one = clip_position(m, p);
+                assert_eq!(one.to_array().map(f32::to_bits), (m * p.extend(1.0)).to_array().map(f32::to_bits));
+                assert_eq!(one.to_array().map(f32::to_bits), [0, 1, 2, 3].map(|k| lanes[k][i].to_bits()), "{p}");
+            }
+        }
+    }
 
     /// Asking for AOVs (the term AOVs take another shading path) leaves
     /// the colour exactly as it is without them, for every interpolation.

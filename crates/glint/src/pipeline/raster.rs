@@ -16,10 +16,10 @@
 //!   is strict (GL_LESS), so the result does not depend on how tiles are
 //!   spread over threads.
 
-use glam::{Vec3, Vec4};
+use glam::Vec3;
 
 use super::clip::{outcode, outcode_lanes, ClipVertex};
-use crate::wide::{f32x8, f64x4, i32x8, lane_index, Lanes};
+use crate::wide::{f32x8, f64x4, floor_to_i32, i32x8, lane_index, narrow, widen, Lanes};
 use wide::{CmpGt, CmpLt};
 
 /// Fractional bits of snapped screen coordinates.
@@ -143,45 +143,37 @@ impl Viewport {
         }
     }
 
-    /// [`Viewport::project`] of eight points at once, the same values in the
-    /// fields a triangle inside every clipping plane uses (`x` and `y` of a
-    /// vertex outside the guard band may differ: they are never read).
+    /// [`Viewport::project`] of eight points given coordinate by coordinate
+    /// (`[x, y, z, w]`, lane `i` point `i`): the same values in the fields a
+    /// triangle inside every clipping plane uses (`x` and `y` of a vertex
+    /// outside the guard band may differ: they are never read). The scalar
+    /// path's operations in its order, in f64 lanes.
     #[inline]
-    pub fn project_eight(&self, clip: &[Vec4; 8]) -> [ScreenVertex; 8] {
-        let lane = |f: fn(&Vec4) -> f32| f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&clip[i])));
-        let (x, y, z, w) = (lane(|c| c.x), lane(|c| c.y), lane(|c| c.z), lane(|c| c.w));
+    pub fn project_eight(&self, [x, y, z, w]: [f32x8; 4]) -> [ScreenVertex; 8] {
         let outcodes = outcode_lanes(x, y, z, w).to_array();
         let finite = x.is_finite() & y.is_finite() & z.is_finite() & w.is_finite();
-        let valid = (finite & w.cmp_gt(f32x8::splat(0.0))).move_mask();
+        let valid = finite & w.cmp_gt(f32x8::splat(0.0));
         let (width, height) = (f64x4::splat(self.width as f64), f64x4::splat(self.height as f64));
-        let (one, half) = (f64x4::splat(1.0), f64x4::splat(0.5));
-        // The scalar path's operations in its order, four f64 lanes at a time.
-        let quarter = |c: f32x8, k: usize| {
-            let c = c.to_array();
-            f64x4::from([c[4 * k] as f64, c[4 * k + 1] as f64, c[4 * k + 2] as f64, c[4 * k + 3] as f64])
-        };
-        let snap_lanes = |v: f64x4| {
-            let floor = (v * f64x4::splat(ONE as f64) + half).floor().to_array();
-            floor.map(|f| f as i64 as i32)
-        };
-        let mut out = [ScreenVertex::default(); 8];
-        for k in 0..2 {
-            let inv_w = one / quarter(w, k);
-            let sx = snap_lanes((quarter(x, k) * inv_w + one) * half * width);
-            let sy = snap_lanes((one - quarter(y, k) * inv_w) * half * height);
-            let sz = (quarter(z, k) * inv_w).to_array();
-            let iw = inv_w.to_array();
-            for i in 0..4 {
-                let lane = 4 * k + i;
-                let outcode = outcodes[lane] as u8;
-                out[lane] = if valid >> lane & 1 == 0 {
-                    ScreenVertex { outcode, ..ScreenVertex::default() }
-                } else {
-                    ScreenVertex { outcode, x: sx[i], y: sy[i], z: sz[i] as f32, inv_w: iw[i] as f32, valid: true }
-                };
-            }
-        }
-        out
+        let (one, half, grid) = (f64x4::splat(1.0), f64x4::splat(0.5), f64x4::splat(ONE as f64));
+        let ([x0, x1], [y0, y1], [z0, z1], [w0, w1]) = (widen(x), widen(y), widen(z), widen(w));
+        let (inv_w0, inv_w1) = (one / w0, one / w1);
+        // `snap`: floor(v ONE + 1/2).
+        // An invalid vertex is all zeros but its outcode, as `project` makes it.
+        let valid_int: i32x8 = bytemuck::cast(valid);
+        let snap = |v0: f64x4, v1: f64x4| (floor_to_i32(v0 * grid + half, v1 * grid + half) & valid_int).to_array();
+        let sx = snap(((x0 * inv_w0 + one) * half) * width, ((x1 * inv_w1 + one) * half) * width);
+        let sy = snap(((one - y0 * inv_w0) * half) * height, ((one - y1 * inv_w1) * half) * height);
+        let sz = Lanes::keep(valid, narrow(z0 * inv_w0, z1 * inv_w1)).to_array();
+        let iw = Lanes::keep(valid, narrow(inv_w0, inv_w1)).to_array();
+        let valid = valid.move_mask();
+        std::array::from_fn(|i| ScreenVertex {
+            outcode: outcodes[i] as u8,
+            x: sx[i],
+            y: sy[i],
+            z: sz[i],
+            inv_w: iw[i],
+            valid: valid >> i & 1 != 0,
+        })
     }
 
     /// Snap, orient, cull and bound the triangle `(a, b, c)`, a piece of

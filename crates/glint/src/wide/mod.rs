@@ -318,6 +318,73 @@ pub fn mask_from_bits(bits: u32) -> f32x8 {
     bytemuck::cast((i32x8::splat(bits as i32) & lane_bits).cmp_eq(lane_bits))
 }
 
+/// The eight lanes of `v` as f64, lanes 0 to 3 and 4 to 7 (exact).
+#[inline(always)]
+pub fn widen(v: f32x8) -> [f64x4; 2] {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+    {
+        use std::arch::x86_64::{__m256, _mm256_castps256_ps128, _mm256_cvtps_pd, _mm256_extractf128_ps};
+        let v: __m256 = bytemuck::cast(v);
+        // SAFETY: AVX is enabled at compile time.
+        unsafe {
+            [
+                bytemuck::cast(_mm256_cvtps_pd(_mm256_castps256_ps128(v))),
+                bytemuck::cast(_mm256_cvtps_pd(_mm256_extractf128_ps::<1>(v))),
+            ]
+        }
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+    {
+        let v = v.to_array();
+        [0, 1].map(|h| f64x4::from(std::array::from_fn::<f64, 4, _>(|i| v[4 * h + i] as f64)))
+    }
+}
+
+/// Two halves of f64 lanes rounded to f32 (to nearest, as `as f32` does):
+/// lanes 0 to 3 from `lo`, 4 to 7 from `hi`.
+#[inline(always)]
+pub fn narrow(lo: f64x4, hi: f64x4) -> f32x8 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+    {
+        use std::arch::x86_64::{_mm256_castps128_ps256, _mm256_cvtpd_ps, _mm256_insertf128_ps};
+        // SAFETY: AVX is enabled at compile time.
+        unsafe {
+            let lo = _mm256_cvtpd_ps(bytemuck::cast(lo));
+            let hi = _mm256_cvtpd_ps(bytemuck::cast(hi));
+            bytemuck::cast(_mm256_insertf128_ps::<1>(_mm256_castps128_ps256(lo), hi))
+        }
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+    {
+        let (lo, hi) = (lo.to_array(), hi.to_array());
+        f32x8::from(std::array::from_fn::<f32, 8, _>(|i| if i < 4 { lo[i] as f32 } else { hi[i - 4] as f32 }))
+    }
+}
+
+/// `floor(v)` as i32 for two halves of f64 lanes (lanes 0 to 3 from `lo`):
+/// what `v.floor() as i32` gives wherever the floor fits in i32. Outside
+/// that range the lane is unspecified (callers never read such lanes).
+#[inline(always)]
+pub fn floor_to_i32(lo: f64x4, hi: f64x4) -> i32x8 {
+    let (lo, hi) = (lo.floor(), hi.floor());
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+    {
+        use std::arch::x86_64::{_mm256_castsi128_si256, _mm256_cvttpd_epi32, _mm256_insertf128_si256};
+        // SAFETY: AVX is enabled at compile time. The floor is integral, so
+        // truncation converts it exactly.
+        unsafe {
+            let lo = _mm256_cvttpd_epi32(bytemuck::cast(lo));
+            let hi = _mm256_cvttpd_epi32(bytemuck::cast(hi));
+            bytemuck::cast(_mm256_insertf128_si256::<1>(_mm256_castsi128_si256(lo), hi))
+        }
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+    {
+        let (lo, hi) = (lo.to_array(), hi.to_array());
+        i32x8::from(std::array::from_fn::<i32, 8, _>(|i| if i < 4 { lo[i] as i32 } else { hi[i - 4] as i32 }))
+    }
+}
+
 /// A 3-vector of lanes (structure of arrays).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct V3<T> {
