@@ -11,8 +11,11 @@ mesh, exported with `glint mesh` and read by both renderers) covering about
 spot), Gouraud (Mesa: fixed function) or Phong (Mesa: the conformance suite's
 GLSL per-pixel shader). Both time the per-frame work only: glint's `bench`
 command (transform, clip, raster, shade, resolve into its float framebuffer),
-Mesa's draw + glFinish into a float framebuffer (no readback). Medians of
-`--frames` frames after a warm-up; llvmpipe uses all cores (its default).
+Mesa's draw + glFinish into a float framebuffer (no readback). Each cell runs
+`--rounds` rounds, glint then Mesa, of `--frames` frames after a warm-up;
+a renderer's time is the median of all its frames. Alternating the two
+spreads a burst of load from outside the process over both rather than
+onto whichever ran during it. llvmpipe uses all cores (its default).
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ import argparse
 import json
 import os
 import platform
+import statistics
 import subprocess
 import sys
 import time
@@ -104,7 +108,8 @@ class Mesa:
         threads = os.environ.get("LP_NUM_THREADS", "default (all cores)")
         return f"{self.ctx.renderer}, {self.ctx.version}, LP_NUM_THREADS={threads}"
 
-    def bench(self, doc: dict, frames: int) -> float:
+    def bench(self, doc: dict, frames: int) -> list[float]:
+        """Milliseconds of each of `frames` frames, after a warm-up."""
         from meshes import read_obj  # noqa: PLC0415
         from mesa import time_frames  # noqa: PLC0415
         from scene import parse_scene  # noqa: PLC0415
@@ -112,7 +117,7 @@ class Mesa:
         mesh_path = doc["objects"][0]["mesh"]
         if mesh_path not in self.meshes:
             self.meshes = {mesh_path: read_obj(mesh_path)}  # one big mesh in memory at a time
-        return time_frames(parse_scene(doc, self.meshes), frames)["median_ms"]
+        return time_frames(parse_scene(doc, self.meshes), frames)["times_ms"]
 
 
 def matrix(quick: bool) -> list[tuple[str, int, str, int, int]]:
@@ -127,36 +132,60 @@ def matrix(quick: bool) -> list[tuple[str, int, str, int, int]]:
     return cells
 
 
-def run_matrix(glint: Path, mesa: Mesa | None, frames: int, quick: bool) -> list[dict]:
+def measure_cell(glint: Path, mesa: Mesa | None, doc: dict, frames: int, rounds: int) -> dict:
+    """`rounds` alternating runs of glint and Mesa on one scene: medians of
+    all their frames, glint's stage medians (the median over its runs) and
+    its peak memory."""
+    glint_frames: list[float] = []
+    mesa_frames: list[float] = []
+    stage_runs: list[dict] = []
+    rss = None
+    threads = None
+    for _ in range(rounds):
+        g = bench_glint(glint, doc, frames, None)
+        glint_frames += g["frames_ms"]
+        stage_runs.append(g["stages_ms_median"])
+        threads = g["threads"]
+        if g["peak_rss_mb"] is not None:
+            rss = max(rss or 0.0, g["peak_rss_mb"])
+        if mesa:
+            mesa_frames += mesa.bench(doc, frames)
+    stages = {k: statistics.median(run[k] for run in stage_runs) for k in stage_runs[0]}
+    return {
+        "glint_ms": statistics.median(glint_frames),
+        "glint_threads": threads,
+        "mesa_ms": statistics.median(mesa_frames) if mesa_frames else None,
+        "peak_rss_mb": rss,
+        "stages": stages,
+    }
+
+
+def run_matrix(glint: Path, mesa: Mesa | None, frames: int, rounds: int, quick: bool) -> list[dict]:
     rows = []
     for size, nlights, interpolation, width, height in matrix(quick):
         doc = scene_doc(sphere_mesh(glint, size), ONE_LIGHT if nlights == 1 else EIGHT_LIGHTS, interpolation, width, height)
-        g = bench_glint(glint, doc, frames, None)
-        m = mesa.bench(doc, frames) if mesa else None
+        cell = measure_cell(glint, mesa, doc, frames, rounds)
+        g, m = cell["glint_ms"], cell["mesa_ms"]
         row = {
             "triangles": size,
             "lights": nlights,
             "interpolation": interpolation,
             "size": f"{width}x{height}",
-            "glint_ms": g["ms_median"],
-            "glint_threads": g["threads"],
-            "mesa_ms": m,
-            "ratio": g["ms_median"] / m if m else None,
-            "peak_rss_mb": g["peak_rss_mb"],
-            "stages": g.get("stages_ms_median"),
+            **cell,
+            "ratio": g / m if m else None,
         }
         rows.append(row)
         ratio = f"{row['ratio']:.3f}" if row["ratio"] else "-"
         mesa_ms = f"{m:8.1f}" if m else "       -"
         print(
             f"{size:>5} {nlights} lights {interpolation:<8} {width}x{height}: "
-            f"glint {g['ms_median']:7.1f} ms   mesa {mesa_ms} ms   glint/mesa {ratio}",
+            f"glint {g:7.1f} ms   mesa {mesa_ms} ms   glint/mesa {ratio}",
             flush=True,
         )
     return rows
 
 
-def sweep(glint: Path, frames: int) -> dict[str, list[tuple[float, float]]]:
+def sweep(glint: Path, frames: int, rounds: int) -> dict[str, list[tuple[float, float]]]:
     """glint's time against triangles, pixels, lights and threads."""
     out: dict[str, list[tuple[float, float]]] = {"triangles": [], "pixels": [], "lights": [], "threads": []}
     for size in SPHERES:
@@ -173,9 +202,14 @@ def sweep(glint: Path, frames: int) -> dict[str, list[tuple[float, float]]]:
         ]
         doc = scene_doc(mesh, lights, "phong", 1920, 1080)
         out["lights"].append((n, bench_glint(glint, doc, frames, None)["ms_median"]))
+    # The thread counts alternate, as glint and Mesa do in the matrix.
     doc = scene_doc(sphere_mesh(glint, "1M"), EIGHT_LIGHTS, "phong", 1920, 1080)
-    for threads in range(1, (os.cpu_count() or 2) + 1):
-        out["threads"].append((threads, bench_glint(glint, doc, frames, threads)["ms_median"]))
+    counts = range(1, (os.cpu_count() or 2) + 1)
+    by_count: dict[int, list[float]] = {n: [] for n in counts}
+    for _ in range(rounds):
+        for threads in counts:
+            by_count[threads] += bench_glint(glint, doc, frames, threads)["frames_ms"]
+    out["threads"] = [(n, statistics.median(times)) for n, times in by_count.items()]
     return out
 
 
@@ -240,7 +274,8 @@ def table(rows: list[dict]) -> str:
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--glint", action="append", type=Path, help="glint binary (repeat to compare binaries)")
-    parser.add_argument("--frames", type=int, default=30)
+    parser.add_argument("--frames", type=int, default=30, help="timed frames per run (after a warm-up)")
+    parser.add_argument("--rounds", type=int, default=3, help="alternating glint and Mesa runs per cell")
     parser.add_argument("--quick", action="store_true", help="10k and 100k only, no sweep")
     parser.add_argument("--report", action="store_true", help="rewrite the table and plot in docs/performance.md")
     parser.add_argument("--no-mesa", action="store_true")
@@ -255,7 +290,11 @@ def main(argv: list[str]) -> int:
             size, nlights, interpolation, width, height = cell
             lights = ONE_LIGHT if nlights == 1 else EIGHT_LIGHTS
             doc = scene_doc(sphere_mesh(binaries[0], size), lights, interpolation, width, height)
-            times = [bench_glint(b, doc, args.frames, None)["ms_median"] for b in binaries]
+            per_binary: list[list[float]] = [[] for _ in binaries]
+            for _ in range(args.rounds):
+                for b, times in zip(binaries, per_binary):
+                    times += bench_glint(b, doc, args.frames, None)["frames_ms"]
+            times = [statistics.median(t) for t in per_binary]
             cols = "   ".join(f"{b.name if b.name != 'glint' else str(b)}: {t:7.1f} ms" for b, t in zip(binaries, times))
             print(f"{size:>5} {nlights} lights {interpolation:<8} {width}x{height}: {cols}", flush=True)
         return 0
@@ -266,10 +305,10 @@ def main(argv: list[str]) -> int:
     if mesa:
         print(f"mesa: {mesa.describe()}")
     started = time.time()
-    rows = run_matrix(glint, mesa, args.frames, args.quick)
+    rows = run_matrix(glint, mesa, args.frames, args.rounds, args.quick)
     print(table(rows))
     if args.report:
-        curves = sweep(glint, args.frames)
+        curves = sweep(glint, args.frames, args.rounds)
         plot(curves, ROOT / "docs" / "images" / "performance-scaling.png")
         write_report(rows, curves, mesa.describe() if mesa else "not run")
     print(f"({time.time() - started:.0f} s)")

@@ -828,9 +828,10 @@ def render_mesa(
         renderer.release()
 
 
-def time_frames(scene: Scene, frames: int = 5) -> dict[str, float]:
-    """Milliseconds per frame of the lit pass (draw + glFinish), best and
-    median over `frames` after one warm-up frame, and of the float readback."""
+def time_frames(scene: Scene, frames: int = 5) -> dict:
+    """Milliseconds per frame of the lit pass (draw + glFinish): best,
+    median and every frame (`times_ms`) over `frames` after one warm-up
+    frame, and of the float readback."""
     renderer = MesaRenderer(scene)
     try:
         renderer.draw()  # warm-up: shader compilation, buffer residency
@@ -844,4 +845,4 @@ def time_frames(scene: Scene, frames: int = 5) -> dict[str, float]:
         readback = (time.perf_counter() - t0) * 1e3
     finally:
         renderer.release()
-    return {"best_ms": min(times), "median_ms": float(np.median(times)), "readback_ms": readback}
+    return {"best_ms": min(times), "median_ms": float(np.median(times)), "times_ms": times, "readback_ms": readback}

@@ -126,6 +126,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         ms_min: ms(timings.min),
         ms_mean: ms(timings.mean),
         ms_max: ms(timings.max),
+        frames_ms: times_ms.iter().map(|&t| ms(t)).collect(),
         stages_ms_median: StageMedians::of(&stages),
         covered_pixels: last.stats.covered_pixels,
         triangle_fates: TriangleFates {
@@ -163,6 +164,8 @@ struct Report {
     ms_min: f64,
     ms_mean: f64,
     ms_max: f64,
+    /// Every timed frame, in order (for statistics over several runs).
+    frames_ms: Vec<f64>,
     /// Median time of each pipeline stage.
     stages_ms_median: StageMedians,
     /// Pixels covered in the last frame: 0 means the benchmark drew nothing.

@@ -472,6 +472,11 @@ fn bench_prints_one_json_line() {
         report["ms_mean"].as_f64().unwrap(),
     );
     assert!(0.0 <= min && min <= median && min <= mean, "{report}");
+    let frames: Vec<f64> =
+        report["frames_ms"].as_array().expect("frames_ms").iter().filter_map(|t| t.as_f64()).collect();
+    assert_eq!(frames.len(), 3, "{report}");
+    assert!(frames.iter().all(|&t| t >= min), "{report}");
+    assert!(frames.contains(&min), "{report}");
     // Every triangle accounted for once (the sphere needs no clipping, so no
     // triangle makes two pieces; "outside" includes tiny ones whose bounds
     // hold no sample centre); from 4 radii away a sphere shows
