@@ -5,6 +5,7 @@
 //! | object to world space | [`vertex::WorldGeometry`] | once per scene |
 //! | world to clip space and the sample grid | [`raster::Viewport::project_eight`] | per view, parallel over vertices |
 //! | Gouraud/flat lighting | [`vertex::VertexOutputs`] | per view, parallel over vertices |
+//! | culling of whole clusters facing away | [`cluster`] | per view, parallel over triangles |
 //! | clipping | [`clip`] | per view, parallel over triangles |
 //! | setup, culling, binning | [`raster::Viewport::setup`], [`raster::TileBins`] | per view |
 //! | visibility (z-buffer) | [`raster::VisibilityBuffer`] | per tile |
@@ -15,6 +16,7 @@
 //! current thread pool; the result is the same for any number of threads.
 
 pub mod clip;
+pub mod cluster;
 pub mod fragment;
 pub mod raster;
 pub mod resolve;
@@ -30,9 +32,10 @@ use crate::error::{Error, Result};
 use crate::frame::{Aov, AovBuffer, AovSet, Frame, RenderStats, StageTimes};
 use crate::scene::{Cull, ImageSettings, Interpolation, Scene, ShadingSettings};
 use crate::shade::{LightSet, MaterialLightTable};
-use crate::wide::f32x8;
+use crate::wide::{deinterleave3, f32x8};
 
 use clip::{clip_triangle, ClipResult};
+use cluster::{ClusterBounds, ClusterCull, CLUSTER_TRIANGLES};
 use fragment::ShadeContext;
 use raster::{Rejected, ScreenVertex, SetupList, SetupTriangle, TileBins, TileRect, Viewport, RUN_BITS, TILE_PIXELS};
 use resolve::{render_band, Band, TileScratch, TileScratchPool};
@@ -59,9 +62,8 @@ fn clip_position(clip_from_world: Mat4, p: Vec3) -> Vec4 {
 /// w]`, lane `i` point `i`): the same operations in the same order, so the
 /// same bits.
 #[inline(always)]
-fn clip_positions_eight(clip_from_world: Mat4, p: &[Vec3]) -> [f32x8; 4] {
-    let coordinate = |k: usize| f32x8::from(std::array::from_fn::<f32, 8, _>(|i| p[i][k]));
-    let (x, y, z) = (coordinate(0), coordinate(1), coordinate(2));
+fn clip_positions_eight(clip_from_world: Mat4, p: &[Vec3; 8]) -> [f32x8; 4] {
+    let [x, y, z] = deinterleave3(bytemuck::cast_ref(p));
     let cols = clip_from_world.to_cols_array_2d();
     std::array::from_fn(|r| {
         let c = |k: usize| f32x8::splat(cols[k][r]);
@@ -86,6 +88,7 @@ pub struct PreparedScene {
     world: WorldGeometry,
     lights: LightSet,
     products: MaterialLightTable,
+    clusters: ClusterBounds,
     scratch: Scratch,
 }
 
@@ -208,6 +211,7 @@ fn setup_chunk(
     cull: Cull,
     tile_samples: u32,
     needed: Option<(&NeededVertices, bool)>,
+    skip: Option<(&ClusterBounds, ClusterCull)>,
 ) -> RenderStats {
     let keep_front = cull != Cull::Front;
     let keep_back = cull != Cull::Back;
@@ -216,47 +220,69 @@ fn setup_chunk(
     let mut stats = RenderStats { triangles: count, ..RenderStats::default() };
     let mut sink =
         SetupSink { out, rects, needed, tile_samples, corners: [0; 3], reason: Rejected::Offscreen, uncovered: 0 };
-    for t in first..first + count {
-        let corners = world.triangles[t];
-        let before = sink.out.len();
-        sink.corners = corners;
-        sink.reason = Rejected::Offscreen;
-        sink.uncovered = 0;
-        let (a, b, c) = (&screen[corners[0] as usize], &screen[corners[1] as usize], &screen[corners[2] as usize]);
-        // Trivial accept and reject by the corners' outcodes, as
-        // `clip_triangle` decides; only triangles crossing a plane are cut.
-        if a.outcode | b.outcode | c.outcode == 0 {
-            sink.take(viewport.setup_projected(
-                [a, b, c],
-                [Vec3::X, Vec3::Y, Vec3::Z],
-                t as u32,
-                keep_front,
-                keep_back,
-            ));
-        } else if a.outcode & b.outcode & c.outcode != 0 {
-        } else {
-            match clip_triangle(corners.map(|i| clip_position(clip_from_world, world.positions[i as usize]))) {
-                ClipResult::Inside | ClipResult::Outside => {}
-                ClipResult::Clipped(poly) => {
-                    let v = &poly.vertices;
-                    for k in 1..poly.len - 1 {
-                        sink.take(viewport.setup([&v[0], &v[k], &v[k + 1]], t as u32, keep_front, keep_back));
-                    }
-                }
+    let end = first + count;
+    // `first` starts a cluster: chunks are whole clusters.
+    for cluster_start in (first..end).step_by(CLUSTER_TRIANGLES) {
+        let cluster_end = (cluster_start + CLUSTER_TRIANGLES).min(end);
+        if let Some((bounds, test)) = skip {
+            if bounds.get(cluster_start / CLUSTER_TRIANGLES).is_some_and(|c| test.culls(c)) {
+                stats.culled += cluster_end - cluster_start;
+                continue;
             }
         }
-        let pieces = sink.out.len() - before + sink.uncovered;
-        if pieces > 0 {
-            stats.rasterized += pieces;
-        } else {
-            match sink.reason {
-                Rejected::Culled => stats.culled += 1,
-                Rejected::Degenerate => stats.degenerate += 1,
-                Rejected::Offscreen | Rejected::Uncovered => stats.outside += 1,
-            }
+        for t in cluster_start..cluster_end {
+            setup_one(&mut sink, &mut stats, world, clip_from_world, screen, t, viewport, keep_front, keep_back);
         }
     }
     stats
+}
+
+/// Clip and set up triangle `t` into `sink`, counting what became of it.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn setup_one(
+    sink: &mut SetupSink<'_>,
+    stats: &mut RenderStats,
+    world: &WorldGeometry,
+    clip_from_world: Mat4,
+    screen: &[ScreenVertex],
+    t: usize,
+    viewport: Viewport,
+    keep_front: bool,
+    keep_back: bool,
+) {
+    let corners = world.triangles[t];
+    let before = sink.out.len();
+    sink.corners = corners;
+    sink.reason = Rejected::Offscreen;
+    sink.uncovered = 0;
+    let (a, b, c) = (&screen[corners[0] as usize], &screen[corners[1] as usize], &screen[corners[2] as usize]);
+    // Trivial accept and reject by the corners' outcodes, as
+    // `clip_triangle` decides; only triangles crossing a plane are cut.
+    if a.outcode | b.outcode | c.outcode == 0 {
+        sink.take(viewport.setup_projected([a, b, c], [Vec3::X, Vec3::Y, Vec3::Z], t as u32, keep_front, keep_back));
+    } else if a.outcode & b.outcode & c.outcode != 0 {
+    } else {
+        match clip_triangle(corners.map(|i| clip_position(clip_from_world, world.positions[i as usize]))) {
+            ClipResult::Inside | ClipResult::Outside => {}
+            ClipResult::Clipped(poly) => {
+                let v = &poly.vertices;
+                for k in 1..poly.len - 1 {
+                    sink.take(viewport.setup([&v[0], &v[k], &v[k + 1]], t as u32, keep_front, keep_back));
+                }
+            }
+        }
+    }
+    let pieces = sink.out.len() - before + sink.uncovered;
+    if pieces > 0 {
+        stats.rasterized += pieces;
+    } else {
+        match sink.reason {
+            Rejected::Culled => stats.culled += 1,
+            Rejected::Degenerate => stats.degenerate += 1,
+            Rejected::Offscreen | Rejected::Uncovered => stats.outside += 1,
+        }
+    }
 }
 
 impl PreparedScene {
@@ -266,7 +292,8 @@ impl PreparedScene {
         let world = WorldGeometry::new(scene)?;
         let lights = LightSet::new(&scene.lights)?;
         let products = MaterialLightTable::new(&world.materials, &lights);
-        Ok(PreparedScene { world, lights, products, scratch: Scratch::default() })
+        let clusters = ClusterBounds::new(&world.positions, &world.triangles);
+        Ok(PreparedScene { world, lights, products, clusters, scratch: Scratch::default() })
     }
 
     /// The world-space geometry.
@@ -335,7 +362,9 @@ impl PreparedScene {
             let rest = eights.remainder();
             let (out_eights, out_rest) = out.split_at_mut(world.len() - rest.len());
             for (o, p) in out_eights.chunks_exact_mut(8).zip(eights) {
-                o.copy_from_slice(&viewport.project_eight(clip_positions_eight(clip_from_world, p)));
+                o.copy_from_slice(
+                    &viewport.project_eight(clip_positions_eight(clip_from_world, p.try_into().expect("eight points"))),
+                );
             }
             for (o, p) in out_rest.iter_mut().zip(rest) {
                 *o = viewport.project(to_clip(p));
@@ -353,6 +382,7 @@ impl PreparedScene {
         let needed = &mut buffers.needed;
         needed.reset(if gouraud { world.positions.len() } else { 0 }, shading.two_sided);
         let needed = gouraud.then_some((&*needed, shading.two_sided));
+        let skip = ClusterCull::new(clip_from_world, viewport, shading.cull).map(|test| (&self.clusters, test));
         let chunks: Vec<RenderStats> = runs
             .par_iter_mut()
             .zip(rects.par_iter_mut())
@@ -372,6 +402,7 @@ impl PreparedScene {
                     shading.cull,
                     tile_samples,
                     needed,
+                    skip,
                 )
             })
             .collect();

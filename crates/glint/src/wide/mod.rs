@@ -318,6 +318,38 @@ pub fn mask_from_bits(bits: u32) -> f32x8 {
     bytemuck::cast((i32x8::splat(bits as i32) & lane_bits).cmp_eq(lane_bits))
 }
 
+/// Eight points stored one after another (`[x0, y0, z0, x1, ...]`, as a
+/// slice of eight `Vec3` is) as three lanes of coordinates `[x, y, z]`.
+#[inline(always)]
+pub fn deinterleave3(points: &[f32; 24]) -> [f32x8; 3] {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    {
+        use std::arch::x86_64::{
+            __m256, _mm256_blend_ps, _mm256_loadu_ps, _mm256_permutevar8x32_ps, _mm256_setr_epi32,
+        };
+        // SAFETY: AVX2 is enabled at compile time; the three loads read
+        // the 24 floats of `points`.
+        unsafe {
+            let p = points.as_ptr();
+            let (a, b, c) = (_mm256_loadu_ps(p), _mm256_loadu_ps(p.add(8)), _mm256_loadu_ps(p.add(16)));
+            // Coordinate k of point i is float 3 i + k: lane i of the
+            // blend below takes it from the load holding it, then a
+            // permutation puts the lanes in point order.
+            let x = _mm256_blend_ps::<0b0010_0100>(_mm256_blend_ps::<0b1001_0010>(a, b), c);
+            let y = _mm256_blend_ps::<0b0100_1001>(_mm256_blend_ps::<0b0010_0100>(a, b), c);
+            let z = _mm256_blend_ps::<0b1001_0010>(_mm256_blend_ps::<0b0100_1001>(a, b), c);
+            let x = _mm256_permutevar8x32_ps(x, _mm256_setr_epi32(0, 3, 6, 1, 4, 7, 2, 5));
+            let y = _mm256_permutevar8x32_ps(y, _mm256_setr_epi32(1, 4, 7, 2, 5, 0, 3, 6));
+            let z = _mm256_permutevar8x32_ps(z, _mm256_setr_epi32(2, 5, 0, 3, 6, 1, 4, 7));
+            [x, y, z].map(bytemuck::cast::<__m256, f32x8>)
+        }
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+    {
+        [0, 1, 2].map(|k| f32x8::from(std::array::from_fn::<f32, 8, _>(|i| points[3 * i + k])))
+    }
+}
+
 /// The eight lanes of `v` as f64, lanes 0 to 3 and 4 to 7 (exact).
 #[inline(always)]
 pub fn widen(v: f32x8) -> [f64x4; 2] {
@@ -661,6 +693,15 @@ pub mod stream {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn deinterleaving_eight_points_gives_their_coordinates() {
+        let points: [f32; 24] = std::array::from_fn(|i| i as f32 * 1.5 - 7.0);
+        let [x, y, z] = deinterleave3(&points).map(|c| c.to_array());
+        for i in 0..8 {
+            assert_eq!([x[i], y[i], z[i]], [points[3 * i], points[3 * i + 1], points[3 * i + 2]], "point {i}");
+        }
+    }
 
     #[test]
     fn pow_matches_powf_over_the_shading_range() {
