@@ -252,10 +252,11 @@ impl ShadeContext<'_> {
     pub fn gouraud_block(&self, triangles: &SetupList, block: &Block) -> V3<f32x8> {
         let zero = f32x8::splat(0.0);
         let mut rgb = V3 { x: zero, y: zero, z: zero };
-        for (t, lanes) in block.triangles() {
+        for (k, (t, lanes)) in block.triangles().enumerate() {
             let c = self.gouraud_corners(triangles.get(t));
             let here = blend(c.color, c.weights.at_lanes(block.sx, block.sy));
-            rgb = V3::select(lanes, here, rgb);
+            // The first triangle fills every lane (as in `phong_inputs`).
+            rgb = if k == 0 { here } else { V3::select(lanes, here, rgb) };
         }
         rgb
     }
