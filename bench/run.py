@@ -12,10 +12,13 @@ spot), Gouraud (Mesa: fixed function) or Phong (Mesa: the conformance suite's
 GLSL per-pixel shader). Both time the per-frame work only: glint's `bench`
 command (transform, clip, raster, shade, resolve into its float framebuffer),
 Mesa's draw + glFinish into a float framebuffer (no readback). Each cell runs
-`--rounds` rounds, glint then Mesa, of `--frames` frames after a warm-up;
-a renderer's time is the median of all its frames. Alternating the two
-spreads a burst of load from outside the process over both rather than
-onto whichever ran during it. llvmpipe uses all cores (its default).
+`--rounds` rounds, glint then Mesa, each of at least `--frames` frames and
+`--min-time` seconds after a warm-up frame; a renderer's time is the median
+of all its frames. Alternating the two spreads a burst of load from outside
+the process over both rather than onto whichever ran during it, and the
+minimum time gives millisecond frames as long a sample of the machine as
+slow ones. One untimed run of each renderer comes first. llvmpipe uses all
+cores (its default).
 """
 
 from __future__ import annotations
@@ -82,11 +85,11 @@ def scene_doc(mesh: Path, lights: list, interpolation: str, width: int, height: 
     }
 
 
-def bench_glint(glint: Path, doc: dict, frames: int, threads: int | None) -> dict:
+def bench_glint(glint: Path, doc: dict, frames: int, threads: int | None, min_time: float = 0.0) -> dict:
     OUT_DIR.mkdir(parents=True, exist_ok=True)
     path = OUT_DIR / "scene.json"
     path.write_text(json.dumps(doc))
-    cmd = [str(glint), "bench", str(path), "--frames", str(frames)]
+    cmd = [str(glint), "bench", str(path), "--frames", str(frames), "--min-time", str(min_time)]
     if threads:
         cmd += ["--threads", str(threads)]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
@@ -108,8 +111,9 @@ class Mesa:
         threads = os.environ.get("LP_NUM_THREADS", "default (all cores)")
         return f"{self.ctx.renderer}, {self.ctx.version}, LP_NUM_THREADS={threads}"
 
-    def bench(self, doc: dict, frames: int) -> list[float]:
-        """Milliseconds of each of `frames` frames, after a warm-up."""
+    def bench(self, doc: dict, frames: int, min_time: float = 0.0) -> list[float]:
+        """Milliseconds of each of at least `frames` frames and `min_time`
+        seconds, after a warm-up."""
         from meshes import read_obj  # noqa: PLC0415
         from mesa import time_frames  # noqa: PLC0415
         from scene import parse_scene  # noqa: PLC0415
@@ -117,7 +121,7 @@ class Mesa:
         mesh_path = doc["objects"][0]["mesh"]
         if mesh_path not in self.meshes:
             self.meshes = {mesh_path: read_obj(mesh_path)}  # one big mesh in memory at a time
-        return time_frames(parse_scene(doc, self.meshes), frames)["times_ms"]
+        return time_frames(parse_scene(doc, self.meshes), frames, min_time)["times_ms"]
 
 
 def matrix(quick: bool) -> list[tuple[str, int, str, int, int]]:
@@ -132,7 +136,7 @@ def matrix(quick: bool) -> list[tuple[str, int, str, int, int]]:
     return cells
 
 
-def measure_cell(glint: Path, mesa: Mesa | None, doc: dict, frames: int, rounds: int) -> dict:
+def measure_cell(glint: Path, mesa: Mesa | None, doc: dict, frames: int, rounds: int, min_time: float) -> dict:
     """`rounds` alternating runs of glint and Mesa on one scene: medians of
     all their frames, glint's stage medians (the median over its runs) and
     its peak memory."""
@@ -142,14 +146,14 @@ def measure_cell(glint: Path, mesa: Mesa | None, doc: dict, frames: int, rounds:
     rss = None
     threads = None
     for _ in range(rounds):
-        g = bench_glint(glint, doc, frames, None)
+        g = bench_glint(glint, doc, frames, None, min_time)
         glint_frames += g["frames_ms"]
         stage_runs.append(g["stages_ms_median"])
         threads = g["threads"]
         if g["peak_rss_mb"] is not None:
             rss = max(rss or 0.0, g["peak_rss_mb"])
         if mesa:
-            mesa_frames += mesa.bench(doc, frames)
+            mesa_frames += mesa.bench(doc, frames, min_time)
     stages = {k: statistics.median(run[k] for run in stage_runs) for k in stage_runs[0]}
     return {
         "glint_ms": statistics.median(glint_frames),
@@ -160,11 +164,15 @@ def measure_cell(glint: Path, mesa: Mesa | None, doc: dict, frames: int, rounds:
     }
 
 
-def run_matrix(glint: Path, mesa: Mesa | None, frames: int, rounds: int, quick: bool) -> list[dict]:
+def run_matrix(glint: Path, mesa: Mesa | None, frames: int, rounds: int, min_time: float, quick: bool) -> list[dict]:
     rows = []
-    for size, nlights, interpolation, width, height in matrix(quick):
+    for k, (size, nlights, interpolation, width, height) in enumerate(matrix(quick)):
         doc = scene_doc(sphere_mesh(glint, size), ONE_LIGHT if nlights == 1 else EIGHT_LIGHTS, interpolation, width, height)
-        cell = measure_cell(glint, mesa, doc, frames, rounds)
+        if k == 0:
+            # Untimed: the first runs of a session pay for what later ones
+            # find ready (page cache, Mesa's threads, clock speed).
+            measure_cell(glint, mesa, doc, frames, 1, min_time)
+        cell = measure_cell(glint, mesa, doc, frames, rounds, min_time)
         g, m = cell["glint_ms"], cell["mesa_ms"]
         row = {
             "triangles": size,
@@ -185,30 +193,31 @@ def run_matrix(glint: Path, mesa: Mesa | None, frames: int, rounds: int, quick: 
     return rows
 
 
-def sweep(glint: Path, frames: int, rounds: int) -> dict[str, list[tuple[float, float]]]:
+def sweep(glint: Path, frames: int, rounds: int, min_time: float) -> dict[str, list[tuple[float, float]]]:
     """glint's time against triangles, pixels, lights and threads."""
     out: dict[str, list[tuple[float, float]]] = {"triangles": [], "pixels": [], "lights": [], "threads": []}
     for size in SPHERES:
         doc = scene_doc(sphere_mesh(glint, size), EIGHT_LIGHTS, "phong", 1920, 1080)
         segments, rings = SPHERES[size]
-        out["triangles"].append((2 * segments * (rings - 1), bench_glint(glint, doc, frames, None)["ms_median"]))
+        ms = bench_glint(glint, doc, frames, None, min_time)["ms_median"]
+        out["triangles"].append((2 * segments * (rings - 1), ms))
     mesh = sphere_mesh(glint, "100k")
     for width, height in ((640, 360), (1280, 720), (1920, 1080), (2560, 1440), (3840, 2160)):
         doc = scene_doc(mesh, EIGHT_LIGHTS, "phong", width, height)
-        out["pixels"].append((width * height / 1e6, bench_glint(glint, doc, frames, None)["ms_median"]))
+        out["pixels"].append((width * height / 1e6, bench_glint(glint, doc, frames, None, min_time)["ms_median"]))
     for n in (1, 2, 4, 8, 16):
         lights = [ONE_LIGHT[0]] + [
             {"type": "point", "position": [2.0 * ((i % 3) - 1), 2.0, 3.0], "color": [0.3, 0.3, 0.3]} for i in range(n)
         ]
         doc = scene_doc(mesh, lights, "phong", 1920, 1080)
-        out["lights"].append((n, bench_glint(glint, doc, frames, None)["ms_median"]))
+        out["lights"].append((n, bench_glint(glint, doc, frames, None, min_time)["ms_median"]))
     # The thread counts alternate, as glint and Mesa do in the matrix.
     doc = scene_doc(sphere_mesh(glint, "1M"), EIGHT_LIGHTS, "phong", 1920, 1080)
     counts = range(1, (os.cpu_count() or 2) + 1)
     by_count: dict[int, list[float]] = {n: [] for n in counts}
     for _ in range(rounds):
         for threads in counts:
-            by_count[threads] += bench_glint(glint, doc, frames, threads)["frames_ms"]
+            by_count[threads] += bench_glint(glint, doc, frames, threads, min_time)["frames_ms"]
     out["threads"] = [(n, statistics.median(times)) for n, times in by_count.items()]
     return out
 
@@ -276,6 +285,7 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--glint", action="append", type=Path, help="glint binary (repeat to compare binaries)")
     parser.add_argument("--frames", type=int, default=30, help="timed frames per run (after a warm-up)")
     parser.add_argument("--rounds", type=int, default=3, help="alternating glint and Mesa runs per cell")
+    parser.add_argument("--min-time", type=float, default=0.5, help="seconds of timed frames per run, at least")
     parser.add_argument("--quick", action="store_true", help="10k and 100k only, no sweep")
     parser.add_argument("--report", action="store_true", help="rewrite the table and plot in docs/performance.md")
     parser.add_argument("--no-mesa", action="store_true")
@@ -293,7 +303,7 @@ def main(argv: list[str]) -> int:
             per_binary: list[list[float]] = [[] for _ in binaries]
             for _ in range(args.rounds):
                 for b, times in zip(binaries, per_binary):
-                    times += bench_glint(b, doc, args.frames, None)["frames_ms"]
+                    times += bench_glint(b, doc, args.frames, None, args.min_time)["frames_ms"]
             times = [statistics.median(t) for t in per_binary]
             cols = "   ".join(f"{b.name if b.name != 'glint' else str(b)}: {t:7.1f} ms" for b, t in zip(binaries, times))
             print(f"{size:>5} {nlights} lights {interpolation:<8} {width}x{height}: {cols}", flush=True)
@@ -305,10 +315,10 @@ def main(argv: list[str]) -> int:
     if mesa:
         print(f"mesa: {mesa.describe()}")
     started = time.time()
-    rows = run_matrix(glint, mesa, args.frames, args.rounds, args.quick)
+    rows = run_matrix(glint, mesa, args.frames, args.rounds, args.min_time, args.quick)
     print(table(rows))
     if args.report:
-        curves = sweep(glint, args.frames, args.rounds)
+        curves = sweep(glint, args.frames, args.rounds, args.min_time)
         plot(curves, ROOT / "docs" / "images" / "performance-scaling.png")
         write_report(rows, curves, mesa.describe() if mesa else "not run")
     print(f"({time.time() - started:.0f} s)")

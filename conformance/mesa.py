@@ -828,15 +828,16 @@ def render_mesa(
         renderer.release()
 
 
-def time_frames(scene: Scene, frames: int = 5) -> dict:
+def time_frames(scene: Scene, frames: int = 5, min_seconds: float = 0.0) -> dict:
     """Milliseconds per frame of the lit pass (draw + glFinish): best,
     median and every frame (`times_ms`) over `frames` after one warm-up
-    frame, and of the float readback."""
+    frame (more, until `min_seconds` of timed frames), and of the float
+    readback."""
     renderer = MesaRenderer(scene)
     try:
         renderer.draw()  # warm-up: shader compilation, buffer residency
-        times = []
-        for _ in range(frames):
+        times: list[float] = []
+        while len(times) < frames or sum(times) < 1e3 * min_seconds:
             t0 = time.perf_counter()
             renderer.draw()
             times.append((time.perf_counter() - t0) * 1e3)

@@ -14,8 +14,11 @@ use serde::Serialize;
 
 use crate::common::{interpolation_name, load_scene, model_name, print_stdout, run_in, thread_pool, SceneOverrides};
 
-/// The most timed frames `--frames` accepts.
+/// The most timed frames `--frames` accepts, and the most `--min-time` renders.
 const MAX_FRAMES: usize = 100_000;
+
+/// The longest `--min-time`, in seconds.
+const MAX_MIN_TIME: f64 = 3600.0;
 
 /// The arguments of `glint bench`.
 #[derive(Debug, Args)]
@@ -26,6 +29,11 @@ pub struct BenchArgs {
     /// Timed renders, after one untimed warm-up, 1..=100000
     #[arg(long, value_name = "N", default_value_t = 10)]
     pub frames: usize,
+    /// Keep rendering past FRAMES until this many seconds of timed renders
+    /// (at most 100000 frames), 0..=3600: short frames then sample more of
+    /// the machine's ups and downs
+    #[arg(long, value_name = "SECONDS", default_value_t = 0.0)]
+    pub min_time: f64,
     /// Worker threads, 1..=1024 [default: one per core]
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
@@ -89,6 +97,12 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     if !(1..=MAX_FRAMES).contains(&args.frames) {
         return Err(Error::field("--frames", format!("must be in 1..={MAX_FRAMES}, found {}", args.frames)));
     }
+    if !(0.0..=MAX_MIN_TIME).contains(&args.min_time) {
+        return Err(Error::field(
+            "--min-time",
+            format!("must be in 0..={MAX_MIN_TIME} seconds, found {}", args.min_time),
+        ));
+    }
     let pool = thread_pool(args.threads)?;
     let (mut scene, name) = load_scene(args.scene.as_deref())?;
     args.overrides.apply(&mut scene);
@@ -100,11 +114,14 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         let mut last = prepared.render(&view, &scene.image, &scene.shading, &options)?;
         let mut times_ms = Vec::with_capacity(args.frames);
         let mut stages = Vec::with_capacity(args.frames);
-        for _ in 0..args.frames {
+        let mut timed = 0.0;
+        while times_ms.len() < MAX_FRAMES && (times_ms.len() < args.frames || timed < args.min_time) {
             let start = Instant::now();
             // Into the same frame: a dataset loop reuses its buffers too.
             stages.push(prepared.render_into(&view, &scene.image, &scene.shading, &options, &mut last)?);
-            times_ms.push(start.elapsed().as_secs_f64() * 1e3);
+            let elapsed = start.elapsed().as_secs_f64();
+            timed += elapsed;
+            times_ms.push(elapsed * 1e3);
         }
         Ok((times_ms, stages, rayon::current_num_threads(), last))
     })?;
@@ -121,7 +138,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         threads,
         interpolation: interpolation_name(scene.shading.interpolation),
         model: model_name(scene.shading.model),
-        frames: args.frames,
+        frames: times_ms.len(),
         ms_median: ms(timings.median),
         ms_min: ms(timings.min),
         ms_mean: ms(timings.mean),
@@ -158,7 +175,8 @@ struct Report {
     threads: usize,
     interpolation: &'static str,
     model: &'static str,
-    /// Timed frames (the warm-up not counted).
+    /// Timed frames (the warm-up not counted): `--frames`, or more under
+    /// `--min-time`.
     frames: usize,
     ms_median: f64,
     ms_min: f64,

@@ -261,6 +261,8 @@ fn unwritable_output_directory() {
 fn bad_bench_and_info_inputs() {
     let dir = tempfile::tempdir().expect("tempdir");
     assert_error(&glint(dir.path(), &["bench", "--frames", "0"]), &["--frames", "0"]);
+    assert_error(&glint(dir.path(), &["bench", "--min-time=-1"]), &["--min-time", "-1"]);
+    assert_error(&glint(dir.path(), &["bench", "--min-time", "NaN"]), &["--min-time", "NaN"]);
     assert_error(&glint(dir.path(), &["bench", "gone.toml"]), &["gone.toml"]);
     assert_error(&glint(dir.path(), &["info", "gone.toml"]), &["gone.toml"]);
     assert!(entries(dir.path()).is_empty());
@@ -489,6 +491,23 @@ fn bench_prints_one_json_line() {
     assert!(rasterized > 100, "{fates}");
     assert!((280..=380).contains(&culled), "{culled} of 528 culled, about 330 expected");
     assert!(entries(dir.path()).is_empty(), "bench writes no files");
+}
+
+/// `--min-time` renders past `--frames` until that much time is timed.
+#[test]
+fn bench_renders_for_at_least_min_time() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let args = ["bench", "--frames", "1", "--min-time", "0.2", "--width", "32", "--height", "24"];
+    let run = glint(dir.path(), &args);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let report: serde_json::Value = serde_json::from_str(run.stdout.trim()).expect("JSON");
+    let frames: Vec<f64> =
+        report["frames_ms"].as_array().expect("frames_ms").iter().filter_map(|t| t.as_f64()).collect();
+    assert_eq!(report["frames"].as_u64(), Some(frames.len() as u64), "{report}");
+    // Each time is rounded to a microsecond.
+    let total: f64 = frames.iter().sum();
+    assert!(total >= 200.0 - 1e-3 * frames.len() as f64, "{total} ms timed over {} frames", frames.len());
+    assert!(frames.len() > 1, "{report}");
 }
 
 #[test]
