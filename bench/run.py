@@ -41,7 +41,13 @@ OUT_DIR = ROOT / "bench" / "out"
 
 # Sphere radius 1 seen from z = 3.57 with a 45 degree vertical field of view
 # covers 22 % of a 16:9 frame.
-CAMERA = {"eye": [0.0, 0.0, 3.57], "target": [0.0, 0.0, 0.0], "fov_y": 45.0, "near": 0.5, "far": 20.0}
+CAMERA = {
+    "eye": [0.0, 0.0, 3.57],
+    "target": [0.0, 0.0, 0.0],
+    "fov_y": 45.0,
+    "near": 0.5,
+    "far": 20.0,
+}
 
 ONE_LIGHT = [
     {"type": "ambient", "color": [0.1, 0.1, 0.1]},
@@ -54,9 +60,26 @@ EIGHT_LIGHTS = [
     {"type": "directional", "direction": [0.0, 1.0, -1.0], "color": [0.2, 0.2, 0.2]},
     {"type": "point", "position": [2.0, 2.0, 3.0], "attenuation": [1.0, 0.1, 0.01]},
     {"type": "point", "position": [-2.0, 1.0, 3.0], "color": [0.5, 0.2, 0.2]},
-    {"type": "point", "position": [0.0, -3.0, 2.0], "color": [0.2, 0.5, 0.2], "attenuation": [1.0, 0.0, 0.05]},
-    {"type": "spot", "position": [0.0, 3.0, 3.0], "direction": [0.0, -1.0, -1.0], "cutoff": 30.0, "exponent": 4.0},
-    {"type": "spot", "position": [3.0, 0.0, 3.0], "direction": [-1.0, 0.0, -1.0], "cutoff": 20.0, "exponent": 2.0},
+    {
+        "type": "point",
+        "position": [0.0, -3.0, 2.0],
+        "color": [0.2, 0.5, 0.2],
+        "attenuation": [1.0, 0.0, 0.05],
+    },
+    {
+        "type": "spot",
+        "position": [0.0, 3.0, 3.0],
+        "direction": [0.0, -1.0, -1.0],
+        "cutoff": 30.0,
+        "exponent": 4.0,
+    },
+    {
+        "type": "spot",
+        "position": [3.0, 0.0, 3.0],
+        "direction": [-1.0, 0.0, -1.0],
+        "cutoff": 20.0,
+        "exponent": 2.0,
+    },
 ]
 
 # UV spheres with 2 * segments * (rings - 1) triangles.
@@ -69,13 +92,25 @@ def sphere_mesh(glint: Path, size: str) -> Path:
     if not path.exists():
         MESH_DIR.mkdir(parents=True, exist_ok=True)
         subprocess.run(
-            [str(glint), "mesh", "sphere", "--segments", str(segments), "--rings", str(rings), "-o", str(path)],
+            [
+                str(glint),
+                "mesh",
+                "sphere",
+                "--segments",
+                str(segments),
+                "--rings",
+                str(rings),
+                "-o",
+                str(path),
+            ],
             check=True,
         )
     return path
 
 
-def scene_doc(mesh: Path, lights: list, interpolation: str, width: int, height: int) -> dict:
+def scene_doc(
+    mesh: Path, lights: list, interpolation: str, width: int, height: int
+) -> dict:
     return {
         "image": {"width": width, "height": height},
         "shading": {"interpolation": interpolation, "local_viewer": True},
@@ -85,11 +120,21 @@ def scene_doc(mesh: Path, lights: list, interpolation: str, width: int, height: 
     }
 
 
-def bench_glint(glint: Path, doc: dict, frames: int, threads: int | None, min_time: float = 0.0) -> dict:
+def bench_glint(
+    glint: Path, doc: dict, frames: int, threads: int | None, min_time: float = 0.0
+) -> dict:
     OUT_DIR.mkdir(parents=True, exist_ok=True)
     path = OUT_DIR / "scene.json"
     path.write_text(json.dumps(doc))
-    cmd = [str(glint), "bench", str(path), "--frames", str(frames), "--min-time", str(min_time)]
+    cmd = [
+        str(glint),
+        "bench",
+        str(path),
+        "--frames",
+        str(frames),
+        "--min-time",
+        str(min_time),
+    ]
     if threads:
         cmd += ["--threads", str(threads)]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
@@ -102,7 +147,7 @@ class Mesa:
     """The conformance suite's headless llvmpipe renderer, opened once."""
 
     def __init__(self) -> None:
-        from mesa import context  # noqa: PLC0415
+        from mesa import context
 
         self.ctx = context()
         self.meshes: dict[str, object] = {}
@@ -114,13 +159,15 @@ class Mesa:
     def bench(self, doc: dict, frames: int, min_time: float = 0.0) -> list[float]:
         """Milliseconds of each of at least `frames` frames and `min_time`
         seconds, after a warm-up."""
-        from meshes import read_obj  # noqa: PLC0415
-        from mesa import time_frames  # noqa: PLC0415
-        from scene import parse_scene  # noqa: PLC0415
+        from mesa import time_frames
+        from meshes import read_obj
+        from scene import parse_scene
 
         mesh_path = doc["objects"][0]["mesh"]
         if mesh_path not in self.meshes:
-            self.meshes = {mesh_path: read_obj(mesh_path)}  # one big mesh in memory at a time
+            self.meshes = {
+                mesh_path: read_obj(mesh_path)
+            }  # one big mesh in memory at a time
         return time_frames(parse_scene(doc, self.meshes), frames, min_time)["times_ms"]
 
 
@@ -136,7 +183,9 @@ def matrix(quick: bool) -> list[tuple[str, int, str, int, int]]:
     return cells
 
 
-def measure_cell(glint: Path, mesa: Mesa | None, doc: dict, frames: int, rounds: int, min_time: float) -> dict:
+def measure_cell(
+    glint: Path, mesa: Mesa | None, doc: dict, frames: int, rounds: int, min_time: float
+) -> dict:
     """`rounds` alternating runs of glint and Mesa on one scene: medians of
     all their frames, glint's stage medians (the median over its runs) and
     its peak memory."""
@@ -164,10 +213,23 @@ def measure_cell(glint: Path, mesa: Mesa | None, doc: dict, frames: int, rounds:
     }
 
 
-def run_matrix(glint: Path, mesa: Mesa | None, frames: int, rounds: int, min_time: float, quick: bool) -> list[dict]:
+def run_matrix(
+    glint: Path,
+    mesa: Mesa | None,
+    frames: int,
+    rounds: int,
+    min_time: float,
+    quick: bool,
+) -> list[dict]:
     rows = []
     for k, (size, nlights, interpolation, width, height) in enumerate(matrix(quick)):
-        doc = scene_doc(sphere_mesh(glint, size), ONE_LIGHT if nlights == 1 else EIGHT_LIGHTS, interpolation, width, height)
+        doc = scene_doc(
+            sphere_mesh(glint, size),
+            ONE_LIGHT if nlights == 1 else EIGHT_LIGHTS,
+            interpolation,
+            width,
+            height,
+        )
         if k == 0:
             # Untimed: the first runs of a session pay for what later ones
             # find ready (page cache, Mesa's threads, clock speed).
@@ -193,40 +255,66 @@ def run_matrix(glint: Path, mesa: Mesa | None, frames: int, rounds: int, min_tim
     return rows
 
 
-def sweep(glint: Path, frames: int, rounds: int, min_time: float) -> dict[str, list[tuple[float, float]]]:
+def sweep(
+    glint: Path, frames: int, rounds: int, min_time: float
+) -> dict[str, list[tuple[float, float]]]:
     """glint's time against triangles, pixels, lights and threads."""
-    out: dict[str, list[tuple[float, float]]] = {"triangles": [], "pixels": [], "lights": [], "threads": []}
-    for size in SPHERES:
+    out: dict[str, list[tuple[float, float]]] = {
+        "triangles": [],
+        "pixels": [],
+        "lights": [],
+        "threads": [],
+    }
+    for size, (segments, rings) in SPHERES.items():
         doc = scene_doc(sphere_mesh(glint, size), EIGHT_LIGHTS, "phong", 1920, 1080)
-        segments, rings = SPHERES[size]
         ms = bench_glint(glint, doc, frames, None, min_time)["ms_median"]
         out["triangles"].append((2 * segments * (rings - 1), ms))
     mesh = sphere_mesh(glint, "100k")
-    for width, height in ((640, 360), (1280, 720), (1920, 1080), (2560, 1440), (3840, 2160)):
+    for width, height in (
+        (640, 360),
+        (1280, 720),
+        (1920, 1080),
+        (2560, 1440),
+        (3840, 2160),
+    ):
         doc = scene_doc(mesh, EIGHT_LIGHTS, "phong", width, height)
-        out["pixels"].append((width * height / 1e6, bench_glint(glint, doc, frames, None, min_time)["ms_median"]))
+        out["pixels"].append(
+            (
+                width * height / 1e6,
+                bench_glint(glint, doc, frames, None, min_time)["ms_median"],
+            )
+        )
     for n in (1, 2, 4, 8, 16):
         lights = [ONE_LIGHT[0]] + [
-            {"type": "point", "position": [2.0 * ((i % 3) - 1), 2.0, 3.0], "color": [0.3, 0.3, 0.3]} for i in range(n)
+            {
+                "type": "point",
+                "position": [2.0 * ((i % 3) - 1), 2.0, 3.0],
+                "color": [0.3, 0.3, 0.3],
+            }
+            for i in range(n)
         ]
         doc = scene_doc(mesh, lights, "phong", 1920, 1080)
-        out["lights"].append((n, bench_glint(glint, doc, frames, None, min_time)["ms_median"]))
+        out["lights"].append(
+            (n, bench_glint(glint, doc, frames, None, min_time)["ms_median"])
+        )
     # The thread counts alternate, as glint and Mesa do in the matrix.
     doc = scene_doc(sphere_mesh(glint, "1M"), EIGHT_LIGHTS, "phong", 1920, 1080)
     counts = range(1, (os.cpu_count() or 2) + 1)
     by_count: dict[int, list[float]] = {n: [] for n in counts}
     for _ in range(rounds):
         for threads in counts:
-            by_count[threads] += bench_glint(glint, doc, frames, threads, min_time)["frames_ms"]
+            by_count[threads] += bench_glint(glint, doc, frames, threads, min_time)[
+                "frames_ms"
+            ]
     out["threads"] = [(n, statistics.median(times)) for n, times in by_count.items()]
     return out
 
 
 def plot(curves: dict[str, list[tuple[float, float]]], path: Path) -> None:
-    import matplotlib  # noqa: PLC0415
+    import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # noqa: PLC0415
+    import matplotlib.pyplot as plt
 
     labels = {
         "triangles": ("triangles (8 lights, Phong, 1080p)", True),
@@ -272,7 +360,11 @@ def table(rows: list[dict]) -> str:
         ratio = f"{r['ratio']:.3f}" if r["ratio"] else "-"
         rss = f"{r['peak_rss_mb']:.0f} MB" if r["peak_rss_mb"] else "-"
         st = r.get("stages")
-        stages = " / ".join(f"{st[k]:.1f}" for k in ("vertex", "setup", "binning", "tiles")) if st else "-"
+        stages = (
+            " / ".join(f"{st[k]:.1f}" for k in ("vertex", "setup", "binning", "tiles"))
+            if st
+            else "-"
+        )
         lines.append(
             f"| {r['triangles']} | {r['lights']} | {r['interpolation']} | {r['size']} | {r['glint_ms']:.1f} | {mesa} "
             f"| {ratio} | {stages} | {rss} |"
@@ -282,31 +374,65 @@ def table(rows: list[dict]) -> str:
 
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--glint", action="append", type=Path, help="glint binary (repeat to compare binaries)")
-    parser.add_argument("--frames", type=int, default=30, help="timed frames per run (after a warm-up)")
-    parser.add_argument("--rounds", type=int, default=3, help="alternating glint and Mesa runs per cell")
-    parser.add_argument("--min-time", type=float, default=0.5, help="seconds of timed frames per run, at least")
-    parser.add_argument("--quick", action="store_true", help="10k and 100k only, no sweep")
-    parser.add_argument("--report", action="store_true", help="rewrite the table and plot in docs/performance.md")
+    parser.add_argument(
+        "--glint",
+        action="append",
+        type=Path,
+        help="glint binary (repeat to compare binaries)",
+    )
+    parser.add_argument(
+        "--frames", type=int, default=30, help="timed frames per run (after a warm-up)"
+    )
+    parser.add_argument(
+        "--rounds", type=int, default=3, help="alternating glint and Mesa runs per cell"
+    )
+    parser.add_argument(
+        "--min-time",
+        type=float,
+        default=0.5,
+        help="seconds of timed frames per run, at least",
+    )
+    parser.add_argument(
+        "--quick", action="store_true", help="10k and 100k only, no sweep"
+    )
+    parser.add_argument(
+        "--report",
+        action="store_true",
+        help="rewrite the table and plot in docs/performance.md",
+    )
     parser.add_argument("--no-mesa", action="store_true")
     args = parser.parse_args(argv)
     binaries = args.glint or [ROOT / "target" / "release" / "glint"]
     if not args.glint and not binaries[0].exists():
-        subprocess.run(["cargo", "build", "--release", "-q", "-p", "glint-cli"], cwd=ROOT, check=True)
+        subprocess.run(
+            ["cargo", "build", "--release", "-q", "-p", "glint-cli"],
+            cwd=ROOT,
+            check=True,
+        )
 
     if len(binaries) > 1:
         # Side by side: the same cells, each binary in turn, in one run.
         for cell in matrix(args.quick):
             size, nlights, interpolation, width, height = cell
             lights = ONE_LIGHT if nlights == 1 else EIGHT_LIGHTS
-            doc = scene_doc(sphere_mesh(binaries[0], size), lights, interpolation, width, height)
+            doc = scene_doc(
+                sphere_mesh(binaries[0], size), lights, interpolation, width, height
+            )
             per_binary: list[list[float]] = [[] for _ in binaries]
             for _ in range(args.rounds):
                 for b, times in zip(binaries, per_binary):
-                    times += bench_glint(b, doc, args.frames, None, args.min_time)["frames_ms"]
+                    times += bench_glint(b, doc, args.frames, None, args.min_time)[
+                        "frames_ms"
+                    ]
             times = [statistics.median(t) for t in per_binary]
-            cols = "   ".join(f"{b.name if b.name != 'glint' else str(b)}: {t:7.1f} ms" for b, t in zip(binaries, times))
-            print(f"{size:>5} {nlights} lights {interpolation:<8} {width}x{height}: {cols}", flush=True)
+            cols = "   ".join(
+                f"{b.name if b.name != 'glint' else str(b)}: {t:7.1f} ms"
+                for b, t in zip(binaries, times)
+            )
+            print(
+                f"{size:>5} {nlights} lights {interpolation:<8} {width}x{height}: {cols}",
+                flush=True,
+            )
         return 0
 
     glint = binaries[0]
@@ -331,7 +457,9 @@ def write_report(rows: list[dict], curves: dict, mesa: str) -> None:
     begin, end = "<!-- bench:begin -->", "<!-- bench:end -->"
     sweep_lines = ["| sweep | points (x: ms) |", "| --- | --- |"]
     for key, points in curves.items():
-        sweep_lines.append(f"| {key} | " + ", ".join(f"{x:g}: {y:.1f}" for x, y in points) + " |")
+        sweep_lines.append(
+            f"| {key} | " + ", ".join(f"{x:g}: {y:.1f}" for x, y in points) + " |"
+        )
     generated = "\n".join(
         [
             begin,
@@ -346,7 +474,9 @@ def write_report(rows: list[dict], curves: dict, mesa: str) -> None:
         ]
     )
     if begin in text and end in text:
-        text = text[: text.index(begin)] + generated + text[text.index(end) + len(end) :]
+        text = (
+            text[: text.index(begin)] + generated + text[text.index(end) + len(end) :]
+        )
     else:
         text = text + "\n" + generated + "\n"
     path.write_text(text)
