@@ -130,8 +130,7 @@ pub struct RenderStats {
 /// [`crate::PreparedScene::render_into`]): where a frame's time goes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct StageTimes {
-    /// Gouraud or flat lighting of the vertices or faces, and Gouraud's
-    /// colour planes of the set-up triangles (zero for Phong).
+    /// Gouraud or flat lighting of the vertices or faces (zero for Phong).
     pub vertex: std::time::Duration,
     /// World to clip space and the sample grid, clipping, culling and
     /// triangle setup.

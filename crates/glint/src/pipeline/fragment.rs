@@ -14,7 +14,7 @@
 
 use glam::{Vec3, Vec4};
 
-use super::raster::{BlendPlanes, SetupList, SetupTriangle, WeightPlanes, NO_TRIANGLE, RUN_BITS};
+use super::raster::{SetupList, SetupTriangle, WeightPlanes, NO_TRIANGLE};
 use super::vertex::{with_color, LitSide, VertexOutputs, Viewer, WorldGeometry};
 use crate::scene::{Interpolation, ShadingSettings};
 use crate::shade::{shade_lanes, LightSet, MaterialLanes, MaterialLightTable, Terms, TermsLanes};
@@ -32,8 +32,6 @@ pub struct ShadeContext<'a> {
     pub lights: &'a LightSet,
     /// Every material's products with every light.
     pub products: &'a MaterialLightTable,
-    /// The Gouraud colour planes of the set-up triangles (Gouraud frames).
-    pub gouraud: &'a GouraudPlanes,
     /// Shading settings.
     pub shading: ShadingSettings,
     /// How `V` is found.
@@ -65,55 +63,20 @@ pub struct SurfaceSample {
     pub object: u32,
 }
 
-/// The Gouraud colour planes of every set-up triangle of a frame
-/// ([`gouraud_planes`]), in the runs of its [`SetupList`], worked out once
-/// after the vertices are lit rather than once per block a triangle shows
-/// in; empty unless the frame is Gouraud-shaded.
-#[derive(Debug, Clone, Default)]
-pub struct GouraudPlanes {
-    runs: Vec<Vec<BlendPlanes>>,
+/// A set-up triangle's lit corner colours (see [`ShadeContext::gouraud_corners`]).
+#[derive(Debug, Clone, Copy)]
+pub struct GouraudCorners {
+    weights: WeightPlanes,
+    color: [Vec3; 3],
 }
 
-impl GouraudPlanes {
-    /// The planes of every triangle of `triangles`, in parallel (reusing
-    /// this list's memory).
-    pub fn fill(&mut self, world: &WorldGeometry, vertex: &VertexOutputs, two_sided: bool, triangles: &SetupList) {
-        use rayon::prelude::*;
-        let runs = triangles.runs();
-        self.runs.resize_with(runs.len(), Vec::new);
-        self.runs.truncate(runs.len());
-        self.runs.par_iter_mut().zip(runs.par_iter()).for_each(|(out, run)| {
-            out.clear();
-            out.extend(run.iter().map(|t| gouraud_planes(world, vertex, two_sided, t)));
-        });
-    }
-
-    /// Forget the planes (a frame that is not Gouraud-shaded).
-    pub fn clear(&mut self) {
-        self.runs.iter_mut().for_each(Vec::clear);
-    }
-
-    /// The planes of set-up triangle `i` (a [`SetupList`] index).
+impl GouraudCorners {
+    /// The Gouraud colour at sample `(sx, sy)`.
     #[inline(always)]
-    pub fn get(&self, i: u32) -> &BlendPlanes {
-        &self.runs[(i >> RUN_BITS) as usize][(i & ((1 << RUN_BITS) - 1)) as usize]
+    pub fn at(&self, sx: i32, sy: i32) -> Vec3 {
+        let w = self.weights.at(sx, sy);
+        blend(self.color, [w.x, w.y, w.z]).to_vec3()
     }
-}
-
-/// The Gouraud colour of set-up triangle `t` as planes: its lit corner
-/// colours (the back side's for a back face lit two-sided) blended by its
-/// weight planes. The one place they are computed, for the block path and
-/// the sample-by-sample path alike.
-#[inline(always)]
-pub fn gouraud_planes(
-    world: &WorldGeometry,
-    vertex: &VertexOutputs,
-    two_sided: bool,
-    t: &SetupTriangle,
-) -> BlendPlanes {
-    let side = if two_sided && !t.front { &vertex.back } else { &vertex.front };
-    let idx = world.triangles[t.triangle as usize].map(|i| i as usize);
-    BlendPlanes::new(&t.weight_planes(), idx.map(|i| side.color[i]))
 }
 
 /// What Phong interpolation needs of a set-up triangle (see
@@ -257,6 +220,15 @@ impl ShadeContext<'_> {
         }
     }
 
+    /// The lit corner colours of set-up triangle `t`, fetched once per block
+    /// it shows in.
+    #[inline(always)]
+    pub fn gouraud_corners(&self, t: &SetupTriangle) -> GouraudCorners {
+        let side = if self.flipped(t) { &self.vertex.back } else { &self.vertex.front };
+        let idx = self.world.triangles[t.triangle as usize].map(|i| i as usize);
+        GouraudCorners { weights: t.weight_planes(), color: idx.map(|i| side.color[i]) }
+    }
+
     /// What Phong interpolation needs of set-up triangle `t`, fetched once
     /// per block it shows in.
     #[inline(always)]
@@ -275,15 +247,14 @@ impl ShadeContext<'_> {
         }
     }
 
-    /// The Gouraud colours of the lanes of `block` (garbage in empty lanes),
-    /// from the frame's [`GouraudPlanes`].
+    /// The Gouraud colours of the lanes of `block` (garbage in empty lanes).
     #[inline(always)]
-    pub fn gouraud_block(&self, block: &Block) -> V3<f32x8> {
+    pub fn gouraud_block(&self, triangles: &SetupList, block: &Block) -> V3<f32x8> {
         let zero = f32x8::splat(0.0);
         let mut rgb = V3 { x: zero, y: zero, z: zero };
         for (k, (t, lanes)) in block.triangles().enumerate() {
-            let [x, y, z] = self.gouraud.get(t).at_lanes(block.sx, block.sy);
-            let here = V3 { x, y, z };
+            let c = self.gouraud_corners(triangles.get(t));
+            let here = blend(c.color, c.weights.at_lanes(block.sx, block.sy));
             // The first triangle fills every lane (as in `phong_inputs`).
             rgb = if k == 0 { here } else { V3::select(lanes, here, rgb) };
         }
@@ -405,7 +376,7 @@ impl ShadeContext<'_> {
             _ => {
                 // The colour exactly as the block path computes it, so
                 // asking for term AOVs does not move it by a rounding.
-                let color = gouraud_planes(self.world, self.vertex, self.shading.two_sided, t).at(sx, sy);
+                let color = self.gouraud_corners(t).at(sx, sy);
                 let terms = if self.keep_terms {
                     let idx = self.world.triangles[tri].map(|i| i as usize);
                     blend_terms(side, idx, t.original_weights(sx, sy))

@@ -36,7 +36,7 @@ use crate::wide::{deinterleave3, f32x8};
 
 use clip::{clip_triangle, ClipResult};
 use cluster::{ClusterBounds, ClusterCull, CLUSTER_TRIANGLES};
-use fragment::{GouraudPlanes, ShadeContext};
+use fragment::ShadeContext;
 use raster::{Rejected, ScreenVertex, SetupList, SetupTriangle, TileBins, TileRect, Viewport, RUN_BITS, TILE_PIXELS};
 use resolve::{render_band, Band, TileScratch, TileScratchPool};
 use vertex::{NeededVertices, VertexOutputs, Viewer, WorldGeometry};
@@ -126,7 +126,6 @@ struct Buffers {
     triangles: Vec<Vec<SetupTriangle>>,
     rects: Vec<Vec<TileRect>>,
     bins: TileBins,
-    gouraud: GouraudPlanes,
     tiles: Vec<TileScratch>,
 }
 
@@ -430,12 +429,6 @@ impl PreparedScene {
             keep_terms,
             needed.map(|(n, _)| n),
         );
-        // Gouraud: each set-up triangle's colour as planes, once.
-        if gouraud {
-            buffers.gouraud.fill(world, &vertex, shading.two_sided, &triangles);
-        } else {
-            buffers.gouraud.clear();
-        }
         times.vertex = lap();
 
         // Bin, then rasterize, shade and resolve bands of tiles in parallel.
@@ -474,7 +467,6 @@ impl PreparedScene {
             vertex: &vertex,
             lights: &self.lights,
             products: &self.products,
-            gouraud: &buffers.gouraud,
             shading: *shading,
             viewer,
             depth_row: -view.view_from_world.row(2),

@@ -444,63 +444,6 @@ impl WeightPlanes {
     }
 }
 
-/// Values at a set-up triangle's original corners, blended perspective-
-/// correctly, as planes over the sample grid: channel `k` at offset
-/// `(dx, dy)` from the bounds' corner is `n_k / d` with `n_k = a_k dx + (b_k
-/// dy + c_k)` the weight planes weighted by the corner values and `d` the
-/// weight planes' sum. One division and three planes per sample where
-/// [`WeightPlanes`] then a blend take three planes, a division, three
-/// products and nine multiply-adds; the planes are worked out once per
-/// triangle (Gouraud: [`BlendPlanes::new`] per frame, after the vertices
-/// are lit).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BlendPlanes {
-    /// `[a_k, b_k, c_k]` of each channel's numerator.
-    numerator: [[f32; 3]; 3],
-    /// `[a, b, c]` of the denominator.
-    denominator: [f32; 3],
-    origin: [i32; 2],
-}
-
-impl BlendPlanes {
-    /// The planes of the corner values `values` under `weights`.
-    #[inline(always)]
-    pub fn new(weights: &WeightPlanes, values: [Vec3; 3]) -> BlendPlanes {
-        let p = &weights.persp;
-        BlendPlanes {
-            numerator: std::array::from_fn(|k| {
-                std::array::from_fn(|j| {
-                    values[2][k].mul_add(p[2][j], values[1][k].mul_add(p[1][j], values[0][k] * p[0][j]))
-                })
-            }),
-            denominator: std::array::from_fn(|j| p[0][j] + p[1][j] + p[2][j]),
-            origin: weights.origin,
-        }
-    }
-
-    /// The blended value at the centre of sample `(sx, sy)`.
-    #[inline(always)]
-    pub fn at(&self, sx: i32, sy: i32) -> Vec3 {
-        let [x, y, z] = self.values((sx - self.origin[0]) as f32, (sy - self.origin[1]) as f32);
-        Vec3::new(x, y, z)
-    }
-
-    /// [`BlendPlanes::at`] for the eight samples `(sx + i, sy)`, lane `i`:
-    /// the same arithmetic, so the same bits.
-    #[inline(always)]
-    pub fn at_lanes(&self, sx: i32, sy: i32) -> [f32x8; 3] {
-        let dx = f32x8::from_i32x8(i32x8::splat(sx - self.origin[0]) + lane_index());
-        self.values(dx, f32x8::splat((sy - self.origin[1]) as f32))
-    }
-
-    #[inline(always)]
-    fn values<T: Lanes>(&self, dx: T, dy: T) -> [T; 3] {
-        let plane = |[a, b, c]: [f32; 3]| T::splat(a).mul_add(dx, T::splat(b).mul_add(dy, T::splat(c)));
-        let s = T::splat(1.0) / plane(self.denominator);
-        self.numerator.map(|n| plane(n) * s)
-    }
-}
-
 /// Bits of a [`SetupList`] index that address a triangle within its run.
 pub const RUN_BITS: u32 = 15;
 
@@ -522,12 +465,6 @@ impl SetupList {
     /// The runs back, to reuse their buffers.
     pub fn into_runs(self) -> Vec<Vec<SetupTriangle>> {
         self.runs
-    }
-
-    /// The runs, in order: index `i` is run `i >> RUN_BITS`, element `i &
-    /// (2^RUN_BITS - 1)`.
-    pub fn runs(&self) -> &[Vec<SetupTriangle>] {
-        &self.runs
     }
 
     /// The triangle with index `i`.

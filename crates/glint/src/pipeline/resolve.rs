@@ -232,7 +232,7 @@ fn shade_tile(ctx: &ShadeContext<'_>, triangles: &SetupList, scratch: &mut TileS
             });
         }
         Interpolation::Gouraud if !ctx.keep_terms => for_each_block(vis, |block, slot| {
-            let rgb = ctx.gouraud_block(&block);
+            let rgb = ctx.gouraud_block(triangles, &block);
             red[slot..slot + 8].copy_from_slice(&rgb.x.to_array());
             green[slot..slot + 8].copy_from_slice(&rgb.y.to_array());
             blue[slot..slot + 8].copy_from_slice(&rgb.z.to_array());
@@ -382,7 +382,7 @@ fn shade_and_resolve_plain(
                 }
                 _ if block.is_empty() => fill(band.color, &block),
                 Interpolation::Gouraud => {
-                    let c = ctx.gouraud_block(&block);
+                    let c = ctx.gouraud_block(triangles, &block);
                     store(band.color, &block, [c.x, c.y, c.z]);
                 }
                 Interpolation::Flat => {
