@@ -776,10 +776,15 @@ impl VisibilityBuffer {
             // The last vector of a row: its lanes past the box are outside.
             let last_x = x0 + (x1 - x0) / LANES * LANES;
             let last_in_box = i32x8::splat(x1 - last_x).cmp_gt(lane_index() - i32x8::splat(1));
+            // A triangle is convex: the sample centres it covers in a row
+            // are one run, so past the run's end nothing more is covered.
+            // (Not so for rows: a sliver can pass between the centres of one
+            // row and cover some of the rows on either side.)
             for sy in y0..=y1 {
                 let row_base = ((sy - ry) * stride - rx) as isize;
                 let z_row = f32x8::splat(z0 + dzdy * offset(sy, t.y[0]));
                 let mut e = row_lanes;
+                let mut begun = false;
                 for sx in (x0..=x1).step_by(LANES as usize) {
                     let mut covered = (e[0] | e[1] | e[2]).cmp_gt(i32x8::splat(-1));
                     if sx == last_x {
@@ -789,6 +794,9 @@ impl VisibilityBuffer {
                     if inside.any() {
                         let z = z_row + dzdx_lanes * offset_lanes(sx, t.x[0]);
                         self.keep_nearer_lanes((row_base + sx as isize) as usize, z, inside, index_lanes);
+                        begun = true;
+                    } else if begun {
+                        break;
                     }
                     e = [e[0] + right[0], e[1] + right[1], e[2] + right[2]];
                 }
