@@ -1,12 +1,14 @@
 //! Criterion micro-benchmarks of the inner loops: the power function, the
-//! illumination equation (scalar, eight lanes, two blocks of eight) and triangle
-//! rasterization into a tile. `cargo bench -p glint`.
+//! illumination equation (scalar, eight lanes, two blocks of eight), triangle
+//! rasterization into a tile, and the front end's projection of vertices
+//! (one or eight at a time) and cluster culling. `cargo bench -p glint`.
 
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use glam::{Vec3, Vec4};
 use glint::pipeline::clip::ClipVertex;
+use glint::pipeline::cluster::{ClusterBounds, ClusterCull};
 use glint::pipeline::raster::{Viewport, VisibilityBuffer};
 use glint::shade::{shade_fragment, shade_lanes, LightSet, MaterialLanes, MaterialLightTable};
 use glint::wide::{f32x8, pow, V3};
@@ -151,5 +153,53 @@ fn bench_raster(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_pow, bench_shade, bench_raster);
+fn bench_front_end(c: &mut Criterion) {
+    // Clip-space points of a 1080p view, as the vertex stage makes them.
+    let viewport = Viewport { width: 1920, height: 1080 };
+    let points: Vec<Vec4> = (0..4096)
+        .map(|i| {
+            let t = i as f32 * 0.001;
+            Vec4::new(t.sin() * 0.9, t.cos() * 0.9, 0.5 + 0.4 * (3.0 * t).sin(), 1.0 + t)
+        })
+        .collect();
+    let mut g = c.benchmark_group("front end");
+    g.throughput(Throughput::Elements(points.len() as u64));
+    g.bench_function("project 4096 vertices one at a time", |b| {
+        b.iter(|| {
+            for &p in &points {
+                black_box(viewport.project(black_box(p)));
+            }
+        })
+    });
+    g.bench_function("project 4096 vertices eight at a time", |b| {
+        b.iter(|| {
+            for p in points.chunks_exact(8) {
+                let lanes = [0, 1, 2, 3].map(|k| f32x8::from(std::array::from_fn::<f32, 8, _>(|i| p[i][k])));
+                black_box(viewport.project_eight(black_box(lanes)));
+            }
+        })
+    });
+    // The bench harness's million-triangle sphere, from its camera: the
+    // clusters of 64 triangles, each tested once.
+    let sphere = glint::mesh::shapes::uv_sphere(1.0, 1000, 501);
+    let bounds = ClusterBounds::new(&sphere.positions, &sphere.triangles);
+    let camera = glint::Camera {
+        eye: Vec3::new(0.0, 0.0, 3.57),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        projection: glint::Projection::Perspective { fov_y_deg: 45.0 },
+        near: 0.5,
+        far: 20.0,
+    };
+    let clip_from_world = glint::CameraMatrices::new(&camera, 1920, 1080).clip_from_world();
+    let test = ClusterCull::new(clip_from_world, viewport, glint::Cull::Back).expect("a perspective view");
+    let clusters = sphere.triangles.len().div_ceil(64);
+    g.throughput(Throughput::Elements(clusters as u64));
+    g.bench_function("cluster culling test, 1M-triangle sphere", |b| {
+        b.iter(|| (0..clusters).filter(|&k| bounds.get(k).is_some_and(|c| test.culls(black_box(c)))).count())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench_pow, bench_shade, bench_raster, bench_front_end);
 criterion_main!(benches);

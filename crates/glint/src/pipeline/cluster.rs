@@ -155,6 +155,13 @@ pub struct ClusterCull {
     area_scale: f64,
     /// Snapped units per NDC unit, in x and y.
     scale: [f64; 2],
+    /// The six clipping planes as rows (near, far, then the guard band's
+    /// left, right, bottom, top), as [`super::clip::outcode`] tests them.
+    planes: [DVec4; 6],
+    /// Lengths of the planes' linear parts.
+    plane_lengths: [f64; 6],
+    /// Lengths of the rows' linear parts.
+    row_lengths: [f64; 4],
 }
 
 impl ClusterCull {
@@ -178,12 +185,18 @@ impl ClusterCull {
         let eye = -(linear.inverse() * DVec3::new(rows[0].w, rows[1].w, rows[3].w));
         let grid = (1u64 << SUBPIXEL_BITS) as f64;
         let scale = [0.5 * viewport.width as f64 * grid, 0.5 * viewport.height as f64 * grid];
+        let [rx, ry, rz, rw] = rows;
+        let g = GUARD_BAND as f64;
+        let planes = [rw + rz, rw - rz, g * rw + rx, g * rw - rx, g * rw + ry, g * rw - ry];
         let cull = ClusterCull {
             rows,
             eye,
             culled_side: face * det.signum(),
             area_scale: scale[0] * scale[1] * det.abs(),
             scale,
+            planes,
+            plane_lengths: planes.map(|q| q.truncate().length()),
+            row_lengths: rows.map(|r| r.truncate().length()),
         };
         eye.is_finite().then_some(cull)
     }
@@ -191,46 +204,43 @@ impl ClusterCull {
     /// Whether setup would cull every triangle of `cluster`.
     pub fn culls(&self, cluster: &TriangleCluster) -> bool {
         let TriangleCluster { center, radius, .. } = *cluster;
-        let [rx, ry, rz, rw] = self.rows;
-        let at = |r: DVec4| r.truncate().dot(center) + r.w;
-        let reach = |r: DVec4| radius * r.truncate().length();
-        // How far the f32 clip-space transform of a corner can be from the
-        // exact value of row `r`: four roundings of at most the sum of the
-        // terms' magnitudes each.
-        let rounding = |r: DVec4| 5.0 * F32_UNIT * (r.truncate().abs().dot(center.abs() + radius) + r.w.abs());
-        // Inside every clipping plane, beyond the f32 rounding of the
-        // outcodes, so setup accepts every triangle without clipping.
-        let g = GUARD_BAND as f64;
-        let planes = [rw + rz, rw - rz, g * rw + rx, g * rw - rx, g * rw + ry, g * rw - ry];
-        let margin = (g + 2.0) * (rounding(rx) + rounding(ry) + rounding(rz) + rounding(rw));
-        if !planes.iter().all(|&q| at(q) - reach(q) > margin) {
-            return false;
-        }
-        let (w_lo, w_hi) = (at(rw) - reach(rw), at(rw) + reach(rw));
         // Every normal faces the culled way, by at least `facing` (the
-        // cone's worst normal at the sphere's nearest point).
+        // cone's worst normal at the sphere's nearest point). First: the
+        // cheapest test, and the one the clusters facing the camera fail.
         let to_eye = self.eye - center;
         let axis = self.culled_side * cluster.axis;
         let facing = to_eye.dot(axis) * cluster.cos_cone - to_eye.cross(axis).length() * cluster.sin_cone - radius;
         if facing.is_nan() || facing <= 0.0 {
             return false;
         }
+        let [rx, ry, _, rw] = self.rows;
+        let at = |r: DVec4| r.truncate().dot(center) + r.w;
+        // How far the f32 clip-space transform of a corner can be from the
+        // exact value of row `r`: four roundings of at most the sum of the
+        // terms' magnitudes each.
+        let rounding = |r: DVec4| 5.0 * F32_UNIT * (r.truncate().abs().dot(center.abs() + radius) + r.w.abs());
+        let [round_x, round_y, round_z, round_w] = self.rows.map(rounding);
+        // Inside every clipping plane, beyond the f32 rounding of the
+        // outcodes, so setup accepts every triangle without clipping.
+        let margin = (GUARD_BAND as f64 + 2.0) * (round_x + round_y + round_z + round_w);
+        if !(0..6).all(|k| at(self.planes[k]) - radius * self.plane_lengths[k] > margin) {
+            return false;
+        }
+        let [len_x, len_y, _, len_w] = self.row_lengths;
+        let (w_lo, w_hi) = (at(rw) - radius * len_w, at(rw) + radius * len_w);
         // How far snapping can move a corner, in snapped units.
-        let w_rounded = w_lo - rounding(rw);
+        let w_rounded = w_lo - round_w;
         if w_rounded.is_nan() || w_rounded <= 0.0 {
             return false;
         }
-        let extent = |r: DVec4| (at(r).abs() + reach(r)) / w_lo;
-        let (gx, gy) = (extent(rx), extent(ry));
-        let moved = |k: usize, r: DVec4, g: f64| self.scale[k] * (rounding(r) + g * rounding(rw)) / w_rounded;
-        let eps = 0.5 + moved(0, rx, gx).max(moved(1, ry, gy)) * (1.0 + 1e-6) + 1e-6;
+        let (gx, gy) = ((at(rx).abs() + radius * len_x) / w_lo, (at(ry).abs() + radius * len_y) / w_lo);
+        let moved = |k: usize, round: f64, g: f64| self.scale[k] * (round + g * round_w) / w_rounded;
+        let eps = 0.5 + moved(0, round_x, gx).max(moved(1, round_y, gy)) * (1.0 + 1e-6) + 1e-6;
         if eps > 1.0 {
             return false;
         }
         // Screen length per world length of an edge (its 1-norm).
-        let stretch = (self.scale[0] * (rx.truncate().length() + gx * rw.truncate().length())
-            + self.scale[1] * (ry.truncate().length() + gy * rw.truncate().length()))
-            / w_lo;
+        let stretch = (self.scale[0] * (len_x + gx * len_w) + self.scale[1] * (len_y + gy * len_w)) / w_lo;
         // Per triangle with longest edge L: doubled area at least
         // area_scale facing h L / w_hi³, change at most 4 L stretch + 8
         // (ε <= 1); so (area per L - 4 stretch) L > 8 for every L >= the
