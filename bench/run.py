@@ -165,9 +165,8 @@ class Mesa:
 
         mesh_path = doc["objects"][0]["mesh"]
         if mesh_path not in self.meshes:
-            self.meshes = {
-                mesh_path: read_obj(mesh_path)
-            }  # one big mesh in memory at a time
+            # One big mesh in memory at a time.
+            self.meshes = {mesh_path: read_obj(mesh_path)}
         return time_frames(parse_scene(doc, self.meshes), frames, min_time)["times_ms"]
 
 

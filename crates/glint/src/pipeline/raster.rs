@@ -157,9 +157,9 @@ impl Viewport {
         let (one, half, grid) = (f64x4::splat(1.0), f64x4::splat(0.5), f64x4::splat(ONE as f64));
         let ([x0, x1], [y0, y1], [z0, z1], [w0, w1]) = (widen(x), widen(y), widen(z), widen(w));
         let (inv_w0, inv_w1) = (one / w0, one / w1);
-        // `snap`: floor(v ONE + 1/2).
         // An invalid vertex is all zeros but its outcode, as `project` makes it.
         let valid_int: i32x8 = bytemuck::cast(valid);
+        // `snap`: floor(v ONE + 1/2).
         let snap = |v0: f64x4, v1: f64x4| (floor_to_i32(v0 * grid + half, v1 * grid + half) & valid_int).to_array();
         let sx = snap(((x0 * inv_w0 + one) * half) * width, ((x1 * inv_w1 + one) * half) * width);
         let sy = snap(((one - y0 * inv_w0) * half) * height, ((one - y1 * inv_w1) * half) * height);

@@ -260,9 +260,9 @@ fn for_each_block(vis: &VisibilityBuffer, mut shade: impl FnMut(Block, usize)) {
     for sy in y0..y1 {
         for sx in (x0..x1).step_by(LANES as usize) {
             let slot = vis.slot(sx, sy);
-            let ids = vis.block_ids(slot);
-            if ids != [NO_TRIANGLE; 8] {
-                shade(Block { sx, sy, ids }, slot);
+            let block = Block { sx, sy, ids: vis.block_ids(slot) };
+            if !block.is_empty() {
+                shade(block, slot);
             }
         }
     }
@@ -276,24 +276,18 @@ fn for_each_block(vis: &VisibilityBuffer, mut shade: impl FnMut(Block, usize)) {
 /// 8-light Phong.
 #[inline(always)]
 fn for_each_block_pair(vis: &VisibilityBuffer, mut shade: impl FnMut((Block, usize), Option<(Block, usize)>)) {
-    let Some([x0, y0, x1, y1]) = vis.drawn_blocks() else { return };
-    for sy in y0..y1 {
-        let mut pending: Option<(Block, usize)> = None;
-        for sx in (x0..x1).step_by(LANES as usize) {
-            let slot = vis.slot(sx, sy);
-            let ids = vis.block_ids(slot);
-            if ids == [NO_TRIANGLE; 8] {
-                continue;
-            }
-            let block = (Block { sx, sy, ids }, slot);
-            match pending.take() {
-                Some(first) => shade(first, Some(block)),
-                None => pending = Some(block),
-            }
-        }
-        if let Some(first) = pending {
+    let mut pending: Option<(Block, usize)> = None;
+    for_each_block(vis, |block, slot| match pending.take() {
+        Some(first) if first.0.sy == block.sy => shade(first, Some((block, slot))),
+        // A row's last block goes alone.
+        Some(first) => {
             shade(first, None);
+            pending = Some((block, slot));
         }
+        None => pending = Some((block, slot)),
+    });
+    if let Some(first) = pending {
+        shade(first, None);
     }
 }
 
