@@ -18,14 +18,15 @@
 pub mod clip;
 pub mod cluster;
 pub mod fragment;
+pub mod queue;
 pub mod raster;
 pub mod resolve;
 pub mod vertex;
 
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use glam::{Mat4, Vec3, Vec4};
-use rayon::prelude::*;
 
 use crate::camera::CameraMatrices;
 use crate::error::{Error, Result};
@@ -330,6 +331,14 @@ impl PreparedScene {
         options: &RenderOptions,
         frame: &mut Frame,
     ) -> Result<StageTimes> {
+        // Called from outside a rayon pool (the global pool, from the main
+        // thread), each parallel stage below would hand its work over and
+        // wait for it on a condition variable, a sleep and a wake-up per
+        // stage: 0.17 ms a frame at 10k triangles. On a worker the stages
+        // run without handing over, so the whole frame goes there at once.
+        if rayon::current_thread_index().is_none() {
+            return rayon::scope(|_| self.render_into(view, image, shading, options, frame));
+        }
         let mut clock = Instant::now();
         let mut lap = || {
             let now = Instant::now();
@@ -357,7 +366,8 @@ impl PreparedScene {
         let to_clip = |p: &Vec3| clip_position(clip_from_world, *p);
         let screen = &mut buffers.screen;
         screen.resize(world.positions.len(), ScreenVertex::default());
-        screen.par_chunks_mut(PROJECT_CHUNK).zip(world.positions.par_chunks(PROJECT_CHUNK)).for_each(|(out, world)| {
+        let mut chunks: Vec<_> = screen.chunks_mut(PROJECT_CHUNK).zip(world.positions.chunks(PROJECT_CHUNK)).collect();
+        queue::for_each_claimed(&mut chunks, |(out, world)| {
             let eights = world.chunks_exact(8);
             let rest = eights.remainder();
             let (out_eights, out_rest) = out.split_at_mut(world.len() - rest.len());
@@ -383,31 +393,36 @@ impl PreparedScene {
         needed.reset(if gouraud { world.positions.len() } else { 0 }, shading.two_sided);
         let needed = gouraud.then_some((&*needed, shading.two_sided));
         let skip = ClusterCull::new(clip_from_world, viewport, shading.cull).map(|test| (&self.clusters, test));
-        let chunks: Vec<RenderStats> = runs
-            .par_iter_mut()
-            .zip(rects.par_iter_mut())
+        let mut chunks: Vec<_> = runs
+            .iter_mut()
+            .zip(rects.iter_mut())
             .enumerate()
-            .map(|(c, (out, rects))| {
-                let first = c * CHUNK;
-                let count = CHUNK.min(n - first);
-                setup_chunk(
-                    out,
-                    rects,
-                    world,
-                    clip_from_world,
-                    screen,
-                    first,
-                    count,
-                    viewport,
-                    shading.cull,
-                    tile_samples,
-                    needed,
-                    skip,
-                )
-            })
+            .map(|(c, (out, rects))| (c, out, rects, RenderStats::default()))
             .collect();
+        queue::for_each_claimed(&mut chunks, |(c, out, rects, stats)| {
+            let first = *c * CHUNK;
+            let count = CHUNK.min(n - first);
+            // Pushed to as local vectors: their headers sit next to the
+            // neighbouring runs', which another thread is pushing to.
+            let (mut local_out, mut local_rects) = (std::mem::take(*out), std::mem::take(*rects));
+            *stats = setup_chunk(
+                &mut local_out,
+                &mut local_rects,
+                world,
+                clip_from_world,
+                screen,
+                first,
+                count,
+                viewport,
+                shading.cull,
+                tile_samples,
+                needed,
+                skip,
+            );
+            (**out, **rects) = (local_out, local_rects);
+        });
         let mut stats = RenderStats::default();
-        for s in chunks {
+        for (_, _, _, s) in chunks {
             stats.triangles += s.triangles;
             stats.outside += s.outside;
             stats.culled += s.culled;
@@ -473,8 +488,12 @@ impl PreparedScene {
             keep_terms,
         };
         let pool = TileScratchPool::new(std::mem::take(&mut buffers.tiles));
-        stats.covered_pixels =
-            bands.par_iter_mut().map(|band| render_band(&ctx, &triangles, &bins, image, band, &pool)).sum();
+        let covered_pixels = AtomicUsize::new(0);
+        queue::for_each_claimed(&mut bands, |band| {
+            let covered = render_band(&ctx, &triangles, &bins, image, band, &pool);
+            covered_pixels.fetch_add(covered, Ordering::Relaxed);
+        });
+        stats.covered_pixels = covered_pixels.into_inner();
         buffers.tiles = pool.into_inner().unwrap_or_default();
         drop(bands);
         times.tiles = lap();

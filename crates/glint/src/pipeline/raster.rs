@@ -19,6 +19,7 @@
 use glam::Vec3;
 
 use super::clip::{outcode, outcode_lanes, ClipVertex};
+use super::queue::for_each_claimed;
 use crate::wide::{f32x8, f64x4, floor_to_i32, i32x8, lane_index, narrow, widen, Lanes};
 use wide::{CmpGt, CmpLt};
 
@@ -528,7 +529,6 @@ impl TileBins {
 
     /// As [`TileBins::new`], into `self`, reusing its buffers.
     pub fn rebuild(&mut self, rects: &[Vec<TileRect>], viewport: Viewport, tile_samples: u32) {
-        use rayon::prelude::*;
         use std::sync::atomic::{AtomicU32, Ordering};
         assert!(tile_samples.is_power_of_two(), "tile edge must be a power of two");
         let columns = viewport.width.div_ceil(tile_samples);
@@ -537,20 +537,19 @@ impl TileBins {
         // A few groups per thread balance the work; each holds a counter per tile.
         let groups = (2 * rayon::current_num_threads()).clamp(1, 16);
         let per_group = rects.len().div_ceil(groups).max(1);
-        let mut cursors: Vec<Vec<usize>> = rects
-            .par_chunks(per_group)
-            .map(|group| {
-                let mut counts = vec![0usize; tiles];
-                for r in group.iter().flatten() {
-                    for ty in r[1] as usize..=r[3] as usize {
-                        for tx in r[0] as usize..=r[2] as usize {
-                            counts[ty * columns as usize + tx] += 1;
-                        }
+        let mut counting: Vec<(&[Vec<TileRect>], Vec<usize>)> =
+            rects.chunks(per_group).map(|group| (group, Vec::new())).collect();
+        for_each_claimed(&mut counting, |(group, counts)| {
+            counts.resize(tiles, 0);
+            for r in group.iter().flatten() {
+                for ty in r[1] as usize..=r[3] as usize {
+                    for tx in r[0] as usize..=r[2] as usize {
+                        counts[ty * columns as usize + tx] += 1;
                     }
                 }
-                counts
-            })
-            .collect();
+            }
+        });
+        let mut cursors: Vec<Vec<usize>> = counting.into_iter().map(|(_, counts)| counts).collect();
         // Counts to the first slot of each (group, tile).
         let mut offsets = std::mem::take(&mut self.offsets);
         offsets.clear();
@@ -571,9 +570,10 @@ impl TileBins {
         let mut indices: Vec<AtomicU32> = std::mem::take(&mut self.indices).into_iter().map(AtomicU32::new).collect();
         indices.truncate(total);
         indices.resize_with(total, || AtomicU32::new(0));
-        rects.par_chunks(per_group).zip(cursors.par_iter_mut()).enumerate().for_each(|(g, (group, cursor))| {
+        let mut scatter: Vec<_> = rects.chunks(per_group).zip(cursors.iter_mut()).enumerate().collect();
+        for_each_claimed(&mut scatter, |(g, (group, cursor))| {
             for (j, run) in group.iter().enumerate() {
-                let run_bits = ((g * per_group + j) as u32) << RUN_BITS;
+                let run_bits = ((*g * per_group + j) as u32) << RUN_BITS;
                 for (k, r) in run.iter().enumerate() {
                     for ty in r[1] as usize..=r[3] as usize {
                         for tx in r[0] as usize..=r[2] as usize {

@@ -8,8 +8,8 @@
 
 use std::collections::HashMap;
 
+use super::queue::for_each_claimed;
 use glam::{Mat3, Vec3, Vec4};
-use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::error::{Error, Result};
@@ -352,17 +352,12 @@ fn light_items<F>(
     color.resize(count, Vec3::ZERO);
     if keep_terms {
         terms.resize(count, Terms::default());
-        color
-            .par_chunks_mut(LIGHT_CHUNK)
-            .zip(terms.par_chunks_mut(LIGHT_CHUNK))
-            .enumerate()
-            .for_each(|(c, (color, terms))| light_chunk(c * LIGHT_CHUNK, color, terms));
+        let mut chunks: Vec<_> = color.chunks_mut(LIGHT_CHUNK).zip(terms.chunks_mut(LIGHT_CHUNK)).enumerate().collect();
+        for_each_claimed(&mut chunks, |(c, (color, terms))| light_chunk(*c * LIGHT_CHUNK, color, terms));
     } else {
         terms.clear();
-        color
-            .par_chunks_mut(LIGHT_CHUNK)
-            .enumerate()
-            .for_each(|(c, color)| light_chunk(c * LIGHT_CHUNK, color, &mut []));
+        let mut chunks: Vec<_> = color.chunks_mut(LIGHT_CHUNK).enumerate().collect();
+        for_each_claimed(&mut chunks, |(c, color)| light_chunk(*c * LIGHT_CHUNK, color, &mut []));
     }
 }
 
