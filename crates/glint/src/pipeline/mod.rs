@@ -14,6 +14,8 @@
 //!
 //! Tiles are grouped in bands (rows of tiles) that run in parallel on rayon's
 //! current thread pool; the result is the same for any number of threads.
+//! Every per-frame parallel stage runs its items through
+//! [`queue::for_each_claimed`].
 
 pub mod clip;
 pub mod cluster;

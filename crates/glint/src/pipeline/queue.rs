@@ -11,9 +11,14 @@
 //! counter instead, and a thread that finds none left spins until the items
 //! in flight are done. An item is claimed only by a thread that runs it at
 //! once, and the work given here never waits on other rayon work, so the
-//! spin lasts at most as long as one item.
+//! wait lasts at most as long as one item (after a few microseconds the
+//! waiting thread yields its core each round rather than spinning).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Rounds of `spin_loop` before a waiting thread starts to yield its core
+/// (a few microseconds).
+const SPINS_BEFORE_YIELDING: u32 = 1 << 10;
 
 /// `items` shared between threads, each index handed to one of them.
 struct ClaimedSlice<T>(*mut T);
@@ -80,8 +85,17 @@ pub fn for_each_claimed<T: Send>(items: &mut [T], work: impl Fn(&mut T) + Sync) 
             scope.spawn(move |_| run(me));
         }
         run(0);
+        // A short spin, then yielding: on a machine with more threads than
+        // cores (several renderers at once) the thread being waited for may
+        // need this core to finish.
+        let mut spins = 0u32;
         while done.load(Ordering::Acquire) < n {
-            std::hint::spin_loop();
+            if spins < SPINS_BEFORE_YIELDING {
+                spins += 1;
+                std::hint::spin_loop();
+            } else {
+                std::thread::yield_now();
+            }
         }
     });
 }
