@@ -14,7 +14,7 @@
 
 use glam::{Vec3, Vec4};
 
-use super::raster::{SetupList, SetupTriangle, WeightPlanes, NO_TRIANGLE};
+use super::raster::{FragmentPayload, SetupList, SetupTriangle, WeightPlanes, NO_TRIANGLE};
 use super::vertex::{with_color, LitSide, VertexOutputs, Viewer, WorldGeometry};
 use crate::scene::{Interpolation, ShadingSettings};
 use crate::shade::{shade_lanes, LightSet, MaterialLanes, MaterialLightTable, Terms, TermsLanes};
@@ -76,6 +76,41 @@ impl GouraudCorners {
     pub fn at(&self, sx: i32, sy: i32) -> Vec3 {
         let w = self.weights.at(sx, sy);
         blend(self.color, [w.x, w.y, w.z]).to_vec3()
+    }
+}
+
+/// The one-pass Gouraud path's [`FragmentPayload`]: the colour of each
+/// sample a triangle keeps, blended as [`ShadeContext::gouraud_block`]
+/// blends it (the same bits), written to the tile's colour planes as the
+/// triangle is rasterized. No triangle is looked up per block of samples
+/// afterwards; a sample drawn over is shaded again, which for a colour
+/// blend costs less than the lookups.
+pub struct GouraudFragments<'a> {
+    /// The triangle being rasterized.
+    pub corners: GouraudCorners,
+    /// The tile's colour planes, slots as in its visibility buffer.
+    pub color: &'a mut [Vec<f32>; 3],
+}
+
+impl FragmentPayload for GouraudFragments<'_> {
+    #[inline(always)]
+    fn keep_sample(&mut self, slot: usize, sx: i32, sy: i32) {
+        let c = self.corners.at(sx, sy);
+        for (plane, c) in self.color.iter_mut().zip(c.to_array()) {
+            plane[slot] = c;
+        }
+    }
+
+    #[inline(always)]
+    fn keep_lanes(&mut self, slot: usize, sx: i32, sy: i32, kept: f32x8) {
+        if !kept.any() {
+            return;
+        }
+        let rgb = blend(self.corners.color, self.corners.weights.at_lanes(sx, sy));
+        for (plane, c) in self.color.iter_mut().zip([rgb.x, rgb.y, rgb.z]) {
+            let dst: &mut [f32; 8] = (&mut plane[slot..slot + 8]).try_into().expect("eight samples of slack");
+            *dst = kept.blend(c, f32x8::from(*dst)).to_array();
+        }
     }
 }
 

@@ -546,19 +546,30 @@ mod tests {
         }
     }
 
-    /// Asking for AOVs (the term AOVs take another shading path) leaves
-    /// the colour exactly as it is without them, for every interpolation.
+    /// Asking for AOVs (the term AOVs take another shading path, and
+    /// Gouraud without them blends its colours while rasterizing, drawn-over
+    /// samples included) leaves the colour exactly as it is without them,
+    /// for every interpolation, with back faces drawn (the teapot's show
+    /// through its spout, and are drawn over by the faces in front) and
+    /// culled.
     #[test]
     fn aovs_do_not_change_the_colour() {
         let mut scene = crate::scene::demo();
         scene.image.width = 160;
         scene.image.height = 120;
+        // One sample a pixel: without AOVs, the one-pass path.
+        scene.image.samples = 1;
         for interpolation in [Interpolation::Gouraud, Interpolation::Phong, Interpolation::Flat] {
-            scene.shading.interpolation = interpolation;
-            let plain = render(&scene, &RenderOptions { aovs: AovSet::NONE }).unwrap();
-            let with_aovs = render(&scene, &RenderOptions { aovs: AovSet::ALL }).unwrap();
-            assert!(plain.stats.covered_pixels > 1000);
-            assert!(plain.color == with_aovs.color, "{interpolation:?}: the colour depends on the AOVs asked for");
+            for (cull, two_sided) in [(Cull::Back, false), (Cull::None, true), (Cull::None, false)] {
+                scene.shading = ShadingSettings { interpolation, cull, two_sided, ..scene.shading };
+                let plain = render(&scene, &RenderOptions { aovs: AovSet::NONE }).unwrap();
+                let with_aovs = render(&scene, &RenderOptions { aovs: AovSet::ALL }).unwrap();
+                assert!(plain.stats.covered_pixels > 1000);
+                assert!(
+                    plain.color == with_aovs.color,
+                    "{interpolation:?}, {cull:?}, two-sided {two_sided}: the colour depends on the AOVs asked for"
+                );
+            }
         }
     }
 

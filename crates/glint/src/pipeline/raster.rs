@@ -598,6 +598,29 @@ impl TileBins {
     }
 }
 
+/// What a rasterizer does with each sample it keeps, besides writing its
+/// depth and triangle: nothing, for deferred shading ([`NoPayload`]), or
+/// shade it at once (the one-pass Gouraud path, `resolve.rs`). A type
+/// parameter, so each kind is its own loop with nothing dispatched per
+/// sample.
+pub trait FragmentPayload {
+    /// Sample `slot` of the buffer, `(sx, sy)`, was kept.
+    fn keep_sample(&mut self, slot: usize, sx: i32, sy: i32);
+    /// The lanes `kept` (all bits set) of the eight samples from `slot`,
+    /// `(sx + i, sy)`, were kept; `kept` may have no lane set.
+    fn keep_lanes(&mut self, slot: usize, sx: i32, sy: i32, kept: f32x8);
+}
+
+/// Depth and triangle only (deferred shading).
+pub struct NoPayload;
+
+impl FragmentPayload for NoPayload {
+    #[inline(always)]
+    fn keep_sample(&mut self, _: usize, _: i32, _: i32) {}
+    #[inline(always)]
+    fn keep_lanes(&mut self, _: usize, _: i32, _: i32, _: f32x8) {}
+}
+
 /// Depth and triangle index per sample of one tile.
 ///
 /// Rows are [`VisibilityBuffer::stride`] samples apart, a multiple of
@@ -691,18 +714,21 @@ impl VisibilityBuffer {
     /// The depth test (GL_LESS): sample `slot` takes triangle `index` where
     /// `z` is nearer than what it holds.
     #[inline(always)]
-    fn keep_nearer(&mut self, slot: usize, z: f32, index: u32) {
-        if z < self.depth[slot] {
+    fn keep_nearer(&mut self, slot: usize, z: f32, index: u32) -> bool {
+        let nearer = z < self.depth[slot];
+        if nearer {
             self.depth[slot] = z;
             self.triangle[slot] = index;
         }
+        nearer
     }
 
     /// [`VisibilityBuffer::keep_nearer`] on the eight samples from `slot`: those of
     /// `lanes` where `z` is nearer than what they hold take it and triangle
-    /// `index` (splatted); the others keep their values.
+    /// `index` (splatted); the others keep their values. Returns the lanes
+    /// that took it.
     #[inline(always)]
-    fn keep_nearer_lanes(&mut self, slot: usize, z: f32x8, lanes: f32x8, index: i32x8) {
+    fn keep_nearer_lanes(&mut self, slot: usize, z: f32x8, lanes: f32x8, index: i32x8) -> f32x8 {
         let depth: &mut [f32; 8] = (&mut self.depth[slot..slot + 8]).try_into().expect("eight samples of slack");
         let old = f32x8::from(*depth);
         let nearer = z.cmp_lt(old) & lanes;
@@ -710,11 +736,19 @@ impl VisibilityBuffer {
         let ids: &mut [u32; 8] = (&mut self.triangle[slot..slot + 8]).try_into().expect("eight samples of slack");
         let old_ids: i32x8 = bytemuck::cast(*ids);
         *ids = bytemuck::cast(bytemuck::cast::<f32x8, i32x8>(nearer).blend(index, old_ids));
+        nearer
     }
 
     /// Rasterize triangle `index` (`t`) into the tile: keep each covered
     /// sample where it is nearer than what is there.
     pub fn rasterize(&mut self, t: &SetupTriangle, index: u32) {
+        self.rasterize_with(t, index, &mut NoPayload);
+    }
+
+    /// [`VisibilityBuffer::rasterize`], telling `payload` of every sample
+    /// kept (after its depth and triangle are written).
+    #[inline(always)]
+    pub fn rasterize_with<P: FragmentPayload>(&mut self, t: &SetupTriangle, index: u32, payload: &mut P) {
         let [rx, ry, rw, rh] = self.rect;
         let stride = self.stride;
         let x0 = t.bounds[0].max(rx);
@@ -733,7 +767,10 @@ impl VisibilityBuffer {
                 let (sx, sy) = (t.bounds[0] + (k & 1), t.bounds[1] + (k >> 1));
                 if t.small_coverage >> k & 1 != 0 && (x0..=x1).contains(&sx) && (y0..=y1).contains(&sy) {
                     let z = (z0 + dzdy * offset(sy, t.y[0])) + dzdx * offset(sx, t.x[0]);
-                    self.keep_nearer(((sy - ry) * stride + (sx - rx)) as usize, z, index);
+                    let slot = ((sy - ry) * stride + (sx - rx)) as usize;
+                    if self.keep_nearer(slot, z, index) {
+                        payload.keep_sample(slot, sx, sy);
+                    }
                 }
             }
             return;
@@ -752,7 +789,10 @@ impl VisibilityBuffer {
                 for sx in x0..=x1 {
                     if (e[0] | e[1] | e[2]) >= 0 {
                         let z = z_row + dzdx * offset(sx, t.x[0]);
-                        self.keep_nearer((row_base + sx as isize) as usize, z, index);
+                        let slot = (row_base + sx as isize) as usize;
+                        if self.keep_nearer(slot, z, index) {
+                            payload.keep_sample(slot, sx, sy);
+                        }
                     }
                     e = [e[0] + step_x[0], e[1] + step_x[1], e[2] + step_x[2]];
                 }
@@ -793,7 +833,9 @@ impl VisibilityBuffer {
                     let inside: f32x8 = bytemuck::cast(covered);
                     if inside.any() {
                         let z = z_row + dzdx_lanes * offset_lanes(sx, t.x[0]);
-                        self.keep_nearer_lanes((row_base + sx as isize) as usize, z, inside, index_lanes);
+                        let slot = (row_base + sx as isize) as usize;
+                        let kept = self.keep_nearer_lanes(slot, z, inside, index_lanes);
+                        payload.keep_lanes(slot, sx, sy, kept);
                         begun = true;
                     } else if begun {
                         break;
@@ -831,7 +873,8 @@ impl VisibilityBuffer {
                 let slot = (row_base + sx as isize) as usize;
                 let z = z_row + dzdx_lanes * offset_lanes(sx, t.x[0]);
                 let in_span: f32x8 = bytemuck::cast(i32x8::splat(last - sx).cmp_gt(lane_index() - i32x8::splat(1)));
-                self.keep_nearer_lanes(slot, z, in_span, index_lanes);
+                let kept = self.keep_nearer_lanes(slot, z, in_span, index_lanes);
+                payload.keep_lanes(slot, sx, sy, kept);
             }
             row[0] += step_y[0];
             row[1] += step_y[1];

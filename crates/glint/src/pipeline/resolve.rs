@@ -11,7 +11,7 @@
 
 use glam::Vec3;
 
-use super::fragment::{Block, ShadeContext};
+use super::fragment::{Block, GouraudFragments, ShadeContext};
 use super::raster::{SetupList, SetupTriangle, TileBins, VisibilityBuffer, LANES, NO_TRIANGLE, TILE_PIXELS};
 use crate::frame::Aov;
 use crate::scene::{ImageSettings, Interpolation, OutputEncoding};
@@ -116,6 +116,10 @@ pub fn render_band(
     // Columns `[x0, x1)` of background tiles not yet written: neighbouring
     // empty tiles are filled together (a band of background in one sweep).
     let mut pending_background: Option<[i32; 2]> = None;
+    // One sample a pixel, opaque, no AOVs: shaded and resolved in one pass
+    // (Gouraud colours blended as the triangles are rasterized).
+    let plain = s == 1 && band.aovs.is_empty() && !image.transparent;
+    let one_pass_gouraud = plain && ctx.shading.interpolation == Interpolation::Gouraud;
     for column in 0..bins.columns {
         let tile = (band.row * bins.columns + column) as usize;
         let px0 = column as i32 * TILE_PIXELS as i32;
@@ -131,8 +135,17 @@ pub fn render_band(
         }
         let scratch = scratch.get_or_insert_with(take);
         scratch.vis.reset([px0 * s, band_y0 * s, (px1 - px0) * s, (band_y1 - band_y0) * s]);
-        for &i in bin {
-            scratch.vis.rasterize(triangles.get(i), i);
+        if one_pass_gouraud {
+            scratch.fit_planes(false);
+            for &i in bin {
+                let t = triangles.get(i);
+                let mut payload = GouraudFragments { corners: ctx.gouraud_corners(t), color: &mut scratch.color };
+                scratch.vis.rasterize_with(t, i, &mut payload);
+            }
+        } else {
+            for &i in bin {
+                scratch.vis.rasterize(triangles.get(i), i);
+            }
         }
         // Only the pixels some triangle's bounds touch need the full path;
         // the rest of the tile (all of it, when the bin's triangles miss
@@ -143,8 +156,8 @@ pub fn render_band(
         };
         let cover = [dx0 / s, dy0 / s, (dx1 + s - 1) / s, (dy1 + s - 1) / s];
         let [cx0, cy0, cx1, cy1] = cover;
-        covered_pixels += if s == 1 && band.aovs.is_empty() && !image.transparent {
-            shade_and_resolve_plain(ctx, triangles, image, band, &scratch.vis, cover)
+        covered_pixels += if plain {
+            shade_and_resolve_plain(ctx, triangles, image, band, &scratch.vis, &scratch.color, cover)
         } else {
             scratch.fit_planes(ctx.keep_terms);
             shade_tile(ctx, triangles, scratch);
@@ -321,6 +334,7 @@ fn shade_and_resolve_plain(
     image: &ImageSettings,
     band: &mut Band<'_>,
     vis: &VisibilityBuffer,
+    gouraud: &[Vec<f32>; 3],
     [px0, py0, px1, py1]: [i32; 4],
 ) -> usize {
     let band_y0 = band.row as i32 * TILE_PIXELS as i32;
@@ -375,9 +389,11 @@ fn shade_and_resolve_plain(
                     }
                 }
                 _ if block.is_empty() => fill(band.color, &block),
+                // Blended as the triangles were rasterized.
                 Interpolation::Gouraud => {
-                    let c = ctx.gouraud_block(triangles, &block);
-                    store(band.color, &block, [c.x, c.y, c.z]);
+                    let slot = vis.slot(px, py);
+                    let c = gouraud.each_ref().map(|plane| f32x8::from(&plane[slot..slot + 8]));
+                    store(band.color, &block, c);
                 }
                 Interpolation::Flat => {
                     let mut rgb = [[0.0f32; 8]; 3];
