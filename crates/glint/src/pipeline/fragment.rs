@@ -14,7 +14,7 @@
 
 use glam::{Vec3, Vec4};
 
-use super::raster::{FragmentPayload, SetupList, SetupTriangle, VisibilityBuffer, WeightPlanes, NO_TRIANGLE};
+use super::raster::{FragmentPayload, SetupList, SetupTriangle, WeightPlanes, NO_TRIANGLE};
 use super::vertex::{with_color, LitSide, VertexOutputs, Viewer, WorldGeometry};
 use crate::scene::{Interpolation, ShadingSettings};
 use crate::shade::{shade_lanes, LightSet, MaterialLanes, MaterialLightTable, Terms, TermsLanes};
@@ -114,101 +114,6 @@ impl FragmentPayload for GouraudFragments<'_> {
     }
 }
 
-/// Per-sample surface attributes of a tile, slots as in its visibility
-/// buffer: what the one-pass Phong path interpolates while rasterizing
-/// ([`PhongFragments`]) and lights afterwards
-/// ([`ShadeContext::phong_inputs_from`]).
-#[derive(Debug, Clone, Default)]
-pub struct SurfacePlanes {
-    /// World position.
-    position: [Vec<f32>; 3],
-    /// Interpolated vertex normal, not normalized, flipped for a back face
-    /// lit two-sided.
-    normal: [Vec<f32>; 3],
-    /// Material index.
-    material: Vec<u32>,
-}
-
-impl SurfacePlanes {
-    /// Room for `n` slots.
-    pub fn fit(&mut self, n: usize) {
-        for plane in self.position.iter_mut().chain(self.normal.iter_mut()) {
-            if plane.len() < n {
-                plane.resize(n, 0.0);
-            }
-        }
-        if self.material.len() < n {
-            self.material.resize(n, 0);
-        }
-    }
-}
-
-/// The one-pass Phong path's [`FragmentPayload`]: the position, normal and
-/// material of each sample a triangle keeps, interpolated as
-/// [`ShadeContext::phong_inputs`] interpolates them (the same bits), into
-/// the tile's [`SurfacePlanes`]. Lighting then reads them per block: no
-/// triangle is looked up per block, and a sub-pixel triangle (most of a
-/// dense mesh's) is interpolated at its one or two samples rather than at
-/// eight lanes of each block it shows in. Not for vertex colours, which
-/// take the deferred path.
-pub struct PhongFragments<'a> {
-    /// The triangle being rasterized.
-    pub corners: PhongCorners,
-    /// The tile's planes.
-    pub planes: &'a mut SurfacePlanes,
-}
-
-impl FragmentPayload for PhongFragments<'_> {
-    #[inline(always)]
-    fn keep_sample(&mut self, slot: usize, sx: i32, sy: i32) {
-        let c = &self.corners;
-        let w = c.weights.at(sx, sy);
-        let w = [w.x, w.y, w.z];
-        let mut normal = blend(c.normal, w);
-        if c.flip != 1.0 {
-            normal = normal.scale(c.flip);
-        }
-        let p = blend(c.position, w);
-        let planes = &mut *self.planes;
-        for (plane, v) in planes.position.iter_mut().zip([p.x, p.y, p.z]) {
-            plane[slot] = v;
-        }
-        for (plane, v) in planes.normal.iter_mut().zip([normal.x, normal.y, normal.z]) {
-            plane[slot] = v;
-        }
-        planes.material[slot] = c.material;
-    }
-
-    #[inline(always)]
-    fn keep_lanes(&mut self, slot: usize, sx: i32, sy: i32, kept: f32x8) {
-        if !kept.any() {
-            return;
-        }
-        let c = &self.corners;
-        let w = c.weights.at_lanes(sx, sy);
-        let mut normal = blend(c.normal, w);
-        if c.flip != 1.0 {
-            normal = normal.scale(f32x8::splat(c.flip));
-        }
-        let p = blend(c.position, w);
-        let planes = &mut *self.planes;
-        let store = |plane: &mut Vec<f32>, v: f32x8| {
-            let dst: &mut [f32; 8] = (&mut plane[slot..slot + 8]).try_into().expect("eight samples of slack");
-            *dst = kept.blend(v, f32x8::from(*dst)).to_array();
-        };
-        for (plane, v) in planes.position.iter_mut().zip([p.x, p.y, p.z]) {
-            store(plane, v);
-        }
-        for (plane, v) in planes.normal.iter_mut().zip([normal.x, normal.y, normal.z]) {
-            store(plane, v);
-        }
-        let dst: &mut [u32; 8] = (&mut planes.material[slot..slot + 8]).try_into().expect("eight samples of slack");
-        let old: i32x8 = bytemuck::cast(*dst);
-        let kept: i32x8 = bytemuck::cast(kept);
-        *dst = bytemuck::cast(kept.blend(i32x8::splat(c.material as i32), old));
-    }
-}
-
 /// What Phong interpolation needs of a set-up triangle (see
 /// [`ShadeContext::phong_corners`]).
 #[derive(Debug, Clone, Copy)]
@@ -226,7 +131,7 @@ pub struct PhongCorners {
 }
 
 /// The interpolated inputs of the equation at the lanes of a block.
-pub struct PhongInputs {
+struct PhongInputs {
     /// World position.
     p: V3<f32x8>,
     /// Unit shading normal.
@@ -396,65 +301,16 @@ impl ShadeContext<'_> {
     /// [`ShadeContext::phong_corners`] gives them, then the equation.
     #[inline(always)]
     pub fn phong_block(&self, triangles: &SetupList, block: &Block) -> TermsLanes<f32x8> {
-        self.light_block(self.phong_inputs(triangles, block))
+        let PhongInputs { p, n, material, one_material } = self.phong_inputs(triangles, block);
+        let products = one_material.map(|m| self.products.of(m));
+        shade_lanes(&material, products, self.lights, self.shading.model, p, n, self.viewer.at(p))
     }
 
     /// [`ShadeContext::phong_block`] of two blocks at once (`a` in lanes 0
     /// to 7): the same values, lit in one pass of sixteen lanes.
     #[inline(always)]
     pub fn phong_pair(&self, triangles: &SetupList, a: &Block, b: &Block) -> TermsLanes<F32x16> {
-        self.light_pair(self.phong_inputs(triangles, a), self.phong_inputs(triangles, b))
-    }
-
-    /// [`ShadeContext::phong_block`], reading the one-pass path's `surfaces`
-    /// when given.
-    #[inline(always)]
-    pub fn phong_block_in(
-        &self,
-        surfaces: Option<&SurfacePlanes>,
-        vis: &VisibilityBuffer,
-        triangles: &SetupList,
-        block: &Block,
-    ) -> TermsLanes<f32x8> {
-        match surfaces {
-            Some(planes) => {
-                self.light_block(self.phong_inputs_from(planes, triangles, block, vis.slot(block.sx, block.sy)))
-            }
-            None => self.phong_block(triangles, block),
-        }
-    }
-
-    /// [`ShadeContext::phong_pair`], reading the one-pass path's `surfaces`
-    /// when given.
-    #[inline(always)]
-    pub fn phong_pair_in(
-        &self,
-        surfaces: Option<&SurfacePlanes>,
-        vis: &VisibilityBuffer,
-        triangles: &SetupList,
-        a: &Block,
-        b: &Block,
-    ) -> TermsLanes<F32x16> {
-        match surfaces {
-            Some(planes) => self.light_pair(
-                self.phong_inputs_from(planes, triangles, a, vis.slot(a.sx, a.sy)),
-                self.phong_inputs_from(planes, triangles, b, vis.slot(b.sx, b.sy)),
-            ),
-            None => self.phong_pair(triangles, a, b),
-        }
-    }
-
-    /// The equation at eight samples.
-    #[inline(always)]
-    pub fn light_block(&self, inputs: PhongInputs) -> TermsLanes<f32x8> {
-        let PhongInputs { p, n, material, one_material } = inputs;
-        let products = one_material.map(|m| self.products.of(m));
-        shade_lanes(&material, products, self.lights, self.shading.model, p, n, self.viewer.at(p))
-    }
-
-    /// The equation at two blocks' samples at once (`a` in lanes 0 to 7).
-    #[inline(always)]
-    pub fn light_pair(&self, a: PhongInputs, b: PhongInputs) -> TermsLanes<F32x16> {
+        let (a, b) = (self.phong_inputs(triangles, a), self.phong_inputs(triangles, b));
         let p = V3::from_halves(a.p, b.p);
         let material = MaterialLanes::from_halves(&a.material, &b.material);
         let one_material = a.one_material.filter(|&m| b.one_material == Some(m));
@@ -470,71 +326,9 @@ impl ShadeContext<'_> {
         )
     }
 
-    /// What the equation needs at the lanes of `block`, read from the
-    /// planes the one-pass Phong path filled while rasterizing
-    /// ([`PhongFragments`]): the values [`ShadeContext::phong_inputs`]
-    /// would interpolate, to the bit. Empty lanes read as zero.
-    #[inline(always)]
-    pub fn phong_inputs_from(
-        &self,
-        planes: &SurfacePlanes,
-        triangles: &SetupList,
-        block: &Block,
-        slot: usize,
-    ) -> PhongInputs {
-        let world = self.world;
-        let covered = block.covered();
-        let zero = f32x8::splat(0.0);
-        let load = |plane: &Vec<f32>| covered.blend(f32x8::from(&plane[slot..slot + 8]), zero);
-        let p = V3 { x: load(&planes.position[0]), y: load(&planes.position[1]), z: load(&planes.position[2]) };
-        let n = V3 { x: load(&planes.normal[0]), y: load(&planes.normal[1]), z: load(&planes.normal[2]) };
-        let n = self.face_normals_where_cancelled(n, covered, triangles, block);
-        let materials: [u32; 8] = planes.material[slot..slot + 8].try_into().expect("eight samples of slack");
-        let lanes = covered.move_mask() as u32;
-        // The material of the first covered lane, and whether another differs.
-        let first = materials[(lanes.trailing_zeros() & 7) as usize];
-        let ids: i32x8 = bytemuck::cast(materials);
-        let same = ids.cmp_eq(i32x8::splat(first as i32)).move_mask() as u32;
-        let one_material = (lanes & !same == 0).then_some(first);
-        let material = if one_material.is_some() {
-            MaterialLanes::splat(&world.materials[first as usize])
-        } else {
-            MaterialLanes::gather(&std::array::from_fn(|i| {
-                world.materials[if lanes >> i & 1 != 0 { materials[i] } else { first } as usize]
-            }))
-        };
-        PhongInputs { p, n: n.normalize_or_zero(), material, one_material }
-    }
-
-    /// `n` with the face normal where the vertex normals cancel (rare:
-    /// found once per block, then lane by lane).
-    #[inline(always)]
-    fn face_normals_where_cancelled(
-        &self,
-        n: V3<f32x8>,
-        covered: f32x8,
-        triangles: &SetupList,
-        block: &Block,
-    ) -> V3<f32x8> {
-        let cancel = n.dot(n).cmp_eq(f32x8::splat(0.0)) & covered;
-        if !cancel.any() {
-            return n;
-        }
-        let mut normal = [n.x.to_array(), n.y.to_array(), n.z.to_array()];
-        let lanes = cancel.move_mask();
-        for (i, &id) in block.ids.iter().enumerate() {
-            if lanes >> i & 1 != 0 {
-                let t = triangles.get(id);
-                let face = self.world.face_normal(t.triangle as usize) * self.flip_sign(t);
-                [normal[0][i], normal[1][i], normal[2][i]] = face.to_array();
-            }
-        }
-        V3 { x: normal[0].into(), y: normal[1].into(), z: normal[2].into() }
-    }
-
     /// What the equation needs at the lanes of `block`, interpolated.
     #[inline(always)]
-    pub fn phong_inputs(&self, triangles: &SetupList, block: &Block) -> PhongInputs {
+    fn phong_inputs(&self, triangles: &SetupList, block: &Block) -> PhongInputs {
         let world = self.world;
         let zero = f32x8::splat(0.0);
         let zero3 = V3 { x: zero, y: zero, z: zero };
@@ -569,7 +363,22 @@ impl ShadeContext<'_> {
             mixed |= first_material.is_some_and(|m| m != c.material);
             first_material.get_or_insert(c.material);
         }
-        let n = self.face_normals_where_cancelled(n, block.covered(), triangles, block);
+        let covered = block.covered();
+        // Where the vertex normals cancel, the face normal stands in (rare:
+        // found once per block, then lane by lane).
+        let cancel = n.dot(n).cmp_eq(zero) & covered;
+        if cancel.any() {
+            let mut normal = [n.x.to_array(), n.y.to_array(), n.z.to_array()];
+            let lanes = cancel.move_mask();
+            for (i, &id) in block.ids.iter().enumerate() {
+                if lanes >> i & 1 != 0 {
+                    let t = triangles.get(id);
+                    let face = world.face_normal(t.triangle as usize) * self.flip_sign(t);
+                    [normal[0][i], normal[1][i], normal[2][i]] = face.to_array();
+                }
+            }
+            n = V3 { x: normal[0].into(), y: normal[1].into(), z: normal[2].into() };
+        }
         let first = first_material.unwrap_or(0);
         let one_material = (world.colors.is_empty() && !mixed).then_some(first);
         let material = if one_material.is_some() {

@@ -546,11 +546,9 @@ mod tests {
         }
     }
 
-    /// Asking for AOVs (the term AOVs take another shading path; without
-    /// them Gouraud blends its colours while rasterizing, drawn-over samples
-    /// included, and Phong interpolates the surface while rasterizing in the
-    /// tiles of the teapot's small triangles) leaves the colour exactly as
-    /// it is without them,
+    /// Asking for AOVs (the term AOVs take another shading path, and
+    /// Gouraud without them blends its colours while rasterizing, drawn-over
+    /// samples included) leaves the colour exactly as it is without them,
     /// for every interpolation, with back faces drawn (the teapot's show
     /// through its spout, and are drawn over by the faces in front) and
     /// culled.

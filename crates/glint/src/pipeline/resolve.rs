@@ -11,7 +11,7 @@
 
 use glam::Vec3;
 
-use super::fragment::{Block, GouraudFragments, PhongFragments, ShadeContext, SurfacePlanes};
+use super::fragment::{Block, GouraudFragments, ShadeContext};
 use super::raster::{SetupList, SetupTriangle, TileBins, VisibilityBuffer, LANES, NO_TRIANGLE, TILE_PIXELS};
 use crate::frame::Aov;
 use crate::scene::{ImageSettings, Interpolation, OutputEncoding};
@@ -67,8 +67,6 @@ pub struct TileScratch {
     color: [Vec<f32>; 3],
     /// The terms of every sample; sized on first use, for the term AOVs.
     terms: Vec<Terms>,
-    /// What the one-pass Phong path interpolates; sized on first use.
-    surfaces: SurfacePlanes,
 }
 
 impl TileScratch {
@@ -98,17 +96,6 @@ impl TileScratch {
 /// pool holds one per thread.
 pub type TileScratchPool = std::sync::Mutex<Vec<TileScratch>>;
 
-/// Phong tiles whose binned triangles average fewer pixels than this are
-/// interpolated as the triangles are rasterized ([`PhongFragments`]): a
-/// block of eight pixels then shows several triangles, each of which the
-/// deferred path would interpolate at all eight lanes. Larger triangles
-/// cover whole blocks, and the deferred path, which interpolates each block
-/// once and stores nothing, is faster (measured on one thread, against the
-/// deferred path: about 150 pixels a triangle, 3.6 % slower; 15, 1 %
-/// slower; 2, 6 % faster; 1.5 at a million triangles, 11 % faster). The
-/// pictures are the same either way.
-const ONE_PASS_PHONG_PIXELS: usize = 12;
-
 /// Rasterize, shade and resolve every tile of `band`; returns the number of
 /// pixels with at least one covered sample.
 pub fn render_band(
@@ -133,10 +120,6 @@ pub fn render_band(
     // (Gouraud colours blended as the triangles are rasterized).
     let plain = s == 1 && band.aovs.is_empty() && !image.transparent;
     let one_pass_gouraud = plain && ctx.shading.interpolation == Interpolation::Gouraud;
-    // Phong, in tiles of small triangles: the surface interpolated as the
-    // triangles are rasterized, lit afterwards (vertex colours take the
-    // deferred path).
-    let phong_plain = plain && ctx.shading.interpolation == Interpolation::Phong && ctx.world.colors.is_empty();
     for column in 0..bins.columns {
         let tile = (band.row * bins.columns + column) as usize;
         let px0 = column as i32 * TILE_PIXELS as i32;
@@ -150,8 +133,6 @@ pub fn render_band(
         if let Some([x0, x1]) = pending_background.take() {
             fill_background(image, band, [x0, band_y0, x1, band_y1]);
         }
-        let tile_pixels = ((px1 - px0) * (band_y1 - band_y0)) as usize;
-        let one_pass_phong = phong_plain && bin.len() * ONE_PASS_PHONG_PIXELS > tile_pixels;
         let scratch = scratch.get_or_insert_with(take);
         scratch.vis.reset([px0 * s, band_y0 * s, (px1 - px0) * s, (band_y1 - band_y0) * s]);
         if one_pass_gouraud {
@@ -159,13 +140,6 @@ pub fn render_band(
             for &i in bin {
                 let t = triangles.get(i);
                 let mut payload = GouraudFragments { corners: ctx.gouraud_corners(t), color: &mut scratch.color };
-                scratch.vis.rasterize_with(t, i, &mut payload);
-            }
-        } else if one_pass_phong {
-            scratch.surfaces.fit(scratch.vis.depth.len());
-            for &i in bin {
-                let t = triangles.get(i);
-                let mut payload = PhongFragments { corners: ctx.phong_corners(t), planes: &mut scratch.surfaces };
                 scratch.vis.rasterize_with(t, i, &mut payload);
             }
         } else {
@@ -183,7 +157,7 @@ pub fn render_band(
         let cover = [dx0 / s, dy0 / s, (dx1 + s - 1) / s, (dy1 + s - 1) / s];
         let [cx0, cy0, cx1, cy1] = cover;
         covered_pixels += if plain {
-            shade_and_resolve_plain(ctx, triangles, image, band, scratch, one_pass_phong, cover)
+            shade_and_resolve_plain(ctx, triangles, image, band, &scratch.vis, &scratch.color, cover)
         } else {
             scratch.fit_planes(ctx.keep_terms);
             shade_tile(ctx, triangles, scratch);
@@ -241,7 +215,7 @@ fn fill_background(image: &ImageSettings, band: &mut Band<'_>, [x0, y0, x1, y1]:
 /// Shade every visible sample of the tile into `scratch.color` (and
 /// `scratch.terms`).
 fn shade_tile(ctx: &ShadeContext<'_>, triangles: &SetupList, scratch: &mut TileScratch) {
-    let TileScratch { vis, color, terms, .. } = scratch;
+    let TileScratch { vis, color, terms } = scratch;
     let interpolation = ctx.shading.interpolation;
     let [red, green, blue] = color;
     match interpolation {
@@ -359,12 +333,10 @@ fn shade_and_resolve_plain(
     triangles: &SetupList,
     image: &ImageSettings,
     band: &mut Band<'_>,
-    scratch: &TileScratch,
-    one_pass_phong: bool,
+    vis: &VisibilityBuffer,
+    gouraud: &[Vec<f32>; 3],
     [px0, py0, px1, py1]: [i32; 4],
 ) -> usize {
-    let TileScratch { vis, color: gouraud, surfaces, .. } = scratch;
-    let surfaces = one_pass_phong.then_some(surfaces);
     let band_y0 = band.row as i32 * TILE_PIXELS as i32;
     let width_px = image.width as i32;
     let background = encode(image.background, image.output).to_array().map(f32x8::splat);
@@ -400,11 +372,9 @@ fn shade_and_resolve_plain(
             match interpolation {
                 Interpolation::Phong => {
                     let next = block_at(px + LANES, py);
-                    let shaded = |b: &Block| ctx.phong_block_in(surfaces, vis, triangles, b).clamped_total();
+                    let shaded = |b: &Block| ctx.phong_block(triangles, b).clamped_total();
                     let (a, b) = match (block.is_empty(), next.is_empty()) {
-                        (false, false) => {
-                            ctx.phong_pair_in(surfaces, vis, triangles, &block, &next).clamped_total().halves()
-                        }
+                        (false, false) => ctx.phong_pair(triangles, &block, &next).clamped_total().halves(),
                         (false, true) => (shaded(&block), V3::splat(Vec3::ZERO)),
                         (true, false) => (V3::splat(Vec3::ZERO), shaded(&next)),
                         (true, true) => (V3::splat(Vec3::ZERO), V3::splat(Vec3::ZERO)),
