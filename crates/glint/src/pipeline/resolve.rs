@@ -326,8 +326,10 @@ fn for_each_sample(
 
 /// The common case, one sample per pixel, an opaque image and no AOVs,
 /// shaded and resolved in one pass: each block of eight pixels is shaded
-/// (as [`shade_tile`] would; Phong two blocks at a time), encoded, and
-/// written with the background in its empty lanes, straight into the frame.
+/// (as [`shade_tile`] would; Phong two blocks at a time; Gouraud colours
+/// are read from `gouraud`, blended as the rasterizer kept each sample),
+/// encoded, and written with the background in its empty lanes, straight
+/// into the frame.
 fn shade_and_resolve_plain(
     ctx: &ShadeContext<'_>,
     triangles: &SetupList,
