@@ -7,17 +7,20 @@
 //! that wake-up took about 0.1 ms at the end of each frame's tile stage,
 //! whose frames take 2 to 3 ms.
 //!
-//! [`for_each_claimed`] hands out the items one at a time from a shared
-//! counter instead, and a thread that finds none left spins until the items
-//! in flight are done. An item is claimed only by a thread that runs it at
-//! once, and the work given here never waits on other rayon work, so the
-//! wait lasts at most as long as one item (after a few microseconds the
-//! waiting thread yields its core each round rather than spinning).
+//! [`for_each_claimed`] gives each thread a share of the items instead,
+//! claimed one at a time from a counter of the share's own; a thread done
+//! with its share claims from the others', and a thread that finds nothing
+//! left spins until the items in flight are done. An item is claimed only
+//! by a thread that runs it at once, and the work given here never waits
+//! on other rayon work, so the wait lasts at most as long as one item
+//! (after `SPINS_BEFORE_YIELDING` rounds the waiting thread yields its
+//! core each round rather than spinning).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Rounds of `spin_loop` before a waiting thread starts to yield its core
-/// (a few microseconds).
+/// (a `PAUSE` instruction each on x86: microseconds to tens of them,
+/// depending on the CPU).
 const SPINS_BEFORE_YIELDING: u32 = 1 << 10;
 
 /// `items` shared between threads, each index handed to one of them.
