@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 use glam::Vec3;
-use glint::{Error, Interpolation, Model, OutputEncoding, Result, Scene};
+use glint::{Brdf, Error, Interpolation, OutputEncoding, Result, Scene};
 
 /// The largest image side a scene file or a flag may ask for.
 pub const MAX_IMAGE_SIDE: u32 = 16384;
@@ -50,12 +50,12 @@ pub enum ModelArg {
     Lambert,
 }
 
-impl From<ModelArg> for Model {
-    fn from(arg: ModelArg) -> Model {
+impl From<ModelArg> for Brdf {
+    fn from(arg: ModelArg) -> Brdf {
         match arg {
-            ModelArg::BlinnPhong => Model::BlinnPhong,
-            ModelArg::Phong => Model::Phong,
-            ModelArg::Lambert => Model::Lambert,
+            ModelArg::BlinnPhong => Brdf::BlinnPhong,
+            ModelArg::Phong => Brdf::Phong,
+            ModelArg::Lambert => Brdf::Lambert,
         }
     }
 }
@@ -199,11 +199,11 @@ pub fn interpolation_name(interpolation: Interpolation) -> &'static str {
 }
 
 /// The name `--model` and scene files use.
-pub fn model_name(model: Model) -> &'static str {
+pub fn model_name(model: Brdf) -> &'static str {
     match model {
-        Model::BlinnPhong => "blinn-phong",
-        Model::Phong => "phong",
-        Model::Lambert => "lambert",
+        Brdf::BlinnPhong => "blinn-phong",
+        Brdf::Phong => "phong",
+        Brdf::Lambert => "lambert",
     }
 }
 
@@ -284,7 +284,7 @@ mod tests {
         flags.apply(&mut scene);
         assert_eq!((scene.image.width, scene.image.height, scene.image.samples), (64, 600, 2));
         assert_eq!(scene.shading.interpolation, Interpolation::Gouraud);
-        assert_eq!(scene.shading.model, Model::Lambert);
+        assert_eq!(scene.shading.model, Brdf::Lambert);
     }
 
     #[test]

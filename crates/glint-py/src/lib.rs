@@ -48,7 +48,7 @@ struct Overrides {
     output: Option<glint::OutputEncoding>,
     transparent: Option<bool>,
     interpolation: Option<glint::Interpolation>,
-    model: Option<glint::Model>,
+    model: Option<glint::Brdf>,
     local_viewer: Option<bool>,
     two_sided: Option<bool>,
     cull: Option<glint::Cull>,

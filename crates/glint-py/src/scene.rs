@@ -12,7 +12,7 @@ use std::sync::{Arc, Mutex};
 
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use glint::{
-    Cull, ImageSettings, Interpolation, Light, Material, Model, Object, OutputEncoding, PreparedScene, Scene,
+    Brdf, Cull, ImageSettings, Interpolation, Light, Material, Object, OutputEncoding, PreparedScene, Scene,
     ShadingSettings,
 };
 use pyo3::exceptions::PyValueError;
@@ -57,8 +57,8 @@ fn name_of<T: Copy + PartialEq>(value: T, choices: &[(&'static str, T)]) -> &'st
 pub const INTERPOLATIONS: &[(&str, Interpolation)] =
     &[("flat", Interpolation::Flat), ("gouraud", Interpolation::Gouraud), ("phong", Interpolation::Phong)];
 /// `model` values.
-pub const MODELS: &[(&str, Model)] =
-    &[("blinn-phong", Model::BlinnPhong), ("phong", Model::Phong), ("lambert", Model::Lambert)];
+pub const MODELS: &[(&str, Brdf)] =
+    &[("blinn-phong", Brdf::BlinnPhong), ("phong", Brdf::Phong), ("lambert", Brdf::Lambert)];
 /// `cull` values.
 pub const CULLS: &[(&str, Cull)] = &[("back", Cull::Back), ("front", Cull::Front), ("none", Cull::None)];
 /// `output` values.
@@ -69,7 +69,7 @@ pub fn interpolation(value: &str) -> PyResult<Interpolation> {
     parse_choice(value, "interpolation", INTERPOLATIONS)
 }
 /// Parse a `model` argument.
-pub fn model(value: &str) -> PyResult<Model> {
+pub fn model(value: &str) -> PyResult<Brdf> {
     parse_choice(value, "model", MODELS)
 }
 /// Parse a `cull` argument.

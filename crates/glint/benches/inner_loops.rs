@@ -12,7 +12,7 @@ use glint::pipeline::cluster::{ClusterBounds, ClusterCull};
 use glint::pipeline::raster::{Viewport, VisibilityBuffer};
 use glint::shade::{shade_fragment, shade_lanes, LightSet, MaterialLanes, MaterialLightTable};
 use glint::wide::{f32x8, pow, V3};
-use glint::{Attenuation, DirectionalLight, Light, LightColor, Material, Model, PointLight, SpotLight};
+use glint::{Attenuation, Brdf, DirectionalLight, Light, LightColor, Material, PointLight, SpotLight};
 
 fn eight_lights() -> LightSet {
     let c = LightColor::default();
@@ -65,7 +65,7 @@ fn bench_shade(c: &mut Criterion) {
         b.iter(|| {
             normals
                 .iter()
-                .map(|&n| shade_fragment(&m, &lights, Model::BlinnPhong, Vec3::ZERO, black_box(n), Vec3::Z).total().x)
+                .map(|&n| shade_fragment(&m, &lights, Brdf::BlinnPhong, Vec3::ZERO, black_box(n), Vec3::Z).total().x)
                 .sum::<f32>()
         })
     });
@@ -88,7 +88,7 @@ fn bench_shade(c: &mut Criterion) {
                         &lanes,
                         Some(table.of(0)),
                         &lights,
-                        Model::BlinnPhong,
+                        Brdf::BlinnPhong,
                         V3::splat(Vec3::ZERO),
                         n,
                         V3::splat(Vec3::Z),
@@ -109,7 +109,7 @@ fn bench_shade(c: &mut Criterion) {
                         &pair,
                         Some(table.of(0)),
                         &lights,
-                        Model::BlinnPhong,
+                        Brdf::BlinnPhong,
                         V3::splat(Vec3::ZERO),
                         n,
                         V3::splat(Vec3::Z),

@@ -22,6 +22,9 @@ pub struct Material {
     /// Opacity (OpenGL's diffuse alpha, MTL `d`). glint does not blend; the
     /// value is written to the alpha output where the surface is visible.
     pub opacity: f32,
+    /// The reflectance model; `None` takes the scene's default
+    /// ([`crate::ShadingSettings::model`], `[shading] model` in a file).
+    pub brdf: Option<Brdf>,
 }
 
 impl Default for Material {
@@ -34,8 +37,23 @@ impl Default for Material {
             specular: Vec3::ZERO,
             shininess: 0.0,
             opacity: 1.0,
+            brdf: None,
         }
     }
+}
+
+/// The reflectance model of a material: how its diffuse and specular
+/// coefficients turn light into colour. A closed enum, matched once per block
+/// of samples, never per sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Brdf {
+    /// Blinn's `(N . H)^n` with `H = normalize(L + V)` (OpenGL's).
+    #[default]
+    BlinnPhong,
+    /// Phong's `(R . V)^n` with `R = 2 (N . L) N - L`.
+    Phong,
+    /// No specular term: emission, ambient and Lambertian diffuse only.
+    Lambert,
 }
 
 /// A named material preset.
@@ -57,6 +75,7 @@ const fn mat(a: [f32; 3], d: [f32; 3], s: [f32; 3], n: f32) -> Material {
         specular: Vec3::from_array(s),
         shininess: n,
         opacity: 1.0,
+        brdf: None,
     }
 }
 

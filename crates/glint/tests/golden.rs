@@ -13,7 +13,7 @@ mod common;
 
 use glam::{DVec2, DVec3, Mat4, Vec3};
 use glint::{
-    Aov, AovSet, Attenuation, Cull, DirectionalLight, Frame, Interpolation, Light, LightColor, Material, Model,
+    Aov, AovSet, Attenuation, Brdf, Cull, DirectionalLight, Frame, Interpolation, Light, LightColor, Material,
     PointLight, Projection, RenderOptions, Scene, SpotLight,
 };
 
@@ -36,6 +36,7 @@ fn sphere_material() -> Material {
         specular: Vec3::new(0.5, 0.5, 0.6),
         shininess: 20.0,
         opacity: 1.0,
+        brdf: None,
     }
 }
 
@@ -49,7 +50,7 @@ fn render_sphere(lights: &[Light]) -> Frame {
     );
     s.image.background = BACKGROUND;
     s.shading.interpolation = Interpolation::Phong;
-    s.shading.model = Model::BlinnPhong;
+    s.shading.model = Brdf::BlinnPhong;
     s.shading.local_viewer = false;
     s.objects.push(object("sphere", icosphere(1.0, 5), sphere_material(), Mat4::IDENTITY));
     s.lights = lights.to_vec();
@@ -147,7 +148,7 @@ fn sphere_under_a_directional_light_matches_the_equation() {
     ];
     let frame = render_sphere(&lights);
     let m = sphere_material();
-    check_sphere(&frame, |_, _, p| Some(gl_lighting(&m, &lights, Model::BlinnPhong, p, p, V)));
+    check_sphere(&frame, |_, _, p| Some(gl_lighting(&m, &lights, Brdf::BlinnPhong, p, p, V)));
     // The highlight is where N = H = normalize(L + V); the reference there is
     // bright, which a wrong sign of L or V would miss.
     let h = (DVec3::new(1.0, 1.0, 2.0).normalize() + V).normalize();
@@ -168,7 +169,7 @@ fn sphere_under_a_point_light_matches_the_equation() {
     ];
     let frame = render_sphere(&lights);
     let m = sphere_material();
-    check_sphere(&frame, |_, _, p| Some(gl_lighting(&m, &lights, Model::BlinnPhong, p, p, V)));
+    check_sphere(&frame, |_, _, p| Some(gl_lighting(&m, &lights, Brdf::BlinnPhong, p, p, V)));
 }
 
 #[test]
@@ -198,8 +199,8 @@ fn sphere_under_a_spot_light_matches_the_equation_inside_and_outside_the_cone() 
     let (mut lit, mut unlit, mut band) = (0, 0, 0);
     let check = check_sphere(&frame, |px, py, p| {
         let inside = in_cone(p);
-        let lit_ref = gl_lighting(&m, &with_spot, Model::BlinnPhong, p, p, V);
-        let unlit_ref = gl_lighting(&m, &without_spot, Model::BlinnPhong, p, p, V);
+        let lit_ref = gl_lighting(&m, &with_spot, Brdf::BlinnPhong, p, p, V);
+        let unlit_ref = gl_lighting(&m, &without_spot, Brdf::BlinnPhong, p, p, V);
         if near_edge(px, py, inside) {
             // The hard cutoff may fall on either side of this pixel's centre
             // on the tessellated sphere: it must be one of the two.
@@ -244,6 +245,7 @@ fn faceted_cube_shows_three_exact_face_colours() {
         specular: Vec3::new(0.3, 0.3, 0.3),
         shininess: 20.0,
         opacity: 1.0,
+        brdf: None,
     };
     let mut s: Scene = scene(
         CUBE_SIZE,
@@ -269,7 +271,7 @@ fn faceted_cube_shows_three_exact_face_colours() {
         if n_world.z <= 0.0 {
             continue;
         }
-        let color = clamp01(gl_lighting(&material, &lights, Model::BlinnPhong, DVec3::ZERO, n_world, V));
+        let color = clamp01(gl_lighting(&material, &lights, Brdf::BlinnPhong, DVec3::ZERO, n_world, V));
         for c in color.to_array() {
             let frac = (c * 255.0).fract();
             assert!((frac - 0.5).abs() > 0.02, "reference {c} is too close to an 8-bit rounding boundary");

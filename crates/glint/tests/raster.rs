@@ -805,6 +805,7 @@ fn gouraud_colours_are_interpolated_perspective_correctly() {
         specular: Vec3::new(0.3, 0.3, 0.3),
         shininess: 12.0,
         opacity: 1.0,
+        brdf: None,
     };
     // A point light just above the first corner: the three vertex colours
     // differ a lot.
@@ -827,7 +828,7 @@ fn gouraud_colours_are_interpolated_perspective_correctly() {
 
     // The vertex colours, lit by hand and clamped as OpenGL clamps them.
     let vertex_color = corners.map(|p| {
-        common::clamp01(common::gl_lighting(&material, &lights, glint::Model::BlinnPhong, p, n, (-p).normalize()))
+        common::clamp01(common::gl_lighting(&material, &lights, glint::Brdf::BlinnPhong, p, n, (-p).normalize()))
     });
     // Screen positions of the corners, by hand (pixels, y down).
     let aspect = TILT_W as f64 / TILT_H as f64;

@@ -98,6 +98,7 @@ fn term_aovs_add_up_to_the_colour() {
         specular: Vec3::splat(0.3),
         shininess: 8.0,
         opacity: 1.0,
+        brdf: None,
     };
     let lights = vec![
         Light::Ambient { color: Vec3::splat(0.3) },

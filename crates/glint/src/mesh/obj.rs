@@ -402,9 +402,10 @@ fn to_material(mtl: &tobj::Material) -> Material {
             specular: Vec3::ZERO,
             shininess,
             opacity,
+            brdf: None,
         },
-        1 => Material { emission, ambient, diffuse, specular: Vec3::ZERO, shininess, opacity },
-        _ => Material { emission, ambient, diffuse, specular, shininess, opacity },
+        1 => Material { emission, ambient, diffuse, specular: Vec3::ZERO, shininess, opacity, brdf: None },
+        _ => Material { emission, ambient, diffuse, specular, shininess, opacity, brdf: None },
     }
 }
 
@@ -611,7 +612,8 @@ mod tests {
                 diffuse: Vec3::ZERO,
                 specular: Vec3::ZERO,
                 shininess: 0.0,
-                opacity: 1.0
+                opacity: 1.0,
+                brdf: None
             }
         );
         // illum 1: Ks dropped; Ka absent, so OpenGL's 0.2.
@@ -623,7 +625,8 @@ mod tests {
                 diffuse: Vec3::new(0.4, 0.5, 0.6),
                 specular: Vec3::ZERO,
                 shininess: 10.0,
-                opacity: 1.0
+                opacity: 1.0,
+                brdf: None
             }
         );
         // illum 2: everything; `Kd 0.5` is grey.
@@ -635,7 +638,8 @@ mod tests {
                 diffuse: Vec3::splat(0.5),
                 specular: Vec3::splat(0.8),
                 shininess: 96.0,
-                opacity: 0.75
+                opacity: 0.75,
+                brdf: None
             }
         );
         // No illum, only `Tr 0.25`: full model, OpenGL defaults, opacity 0.75.

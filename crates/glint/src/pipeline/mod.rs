@@ -521,7 +521,8 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Result<Frame> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{Interpolation, Model};
+    use crate::material::Brdf;
+    use crate::scene::Interpolation;
 
     /// Eight points transformed at once are the bits of one at a time, and
     /// of glam's own `Mat4 * Vec4` (whose order `clip_position` repeats).
@@ -593,7 +594,7 @@ mod tests {
             }
         }
         for (k, &(interpolation, two_sided, aovs)) in settings.iter().chain(settings.iter().rev()).enumerate() {
-            let shading = ShadingSettings { interpolation, two_sided, model: Model::BlinnPhong, ..scene.shading };
+            let shading = ShadingSettings { interpolation, two_sided, model: Brdf::BlinnPhong, ..scene.shading };
             let mut image = scene.image;
             // A different size every other view, so buffers shrink and grow.
             image.width = if k % 2 == 0 { 96 } else { 64 };

@@ -13,8 +13,9 @@ use glam::{Mat3, Vec3, Vec4};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::error::{Error, Result};
+use crate::material::Brdf;
 use crate::material::Material;
-use crate::scene::{Model, Scene};
+use crate::scene::Scene;
 use crate::shade::{shade_lanes, LightSet, MaterialLanes, MaterialLightTable, Terms};
 use crate::wide::{f32x8, Lanes, V3};
 
@@ -297,7 +298,7 @@ fn light_items<F>(
     item: F,
     lights: &LightSet,
     products: &MaterialLightTable,
-    model: Model,
+    model: Brdf,
     viewer: Viewer,
     needed: Option<&[AtomicBool]>,
 ) where
@@ -388,7 +389,7 @@ impl VertexOutputs {
         lights: &LightSet,
         products: &MaterialLightTable,
         interpolation: crate::scene::Interpolation,
-        model: Model,
+        model: Brdf,
         viewer: Viewer,
         two_sided: bool,
         keep_terms: bool,

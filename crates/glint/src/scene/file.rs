@@ -22,9 +22,10 @@ use serde::de::{self, DeserializeSeed, Deserializer, IgnoredAny, MapAccess, SeqA
 use crate::camera::{Camera, Projection};
 use crate::error::{Error, Result};
 use crate::light::{Attenuation, DirectionalLight, Light, LightColor, PointLight, SpotLight};
+use crate::material::Brdf;
 use crate::material::{Material, PRESETS};
 use crate::mesh::{obj, shapes, teapot, Mesh};
-use crate::scene::{Cull, ImageSettings, Interpolation, Model, Object, OutputEncoding, Scene, ShadingSettings};
+use crate::scene::{Cull, ImageSettings, Interpolation, Object, OutputEncoding, Scene, ShadingSettings};
 
 /// The text of the built-in demo scene (`glint`'s example scene file).
 pub const DEMO_TOML: &str = include_str!("demo.toml");
@@ -821,7 +822,7 @@ impl TableSchema for ImageSchema {
 
 fields! {
     enum ShadingField {
-        Model = "model",
+        Brdf = "model",
         Interpolation = "interpolation",
         LocalViewer = "local_viewer",
         TwoSided = "two_sided",
@@ -844,11 +845,11 @@ impl TableSchema for ShadingSchema {
         let mut shading = ShadingSettings::default();
         while let Some(field) = t.next()? {
             match field {
-                ShadingField::Model => {
+                ShadingField::Brdf => {
                     shading.model = t.value(field, |r| {
                         choice(
                             r,
-                            &[("blinn-phong", Model::BlinnPhong), ("phong", Model::Phong), ("lambert", Model::Lambert)],
+                            &[("blinn-phong", Brdf::BlinnPhong), ("phong", Brdf::Phong), ("lambert", Brdf::Lambert)],
                         )
                     })?
                 }
@@ -1143,6 +1144,7 @@ impl TableSchema for MaterialSchema {
             specular: specular.unwrap_or(base.specular),
             shininess: shininess.unwrap_or(base.shininess),
             opacity: opacity.unwrap_or(base.opacity),
+            brdf: base.brdf,
         })
     }
 }
@@ -1886,7 +1888,7 @@ name = "bunny"                    # (glint addition) optional
         assert_eq!((scene.image.width, scene.image.height, scene.image.samples), (800, 600, 1));
         assert_eq!(scene.image.output, OutputEncoding::None);
         assert!(!scene.image.transparent);
-        assert_eq!(scene.shading.model, Model::BlinnPhong);
+        assert_eq!(scene.shading.model, Brdf::BlinnPhong);
         assert_eq!(scene.shading.interpolation, Interpolation::Phong);
         assert!(scene.shading.local_viewer && !scene.shading.two_sided);
         assert_eq!(scene.shading.cull, Cull::Back);

@@ -10,7 +10,7 @@ use glam::{Mat4, Vec3};
 
 use crate::camera::Camera;
 use crate::light::Light;
-use crate::material::Material;
+use crate::material::{Brdf, Material};
 use crate::mesh::Mesh;
 
 pub use file::{load, parse_json, parse_toml, DEMO_TOML, MAX_SHAPE_TRIANGLES};
@@ -56,18 +56,6 @@ impl Default for ImageSettings {
     }
 }
 
-/// The specular term of the illumination model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Model {
-    /// Blinn's `(N . H)^n` with `H = normalize(L + V)` (OpenGL's).
-    #[default]
-    BlinnPhong,
-    /// Phong's `(R . V)^n` with `R = 2 (N . L) N - L`.
-    Phong,
-    /// No specular term: emission, ambient and Lambertian diffuse only.
-    Lambert,
-}
-
 /// Where the illumination equation is evaluated (the seeds' shading models).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Interpolation {
@@ -95,8 +83,8 @@ pub enum Cull {
 /// How surfaces are lit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ShadingSettings {
-    /// The specular model.
-    pub model: Model,
+    /// The BRDF of materials that name none ([`Material::brdf`] is `None`).
+    pub model: Brdf,
     /// Flat, Gouraud or Phong interpolation.
     pub interpolation: Interpolation,
     /// `V` from the point to the eye (true) or the infinite viewer (false).
@@ -110,7 +98,7 @@ pub struct ShadingSettings {
 impl Default for ShadingSettings {
     fn default() -> Self {
         ShadingSettings {
-            model: Model::BlinnPhong,
+            model: Brdf::BlinnPhong,
             interpolation: Interpolation::Phong,
             local_viewer: true,
             two_sided: false,

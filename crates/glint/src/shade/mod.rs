@@ -18,8 +18,8 @@ use glam::Vec3;
 
 use crate::error::{Error, Result};
 use crate::light::{Attenuation, Light, LightColor};
+use crate::material::Brdf;
 use crate::material::Material;
-use crate::scene::Model;
 use crate::wide::{self, f32x8, F32x16, Lanes, V3};
 
 /// The four terms of the equation at one point; the colour is their sum
@@ -430,7 +430,7 @@ fn add_light<T: Lanes>(
     terms: &mut TermsLanes<T>,
     m: &MaterialLanes<T>,
     products: Option<&LightProducts>,
-    model: Model,
+    model: Brdf,
     [n, v]: [V3<T>; 2],
     l: V3<T>,
     color: &LightColor,
@@ -456,7 +456,7 @@ fn add_light<T: Lanes>(
     let diffuse_factor = T::keep(lit, factor * n_dot_l);
     terms.diffuse = product(1, m.diffuse, color.diffuse).mul_add(diffuse_factor, terms.diffuse);
     let power = match model {
-        Model::BlinnPhong => {
+        Brdf::BlinnPhong => {
             // (N.H)^n with H = (L + V) / |L + V|, as (N.(L + V))^2 / |L + V|^2
             // to the power n / 2: the same value without the square root
             // and the division that normalizing H costs. Where N.(L + V) <= 0
@@ -466,8 +466,8 @@ fn add_light<T: Lanes>(
             let squared = T::keep(n_dot_h.gt(zero), n_dot_h * n_dot_h / h.dot(h));
             wide::pow(squared, m.shininess * T::splat(0.5))
         }
-        Model::Phong => wide::pow((n.scale(T::splat(2.0) * n_dot_l) - l).dot(v), m.shininess),
-        Model::Lambert => return,
+        Brdf::Phong => wide::pow((n.scale(T::splat(2.0) * n_dot_l) - l).dot(v), m.shininess),
+        Brdf::Lambert => return,
     };
     let highlight = T::keep(lit, factor * power);
     terms.specular = product(2, m.specular, color.specular).mul_add(highlight, terms.specular);
@@ -490,7 +490,7 @@ pub fn shade_lanes<T: Lanes>(
     m: &MaterialLanes<T>,
     products: Option<&[LightProducts]>,
     lights: &LightSet,
-    model: Model,
+    model: Brdf,
     p: V3<T>,
     n: V3<T>,
     v: V3<T>,
@@ -535,7 +535,7 @@ pub fn shade_lanes<T: Lanes>(
 /// The same code as [`shade_lanes`] on eight lanes, so results agree bit for
 /// bit with the SIMD path.
 #[inline]
-pub fn shade_fragment(m: &Material, lights: &LightSet, model: Model, p: Vec3, n: Vec3, v: Vec3) -> Terms {
+pub fn shade_fragment(m: &Material, lights: &LightSet, model: Brdf, p: Vec3, n: Vec3, v: Vec3) -> Terms {
     shade_lanes(&MaterialLanes::one(m), None, lights, model, V3::from_vec3(p), V3::from_vec3(n), V3::from_vec3(v))
         .to_terms()
 }
@@ -568,6 +568,7 @@ mod tests {
             specular: Vec3::splat(specular),
             shininess,
             opacity: 1.0,
+            brdf: None,
         }
     }
 
@@ -575,14 +576,14 @@ mod tests {
         Light::Directional(DirectionalLight { direction: travel, color })
     }
 
-    fn shade(m: &Material, lights: &[Light], model: Model, p: Vec3, n: Vec3, v: Vec3) -> Terms {
+    fn shade(m: &Material, lights: &[Light], model: Brdf, p: Vec3, n: Vec3, v: Vec3) -> Terms {
         shade_fragment(m, &LightSet::new(lights).unwrap(), model, p, n, v)
     }
 
     #[test]
     fn emission_alone() {
         let m = Material { emission: Vec3::new(0.1, 0.2, 0.3), ..only(0.0, 0.0, 0.0, 0.0, 0.0) };
-        let t = shade(&m, &[], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        let t = shade(&m, &[], Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
         assert_eq!(t, Terms { emission: Vec3::new(0.1, 0.2, 0.3), ..Terms::default() });
     }
 
@@ -597,7 +598,7 @@ mod tests {
             Light::Ambient { color: Vec3::splat(0.25) },
             directional(Vec3::Y, below),
         ];
-        let t = shade(&m, &lights, Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        let t = shade(&m, &lights, Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
         assert!(close(t.ambient, Vec3::splat(0.2 * 0.75 + 0.2 * 0.3)));
         assert_eq!(t.diffuse, Vec3::ZERO);
         assert_eq!(t.specular, Vec3::ZERO);
@@ -610,7 +611,7 @@ mod tests {
         let t = shade(
             &m,
             &[directional(Vec3::new(-1.0, -1.0, 0.0), white())],
-            Model::BlinnPhong,
+            Brdf::BlinnPhong,
             Vec3::ZERO,
             Vec3::Y,
             Vec3::Y,
@@ -622,7 +623,7 @@ mod tests {
     fn diffuse_uses_the_lights_diffuse_colour_per_channel() {
         let m = Material { diffuse: Vec3::new(0.5, 0.25, 1.0), ..only(0.0, 0.0, 0.0, 0.0, 0.0) };
         let c = LightColor { ambient: Vec3::ZERO, diffuse: Vec3::new(1.0, 0.5, 0.0), specular: Vec3::ONE };
-        let t = shade(&m, &[directional(-Vec3::Y, c)], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        let t = shade(&m, &[directional(-Vec3::Y, c)], Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
         assert!(close(t.diffuse, Vec3::new(0.5, 0.125, 0.0)));
     }
 
@@ -630,7 +631,7 @@ mod tests {
     fn specular_exactly_at_n_equals_h() {
         // Light, viewer and normal all along +Y: H = N, (N.H)^n = 1 for any n.
         let m = only(0.0, 0.0, 0.0, 0.6, 50.0);
-        let t = shade(&m, &[directional(-Vec3::Y, white())], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        let t = shade(&m, &[directional(-Vec3::Y, white())], Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
         assert!(close(t.specular, Vec3::splat(0.6)));
     }
 
@@ -641,7 +642,7 @@ mod tests {
         let t = shade(
             &m,
             &[directional(Vec3::new(-1.0, -1.0, 0.0), white())],
-            Model::BlinnPhong,
+            Brdf::BlinnPhong,
             Vec3::ZERO,
             Vec3::Y,
             Vec3::Y,
@@ -656,19 +657,19 @@ mod tests {
         // (R.V)^10 = cos(45)^10, against Blinn's cos(22.5)^10.
         let m = only(0.0, 0.0, 0.0, 1.0, 10.0);
         let light = [directional(Vec3::new(-1.0, -1.0, 0.0), white())];
-        let phong = shade(&m, &light, Model::Phong, Vec3::ZERO, Vec3::Y, Vec3::Y);
-        let blinn = shade(&m, &light, Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        let phong = shade(&m, &light, Brdf::Phong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        let blinn = shade(&m, &light, Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
         assert!(close(phong.specular, Vec3::splat(0.5f32.sqrt().powi(10))));
         assert!(blinn.specular.x > 10.0 * phong.specular.x);
         // Lambert: no specular at all.
-        assert_eq!(shade(&m, &light, Model::Lambert, Vec3::ZERO, Vec3::Y, Vec3::Y).specular, Vec3::ZERO);
+        assert_eq!(shade(&m, &light, Brdf::Lambert, Vec3::ZERO, Vec3::Y, Vec3::Y).specular, Vec3::ZERO);
     }
 
     #[test]
     fn phong_highlight_is_exact_in_the_mirror_direction() {
         let m = only(0.0, 0.0, 0.0, 1.0, 100.0);
         let v = Vec3::new(1.0, 1.0, 0.0).normalize();
-        let t = shade(&m, &[directional(Vec3::new(1.0, -1.0, 0.0), white())], Model::Phong, Vec3::ZERO, Vec3::Y, v);
+        let t = shade(&m, &[directional(Vec3::new(1.0, -1.0, 0.0), white())], Brdf::Phong, Vec3::ZERO, Vec3::Y, v);
         assert!(close(t.specular, Vec3::ONE));
     }
 
@@ -679,14 +680,14 @@ mod tests {
         let t = shade(
             &m,
             &[directional(Vec3::new(0.3, 1.0, 0.0), white())],
-            Model::BlinnPhong,
+            Brdf::BlinnPhong,
             Vec3::ZERO,
             Vec3::Y,
             Vec3::Y,
         );
         assert_eq!((t.diffuse, t.specular), (Vec3::ZERO, Vec3::ZERO));
         // Grazing exactly (N.L = 0) is also unlit: B = 0 when N.L <= 0.
-        let t = shade(&m, &[directional(Vec3::X, white())], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        let t = shade(&m, &[directional(Vec3::X, white())], Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
         assert_eq!((t.diffuse, t.specular), (Vec3::ZERO, Vec3::ZERO));
     }
 
@@ -697,7 +698,7 @@ mod tests {
         let t = shade(
             &m,
             &[directional(Vec3::new(-1.0, -0.2, 0.0), white())],
-            Model::BlinnPhong,
+            Brdf::BlinnPhong,
             Vec3::ZERO,
             Vec3::Y,
             Vec3::Y,
@@ -713,12 +714,12 @@ mod tests {
         let m = only(0.0, 0.0, 0.0, 0.5, 0.0);
         let light = [directional(Vec3::new(-0.99, -0.14, 0.0), white())];
         let v = Vec3::new(-1.0, -0.5, 0.0).normalize();
-        for model in [Model::BlinnPhong, Model::Phong] {
+        for model in [Brdf::BlinnPhong, Brdf::Phong] {
             let t = shade(&m, &light, model, Vec3::ZERO, Vec3::Y, v);
             assert!(close(t.specular, Vec3::splat(0.5)), "{model:?}: {:?}", t.specular);
         }
         // With any positive shininess there is no highlight there.
-        let t = shade(&Material { shininess: 1.0, ..m }, &light, Model::BlinnPhong, Vec3::ZERO, Vec3::Y, v);
+        let t = shade(&Material { shininess: 1.0, ..m }, &light, Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, v);
         assert_eq!(t.specular, Vec3::ZERO);
     }
 
@@ -731,7 +732,7 @@ mod tests {
             attenuation: Attenuation { constant: 1.0, linear: 0.5, quadratic: 0.25 },
             color: LightColor { ambient: Vec3::splat(0.4), ..white() },
         });
-        let t = shade(&m, &[light], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        let t = shade(&m, &[light], Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
         assert!(close(t.diffuse, Vec3::splat(0.8 / 4.75)));
         // The light's own ambient is attenuated too.
         assert!(close(t.ambient, Vec3::splat(0.5 * 0.4 / 4.75)));
@@ -757,7 +758,7 @@ mod tests {
     fn spot_inside_the_cone() {
         // 20 degrees off axis, exponent 2: spot = cos^2(20); N.L = cos(20).
         let m = only(0.0, 0.1, 0.8, 0.0, 0.0);
-        let t = shade(&m, &[spot(30.0, 2.0)], Model::BlinnPhong, floor_at(20.0), Vec3::Y, Vec3::Y);
+        let t = shade(&m, &[spot(30.0, 2.0)], Brdf::BlinnPhong, floor_at(20.0), Vec3::Y, Vec3::Y);
         let c = 20f64.to_radians().cos();
         assert!(close(t.diffuse, Vec3::splat((0.8 * c * c * c) as f32)));
         assert!(close(t.ambient, Vec3::splat((0.1 * c * c) as f32)));
@@ -766,12 +767,12 @@ mod tests {
     #[test]
     fn spot_at_and_outside_the_cone_edge() {
         let m = only(0.0, 0.1, 0.8, 0.0, 0.0);
-        let lit = shade(&m, &[spot(30.0, 0.0)], Model::BlinnPhong, floor_at(29.99), Vec3::Y, Vec3::Y);
+        let lit = shade(&m, &[spot(30.0, 0.0)], Brdf::BlinnPhong, floor_at(29.99), Vec3::Y, Vec3::Y);
         let c = 29.99f64.to_radians().cos() as f32;
         // Exponent 0: no angular falloff up to the edge.
         assert!(close(lit.diffuse, Vec3::splat(0.8 * c)));
         // Just outside: the whole light is dropped, its ambient included.
-        let dark = shade(&m, &[spot(30.0, 0.0)], Model::BlinnPhong, floor_at(30.01), Vec3::Y, Vec3::Y);
+        let dark = shade(&m, &[spot(30.0, 0.0)], Brdf::BlinnPhong, floor_at(30.01), Vec3::Y, Vec3::Y);
         assert_eq!(dark, Terms::default());
     }
 
@@ -780,8 +781,8 @@ mod tests {
         let m = only(0.0, 0.0, 0.5, 0.0, 0.0);
         let one = [directional(-Vec3::Y, white())];
         let two = [directional(-Vec3::Y, white()), directional(Vec3::new(-1.0, -1.0, 0.0), white())];
-        let t1 = shade(&m, &one, Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
-        let t2 = shade(&m, &two, Model::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        let t1 = shade(&m, &one, Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        let t2 = shade(&m, &two, Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
         assert!(close(t2.diffuse - t1.diffuse, Vec3::splat(0.5 / 2f32.sqrt())));
     }
 
@@ -793,7 +794,7 @@ mod tests {
         let m = only(0.0, 0.0, 0.7, 0.4, 12.0);
         let a = Vec3::new(0.3, 1.0, 0.2).normalize();
         let b = Vec3::new(-0.5, 0.8, 0.1).normalize();
-        let lit = |l: Vec3, v: Vec3| shade(&m, &[directional(-l, white())], Model::BlinnPhong, Vec3::ZERO, Vec3::Y, v);
+        let lit = |l: Vec3, v: Vec3| shade(&m, &[directional(-l, white())], Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, v);
         let ab = lit(a, b);
         let ba = lit(b, a);
         assert!(close(lit(a, a).diffuse, ab.diffuse));
@@ -862,7 +863,7 @@ mod tests {
         let (p, n, v) = (v3(|l| l.0), v3(|l| l.1), v3(|l| l.2));
         let material = MaterialLanes::from_halves(&MaterialLanes::splat(&m), &MaterialLanes::splat(&m));
         let table = MaterialLightTable::new(&[only(0.0, 1.0, 1.0, 1.0, 1.0), m], &lights);
-        for model in [Model::BlinnPhong, Model::Phong, Model::Lambert] {
+        for model in [Brdf::BlinnPhong, Brdf::Phong, Brdf::Lambert] {
             let t = shade_lanes(&material, None, &lights, model, p, n, v);
             // The scene's table of light products gives the same bits as
             // multiplying them out.

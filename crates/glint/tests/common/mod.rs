@@ -13,7 +13,7 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use glam::{DVec2, DVec3, Mat4, Vec3};
-use glint::{Aov, Camera, Frame, Light, Material, Mesh, Model, Object, Projection, Scene};
+use glint::{Aov, Brdf, Camera, Frame, Light, Material, Mesh, Object, Projection, Scene};
 
 /// A planar quad from four corners given counter-clockwise as seen from the
 /// front; every vertex gets the face normal.
@@ -237,7 +237,7 @@ fn dv(v: Vec3) -> DVec3 {
 ///
 /// at world point `p` with unit normal `n`, `v` the unit vector to the
 /// viewer.
-pub fn gl_lighting(m: &Material, lights: &[Light], model: Model, p: DVec3, n: DVec3, v: DVec3) -> DVec3 {
+pub fn gl_lighting(m: &Material, lights: &[Light], model: Brdf, p: DVec3, n: DVec3, v: DVec3) -> DVec3 {
     let (ka, kd, ks) = (dv(m.ambient), dv(m.diffuse), dv(m.specular));
     let shininess = m.shininess as f64;
     let mut color = dv(m.emission);
@@ -247,9 +247,9 @@ pub fn gl_lighting(m: &Material, lights: &[Light], model: Model, p: DVec3, n: DV
         let n_dot_l = n.dot(l);
         if n_dot_l > 0.0 {
             let highlight = match model {
-                Model::BlinnPhong => positive_pow(n.dot((l + v).normalize()), shininess),
-                Model::Phong => positive_pow((2.0 * n_dot_l * n - l).dot(v), shininess),
-                Model::Lambert => 0.0,
+                Brdf::BlinnPhong => positive_pow(n.dot((l + v).normalize()), shininess),
+                Brdf::Phong => positive_pow((2.0 * n_dot_l * n - l).dot(v), shininess),
+                Brdf::Lambert => 0.0,
             };
             c += kd * dv(diffuse) * n_dot_l + ks * dv(specular) * highlight;
         }
