@@ -56,6 +56,11 @@ pub enum Brdf {
     Lambert,
 }
 
+impl Brdf {
+    /// Every model, in declaration order (`Brdf::ALL[b as usize] == b`).
+    pub const ALL: [Brdf; 3] = [Brdf::BlinnPhong, Brdf::Phong, Brdf::Lambert];
+}
+
 /// A named material preset.
 #[derive(Debug, Clone, Copy)]
 pub struct Preset {

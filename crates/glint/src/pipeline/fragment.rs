@@ -15,10 +15,14 @@
 use glam::{Vec3, Vec4};
 
 use super::raster::{FragmentPayload, SetupList, SetupTriangle, WeightPlanes, NO_TRIANGLE};
-use super::vertex::{with_color, LitSide, VertexOutputs, Viewer, WorldGeometry};
+use super::vertex::{LitSide, VertexOutputs, WorldGeometry};
 use crate::scene::{Interpolation, ShadingSettings};
-use crate::shade::{shade_lanes, LightSet, MaterialLanes, MaterialLightTable, Terms, TermsLanes};
-use crate::wide::{f32x8, i32x8, F32x16, Lanes, V3};
+use crate::shade::surface::{blend, finish_normal};
+use crate::shade::{
+    light, BrdfLanes, LaneMaterials, LightSet, LitMaterial, MaterialLanes, MaterialLightTable, Surface, SurfaceCorners,
+    Terms, TermsLanes, Viewer,
+};
+use crate::wide::{f32x8, i32x8, F32x16, V3};
 use wide::CmpEq;
 
 /// Everything shading needs for one view, shared read-only by all tiles.
@@ -40,11 +44,6 @@ pub struct ShadeContext<'a> {
     pub depth_row: Vec4,
     /// Whether to keep the four terms (for the term AOVs).
     pub keep_terms: bool,
-}
-
-#[inline(always)]
-fn blend3(values: [Vec3; 3], w: Vec3) -> Vec3 {
-    values[0] * w.x + values[1] * w.y + values[2] * w.z
 }
 
 #[inline(always)]
@@ -119,27 +118,14 @@ impl FragmentPayload for GouraudFragments<'_> {
 #[derive(Debug, Clone, Copy)]
 pub struct PhongCorners {
     weights: WeightPlanes,
-    /// World positions.
-    position: [Vec3; 3],
-    /// Unit vertex normals, before the two-sided flip.
-    normal: [Vec3; 3],
-    /// -1 for a back face lit two-sided, else 1.
-    flip: f32,
-    /// Vertex colours, when the scene has them.
-    vertex_color: [Vec4; 3],
+    corners: SurfaceCorners,
     material: u32,
 }
 
-/// The interpolated inputs of the equation at the lanes of a block.
+/// The interpolated surface at the lanes of a block, and its material.
 struct PhongInputs {
-    /// World position.
-    p: V3<f32x8>,
-    /// Unit shading normal.
-    n: V3<f32x8>,
-    material: MaterialLanes<f32x8>,
-    /// The material of every lane, when they share one and no vertex
-    /// colours replace it.
-    one_material: Option<u32>,
+    surface: Surface<f32x8>,
+    material: LitMaterial,
 }
 
 /// Eight neighbouring samples of one tile row, one lane each: lane `i` is
@@ -204,15 +190,6 @@ impl Iterator for BlockTriangles {
     }
 }
 
-/// The values at the corners blended by weights `w`, any number of lanes
-/// (fused: `v0 w0 + v1 w1 + v2 w2` rounded twice, not five times).
-#[inline(always)]
-fn blend<T: Lanes>(values: [Vec3; 3], [w0, w1, w2]: [T; 3]) -> V3<T> {
-    let channel =
-        |k: usize| T::splat(values[2][k]).mul_add(w2, T::splat(values[1][k]).mul_add(w1, T::splat(values[0][k]) * w0));
-    V3 { x: channel(0), y: channel(1), z: channel(2) }
-}
-
 impl ShadeContext<'_> {
     /// Whether a triangle is lit as a back face (two-sided lighting).
     #[inline(always)]
@@ -228,30 +205,6 @@ impl ShadeContext<'_> {
             -1.0
         } else {
             1.0
-        }
-    }
-
-    /// The interpolated unit normal of triangle `t` at weights `w`, falling
-    /// back to the face normal where the vertex normals cancel.
-    #[inline(always)]
-    fn normal_at(&self, t: &SetupTriangle, idx: [usize; 3], w: Vec3) -> Vec3 {
-        let world = self.world;
-        let tri = t.triangle as usize;
-        let n = match self.shading.interpolation {
-            Interpolation::Flat => world.face_normal(tri),
-            _ => {
-                let n = blend3(idx.map(|i| world.normals[i]), w).normalize_or_zero();
-                if n == Vec3::ZERO {
-                    world.face_normal(tri)
-                } else {
-                    n
-                }
-            }
-        };
-        if self.flipped(t) {
-            -n
-        } else {
-            n
         }
     }
 
@@ -274,10 +227,12 @@ impl ShadeContext<'_> {
         let vertex_color = if world.colors.is_empty() { [Vec4::ZERO; 3] } else { idx.map(|i| world.colors[i]) };
         PhongCorners {
             weights: t.weight_planes(),
-            position: idx.map(|i| world.positions[i]),
-            normal: idx.map(|i| world.normals[i]),
-            flip: self.flip_sign(t),
-            vertex_color,
+            corners: SurfaceCorners {
+                position: idx.map(|i| world.positions[i]),
+                normal: idx.map(|i| world.normals[i]),
+                flip: self.flip_sign(t),
+                vertex_color,
+            },
             material: world.triangle_material[tri],
         }
     }
@@ -297,13 +252,13 @@ impl ShadeContext<'_> {
     }
 
     /// Phong-light the lanes of `block` (garbage in empty lanes): the
-    /// position, normal and material interpolated per lane as
-    /// [`ShadeContext::phong_corners`] gives them, then the equation.
+    /// surface interpolated per lane as [`ShadeContext::phong_corners`] gives
+    /// it, then lit.
     #[inline(always)]
     pub fn phong_block(&self, triangles: &SetupList, block: &Block) -> TermsLanes<f32x8> {
-        let PhongInputs { p, n, material, one_material } = self.phong_inputs(triangles, block);
-        let products = one_material.map(|m| self.products.of(m));
-        shade_lanes(&material, products, self.lights, self.shading.model, p, n, self.viewer.at(p))
+        let PhongInputs { surface, material } = self.phong_inputs(triangles, block);
+        let products = material.one.map(|m| self.products.of(m));
+        light(&surface, &material.brdf, products, self.lights, self.viewer)
     }
 
     /// [`ShadeContext::phong_block`] of two blocks at once (`a` in lanes 0
@@ -311,22 +266,18 @@ impl ShadeContext<'_> {
     #[inline(always)]
     pub fn phong_pair(&self, triangles: &SetupList, a: &Block, b: &Block) -> TermsLanes<F32x16> {
         let (a, b) = (self.phong_inputs(triangles, a), self.phong_inputs(triangles, b));
-        let p = V3::from_halves(a.p, b.p);
-        let material = MaterialLanes::from_halves(&a.material, &b.material);
-        let one_material = a.one_material.filter(|&m| b.one_material == Some(m));
+        let surface = Surface {
+            position: V3::from_halves(a.surface.position, b.surface.position),
+            normal: V3::from_halves(a.surface.normal, b.surface.normal),
+            material: MaterialLanes::from_halves(&a.surface.material, &b.surface.material),
+        };
+        let brdf = BrdfLanes::from_halves(&a.material.brdf, &b.material.brdf);
+        let one_material = a.material.one.filter(|&m| b.material.one == Some(m));
         let products = one_material.map(|m| self.products.of(m));
-        shade_lanes(
-            &material,
-            products,
-            self.lights,
-            self.shading.model,
-            p,
-            V3::from_halves(a.n, b.n),
-            self.viewer.at(p),
-        )
+        light(&surface, &brdf, products, self.lights, self.viewer)
     }
 
-    /// What the equation needs at the lanes of `block`, interpolated.
+    /// The surface at the lanes of `block`, interpolated, and its material.
     #[inline(always)]
     fn phong_inputs(&self, triangles: &SetupList, block: &Block) -> PhongInputs {
         let world = self.world;
@@ -340,24 +291,21 @@ impl ShadeContext<'_> {
         for (k, (t, lanes)) in block.triangles().enumerate() {
             let c = self.phong_corners(triangles.get(t));
             let w = c.weights.at_lanes(block.sx, block.sy);
-            // Unnormalized, as the scalar path has it before lighting.
-            let mut normal = blend(c.normal, w);
-            if c.flip != 1.0 {
-                normal = normal.scale(f32x8::splat(c.flip));
-            }
+            // The normal unnormalized, as the scalar path has it before
+            // lighting.
+            let (position, normal) = c.corners.interpolate(w);
             if k == 0 {
                 // Every lane, no select: later triangles overwrite
                 // theirs, and the rest are empty.
-                (p, n) = (blend(c.position, w), normal);
+                (p, n) = (position, normal);
             } else {
-                p = V3::select(lanes, blend(c.position, w), p);
+                p = V3::select(lanes, position, p);
                 n = V3::select(lanes, normal, n);
             }
             if !world.colors.is_empty() {
+                let color = c.corners.color(w);
                 for k in 0..4 {
-                    let [c0, c1, c2] = c.vertex_color.map(|v| f32x8::splat(v[k]));
-                    vertex_color[k] =
-                        lanes.blend(Lanes::mul_add(c2, w[2], Lanes::mul_add(c1, w[1], c0 * w[0])), vertex_color[k]);
+                    vertex_color[k] = lanes.blend(color[k], vertex_color[k]);
                 }
             }
             mixed |= first_material.is_some_and(|m| m != c.material);
@@ -365,7 +313,7 @@ impl ShadeContext<'_> {
         }
         let covered = block.covered();
         // Where the vertex normals cancel, the face normal stands in (rare:
-        // found once per block, then lane by lane).
+        // found once per block, then lane by lane, as `finish_normal` does).
         let cancel = n.dot(n).cmp_eq(zero) & covered;
         if cancel.any() {
             let mut normal = [n.x.to_array(), n.y.to_array(), n.z.to_array()];
@@ -380,25 +328,27 @@ impl ShadeContext<'_> {
             n = V3 { x: normal[0].into(), y: normal[1].into(), z: normal[2].into() };
         }
         let first = first_material.unwrap_or(0);
-        let one_material = (world.colors.is_empty() && !mixed).then_some(first);
-        let material = if one_material.is_some() {
-            MaterialLanes::splat(&world.materials[first as usize])
+        let which = if world.colors.is_empty() && !mixed {
+            LaneMaterials::One(first)
         } else {
-            let colors = vertex_color.map(|c| c.to_array());
-            MaterialLanes::gather(&std::array::from_fn(|i| {
-                let id = block.ids[i];
+            let ids = block.ids.map(|id| {
                 if id == NO_TRIANGLE {
-                    return world.materials[first as usize];
-                }
-                let m = world.materials[world.triangle_material[triangles.get(id).triangle as usize] as usize];
-                if world.colors.is_empty() {
-                    m
+                    first
                 } else {
-                    with_color(m, Vec4::new(colors[0][i], colors[1][i], colors[2][i], colors[3][i]))
+                    world.triangle_material[triangles.get(id).triangle as usize]
                 }
-            }))
+            });
+            let colors = (!world.colors.is_empty()).then(|| {
+                let c = vertex_color.map(|c| c.to_array());
+                std::array::from_fn(|i| Vec4::new(c[0][i], c[1][i], c[2][i], c[3][i]))
+            });
+            LaneMaterials::PerLane(ids, colors)
         };
-        PhongInputs { p, n: n.normalize_or_zero(), material, one_material }
+        let material = LitMaterial::new(&world.materials, self.shading.model, which);
+        PhongInputs {
+            surface: Surface { position: p, normal: n.normalize_or_zero(), material: material.lanes },
+            material,
+        }
     }
 
     /// The colour (clamped) and terms of a Gouraud or flat sample.
@@ -423,19 +373,20 @@ impl ShadeContext<'_> {
         }
     }
 
-    /// Normal, depth and object of a visible sample, for the AOVs.
+    /// Normal, depth and object of a visible sample, for the AOVs: the
+    /// surface interpolated as shading interpolates it.
     #[inline]
     pub fn surface(&self, t: &SetupTriangle, sx: i32, sy: i32) -> SurfaceSample {
         let world = self.world;
         let tri = t.triangle as usize;
-        let idx = world.triangles[tri].map(|i| i as usize);
-        let w = t.original_weights(sx, sy);
-        let p = blend3(idx.map(|i| world.positions[i]), w);
-        SurfaceSample {
-            normal: self.normal_at(t, idx, w),
-            depth: self.depth_row.dot(p.extend(1.0)),
-            object: world.triangle_object[tri],
-        }
+        let c = self.phong_corners(t);
+        let (p, n) = c.corners.interpolate(t.original_weights(sx, sy).to_array());
+        let face = || world.face_normal(tri) * c.corners.flip;
+        let normal = match self.shading.interpolation {
+            Interpolation::Flat => face(),
+            _ => finish_normal(n, face),
+        };
+        SurfaceSample { normal, depth: self.depth_row.dot(p.to_vec3().extend(1.0)), object: world.triangle_object[tri] }
     }
 
     /// The opacity of the material of triangle `t`.

@@ -37,12 +37,13 @@ use crate::scene::{Cull, ImageSettings, Interpolation, Scene, ShadingSettings};
 use crate::shade::{LightSet, MaterialLightTable};
 use crate::wide::{deinterleave3, f32x8};
 
+use crate::shade::Viewer;
 use clip::{clip_triangle, ClipResult};
 use cluster::{ClusterBounds, ClusterCull, CLUSTER_TRIANGLES};
 use fragment::ShadeContext;
 use raster::{Rejected, ScreenVertex, SetupList, SetupTriangle, TileBins, TileRect, Viewport, RUN_BITS, TILE_PIXELS};
 use resolve::{render_band, Band, TileScratch, TileScratchPool};
-use vertex::{NeededVertices, VertexOutputs, Viewer, WorldGeometry};
+use vertex::{NeededVertices, VertexOutputs, WorldGeometry};
 
 /// Vertices projected per parallel task.
 const PROJECT_CHUNK: usize = 4096;

@@ -16,8 +16,10 @@ use crate::error::{Error, Result};
 use crate::material::Brdf;
 use crate::material::Material;
 use crate::scene::Scene;
-use crate::shade::{shade_lanes, LightSet, MaterialLanes, MaterialLightTable, Terms};
-use crate::wide::{f32x8, Lanes, V3};
+use crate::shade::{
+    light, with_color, LaneMaterials, LightSet, LitMaterial, MaterialLightTable, Surface, Terms, Viewer,
+};
+use crate::wide::{f32x8, V3};
 
 /// The most triangles a scene may have: setup triangles are addressed by
 /// 32-bit indices (see [`super::raster::SetupList`]).
@@ -43,8 +45,30 @@ pub struct WorldGeometry {
     pub triangle_material: Vec<u32>,
     /// The scene object each triangle comes from.
     pub triangle_object: Vec<u32>,
-    /// All objects' material slots, concatenated.
+    /// The distinct materials the triangles use (identical slots of
+    /// different objects share one entry, and so one row of the scene's
+    /// light table).
     pub materials: Vec<Material>,
+}
+
+/// Indices of the distinct materials seen so far, by their bits.
+#[derive(Default)]
+struct DistinctMaterials(HashMap<[u32; 15], u32>);
+
+impl DistinctMaterials {
+    /// The index of `m` in `materials`, pushed there if new.
+    fn intern(&mut self, materials: &mut Vec<Material>, m: Material) -> u32 {
+        let mut key = [0; 15];
+        let floats = [m.emission, m.ambient, m.diffuse, m.specular].into_iter().flat_map(|v| v.to_array());
+        for (k, x) in key.iter_mut().zip(floats.chain([m.shininess, m.opacity])) {
+            *k = x.to_bits();
+        }
+        key[14] = m.brdf.map_or(0, |b| b as u32 + 1);
+        *self.0.entry(key).or_insert_with(|| {
+            materials.push(m);
+            materials.len() as u32 - 1
+        })
+    }
 }
 
 fn check_material(field: &str, m: &Material) -> Result<()> {
@@ -68,6 +92,7 @@ impl WorldGeometry {
     /// Validate every object of `scene` and move it to world space.
     pub fn new(scene: &Scene) -> Result<WorldGeometry> {
         let mut world = WorldGeometry::default();
+        let mut distinct = DistinctMaterials::default();
         let any_colors = scene.objects.iter().any(|o| !o.mesh.colors.is_empty());
         for (object_index, object) in scene.objects.iter().enumerate() {
             let field = format!("objects[{object_index}]");
@@ -98,12 +123,13 @@ impl WorldGeometry {
             // swap two corners so front faces stay front faces.
             let mirrored = det < 0.0;
 
-            let material_base = world.materials.len() as u32;
+            // The object's slots as indices into the scene's distinct
+            // materials, interned as its triangles use them.
             let slots = object.materials.len() as u32;
-            world.materials.extend_from_slice(&object.materials);
-            let slot_of = |t: usize| -> u32 {
-                let slot = mesh.triangle_materials.get(t).copied().unwrap_or(0);
-                material_base + slot.min(slots - 1)
+            let mut slot_index: Vec<Option<u32>> = vec![None; object.materials.len()];
+            let mut slot_material = |slot: u32, materials: &mut Vec<Material>| -> u32 {
+                *slot_index[slot as usize]
+                    .get_or_insert_with(|| distinct.intern(materials, object.materials[slot as usize]))
             };
 
             // World vertex index of (object vertex, material); most vertices
@@ -124,7 +150,8 @@ impl WorldGeometry {
                 }
             }
             for (t, tri) in mesh.triangles.iter().enumerate() {
-                let material = slot_of(t);
+                let slot = mesh.triangle_materials.get(t).copied().unwrap_or(0).min(slots - 1);
+                let material = slot_material(slot, &mut world.materials);
                 let mut out = [0u32; 3];
                 for (corner, &v) in tri.iter().enumerate() {
                     let assigned = &mut first_material[v as usize];
@@ -155,7 +182,7 @@ impl WorldGeometry {
             // Vertices no triangle uses still need a valid material index.
             for vm in &mut world.vertex_material[base as usize..] {
                 if *vm == u32::MAX {
-                    *vm = material_base;
+                    *vm = slot_material(0, &mut world.materials);
                 }
             }
         }
@@ -190,38 +217,6 @@ impl WorldGeometry {
     pub fn centroid(&self, t: usize) -> Vec3 {
         let [a, b, c] = self.triangles[t].map(|i| self.positions[i as usize]);
         (a + b + c) / 3.0
-    }
-}
-
-/// `m` with a vertex colour applied: where `c.w > 0` the colour replaces the
-/// ambient and diffuse coefficients (colour material).
-#[inline(always)]
-pub fn with_color(m: Material, c: Vec4) -> Material {
-    if c.w > 0.0 {
-        let rgb = c.truncate();
-        Material { ambient: rgb, diffuse: rgb, ..m }
-    } else {
-        m
-    }
-}
-
-/// How the viewer direction `V` is found.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Viewer {
-    /// `V = normalize(eye - P)`.
-    Local(Vec3),
-    /// The same `V` everywhere: eye-space +z in world space.
-    Infinite(Vec3),
-}
-
-impl Viewer {
-    /// `V` at world points `p`, for any number of lanes.
-    #[inline(always)]
-    pub fn at<T: Lanes>(&self, p: V3<T>) -> V3<T> {
-        match *self {
-            Viewer::Local(eye) => (V3::splat(eye) - p).normalize_or_zero(),
-            Viewer::Infinite(v) => V3::splat(v),
-        }
     }
 }
 
@@ -326,18 +321,11 @@ fn light_items<F>(
                 y: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].3.y)),
                 z: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].3.z)),
             };
-            let (material, one) = if lanes.iter().all(|l| l.0 == lanes[0].0 && l.1.is_none()) {
-                // One material in every lane (the common case): what
-                // `MaterialLanes::gather` would splat, without comparing.
-                (MaterialLanes::splat(&materials[lanes[0].0 as usize]), Some(products.of(lanes[0].0)))
-            } else {
-                let gathered = MaterialLanes::gather(&lanes.map(|(m, c, _, _)| {
-                    let m = materials[m as usize];
-                    c.map_or(m, |c| with_color(m, c))
-                }));
-                (gathered, None)
-            };
-            let shaded = shade_lanes(&material, one, lights, model, p, n, viewer.at(p));
+            let colors = lanes[0].1.is_some().then(|| lanes.map(|l| l.1.unwrap_or(Vec4::ZERO)));
+            let material = LitMaterial::new(materials, model, LaneMaterials::PerLane(lanes.map(|l| l.0), colors));
+            let surface = Surface { position: p, normal: n, material: material.lanes };
+            let products = material.one.map(|m| products.of(m));
+            let shaded = light(&surface, &material.brdf, products, lights, viewer);
             let total = shaded.clamped_total();
             let [r, g_, b] = [total.x, total.y, total.z].map(|c| c.to_array());
             for (i, o) in out.iter_mut().enumerate() {

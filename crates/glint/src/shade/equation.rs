@@ -1,0 +1,484 @@
+//! The light loop: OpenGL's bracket for every light, kinds summed apart.
+
+use glam::Vec3;
+
+use crate::light::LightColor;
+use crate::material::{Brdf, Material};
+use crate::wide::{Lanes, V3};
+
+use super::brdf::{self, LightGeometry};
+
+use super::lights::LightSet;
+use super::products::{LightProducts, MaterialLanes};
+use super::terms::{Terms, TermsLanes};
+
+/// The bracket of the equation for one light, scaled by `factor = att * spot`
+/// (zero where the light does not reach), added into `terms`. The
+/// coefficient products `k_a A_j`, `k_d D_j`, `k_s S_j` come from
+/// `products` when the lanes share one material, else lane by lane.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn add_light<T: Lanes>(
+    terms: &mut TermsLanes<T>,
+    m: &MaterialLanes<T>,
+    products: Option<&LightProducts>,
+    model: Brdf,
+    [n, v]: [V3<T>; 2],
+    l: V3<T>,
+    color: &LightColor,
+    factor: T,
+) {
+    let zero = T::splat(0.0);
+    // The same f32 products either way, so the same bits.
+    let product = |k: usize, coefficient: V3<T>, light: Vec3| match products {
+        Some(p) => V3::splat(p[k]),
+        None => coefficient * V3::splat(light),
+    };
+    // Most lights have no ambient part: adding its zero would change nothing.
+    if color.ambient != Vec3::ZERO {
+        terms.ambient = product(0, m.ambient, color.ambient).mul_add(factor, terms.ambient);
+    }
+    let n_dot_l = n.dot(l);
+    // B_j: no diffuse or specular from a light below the surface. Where no
+    // lane is lit, both terms would add exact zeros: skip them.
+    let lit = n_dot_l.gt(zero);
+    if !T::any(lit) {
+        return;
+    }
+    let lobes = brdf::lobes(model, &LightGeometry { n, v, l, n_dot_l }, m);
+    let diffuse_factor = T::keep(lit, factor * lobes.diffuse);
+    terms.diffuse = product(1, m.diffuse, color.diffuse).mul_add(diffuse_factor, terms.diffuse);
+    let Some(power) = lobes.specular else { return };
+    let highlight = T::keep(lit, factor * power);
+    terms.specular = product(2, m.specular, color.specular).mul_add(highlight, terms.specular);
+}
+
+/// Unit vector and distance from `p` to `position`.
+#[inline(always)]
+fn towards<T: Lanes>(position: Vec3, p: V3<T>) -> (V3<T>, T) {
+    (V3::splat(position) - p).normalize_with_length()
+}
+
+/// The illumination equation for any number of lanes at once.
+///
+/// `p` is the world position, `n` the unit normal, `v` the unit vector
+/// towards the viewer, per lane. `products` is the material's row of a
+/// [`MaterialLightTable`] when every lane has that material (its products
+/// are then loaded instead of multiplied), or `None`.
+#[inline(always)]
+pub fn shade_lanes<T: Lanes>(
+    m: &MaterialLanes<T>,
+    products: Option<&[LightProducts]>,
+    lights: &LightSet,
+    model: Brdf,
+    p: V3<T>,
+    n: V3<T>,
+    v: V3<T>,
+) -> TermsLanes<T> {
+    let zero = V3::splat(Vec3::ZERO);
+    let mut terms = TermsLanes {
+        emission: m.emission,
+        ambient: m.ambient * V3::splat(lights.global_ambient),
+        diffuse: zero,
+        specular: zero,
+    };
+    // Light j's products, j counting the lights in the order visited.
+    let (points, spots) = (lights.directional.len(), lights.directional.len() + lights.point.len());
+    let of = |j: usize| products.map(|row| &row[j]);
+    for (j, d) in lights.directional.iter().enumerate() {
+        add_light(&mut terms, m, of(j), model, [n, v], V3::splat(d.to_light), &d.color, T::splat(1.0));
+    }
+    for (j, s) in lights.point.iter().enumerate() {
+        let (l, r) = towards(s.position, p);
+        let att = s.attenuation.at(r);
+        add_light(&mut terms, m, of(points + j), model, [n, v], l, &s.color, att);
+    }
+    for (j, s) in lights.spot.iter().enumerate() {
+        let (l, r) = towards(s.position, p);
+        let att = s.attenuation.at(r);
+        let spot_dot = -l.dot(V3::splat(s.axis));
+        // Outside the cone the whole light is dropped, its ambient included.
+        let inside = spot_dot.ge(T::splat(s.cos_cutoff));
+        if !T::any(inside) {
+            continue;
+        }
+        let spot = s.falloff(spot_dot);
+        add_light(&mut terms, m, of(spots + j), model, [n, v], l, &s.color, T::keep(inside, att * spot));
+    }
+    terms
+}
+
+/// Evaluate the illumination equation at one surface point.
+///
+/// `p` is the world position, `n` the unit normal, `v` the unit vector
+/// towards the viewer (see [`crate::scene::ShadingSettings::local_viewer`]).
+/// The same code as [`shade_lanes`] on eight lanes, so results agree bit for
+/// bit with the SIMD path.
+#[inline]
+pub fn shade_fragment(m: &Material, lights: &LightSet, model: Brdf, p: Vec3, n: Vec3, v: Vec3) -> Terms {
+    shade_lanes(&MaterialLanes::one(m), None, lights, model, V3::from_vec3(p), V3::from_vec3(n), V3::from_vec3(v))
+        .to_terms()
+}
+
+#[cfg(test)]
+mod tests {
+    //! The equation one term at a time, against values worked out by hand
+    //! from the seeds' formulas (angles and distances chosen so the numbers
+    //! are easy to check on paper).
+
+    use super::*;
+    use crate::light::{Attenuation, DirectionalLight, Light, PointLight, SpotLight};
+    use crate::shade::products::MaterialLightTable;
+    use crate::wide::{f32x8, F32x16};
+
+    const EPS: f32 = 1e-5;
+
+    fn close(a: Vec3, b: Vec3) -> bool {
+        (a - b).abs().max_element() < EPS
+    }
+
+    fn white() -> LightColor {
+        LightColor { ambient: Vec3::ZERO, diffuse: Vec3::ONE, specular: Vec3::ONE }
+    }
+
+    /// A material with only the coefficient under test switched on.
+    fn only(emission: f32, ambient: f32, diffuse: f32, specular: f32, shininess: f32) -> Material {
+        Material {
+            emission: Vec3::splat(emission),
+            ambient: Vec3::splat(ambient),
+            diffuse: Vec3::splat(diffuse),
+            specular: Vec3::splat(specular),
+            shininess,
+            opacity: 1.0,
+            brdf: None,
+        }
+    }
+
+    fn directional(travel: Vec3, color: LightColor) -> Light {
+        Light::Directional(DirectionalLight { direction: travel, color })
+    }
+
+    fn shade(m: &Material, lights: &[Light], model: Brdf, p: Vec3, n: Vec3, v: Vec3) -> Terms {
+        shade_fragment(m, &LightSet::new(lights).unwrap(), model, p, n, v)
+    }
+
+    #[test]
+    fn emission_alone() {
+        let m = Material { emission: Vec3::new(0.1, 0.2, 0.3), ..only(0.0, 0.0, 0.0, 0.0, 0.0) };
+        let t = shade(&m, &[], Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert_eq!(t, Terms { emission: Vec3::new(0.1, 0.2, 0.3), ..Terms::default() });
+    }
+
+    #[test]
+    fn ambient_alone_global_and_per_light() {
+        // k_a A_global = 0.2 * (0.5 + 0.25); per light: k_a A_j = 0.2 * 0.3,
+        // even with the light below the surface (ambient is not gated by B).
+        let m = only(0.0, 0.2, 0.8, 0.5, 10.0);
+        let below = LightColor { ambient: Vec3::splat(0.3), diffuse: Vec3::ONE, specular: Vec3::ONE };
+        let lights = [
+            Light::Ambient { color: Vec3::splat(0.5) },
+            Light::Ambient { color: Vec3::splat(0.25) },
+            directional(Vec3::Y, below),
+        ];
+        let t = shade(&m, &lights, Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert!(close(t.ambient, Vec3::splat(0.2 * 0.75 + 0.2 * 0.3)));
+        assert_eq!(t.diffuse, Vec3::ZERO);
+        assert_eq!(t.specular, Vec3::ZERO);
+    }
+
+    #[test]
+    fn diffuse_at_45_degrees() {
+        // L at 45 degrees from N: k_d D cos 45 = 0.8 / sqrt 2.
+        let m = only(0.0, 0.0, 0.8, 0.0, 0.0);
+        let t = shade(
+            &m,
+            &[directional(Vec3::new(-1.0, -1.0, 0.0), white())],
+            Brdf::BlinnPhong,
+            Vec3::ZERO,
+            Vec3::Y,
+            Vec3::Y,
+        );
+        assert!(close(t.diffuse, Vec3::splat(0.8 / 2f32.sqrt())));
+    }
+
+    #[test]
+    fn diffuse_uses_the_lights_diffuse_colour_per_channel() {
+        let m = Material { diffuse: Vec3::new(0.5, 0.25, 1.0), ..only(0.0, 0.0, 0.0, 0.0, 0.0) };
+        let c = LightColor { ambient: Vec3::ZERO, diffuse: Vec3::new(1.0, 0.5, 0.0), specular: Vec3::ONE };
+        let t = shade(&m, &[directional(-Vec3::Y, c)], Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert!(close(t.diffuse, Vec3::new(0.5, 0.125, 0.0)));
+    }
+
+    #[test]
+    fn specular_exactly_at_n_equals_h() {
+        // Light, viewer and normal all along +Y: H = N, (N.H)^n = 1 for any n.
+        let m = only(0.0, 0.0, 0.0, 0.6, 50.0);
+        let t = shade(&m, &[directional(-Vec3::Y, white())], Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert!(close(t.specular, Vec3::splat(0.6)));
+    }
+
+    #[test]
+    fn blinn_specular_at_a_known_angle() {
+        // L at 45 degrees, V = N: H bisects them, 22.5 degrees from N.
+        let m = only(0.0, 0.0, 0.0, 1.0, 10.0);
+        let t = shade(
+            &m,
+            &[directional(Vec3::new(-1.0, -1.0, 0.0), white())],
+            Brdf::BlinnPhong,
+            Vec3::ZERO,
+            Vec3::Y,
+            Vec3::Y,
+        );
+        let expected = (22.5f64.to_radians().cos()).powf(10.0) as f32;
+        assert!(close(t.specular, Vec3::splat(expected)), "{:?} vs {expected}", t.specular);
+    }
+
+    #[test]
+    fn phong_r_dot_v_differs_from_blinn_n_dot_h() {
+        // Same geometry: R is L mirrored about N, 45 degrees from V, so
+        // (R.V)^10 = cos(45)^10, against Blinn's cos(22.5)^10.
+        let m = only(0.0, 0.0, 0.0, 1.0, 10.0);
+        let light = [directional(Vec3::new(-1.0, -1.0, 0.0), white())];
+        let phong = shade(&m, &light, Brdf::Phong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        let blinn = shade(&m, &light, Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert!(close(phong.specular, Vec3::splat(0.5f32.sqrt().powi(10))));
+        assert!(blinn.specular.x > 10.0 * phong.specular.x);
+        // Lambert: no specular at all.
+        assert_eq!(shade(&m, &light, Brdf::Lambert, Vec3::ZERO, Vec3::Y, Vec3::Y).specular, Vec3::ZERO);
+    }
+
+    #[test]
+    fn phong_highlight_is_exact_in_the_mirror_direction() {
+        let m = only(0.0, 0.0, 0.0, 1.0, 100.0);
+        let v = Vec3::new(1.0, 1.0, 0.0).normalize();
+        let t = shade(&m, &[directional(Vec3::new(1.0, -1.0, 0.0), white())], Brdf::Phong, Vec3::ZERO, Vec3::Y, v);
+        assert!(close(t.specular, Vec3::ONE));
+    }
+
+    #[test]
+    fn b_gates_diffuse_and_specular_below_the_horizon() {
+        let m = only(0.0, 0.0, 0.8, 1.0, 0.0);
+        // The light travels up, i.e. shines on the surface from below.
+        let t = shade(
+            &m,
+            &[directional(Vec3::new(0.3, 1.0, 0.0), white())],
+            Brdf::BlinnPhong,
+            Vec3::ZERO,
+            Vec3::Y,
+            Vec3::Y,
+        );
+        assert_eq!((t.diffuse, t.specular), (Vec3::ZERO, Vec3::ZERO));
+        // Grazing exactly (N.L = 0) is also unlit: B = 0 when N.L <= 0.
+        let t = shade(&m, &[directional(Vec3::X, white())], Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert_eq!((t.diffuse, t.specular), (Vec3::ZERO, Vec3::ZERO));
+    }
+
+    #[test]
+    fn shininess_zero_gives_a_flat_specular_where_lit() {
+        // (N.H)^0 = 1 wherever B = 1 and N.H > 0.
+        let m = only(0.0, 0.0, 0.0, 0.25, 0.0);
+        let t = shade(
+            &m,
+            &[directional(Vec3::new(-1.0, -0.2, 0.0), white())],
+            Brdf::BlinnPhong,
+            Vec3::ZERO,
+            Vec3::Y,
+            Vec3::Y,
+        );
+        assert!(close(t.specular, Vec3::splat(0.25)));
+    }
+
+    #[test]
+    fn zero_to_the_zero_is_one_as_opengl_defines() {
+        // Shininess 0 with the light above the surface (B = 1) but the half
+        // vector below it (N.H < 0, a back face seen one-sided): OpenGL's
+        // 0^0 = 1 gives the full k_s S; so does Phong's (R.V)^0 with R.V < 0.
+        let m = only(0.0, 0.0, 0.0, 0.5, 0.0);
+        let light = [directional(Vec3::new(-0.99, -0.14, 0.0), white())];
+        let v = Vec3::new(-1.0, -0.5, 0.0).normalize();
+        for model in [Brdf::BlinnPhong, Brdf::Phong] {
+            let t = shade(&m, &light, model, Vec3::ZERO, Vec3::Y, v);
+            assert!(close(t.specular, Vec3::splat(0.5)), "{model:?}: {:?}", t.specular);
+        }
+        // With any positive shininess there is no highlight there.
+        let t = shade(&Material { shininess: 1.0, ..m }, &light, Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, v);
+        assert_eq!(t.specular, Vec3::ZERO);
+    }
+
+    #[test]
+    fn point_light_attenuation_at_a_known_distance() {
+        // r = 3, (a, b, c) = (1, 0.5, 0.25): 1 / (1 + 1.5 + 2.25) = 1 / 4.75.
+        let m = only(0.0, 0.5, 0.8, 0.0, 0.0);
+        let light = Light::Point(PointLight {
+            position: Vec3::new(0.0, 3.0, 0.0),
+            attenuation: Attenuation { constant: 1.0, linear: 0.5, quadratic: 0.25 },
+            color: LightColor { ambient: Vec3::splat(0.4), ..white() },
+        });
+        let t = shade(&m, &[light], Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert!(close(t.diffuse, Vec3::splat(0.8 / 4.75)));
+        // The light's own ambient is attenuated too.
+        assert!(close(t.ambient, Vec3::splat(0.5 * 0.4 / 4.75)));
+    }
+
+    fn spot(cutoff: f32, exponent: f32) -> Light {
+        Light::Spot(SpotLight {
+            position: Vec3::new(0.0, 2.0, 0.0),
+            direction: -Vec3::Y,
+            cutoff_deg: cutoff,
+            exponent,
+            attenuation: Attenuation::default(),
+            color: LightColor { ambient: Vec3::splat(1.0), ..white() },
+        })
+    }
+
+    /// The point on the floor seen from the spot at `deg` off its axis.
+    fn floor_at(deg: f64) -> Vec3 {
+        Vec3::new((2.0 * deg.to_radians().tan()) as f32, 0.0, 0.0)
+    }
+
+    #[test]
+    fn spot_inside_the_cone() {
+        // 20 degrees off axis, exponent 2: spot = cos^2(20); N.L = cos(20).
+        let m = only(0.0, 0.1, 0.8, 0.0, 0.0);
+        let t = shade(&m, &[spot(30.0, 2.0)], Brdf::BlinnPhong, floor_at(20.0), Vec3::Y, Vec3::Y);
+        let c = 20f64.to_radians().cos();
+        assert!(close(t.diffuse, Vec3::splat((0.8 * c * c * c) as f32)));
+        assert!(close(t.ambient, Vec3::splat((0.1 * c * c) as f32)));
+    }
+
+    #[test]
+    fn spot_at_and_outside_the_cone_edge() {
+        let m = only(0.0, 0.1, 0.8, 0.0, 0.0);
+        let lit = shade(&m, &[spot(30.0, 0.0)], Brdf::BlinnPhong, floor_at(29.99), Vec3::Y, Vec3::Y);
+        let c = 29.99f64.to_radians().cos() as f32;
+        // Exponent 0: no angular falloff up to the edge.
+        assert!(close(lit.diffuse, Vec3::splat(0.8 * c)));
+        // Just outside: the whole light is dropped, its ambient included.
+        let dark = shade(&m, &[spot(30.0, 0.0)], Brdf::BlinnPhong, floor_at(30.01), Vec3::Y, Vec3::Y);
+        assert_eq!(dark, Terms::default());
+    }
+
+    #[test]
+    fn lights_add_up() {
+        let m = only(0.0, 0.0, 0.5, 0.0, 0.0);
+        let one = [directional(-Vec3::Y, white())];
+        let two = [directional(-Vec3::Y, white()), directional(Vec3::new(-1.0, -1.0, 0.0), white())];
+        let t1 = shade(&m, &one, Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        let t2 = shade(&m, &two, Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert!(close(t2.diffuse - t1.diffuse, Vec3::splat(0.5 / 2f32.sqrt())));
+    }
+
+    #[test]
+    fn diffuse_is_view_independent_and_the_highlight_symmetric() {
+        // Lambert's term does not depend on V. (N.H)^n is symmetric in L and V,
+        // though the model as a whole is not reciprocal: its specular
+        // intensity is not divided by N.L, so only the lobe is compared.
+        let m = only(0.0, 0.0, 0.7, 0.4, 12.0);
+        let a = Vec3::new(0.3, 1.0, 0.2).normalize();
+        let b = Vec3::new(-0.5, 0.8, 0.1).normalize();
+        let lit = |l: Vec3, v: Vec3| shade(&m, &[directional(-l, white())], Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, v);
+        let ab = lit(a, b);
+        let ba = lit(b, a);
+        assert!(close(lit(a, a).diffuse, ab.diffuse));
+        assert!(close(ab.specular, ba.specular));
+        assert!(ab.specular.x > 0.0);
+    }
+
+    #[test]
+    fn invalid_lights_are_rejected_with_their_field() {
+        let bad = [
+            (directional(Vec3::ZERO, white()), "lights[0].direction"),
+            (spot(95.0, 1.0), "lights[0].cutoff"),
+            (spot(30.0, 200.0), "lights[0].exponent"),
+            (
+                Light::Point(PointLight {
+                    position: Vec3::ZERO,
+                    attenuation: Attenuation { constant: 0.0, linear: 0.0, quadratic: 0.0 },
+                    color: white(),
+                }),
+                "lights[0].attenuation",
+            ),
+            (Light::Ambient { color: Vec3::new(f32::NAN, 0.0, 0.0) }, "lights[0].color"),
+        ];
+        for (light, field) in bad {
+            let err = LightSet::new(&[light]).unwrap_err().to_string();
+            assert!(err.starts_with(field), "{err}");
+        }
+    }
+
+    /// Sixteen lanes (two eight-lane halves, the way tiles light two blocks
+    /// at once) give each lane exactly the scalar equation's terms, for
+    /// every light kind and model, lit and unlit lanes mixed, whether the
+    /// light products come from the scene's table or not.
+    #[test]
+    fn sixteen_lanes_equal_the_scalar_path_bit_for_bit() {
+        let lights = LightSet::new(&[
+            Light::Ambient { color: Vec3::splat(0.1) },
+            directional(Vec3::new(-1.0, -1.0, -1.0), white()),
+            Light::Point(PointLight {
+                position: Vec3::new(2.0, 2.0, 3.0),
+                attenuation: Attenuation { constant: 1.0, linear: 0.1, quadratic: 0.01 },
+                color: LightColor { ambient: Vec3::splat(0.2), ..white() },
+            }),
+            spot(30.0, 4.0),
+            spot(60.0, 2.5),
+        ])
+        .unwrap();
+        let m = Material { emission: Vec3::new(0.05, 0.0, 0.0), ..only(0.0, 0.3, 0.6, 0.8, 27.9) };
+        let lane = |i: usize| {
+            let a = i as f32 * 0.7;
+            let p = Vec3::new(a.sin(), (1.3 * a).cos() - 0.5, 0.2 * a - 1.0);
+            let n = Vec3::new((2.1 * a).cos(), 1.0 - 0.15 * i as f32, (0.9 * a).sin()).normalize();
+            (p, n, (Vec3::new(0.0, 0.0, 3.0) - p).normalize())
+        };
+        let gather = |f: &dyn Fn(usize) -> f32| {
+            F32x16::from_halves(
+                f32x8::from(std::array::from_fn::<f32, 8, _>(f)),
+                f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(i + 8))),
+            )
+        };
+        let v3 = |g: fn((Vec3, Vec3, Vec3)) -> Vec3| V3 {
+            x: gather(&|i| g(lane(i)).x),
+            y: gather(&|i| g(lane(i)).y),
+            z: gather(&|i| g(lane(i)).z),
+        };
+        let (p, n, v) = (v3(|l| l.0), v3(|l| l.1), v3(|l| l.2));
+        let material = MaterialLanes::from_halves(&MaterialLanes::splat(&m), &MaterialLanes::splat(&m));
+        let table = MaterialLightTable::new(&[only(0.0, 1.0, 1.0, 1.0, 1.0), m], &lights);
+        for model in [Brdf::BlinnPhong, Brdf::Phong, Brdf::Lambert] {
+            let t = shade_lanes(&material, None, &lights, model, p, n, v);
+            // The scene's table of light products gives the same bits as
+            // multiplying them out.
+            let from_table = shade_lanes(&material, Some(table.of(1)), &lights, model, p, n, v);
+            for (a, b) in [
+                (&t.emission, &from_table.emission),
+                (&t.ambient, &from_table.ambient),
+                (&t.diffuse, &from_table.diffuse),
+                (&t.specular, &from_table.specular),
+            ] {
+                for (x, y) in [(a.x, b.x), (a.y, b.y), (a.z, b.z)] {
+                    let bits = |v: F32x16| {
+                        [v.lo.to_array(), v.hi.to_array()].concat().iter().map(|f| f.to_bits()).collect::<Vec<_>>()
+                    };
+                    assert_eq!(bits(x), bits(y), "{model:?}: table products differ");
+                }
+            }
+            let at = |c: &V3<F32x16>, i: usize| {
+                let pick = |x: F32x16| if i < 8 { x.lo.to_array()[i] } else { x.hi.to_array()[i - 8] };
+                Vec3::new(pick(c.x), pick(c.y), pick(c.z))
+            };
+            let mut lit = 0;
+            for i in 0..16 {
+                let (p, n, v) = lane(i);
+                let want = shade_fragment(&m, &lights, model, p, n, v);
+                let got = [at(&t.emission, i), at(&t.ambient, i), at(&t.diffuse, i), at(&t.specular, i)];
+                let want = [want.emission, want.ambient, want.diffuse, want.specular];
+                for (g, w) in got.iter().zip(want) {
+                    assert_eq!(g.to_array().map(f32::to_bits), w.to_array().map(f32::to_bits), "{model:?} lane {i}");
+                }
+                lit += usize::from(want[2] != Vec3::ZERO);
+            }
+            assert!((4..16).contains(&lit), "{model:?}: {lit} of 16 lanes lit; both kinds should be tested");
+        }
+    }
+}

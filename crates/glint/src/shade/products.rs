@@ -1,0 +1,223 @@
+//! Per-material quantities of the equation: a material's coefficients in
+//! lanes ([`MaterialLanes`]) and, computed once per scene, each distinct
+//! material's products with each light's colours ([`MaterialLightTable`]).
+
+use glam::{Vec3, Vec4};
+
+use crate::light::LightColor;
+use crate::material::{Brdf, Material};
+use crate::wide::{f32x8, F32x16, Lanes, V3};
+
+use super::brdf::BrdfLanes;
+use super::lights::LightSet;
+
+/// One material's coefficients times one light's colours: `[k_a A_j,
+/// k_d D_j, k_s S_j]`.
+pub type LightProducts = [Vec3; 3];
+
+/// Every material's [`LightProducts`] with every light, computed once per
+/// scene: where a block's lanes share a material, lighting loads these
+/// instead of multiplying them out per light and block.
+#[derive(Debug, Clone, Default)]
+pub struct MaterialLightTable {
+    products: Vec<LightProducts>,
+    lights: usize,
+}
+
+impl MaterialLightTable {
+    /// The table of `materials` under `lights`, lights in the order
+    /// [`super::shade_lanes`] visits them (directional, point, spot).
+    pub fn new(materials: &[Material], lights: &LightSet) -> MaterialLightTable {
+        let colors: Vec<&LightColor> = (lights.directional.iter().map(|d| &d.color))
+            .chain(lights.point.iter().map(|p| &p.color))
+            .chain(lights.spot.iter().map(|s| &s.color))
+            .collect();
+        let products = materials
+            .iter()
+            .flat_map(|m| {
+                colors.iter().map(|c| [m.ambient * c.ambient, m.diffuse * c.diffuse, m.specular * c.specular])
+            })
+            .collect();
+        MaterialLightTable { products, lights: colors.len() }
+    }
+
+    /// Material `material`'s products, one per light.
+    #[inline(always)]
+    pub fn of(&self, material: u32) -> &[LightProducts] {
+        let start = material as usize * self.lights;
+        &self.products[start..start + self.lights]
+    }
+}
+
+/// The material coefficients of every lane.
+#[derive(Debug, Clone, Copy)]
+pub struct MaterialLanes<T> {
+    /// `k_e`.
+    pub emission: V3<T>,
+    /// `k_a`.
+    pub ambient: V3<T>,
+    /// `k_d`.
+    pub diffuse: V3<T>,
+    /// `k_s`.
+    pub specular: V3<T>,
+    /// `n_s`.
+    pub shininess: T,
+}
+
+impl MaterialLanes<f32> {
+    /// One material as a single lane.
+    #[inline(always)]
+    pub fn one(m: &Material) -> Self {
+        MaterialLanes {
+            emission: V3::from_vec3(m.emission),
+            ambient: V3::from_vec3(m.ambient),
+            diffuse: V3::from_vec3(m.diffuse),
+            specular: V3::from_vec3(m.specular),
+            shininess: m.shininess,
+        }
+    }
+}
+
+impl MaterialLanes<f32x8> {
+    /// The same material in every lane.
+    #[inline(always)]
+    pub fn splat(m: &Material) -> Self {
+        MaterialLanes {
+            emission: V3::splat(m.emission),
+            ambient: V3::splat(m.ambient),
+            diffuse: V3::splat(m.diffuse),
+            specular: V3::splat(m.specular),
+            shininess: f32x8::splat(m.shininess),
+        }
+    }
+
+    /// Eight materials, one per lane; splatted when they are all the same
+    /// (the common case), gathered otherwise.
+    #[inline(always)]
+    pub fn gather(ms: &[Material; 8]) -> Self {
+        if ms.iter().all(|m| m == &ms[0]) {
+            return MaterialLanes::splat(&ms[0]);
+        }
+        let lane = |f: fn(&Material) -> f32| f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&ms[i])));
+        MaterialLanes {
+            emission: V3 { x: lane(|m| m.emission.x), y: lane(|m| m.emission.y), z: lane(|m| m.emission.z) },
+            ambient: V3 { x: lane(|m| m.ambient.x), y: lane(|m| m.ambient.y), z: lane(|m| m.ambient.z) },
+            diffuse: V3 { x: lane(|m| m.diffuse.x), y: lane(|m| m.diffuse.y), z: lane(|m| m.diffuse.z) },
+            specular: V3 { x: lane(|m| m.specular.x), y: lane(|m| m.specular.y), z: lane(|m| m.specular.z) },
+            shininess: lane(|m| m.shininess),
+        }
+    }
+}
+
+/// `m` with a vertex colour applied: where `c.w > 0` the colour replaces the
+/// ambient and diffuse coefficients (OpenGL's colour material).
+#[inline(always)]
+pub fn with_color(m: Material, c: Vec4) -> Material {
+    if c.w > 0.0 {
+        let rgb = c.truncate();
+        Material { ambient: rgb, diffuse: rgb, ..m }
+    } else {
+        m
+    }
+}
+
+/// Which materials eight lanes have: indices into a scene's materials.
+#[derive(Debug, Clone, Copy)]
+pub enum LaneMaterials {
+    /// The same material in every lane, without vertex colours.
+    One(u32),
+    /// A material per lane, each with its vertex colour where the scene has
+    /// them.
+    PerLane([u32; 8], Option<[Vec4; 8]>),
+}
+
+/// The material of eight lanes, ready to light: the coefficients, the
+/// model of every lane, and the index of the material when every lane has
+/// it unchanged (its row of the [`MaterialLightTable`] then applies).
+#[derive(Debug, Clone, Copy)]
+pub struct LitMaterial {
+    /// The coefficients of every lane.
+    pub lanes: MaterialLanes<f32x8>,
+    /// The model of every lane.
+    pub brdf: BrdfLanes<f32x8>,
+    /// The one material of every lane, without vertex colours.
+    pub one: Option<u32>,
+}
+
+impl LitMaterial {
+    /// The lanes' material, built the one way every path builds it
+    /// (`default` is the model of materials that name none).
+    #[inline(always)]
+    pub fn new(materials: &[Material], default: Brdf, which: LaneMaterials) -> LitMaterial {
+        let brdf_of = |m: &Material| m.brdf.unwrap_or(default);
+        let one = |id: u32| {
+            let m = &materials[id as usize];
+            LitMaterial { lanes: MaterialLanes::splat(m), brdf: BrdfLanes::One(brdf_of(m)), one: Some(id) }
+        };
+        match which {
+            LaneMaterials::One(id) => one(id),
+            LaneMaterials::PerLane(ids, None) if ids.iter().all(|&i| i == ids[0]) => one(ids[0]),
+            LaneMaterials::PerLane(ids, colors) => {
+                let ms: [Material; 8] = std::array::from_fn(|i| {
+                    let m = materials[ids[i] as usize];
+                    colors.map_or(m, |c| with_color(m, c[i]))
+                });
+                let first = brdf_of(&ms[0]);
+                let brdf = if ms.iter().all(|m| brdf_of(m) == first) {
+                    BrdfLanes::One(first)
+                } else {
+                    BrdfLanes::Mixed(Brdf::ALL.map(|b| {
+                        let lanes: [u32; 8] = std::array::from_fn(|i| if brdf_of(&ms[i]) == b { !0 } else { 0 });
+                        bytemuck::cast(lanes)
+                    }))
+                };
+                LitMaterial { lanes: MaterialLanes::gather(&ms), brdf, one: None }
+            }
+        }
+    }
+}
+
+impl<T: Lanes> BrdfLanes<T> {
+    /// The lanes of model `b`, all or none of them for [`BrdfLanes::One`].
+    #[inline(always)]
+    fn mask(&self, b: Brdf, all: T::Mask, none: T::Mask) -> T::Mask {
+        match self {
+            BrdfLanes::One(one) => {
+                if *one == b {
+                    all
+                } else {
+                    none
+                }
+            }
+            BrdfLanes::Mixed(masks) => masks[b as usize],
+        }
+    }
+}
+
+impl BrdfLanes<F32x16> {
+    /// Two blocks' models side by side (`a` in lanes 0 to 7).
+    #[inline(always)]
+    pub fn from_halves(a: &BrdfLanes<f32x8>, b: &BrdfLanes<f32x8>) -> Self {
+        match (a, b) {
+            (BrdfLanes::One(x), BrdfLanes::One(y)) if x == y => BrdfLanes::One(*x),
+            _ => {
+                let (all, none) = (bytemuck::cast([!0u32; 8]), f32x8::splat(0.0));
+                BrdfLanes::Mixed(Brdf::ALL.map(|m| F32x16::from_halves(a.mask(m, all, none), b.mask(m, all, none))))
+            }
+        }
+    }
+}
+
+impl MaterialLanes<F32x16> {
+    /// Two blocks' materials side by side (`a` in lanes 0 to 7).
+    #[inline(always)]
+    pub fn from_halves(a: &MaterialLanes<f32x8>, b: &MaterialLanes<f32x8>) -> Self {
+        MaterialLanes {
+            emission: V3::from_halves(a.emission, b.emission),
+            ambient: V3::from_halves(a.ambient, b.ambient),
+            diffuse: V3::from_halves(a.diffuse, b.diffuse),
+            specular: V3::from_halves(a.specular, b.specular),
+            shininess: F32x16::from_halves(a.shininess, b.shininess),
+        }
+    }
+}

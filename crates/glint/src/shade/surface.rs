@@ -1,0 +1,104 @@
+//! What lighting sees of a surface, and the one way it is interpolated.
+//!
+//! Design rule: every path that lights something (vertices and faces for
+//! Gouraud and flat shading, blocks of samples for Phong, single samples
+//! for the AOVs) describes it as a [`Surface`] and lights it through
+//! [`super::light`]; every path that interpolates a triangle's corners
+//! does it through [`SurfaceCorners::interpolate`], for one lane or eight.
+//! Which path a sample takes can then never change its value, and a new
+//! per-vertex attribute (texture coordinates, a tangent) is one new field
+//! of [`SurfaceCorners`] and of [`Surface`], interpolated here.
+
+use glam::{Vec3, Vec4};
+
+use crate::wide::{Lanes, V3};
+
+use super::products::MaterialLanes;
+
+/// A surface at some lanes: where it is, which way it faces, and what it
+/// is made of there (the material's coefficients after vertex colours).
+#[derive(Debug, Clone, Copy)]
+pub struct Surface<T> {
+    /// World position.
+    pub position: V3<T>,
+    /// Unit shading normal (two-sided lighting has already flipped it).
+    pub normal: V3<T>,
+    /// The material's coefficients at the lanes.
+    pub material: MaterialLanes<T>,
+}
+
+/// How the viewer direction `V` is found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Viewer {
+    /// `V = normalize(eye - P)`.
+    Local(Vec3),
+    /// The same `V` everywhere: eye-space +z in world space.
+    Infinite(Vec3),
+}
+
+impl Viewer {
+    /// `V` at world points `p`, for any number of lanes.
+    #[inline(always)]
+    pub fn at<T: Lanes>(&self, p: V3<T>) -> V3<T> {
+        match *self {
+            Viewer::Local(eye) => (V3::splat(eye) - p).normalize_or_zero(),
+            Viewer::Infinite(v) => V3::splat(v),
+        }
+    }
+}
+
+/// What interpolation needs of one triangle's corners, fetched once per
+/// triangle and block it shows in.
+#[derive(Debug, Clone, Copy)]
+pub struct SurfaceCorners {
+    /// World positions.
+    pub position: [Vec3; 3],
+    /// Unit vertex normals, before the two-sided flip.
+    pub normal: [Vec3; 3],
+    /// -1 for a back face lit two-sided, else 1.
+    pub flip: f32,
+    /// Vertex colours, when the scene has them (`w = 0` where an object has
+    /// none).
+    pub vertex_color: [Vec4; 3],
+}
+
+/// The values at the corners blended by weights `w`, any number of lanes
+/// (fused: `v0 w0 + v1 w1 + v2 w2` rounded twice, not five times).
+#[inline(always)]
+pub fn blend<T: Lanes>(values: [Vec3; 3], [w0, w1, w2]: [T; 3]) -> V3<T> {
+    let channel =
+        |k: usize| T::splat(values[2][k]).mul_add(w2, T::splat(values[1][k]).mul_add(w1, T::splat(values[0][k]) * w0));
+    V3 { x: channel(0), y: channel(1), z: channel(2) }
+}
+
+impl SurfaceCorners {
+    /// Position and normal at the corners' weights `w` (perspective-correct
+    /// weights of the original triangle): the normal flipped but not yet
+    /// normalized (see [`finish_normal`]).
+    #[inline(always)]
+    pub fn interpolate<T: Lanes>(&self, w: [T; 3]) -> (V3<T>, V3<T>) {
+        let mut normal = blend(self.normal, w);
+        if self.flip != 1.0 {
+            normal = normal.scale(T::splat(self.flip));
+        }
+        (blend(self.position, w), normal)
+    }
+
+    /// The vertex colour (RGBA, `w` > 0 where there is one) at weights `w`.
+    #[inline(always)]
+    pub fn color<T: Lanes>(&self, w: [T; 3]) -> [T; 4] {
+        std::array::from_fn(|k| {
+            let [c0, c1, c2] = self.vertex_color.map(|v| T::splat(v[k]));
+            c2.mul_add(w[2], c1.mul_add(w[1], c0 * w[0]))
+        })
+    }
+}
+
+/// The unit normal from an interpolated one: normalized, or `face` (the
+/// flipped face normal, asked for only where needed) where the vertex
+/// normals cancel.
+#[inline(always)]
+pub fn finish_normal(n: V3<f32>, face: impl FnOnce() -> Vec3) -> Vec3 {
+    let n = if n.dot(n) == 0.0 { V3::from_vec3(face()) } else { n };
+    n.normalize_or_zero().to_vec3()
+}
