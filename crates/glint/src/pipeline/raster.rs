@@ -9,9 +9,14 @@
 //! - Sample centres lie at `(i + 0.5, j + 0.5)` in sample units, row 0 at the
 //!   top. A triangle covers a sample when the centre is strictly inside or on
 //!   a top or left edge.
-//! - Rasterization only resolves visibility (depth and triangle index per
-//!   sample); shading comes after, once per visible sample (deferred), so
-//!   overdraw costs a depth test, not a shading.
+//! - Rasterization resolves visibility (depth and triangle index per
+//!   sample) and hands each sample a triangle keeps to a [`FragmentPayload`].
+//!   Phong shading, supersampled frames and frames with AOVs use none
+//!   ([`NoPayload`]): shading comes after, once per visible sample
+//!   (deferred), so overdraw costs a depth test, not a shading. One-sample
+//!   Gouraud frames without AOVs blend each kept sample's colour as it is
+//!   rasterized instead (`fragment::GouraudFragments`): a blend costs less
+//!   than looking the triangle up again afterwards.
 //! - Triangles are kept in submission order in every tile and the depth test
 //!   is strict (GL_LESS), so the result does not depend on how tiles are
 //!   spread over threads.
