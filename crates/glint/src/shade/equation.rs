@@ -6,7 +6,8 @@ use crate::light::LightColor;
 use crate::material::{Brdf, Material};
 use crate::wide::{Lanes, V3};
 
-use super::brdf::{self, LightGeometry};
+use super::brdf::{self, BrdfLanes, LightGeometry};
+use super::surface::{Surface, Viewer};
 
 use super::lights::LightSet;
 use super::products::{LightProducts, MaterialLanes};
@@ -108,16 +109,18 @@ pub fn shade_lanes<T: Lanes>(
     terms
 }
 
-/// Evaluate the illumination equation at one surface point.
+/// Evaluate the illumination equation at one surface point: the scalar
+/// twin of the lanes, through the same entry point ([`super::light`]).
 ///
 /// `p` is the world position, `n` the unit normal, `v` the unit vector
 /// towards the viewer (see [`crate::scene::ShadingSettings::local_viewer`]).
-/// The same code as [`shade_lanes`] on eight lanes, so results agree bit for
-/// bit with the SIMD path.
+/// The same code as eight lanes run, so results agree bit for bit with the
+/// SIMD path.
 #[inline]
-pub fn shade_fragment(m: &Material, lights: &LightSet, model: Brdf, p: Vec3, n: Vec3, v: Vec3) -> Terms {
-    shade_lanes(&MaterialLanes::one(m), None, lights, model, V3::from_vec3(p), V3::from_vec3(n), V3::from_vec3(v))
-        .to_terms()
+pub fn shade_fragment(m: &Material, lights: &LightSet, brdf: Brdf, p: Vec3, n: Vec3, v: Vec3) -> Terms {
+    let surface = Surface { position: V3::from_vec3(p), normal: V3::from_vec3(n), material: MaterialLanes::one(m) };
+    // An infinite viewer along `v` is `v` itself at every point.
+    super::light(&surface, &BrdfLanes::One(brdf), None, lights, Viewer::Infinite(v)).to_terms()
 }
 
 #[cfg(test)]
