@@ -5,9 +5,10 @@
 //! Design rule: samples are shaded in [`Block`]s of eight neighbours of a
 //! tile row, one SIMD lane each. A block is interpolated once per distinct
 //! triangle among its lanes (one, inside a triangle of a coarse mesh), each
-//! pass writing its triangle's lanes, and then lit in one call of
-//! [`crate::shade::shade_lanes`] (two blocks at once where a tile row
-//! allows: [`ShadeContext::phong_pair`]). Every lane's arithmetic is the scalar
+//! pass writing its triangle's lanes (through
+//! [`crate::shade::SurfaceCorners::interpolate`], the interpolation every
+//! path shares), and then lit in one call of [`crate::shade::light`] (two
+//! blocks at once where a tile row allows: [`ShadeContext::phong_pair`]). Every lane's arithmetic is the scalar
 //! path's (the same generic code, multiply-adds fused on both through
 //! [`Lanes::mul_add`]), so which samples share a block never changes a
 //! picture.
@@ -122,10 +123,12 @@ pub struct PhongCorners {
     material: u32,
 }
 
-/// The interpolated surface at the lanes of a block, and its material.
+/// The interpolated surface at the lanes of a block, the model of every
+/// lane, and the one material of every lane when they share one unchanged.
 struct PhongInputs {
     surface: Surface<f32x8>,
-    material: LitMaterial,
+    brdf: BrdfLanes<f32x8>,
+    one_material: Option<u32>,
 }
 
 /// Eight neighbouring samples of one tile row, one lane each: lane `i` is
@@ -256,9 +259,9 @@ impl ShadeContext<'_> {
     /// it, then lit.
     #[inline(always)]
     pub fn phong_block(&self, triangles: &SetupList, block: &Block) -> TermsLanes<f32x8> {
-        let PhongInputs { surface, material } = self.phong_inputs(triangles, block);
-        let products = material.one.map(|m| self.products.of(m));
-        light(&surface, &material.brdf, products, self.lights, self.viewer)
+        let PhongInputs { surface, brdf, one_material } = self.phong_inputs(triangles, block);
+        let products = one_material.map(|m| self.products.of(m));
+        light(&surface, &brdf, products, self.lights, self.viewer)
     }
 
     /// [`ShadeContext::phong_block`] of two blocks at once (`a` in lanes 0
@@ -271,8 +274,8 @@ impl ShadeContext<'_> {
             normal: V3::from_halves(a.surface.normal, b.surface.normal),
             material: MaterialLanes::from_halves(&a.surface.material, &b.surface.material),
         };
-        let brdf = BrdfLanes::from_halves(&a.material.brdf, &b.material.brdf);
-        let one_material = a.material.one.filter(|&m| b.material.one == Some(m));
+        let brdf = BrdfLanes::from_halves(&a.brdf, &b.brdf);
+        let one_material = a.one_material.filter(|&m| b.one_material == Some(m));
         let products = one_material.map(|m| self.products.of(m));
         light(&surface, &brdf, products, self.lights, self.viewer)
     }
@@ -344,10 +347,11 @@ impl ShadeContext<'_> {
             });
             LaneMaterials::PerLane(ids, colors)
         };
-        let material = LitMaterial::new(&world.materials, self.shading.model, which);
+        let LitMaterial { lanes, brdf, one } = LitMaterial::new(&world.materials, self.shading.model, which);
         PhongInputs {
-            surface: Surface { position: p, normal: n.normalize_or_zero(), material: material.lanes },
-            material,
+            surface: Surface { position: p, normal: n.normalize_or_zero(), material: lanes },
+            brdf,
+            one_material: one,
         }
     }
 
