@@ -20,6 +20,8 @@
 //! [0, 128]; the f32 rounding of `n log2 x` dominates), 1/400 of an 8-bit
 //! step at most (see the tests).
 
+pub mod fma;
+
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 use glam::Vec3;
@@ -78,7 +80,14 @@ impl Lanes for f32 {
     type Mask = bool;
     #[inline(always)]
     fn mul_add(self, m: Self, a: Self) -> Self {
-        f32::mul_add(self, m, a)
+        #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+        {
+            fma::mul_add_f32(self, m, a)
+        }
+        #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
+        {
+            f32::mul_add(self, m, a)
+        }
     }
     #[inline(always)]
     fn splat(v: f32) -> Self {
@@ -133,8 +142,15 @@ impl Lanes for f32x8 {
         {
             f32x8::mul_add(self, m, a)
         }
-        // `wide` would multiply and add here, rounding twice.
-        #[cfg(not(all(target_feature = "avx", target_feature = "fma")))]
+        // `wide` would multiply and add here, rounding twice; `f32::mul_add`
+        // would call the C library's `fmaf` lane by lane.
+        #[cfg(all(target_arch = "x86_64", not(all(target_feature = "avx", target_feature = "fma"))))]
+        {
+            use std::arch::x86_64::__m128;
+            let [x, y, z] = [self, m, a].map(bytemuck::cast::<f32x8, [__m128; 2]>);
+            bytemuck::cast([fma::mul_add_x4(x[0], y[0], z[0]), fma::mul_add_x4(x[1], y[1], z[1])])
+        }
+        #[cfg(not(any(target_arch = "x86_64", all(target_feature = "avx", target_feature = "fma"))))]
         {
             let (x, y, z) = (self.to_array(), m.to_array(), a.to_array());
             f32x8::from(std::array::from_fn::<f32, 8, _>(|i| x[i].mul_add(y[i], z[i])))
@@ -176,15 +192,15 @@ impl Lanes for f32x8 {
         let m: f32x8 = bytemuck::cast((bits & i32x8::splat(0x007f_ffff)) | i32x8::splat(0x3f80_0000));
         (e, m)
     }
-    // x86's MAXPS and MINPS are exactly the selects above, `a > b ? a : b`
-    // and `a < b ? a : b` (NaN or equal: the second operand), in one
-    // instruction instead of a compare and a blend.
-    #[cfg(target_feature = "avx")]
+    // x86's MAXPS and MINPS (SSE and AVX) are exactly the selects above,
+    // `a > b ? a : b` and `a < b ? a : b` (NaN or equal: the second
+    // operand), in one instruction instead of a compare and a blend.
+    #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     fn max(self, o: Self) -> Self {
         self.fast_max(o)
     }
-    #[cfg(target_feature = "avx")]
+    #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     fn min(self, o: Self) -> Self {
         self.fast_min(o)
