@@ -14,6 +14,16 @@ cargo clippy --workspace --all-targets --quiet -- -D warnings
 echo "== cargo test"
 cargo test --workspace --quiet
 
+if [ "$(uname -m)" = x86_64 ]; then
+  # The default build targets x86-64-v3 (.cargo/config.toml); the library's
+  # tests once more for the SSE2 baseline, where each fused multiply-add is
+  # the exact emulation of crates/glint/src/wide/fma.rs (tested there
+  # against the C library's fmaf) and the scalar and SIMD paths must
+  # still agree.
+  echo "== cargo test -p glint, built for the x86-64 baseline (SSE2, no FMA)"
+  RUSTFLAGS="-C target-cpu=x86-64" CARGO_TARGET_DIR=target/x86-64 cargo test -p glint --quiet
+fi
+
 echo "== python package (pytest)"
 bash python/run_tests.sh
 

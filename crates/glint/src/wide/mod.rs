@@ -10,9 +10,9 @@
 //! machine, whatever instruction set the `wide` crate picks (SSE2, AVX2,
 //! NEON or plain scalar). A fused
 //! multiply-add is written only as [`Lanes::mul_add`], which is fused on
-//! every path: the FMA instruction where the build has it, else
-//! `f32::mul_add` lane by lane (correctly rounded in software), never a
-//! multiply and an add that would round twice.
+//! every path: the FMA instruction where the build has it, else an exact
+//! emulation in SSE2 f64 arithmetic ([`fma`]; `f32::mul_add` lane by lane
+//! off x86-64), never a multiply and an add that would round twice.
 //!
 //! [`pow`] replaces `powf` (a libm call per lane) by `exp2(n log2 x)` with
 //! series whose truncation error is below 1e-8; the result is within 1e-5
