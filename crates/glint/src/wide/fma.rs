@@ -46,10 +46,10 @@ pub fn mul_add_f32(a: f32, b: f32, c: f32) -> f32 {
     let e = (p - (s - bb)) + (c as f64 - bb);
     // `s * e` is nonzero exactly where `e` is (s is never 0 then; the
     // product neither overflows nor underflows), negative where the exact
-    // sum lies towards zero from `s`, and NaN (both compares false) where
+    // sum lies towards zero from `s`, and NaN (every compare false) where
     // an input is infinite or NaN.
     let se = s * e;
-    let s = if se < 0.0 || se > 0.0 {
+    let s = if se.abs() > 0.0 {
         let toward_zero = (se < 0.0) as u64;
         f64::from_bits(s.to_bits().wrapping_sub(toward_zero) | 1)
     } else {
