@@ -132,8 +132,10 @@ def write_report(
     add("## What is compared")
     add("")
     add(
-        "Every scene under `conformance/scenes/` is rendered twice: by glint (`glint render SCENE -o glint.npy "
-        "--aov depth,alpha`, float32 RGBA) and by Mesa's software OpenGL, headless, from Python (PyOpenGL), "
+        "Every scene under `conformance/scenes/` is rendered twice: by glint (`glint render SCENE -o glint.npy`, "
+        "float32 RGBA, the picture users get; coverage and depth come from a second render with `--aov "
+        "depth,alpha`, whose colour must be the same bytes) and by Mesa's software OpenGL, headless, from Python "
+        "(PyOpenGL), "
         "into a float32 framebuffer object. Both are handed the same OBJ meshes (explicit normals; glint's own "
         "teapot and large sphere are written by `glint mesh`), the same look-at camera and perspective, the same "
         "lights and materials."

@@ -6,7 +6,10 @@ Scenes default to conformance/scenes/*.toml; the suite's OBJ meshes are written
 first (conformance/meshes/, see meshes.py). For each scene, under OUT/NAME/:
 mesa.npy, mesa_alpha.npy (coverage), mesa_depth.npy and mesa.png (the
 reference), and unless --mesa-only, glint.npy (from `glint render SCENE -o
-glint.npy --aov depth,alpha`), glint.png, diff.png (the
+glint.npy`, the picture users get), alpha.aov.npy and depth.aov.npy (the
+coverage and depth, from a second render `glint render SCENE -o
+glint_aov_pass.npy --aov depth,alpha`, whose colour must be the same bytes
+as glint.npy), glint.png, diff.png (the
 difference amplified 32 times; magenta: covered by one renderer only; dim blue:
 exempt discontinuity pixels), exempt.png (the pixels excused from the 8/255
 rule) and metrics.json. OUT/report.json collects them.
@@ -58,19 +61,32 @@ def glint_binary(explicit: str | None) -> Path | None:
     return None
 
 
-def render_glint(binary: Path, scene_path: Path, out_dir: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    """glint's colour, coverage (alpha AOV > 0) and depth AOV, and the wall time in ms."""
-    color_path = out_dir / "glint.npy"
+def glint_render(binary: Path, scene_path: Path, out: Path, *extra: str) -> float:
+    """`glint render SCENE -o OUT EXTRA...`; the wall time in ms."""
     t0 = time.perf_counter()
     done = subprocess.run(
-        [str(binary), "render", str(scene_path), "-o", str(color_path), "--aov", "depth,alpha"],
+        [str(binary), "render", str(scene_path), "-o", str(out), *extra],
         capture_output=True,
         text=True,
         timeout=600,
     )
     ms = (time.perf_counter() - t0) * 1e3
     if done.returncode != 0:
-        raise RuntimeError(f"glint render failed ({done.returncode}): {done.stderr.strip()}")
+        raise RuntimeError(f"glint render {' '.join(extra)} failed ({done.returncode}): {done.stderr.strip()}")
+    return ms
+
+
+def render_glint(binary: Path, scene_path: Path, out_dir: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """glint's colour as users get it (a plain render, no AOVs), its coverage
+    (alpha AOV > 0) and depth AOV from a second render, and the first
+    render's wall time in ms. The second render's colour must be the same
+    bytes as the first's: AOVs change what is computed, never the picture."""
+    color_path = out_dir / "glint.npy"
+    ms = glint_render(binary, scene_path, color_path)
+    aov_color_path = out_dir / "glint_aov_pass.npy"
+    glint_render(binary, scene_path, aov_color_path, "--aov", "depth,alpha")
+    if color_path.read_bytes() != aov_color_path.read_bytes():
+        raise RuntimeError(f"glint's colour with --aov depth,alpha differs from its plain render ({aov_color_path})")
     color = np.load(color_path).astype(np.float32)
     h, w = color.shape[:2]
     alpha = np.load(out_dir / "alpha.aov.npy").reshape(h, w)

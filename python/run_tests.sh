@@ -59,4 +59,5 @@ else
 fi
 
 echo "== pytest python/tests"
-GLINT_CLI="$PWD/$cli" "$venv/bin/python" -m pytest -q python/tests ${pytest_args[@]+"${pytest_args[@]}"}
+# -rs: a skipped test prints its reason.
+GLINT_CLI="$PWD/$cli" "$venv/bin/python" -m pytest -q -rs python/tests ${pytest_args[@]+"${pytest_args[@]}"}

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Every check glint has, in the order a contributor wants them to fail:
 # formatting, lints, then all tests (unit, integration, doc, CLI), the
-# Python package's tests, and the conformance suite against Mesa.
+# Python package's tests, and the conformance suite against Mesa. Exit
+# status 0 and the closing line "all checks passed" only when every one of
+# them ran and passed; a suite that cannot run fails the script.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -21,7 +23,11 @@ echo "== conformance: glint against Mesa llvmpipe (the CI subset; --all: bash co
 if [ "$(id -u)" = 0 ] || python3 -c "import OpenGL, numpy" 2>/dev/null; then
   bash conformance/ci.sh
 else
-  echo "skipped: conformance/install.sh needs root once (apt: Mesa's llvmpipe); run it, then this again"
+  # Everything else passed, but glint was not compared with OpenGL: that is
+  # not "all checks passed", so say so and fail.
+  echo "NOT all checks passed: the conformance suite could not run (conformance/install.sh needs root once," \
+    "for apt: Mesa's llvmpipe; run it, then this again)" >&2
+  exit 1
 fi
 
 echo "all checks passed"

@@ -15,8 +15,11 @@ const BLACK: f32 = 0.5 / 255.0;
 
 /// Warnings (without the `glint: warning:` prefix) about why `frame`, rendered
 /// from `scene`, shows nothing or only black surfaces. Empty when the picture
-/// looks normal.
-pub fn diagnose(scene: &Scene, frame: &Frame) -> Vec<String> {
+/// looks normal. `alpha` gives the alpha AOV of the same render (by rendering
+/// again) for a frame without one; it is called only when the colours and
+/// counts cannot tell which pixels are covered (see
+/// [`covered_pixels_are_black`]), and `None` from it means "no warning".
+pub fn diagnose(scene: &Scene, frame: &Frame, alpha: impl FnOnce() -> Option<Vec<f32>>) -> Vec<String> {
     let stats = frame.stats;
     let triangles = stats.triangles.max(scene.triangle_count());
     if triangles == 0 {
@@ -25,7 +28,7 @@ pub fn diagnose(scene: &Scene, frame: &Frame) -> Vec<String> {
     if stats.covered_pixels == 0 {
         return vec![nothing_visible(scene, frame)];
     }
-    if covered_pixels_are_black(frame) {
+    if covered_pixels_are_black(frame, alpha) {
         return vec![black_surfaces(scene)];
     }
     Vec::new()
@@ -65,17 +68,31 @@ fn nothing_visible(scene: &Scene, frame: &Frame) -> String {
 }
 
 /// Whether every pixel a surface covers has a colour that writes as black.
-/// Covered pixels are told by the alpha AOV when the frame has it; without it
-/// every pixel counts (so a non-black background means "not black").
-fn covered_pixels_are_black(frame: &Frame) -> bool {
-    let alpha = frame.aov(Aov::Alpha).map(|buffer| buffer.data.as_slice());
-    frame.color.chunks_exact(4).enumerate().all(|(pixel, rgba)| {
-        let covered = match alpha {
-            Some(alpha) => alpha.get(pixel).is_some_and(|&a| a > 0.0),
-            None => true,
-        };
-        !covered || rgba[..3].iter().all(|&c| c < BLACK)
-    })
+///
+/// The alpha AOV (alpha > 0) tells which pixels are covered. Without it, the
+/// count of black pixels `k` mostly decides: every uncovered pixel has the
+/// background's colour, so with `n` pixels of which `c` are covered
+/// (`stats.covered_pixels`), a black background gives `k = n` exactly when
+/// the covered pixels are all black, and any other background gives `k = c`
+/// exactly then. `k = n` answers yes either way, and `k` equal to neither
+/// answers no; only `k = c < n` needs to know the background's blackness
+/// after encoding, and there `alpha` is asked for.
+fn covered_pixels_are_black(frame: &Frame, alpha: impl FnOnce() -> Option<Vec<f32>>) -> bool {
+    let is_black = |rgba: &[f32]| rgba[..3].iter().all(|&c| c < BLACK);
+    let all_covered_black =
+        |alpha: &[f32]| frame.color.chunks_exact(4).zip(alpha).all(|(rgba, &a)| a <= 0.0 || is_black(rgba));
+    if let Some(buffer) = frame.aov(Aov::Alpha) {
+        return all_covered_black(&buffer.data);
+    }
+    let pixels = frame.color.len() / 4;
+    let black = frame.color.chunks_exact(4).filter(|rgba| is_black(rgba)).count();
+    if black == pixels {
+        true
+    } else if black != frame.stats.covered_pixels {
+        false
+    } else {
+        alpha().is_some_and(|alpha| alpha.len() == pixels && all_covered_black(&alpha))
+    }
 }
 
 fn black_surfaces(scene: &Scene) -> String {
@@ -125,6 +142,17 @@ mod tests {
         }
     }
 
+    /// The `alpha` argument for a frame that has the alpha AOV: never called.
+    fn has_alpha() -> Option<Vec<f32>> {
+        panic!("the frame has the alpha AOV: no second render is needed")
+    }
+
+    /// `frame` without its alpha AOV, as a plain render gives it.
+    fn without_alpha(mut frame: Frame) -> Frame {
+        frame.aovs.clear();
+        frame
+    }
+
     fn stats(outside: usize, culled: usize, degenerate: usize, covered_pixels: usize) -> RenderStats {
         RenderStats {
             triangles: 1,
@@ -140,7 +168,7 @@ mod tests {
     fn an_empty_scene_says_so() {
         let scene = Scene::default();
         let frame = frame([0.0; 3], [0.0; 3], RenderStats::default());
-        let warnings = diagnose(&scene, &frame);
+        let warnings = diagnose(&scene, &frame, has_alpha);
         assert_eq!(warnings.len(), 1);
         assert!(warnings[0].contains("no triangles"), "{warnings:?}");
     }
@@ -148,7 +176,7 @@ mod tests {
     #[test]
     fn all_outside_names_the_camera() {
         let scene = one_triangle_scene();
-        let warnings = diagnose(&scene, &frame([0.0; 3], [0.0; 3], stats(1, 0, 0, 0)));
+        let warnings = diagnose(&scene, &frame([0.0; 3], [0.0; 3], stats(1, 0, 0, 0)), has_alpha);
         assert_eq!(warnings.len(), 1);
         assert!(warnings[0].contains("camera looking away?"), "{warnings:?}");
         assert!(warnings[0].contains("eye = (0, 1, 5), target = (0, 0, 0)"), "{warnings:?}");
@@ -157,7 +185,7 @@ mod tests {
     #[test]
     fn all_culled_suggests_cull_none() {
         let scene = one_triangle_scene();
-        let warnings = diagnose(&scene, &frame([0.0; 3], [0.0; 3], stats(0, 1, 0, 0)));
+        let warnings = diagnose(&scene, &frame([0.0; 3], [0.0; 3], stats(0, 1, 0, 0)), has_alpha);
         assert!(
             warnings[0].contains("culled as back faces") && warnings[0].contains("cull = \"none\""),
             "{warnings:?}"
@@ -167,14 +195,14 @@ mod tests {
     #[test]
     fn all_degenerate_says_degenerate() {
         let scene = one_triangle_scene();
-        let warnings = diagnose(&scene, &frame([0.0; 3], [0.0; 3], stats(0, 0, 1, 0)));
+        let warnings = diagnose(&scene, &frame([0.0; 3], [0.0; 3], stats(0, 0, 1, 0)), has_alpha);
         assert!(warnings[0].contains("degenerate"), "{warnings:?}");
     }
 
     #[test]
     fn black_without_lights_says_no_lights() {
         let scene = one_triangle_scene();
-        let warnings = diagnose(&scene, &frame([0.0; 3], [0.0; 3], stats(0, 0, 0, 1)));
+        let warnings = diagnose(&scene, &frame([0.0; 3], [0.0; 3], stats(0, 0, 0, 1)), has_alpha);
         assert!(warnings[0].contains("no lights"), "{warnings:?}");
     }
 
@@ -183,7 +211,7 @@ mod tests {
         let mut scene = one_triangle_scene();
         scene.lights.push(Light::Directional(DirectionalLight { direction: Vec3::Z, color: LightColor::default() }));
         // The covered pixel is black; the background (not covered) is grey.
-        let warnings = diagnose(&scene, &frame([0.0; 3], [0.5; 3], stats(0, 0, 0, 1)));
+        let warnings = diagnose(&scene, &frame([0.0; 3], [0.5; 3], stats(0, 0, 0, 1)), has_alpha);
         assert!(warnings[0].contains("behind the surfaces") && warnings[0].contains("[directional]"), "{warnings:?}");
     }
 
@@ -191,7 +219,38 @@ mod tests {
     fn a_lit_picture_has_no_warnings() {
         let scene = one_triangle_scene();
         // 1/255 quantizes to 1, not black.
-        assert!(diagnose(&scene, &frame([0.0, 1.0 / 255.0, 0.0], [0.0; 3], stats(0, 0, 0, 1))).is_empty());
-        assert!(diagnose(&scene, &frame([0.8, 0.2, 0.1], [0.0; 3], stats(0, 0, 0, 1))).is_empty());
+        assert!(diagnose(&scene, &frame([0.0, 1.0 / 255.0, 0.0], [0.0; 3], stats(0, 0, 0, 1)), has_alpha).is_empty());
+        assert!(diagnose(&scene, &frame([0.8, 0.2, 0.1], [0.0; 3], stats(0, 0, 0, 1)), has_alpha).is_empty());
+    }
+
+    #[test]
+    fn without_alpha_the_black_pixels_are_counted() {
+        let mut scene = one_triangle_scene();
+        scene.lights.push(Light::Directional(DirectionalLight { direction: Vec3::Z, color: LightColor::default() }));
+        let covered_one = stats(0, 0, 0, 1);
+        // Every pixel black: the covered ones are, whatever the background.
+        let warnings = diagnose(&scene, &without_alpha(frame([0.0; 3], [0.0; 3], covered_one)), has_alpha);
+        assert!(warnings[0].contains("the picture is black"), "{warnings:?}");
+        // No black pixel, one covered: a covered pixel is lit.
+        assert!(diagnose(&scene, &without_alpha(frame([0.8; 3], [0.5; 3], covered_one)), has_alpha).is_empty());
+        // Two covered, one black: one covered pixel is lit.
+        let covered_two = RenderStats { covered_pixels: 2, ..covered_one };
+        assert!(diagnose(&scene, &without_alpha(frame([0.0; 3], [0.5; 3], covered_two)), has_alpha).is_empty());
+    }
+
+    #[test]
+    fn without_alpha_as_many_black_pixels_as_covered_ones_asks_for_alpha() {
+        let mut scene = one_triangle_scene();
+        scene.lights.push(Light::Directional(DirectionalLight { direction: Vec3::Z, color: LightColor::default() }));
+        let covered_one = stats(0, 0, 0, 1);
+        // One black pixel, one covered: black surface on a grey background,
+        // or a lit one on a black background; alpha tells which.
+        let dark = without_alpha(frame([0.0; 3], [0.5; 3], covered_one));
+        let warnings = diagnose(&scene, &dark, || Some(vec![1.0, 0.0]));
+        assert!(warnings[0].contains("the picture is black"), "{warnings:?}");
+        let lit = without_alpha(frame([0.0; 3], [0.5; 3], covered_one));
+        assert!(diagnose(&scene, &lit, || Some(vec![0.0, 1.0])).is_empty());
+        // No alpha to be had: no warning.
+        assert!(diagnose(&scene, &dark, || None).is_empty());
     }
 }

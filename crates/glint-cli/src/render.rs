@@ -100,9 +100,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         scene.image.output = encoding.into();
     }
 
-    // Alpha is always computed: it tells the diagnostics which pixels are
-    // covered. It is written only when asked for.
-    let options = RenderOptions { aovs: requested.with(Aov::Alpha) };
+    // Only the AOVs written are computed: without them a render takes the
+    // one-pass path that `glint bench` times. The diagnostics ask for the
+    // alpha AOV (a second render) only in the rare case the colour alone
+    // cannot tell them which pixels are covered.
+    let options = RenderOptions { aovs: requested };
     let start = Instant::now();
     let frame = run_in(pool.as_ref(), || glint::render(&scene, &options))?;
     let elapsed = start.elapsed();
@@ -125,7 +127,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         scene.triangle_count(),
         elapsed.as_secs_f64() * 1e3
     ));
-    for warning in diagnose(&scene, &frame) {
+    let alpha = || {
+        let options = RenderOptions { aovs: AovSet::NONE.with(Aov::Alpha) };
+        let frame = run_in(pool.as_ref(), || glint::render(&scene, &options)).ok()?;
+        frame.aovs.into_iter().find(|buffer| buffer.aov == Aov::Alpha).map(|buffer| buffer.data)
+    };
+    for warning in diagnose(&scene, &frame, alpha) {
         print_stderr(&format!("glint: warning: {warning}"));
     }
     Ok(())

@@ -237,15 +237,16 @@ fn unwritable_output_directory() {
     let locked = dir.path().join("locked");
     std::fs::create_dir(&locked).unwrap();
     std::fs::set_permissions(&locked, std::fs::Permissions::from_mode(0o555)).unwrap();
-    // Permissions do not stop root; /sys refuses new files to everyone.
+    // Permissions do not stop root; /sys and /proc refuse new files to
+    // everyone. Without either the test cannot be made, and fails saying so.
     let probe = locked.join("probe");
     let target = if File::create(&probe).is_ok() {
         std::fs::remove_file(&probe).unwrap();
-        if !Path::new("/sys").is_dir() {
-            eprintln!("skipped: running as root and there is no /sys to stand in for an unwritable directory");
-            return;
-        }
-        PathBuf::from("/sys/glint-test-output.png")
+        let stand_in = ["/sys", "/proc"]
+            .into_iter()
+            .find(|dir| Path::new(dir).is_dir())
+            .expect("running as root, and there is neither /sys nor /proc to stand in for an unwritable directory");
+        Path::new(stand_in).join("glint-test-output.png")
     } else {
         locked.join("x.png")
     };
@@ -595,6 +596,25 @@ fn a_scene_without_lights_is_diagnosed() {
         "{}",
         run.stderr
     );
+}
+
+#[test]
+fn black_surfaces_on_a_grey_background_are_diagnosed() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // BASE without its light, on a grey background: as many black pixels as
+    // covered ones, which only the alpha AOV (a second render) can explain.
+    let mut scene: Vec<&str> =
+        BASE.iter().enumerate().filter(|(i, _)| !(8..=10).contains(i)).map(|(_, l)| *l).collect();
+    scene[3] = "background = [0.5, 0.5, 0.5]";
+    std::fs::write(dir.path().join("scene.toml"), scene.join("\n")).unwrap();
+    let run = glint(dir.path(), &["render", "scene.toml", "-o", "dark.png"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    assert!(
+        run.stderr.contains("glint: warning: the picture is black") && run.stderr.contains("no lights"),
+        "{}",
+        run.stderr
+    );
+    assert_eq!(entries(dir.path()), ["dark.png", "scene.toml"]);
 }
 
 #[test]
