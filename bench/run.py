@@ -5,7 +5,7 @@
     python bench/run.py --quick            # a smaller matrix (CI smoke, a minute)
     python bench/run.py --glint A --glint B  # compare glint binaries side by side (no Mesa)
 
-The scene is the one the performance issue states: a UV sphere (glint's own
+The scene: a UV sphere (glint's own
 mesh, exported with `glint mesh` and read by both renderers) covering about
 22 % of a 1920x1080 frame, brass, under 1 or 8 lights (directional, point and
 spot), Gouraud (Mesa: fixed function) or Phong (Mesa: the conformance suite's

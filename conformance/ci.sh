@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# CI for the conformance suite (issue 3), from a clean machine: installs Mesa's
+# CI for the conformance suite, from a clean machine: installs Mesa's
 # software OpenGL and the pinned Python packages (install.sh), tests the
 # suite's own machinery, validates the reference against float64 NumPy
 # (check_shader.py), builds the release CLI, and compares glint with Mesa on

@@ -11,7 +11,7 @@ Metrics, over the pixels both renderers cover:
 - `over_8_outside`: pixels off by more than 8/255 that are not next to a colour
   discontinuity (see `discontinuity_mask`).
 
-Thresholds (issue 3): iou >= 0.999, within_2 >= 99.9 %, over_8_outside == 0.
+Thresholds (the suite's pass rule): iou >= 0.999, within_2 >= 99.9 %, over_8_outside == 0.
 
 Run as a script it compares two `.npy` pictures (float32 H x W x 4):
     python conformance/compare.py REF.npy TEST.npy [--ref-alpha A.npy] [--test-alpha B.npy] [--diff diff.png]
@@ -305,7 +305,7 @@ def difference_image(
 
 
 def _main(argv: list[str]) -> int:
-    parser = argparse.ArgumentParser(description="Compare two float RGBA .npy pictures (issue 3 metrics).")
+    parser = argparse.ArgumentParser(description="Compare two float RGBA .npy pictures (the conformance metrics).")
     parser.add_argument("ref")
     parser.add_argument("test")
     parser.add_argument("--ref-alpha", help="coverage of REF (alpha AOV .npy); default: REF's alpha channel")

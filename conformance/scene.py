@@ -30,10 +30,11 @@ from meshes import Mesh, read_obj
 # ---------------------------------------------------------------------------
 # Materials
 
-#: (ambient, diffuse, specular, shininess) of the named presets: the SGI
-#: teapots.c table (shininess already scaled to 0..128) as in
-#: shared/reference/opengl-lighting.md, plus glint's three presets from the
-#: seeds' guidance (crates/glint/src/material.rs).
+#: (ambient, diffuse, specular, shininess) of the named presets: the table of
+#: SGI's teapots.c (Kilgard 1994; its shininess, a fraction there, times 128),
+#: plus glint's own metal, plastic and planet (crates/glint/src/material.rs).
+#: Written out here rather than read from glint, so that a wrong value in
+#: glint's table shows up as a difference from Mesa.
 PRESETS: dict[str, tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...], float]] = {
     "emerald": ((0.0215, 0.1745, 0.0215), (0.07568, 0.61424, 0.07568), (0.633, 0.727811, 0.633), 76.8),
     "jade": ((0.135, 0.2225, 0.1575), (0.54, 0.89, 0.63), (0.316228, 0.316228, 0.316228), 12.8),

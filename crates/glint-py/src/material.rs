@@ -119,7 +119,7 @@ impl PyMaterial {
         Ok(PyMaterial { inner })
     }
 
-    /// The preset names, in the order of the reference table.
+    /// The preset names: SGI's table in its order, then glint's metal, plastic and planet.
     #[staticmethod]
     fn presets() -> Vec<&'static str> {
         PRESETS.iter().map(|p| p.name).collect()

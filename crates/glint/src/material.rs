@@ -1,8 +1,9 @@
 //! Surface materials: OpenGL's `glMaterial` quantities and the named presets.
 //!
 //! The presets are the classic SGI `teapots.c` table (shininess already scaled
-//! to 0..128) plus the seeds' `metal`, `plastic` and `planet` guidance, chosen
-//! to follow the seeds' advice: `k_a + k_d + k_s < 1` and `k_a` about 0.1.
+//! to 0..128) plus glint's own `metal`, `plastic` and `planet`, which keep
+//! `k_a + k_d + k_s < 1` (lit by one white light of colour 1, and an ambient
+//! of at most 1, a surface stays below 1: nothing clips) and `k_a = 0.1`.
 
 use glam::Vec3;
 
@@ -85,9 +86,9 @@ const fn mat(a: [f32; 3], d: [f32; 3], s: [f32; 3], n: f32) -> Material {
 }
 
 const SGI: &str = "SGI teapots.c (Kilgard 1994)";
-const SEEDS: &str = "the seeds' guidance (CSE 457)";
+const GLINT: &str = "glint (k_a + k_d + k_s < 1, k_a = 0.1)";
 
-/// Every preset, in the order of the reference table.
+/// Every preset: SGI's table in its order, then glint's three.
 #[rustfmt::skip]
 pub const PRESETS: &[Preset] = &[
     Preset { name: "emerald", source: SGI, material: mat([0.0215, 0.1745, 0.0215], [0.07568, 0.61424, 0.07568], [0.633, 0.727811, 0.633], 76.8) },
@@ -114,12 +115,12 @@ pub const PRESETS: &[Preset] = &[
     Preset { name: "red rubber", source: SGI, material: mat([0.05, 0.0, 0.0], [0.5, 0.4, 0.4], [0.7, 0.04, 0.04], 10.0) },
     Preset { name: "white rubber", source: SGI, material: mat([0.05, 0.05, 0.05], [0.5, 0.5, 0.5], [0.7, 0.7, 0.7], 10.0) },
     Preset { name: "yellow rubber", source: SGI, material: mat([0.05, 0.05, 0.0], [0.5, 0.5, 0.4], [0.7, 0.7, 0.04], 10.0) },
-    // The seeds: metal has a large n_s and small k_d, large k_s in the metal's
+    // glint's: metal has a large n_s and small k_d, large k_s in the metal's
     // colour; plastic a medium n_s, medium k_d and medium white k_s; a planet
     // n_s = 0 and k_s = 0. Neutral grey: override `diffuse`/`specular` to tint.
-    Preset { name: "metal", source: SEEDS, material: mat([0.1, 0.1, 0.1], [0.2, 0.2, 0.2], [0.6, 0.6, 0.6], 80.0) },
-    Preset { name: "plastic", source: SEEDS, material: mat([0.1, 0.1, 0.1], [0.5, 0.5, 0.5], [0.3, 0.3, 0.3], 32.0) },
-    Preset { name: "planet", source: SEEDS, material: mat([0.1, 0.1, 0.1], [0.8, 0.8, 0.8], [0.0, 0.0, 0.0], 0.0) },
+    Preset { name: "metal", source: GLINT, material: mat([0.1, 0.1, 0.1], [0.2, 0.2, 0.2], [0.6, 0.6, 0.6], 80.0) },
+    Preset { name: "plastic", source: GLINT, material: mat([0.1, 0.1, 0.1], [0.5, 0.5, 0.5], [0.3, 0.3, 0.3], 32.0) },
+    Preset { name: "planet", source: GLINT, material: mat([0.1, 0.1, 0.1], [0.8, 0.8, 0.8], [0.0, 0.0, 0.0], 0.0) },
 ];
 
 impl Material {

@@ -139,8 +139,8 @@ fn gouraud_clamps_vertex_colours_before_interpolating() {
 
 #[test]
 fn gouraud_misses_a_highlight_between_vertices_that_phong_catches() {
-    // The seeds' first Gouraud artifact: a sharp highlight at the centre of
-    // a quad whose vertices are all far from it.
+    // Gouraud's classic artifact: a sharp highlight at the centre of a quad
+    // whose vertices are all far from it is lost.
     let light = Light::Point(PointLight {
         position: Vec3::new(0.0, 0.0, 1.0),
         attenuation: Attenuation::default(),

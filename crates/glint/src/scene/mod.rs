@@ -56,7 +56,7 @@ impl Default for ImageSettings {
     }
 }
 
-/// Where the illumination equation is evaluated (the seeds' shading models).
+/// Where the illumination equation is evaluated: per face, per vertex or per sample.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Interpolation {
     /// Faceted: one face normal per triangle, lit once at its centroid.

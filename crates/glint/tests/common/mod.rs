@@ -230,8 +230,8 @@ fn dv(v: Vec3) -> DVec3 {
     v.as_dvec3()
 }
 
-/// OpenGL's lighting equation (OpenGL 2.1 section 2.14.1, as written out in
-/// `shared/reference/opengl-lighting.md`) in double precision, unclamped:
+/// OpenGL's lighting equation (the OpenGL 2.1 specification, section 2.14.1,
+/// "Lighting") in double precision, unclamped:
 ///
 /// `I = k_e + k_a A_global + sum_j att_j spot_j [k_a A_j + B_j (k_d D_j (N.L) + k_s S_j (N.H)+^n)]`
 ///
