@@ -126,7 +126,7 @@ pub fn shade_fragment(m: &Material, lights: &LightSet, brdf: Brdf, p: Vec3, n: V
 #[cfg(test)]
 mod tests {
     //! The equation one term at a time, against values worked out by hand
-    //! from the seeds' formulas (angles and distances chosen so the numbers
+    //! from the lighting equation's formulas (angles and distances chosen so the numbers
     //! are easy to check on paper).
 
     use super::*;

@@ -1,6 +1,6 @@
 //! The illumination equation, term by term.
 //!
-//! This is the seeds' "iteration four" in OpenGL's form (OpenGL 2.1, section
+//! The classic local illumination model in OpenGL's form (OpenGL 2.1, section
 //! 2.14.1), evaluated per RGB channel:
 //!
 //! ```text
@@ -20,7 +20,7 @@
 //! | [`products`] | a material in lanes, and each material's products with each light, once per scene |
 //! | [`surface`] | the [`Surface`] lighting sees, the viewer, the interpolation of a triangle's corners |
 //! | [`equation`] | the light loop: attenuation, spot, ambient, the `B_j` gate, the BRDF's lobes |
-//! | [`terms`] | the four terms, kept apart because the seeds ask what each contributes |
+//! | [`terms`] | the four terms, kept apart so that each one's contribution can be seen (the term AOVs) |
 //! | [`brdf`] | one file per reflectance model, under one interface |
 //!
 //! Lights are sorted by kind once and each kind is summed in its own loop;

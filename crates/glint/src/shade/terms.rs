@@ -1,5 +1,5 @@
-//! The four terms of the equation, kept apart because the seeds ask what
-//! each contributes; the colour is their sum.
+//! The four terms of the equation, kept apart so that what each contributes
+//! can be seen (the term AOVs); the colour is their sum.
 
 use glam::Vec3;
 
