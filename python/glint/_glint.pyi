@@ -386,6 +386,7 @@ def render(
     local_viewer: Optional[bool] = None,
     two_sided: Optional[bool] = None,
     cull: Optional[str] = None,
+    max_memory: Union[None, str, int] = None,
 ) -> Frame: ...
 def render_views(
     scene: Scene,
@@ -403,6 +404,7 @@ def render_views(
     local_viewer: Optional[bool] = None,
     two_sided: Optional[bool] = None,
     cull: Optional[str] = None,
+    max_memory: Union[None, str, int] = None,
 ) -> List[Frame]: ...
 def transform(
     translate: Optional[Vector] = None, rotate: Optional[Vector] = None, scale: Union[None, float, Vector] = None

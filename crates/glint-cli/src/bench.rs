@@ -12,7 +12,10 @@ use clap::Args;
 use glint::{CameraMatrices, Error, Light, PreparedScene, RenderOptions, Result, StageTimes};
 use serde::Serialize;
 
-use crate::common::{interpolation_name, load_scene, model_name, print_stdout, run_in, thread_pool, SceneOverrides};
+use crate::common::{
+    interpolation_name, load_scene, model_name, print_stdout, run_in, thread_pool, warn_depth, MemoryLimit,
+    SceneOverrides,
+};
 
 /// The most timed frames `--frames` accepts, and the most `--min-time` renders.
 const MAX_FRAMES: usize = 100_000;
@@ -40,6 +43,9 @@ pub struct BenchArgs {
     /// Scene fields to replace.
     #[command(flatten)]
     pub overrides: SceneOverrides,
+    /// The memory budget.
+    #[command(flatten)]
+    pub memory: MemoryLimit,
 }
 
 /// Summary statistics of frame times, in milliseconds.
@@ -94,6 +100,7 @@ fn ms(value: f64) -> f64 {
 /// Run `glint bench`.
 pub fn run(args: &BenchArgs) -> Result<()> {
     args.overrides.check()?;
+    let budget = args.memory.budget()?;
     if !(1..=MAX_FRAMES).contains(&args.frames) {
         return Err(Error::field("--frames", format!("must be in 1..={MAX_FRAMES}, found {}", args.frames)));
     }
@@ -107,9 +114,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let (mut scene, name) = load_scene(args.scene.as_deref())?;
     args.overrides.apply(&mut scene);
 
-    let options = RenderOptions::default();
+    let options = RenderOptions { budget, ..RenderOptions::default() };
+    warn_depth(&scene);
     let (times_ms, stages, threads, last) = run_in(pool.as_ref(), || -> Result<_> {
-        let prepared = PreparedScene::new(&scene)?;
+        let prepared = PreparedScene::with_budget(&scene, &budget)?;
         let view = CameraMatrices::new(&scene.camera, scene.image.width, scene.image.height);
         let mut last = prepared.render(&view, &scene.image, &scene.shading, &options)?;
         let mut times_ms = Vec::with_capacity(args.frames);

@@ -134,6 +134,35 @@ impl SceneOverrides {
     }
 }
 
+/// `--max-memory`, on every command that renders.
+#[derive(Debug, Clone, Args)]
+pub struct MemoryLimit {
+    /// Refuse to render when the render would need more memory than SIZE
+    /// (bytes, or with K, M, G or T: 512M, 4G) [default: 7/8 of the
+    /// machine's memory, or of ulimit -v or the cgroup limit when lower]
+    #[arg(long = "max-memory", value_name = "SIZE")]
+    pub max_memory: Option<String>,
+}
+
+impl MemoryLimit {
+    /// The budget asked for, or the machine's; a bad SIZE names the flag.
+    pub fn budget(&self) -> Result<glint::MemoryBudget> {
+        match &self.max_memory {
+            None => Ok(glint::MemoryBudget::machine()),
+            Some(text) => glint::MemoryBudget::parse(text).map_err(|message| Error::field("--max-memory", message)),
+        }
+    }
+}
+
+/// Print the depth-precision warning of the scene's camera, if any: once
+/// per command, before rendering.
+pub fn warn_depth(scene: &Scene) {
+    let view = glint::CameraMatrices::new(&scene.camera, scene.image.width, scene.image.height);
+    if let Some(warning) = glint::budget::depth_warning(&view) {
+        print_stderr(&format!("glint: warning: {warning}"));
+    }
+}
+
 fn check_side(flag: &str, value: Option<u32>) -> Result<()> {
     match value {
         Some(side) if !(1..=MAX_IMAGE_SIDE).contains(&side) => {

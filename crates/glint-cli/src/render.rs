@@ -11,7 +11,9 @@ use clap::{Args, ValueEnum};
 use glint::output::{aov_path, check_destination, write_aov, write_color};
 use glint::{Aov, AovSet, Error, RenderOptions, Result};
 
-use crate::common::{load_scene, print_stderr, run_in, thread_pool, EncodingArg, SceneOverrides};
+use crate::common::{
+    load_scene, print_stderr, run_in, thread_pool, warn_depth, EncodingArg, MemoryLimit, SceneOverrides,
+};
 use crate::diagnose::diagnose;
 
 /// `--aov`: an extra per-pixel output.
@@ -75,11 +77,15 @@ pub struct RenderArgs {
     /// Extra outputs, comma-separated, each written to NAME.aov.EXT beside OUT [default: none]
     #[arg(long = "aov", value_enum, value_delimiter = ',', value_name = "AOV,...")]
     pub aovs: Vec<AovArg>,
+    /// The memory budget.
+    #[command(flatten)]
+    pub memory: MemoryLimit,
 }
 
 /// Run `glint render`.
 pub fn run(args: &RenderArgs) -> Result<()> {
     args.overrides.check()?;
+    let budget = args.memory.budget()?;
     let pool = thread_pool(args.threads)?;
     check_destination(&args.out)?;
     let requested: AovSet = args.aovs.iter().flat_map(|arg| arg.set().iter()).collect();
@@ -102,7 +108,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
 
     // Alpha is always computed: it tells the diagnostics which pixels are
     // covered. It is written only when asked for.
-    let options = RenderOptions { aovs: requested.with(Aov::Alpha) };
+    let options = RenderOptions { aovs: requested.with(Aov::Alpha), budget };
+    warn_depth(&scene);
     let start = Instant::now();
     let frame = run_in(pool.as_ref(), || glint::render(&scene, &options))?;
     let elapsed = start.elapsed();

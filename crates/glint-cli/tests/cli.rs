@@ -695,3 +695,131 @@ fn mesh_rejects_bad_flags_naming_them() {
     assert_eq!(run.status, Some(2));
     assert!(run.stderr.contains("teapot"), "{}", run.stderr);
 }
+
+/// Run `glint` with `args` in `dir` under `ulimit -v kib` (the address
+/// space, in KiB), through `sh`.
+fn glint_limited(dir: &Path, kib: u64, args: &[&str]) -> Run {
+    let script = format!("ulimit -v {kib} && exec \"$0\" \"$@\"");
+    let output = Command::new("sh")
+        .arg("-c")
+        .arg(script)
+        .arg(env!("CARGO_BIN_EXE_glint"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run sh");
+    Run {
+        status: output.status.code(),
+        stdout: String::from_utf8_lossy(&output.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&output.stderr).into_owned(),
+    }
+}
+
+/// Write `text` as `scene.toml` into a fresh directory.
+fn scene_dir(text: &str) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().expect("tempdir");
+    std::fs::write(dir.path().join("scene.toml"), text).expect("write scene");
+    dir
+}
+
+/// The largest image allowed, 16384 x 16384: its colour alone is 16384^2
+/// pixels x 4 channels x 4 bytes = 4 GiB, and `render` always computes
+/// the alpha AOV (1 GiB more). Under a 4 GiB address space it used to
+/// abort (exit 134); now it is refused before anything is allocated.
+#[test]
+fn the_largest_image_is_refused_under_ulimit() {
+    let dir = scene_dir(&base_with(2, "width = 16384").replace("height = 24", "height = 16384"));
+    let run = glint_limited(dir.path(), 4 << 20, &["render", "scene.toml", "-o", "out.npy"]);
+    assert_error(
+        &run,
+        &["the render needs 5 GiB", "colour 4 GiB for 16384x16384", "AOVs 1 GiB for alpha", "ulimit -v", "lower the width"],
+    );
+    assert_eq!(entries(dir.path()), vec!["scene.toml".to_string()]);
+}
+
+/// `--max-memory` is the budget, whatever the machine has: 1 GiB is less
+/// than the 4 GiB of colour, and `--samples 2` and the AOVs add tile
+/// scratch and buffers (depth 1 GiB, normal 3 GiB).
+#[test]
+fn max_memory_refuses_a_render_that_needs_more() {
+    let dir = scene_dir(&base_with(2, "width = 16384").replace("height = 24", "height = 16384"));
+    let run = glint(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.png", "--samples", "2", "--aov", "depth,normal", "--max-memory", "1G"],
+    );
+    assert_error(
+        &run,
+        &["the render needs 9 GiB", "AOVs 5 GiB for depth,normal,alpha", "but the budget is 1 GiB;", "--max-memory"],
+    );
+    let run = glint(dir.path(), &["bench", "scene.toml", "--frames", "1", "--max-memory", "4096M"]);
+    assert_error(&run, &["the render needs 4 GiB", "but the budget is 4 GiB"]);
+    assert_eq!(entries(dir.path()), vec!["scene.toml".to_string()]);
+}
+
+/// Two spheres at 2048 segments and rings (8.4M triangles each, a file of
+/// some 200 bytes) are over 1 GiB as meshes and in world space; under a
+/// 1 GiB address space the reader refuses them before building either.
+#[test]
+fn fine_shapes_are_refused_before_they_are_built() {
+    let text = base_plus(&[
+        "[[objects]]",
+        "shape = \"sphere\"",
+        "radius = 2.0",
+        "segments = 2048",
+        "rings = 2048",
+        "[[objects]]",
+        "shape = \"sphere\"",
+        "radius = 3.0",
+        "segments = 2048",
+        "rings = 2048",
+    ]);
+    let dir = scene_dir(&text);
+    let run = glint_limited(dir.path(), 1 << 20, &["render", "scene.toml", "-o", "out.png"]);
+    assert_error(&run, &["scene.toml: the built-in shapes need", "16777472 triangles", "ulimit -v", "segments, rings"]);
+}
+
+/// A budget below what preparing the scene takes: a sphere of 512 x 512
+/// (524288 triangles, about 260k vertices: some 12 MiB as a mesh) under
+/// `--max-memory 4M`.
+#[test]
+fn max_memory_refuses_a_scene_that_needs_more() {
+    let dir = scene_dir(&base_with(15, "segments = 512").replace("rings = 8", "rings = 512"));
+    let run = glint(dir.path(), &["render", "scene.toml", "-o", "out.png", "--max-memory", "4M"]);
+    assert_error(&run, &["the scene needs", "to prepare", "523264 triangles", "but the budget is 4 MiB", "--max-memory"]);
+    let run = glint(dir.path(), &["render", "scene.toml", "-o", "out.png", "--max-memory", "1G"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+}
+
+#[test]
+fn a_bad_max_memory_is_one_line() {
+    let dir = scene_dir(&base_with(2, "width = 32"));
+    for command in ["render", "bench"] {
+        for (size, needle) in [("4X", "`4X` is not a size"), ("0", "more than 0 bytes"), ("", "is not a size")] {
+            let mut args = vec![command, "scene.toml", "--max-memory", size];
+            if command == "render" {
+                args.extend(["-o", "out.png"]);
+            }
+            assert_error(&glint(dir.path(), &args), &["--max-memory: ", needle]);
+        }
+    }
+    assert_eq!(entries(dir.path()), vec!["scene.toml".to_string()]);
+}
+
+/// near = 1e-30 and far = 100 make gluPerspective's depth row
+/// -(f + n) / (f - n) = -1 in f32: the depth test is lost, so the render
+/// warns (once), and still renders.
+#[test]
+fn a_far_near_ratio_past_depth_precision_is_warned_about() {
+    let dir = scene_dir(&base_plus(&[]).replace("[camera]", "[camera]\nnear = 1e-30\nfar = 100.0"));
+    let run = glint(dir.path(), &["render", "scene.toml", "-o", "out.png"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let warnings: Vec<&str> = run.stderr.lines().filter(|l| l.contains("far/near")).collect();
+    assert_eq!(warnings.len(), 1, "{}", run.stderr);
+    assert!(warnings[0].starts_with("glint: warning: the camera's far/near ratio is unbounded"), "{}", run.stderr);
+    let run = glint(dir.path(), &["bench", "scene.toml", "--frames", "3"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    assert_eq!(run.stderr.lines().filter(|l| l.contains("far/near")).count(), 1, "{}", run.stderr);
+    let dir = scene_dir(&base_plus(&[]).replace("[camera]", "[camera]\nnear = 0.001\nfar = 100.0"));
+    let run = glint(dir.path(), &["render", "scene.toml", "-o", "out.png"]);
+    assert!(!run.stderr.contains("far/near"), "{}", run.stderr);
+}

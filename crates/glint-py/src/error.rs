@@ -5,9 +5,10 @@
 //! | `Error::Io` whose message is "no such file" | `FileNotFoundError` |
 //! | any other `Error::Io` | `OSError` |
 //! | `Error::Syntax`, `Error::Field` | `glint.SceneError` (a `ValueError`) |
+//! | `Error::ResourceLimit` | `MemoryError` |
 
 use pyo3::create_exception;
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyMemoryError, PyOSError, PyValueError};
 use pyo3::PyErr;
 
 create_exception!(
@@ -24,5 +25,6 @@ pub fn to_py_err(err: glint::Error) -> PyErr {
         glint::Error::Io { message: ref m, .. } if m == "no such file" => PyFileNotFoundError::new_err(message),
         glint::Error::Io { .. } => PyOSError::new_err(message),
         glint::Error::Syntax { .. } | glint::Error::Field { .. } => SceneError::new_err(message),
+        glint::Error::ResourceLimit { .. } => PyMemoryError::new_err(message),
     }
 }

@@ -53,6 +53,7 @@ struct Overrides {
     two_sided: Option<bool>,
     cull: Option<glint::Cull>,
     aovs: AovSet,
+    budget: glint::MemoryBudget,
 }
 
 /// The AOVs of an `aovs` argument: None, `"all"`, a name, or names.
@@ -75,6 +76,24 @@ fn aov_set(obj: Option<&Bound<'_, PyAny>>) -> PyResult<AovSet> {
     Ok(set)
 }
 
+/// The budget of a `max_memory` argument: None (the machine's), a size
+/// string (`"512M"`, `"4G"`) or an int of bytes.
+fn budget(obj: Option<&Bound<'_, PyAny>>) -> PyResult<glint::MemoryBudget> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(glint::MemoryBudget::machine()) };
+    if let Ok(text) = obj.cast::<PyString>() {
+        let text: String = text.extract()?;
+        return glint::MemoryBudget::parse(&text).map_err(|m| PyValueError::new_err(format!("max_memory: {m}")));
+    }
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(PyValueError::new_err("max_memory: must be a size (\"512M\", \"4G\") or an int of bytes"));
+    }
+    match obj.extract::<i128>() {
+        Ok(bytes) if bytes > 0 => Ok(glint::MemoryBudget::new(u64::try_from(bytes).unwrap_or(u64::MAX))),
+        Ok(bytes) => Err(PyValueError::new_err(format!("max_memory: must be more than 0 bytes, got {bytes}"))),
+        Err(_) => Err(PyValueError::new_err("max_memory: must be a size (\"512M\", \"4G\") or an int of bytes")),
+    }
+}
+
 impl Overrides {
     #[allow(clippy::too_many_arguments)]
     fn parse(
@@ -90,6 +109,7 @@ impl Overrides {
         local_viewer: Option<bool>,
         two_sided: Option<bool>,
         cull: Option<&str>,
+        max_memory: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Overrides> {
         Ok(Overrides {
             width: width.map(|w| camera::image_edge(w, "width")).transpose()?,
@@ -104,6 +124,7 @@ impl Overrides {
             two_sided,
             cull: cull.map(scene::cull).transpose()?,
             aovs: aov_set(aovs)?,
+            budget: budget(max_memory)?,
         })
     }
 }
@@ -140,12 +161,17 @@ fn render_jobs(
     cameras: Vec<Option<PyCamera>>,
     o: Overrides,
 ) -> PyResult<Vec<PyFrame>> {
-    let prepared = PyScene::prepared(scene)?;
+    let prepared = PyScene::prepared(scene, &o.budget)?;
     let jobs: Vec<Job> = {
         let s = scene.try_borrow()?;
         cameras.iter().map(|c| job(&s, c.as_ref(), &o)).collect()
     };
-    let options = RenderOptions { aovs: o.aovs };
+    // One warning per call, however many views share the problem.
+    if let Some(warning) = jobs.iter().find_map(|j| glint::budget::depth_warning(&j.view)) {
+        let category = py.get_type::<pyo3::exceptions::PyRuntimeWarning>();
+        PyErr::warn(py, category.as_any(), &std::ffi::CString::new(warning).unwrap_or_default(), 1)?;
+    }
+    let options = RenderOptions { aovs: o.aovs, budget: o.budget };
     let frames = pool::run(py, || {
         jobs.iter().map(|j| prepared.render(&j.view, &j.image, &j.shading, &options)).collect::<glint::Result<Vec<_>>>()
     })?
@@ -161,7 +187,8 @@ fn render_jobs(
 /// camera's, else the scene's. The GIL is released while rendering.
 #[pyfunction]
 #[pyo3(signature = (scene, camera=None, *, width=None, height=None, interpolation=None, model=None, samples=None,
-    aovs=None, background=None, output=None, transparent=None, local_viewer=None, two_sided=None, cull=None))]
+    aovs=None, background=None, output=None, transparent=None, local_viewer=None, two_sided=None, cull=None,
+    max_memory=None))]
 #[allow(clippy::too_many_arguments)]
 fn render(
     py: Python<'_>,
@@ -179,6 +206,7 @@ fn render(
     local_viewer: Option<bool>,
     two_sided: Option<bool>,
     cull: Option<&str>,
+    max_memory: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyFrame> {
     let o = Overrides::parse(
         width,
@@ -193,6 +221,7 @@ fn render(
         local_viewer,
         two_sided,
         cull,
+        max_memory,
     )?;
     let mut frames = render_jobs(py, scene, vec![camera.map(|c| *c.get())], o)?;
     frames.pop().ok_or_else(|| PyValueError::new_err("no frame"))
@@ -203,7 +232,8 @@ fn render(
 /// same keyword arguments as `render`.
 #[pyfunction]
 #[pyo3(signature = (scene, cameras, *, width=None, height=None, interpolation=None, model=None, samples=None,
-    aovs=None, background=None, output=None, transparent=None, local_viewer=None, two_sided=None, cull=None))]
+    aovs=None, background=None, output=None, transparent=None, local_viewer=None, two_sided=None, cull=None,
+    max_memory=None))]
 #[allow(clippy::too_many_arguments)]
 fn render_views(
     py: Python<'_>,
@@ -221,6 +251,7 @@ fn render_views(
     local_viewer: Option<bool>,
     two_sided: Option<bool>,
     cull: Option<&str>,
+    max_memory: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Vec<PyFrame>> {
     let o = Overrides::parse(
         width,
@@ -235,6 +266,7 @@ fn render_views(
         local_viewer,
         two_sided,
         cull,
+        max_memory,
     )?;
     let mut list = Vec::new();
     for (i, item) in cameras.try_iter()?.enumerate() {

@@ -134,8 +134,9 @@ impl PyScene {
         *self.prepared.get_mut().unwrap_or_else(|e| e.into_inner()) = None;
     }
 
-    /// The prepared scene, built (with the GIL released) if not cached.
-    pub fn prepared(slf: &Bound<'_, PyScene>) -> PyResult<Arc<PreparedScene>> {
+    /// The prepared scene, built (with the GIL released, within `budget`)
+    /// if not cached.
+    pub fn prepared(slf: &Bound<'_, PyScene>, budget: &glint::MemoryBudget) -> PyResult<Arc<PreparedScene>> {
         let py = slf.py();
         let (snapshot, generation) = {
             let scene = slf.try_borrow()?;
@@ -145,7 +146,7 @@ impl PyScene {
             // Meshes are shared, so the copy is cheap.
             (scene.inner.clone(), scene.generation)
         };
-        let prepared = pool::run(py, || PreparedScene::new(&snapshot))?.map_err(to_py_err)?;
+        let prepared = pool::run(py, || PreparedScene::with_budget(&snapshot, budget))?.map_err(to_py_err)?;
         let prepared = Arc::new(prepared);
         let scene = slf.try_borrow()?;
         if scene.generation == generation {
@@ -401,7 +402,7 @@ impl PyScene {
     /// Validate and prepare the objects and lights now (renders do it on
     /// first use and cache it).
     fn prepare(slf: &Bound<'_, Self>) -> PyResult<()> {
-        PyScene::prepared(slf).map(|_| ())
+        PyScene::prepared(slf, &glint::MemoryBudget::machine()).map(|_| ())
     }
 
     /// An independent copy (meshes are shared; they are immutable).

@@ -38,6 +38,13 @@ pub enum Error {
         /// What is wrong with it.
         message: String,
     },
+    /// A request over a resource limit: a render that would not fit in the
+    /// memory budget, or an allocation that failed.
+    #[error("{message}")]
+    ResourceLimit {
+        /// What needs how much, and how to ask for less.
+        message: String,
+    },
 }
 
 impl Error {
@@ -53,6 +60,11 @@ impl Error {
     /// A value error not tied to a file (for scenes built in code).
     pub fn field(field: impl Into<String>, message: impl Into<String>) -> Self {
         Error::Field { path: None, field: field.into(), message: message.into() }
+    }
+
+    /// A request over a resource limit (see [`crate::budget`]).
+    pub fn resource_limit(message: impl Into<String>) -> Self {
+        Error::ResourceLimit { message: message.into() }
     }
 
     /// Attach a file to a field error that has none yet.

@@ -176,6 +176,21 @@ impl Frame {
 
     /// The colour quantized to 8-bit RGBA (round to nearest).
     pub fn rgba8(&self) -> Vec<u8> {
-        self.color.iter().map(|&v| (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8).collect()
+        self.color.iter().map(|&v| quantize8(v)).collect()
     }
+
+    /// [`Frame::rgba8`], with the buffer reserved fallibly: a refused
+    /// allocation is an [`crate::Error::ResourceLimit`].
+    pub fn try_rgba8(&self) -> crate::Result<Vec<u8>> {
+        let mut bytes = Vec::new();
+        crate::budget::try_reserve(&mut bytes, self.color.len(), "8-bit copy of the colour")?;
+        bytes.extend(self.color.iter().map(|&v| quantize8(v)));
+        Ok(bytes)
+    }
+}
+
+/// A value in [0, 1] (clamped) to 8 bits, rounded to nearest.
+#[inline]
+fn quantize8(v: f32) -> u8 {
+    (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
 }

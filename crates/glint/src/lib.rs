@@ -54,6 +54,7 @@
 
 #![warn(missing_docs)]
 
+pub mod budget;
 pub mod camera;
 pub mod error;
 pub mod frame;
@@ -90,6 +91,7 @@ pub fn check_cpu() -> std::result::Result<(), String> {
     Ok(())
 }
 
+pub use budget::MemoryBudget;
 pub use camera::{Camera, CameraMatrices, Projection};
 pub use error::{Error, Result};
 pub use frame::{Aov, AovBuffer, AovSet, Frame, RenderStats, StageTimes};

@@ -54,7 +54,7 @@ fn render_sphere(lights: &[Light]) -> Frame {
     s.shading.local_viewer = false;
     s.objects.push(object("sphere", icosphere(1.0, 5), sphere_material(), Mat4::IDENTITY));
     s.lights = lights.to_vec();
-    glint::render(&s, &RenderOptions { aovs: AovSet::NONE.with(Aov::ObjectId) }).unwrap()
+    glint::render(&s, &RenderOptions::with_aovs(AovSet::NONE.with(Aov::ObjectId))).unwrap()
 }
 
 /// The world (x, y) under the centre of pixel (`px`, `py`) of a `SIZE`-pixel
@@ -258,7 +258,7 @@ fn faceted_cube_shows_three_exact_face_colours() {
     s.shading.cull = Cull::Back;
     s.objects.push(object("cube", common::cube(2.0), material, rotation));
     s.lights = lights.to_vec();
-    let frame = glint::render(&s, &RenderOptions { aovs: AovSet::NONE.with(Aov::ObjectId) }).unwrap();
+    let frame = glint::render(&s, &RenderOptions::with_aovs(AovSet::NONE.with(Aov::ObjectId))).unwrap();
     let rgba = frame.rgba8();
     let ids = aov(&frame, Aov::ObjectId);
 

@@ -460,7 +460,7 @@ fn ambient_white() -> Light {
 }
 
 fn all_aovs() -> RenderOptions {
-    RenderOptions { aovs: AovSet::ALL }
+    RenderOptions::with_aovs(AovSet::ALL)
 }
 
 /// Relative depth tolerance on a horizontal plane `eye_height` below a

@@ -79,7 +79,7 @@ fn two_sided_lights_back_faces_with_the_reversed_normal() {
     assert_eq!(one_sided.pixel(10, 10)[..3], [0.0, 0.0, 0.0]);
     assert_eq!(one_sided.stats.covered_pixels, 32 * 32);
     s.shading.two_sided = true;
-    let two_sided = render(&s, &RenderOptions { aovs: AovSet::NONE.with(Aov::Normal) }).unwrap();
+    let two_sided = render(&s, &RenderOptions::with_aovs(AovSet::NONE.with(Aov::Normal))).unwrap();
     // Two-sided: N = -z faces the light: k_d D (N.L) = 0.5.
     assert_eq!(two_sided.pixel(10, 10)[..3], [0.5, 0.5, 0.5]);
     let n = &two_sided.aov(Aov::Normal).unwrap().data[..3];
@@ -111,7 +111,7 @@ fn term_aovs_add_up_to_the_colour() {
     for interpolation in [Interpolation::Flat, Interpolation::Gouraud, Interpolation::Phong] {
         let mut s = scene(m, lights.clone(), 3.0);
         s.shading.interpolation = interpolation;
-        let f = render(&s, &RenderOptions { aovs: AovSet::ALL }).unwrap();
+        let f = render(&s, &RenderOptions::with_aovs(AovSet::ALL)).unwrap();
         let term = |a: Aov| f.aov(a).unwrap().data.clone();
         let (e, a, d, sp) = (term(Aov::Emission), term(Aov::Ambient), term(Aov::Diffuse), term(Aov::Specular));
         for p in 0..32 * 32 {
@@ -132,7 +132,7 @@ fn gouraud_clamps_vertex_colours_before_interpolating() {
     let m = Material { emission: Vec3::splat(2.0), ..Material::default() };
     let mut s = scene(m, vec![headlight()], 2.0);
     s.shading.interpolation = Interpolation::Gouraud;
-    let f = render(&s, &RenderOptions { aovs: AovSet::NONE.with(Aov::Emission) }).unwrap();
+    let f = render(&s, &RenderOptions::with_aovs(AovSet::NONE.with(Aov::Emission))).unwrap();
     assert_eq!(f.pixel(5, 5)[..3], [1.0, 1.0, 1.0]);
     assert_eq!(f.aov(Aov::Emission).unwrap().data[0], 2.0);
 }
@@ -187,7 +187,7 @@ fn supersampling_box_filters_partial_coverage() {
     // right by half a pixel plus half the image so its left edge runs through
     // the middle of column 16.
     s.objects[0].world_from_object = Mat4::from_translation(Vec3::new(1.0 + 1.0 / 32.0, 0.0, 0.0));
-    let f = render(&s, &RenderOptions { aovs: AovSet::NONE.with(Aov::Alpha) }).unwrap();
+    let f = render(&s, &RenderOptions::with_aovs(AovSet::NONE.with(Aov::Alpha))).unwrap();
     // Half white (1, 1, 1), half blue background (0, 0, 1).
     assert_eq!(f.pixel(16, 10), [0.5, 0.5, 1.0, 1.0]);
     assert_eq!(f.pixel(17, 10), [1.0, 1.0, 1.0, 1.0]);
@@ -250,7 +250,7 @@ fn phong_uses_the_face_normal_where_vertex_normals_cancel() {
         );
         s.shading.interpolation = Interpolation::Phong;
         s.objects[0].mesh = Arc::new(mesh);
-        glint::render(&s, &RenderOptions { aovs: aovs.iter().copied().collect() }).unwrap()
+        glint::render(&s, &RenderOptions::with_aovs(aovs.iter().copied().collect())).unwrap()
     };
     for aovs in [&[][..], &[Aov::Normal, Aov::Diffuse][..]] {
         let cancelling = render(triangle([Vec3::Z, -Vec3::Z, -Vec3::Z]), aovs);

@@ -106,7 +106,7 @@ pub fn write_color(path: &Path, frame: &Frame) -> Result<()> {
     let pixels = Pixels { width, height, names: &["R", "G", "B", "A"], data: &frame.color };
     match format {
         Format::Png => {
-            let image = png::Image::rgba8(width, height, frame.rgba8());
+            let image = png::Image::rgba8(width, height, frame.try_rgba8()?);
             write_atomically(path, |out| png::write(out, &image))
         }
         Format::Exr => write_atomically(path, |out| exr::write(out, &pixels)),

@@ -30,6 +30,7 @@ use std::time::Instant;
 
 use glam::{Mat4, Vec3, Vec4};
 
+use crate::budget::{try_resize, MemoryBudget, SceneNeeds, ViewNeeds};
 use crate::camera::CameraMatrices;
 use crate::error::{Error, Result};
 use crate::frame::{Aov, AovBuffer, AovSet, Frame, RenderStats, StageTimes};
@@ -83,6 +84,18 @@ pub const MAX_IMAGE_SIZE: u32 = 16384;
 pub struct RenderOptions {
     /// Which AOV buffers to compute besides the colour.
     pub aovs: AovSet,
+    /// The memory the render may use (its prepared scene included); a
+    /// render that would need more is refused with
+    /// [`Error::ResourceLimit`]. The default is most of the machine's
+    /// memory ([`MemoryBudget::machine`]).
+    pub budget: MemoryBudget,
+}
+
+impl RenderOptions {
+    /// Options asking for `aovs`, with the default budget.
+    pub fn with_aovs(aovs: AovSet) -> RenderOptions {
+        RenderOptions { aovs, ..RenderOptions::default() }
+    }
 }
 
 /// A scene validated and moved to world space once, ready to be rendered
@@ -93,6 +106,9 @@ pub struct PreparedScene {
     lights: LightSet,
     products: MaterialLightTable,
     clusters: ClusterBounds,
+    /// What the scene takes (see [`crate::budget`]); every render adds
+    /// its view's needs to it.
+    needs: SceneNeeds,
     scratch: Scratch,
 }
 
@@ -291,13 +307,29 @@ fn setup_one(
 
 impl PreparedScene {
     /// Validate the scene's objects and lights and move the geometry to
-    /// world space.
+    /// world space, within the default memory budget
+    /// ([`MemoryBudget::machine`]).
     pub fn new(scene: &Scene) -> Result<PreparedScene> {
+        PreparedScene::with_budget(scene, &MemoryBudget::default())
+    }
+
+    /// [`PreparedScene::new`] within `budget`: a scene whose world-space
+    /// copy, cluster bounds and light table (with its meshes) would need
+    /// more is refused with [`Error::ResourceLimit`] before any of them is
+    /// allocated.
+    pub fn with_budget(scene: &Scene, budget: &MemoryBudget) -> Result<PreparedScene> {
+        let needs = SceneNeeds::of(scene);
+        needs.check(budget)?;
         let world = WorldGeometry::new(scene)?;
         let lights = LightSet::new(&scene.lights)?;
         let products = MaterialLightTable::new(&world.materials, &lights);
         let clusters = ClusterBounds::new(&world.positions, &world.triangles);
-        Ok(PreparedScene { world, lights, products, clusters, scratch: Scratch::default() })
+        Ok(PreparedScene { world, lights, products, clusters, needs, scratch: Scratch::default() })
+    }
+
+    /// What the scene takes in memory.
+    pub fn needs(&self) -> &SceneNeeds {
+        &self.needs
     }
 
     /// The world-space geometry.
@@ -351,6 +383,9 @@ impl PreparedScene {
         validate_image(image)?;
         validate_view(view)?;
         let world = &self.world;
+        let (vertices, triangles) = (world.positions.len() as u64, world.triangles.len() as u64);
+        let threads = rayon::current_num_threads();
+        ViewNeeds::of(image, shading, options.aovs, vertices, triangles, threads).check(&self.needs, &options.budget)?;
         let viewer = if shading.local_viewer { Viewer::Local(view.eye()) } else { Viewer::Infinite(view.backward()) };
         let keep_terms = options.aovs.any_term();
 
@@ -368,7 +403,11 @@ impl PreparedScene {
         let clip_from_world = view.clip_from_world();
         let to_clip = |p: &Vec3| clip_position(clip_from_world, *p);
         let screen = &mut buffers.screen;
-        screen.resize(world.positions.len(), ScreenVertex::default());
+        if let Err(err) = try_resize(screen, world.positions.len(), ScreenVertex::default(), "screen vertices") {
+            buffers.vertex = vertex;
+            self.scratch.put(buffers);
+            return Err(err);
+        }
         let mut chunks: Vec<_> = screen.chunks_mut(PROJECT_CHUNK).zip(world.positions.chunks(PROJECT_CHUNK)).collect();
         queue::for_each_claimed(&mut chunks, |(out, world)| {
             let eights = world.chunks_exact(8);
@@ -456,18 +495,29 @@ impl PreparedScene {
         let (w, h) = (image.width as usize, image.height as usize);
         // Every pixel is written below, so reused buffers need no clearing.
         let mut color = std::mem::take(&mut frame.color);
-        color.resize(w * h * 4, 0.0);
         let mut old_aovs = std::mem::take(&mut frame.aovs);
-        let mut aovs: Vec<AovBuffer> = options
-            .aovs
-            .iter()
-            .map(|aov| {
-                let reused = old_aovs.iter_mut().find(|b| b.aov == aov).map(|b| std::mem::take(&mut b.data));
-                let mut data = reused.unwrap_or_default();
-                data.resize(w * h * aov.channels(), 0.0);
-                AovBuffer { aov, data }
-            })
-            .collect();
+        let aovs = try_resize(&mut color, w * h * 4, 0.0, "colour buffer").and_then(|()| {
+            options
+                .aovs
+                .iter()
+                .map(|aov| {
+                    let reused = old_aovs.iter_mut().find(|b| b.aov == aov).map(|b| std::mem::take(&mut b.data));
+                    let mut data = reused.unwrap_or_default();
+                    try_resize(&mut data, w * h * aov.channels(), 0.0, &format!("{} AOV", aov.name()))?;
+                    Ok(AovBuffer { aov, data })
+                })
+                .collect::<Result<Vec<AovBuffer>>>()
+        });
+        let mut aovs = match aovs {
+            Ok(aovs) => aovs,
+            Err(err) => {
+                buffers.vertex = vertex;
+                buffers.triangles = triangles.into_runs();
+                buffers.bins = bins;
+                self.scratch.put(buffers);
+                return Err(err);
+            }
+        };
         let band_rows = TILE_PIXELS as usize;
         let mut bands: Vec<Band<'_>> = color
             .chunks_mut(band_rows * w * 4)
@@ -512,7 +562,7 @@ impl PreparedScene {
 
 /// Render `scene` through its own camera.
 pub fn render(scene: &Scene, options: &RenderOptions) -> Result<Frame> {
-    let prepared = PreparedScene::new(scene)?;
+    let prepared = PreparedScene::with_budget(scene, &options.budget)?;
     // A zero-sized image gives a non-finite aspect here; `render_into`
     // checks the image first and names the field.
     let view = CameraMatrices::new(&scene.camera, scene.image.width, scene.image.height);
@@ -564,8 +614,8 @@ mod tests {
         for interpolation in [Interpolation::Gouraud, Interpolation::Phong, Interpolation::Flat] {
             for (cull, two_sided) in [(Cull::Back, false), (Cull::None, true), (Cull::None, false)] {
                 scene.shading = ShadingSettings { interpolation, cull, two_sided, ..scene.shading };
-                let plain = render(&scene, &RenderOptions { aovs: AovSet::NONE }).unwrap();
-                let with_aovs = render(&scene, &RenderOptions { aovs: AovSet::ALL }).unwrap();
+                let plain = render(&scene, &RenderOptions::with_aovs(AovSet::NONE)).unwrap();
+                let with_aovs = render(&scene, &RenderOptions::with_aovs(AovSet::ALL)).unwrap();
                 assert!(plain.stats.covered_pixels > 1000);
                 assert!(
                     plain.color == with_aovs.color,
@@ -604,7 +654,7 @@ mod tests {
             let mut camera = scene.camera;
             camera.eye += Vec3::new(0.1 * k as f32, 0.0, 0.0);
             let view = CameraMatrices::new(&camera, image.width, image.height);
-            let options = RenderOptions { aovs };
+            let options = RenderOptions::with_aovs(aovs);
             prepared.render_into(&view, &image, &shading, &options, &mut frame).unwrap();
             let fresh = PreparedScene::new(&scene).unwrap().render(&view, &image, &shading, &options).unwrap();
             assert!(fresh.stats.covered_pixels > 500, "view {k} shows too little of the teapot");

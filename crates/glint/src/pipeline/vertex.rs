@@ -94,6 +94,7 @@ impl WorldGeometry {
         let mut world = WorldGeometry::default();
         let mut distinct = DistinctMaterials::default();
         let any_colors = scene.objects.iter().any(|o| !o.mesh.colors.is_empty());
+        world.reserve(scene, any_colors)?;
         for (object_index, object) in scene.objects.iter().enumerate() {
             let field = format!("objects[{object_index}]");
             let mesh = &*object.mesh;
@@ -193,6 +194,23 @@ impl WorldGeometry {
             return Err(Error::field("objects", format!("too many triangles (at most {MAX_TRIANGLES})")));
         }
         Ok(world)
+    }
+
+    /// Room for every object's vertices and triangles, reserved fallibly
+    /// (vertices split between materials may still grow the arrays).
+    fn reserve(&mut self, scene: &Scene, any_colors: bool) -> Result<()> {
+        use crate::budget::try_reserve;
+        let vertices: usize = scene.objects.iter().map(|o| o.mesh.positions.len()).sum();
+        let triangles: usize = scene.objects.iter().map(|o| o.mesh.triangles.len()).sum();
+        try_reserve(&mut self.positions, vertices, "world-space positions")?;
+        try_reserve(&mut self.normals, vertices, "world-space normals")?;
+        try_reserve(&mut self.vertex_material, vertices, "vertex materials")?;
+        if any_colors {
+            try_reserve(&mut self.colors, vertices, "vertex colours")?;
+        }
+        try_reserve(&mut self.triangles, triangles, "world-space triangles")?;
+        try_reserve(&mut self.triangle_material, triangles, "triangle materials")?;
+        try_reserve(&mut self.triangle_object, triangles, "triangle objects")
     }
 
     /// The material of vertex `i`, with its vertex colour applied.

@@ -1557,6 +1557,18 @@ fn build(parsed: ParsedScene, source: &Path, base_dir: &Path) -> Result<Scene> {
         plans.push(plan);
     }
 
+    // Shapes that would not fit in memory are refused before any is built.
+    let mut shapes: Vec<&ShapeSpec> = Vec::new();
+    for plan in &plans {
+        if let Geometry::Shape(spec) = &plan.geometry {
+            if !shapes.contains(&spec) {
+                shapes.push(spec);
+            }
+        }
+    }
+    let triangles = shapes.iter().map(|s| s.triangle_bound()).sum();
+    crate::budget::check_shapes(source, triangles, &crate::budget::MemoryBudget::machine())?;
+
     let mut files: HashMap<PathBuf, Arc<Mesh>> = HashMap::new();
     let mut built_shapes: Vec<(ShapeSpec, Arc<Mesh>)> = Vec::new();
     let mut objects = Vec::with_capacity(plans.len());
