@@ -297,12 +297,12 @@ impl SceneNeeds {
             "the scene needs {} to prepare ({}) but {}; use fewer or coarser meshes \
              (segments, rings, subdivisions), fewer lights or materials, or raise the budget (--max-memory, max_memory=)",
             format_bytes(total),
-            self.parts(),
+            join_parts(self.parts()),
             budget.describe()
         )))
     }
 
-    fn parts(&self) -> String {
+    fn parts(&self) -> Vec<(u64, String)> {
         let mut parts = Vec::new();
         part(&mut parts, "meshes", self.meshes + self.world + self.clusters, || {
             format!("{} triangles, {} vertices, with their world-space copy", self.triangles, self.vertices)
@@ -310,19 +310,29 @@ impl SceneNeeds {
         part(&mut parts, "light table", self.light_table, || {
             format!("{} materials x {} lights", self.light_table_rows, self.light_table_lights)
         });
-        parts.join(", ")
+        parts
     }
 }
 
-/// Append "NAME SIZE: DETAIL" when `bytes` is not 0.
-fn part(parts: &mut Vec<String>, name: &str, bytes: u64, detail: impl FnOnce() -> String) {
+/// The parts that make up at least 1 % of the total (the largest always),
+/// largest first, as the message lists them.
+fn join_parts(mut parts: Vec<(u64, String)>) -> String {
+    let total: u64 = parts.iter().map(|(b, _)| b).sum();
+    parts.sort_by(|a, b| b.0.cmp(&a.0));
+    let kept: Vec<String> =
+        parts.into_iter().enumerate().filter(|(i, (b, _))| *i == 0 || *b >= total / 100).map(|(_, (_, t))| t).collect();
+    kept.join(", ")
+}
+
+/// Append "NAME SIZE for DETAIL" when `bytes` is not 0.
+fn part(parts: &mut Vec<(u64, String)>, name: &str, bytes: u64, detail: impl FnOnce() -> String) {
     if bytes > 0 {
         let detail = detail();
         let mut text = format!("{name} {}", format_bytes(bytes));
         if !detail.is_empty() {
             let _ = write!(text, " for {detail}");
         }
-        parts.push(text);
+        parts.push((bytes, text));
     }
 }
 
@@ -407,15 +417,12 @@ impl ViewNeeds {
         part(&mut parts, "AOVs", self.aov_buffers, || self.aovs.iter().map(|a| a.name()).collect::<Vec<_>>().join(","));
         part(&mut parts, "tile scratch", self.tiles, || format!("{s}x{s} samples"));
         part(&mut parts, "per-view geometry", self.geometry, || format!("{} triangles", scene.triangles));
-        let scene_parts = scene.parts();
-        if !scene_parts.is_empty() {
-            parts.push(scene_parts);
-        }
+        parts.extend(scene.parts());
         format!(
             "the render needs {} ({}) but {}; lower the width, height, samples or AOVs, or raise the budget \
              (--max-memory, max_memory=)",
             format_bytes(total),
-            parts.join(", "),
+            join_parts(parts),
             budget.describe()
         )
     }
