@@ -732,7 +732,13 @@ fn the_largest_image_is_refused_under_ulimit() {
     let run = glint_limited(dir.path(), 4 << 20, &["render", "scene.toml", "-o", "out.npy"]);
     assert_error(
         &run,
-        &["the render needs 5 GiB", "colour 4 GiB for 16384x16384", "AOVs 1 GiB for alpha", "ulimit -v", "lower the width"],
+        &[
+            "the render needs 5 GiB",
+            "colour 4 GiB for 16384x16384",
+            "AOVs 1 GiB for alpha",
+            "ulimit -v",
+            "lower the width",
+        ],
     );
     assert_eq!(entries(dir.path()), vec!["scene.toml".to_string()]);
 }
@@ -785,7 +791,10 @@ fn fine_shapes_are_refused_before_they_are_built() {
 fn max_memory_refuses_a_scene_that_needs_more() {
     let dir = scene_dir(&base_with(15, "segments = 512").replace("rings = 8", "rings = 512"));
     let run = glint(dir.path(), &["render", "scene.toml", "-o", "out.png", "--max-memory", "4M"]);
-    assert_error(&run, &["the scene needs", "to prepare", "523264 triangles", "but the budget is 4 MiB", "--max-memory"]);
+    assert_error(
+        &run,
+        &["the scene needs", "to prepare", "523264 triangles", "but the budget is 4 MiB", "--max-memory"],
+    );
     let run = glint(dir.path(), &["render", "scene.toml", "-o", "out.png", "--max-memory", "1G"]);
     assert_eq!(run.status, Some(0), "{}", run.stderr);
 }

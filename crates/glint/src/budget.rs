@@ -146,7 +146,9 @@ impl MemoryBudget {
         match self.source {
             BudgetSource::Given => format!("the budget is {size}"),
             BudgetSource::PhysicalMemory => format!("the budget is {size} (7/8 of this machine's memory)"),
-            BudgetSource::AddressSpaceLimit => format!("the budget is {size} (from the address-space limit, ulimit -v)"),
+            BudgetSource::AddressSpaceLimit => {
+                format!("the budget is {size} (from the address-space limit, ulimit -v)")
+            }
             BudgetSource::CgroupLimit => format!("the budget is {size} (7/8 of the control group's memory.max)"),
             BudgetSource::Unknown => format!("the budget is {size}"),
         }
@@ -278,7 +280,8 @@ impl SceneNeeds {
         let lights = scene.lights.iter().filter(|l| !matches!(l, crate::light::Light::Ambient { .. })).count() as u64;
         needs.light_table_rows = materials;
         needs.light_table_lights = lights;
-        needs.light_table = materials.saturating_mul(lights).saturating_mul(std::mem::size_of::<LightProducts>() as u64);
+        needs.light_table =
+            materials.saturating_mul(lights).saturating_mul(std::mem::size_of::<LightProducts>() as u64);
         needs
     }
 
@@ -547,7 +550,10 @@ mod tests {
         assert_eq!(view.aov_buffers, GIB);
         let err = view.check(&SceneNeeds::default(), &MemoryBudget::new(4 * GIB)).unwrap_err();
         let message = err.to_string();
-        assert!(message.starts_with("the render needs 5 GiB (colour 4 GiB for 16384x16384, AOVs 1 GiB for depth"), "{message}");
+        assert!(
+            message.starts_with("the render needs 5 GiB (colour 4 GiB for 16384x16384, AOVs 1 GiB for depth"),
+            "{message}"
+        );
         assert!(message.contains("but the budget is 4 GiB; lower the width"), "{message}");
         assert!(view.check(&SceneNeeds::default(), &MemoryBudget::new(6 * GIB)).is_ok());
     }

@@ -385,7 +385,8 @@ impl PreparedScene {
         let world = &self.world;
         let (vertices, triangles) = (world.positions.len() as u64, world.triangles.len() as u64);
         let threads = rayon::current_num_threads();
-        ViewNeeds::of(image, shading, options.aovs, vertices, triangles, threads).check(&self.needs, &options.budget)?;
+        ViewNeeds::of(image, shading, options.aovs, vertices, triangles, threads)
+            .check(&self.needs, &options.budget)?;
         let viewer = if shading.local_viewer { Viewer::Local(view.eye()) } else { Viewer::Infinite(view.backward()) };
         let keep_terms = options.aovs.any_term();
 
