@@ -256,16 +256,16 @@ fn world_bytes(vertices: u64, triangles: u64, colors: bool) -> u64 {
 }
 
 impl SceneNeeds {
-    /// What preparing `scene` takes.
+    /// What preparing `scene` takes, its light table not yet counted
+    /// (its rows are the distinct materials, known once the world-space
+    /// geometry is built: see [`SceneNeeds::with_light_table`]).
     pub fn of(scene: &Scene) -> SceneNeeds {
         let mut seen: Vec<*const Mesh> = Vec::with_capacity(scene.objects.len());
         let mut needs = SceneNeeds::default();
-        let mut materials = 0u64;
         for object in &scene.objects {
             let mesh = &object.mesh;
             needs.vertices += mesh.positions.len() as u64;
             needs.triangles += mesh.triangles.len() as u64;
-            materials += object.materials.len() as u64;
             let pointer = Arc::as_ptr(mesh);
             if !seen.contains(&pointer) {
                 seen.push(pointer);
@@ -277,12 +277,20 @@ impl SceneNeeds {
         needs.clusters = bytes_of::<Option<crate::pipeline::cluster::TriangleCluster>>(
             needs.triangles.div_ceil(crate::pipeline::cluster::CLUSTER_TRIANGLES as u64) as usize,
         );
-        let lights = scene.lights.iter().filter(|l| !matches!(l, crate::light::Light::Ambient { .. })).count() as u64;
-        needs.light_table_rows = materials;
-        needs.light_table_lights = lights;
-        needs.light_table =
-            materials.saturating_mul(lights).saturating_mul(std::mem::size_of::<LightProducts>() as u64);
+        needs.light_table_lights =
+            scene.lights.iter().filter(|l| !matches!(l, crate::light::Light::Ambient { .. })).count() as u64;
         needs
+    }
+
+    /// These needs with the light table of `materials` distinct materials
+    /// (a row each, a column per light that is not ambient).
+    pub fn with_light_table(mut self, materials: usize) -> SceneNeeds {
+        self.light_table_rows = materials as u64;
+        self.light_table = self
+            .light_table_rows
+            .saturating_mul(self.light_table_lights)
+            .saturating_mul(std::mem::size_of::<LightProducts>() as u64);
+        self
     }
 
     /// The total, in bytes.
@@ -576,6 +584,38 @@ mod tests {
         assert!(needs.check(&MemoryBudget::new(needs.total())).is_ok());
         let message = needs.check(&MemoryBudget::new(needs.total() - 1)).unwrap_err().to_string();
         assert!(message.contains(&format!("{} triangles", 3 * t)), "{message}");
+    }
+
+    /// The light table has a row per distinct material and a column per
+    /// light that is not ambient, 36 bytes each (three RGB products): two
+    /// cubes of different materials under 1000 point lights and an
+    /// ambient one need 2 x 1000 x 36 = 72000 bytes; two of the same
+    /// material half that.
+    #[test]
+    fn the_light_table_is_counted_by_distinct_materials() {
+        use crate::light::{Light, PointLight};
+        let cube = Arc::new(crate::mesh::shapes::cube(1.0));
+        let mut scene = Scene::default();
+        for preset in ["brass", "jade"] {
+            let material = crate::Material::preset(preset).unwrap();
+            scene.objects.push(crate::Object::new("c", Arc::clone(&cube), material, glam::Mat4::IDENTITY));
+        }
+        scene.lights.push(Light::Ambient { color: glam::Vec3::splat(0.1) });
+        for i in 0..1000 {
+            let position = glam::Vec3::new(i as f32, 3.0, 0.0);
+            scene.lights.push(Light::Point(PointLight {
+                position,
+                attenuation: Default::default(),
+                color: Default::default(),
+            }));
+        }
+        let geometry = SceneNeeds::of(&scene).total();
+        assert!(crate::PreparedScene::with_budget(&scene, &MemoryBudget::new(geometry + 72000)).is_ok());
+        let message =
+            crate::PreparedScene::with_budget(&scene, &MemoryBudget::new(geometry + 71999)).unwrap_err().to_string();
+        assert!(message.contains("light table 70.3 KiB for 2 materials x 1000 lights"), "{message}");
+        scene.objects[1].materials = scene.objects[0].materials.clone();
+        assert!(crate::PreparedScene::with_budget(&scene, &MemoryBudget::new(geometry + 36000)).is_ok());
     }
 
     /// gluPerspective's matrix has far / near exactly recoverable:

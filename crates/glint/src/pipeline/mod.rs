@@ -314,14 +314,17 @@ impl PreparedScene {
     }
 
     /// [`PreparedScene::new`] within `budget`: a scene whose world-space
-    /// copy, cluster bounds and light table (with its meshes) would need
-    /// more is refused with [`Error::ResourceLimit`] before any of them is
-    /// allocated.
+    /// copy and cluster bounds (with its meshes) would need more is refused
+    /// with [`Error::ResourceLimit`] before they are allocated, and one
+    /// whose light table would need more before the table is.
     pub fn with_budget(scene: &Scene, budget: &MemoryBudget) -> Result<PreparedScene> {
         let needs = SceneNeeds::of(scene);
         needs.check(budget)?;
         let world = WorldGeometry::new(scene)?;
         let lights = LightSet::new(&scene.lights)?;
+        // The light table's rows are the distinct materials the world uses.
+        let needs = needs.with_light_table(world.materials.len());
+        needs.check(budget)?;
         let products = MaterialLightTable::new(&world.materials, &lights);
         let clusters = ClusterBounds::new(&world.positions, &world.triangles);
         Ok(PreparedScene { world, lights, products, clusters, needs, scratch: Scratch::default() })
