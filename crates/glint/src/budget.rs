@@ -119,7 +119,7 @@ impl MemoryBudget {
         } else {
             let value: f64 = number.parse().map_err(|_| bad())?;
             let bytes = value * scale as f64;
-            if !(bytes < u64::MAX as f64) {
+            if bytes >= u64::MAX as f64 {
                 return Err(format!("`{text}` is too large"));
             }
             bytes as u64
@@ -329,7 +329,7 @@ impl SceneNeeds {
 /// largest first, as the message lists them.
 fn join_parts(mut parts: Vec<(u64, String)>) -> String {
     let total: u64 = parts.iter().map(|(b, _)| b).sum();
-    parts.sort_by(|a, b| b.0.cmp(&a.0));
+    parts.sort_by_key(|p| std::cmp::Reverse(p.0));
     let kept: Vec<String> =
         parts.into_iter().enumerate().filter(|(i, (b, _))| *i == 0 || *b >= total / 100).map(|(_, (_, t))| t).collect();
     kept.join(", ")

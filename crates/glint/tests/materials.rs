@@ -53,7 +53,7 @@ fn render_with(scene: &Scene, interpolation: Interpolation, samples: u32, aovs: 
     let mut s = scene.clone();
     s.shading.interpolation = interpolation;
     s.image.samples = samples;
-    render(&s, &RenderOptions { aovs: aovs.iter().copied().collect() }).unwrap()
+    render(&s, &RenderOptions::with_aovs(aovs.iter().copied().collect())).unwrap()
 }
 
 #[test]
