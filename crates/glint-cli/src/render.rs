@@ -11,7 +11,9 @@ use clap::{Args, ValueEnum};
 use glint::output::{aov_path, check_destination, write_aov, write_color};
 use glint::{Aov, AovSet, Error, RenderOptions, Result};
 
-use crate::common::{load_scene, print_stderr, run_in, thread_pool, EncodingArg, SceneOverrides};
+use crate::common::{
+    load_scene, print_stderr, run_in, thread_pool, warn_depth, EncodingArg, MemoryLimit, SceneOverrides,
+};
 use crate::diagnose::diagnose;
 
 /// `--aov`: an extra per-pixel output.
@@ -75,11 +77,15 @@ pub struct RenderArgs {
     /// Extra outputs, comma-separated, each written to NAME.aov.EXT beside OUT [default: none]
     #[arg(long = "aov", value_enum, value_delimiter = ',', value_name = "AOV,...")]
     pub aovs: Vec<AovArg>,
+    /// The memory budget.
+    #[command(flatten)]
+    pub memory: MemoryLimit,
 }
 
 /// Run `glint render`.
 pub fn run(args: &RenderArgs) -> Result<()> {
     args.overrides.check()?;
+    let budget = args.memory.budget()?;
     let pool = thread_pool(args.threads)?;
     check_destination(&args.out)?;
     let requested: AovSet = args.aovs.iter().flat_map(|arg| arg.set().iter()).collect();
@@ -104,7 +110,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     // one-pass path that `glint bench` times. The diagnostics ask for the
     // alpha AOV (a second render) only in the rare case the colour alone
     // cannot tell them which pixels are covered.
-    let options = RenderOptions { aovs: requested };
+    let options = RenderOptions { aovs: requested, budget };
+    warn_depth(&scene);
     let start = Instant::now();
     let frame = run_in(pool.as_ref(), || glint::render(&scene, &options))?;
     let elapsed = start.elapsed();
@@ -128,7 +135,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         elapsed.as_secs_f64() * 1e3
     ));
     let alpha = || {
-        let options = RenderOptions { aovs: AovSet::NONE.with(Aov::Alpha) };
+        let options = RenderOptions { aovs: AovSet::NONE.with(Aov::Alpha), budget };
         let frame = run_in(pool.as_ref(), || glint::render(&scene, &options)).ok()?;
         frame.aovs.into_iter().find(|buffer| buffer.aov == Aov::Alpha).map(|buffer| buffer.data)
     };
