@@ -1,13 +1,16 @@
-//! glint's errors as Python exceptions.
+//! glint's errors as Python exceptions, chosen by the core error's kind
+//! ([`glint::ErrorKind`]), never by its message text.
 //!
-//! | core error | Python exception |
+//! | core error kind | Python exception |
 //! | --- | --- |
-//! | `Error::Io` whose message is "no such file" | `FileNotFoundError` |
-//! | any other `Error::Io` | `OSError` |
-//! | `Error::Syntax`, `Error::Field` | `glint.SceneError` (a `ValueError`) |
+//! | `NotFound` | `FileNotFoundError` |
+//! | `Io` | `OSError` |
+//! | `Syntax`, `InvalidValue` | `glint.SceneError` (a `ValueError`) |
+//! | `Limit` | `MemoryError` |
 
+use glint::ErrorKind;
 use pyo3::create_exception;
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyMemoryError, PyOSError, PyValueError};
 use pyo3::PyErr;
 
 create_exception!(
@@ -20,9 +23,10 @@ create_exception!(
 /// The Python exception of a core error; the message is the core's one line.
 pub fn to_py_err(err: glint::Error) -> PyErr {
     let message = err.to_string();
-    match err {
-        glint::Error::Io { message: ref m, .. } if m == "no such file" => PyFileNotFoundError::new_err(message),
-        glint::Error::Io { .. } => PyOSError::new_err(message),
-        glint::Error::Syntax { .. } | glint::Error::Field { .. } => SceneError::new_err(message),
+    match err.kind() {
+        ErrorKind::NotFound => PyFileNotFoundError::new_err(message),
+        ErrorKind::Io => PyOSError::new_err(message),
+        ErrorKind::Syntax | ErrorKind::InvalidValue => SceneError::new_err(message),
+        ErrorKind::Limit => PyMemoryError::new_err(message),
     }
 }

@@ -91,7 +91,7 @@ pub fn check_cpu() -> std::result::Result<(), String> {
 }
 
 pub use camera::{Camera, CameraMatrices, Projection};
-pub use error::{Error, Result};
+pub use error::{Error, ErrorKind, Result};
 pub use frame::{Aov, AovBuffer, AovSet, Frame, RenderStats, StageTimes};
 pub use light::{Attenuation, DirectionalLight, Light, LightColor, PointLight, SpotLight};
 pub use material::{Brdf, Material};

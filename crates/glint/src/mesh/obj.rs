@@ -747,7 +747,10 @@ mod tests {
     fn missing_obj_is_an_io_error() {
         let file = data("no_such_file.obj");
         match load(&file) {
-            Err(Error::Io { path, message }) => assert_eq!((path, message.as_str()), (file, "no such file")),
+            Err(err @ Error::NotFound { .. }) => {
+                assert_eq!(err.kind(), crate::ErrorKind::NotFound);
+                assert_eq!(err.to_string(), format!("{}: no such file", file.display()));
+            }
             other => panic!("{other:?}"),
         }
     }
