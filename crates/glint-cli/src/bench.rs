@@ -12,7 +12,8 @@ use clap::Args;
 use glint::{CameraMatrices, Error, Light, PreparedScene, RenderOptions, Result, StageTimes};
 use serde::Serialize;
 
-use crate::common::{interpolation_name, load_scene, model_name, print_stdout, run_in, thread_pool, SceneOverrides};
+use crate::common::{load_scene, print_stdout, run_in, thread_pool, SceneOverrides};
+use glint::EnumNames;
 
 /// The most timed frames `--frames` accepts, and the most `--min-time` renders.
 const MAX_FRAMES: usize = 100_000;
@@ -136,8 +137,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         lights: scene.lights.len(),
         ambient_lights: scene.lights.iter().filter(|l| matches!(l, Light::Ambient { .. })).count(),
         threads,
-        interpolation: interpolation_name(scene.shading.interpolation),
-        model: model_name(scene.shading.model),
+        interpolation: scene.shading.interpolation.name(),
+        model: scene.shading.model.name(),
         frames: times_ms.len(),
         ms_median: ms(timings.median),
         ms_min: ms(timings.min),

@@ -13,7 +13,7 @@ use glam::Vec3;
 use glint::{Brdf, Error, Interpolation, OutputEncoding, Result, Scene};
 
 /// The largest image side a scene file or a flag may ask for.
-pub const MAX_IMAGE_SIDE: u32 = 16384;
+pub const MAX_IMAGE_SIDE: u32 = glint::scene::MAX_IMAGE_SIZE;
 
 /// The most worker threads `--threads` accepts.
 pub const MAX_THREADS: usize = 1024;
@@ -189,32 +189,6 @@ pub fn print_stderr(line: &str) {
     let _ = writeln!(std::io::stderr().lock(), "{line}");
 }
 
-/// The name `--interpolation` and scene files use.
-pub fn interpolation_name(interpolation: Interpolation) -> &'static str {
-    match interpolation {
-        Interpolation::Flat => "flat",
-        Interpolation::Gouraud => "gouraud",
-        Interpolation::Phong => "phong",
-    }
-}
-
-/// The name `--model` and scene files use.
-pub fn model_name(model: Brdf) -> &'static str {
-    match model {
-        Brdf::BlinnPhong => "blinn-phong",
-        Brdf::Phong => "phong",
-        Brdf::Lambert => "lambert",
-    }
-}
-
-/// The name `--output` and scene files use.
-pub fn encoding_name(encoding: OutputEncoding) -> &'static str {
-    match encoding {
-        OutputEncoding::None => "none",
-        OutputEncoding::Srgb => "srgb",
-    }
-}
-
 /// An `f32` as the JSON number of its shortest decimal form (0.1, not
 /// 0.10000000149011612); `null` when not finite.
 pub fn json_number(value: f32) -> serde_json::Value {
@@ -316,5 +290,29 @@ mod tests {
         assert_eq!(json_number(27.8974).to_string(), "27.8974");
         assert_eq!(json_number(f32::INFINITY), serde_json::Value::Null);
         assert_eq!(json_vec3(Vec3::new(1.0, -0.5, 0.0)).to_string(), "[1.0,-0.5,0.0]");
+    }
+}
+
+#[cfg(test)]
+mod names_tests {
+    use super::*;
+    use glint::EnumNames;
+
+    /// The flags' spellings (clap's, from the variant names) are the core's.
+    fn same_names<A: ValueEnum, T: EnumNames + std::fmt::Debug>(to_core: impl Fn(A) -> T) {
+        let args = A::value_variants();
+        assert_eq!(args.len(), T::NAMES.len());
+        for arg in args {
+            let name = arg.to_possible_value().map(|v| v.get_name().to_string());
+            let value = to_core(arg.clone());
+            assert_eq!(name.as_deref(), Some(value.name()), "{value:?}");
+        }
+    }
+
+    #[test]
+    fn flag_values_are_spelled_as_in_the_core() {
+        same_names::<InterpolationArg, Interpolation>(Interpolation::from);
+        same_names::<ModelArg, Brdf>(Brdf::from);
+        same_names::<EncodingArg, OutputEncoding>(OutputEncoding::from);
     }
 }

@@ -12,9 +12,7 @@ use glint::material::{Preset, PRESETS};
 use glint::{Attenuation, Light, LightColor, Material, Object, Projection, Result, Scene};
 use serde_json::{json, Map, Value};
 
-use crate::common::{
-    encoding_name, interpolation_name, json_number, json_vec3, load_scene, model_name, print_stdout, text_number,
-};
+use crate::common::{json_number, json_vec3, load_scene, print_stdout, text_number};
 
 /// The arguments of `glint info`.
 #[derive(Debug, Args)]
@@ -177,19 +175,15 @@ pub fn describe(scene: &Scene, name: &str) -> Value {
             "height": image.height,
             "samples": image.samples,
             "background": json_vec3(image.background),
-            "output": encoding_name(image.output),
+            "output": image.output.to_string(),
             "transparent": image.transparent,
         },
         "shading": {
-            "model": model_name(shading.model),
-            "interpolation": interpolation_name(shading.interpolation),
+            "model": shading.model.to_string(),
+            "interpolation": shading.interpolation.to_string(),
             "local_viewer": shading.local_viewer,
             "two_sided": shading.two_sided,
-            "cull": match shading.cull {
-                glint::Cull::Back => "back",
-                glint::Cull::Front => "front",
-                glint::Cull::None => "none",
-            },
+            "cull": shading.cull.to_string(),
         },
         "camera": {
             "eye": json_vec3(camera.eye),

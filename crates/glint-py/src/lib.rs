@@ -27,7 +27,7 @@ mod mesh;
 mod pool;
 mod scene;
 
-use glam::{DMat4, Vec3};
+use glam::Vec3;
 use glint::{AovSet, RenderOptions};
 use numpy::PyArray2;
 use pyo3::exceptions::PyValueError;
@@ -263,18 +263,14 @@ fn transform<'py>(
     scale: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     // Scene files hold these as f32; round the same way before composing.
-    let t = translate.map_or(Ok(Vec3::ZERO), |v| arrays::vec3(v, "translate"))?.as_dvec3();
-    let r = rotate.map_or(Ok(Vec3::ZERO), |v| arrays::vec3(v, "rotate"))?.as_dvec3();
+    let t = translate.map_or(Ok(Vec3::ZERO), |v| arrays::vec3(v, "translate"))?;
+    let r = rotate.map_or(Ok(Vec3::ZERO), |v| arrays::vec3(v, "rotate"))?;
     let s = scale.map_or(Ok(Vec3::ONE), |v| arrays::color(v, "scale"))?;
     if s.x == 0.0 || s.y == 0.0 || s.z == 0.0 {
         return Err(PyValueError::new_err(format!("scale: no factor may be 0, got {s}")));
     }
-    let m = DMat4::from_translation(t)
-        * DMat4::from_rotation_z(r.z.to_radians())
-        * DMat4::from_rotation_y(r.y.to_radians())
-        * DMat4::from_rotation_x(r.x.to_radians())
-        * DMat4::from_scale(s.as_dvec3());
-    Ok(arrays::dmat4_to_numpy(py, m.as_mat4().as_dmat4()))
+    let m = glint::scene::compose_transform(t, r, s);
+    Ok(arrays::dmat4_to_numpy(py, m.as_dmat4()))
 }
 
 /// The number of worker threads renders use (`RAYON_NUM_THREADS`, else one

@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 use glam::{Mat3, Mat4, Vec3, Vec4};
+use glint::EnumNames;
 use glint::{
     Brdf, Cull, ImageSettings, Interpolation, Light, Material, Object, OutputEncoding, PreparedScene, Scene,
     ShadingSettings,
@@ -54,15 +55,13 @@ fn name_of<T: Copy + PartialEq>(value: T, choices: &[(&'static str, T)]) -> &'st
 }
 
 /// `interpolation` values.
-pub const INTERPOLATIONS: &[(&str, Interpolation)] =
-    &[("flat", Interpolation::Flat), ("gouraud", Interpolation::Gouraud), ("phong", Interpolation::Phong)];
+pub const INTERPOLATIONS: &[(&str, Interpolation)] = Interpolation::NAMES;
 /// `model` values.
-pub const MODELS: &[(&str, Brdf)] =
-    &[("blinn-phong", Brdf::BlinnPhong), ("phong", Brdf::Phong), ("lambert", Brdf::Lambert)];
+pub const MODELS: &[(&str, Brdf)] = Brdf::NAMES;
 /// `cull` values.
-pub const CULLS: &[(&str, Cull)] = &[("back", Cull::Back), ("front", Cull::Front), ("none", Cull::None)];
+pub const CULLS: &[(&str, Cull)] = Cull::NAMES;
 /// `output` values.
-pub const OUTPUTS: &[(&str, OutputEncoding)] = &[("none", OutputEncoding::None), ("srgb", OutputEncoding::Srgb)];
+pub const OUTPUTS: &[(&str, OutputEncoding)] = OutputEncoding::NAMES;
 
 /// Parse an `interpolation` argument.
 pub fn interpolation(value: &str) -> PyResult<Interpolation> {
@@ -92,13 +91,7 @@ pub fn samples(value: i64) -> PyResult<u32> {
 fn transform(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Mat4> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(Mat4::IDENTITY) };
     let m = arrays::mat4(obj, "transform")?;
-    if m.row(3) != Vec4::W {
-        return Err(PyValueError::new_err("transform: must be affine (last row 0 0 0 1)"));
-    }
-    let det = Mat3::from_mat4(m).determinant();
-    if !m.is_finite() || !det.is_finite() || det.abs() <= f32::MIN_POSITIVE {
-        return Err(PyValueError::new_err("transform: must be finite and invertible"));
-    }
+    glint::scene::validate_transform(&m).map_err(to_py_err)?;
     Ok(m)
 }
 

@@ -8,6 +8,8 @@
 
 use glam::{Mat4, Vec3};
 
+use crate::error::{Error, Result};
+
 /// How the camera projects view space onto the image plane.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Projection {
@@ -74,11 +76,54 @@ impl Camera {
         }
     }
 
+    /// Check every value and the view they make. Errors name the field
+    /// relative to the camera (`far`, `up`); callers prefix it (`camera`).
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [("eye", self.eye), ("target", self.target), ("up", self.up)] {
+            if !v.is_finite() {
+                return Err(Error::field(name, "must be finite"));
+            }
+        }
+        match self.projection {
+            Projection::Perspective { fov_y_deg } if !(fov_y_deg > 0.0 && fov_y_deg < 180.0) => {
+                return Err(Error::field("fov_y", format!("must be in (0, 180) degrees, found {fov_y_deg}")));
+            }
+            Projection::Orthographic { height } if !(height.is_finite() && height > 0.0) => {
+                return Err(Error::field("height", format!("must be finite and > 0, found {height}")));
+            }
+            _ => {}
+        }
+        if !(self.near.is_finite() && self.near > 0.0) {
+            return Err(Error::field("near", format!("must be finite and > 0, found {}", self.near)));
+        }
+        if !(self.far.is_finite() && self.far > self.near) {
+            return Err(Error::field(
+                "far",
+                format!("must be greater than camera.near ({}), found {}", self.near, self.far),
+            ));
+        }
+        let Some(forward) = (self.target - self.eye).try_normalize() else {
+            return Err(Error::field("target", format!("must differ from camera.eye ({})", fmt_vec(self.eye))));
+        };
+        let up = self.up.normalize_or_zero();
+        if up.cross(forward).length() < 1e-5 {
+            return Err(Error::field(
+                "up",
+                format!("{} is parallel to the view direction (target - eye = {})", fmt_vec(self.up), fmt_vec(forward)),
+            ));
+        }
+        Ok(())
+    }
+
     /// The unit vector from the target back to the eye: OpenGL's infinite
     /// viewer direction `V = (0, 0, 1)` in eye space, expressed in world space.
     pub fn backward(&self) -> Vec3 {
         (self.eye - self.target).normalize()
     }
+}
+
+fn fmt_vec(v: Vec3) -> String {
+    format!("[{}, {}, {}]", v.x, v.y, v.z)
 }
 
 /// The matrices the pipeline needs for one view; built from a [`Camera`] or

@@ -28,23 +28,15 @@ impl Aov {
     pub const ALL: [Aov; 8] =
         [Aov::Depth, Aov::Normal, Aov::Alpha, Aov::ObjectId, Aov::Emission, Aov::Ambient, Aov::Diffuse, Aov::Specular];
 
-    /// The name used on the command line and in file names.
+    /// The name used on the command line and in file names
+    /// ([`crate::EnumNames`]).
     pub fn name(self) -> &'static str {
-        match self {
-            Aov::Depth => "depth",
-            Aov::Normal => "normal",
-            Aov::Alpha => "alpha",
-            Aov::ObjectId => "object_id",
-            Aov::Emission => "emission",
-            Aov::Ambient => "ambient",
-            Aov::Diffuse => "diffuse",
-            Aov::Specular => "specular",
-        }
+        crate::EnumNames::name(self)
     }
 
     /// Parse a name as given by [`Aov::name`].
     pub fn from_name(name: &str) -> Option<Aov> {
-        Aov::ALL.into_iter().find(|a| a.name() == name)
+        <Aov as crate::EnumNames>::from_name(name)
     }
 
     /// Channels per pixel: 1 or 3.

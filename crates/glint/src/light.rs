@@ -6,6 +6,7 @@
 
 use glam::Vec3;
 
+use crate::error::{Error, Result};
 use crate::wide::Lanes;
 
 /// OpenGL's per-light split of intensity into the three terms it feeds.
@@ -129,5 +130,92 @@ impl Light {
             Light::Point(_) => "point",
             Light::Spot(_) => "spot",
         }
+    }
+}
+
+/// The allowed spot cutoff, in degrees: `(0, 90]`.
+pub const SPOT_CUTOFF_RANGE_DEG: (f32, f32) = (0.0, 90.0);
+
+/// The allowed spot exponent: `[0, 128]`.
+pub const SPOT_EXPONENT_RANGE: (f32, f32) = (0.0, 128.0);
+
+/// `v / |v|`, or `None` when `v` is not finite or too short to have a
+/// direction. The one rule for a light's direction: validation and the
+/// shading stage's normalization both use it.
+pub fn unit_direction(v: Vec3) -> Option<Vec3> {
+    let len = v.length();
+    if !v.is_finite() || len <= 1e-12 || !len.is_finite() {
+        return None;
+    }
+    Some(v / len)
+}
+
+impl LightColor {
+    /// Every term finite; fields `ambient`, `diffuse`, `specular`.
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [("ambient", self.ambient), ("diffuse", self.diffuse), ("specular", self.specular)] {
+            if !v.is_finite() {
+                return Err(Error::field(name, "must be finite"));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Attenuation {
+    /// Each term finite and >= 0, not all 0; field `attenuation`.
+    pub fn validate(&self) -> Result<()> {
+        let parts = [self.constant, self.linear, self.quadratic];
+        if parts.iter().any(|v| !v.is_finite() || *v < 0.0) || parts.iter().all(|v| *v == 0.0) {
+            return Err(Error::field(
+                "attenuation",
+                "each of constant, linear, quadratic must be finite and >= 0, and not all 0",
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Light {
+    /// Check every value of the light. Errors name the field relative to the
+    /// light (`cutoff`, `direction`); callers prefix it (`lights[2]`) with
+    /// [`Error::under`] and attach a file where there is one.
+    pub fn validate(&self) -> Result<()> {
+        let position = |p: Vec3| if p.is_finite() { Ok(()) } else { Err(Error::field("position", "must be finite")) };
+        let direction = |d: Vec3| match unit_direction(d) {
+            Some(_) => Ok(()),
+            None => Err(Error::field("direction", "must be a finite, non-zero vector")),
+        };
+        match self {
+            Light::Ambient { color } => {
+                if !color.is_finite() {
+                    return Err(Error::field("color", "must be finite"));
+                }
+            }
+            Light::Directional(d) => {
+                d.color.validate()?;
+                direction(d.direction)?;
+            }
+            Light::Point(p) => {
+                p.color.validate()?;
+                p.attenuation.validate()?;
+                position(p.position)?;
+            }
+            Light::Spot(s) => {
+                s.color.validate()?;
+                s.attenuation.validate()?;
+                position(s.position)?;
+                let (low, high) = SPOT_CUTOFF_RANGE_DEG;
+                if !(s.cutoff_deg > low && s.cutoff_deg <= high) {
+                    return Err(Error::field("cutoff", "must be in (0, 90] degrees"));
+                }
+                let (low, high) = SPOT_EXPONENT_RANGE;
+                if !(low..=high).contains(&s.exponent) {
+                    return Err(Error::field("exponent", "must be in [0, 128]"));
+                }
+                direction(s.direction)?;
+            }
+        }
+        Ok(())
     }
 }

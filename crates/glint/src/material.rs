@@ -6,6 +6,8 @@
 
 use glam::Vec3;
 
+use crate::error::{Error, Result};
+
 /// The coefficients of the illumination equation for one surface.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Material {
@@ -129,5 +131,30 @@ impl Material {
         let wanted: String =
             name.trim().chars().map(|c| if c == '_' || c == '-' { ' ' } else { c.to_ascii_lowercase() }).collect();
         PRESETS.iter().find(|p| p.name == wanted).map(|p| p.material)
+    }
+}
+
+impl Material {
+    /// Check every value. Errors name the field relative to the material
+    /// (`shininess`); callers prefix it (`objects[0].materials[1]`) with
+    /// [`Error::under`].
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [
+            ("emission", self.emission),
+            ("ambient", self.ambient),
+            ("diffuse", self.diffuse),
+            ("specular", self.specular),
+        ] {
+            if !v.is_finite() {
+                return Err(Error::field(name, "must be finite"));
+            }
+        }
+        if !(self.shininess.is_finite() && self.shininess >= 0.0) {
+            return Err(Error::field("shininess", "must be finite and >= 0"));
+        }
+        if !(0.0..=1.0).contains(&self.opacity) {
+            return Err(Error::field("opacity", "must be in [0, 1]"));
+        }
+        Ok(())
     }
 }

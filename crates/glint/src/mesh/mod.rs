@@ -5,6 +5,7 @@
 //! unit normal, every index is in range, every triangle has a material slot.
 //! The pipeline then never checks these per fragment.
 
+pub mod builtin;
 pub mod normals;
 pub mod obj;
 pub mod shapes;

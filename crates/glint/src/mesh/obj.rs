@@ -488,33 +488,13 @@ fn assemble(models: &[tobj::Model], materials: &[tobj::Material], faces: usize) 
 /// step. Vertex colours and materials are not written.
 ///
 /// The mesh is checked first ([`Mesh::validate`]). The file is replaced
-/// atomically: the text goes to a temporary file beside `path`, is synced,
-/// and is then renamed over `path`; on any error the temporary file is
-/// removed and `path` is left as it was.
+/// atomically ([`crate::output::write_file_atomically`]): on any error `path`
+/// is left as it was.
 pub fn write(path: &Path, mesh: &Mesh) -> Result<()> {
     use std::io::Write as _;
 
     mesh.validate().map_err(|err| err.in_file(path))?;
-    let file_name = path.file_name().ok_or_else(|| Error::Field {
-        path: Some(path.to_path_buf()),
-        field: "obj".into(),
-        message: "is not a file name".into(),
-    })?;
-    let folder = match path.parent() {
-        Some(parent) if !parent.as_os_str().is_empty() => parent,
-        _ => Path::new("."),
-    };
-    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    let serial = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let temporary = folder.join(format!(".{}.tmp-{}-{serial}", file_name.to_string_lossy(), std::process::id()));
-    let file = std::fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(&temporary)
-        .map_err(|err| Error::io(path, &err))?;
-
-    let fill = |file: std::fs::File| -> std::io::Result<()> {
-        let mut out = std::io::BufWriter::with_capacity(1 << 20, file);
+    crate::output::write_file_atomically(path, |out| {
         writeln!(out, "# {} vertices, {} triangles, written by glint", mesh.positions.len(), mesh.triangles.len())?;
         for p in &mesh.positions {
             writeln!(out, "v {:?} {:?} {:?}", p.x, p.y, p.z)?;
@@ -526,14 +506,8 @@ pub fn write(path: &Path, mesh: &Mesh) -> Result<()> {
             let [a, b, c] = [a, b, c].map(|i| u64::from(i) + 1);
             writeln!(out, "f {a}//{a} {b}//{b} {c}//{c}")?;
         }
-        out.into_inner().map_err(|err| err.into_error())?.sync_all()
-    };
-    let result = fill(file).and_then(|()| std::fs::rename(&temporary, path)).map_err(|err| Error::io(path, &err));
-    if result.is_err() {
-        // Ours and incomplete; a failure to remove it must not hide the error.
-        let _ = std::fs::remove_file(&temporary);
-    }
-    result
+        Ok(())
+    })
 }
 
 #[cfg(test)]

@@ -203,6 +203,18 @@ fn directory_of(path: &Path) -> &Path {
 /// Distinguishes temporary files of concurrent writes within one process.
 static TEMPORARY_COUNTER: AtomicU64 = AtomicU64::new(0);
 
+/// glint's one atomic file writer: `fill` writes to a temporary file beside
+/// `target` (so that the rename stays on one file system), which is then
+/// flushed, synced and renamed over `target`. On any error the temporary file
+/// is removed and `target` is left as it was. Pictures, AOVs, OBJ files and
+/// scene files are all written through it.
+pub fn write_file_atomically(
+    target: &Path,
+    fill: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
+) -> Result<()> {
+    write_atomically(target, |out| fill(out).map_err(|err| err.to_string()))
+}
+
 /// Run `encode` on a temporary file beside `target`, then rename it over
 /// `target`. On any error the temporary file is removed and `target` is left
 /// as it was.

@@ -75,8 +75,8 @@ fn clip_positions_eight(clip_from_world: Mat4, p: &[Vec3; 8]) -> [f32x8; 4] {
     })
 }
 
-/// The largest image edge, in pixels.
-pub const MAX_IMAGE_SIZE: u32 = 16384;
+/// The largest image edge, in pixels ([`crate::scene::MAX_IMAGE_SIZE`]).
+pub const MAX_IMAGE_SIZE: u32 = crate::scene::MAX_IMAGE_SIZE;
 
 /// Per-render choices that are not part of the scene.
 #[derive(Debug, Clone, Copy, Default)]
@@ -133,20 +133,10 @@ struct Buffers {
     tiles: Vec<TileScratch>,
 }
 
-/// Check the image settings; errors name the field.
+/// Check the image settings ([`ImageSettings::validate`]); errors name the
+/// field (`image.width`).
 pub fn validate_image(image: &ImageSettings) -> Result<()> {
-    for (name, v) in [("image.width", image.width), ("image.height", image.height)] {
-        if v == 0 || v > MAX_IMAGE_SIZE {
-            return Err(Error::field(name, format!("must be in 1..={MAX_IMAGE_SIZE}, got {v}")));
-        }
-    }
-    if ![1, 2, 4].contains(&image.samples) {
-        return Err(Error::field("image.samples", format!("must be 1, 2 or 4, got {}", image.samples)));
-    }
-    if !image.background.is_finite() {
-        return Err(Error::field("image.background", "must be finite"));
-    }
-    Ok(())
+    image.validate().map_err(|e| e.under("image"))
 }
 
 fn validate_view(view: &CameraMatrices) -> Result<()> {

@@ -16,16 +16,22 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use glam::{DMat4, Mat3, Mat4, Vec3};
+use glam::{Mat3, Mat4, Vec3};
 use serde::de::{self, DeserializeSeed, Deserializer, IgnoredAny, MapAccess, SeqAccess, Visitor};
 
 use crate::camera::{Camera, Projection};
 use crate::error::{Error, Result};
-use crate::light::{Attenuation, DirectionalLight, Light, LightColor, PointLight, SpotLight};
+use crate::light::{
+    Attenuation, DirectionalLight, Light, LightColor, PointLight, SpotLight, SPOT_CUTOFF_RANGE_DEG, SPOT_EXPONENT_RANGE,
+};
 use crate::material::Brdf;
 use crate::material::{Material, PRESETS};
 use crate::mesh::{obj, shapes, teapot, Mesh};
-use crate::scene::{Cull, ImageSettings, Interpolation, Object, OutputEncoding, Scene, ShadingSettings};
+use crate::names::EnumNames;
+use crate::scene::{
+    compose_transform, validate_transform, Cull, ImageSettings, Interpolation, Object, OutputEncoding, Scene,
+    ShadingSettings, IMAGE_SAMPLES, MAX_IMAGE_SIZE,
+};
 
 /// The text of the built-in demo scene (`glint`'s example scene file).
 pub const DEMO_TOML: &str = include_str!("demo.toml");
@@ -215,8 +221,12 @@ impl Bounds {
     const POSITIVE: Bounds = Bounds { low: Some((0.0, false)), high: None };
     const NON_NEGATIVE: Bounds = Bounds { low: Some((0.0, true)), high: None };
     const UNIT: Bounds = Bounds { low: Some((0.0, true)), high: Some((1.0, true)) };
-    const CUTOFF: Bounds = Bounds { low: Some((0.0, false)), high: Some((90.0, true)) };
-    const SPOT_EXPONENT: Bounds = Bounds { low: Some((0.0, true)), high: Some((128.0, true)) };
+    const CUTOFF: Bounds = Bounds {
+        low: Some((SPOT_CUTOFF_RANGE_DEG.0 as f64, false)),
+        high: Some((SPOT_CUTOFF_RANGE_DEG.1 as f64, true)),
+    };
+    const SPOT_EXPONENT: Bounds =
+        Bounds { low: Some((SPOT_EXPONENT_RANGE.0 as f64, true)), high: Some((SPOT_EXPONENT_RANGE.1 as f64, true)) };
     const FIELD_OF_VIEW: Bounds = Bounds { low: Some((0.0, false)), high: Some((180.0, false)) };
 
     fn contains(self, x: f64) -> bool {
@@ -366,6 +376,14 @@ fn scale(raw: Raw) -> Checked<Vec3> {
         let at = if factors == Vec3::ZERO { String::new() } else { format!("[{axis}]") };
         return Err(Rejection { at, message: "a scale factor must not be 0".to_string() });
     }
+    // The core's rule for a transform, here where the line is known: the
+    // factors' product is the determinant, which must be a normal f32.
+    if validate_transform(&Mat4::from_scale(factors)).is_err() {
+        let product = factors.as_dvec3().element_product();
+        return reject(format!(
+            "the factors multiply to {product:e}, which makes a transform that is not finite and invertible in 32-bit floats"
+        ));
+    }
     Ok(factors)
 }
 
@@ -384,7 +402,7 @@ fn affine_matrix(raw: Raw) -> Checked<Mat4> {
     let linear = Mat3::from_mat4(m);
     let scale = linear.x_axis.length() * linear.y_axis.length() * linear.z_axis.length();
     let det = linear.determinant();
-    if !(det.is_finite() && det.abs() > 1e-6 * scale) {
+    if !(det.is_finite() && det.abs() > 1e-6 * scale) || validate_transform(&m).is_err() {
         return reject("is not invertible (its upper-left 3x3 part is singular)".to_string());
     }
     Ok(m)
@@ -780,9 +798,6 @@ fields! {
     }
 }
 
-/// The largest image side.
-const MAX_IMAGE_SIDE: u32 = 16384;
-
 #[derive(Debug, Clone, Copy)]
 struct ImageSchema;
 
@@ -798,21 +813,17 @@ impl TableSchema for ImageSchema {
         let mut image = ImageSettings::default();
         while let Some(field) = t.next()? {
             match field {
-                ImageField::Width => image.width = t.value(field, |r| integer(r, 1, MAX_IMAGE_SIDE))?,
-                ImageField::Height => image.height = t.value(field, |r| integer(r, 1, MAX_IMAGE_SIDE))?,
+                ImageField::Width => image.width = t.value(field, |r| integer(r, 1, MAX_IMAGE_SIZE))?,
+                ImageField::Height => image.height = t.value(field, |r| integer(r, 1, MAX_IMAGE_SIZE))?,
                 ImageField::Background => image.background = t.value(field, colour)?,
                 ImageField::Samples => {
                     image.samples = t.value(field, |r| match integer(r, 1, 4) {
-                        Ok(n @ (1 | 2 | 4)) => Ok(n),
+                        Ok(n) if IMAGE_SAMPLES.contains(&n) => Ok(n),
                         Ok(n) => reject(format!("must be 1, 2 or 4 (samples per axis), found {n}")),
                         Err(e) => Err(e),
                     })?
                 }
-                ImageField::Output => {
-                    image.output = t.value(field, |r| {
-                        choice(r, &[("none", OutputEncoding::None), ("srgb", OutputEncoding::Srgb)])
-                    })?
-                }
+                ImageField::Output => image.output = t.value(field, |r| choice(r, OutputEncoding::NAMES))?,
                 ImageField::Transparent => image.transparent = t.value(field, boolean)?,
             }
         }
@@ -845,33 +856,13 @@ impl TableSchema for ShadingSchema {
         let mut shading = ShadingSettings::default();
         while let Some(field) = t.next()? {
             match field {
-                ShadingField::Brdf => {
-                    shading.model = t.value(field, |r| {
-                        choice(
-                            r,
-                            &[("blinn-phong", Brdf::BlinnPhong), ("phong", Brdf::Phong), ("lambert", Brdf::Lambert)],
-                        )
-                    })?
-                }
+                ShadingField::Brdf => shading.model = t.value(field, |r| choice(r, Brdf::NAMES))?,
                 ShadingField::Interpolation => {
-                    shading.interpolation = t.value(field, |r| {
-                        choice(
-                            r,
-                            &[
-                                ("flat", Interpolation::Flat),
-                                ("gouraud", Interpolation::Gouraud),
-                                ("phong", Interpolation::Phong),
-                            ],
-                        )
-                    })?
+                    shading.interpolation = t.value(field, |r| choice(r, Interpolation::NAMES))?
                 }
                 ShadingField::LocalViewer => shading.local_viewer = t.value(field, boolean)?,
                 ShadingField::TwoSided => shading.two_sided = t.value(field, boolean)?,
-                ShadingField::Cull => {
-                    shading.cull = t.value(field, |r| {
-                        choice(r, &[("back", Cull::Back), ("front", Cull::Front), ("none", Cull::None)])
-                    })?
-                }
+                ShadingField::Cull => shading.cull = t.value(field, |r| choice(r, Cull::NAMES))?,
             }
         }
         Ok(shading)
@@ -1108,6 +1099,7 @@ fields! {
         Specular = "specular",
         Shininess = "shininess",
         Opacity = "opacity",
+        Model = "model",
     }
 }
 
@@ -1125,6 +1117,7 @@ impl TableSchema for MaterialSchema {
         let mut base = None;
         let (mut emission, mut ambient, mut diffuse, mut specular, mut shininess, mut opacity) =
             (None, None, None, None, None, None);
+        let mut model = None;
         while let Some(field) = t.next()? {
             match field {
                 MaterialField::Preset => base = Some(t.value(field, preset)?),
@@ -1134,6 +1127,7 @@ impl TableSchema for MaterialSchema {
                 MaterialField::Specular => specular = Some(t.value(field, colour)?),
                 MaterialField::Shininess => shininess = Some(t.value(field, |r| real(r, Bounds::NON_NEGATIVE))?),
                 MaterialField::Opacity => opacity = Some(t.value(field, |r| real(r, Bounds::UNIT))?),
+                MaterialField::Model => model = Some(t.value(field, |r| choice(r, Brdf::NAMES))?),
             }
         }
         let base = base.unwrap_or_default();
@@ -1144,7 +1138,7 @@ impl TableSchema for MaterialSchema {
             specular: specular.unwrap_or(base.specular),
             shininess: shininess.unwrap_or(base.shininess),
             opacity: opacity.unwrap_or(base.opacity),
-            brdf: base.brdf,
+            brdf: model.or(base.brdf),
         })
     }
 }
@@ -1543,7 +1537,18 @@ impl TableSchema for ObjectSchema {
 fn build(parsed: ParsedScene, source: &Path, base_dir: &Path) -> Result<Scene> {
     let field_error =
         |field: String, message: String| Error::Field { path: Some(source.to_path_buf()), field, message };
-    check_camera(&parsed.camera).map_err(|(field, message)| field_error(join("camera", field), message))?;
+    // The core's rules, so that no value reaches the renderer's own checks
+    // without the file. The readers above already hold each value to them
+    // where the line is known; these catch what only a combination breaks.
+    let in_file = |prefix: String| move |e: Error| e.under(&prefix).in_file(source);
+    parsed.image.validate().map_err(in_file("image".into()))?;
+    parsed.camera.validate().map_err(in_file("camera".into()))?;
+    for (i, light) in parsed.lights.iter().enumerate() {
+        light.validate().map_err(in_file(index("lights", i)))?;
+    }
+    for (name, material) in &parsed.materials {
+        material.validate().map_err(in_file(join("materials", name)))?;
+    }
 
     // Check every object before loading any mesh: a typo in the last object
     // should not cost the time of loading the first.
@@ -1554,6 +1559,14 @@ fn build(parsed: ParsedScene, source: &Path, base_dir: &Path) -> Result<Scene> {
             let field = if field.is_empty() { path.clone() } else { join(&path, field) };
             field_error(field, message)
         })?;
+        if let Some(material) = &plan.material {
+            material.validate().map_err(in_file(join(&path, "material")))?;
+        }
+        if let Err(Error::Field { message, .. }) = validate_transform(&plan.world_from_object) {
+            let given = if object.matrix.is_some() { "matrix" } else { "translate, rotate and scale" };
+            let field = if object.matrix.is_some() { "matrix" } else { "scale" };
+            return Err(field_error(join(&path, field), format!("{given} make a transform that {message}")));
+        }
         plans.push(plan);
     }
 
@@ -1600,28 +1613,6 @@ fn build(parsed: ParsedScene, source: &Path, base_dir: &Path) -> Result<Scene> {
 
 /// A field-relative path (`""` for the table itself) and a message.
 type FieldProblem = (&'static str, String);
-
-fn check_camera(camera: &Camera) -> std::result::Result<(), FieldProblem> {
-    let problem = |field: &'static str, message: String| Err((field, message));
-    if camera.far <= camera.near {
-        return problem("far", format!("must be greater than camera.near ({}), found {}", camera.near, camera.far));
-    }
-    let Some(forward) = (camera.target - camera.eye).try_normalize() else {
-        return problem("target", format!("must differ from camera.eye ({})", fmt_vec(camera.eye)));
-    };
-    let up = camera.up.normalize_or_zero();
-    if up.cross(forward).length() < 1e-5 {
-        return problem(
-            "up",
-            format!("{} is parallel to the view direction (target - eye = {})", fmt_vec(camera.up), fmt_vec(forward)),
-        );
-    }
-    Ok(())
-}
-
-fn fmt_vec(v: Vec3) -> String {
-    format!("[{}, {}, {}]", v.x, v.y, v.z)
-}
 
 enum Geometry {
     File(String),
@@ -1692,18 +1683,11 @@ fn plan_object(
             }
             matrix
         }
-        None => {
-            // Composed in f64 and rounded to f32 once: each entry is then the
-            // float nearest the exact value (a 90-degree turn leaves 6e-17
-            // where 0 belongs, not the 4e-8 of f32 arithmetic).
-            let degrees = object.rotate.unwrap_or(Vec3::ZERO).as_dvec3();
-            let m = DMat4::from_translation(object.translate.unwrap_or(Vec3::ZERO).as_dvec3())
-                * DMat4::from_rotation_z(degrees.z.to_radians())
-                * DMat4::from_rotation_y(degrees.y.to_radians())
-                * DMat4::from_rotation_x(degrees.x.to_radians())
-                * DMat4::from_scale(object.scale.unwrap_or(Vec3::ONE).as_dvec3());
-            m.as_mat4()
-        }
+        None => compose_transform(
+            object.translate.unwrap_or(Vec3::ZERO),
+            object.rotate.unwrap_or(Vec3::ZERO),
+            object.scale.unwrap_or(Vec3::ONE),
+        ),
     };
 
     let material = match &object.material {

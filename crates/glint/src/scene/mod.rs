@@ -6,9 +6,10 @@ pub mod file;
 use std::path::Path;
 use std::sync::Arc;
 
-use glam::{Mat4, Vec3};
+use glam::{DMat4, Mat3, Mat4, Vec3, Vec4};
 
 use crate::camera::Camera;
+use crate::error::{Error, Result};
 use crate::light::Light;
 use crate::material::{Brdf, Material};
 use crate::mesh::Mesh;
@@ -41,6 +42,31 @@ pub struct ImageSettings {
     /// When true the colour output's alpha is the coverage and the background
     /// is transparent; when false the image is opaque over `background`.
     pub transparent: bool,
+}
+
+/// The largest image width and height, in pixels.
+pub const MAX_IMAGE_SIZE: u32 = 16384;
+
+/// The allowed supersampling factors per axis.
+pub const IMAGE_SAMPLES: [u32; 3] = [1, 2, 4];
+
+impl ImageSettings {
+    /// Check every value. Errors name the field relative to the image
+    /// (`width`); callers prefix it (`image`).
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [("width", self.width), ("height", self.height)] {
+            if v == 0 || v > MAX_IMAGE_SIZE {
+                return Err(Error::field(name, format!("must be in 1..={MAX_IMAGE_SIZE}, got {v}")));
+            }
+        }
+        if !IMAGE_SAMPLES.contains(&self.samples) {
+            return Err(Error::field("samples", format!("must be 1, 2 or 4, got {}", self.samples)));
+        }
+        if !self.background.is_finite() {
+            return Err(Error::field("background", "must be finite"));
+        }
+        Ok(())
+    }
 }
 
 impl Default for ImageSettings {
@@ -126,6 +152,49 @@ impl Object {
     pub fn new(name: impl Into<String>, mesh: Arc<Mesh>, material: Material, world_from_object: Mat4) -> Self {
         Object { name: name.into(), mesh, materials: vec![material], world_from_object }
     }
+
+    /// Check the materials and the transform (not the mesh: see
+    /// [`Mesh::validate`]). Errors name the field relative to the object
+    /// (`materials[1].opacity`, `transform`); callers prefix it (`objects[0]`).
+    pub fn validate(&self) -> Result<()> {
+        if self.materials.is_empty() {
+            return Err(Error::field("materials", "an object needs at least one material"));
+        }
+        for (i, m) in self.materials.iter().enumerate() {
+            m.validate().map_err(|e| e.under(&format!("materials[{i}]")))?;
+        }
+        validate_transform(&self.world_from_object)
+    }
+}
+
+/// `world_from_object = T * Rz * Ry * Rx * S` (column vectors): scale, then
+/// rotate about x, then y, then z (degrees, right-handed), then translate.
+/// The one composition of a placement, used by the scene file and Python.
+///
+/// Composed in f64 and rounded to f32 once: each entry is then the float
+/// nearest the exact value (a 90-degree turn leaves 6e-17 where 0 belongs,
+/// not the 4e-8 of f32 arithmetic).
+pub fn compose_transform(translate: Vec3, rotate_deg: Vec3, scale: Vec3) -> Mat4 {
+    let degrees = rotate_deg.as_dvec3();
+    let m = DMat4::from_translation(translate.as_dvec3())
+        * DMat4::from_rotation_z(degrees.z.to_radians())
+        * DMat4::from_rotation_y(degrees.y.to_radians())
+        * DMat4::from_rotation_x(degrees.x.to_radians())
+        * DMat4::from_scale(scale.as_dvec3());
+    m.as_mat4()
+}
+
+/// The rule for an object-to-world transform: finite, invertible (in f32)
+/// and affine. The error's field is `transform`.
+pub fn validate_transform(m: &Mat4) -> Result<()> {
+    let det = Mat3::from_mat4(*m).determinant();
+    if !m.is_finite() || det.abs() <= f32::MIN_POSITIVE || !det.is_finite() {
+        return Err(Error::field("transform", "must be finite and invertible"));
+    }
+    if m.row(3) != Vec4::W {
+        return Err(Error::field("transform", "must be affine (last row 0 0 0 1)"));
+    }
+    Ok(())
 }
 
 /// Everything needed to render a picture.

@@ -5,7 +5,7 @@
 
 use glam::Vec3;
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::light::{Attenuation, Light, LightColor};
 use crate::wide::{self, Lanes};
 
@@ -89,84 +89,34 @@ pub struct LightSet {
     pub spot: Vec<SpotSource>,
 }
 
-fn finite3(v: Vec3) -> bool {
-    v.is_finite()
-}
-
-fn check_color(i: usize, c: &LightColor) -> Result<()> {
-    for (name, v) in [("ambient", c.ambient), ("diffuse", c.diffuse), ("specular", c.specular)] {
-        if !finite3(v) {
-            return Err(Error::field(format!("lights[{i}].{name}"), "must be finite"));
-        }
-    }
-    Ok(())
-}
-
-fn check_attenuation(i: usize, a: &Attenuation) -> Result<()> {
-    let parts = [a.constant, a.linear, a.quadratic];
-    if parts.iter().any(|v| !v.is_finite() || *v < 0.0) || parts.iter().all(|v| *v == 0.0) {
-        return Err(Error::field(
-            format!("lights[{i}].attenuation"),
-            "each of constant, linear, quadratic must be finite and >= 0, and not all 0",
-        ));
-    }
-    Ok(())
-}
-
-fn unit(i: usize, field: &str, v: Vec3) -> Result<Vec3> {
-    let len = v.length();
-    if !v.is_finite() || len <= 1e-12 || !len.is_finite() {
-        return Err(Error::field(format!("lights[{i}].{field}"), "must be a finite, non-zero vector"));
-    }
-    Ok(v / len)
+/// A direction already checked by [`Light::validate`], normalized.
+fn unit(v: Vec3) -> Vec3 {
+    crate::light::unit_direction(v).unwrap_or(v)
 }
 
 impl LightSet {
-    /// Validate `lights` and sort them by kind. Directions are normalized.
+    /// Validate `lights` ([`Light::validate`]) and sort them by kind.
+    /// Directions are normalized.
     pub fn new(lights: &[Light]) -> Result<LightSet> {
         let mut set = LightSet::default();
         for (i, light) in lights.iter().enumerate() {
+            light.validate().map_err(|e| e.under(&format!("lights[{i}]")))?;
             match light {
-                Light::Ambient { color } => {
-                    if !finite3(*color) {
-                        return Err(Error::field(format!("lights[{i}].color"), "must be finite"));
-                    }
-                    set.global_ambient += *color;
-                }
+                Light::Ambient { color } => set.global_ambient += *color,
                 Light::Directional(d) => {
-                    check_color(i, &d.color)?;
-                    set.directional
-                        .push(DirectionalSource { to_light: -unit(i, "direction", d.direction)?, color: d.color });
+                    set.directional.push(DirectionalSource { to_light: -unit(d.direction), color: d.color })
                 }
                 Light::Point(p) => {
-                    check_color(i, &p.color)?;
-                    check_attenuation(i, &p.attenuation)?;
-                    if !p.position.is_finite() {
-                        return Err(Error::field(format!("lights[{i}].position"), "must be finite"));
-                    }
-                    set.point.push(PointSource { position: p.position, attenuation: p.attenuation, color: p.color });
+                    set.point.push(PointSource { position: p.position, attenuation: p.attenuation, color: p.color })
                 }
-                Light::Spot(s) => {
-                    check_color(i, &s.color)?;
-                    check_attenuation(i, &s.attenuation)?;
-                    if !s.position.is_finite() {
-                        return Err(Error::field(format!("lights[{i}].position"), "must be finite"));
-                    }
-                    if !(s.cutoff_deg > 0.0 && s.cutoff_deg <= 90.0) {
-                        return Err(Error::field(format!("lights[{i}].cutoff"), "must be in (0, 90] degrees"));
-                    }
-                    if !(0.0..=128.0).contains(&s.exponent) {
-                        return Err(Error::field(format!("lights[{i}].exponent"), "must be in [0, 128]"));
-                    }
-                    set.spot.push(SpotSource {
-                        position: s.position,
-                        axis: unit(i, "direction", s.direction)?,
-                        cos_cutoff: s.cos_cutoff(),
-                        exponent: s.exponent,
-                        attenuation: s.attenuation,
-                        color: s.color,
-                    });
-                }
+                Light::Spot(s) => set.spot.push(SpotSource {
+                    position: s.position,
+                    axis: unit(s.direction),
+                    cos_cutoff: s.cos_cutoff(),
+                    exponent: s.exponent,
+                    attenuation: s.attenuation,
+                    color: s.color,
+                }),
             }
         }
         Ok(set)

@@ -1,0 +1,128 @@
+//! The names of the core enums, in one table each: the scene file, the CLI
+//! and Python read and write these, through [`EnumNames`], [`FromStr`] and
+//! [`Display`](fmt::Display), and keep no tables of their own.
+
+use std::fmt;
+use std::str::FromStr;
+
+use crate::frame::Aov;
+use crate::material::Brdf;
+use crate::scene::{Cull, Interpolation, OutputEncoding};
+
+/// An enum whose values have one spelling each in every front end.
+pub trait EnumNames: Copy + PartialEq + 'static {
+    /// Every value with its name, in the order the documentation lists them.
+    const NAMES: &'static [(&'static str, Self)];
+
+    /// The name of `self`.
+    fn name(self) -> &'static str {
+        Self::NAMES.iter().find(|(_, v)| *v == self).map_or("?", |(name, _)| name)
+    }
+
+    /// The value named exactly `name`.
+    fn from_name(name: &str) -> Option<Self> {
+        Self::NAMES.iter().find(|(n, _)| *n == name).map(|(_, v)| *v)
+    }
+
+    /// The names for a message: `"a", "b" or "c"`.
+    fn expected() -> String {
+        let names: Vec<String> = Self::NAMES.iter().map(|(n, _)| format!("{n:?}")).collect();
+        match names.split_last() {
+            None => String::new(),
+            Some((last, [])) => last.clone(),
+            Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+        }
+    }
+}
+
+/// A name that is none of an enum's ([`FromStr`]'s error).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnknownName {
+    /// The name given.
+    pub given: String,
+    /// The names allowed, as [`EnumNames::expected`] writes them.
+    pub expected: String,
+}
+
+impl fmt::Display for UnknownName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "unknown value {:?}, expected {}", self.given, self.expected)
+    }
+}
+
+impl std::error::Error for UnknownName {}
+
+macro_rules! enum_names {
+    ($ty:ty { $($text:literal => $value:expr),+ $(,)? }) => {
+        impl EnumNames for $ty {
+            const NAMES: &'static [(&'static str, Self)] = &[$(($text, $value)),+];
+        }
+        impl fmt::Display for $ty {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(EnumNames::name(*self))
+            }
+        }
+        impl FromStr for $ty {
+            type Err = UnknownName;
+            fn from_str(s: &str) -> Result<Self, UnknownName> {
+                <$ty as EnumNames>::from_name(s)
+                    .ok_or_else(|| UnknownName { given: s.to_string(), expected: <$ty as EnumNames>::expected() })
+            }
+        }
+    };
+}
+
+enum_names!(Brdf { "blinn-phong" => Brdf::BlinnPhong, "phong" => Brdf::Phong, "lambert" => Brdf::Lambert });
+enum_names!(Interpolation {
+    "flat" => Interpolation::Flat,
+    "gouraud" => Interpolation::Gouraud,
+    "phong" => Interpolation::Phong,
+});
+enum_names!(Cull { "back" => Cull::Back, "front" => Cull::Front, "none" => Cull::None });
+enum_names!(OutputEncoding { "none" => OutputEncoding::None, "srgb" => OutputEncoding::Srgb });
+enum_names!(Aov {
+    "depth" => Aov::Depth,
+    "normal" => Aov::Normal,
+    "alpha" => Aov::Alpha,
+    "object_id" => Aov::ObjectId,
+    "emission" => Aov::Emission,
+    "ambient" => Aov::Ambient,
+    "diffuse" => Aov::Diffuse,
+    "specular" => Aov::Specular,
+});
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn round_trips<T: EnumNames + FromStr<Err = UnknownName> + fmt::Display + fmt::Debug>() {
+        for &(name, value) in T::NAMES {
+            assert_eq!(value.to_string(), name);
+            assert_eq!(name.parse::<T>(), Ok(value));
+        }
+    }
+
+    #[test]
+    fn every_name_reads_back_as_its_value() {
+        round_trips::<Brdf>();
+        round_trips::<Interpolation>();
+        round_trips::<Cull>();
+        round_trips::<OutputEncoding>();
+        round_trips::<Aov>();
+    }
+
+    #[test]
+    fn names_are_those_of_the_scene_format() {
+        assert_eq!(Brdf::BlinnPhong.to_string(), "blinn-phong");
+        assert_eq!(Aov::ObjectId.to_string(), "object_id");
+        assert_eq!(Cull::None.to_string(), "none");
+        assert_eq!(<OutputEncoding as EnumNames>::NAMES.len(), 2);
+        assert_eq!(Aov::ALL.len(), <Aov as EnumNames>::NAMES.len());
+    }
+
+    #[test]
+    fn an_unknown_name_lists_the_known_ones() {
+        let err = "gouraud ".parse::<Interpolation>().unwrap_err();
+        assert_eq!(err.to_string(), r#"unknown value "gouraud ", expected "flat", "gouraud" or "phong""#);
+    }
+}
