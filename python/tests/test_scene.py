@@ -77,6 +77,24 @@ def test_load_toml_and_json(tmp_path):
     assert np.array_equal(glint.render(scene).rgba, glint.render(from_json).rgba)
 
 
+def test_save_writes_a_scene_file_that_reads_back_the_same(tmp_path):
+    scene = glint.Scene(width=24, height=16, model="phong")
+    scene.add_light(glint.DirectionalLight(direction=(-1, -1, -1)))
+    scene.add_shape("torus", major_radius=1.5, material="gold", transform=glint.transform(rotate=(30, 0, 0)))
+    scene.add_mesh(glint.Mesh.load_obj(ROOT / "crates/glint/tests/data/obj/tetra_no_normals.obj"), material="jade")
+    for name in ("saved.toml", "saved.json"):
+        scene.save(tmp_path / name)
+        back = glint.Scene.load(tmp_path / name)
+        assert back.object_names == scene.object_names
+        assert np.array_equal(glint.render(back).rgba, glint.render(scene).rgba)
+    assert "[[objects]]" in (tmp_path / "saved.toml").read_text()
+    arrays = glint.Scene()
+    arrays.add_mesh(np.float32([[0, 0, 0], [1, 0, 0], [0, 1, 0]]), faces=[[0, 1, 2]])
+    with pytest.raises(glint.SceneError, match=r"objects\[0\]\.mesh: .* built in code"):
+        arrays.save(tmp_path / "arrays.toml")
+    assert not (tmp_path / "arrays.toml").exists()
+
+
 def test_scene_file_errors(tmp_path):
     with pytest.raises(FileNotFoundError) as info:
         glint.Scene.load(tmp_path / "missing.toml")

@@ -196,6 +196,9 @@ pub fn describe(scene: &Scene, name: &str) -> Value {
         "objects": scene.objects.iter().map(object_json).collect::<Vec<_>>(),
         "triangles": scene.triangle_count(),
         "lights": scene.lights.iter().map(light_json).collect::<Vec<_>>(),
+        // The resolved scene in the scene-file format (what `glint render`
+        // reads); null for a scene that has no such form.
+        "scene_file": glint::scene::to_document(scene).ok().and_then(|d| serde_json::to_value(d).ok()),
     })
 }
 

@@ -12,8 +12,9 @@
 use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
-use glint::mesh::{obj, shapes, teapot, Mesh};
-use glint::{Error, Result};
+use glint::mesh::builtin::{check_parameter, ParameterValue, Shape, ShapeKind, ShapeParameter};
+use glint::mesh::{obj, Mesh};
+use glint::{EnumNames, Error, Result};
 
 use crate::common::print_stderr;
 
@@ -78,120 +79,82 @@ pub struct MeshArgs {
 }
 
 impl ShapeArg {
+    /// The registry's kind (the same spelling: a test checks it).
+    fn kind(self) -> ShapeKind {
+        match self {
+            ShapeArg::Sphere => ShapeKind::Sphere,
+            ShapeArg::Icosphere => ShapeKind::Icosphere,
+            ShapeArg::Cube => ShapeKind::Cube,
+            ShapeArg::Plane => ShapeKind::Plane,
+            ShapeArg::Torus => ShapeKind::Torus,
+            ShapeArg::Cylinder => ShapeKind::Cylinder,
+            ShapeArg::Teapot => ShapeKind::Teapot,
+        }
+    }
+
     /// The name scene files use.
     fn name(self) -> &'static str {
-        match self {
-            ShapeArg::Sphere => "sphere",
-            ShapeArg::Icosphere => "icosphere",
-            ShapeArg::Cube => "cube",
-            ShapeArg::Plane => "plane",
-            ShapeArg::Torus => "torus",
-            ShapeArg::Cylinder => "cylinder",
-            ShapeArg::Teapot => "teapot",
-        }
-    }
-
-    /// The flags this shape takes.
-    fn parameters(self) -> &'static [&'static str] {
-        match self {
-            ShapeArg::Sphere => &["--radius", "--segments", "--rings"],
-            ShapeArg::Icosphere => &["--radius", "--subdivisions"],
-            ShapeArg::Cube => &["--size"],
-            ShapeArg::Plane => &["--size", "--subdivisions"],
-            ShapeArg::Torus => &["--major-radius", "--minor-radius", "--major-segments", "--minor-segments"],
-            ShapeArg::Cylinder => &["--radius", "--height", "--segments"],
-            ShapeArg::Teapot => &["--subdivisions"],
-        }
+        self.kind().name()
     }
 }
 
-/// A length flag: its value when given, else `default`; finite and > 0.
-fn length(flag: &str, value: Option<f32>, default: f32) -> Result<f32> {
-    match value {
-        None => Ok(default),
-        Some(v) if v.is_finite() && v > 0.0 => Ok(v),
-        Some(v) => Err(Error::field(flag, format!("must be a finite number > 0, found {v}"))),
-    }
-}
-
-/// A count flag: its value when given, else `default`; in `low..=high`.
-fn count(flag: &str, value: Option<u32>, default: u32, low: u32, high: u32) -> Result<u32> {
-    match value {
-        None => Ok(default),
-        Some(n) if (low..=high).contains(&n) => Ok(n),
-        Some(n) => Err(Error::field(flag, format!("must be in {low}..={high}, found {n}"))),
-    }
+/// The flag of a shape parameter: `--major-radius` for `major_radius`.
+fn flag(parameter: ShapeParameter) -> String {
+    format!("--{}", parameter.name().replace('_', "-"))
 }
 
 impl MeshArgs {
-    /// The flags given, by name.
-    fn given(&self) -> Vec<&'static str> {
+    /// The parameters given as flags, with their values.
+    fn given(&self) -> Vec<(ShapeParameter, ParameterValue)> {
+        use ParameterValue::{Count, Length};
+        use ShapeParameter::*;
         let flags = [
-            ("--radius", self.radius.is_some()),
-            ("--segments", self.segments.is_some()),
-            ("--rings", self.rings.is_some()),
-            ("--subdivisions", self.subdivisions.is_some()),
-            ("--size", self.size.is_some()),
-            ("--major-radius", self.major_radius.is_some()),
-            ("--minor-radius", self.minor_radius.is_some()),
-            ("--major-segments", self.major_segments.is_some()),
-            ("--minor-segments", self.minor_segments.is_some()),
-            ("--height", self.height.is_some()),
+            (Radius, self.radius.map(Length)),
+            (Segments, self.segments.map(Count)),
+            (Rings, self.rings.map(Count)),
+            (Subdivisions, self.subdivisions.map(Count)),
+            (Size, self.size.map(Length)),
+            (MajorRadius, self.major_radius.map(Length)),
+            (MinorRadius, self.minor_radius.map(Length)),
+            (MajorSegments, self.major_segments.map(Count)),
+            (MinorSegments, self.minor_segments.map(Count)),
+            (Height, self.height.map(Length)),
         ];
-        flags.iter().filter(|(_, given)| *given).map(|(flag, _)| *flag).collect()
+        flags.into_iter().filter_map(|(p, v)| v.map(|v| (p, v))).collect()
     }
 
-    /// The mesh the flags describe, every flag checked first.
+    /// The mesh the flags describe, every flag checked first against the
+    /// shape registry ([`glint::mesh::builtin`]).
     pub fn build(&self) -> Result<Mesh> {
-        let shape = self.shape;
-        let own = shape.parameters();
-        if let Some(flag) = self.given().into_iter().find(|flag| !own.contains(flag)) {
+        let kind = self.shape.kind();
+        let given = self.given();
+        if let Some(&(parameter, _)) = given.iter().find(|(p, _)| !kind.has(*p)) {
+            let own: Vec<String> = kind.parameters().iter().map(|(p, _, _)| flag(*p)).collect();
             return Err(Error::field(
-                flag,
-                format!("a {} has no such parameter (its parameters: {})", shape.name(), own.join(", ")),
+                flag(parameter),
+                format!("a {kind} has no such parameter (its parameters: {})", own.join(", ")),
             ));
         }
-        let segments = shapes::MAX_SEGMENTS;
-        Ok(match shape {
-            ShapeArg::Sphere => shapes::uv_sphere(
-                length("--radius", self.radius, 1.0)?,
-                count("--segments", self.segments, 64, 3, segments)?,
-                count("--rings", self.rings, 32, 2, segments)?,
-            ),
-            ShapeArg::Icosphere => shapes::icosphere(
-                length("--radius", self.radius, 1.0)?,
-                count("--subdivisions", self.subdivisions, 3, 0, shapes::MAX_ICOSPHERE_SUBDIVISIONS)?,
-            ),
-            ShapeArg::Cube => shapes::cube(length("--size", self.size, 1.0)?),
-            ShapeArg::Plane => shapes::plane(
-                length("--size", self.size, 2.0)?,
-                count("--subdivisions", self.subdivisions, 1, 1, segments)?,
-            ),
-            ShapeArg::Torus => {
-                let major = length("--major-radius", self.major_radius, 1.0)?;
-                let minor = length("--minor-radius", self.minor_radius, 0.25)?;
-                if minor >= major {
-                    return Err(Error::field(
-                        "--minor-radius",
-                        format!("must be less than the major radius {major}, found {minor}"),
-                    ));
+        for &(parameter, range, _) in kind.parameters() {
+            if let Some(&(_, value)) = given.iter().find(|(p, _)| *p == parameter) {
+                check_parameter(range, value).map_err(|message| Error::field(flag(parameter), message))?;
+            }
+        }
+        let shape = Shape::new(kind, &given);
+        if let Err(err) = shape.validate() {
+            return Err(match (err, shape) {
+                (Error::Field { .. }, Shape::Torus { major_radius, minor_radius, .. }) => Error::field(
+                    flag(ShapeParameter::MinorRadius),
+                    format!("must be less than the major radius {major_radius}, found {minor_radius}"),
+                ),
+                (Error::Field { field, message, .. }, _) => {
+                    let name = ShapeParameter::from_name(&field).map_or(field, flag);
+                    Error::field(name, message)
                 }
-                shapes::torus(
-                    major,
-                    minor,
-                    count("--major-segments", self.major_segments, 64, 3, segments)?,
-                    count("--minor-segments", self.minor_segments, 32, 3, segments)?,
-                )
-            }
-            ShapeArg::Cylinder => shapes::cylinder(
-                length("--radius", self.radius, 0.5)?,
-                length("--height", self.height, 1.0)?,
-                count("--segments", self.segments, 64, 3, segments)?,
-            ),
-            ShapeArg::Teapot => {
-                teapot::teapot(count("--subdivisions", self.subdivisions, 8, 1, teapot::MAX_TEAPOT_SUBDIVISIONS)?)
-            }
-        })
+                (other, _) => other,
+            });
+        }
+        Ok(shape.build())
     }
 }
 
@@ -218,4 +181,19 @@ pub fn run(args: &MeshArgs) -> Result<()> {
         mesh.triangle_count()
     ));
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shape_arguments_are_spelled_as_in_the_registry() {
+        let args = ShapeArg::value_variants();
+        assert_eq!(args.len(), ShapeKind::NAMES.len());
+        for arg in args {
+            let name = arg.to_possible_value().map(|v| v.get_name().to_string());
+            assert_eq!(name.as_deref(), Some(arg.name()));
+        }
+    }
 }

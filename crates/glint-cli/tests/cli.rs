@@ -547,6 +547,20 @@ fn info_describes_the_scene() {
     assert_eq!(info["objects"][0]["world_bounds"]["min"], serde_json::json!([-1.0, -1.0, -1.0]));
     assert_eq!(info["lights"][0]["kind"], "ambient");
     assert_eq!(info["camera"]["eye"], serde_json::json!([0.0, 0.0, 4.0]));
+    // The resolved scene in the scene-file format: written out and rendered,
+    // it gives the same bytes as the scene it came from.
+    let file = &info["scene_file"];
+    assert_eq!(file["objects"][0]["shape"], "sphere");
+    assert_eq!(file["objects"][0]["segments"], 24);
+    assert_eq!(file["lights"][1]["type"], "directional");
+    let resolved = dir.path().join("resolved.json");
+    std::fs::write(&resolved, serde_json::to_string(file).expect("JSON")).expect("write");
+    let run = glint(dir.path(), &["render", scene.to_str().unwrap(), "-o", "a.npy"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let run = glint(dir.path(), &["render", "resolved.json", "-o", "b.npy"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let (a, b) = (std::fs::read(dir.path().join("a.npy")), std::fs::read(dir.path().join("b.npy")));
+    assert!(a.expect("a.npy") == b.expect("b.npy"), "the resolved scene renders differently");
 
     let run = glint(dir.path(), &["info"]);
     assert_eq!(run.status, Some(0), "{}", run.stderr);

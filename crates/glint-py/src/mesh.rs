@@ -5,9 +5,9 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
+use glint::mesh::builtin::{ParameterRange, Shape, ShapeKind, ShapeParameter};
 use glint::mesh::normals::{vertex_normals, NormalWeighting};
-use glint::mesh::shapes::{self, MAX_ICOSPHERE_SUBDIVISIONS, MAX_SEGMENTS};
-use glint::mesh::teapot::{self, MAX_TEAPOT_SUBDIVISIONS};
+use glint::scene::MeshSource;
 use glint::Mesh;
 use numpy::ndarray::Array2;
 use numpy::{PyArray1, PyArray2};
@@ -25,6 +25,8 @@ pub struct PyMesh {
     pub inner: Arc<Mesh>,
     /// A default object name (the shape or file name).
     pub name: String,
+    /// What the mesh came from, for `Scene.save`.
+    pub source: MeshSource,
 }
 
 /// A mesh from Python arrays, every argument checked.
@@ -81,16 +83,22 @@ fn positive(value: f64, name: &str) -> PyResult<f32> {
     Ok(value as f32)
 }
 
-fn count_in(value: i64, name: &str, low: u32, high: u32) -> PyResult<u32> {
-    if value < low as i64 || value > high as i64 {
+/// A count within the shape registry's range for `parameter` of `kind`.
+fn count_in(value: i64, kind: ShapeKind, parameter: ShapeParameter) -> PyResult<u32> {
+    let name = parameter.to_string();
+    let Some(ParameterRange::Count { low, high }) = kind.range(parameter) else {
+        return Err(PyValueError::new_err(format!("{name}: a {kind} has no such count")));
+    };
+    if value < i64::from(low) || value > i64::from(high) {
         return Err(PyValueError::new_err(format!("{name}: must be in {low}..={high}, got {value}")));
     }
     Ok(value as u32)
 }
 
 impl PyMesh {
-    fn shape(mesh: Mesh, name: &str) -> PyMesh {
-        PyMesh { inner: Arc::new(mesh), name: name.to_string() }
+    /// The mesh of a built-in shape (parameters checked by the caller).
+    fn shape(spec: Shape) -> PyMesh {
+        PyMesh { inner: Arc::new(spec.build()), name: spec.kind().to_string(), source: MeshSource::Shape(spec) }
     }
 }
 
@@ -109,52 +117,58 @@ impl PyMesh {
         normals: Option<&Bound<'_, PyAny>>,
         colors: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        Ok(PyMesh { inner: Arc::new(from_arrays(vertices, faces, normals, colors)?), name: "mesh".to_string() })
+        Ok(PyMesh {
+            inner: Arc::new(from_arrays(vertices, faces, normals, colors)?),
+            name: "mesh".to_string(),
+            source: MeshSource::Code,
+        })
     }
 
     /// Read a Wavefront OBJ file (and the MTL files it names).
     #[staticmethod]
     fn load_obj(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         let mesh = py.detach(|| glint::mesh::obj::load(&path)).map_err(to_py_err)?;
-        Ok(PyMesh { inner: Arc::new(mesh), name: path.display().to_string() })
+        let name = path.display().to_string();
+        let absolute = std::path::absolute(&path).unwrap_or(path);
+        Ok(PyMesh { inner: Arc::new(mesh), name, source: MeshSource::File(absolute) })
     }
 
     /// A latitude-longitude sphere centred at the origin, poles on y.
     #[staticmethod]
     #[pyo3(signature = (radius=1.0, segments=64, rings=32))]
     fn sphere(radius: f64, segments: i64, rings: i64) -> PyResult<Self> {
-        let mesh = shapes::uv_sphere(
-            positive(radius, "radius")?,
-            count_in(segments, "segments", 3, MAX_SEGMENTS)?,
-            count_in(rings, "rings", 2, MAX_SEGMENTS)?,
-        );
-        Ok(Self::shape(mesh, "sphere"))
+        Ok(Self::shape(Shape::Sphere {
+            radius: positive(radius, "radius")?,
+            segments: count_in(segments, ShapeKind::Sphere, ShapeParameter::Segments)?,
+            rings: count_in(rings, ShapeKind::Sphere, ShapeParameter::Rings)?,
+        }))
     }
 
     /// A subdivided icosahedron centred at the origin.
     #[staticmethod]
     #[pyo3(signature = (radius=1.0, subdivisions=3))]
     fn icosphere(radius: f64, subdivisions: i64) -> PyResult<Self> {
-        let mesh = shapes::icosphere(
-            positive(radius, "radius")?,
-            count_in(subdivisions, "subdivisions", 0, MAX_ICOSPHERE_SUBDIVISIONS)?,
-        );
-        Ok(Self::shape(mesh, "icosphere"))
+        Ok(Self::shape(Shape::Icosphere {
+            radius: positive(radius, "radius")?,
+            subdivisions: count_in(subdivisions, ShapeKind::Icosphere, ShapeParameter::Subdivisions)?,
+        }))
     }
 
     /// A cube of edge `size` centred at the origin.
     #[staticmethod]
     #[pyo3(signature = (size=1.0))]
     fn cube(size: f64) -> PyResult<Self> {
-        Ok(Self::shape(shapes::cube(positive(size, "size")?), "cube"))
+        Ok(Self::shape(Shape::Cube { size: positive(size, "size")? }))
     }
 
     /// A square in the XZ plane facing +y, of edge `size`.
     #[staticmethod]
     #[pyo3(signature = (size=2.0, subdivisions=1))]
     fn plane(size: f64, subdivisions: i64) -> PyResult<Self> {
-        let mesh = shapes::plane(positive(size, "size")?, count_in(subdivisions, "subdivisions", 1, MAX_SEGMENTS)?);
-        Ok(Self::shape(mesh, "plane"))
+        Ok(Self::shape(Shape::Plane {
+            size: positive(size, "size")?,
+            subdivisions: count_in(subdivisions, ShapeKind::Plane, ShapeParameter::Subdivisions)?,
+        }))
     }
 
     /// A torus around y.
@@ -168,33 +182,32 @@ impl PyMesh {
                 "minor_radius: must be less than major_radius ({major_radius}), got {minor_radius}"
             )));
         }
-        let mesh = shapes::torus(
-            major,
-            minor,
-            count_in(major_segments, "major_segments", 3, MAX_SEGMENTS)?,
-            count_in(minor_segments, "minor_segments", 3, MAX_SEGMENTS)?,
-        );
-        Ok(Self::shape(mesh, "torus"))
+        Ok(Self::shape(Shape::Torus {
+            major_radius: major,
+            minor_radius: minor,
+            major_segments: count_in(major_segments, ShapeKind::Torus, ShapeParameter::MajorSegments)?,
+            minor_segments: count_in(minor_segments, ShapeKind::Torus, ShapeParameter::MinorSegments)?,
+        }))
     }
 
     /// A capped cylinder, axis y, centred at the origin.
     #[staticmethod]
     #[pyo3(signature = (radius=0.5, height=1.0, segments=64))]
     fn cylinder(radius: f64, height: f64, segments: i64) -> PyResult<Self> {
-        let mesh = shapes::cylinder(
-            positive(radius, "radius")?,
-            positive(height, "height")?,
-            count_in(segments, "segments", 3, MAX_SEGMENTS)?,
-        );
-        Ok(Self::shape(mesh, "cylinder"))
+        Ok(Self::shape(Shape::Cylinder {
+            radius: positive(radius, "radius")?,
+            height: positive(height, "height")?,
+            segments: count_in(segments, ShapeKind::Cylinder, ShapeParameter::Segments)?,
+        }))
     }
 
     /// The Utah teapot (3.15 tall, standing on y = 0, spout towards +x).
     #[staticmethod]
     #[pyo3(signature = (subdivisions=8))]
     fn teapot(subdivisions: i64) -> PyResult<Self> {
-        let mesh = teapot::teapot(count_in(subdivisions, "subdivisions", 1, MAX_TEAPOT_SUBDIVISIONS)?);
-        Ok(Self::shape(mesh, "teapot"))
+        Ok(Self::shape(Shape::Teapot {
+            subdivisions: count_in(subdivisions, ShapeKind::Teapot, ShapeParameter::Subdivisions)?,
+        }))
     }
 
     /// Vertex positions, (N, 3) float32 (a copy).

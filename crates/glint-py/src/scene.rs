@@ -150,6 +150,7 @@ impl PyScene {
     fn push_object(
         &mut self,
         mesh: Arc<glint::Mesh>,
+        source: glint::scene::MeshSource,
         name: String,
         material: Option<&Bound<'_, PyAny>>,
         transform_arg: Option<&Bound<'_, PyAny>>,
@@ -159,7 +160,7 @@ impl PyScene {
             material::check(m)?;
         }
         let world_from_object = transform(transform_arg)?;
-        self.inner.objects.push(Object { name, mesh, materials, world_from_object });
+        self.inner.objects.push(Object { name, mesh, materials, world_from_object, source });
         self.changed();
         Ok(self.inner.objects.len() - 1)
     }
@@ -225,6 +226,24 @@ impl PyScene {
         Ok(PyScene::wrap(scene))
     }
 
+    /// Write the scene as a scene file, TOML or JSON by the extension of
+    /// `path` (replaced whole or not at all). Meshes are named by their OBJ
+    /// file or built-in shape; a mesh made from arrays, or a camera made
+    /// from matrices, cannot be written (`SceneError`).
+    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        let mut scene = self.inner.clone();
+        match self.camera.view {
+            View::LookAt(camera) => scene.camera = camera,
+            View::Matrices(_) => return Err(crate::error::SceneError::new_err(
+                "camera: a camera given by matrices cannot be written in a scene file (it has no eye, target and up)",
+            )),
+        }
+        if let Some((width, height)) = self.camera.size {
+            (scene.image.width, scene.image.height) = (width, height);
+        }
+        py.detach(|| scene.save(&path)).map_err(to_py_err)
+    }
+
     /// A scene from TOML text; mesh paths are relative to `base_dir`.
     #[staticmethod]
     #[pyo3(signature = (text, base_dir=None))]
@@ -273,12 +292,15 @@ impl PyScene {
         let extra = |what: &str| {
             PyValueError::new_err(format!("{what}: not allowed with a mesh object (they come from the mesh)"))
         };
-        let (core, default_name) = if let Ok(m) = mesh.cast::<PyMesh>() {
+        if let Ok(m) = mesh.cast::<PyMesh>() {
             if faces.is_some() || normals.is_some() || colors.is_some() {
                 return Err(extra("faces, normals, colors"));
             }
-            (Arc::clone(&m.get().inner), m.get().name.clone())
-        } else if let Some(faces) = faces.filter(|f| !f.is_none()) {
+            let m = m.get();
+            let name = name.unwrap_or_else(|| m.name.clone());
+            return self.push_object(Arc::clone(&m.inner), m.source.clone(), name, material, transform);
+        }
+        let (core, default_name) = if let Some(faces) = faces.filter(|f| !f.is_none()) {
             (Arc::new(mesh::from_arrays(mesh, faces, normals, colors)?), "mesh".to_string())
         } else if (mesh.hasattr("vertices")? && mesh.hasattr("faces")?) || mesh.hasattr("geometry")? {
             if normals.is_some() || colors.is_some() {
@@ -298,7 +320,7 @@ impl PyScene {
                 "faces: required when mesh is an array of vertices (or pass a glint.Mesh or trimesh.Trimesh)",
             ));
         };
-        self.push_object(core, name.unwrap_or(default_name), material, transform)
+        self.push_object(core, glint::scene::MeshSource::Code, name.unwrap_or(default_name), material, transform)
     }
 
     /// Add a built-in shape by name (`sphere`, `icosphere`, `cube`, `plane`,
@@ -314,14 +336,14 @@ impl PyScene {
         name: Option<String>,
         params: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<usize> {
-        const SHAPES: [&str; 7] = ["sphere", "icosphere", "cube", "plane", "torus", "cylinder", "teapot"];
-        if !SHAPES.contains(&shape) {
-            return Err(PyValueError::new_err(format!("shape: must be one of {}, got {shape:?}", SHAPES.join(", "))));
+        if glint::mesh::builtin::ShapeKind::from_name(shape).is_none() {
+            let names: Vec<&str> = glint::mesh::builtin::ShapeKind::NAMES.iter().map(|(n, _)| *n).collect();
+            return Err(PyValueError::new_err(format!("shape: must be one of {}, got {shape:?}", names.join(", "))));
         }
         let class = py.get_type::<PyMesh>();
         let made = class.getattr(shape)?.call((), params)?;
         let made = made.cast::<PyMesh>()?.get().clone();
-        self.push_object(made.inner, name.unwrap_or(made.name), material, transform)
+        self.push_object(made.inner, made.source, name.unwrap_or(made.name), material, transform)
     }
 
     /// Add a light (`AmbientLight`, `DirectionalLight`, `PointLight` or
@@ -356,7 +378,7 @@ impl PyScene {
         let object = self.inner.objects.get(index).ok_or_else(|| {
             PyValueError::new_err(format!("index: {index} out of range ({} objects)", self.inner.objects.len()))
         })?;
-        Ok(PyMesh { inner: Arc::clone(&object.mesh), name: object.name.clone() })
+        Ok(PyMesh { inner: Arc::clone(&object.mesh), name: object.name.clone(), source: object.source.clone() })
     }
 
     /// Number of objects.

@@ -3,7 +3,6 @@
 //! [`Display`](fmt::Display), and keep no tables of their own.
 
 use std::fmt;
-use std::str::FromStr;
 
 use crate::frame::Aov;
 use crate::material::Brdf;
@@ -54,23 +53,29 @@ impl std::error::Error for UnknownName {}
 
 macro_rules! enum_names {
     ($ty:ty { $($text:literal => $value:expr),+ $(,)? }) => {
-        impl EnumNames for $ty {
+        impl $crate::names::EnumNames for $ty {
             const NAMES: &'static [(&'static str, Self)] = &[$(($text, $value)),+];
         }
-        impl fmt::Display for $ty {
-            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str(EnumNames::name(*self))
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str($crate::names::EnumNames::name(*self))
             }
         }
-        impl FromStr for $ty {
-            type Err = UnknownName;
-            fn from_str(s: &str) -> Result<Self, UnknownName> {
-                <$ty as EnumNames>::from_name(s)
-                    .ok_or_else(|| UnknownName { given: s.to_string(), expected: <$ty as EnumNames>::expected() })
+        impl std::str::FromStr for $ty {
+            type Err = $crate::names::UnknownName;
+            fn from_str(s: &str) -> std::result::Result<Self, $crate::names::UnknownName> {
+                <$ty as $crate::names::EnumNames>::from_name(s).ok_or_else(|| $crate::names::UnknownName {
+                    given: s.to_string(),
+                    expected: <$ty as $crate::names::EnumNames>::expected(),
+                })
             }
         }
     };
 }
+
+/// The one way to give an enum its names (also used by
+/// [`crate::mesh::builtin`]).
+pub(crate) use enum_names;
 
 enum_names!(Brdf { "blinn-phong" => Brdf::BlinnPhong, "phong" => Brdf::Phong, "lambert" => Brdf::Lambert });
 enum_names!(Interpolation {
@@ -94,6 +99,7 @@ enum_names!(Aov {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::str::FromStr;
 
     fn round_trips<T: EnumNames + FromStr<Err = UnknownName> + fmt::Display + fmt::Debug>() {
         for &(name, value) in T::NAMES {

@@ -5,11 +5,10 @@
 //! own messages. The generators themselves are in [`shapes`] and [`teapot`].
 
 use std::fmt;
-use std::str::FromStr;
 
 use super::{shapes, teapot, Mesh};
 use crate::error::{Error, Result};
-use crate::names::{EnumNames, UnknownName};
+use crate::names::{enum_names, EnumNames};
 
 /// The most triangles one built-in shape may have; a larger request is an
 /// error rather than an attempt to allocate it.
@@ -91,27 +90,7 @@ impl fmt::Display for ParameterValue {
     }
 }
 
-macro_rules! names {
-    ($ty:ty { $($text:literal => $value:expr),+ $(,)? }) => {
-        impl EnumNames for $ty {
-            const NAMES: &'static [(&'static str, Self)] = &[$(($text, $value)),+];
-        }
-        impl fmt::Display for $ty {
-            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str(EnumNames::name(*self))
-            }
-        }
-        impl FromStr for $ty {
-            type Err = UnknownName;
-            fn from_str(s: &str) -> std::result::Result<Self, UnknownName> {
-                <$ty as EnumNames>::from_name(s)
-                    .ok_or_else(|| UnknownName { given: s.to_string(), expected: <$ty as EnumNames>::expected() })
-            }
-        }
-    };
-}
-
-names!(ShapeKind {
+enum_names!(ShapeKind {
     "sphere" => ShapeKind::Sphere,
     "icosphere" => ShapeKind::Icosphere,
     "cube" => ShapeKind::Cube,
@@ -121,7 +100,7 @@ names!(ShapeKind {
     "teapot" => ShapeKind::Teapot,
 });
 
-names!(ShapeParameter {
+enum_names!(ShapeParameter {
     "radius" => ShapeParameter::Radius,
     "segments" => ShapeParameter::Segments,
     "rings" => ShapeParameter::Rings,

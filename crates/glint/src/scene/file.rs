@@ -26,19 +26,18 @@ use crate::light::{
 };
 use crate::material::Brdf;
 use crate::material::{Material, PRESETS};
-use crate::mesh::{obj, shapes, teapot, Mesh};
+use crate::mesh::builtin::{ParameterRange, ParameterValue, Shape, ShapeKind, ShapeParameter};
+use crate::mesh::{obj, Mesh};
 use crate::names::EnumNames;
 use crate::scene::{
-    compose_transform, validate_transform, Cull, ImageSettings, Interpolation, Object, OutputEncoding, Scene,
-    ShadingSettings, IMAGE_SAMPLES, MAX_IMAGE_SIZE,
+    compose_transform, validate_transform, Cull, ImageSettings, Interpolation, MeshSource, Object, OutputEncoding,
+    Scene, ShadingSettings, IMAGE_SAMPLES, MAX_IMAGE_SIZE,
 };
 
 /// The text of the built-in demo scene (`glint`'s example scene file).
 pub const DEMO_TOML: &str = include_str!("demo.toml");
 
-/// The most triangles one built-in shape may have; a larger request is an
-/// error rather than an attempt to allocate it.
-pub const MAX_SHAPE_TRIANGLES: u64 = 50_000_000;
+pub use crate::mesh::builtin::MAX_SHAPE_TRIANGLES;
 
 /// Read a scene file: `.toml` or `.json` by extension. Mesh paths in it are
 /// relative to the file's directory.
@@ -381,7 +380,7 @@ fn scale(raw: Raw) -> Checked<Vec3> {
     if validate_transform(&Mat4::from_scale(factors)).is_err() {
         let product = factors.as_dvec3().element_product();
         return reject(format!(
-            "the factors multiply to {product:e}, which makes a transform that is not finite and invertible in 32-bit floats"
+            "the factors multiply to {product:.2e}, which makes a transform that is not finite and invertible in 32-bit floats"
         ));
     }
     Ok(factors)
@@ -1212,86 +1211,40 @@ fields! {
 }
 
 impl ObjectField {
+    /// The shape parameter of the same name, if the field is one
+    /// ([`crate::mesh::builtin`] is the registry).
+    fn shape_parameter(self) -> Option<ShapeParameter> {
+        ShapeParameter::from_name(self.name())
+    }
+
     /// Whether the field is a parameter of some built-in shape.
     fn is_shape_parameter(self) -> bool {
-        ShapeKind::ALL.iter().any(|(_, shape)| shape.parameters().contains(&self))
+        self.shape_parameter().is_some()
     }
 }
 
-/// The built-in shapes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum ShapeKind {
-    Sphere,
-    Icosphere,
-    Cube,
-    Plane,
-    Torus,
-    Cylinder,
-    Teapot,
+/// The names of the parameters of `shape`, for messages.
+fn parameter_names(shape: ShapeKind) -> Vec<&'static str> {
+    shape.parameters().iter().map(|(p, _, _)| p.name()).collect()
 }
 
-/// The most segments, rings or plane cells per direction: the mesh module's
-/// limit, so that no count the file gives is silently clamped.
-const MAX_SHAPE_SEGMENTS: u32 = shapes::MAX_SEGMENTS;
-
-impl ShapeKind {
-    const ALL: &'static [(&'static str, ShapeKind)] = &[
-        ("sphere", ShapeKind::Sphere),
-        ("icosphere", ShapeKind::Icosphere),
-        ("cube", ShapeKind::Cube),
-        ("plane", ShapeKind::Plane),
-        ("torus", ShapeKind::Torus),
-        ("cylinder", ShapeKind::Cylinder),
-        ("teapot", ShapeKind::Teapot),
-    ];
-
-    fn name(self) -> &'static str {
-        Self::ALL.iter().find(|(_, k)| *k == self).map_or("?", |(name, _)| name)
-    }
-
-    fn parameters(self) -> &'static [ObjectField] {
-        use ObjectField::*;
-        match self {
-            ShapeKind::Sphere => &[Radius, Segments, Rings],
-            ShapeKind::Icosphere => &[Radius, Subdivisions],
-            ShapeKind::Cube => &[Size],
-            ShapeKind::Plane => &[Size, Subdivisions],
-            ShapeKind::Torus => &[MajorRadius, MinorRadius, MajorSegments, MinorSegments],
-            ShapeKind::Cylinder => &[Radius, Height, Segments],
-            ShapeKind::Teapot => &[Subdivisions],
-        }
-    }
-
-    /// The allowed `subdivisions` (the mesh module's limits); `None` for
-    /// the shapes without that parameter.
-    fn subdivision_range(self) -> Option<(u32, u32)> {
-        match self {
-            ShapeKind::Icosphere => Some((0, shapes::MAX_ICOSPHERE_SUBDIVISIONS)),
-            ShapeKind::Plane => Some((1, shapes::MAX_SEGMENTS)),
-            ShapeKind::Teapot => Some((1, teapot::MAX_TEAPOT_SUBDIVISIONS)),
-            ShapeKind::Sphere | ShapeKind::Cube | ShapeKind::Torus | ShapeKind::Cylinder => None,
-        }
-    }
-
-    /// `Err` with a message when `field` is a shape parameter this shape
-    /// does not have; `where_given` is added after the field's name.
-    fn accepts(self, field: ObjectField, where_given: &str) -> std::result::Result<(), String> {
-        if !field.is_shape_parameter() || self.parameters().contains(&field) {
-            return Ok(());
-        }
-        let own: Vec<&str> = self.parameters().iter().map(|f| f.name()).collect();
-        Err(format!(
+/// `Err` with a message when `field` is a shape parameter `shape` does not
+/// have; `where_given` is added after the field's name.
+fn accepts(shape: ShapeKind, field: ObjectField, where_given: &str) -> std::result::Result<(), String> {
+    match field.shape_parameter() {
+        Some(parameter) if !shape.has(parameter) => Err(format!(
             "shape {:?} has no parameter `{}`{where_given} (its parameters: {})",
-            self.name(),
+            shape.name(),
             field.name(),
-            own.join(", ")
-        ))
+            parameter_names(shape).join(", ")
+        )),
+        _ => Ok(()),
     }
 }
 
 /// `subdivisions` checked against the range of `shape`.
 fn check_subdivisions(shape: ShapeKind, n: u32) -> std::result::Result<u32, String> {
-    let Some((low, high)) = shape.subdivision_range() else {
+    let Some(ParameterRange::Count { low, high }) = shape.range(ShapeParameter::Subdivisions) else {
         return Err(format!("a {} has no subdivisions", shape.name()));
     };
     if (low..=high).contains(&n) {
@@ -1301,90 +1254,12 @@ fn check_subdivisions(shape: ShapeKind, n: u32) -> std::result::Result<u32, Stri
     }
 }
 
-/// The shape parameters as given (`None`: the shape's default).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-struct ShapeParameters {
-    radius: Option<f32>,
-    segments: Option<u32>,
-    rings: Option<u32>,
-    subdivisions: Option<u32>,
-    size: Option<f32>,
-    major_radius: Option<f32>,
-    minor_radius: Option<f32>,
-    major_segments: Option<u32>,
-    minor_segments: Option<u32>,
-    height: Option<f32>,
-}
-
-/// A built-in shape with all its parameters.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum ShapeSpec {
-    Sphere { radius: f32, segments: u32, rings: u32 },
-    Icosphere { radius: f32, subdivisions: u32 },
-    Cube { size: f32 },
-    Plane { size: f32, subdivisions: u32 },
-    Torus { major_radius: f32, minor_radius: f32, major_segments: u32, minor_segments: u32 },
-    Cylinder { radius: f32, height: f32, segments: u32 },
-    Teapot { subdivisions: u32 },
-}
-
-impl ShapeSpec {
-    fn new(kind: ShapeKind, p: &ShapeParameters) -> ShapeSpec {
-        match kind {
-            ShapeKind::Sphere => ShapeSpec::Sphere {
-                radius: p.radius.unwrap_or(1.0),
-                segments: p.segments.unwrap_or(64),
-                rings: p.rings.unwrap_or(32),
-            },
-            ShapeKind::Icosphere => {
-                ShapeSpec::Icosphere { radius: p.radius.unwrap_or(1.0), subdivisions: p.subdivisions.unwrap_or(3) }
-            }
-            ShapeKind::Cube => ShapeSpec::Cube { size: p.size.unwrap_or(1.0) },
-            ShapeKind::Plane => {
-                ShapeSpec::Plane { size: p.size.unwrap_or(2.0), subdivisions: p.subdivisions.unwrap_or(1) }
-            }
-            ShapeKind::Torus => ShapeSpec::Torus {
-                major_radius: p.major_radius.unwrap_or(1.0),
-                minor_radius: p.minor_radius.unwrap_or(0.25),
-                major_segments: p.major_segments.unwrap_or(64),
-                minor_segments: p.minor_segments.unwrap_or(32),
-            },
-            ShapeKind::Cylinder => ShapeSpec::Cylinder {
-                radius: p.radius.unwrap_or(0.5),
-                height: p.height.unwrap_or(1.0),
-                segments: p.segments.unwrap_or(64),
-            },
-            ShapeKind::Teapot => ShapeSpec::Teapot { subdivisions: p.subdivisions.unwrap_or(8) },
-        }
-    }
-
-    /// An upper bound on the number of triangles the shape will have.
-    fn triangle_bound(&self) -> u64 {
-        let n = |v: u32| u64::from(v);
-        match *self {
-            ShapeSpec::Sphere { segments, rings, .. } => 2 * n(segments) * n(rings),
-            ShapeSpec::Icosphere { subdivisions, .. } => 20 * 4u64.pow(subdivisions),
-            ShapeSpec::Cube { .. } => 12,
-            ShapeSpec::Plane { subdivisions, .. } => 2 * n(subdivisions) * n(subdivisions),
-            ShapeSpec::Torus { major_segments, minor_segments, .. } => 2 * n(major_segments) * n(minor_segments),
-            ShapeSpec::Cylinder { segments, .. } => 4 * n(segments),
-            // 32 bicubic patches, each an n x n grid of quads.
-            ShapeSpec::Teapot { subdivisions } => 64 * n(subdivisions) * n(subdivisions),
-        }
-    }
-
-    fn build(&self) -> Mesh {
-        match *self {
-            ShapeSpec::Sphere { radius, segments, rings } => shapes::uv_sphere(radius, segments, rings),
-            ShapeSpec::Icosphere { radius, subdivisions } => shapes::icosphere(radius, subdivisions),
-            ShapeSpec::Cube { size } => shapes::cube(size),
-            ShapeSpec::Plane { size, subdivisions } => shapes::plane(size, subdivisions),
-            ShapeSpec::Torus { major_radius, minor_radius, major_segments, minor_segments } => {
-                shapes::torus(major_radius, minor_radius, major_segments, minor_segments)
-            }
-            ShapeSpec::Cylinder { radius, height, segments } => shapes::cylinder(radius, height, segments),
-            ShapeSpec::Teapot { subdivisions } => teapot::teapot(subdivisions),
-        }
+/// A shape parameter's value within the widest range any shape allows
+/// (the shape may come later in the table).
+fn shape_parameter_value(parameter: ShapeParameter, raw: Raw) -> Checked<ParameterValue> {
+    match parameter.widest_range() {
+        Some(ParameterRange::Count { low, high }) => integer(raw, low, high).map(ParameterValue::Count),
+        Some(ParameterRange::Length) | None => real(raw, Bounds::POSITIVE).map(ParameterValue::Length),
     }
 }
 
@@ -1441,7 +1316,8 @@ struct ParsedObject {
     name: Option<String>,
     mesh: Option<String>,
     shape: Option<ShapeKind>,
-    parameters: ShapeParameters,
+    /// The shape parameters given, with their values.
+    parameters: Vec<(ShapeParameter, ParameterValue)>,
     /// The shape parameters given, in file order (for messages).
     parameters_given: Vec<ObjectField>,
     material: Option<MaterialChoice>,
@@ -1464,10 +1340,7 @@ impl TableSchema for ObjectSchema {
         t: &mut Table<A, ObjectField>,
     ) -> std::result::Result<ParsedObject, A::Error> {
         let mut object = ParsedObject::default();
-        let size = |r| real(r, Bounds::POSITIVE);
-        let segments = |r| integer(r, 3, MAX_SHAPE_SEGMENTS);
-        while let Some(field) = t.next_where(|f| object.shape.map_or(Ok(()), |s| s.accepts(f, "")))? {
-            let p = &mut object.parameters;
+        while let Some(field) = t.next_where(|f| object.shape.map_or(Ok(()), |s| accepts(s, f, "")))? {
             match field {
                 ObjectField::Name => object.name = Some(t.value(field, string)?),
                 ObjectField::Mesh => {
@@ -1478,10 +1351,13 @@ impl TableSchema for ObjectSchema {
                 }
                 ObjectField::Shape => {
                     let earlier = object.parameters_given.clone();
-                    let subdivisions = p.subdivisions;
+                    let subdivisions = object.parameters.iter().find_map(|(p, v)| match (p, v) {
+                        (ShapeParameter::Subdivisions, ParameterValue::Count(n)) => Some(*n),
+                        _ => None,
+                    });
                     object.shape = Some(t.value(field, |r| {
-                        let shape = choice(r, ShapeKind::ALL)?;
-                        if let Some(message) = earlier.iter().find_map(|&f| shape.accepts(f, ", given above").err()) {
+                        let shape = choice(r, ShapeKind::NAMES)?;
+                        if let Some(message) = earlier.iter().find_map(|&f| accepts(shape, f, ", given above").err()) {
                             return reject(message);
                         }
                         if let Some(n) = subdivisions {
@@ -1497,30 +1373,27 @@ impl TableSchema for ObjectSchema {
                 ObjectField::Rotate => object.rotate = Some(t.value(field, vector)?),
                 ObjectField::Scale => object.scale = Some(t.value(field, scale)?),
                 ObjectField::Matrix => object.matrix = Some(t.value(field, affine_matrix)?),
-                ObjectField::Radius => p.radius = Some(t.value(field, size)?),
-                ObjectField::Size => p.size = Some(t.value(field, size)?),
-                ObjectField::MajorRadius => p.major_radius = Some(t.value(field, size)?),
-                ObjectField::MinorRadius => p.minor_radius = Some(t.value(field, size)?),
-                ObjectField::Height => p.height = Some(t.value(field, size)?),
-                ObjectField::Segments => p.segments = Some(t.value(field, segments)?),
-                ObjectField::MajorSegments => p.major_segments = Some(t.value(field, segments)?),
-                ObjectField::MinorSegments => p.minor_segments = Some(t.value(field, segments)?),
-                ObjectField::Rings => p.rings = Some(t.value(field, |r| integer(r, 2, MAX_SHAPE_SEGMENTS))?),
                 ObjectField::Subdivisions => {
                     let shape = object.shape;
-                    p.subdivisions = Some(t.value(field, |r| {
-                        let widest = ShapeKind::ALL
-                            .iter()
-                            .filter_map(|(_, k)| k.subdivision_range())
-                            .map(|r| r.1)
-                            .max()
-                            .unwrap_or(0);
-                        let n = integer(r, 0, widest)?;
+                    let n = t.value(field, |r| {
+                        let n = match shape_parameter_value(ShapeParameter::Subdivisions, r)? {
+                            ParameterValue::Count(n) => n,
+                            ParameterValue::Length(_) => 0,
+                        };
                         match shape {
                             Some(shape) => Ok(check_subdivisions(shape, n)?),
                             None => Ok(n),
                         }
-                    })?)
+                    })?;
+                    object.parameters.push((ShapeParameter::Subdivisions, ParameterValue::Count(n)));
+                }
+                _ => {
+                    // Every other field is a shape parameter (a test checks
+                    // that each one's name is in the registry).
+                    if let Some(parameter) = field.shape_parameter() {
+                        let value = t.value(field, |r| shape_parameter_value(parameter, r))?;
+                        object.parameters.push((parameter, value));
+                    }
                 }
             }
             if field.is_shape_parameter() {
@@ -1571,7 +1444,7 @@ fn build(parsed: ParsedScene, source: &Path, base_dir: &Path) -> Result<Scene> {
     }
 
     let mut files: HashMap<PathBuf, Arc<Mesh>> = HashMap::new();
-    let mut built_shapes: Vec<(ShapeSpec, Arc<Mesh>)> = Vec::new();
+    let mut built_shapes: Vec<(Shape, Arc<Mesh>)> = Vec::new();
     let mut objects = Vec::with_capacity(plans.len());
     for (i, plan) in plans.into_iter().enumerate() {
         let mesh = match &plan.geometry {
@@ -1605,7 +1478,15 @@ fn build(parsed: ParsedScene, source: &Path, base_dir: &Path) -> Result<Scene> {
             None if !mesh.materials.is_empty() => mesh.materials.iter().map(|m| m.material).collect(),
             None => vec![Material::default()],
         };
-        objects.push(Object { name: plan.name, mesh, materials, world_from_object: plan.world_from_object });
+        let source = match plan.geometry {
+            // Absolute, so that the scene can be written anywhere later.
+            Geometry::File(relative) => {
+                let file = base_dir.join(relative);
+                MeshSource::File(std::path::absolute(&file).unwrap_or(file))
+            }
+            Geometry::Shape(spec) => MeshSource::Shape(spec),
+        };
+        objects.push(Object { name: plan.name, mesh, materials, world_from_object: plan.world_from_object, source });
     }
 
     Ok(Scene { image: parsed.image, shading: parsed.shading, camera: parsed.camera, lights: parsed.lights, objects })
@@ -1616,7 +1497,7 @@ type FieldProblem = (&'static str, String);
 
 enum Geometry {
     File(String),
-    Shape(ShapeSpec),
+    Shape(Shape),
 }
 
 /// An object whose fields passed the cross-field rules, ready to be built.
@@ -1644,25 +1525,24 @@ fn plan_object(
             Geometry::File(file.clone())
         }
         (None, Some(kind)) => {
-            let spec = ShapeSpec::new(kind, &object.parameters);
-            if let ShapeSpec::Torus { major_radius, minor_radius, .. } = spec {
-                if minor_radius >= major_radius {
+            let spec = Shape::new(kind, &object.parameters);
+            match spec.validate() {
+                Ok(()) => {}
+                Err(Error::Field { field, message, .. }) => {
+                    let parameter = ShapeParameter::from_name(&field).map_or("shape", |p| p.name());
+                    return Err((parameter, message));
+                }
+                Err(_) => {
+                    let triangles = spec.triangle_bound();
+                    let field = object.parameters_given.first().map_or("shape", |f| f.name());
                     return Err((
-                        "minor_radius",
-                        format!("must be smaller than major_radius ({major_radius}), found {minor_radius}"),
+                        field,
+                        format!(
+                            "a {} with these parameters has up to {triangles} triangles, more than the limit of {MAX_SHAPE_TRIANGLES}",
+                            kind.name()
+                        ),
                     ));
                 }
-            }
-            let triangles = spec.triangle_bound();
-            if triangles > MAX_SHAPE_TRIANGLES {
-                let field = object.parameters_given.first().map_or("shape", |f| f.name());
-                return Err((
-                    field,
-                    format!(
-                        "a {} with these parameters has up to {triangles} triangles, more than the limit of {MAX_SHAPE_TRIANGLES}",
-                        kind.name()
-                    ),
-                ));
             }
             Geometry::Shape(spec)
         }
@@ -1721,6 +1601,7 @@ fn plan_object(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::mesh::shapes;
 
     fn data_dir() -> PathBuf {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/scenes")
@@ -2094,6 +1975,42 @@ name = "bunny"                    # (glint addition) optional
     }
 
     #[test]
+    fn a_scale_the_core_would_refuse_is_refused_at_its_line() {
+        // 1e30^3 = 1e90 is no f32: the composed transform would not be
+        // finite, which the renderer would report without file or line.
+        let text = lines(&["[[objects]]", "shape = \"cube\"", "scale = 1e30"]);
+        let message = assert_toml_error(&text, 3, "objects[0].scale");
+        assert!(message.contains("multiply to 1.00e90") && message.contains("finite and invertible"), "{message}");
+        // 1e-20^3 = 1e-60 is below the smallest normal f32 (1.2e-38).
+        let text = lines(&["[[objects]]", "shape = \"cube\"", "scale = [1e-20, 1e-20, 1e-20]"]);
+        assert_toml_error(&text, 3, "objects[0].scale");
+        // A large but representable scale passes: 1e12^3 = 1e36 < 3.4e38.
+        toml_scene(&lines(&["[[objects]]", "shape = \"cube\"", "scale = 1e12"]));
+    }
+
+    #[test]
+    fn a_material_names_its_reflectance_model() {
+        let scene = toml_scene(&lines(&[
+            "[materials.dull]",
+            "model = \"lambert\"",
+            "[[objects]]",
+            "shape = \"cube\"",
+            "material = \"dull\"",
+            "[[objects]]",
+            "shape = \"cube\"",
+            "material = { preset = \"gold\", model = \"phong\" }",
+            "[[objects]]",
+            "shape = \"cube\"",
+            "material = \"gold\"",
+        ]));
+        let brdfs: Vec<Option<Brdf>> = scene.objects.iter().map(|o| o.materials[0].brdf).collect();
+        assert_eq!(brdfs, [Some(Brdf::Lambert), Some(Brdf::Phong), None]);
+        let text = lines(&["[materials.m]", "model = \"cook-torrance\""]);
+        let message = assert_toml_error(&text, 2, "materials.m.model");
+        assert!(message.contains("\"blinn-phong\", \"phong\" or \"lambert\""), "{message}");
+    }
+
+    #[test]
     fn messages_say_what_is_allowed() {
         let message = assert_toml_error(&lines(&["[shading]", "model = \"blinn\""]), 2, "shading.model");
         assert!(message.contains("\"blinn-phong\", \"phong\" or \"lambert\""), "{message}");
@@ -2126,10 +2043,10 @@ name = "bunny"                    # (glint addition) optional
         assert_eq!(scene.objects[0].name, "torus");
         let expected = shapes::torus(2.0, 0.25, 64, 8);
         assert_eq!(*scene.objects[0].mesh, expected);
-        let spec = ShapeSpec::new(ShapeKind::Sphere, &ShapeParameters::default());
-        assert_eq!(spec, ShapeSpec::Sphere { radius: 1.0, segments: 64, rings: 32 });
-        let spec = ShapeSpec::new(ShapeKind::Plane, &ShapeParameters::default());
-        assert_eq!(spec, ShapeSpec::Plane { size: 2.0, subdivisions: 1 });
+        let spec = Shape::new(ShapeKind::Sphere, &[]);
+        assert_eq!(spec, Shape::Sphere { radius: 1.0, segments: 64, rings: 32 });
+        let spec = Shape::new(ShapeKind::Plane, &[]);
+        assert_eq!(spec, Shape::Plane { size: 2.0, subdivisions: 1 });
 
         let text = lines(&["[[objects]]", "shape = \"torus\"", "major_radius = 1.0", "minor_radius = 1.0"]);
         assert_field_error(&text, "objects[0].minor_radius");
@@ -2137,17 +2054,27 @@ name = "bunny"                    # (glint addition) optional
 
     #[test]
     fn the_per_parameter_limits_keep_every_shape_under_the_triangle_cap() {
-        let most = ShapeParameters {
-            segments: Some(MAX_SHAPE_SEGMENTS),
-            rings: Some(MAX_SHAPE_SEGMENTS),
-            major_segments: Some(MAX_SHAPE_SEGMENTS),
-            minor_segments: Some(MAX_SHAPE_SEGMENTS),
-            ..ShapeParameters::default()
-        };
-        for &(_, kind) in ShapeKind::ALL {
-            let p = ShapeParameters { subdivisions: kind.subdivision_range().map(|r| r.1), ..most };
-            let bound = ShapeSpec::new(kind, &p).triangle_bound();
+        for &(_, kind) in ShapeKind::NAMES {
+            let most: Vec<(ShapeParameter, ParameterValue)> = kind
+                .parameters()
+                .iter()
+                .filter_map(|&(p, range, _)| match range {
+                    ParameterRange::Count { high, .. } => Some((p, ParameterValue::Count(high))),
+                    ParameterRange::Length => None,
+                })
+                .collect();
+            let bound = Shape::new(kind, &most).triangle_bound();
             assert!(bound <= MAX_SHAPE_TRIANGLES, "{kind:?}: {bound}");
+        }
+    }
+
+    #[test]
+    fn every_object_field_after_matrix_is_a_registered_shape_parameter() {
+        let after: Vec<ObjectField> =
+            ObjectField::ALL.iter().map(|(_, f)| *f).skip_while(|f| *f != ObjectField::Radius).collect();
+        assert_eq!(after.len(), ShapeParameter::NAMES.len());
+        for field in after {
+            assert!(field.is_shape_parameter(), "{field:?}");
         }
     }
 

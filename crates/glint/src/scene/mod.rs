@@ -2,6 +2,7 @@
 //! format in [`file`](mod@file).
 
 pub mod file;
+pub mod write;
 
 use std::path::Path;
 use std::sync::Arc;
@@ -15,6 +16,7 @@ use crate::material::{Brdf, Material};
 use crate::mesh::Mesh;
 
 pub use file::{load, parse_json, parse_toml, DEMO_TOML, MAX_SHAPE_TRIANGLES};
+pub use write::{save, to_document, to_json, to_toml, MeshSource};
 
 /// How the final colour is encoded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -145,12 +147,16 @@ pub struct Object {
     pub materials: Vec<Material>,
     /// The affine object-to-world transform.
     pub world_from_object: Mat4,
+    /// What `mesh` came from (a file, a built-in shape, code), so that the
+    /// scene can be written back as a scene file ([`save`]). It must describe
+    /// `mesh`: whoever replaces the mesh sets it too.
+    pub source: MeshSource,
 }
 
 impl Object {
     /// An object with a single material.
     pub fn new(name: impl Into<String>, mesh: Arc<Mesh>, material: Material, world_from_object: Mat4) -> Self {
-        Object { name: name.into(), mesh, materials: vec![material], world_from_object }
+        Object { name: name.into(), mesh, materials: vec![material], world_from_object, source: MeshSource::Code }
     }
 
     /// Check the materials and the transform (not the mesh: see
