@@ -10,7 +10,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
-use glam::{Mat3, Mat4, Vec3, Vec4};
+use glam::{Mat4, Vec3};
 use glint::EnumNames;
 use glint::{
     Brdf, Cull, ImageSettings, Interpolation, Light, Material, Object, OutputEncoding, PreparedScene, Scene,
