@@ -61,6 +61,7 @@ pub mod frame;
 pub mod light;
 pub mod material;
 pub mod mesh;
+pub mod names;
 pub mod output;
 pub mod pipeline;
 pub mod scene;
@@ -93,10 +94,11 @@ pub fn check_cpu() -> std::result::Result<(), String> {
 
 pub use budget::MemoryBudget;
 pub use camera::{Camera, CameraMatrices, Projection};
-pub use error::{Error, Result};
+pub use error::{Error, ErrorKind, Result};
 pub use frame::{Aov, AovBuffer, AovSet, Frame, RenderStats, StageTimes};
 pub use light::{Attenuation, DirectionalLight, Light, LightColor, PointLight, SpotLight};
 pub use material::{Brdf, Material};
 pub use mesh::Mesh;
+pub use names::{EnumNames, UnknownName};
 pub use pipeline::{render, PreparedScene, RenderOptions};
 pub use scene::{Cull, ImageSettings, Interpolation, Object, OutputEncoding, Scene, ShadingSettings};
