@@ -1,24 +1,27 @@
-//! Wavefront OBJ meshes with their MTL materials, through the `tobj` crate.
+//! Wavefront OBJ meshes with their MTL materials.
 //!
-//! Design rule: every problem is reported with its file and line. `tobj`
-//! reports errors without a line (and panics on a few malformed inputs, such
-//! as `Kd` with two numbers), so glint reads each file once itself first: it
-//! checks every statement it uses, in file order, and stops at the first bad
-//! one with an [`Error::Syntax`] naming it. Only text that passed is handed to
-//! `tobj`, which then assembles models and materials.
+//! Design rule: every problem is reported with its file and line. glint reads
+//! an OBJ file once, statement by statement, checking each statement it uses
+//! and building the mesh as it goes; it stops at the first bad one with an
+//! [`Error::Syntax`] naming it. MTL files are checked the same way, and only
+//! their checked statements are handed to the `tobj` crate, which assembles
+//! the materials (it reports errors without a line, and panics on a few
+//! malformed inputs, such as `Kd` with two numbers).
 //!
 //! What is read:
 //! - `v x y z [w]` (divided by `w`), `vn`, `f` with `v`, `v/vt`, `v//vn` or
 //!   `v/vt/vn` vertices and negative (relative) indices; polygons are split
 //!   into triangle fans (convex polygons come out right). Every index must
 //!   refer to an element defined before the face. All models (`o`, `g`) of a
-//!   file are merged into one [`Mesh`].
+//!   file are merged into one [`Mesh`]. A line ending in `\` continues on the
+//!   next one (messages name the statement's first line); a comment does not.
 //! - Normals: the file's `vn`, renormalized, when every face vertex has one;
 //!   if any face vertex lacks one, all normals are generated
 //!   ([`NormalWeighting::Angle`]), since mixing given and generated normals
 //!   across a surface shows seams. A zero-length `vn` is replaced by the
 //!   generated normal of that vertex. Vertices are shared by position (and
-//!   given normal), whatever their texture coordinates.
+//!   given normal), whatever their texture coordinates, and numbered in the
+//!   order the faces first use them.
 //! - Materials: `mtllib` (several files on one line are allowed) and
 //!   `usemtl`; [`Mesh::materials`] lists the libraries' materials in file
 //!   order, and `triangle_materials` indexes it. Faces before the first
@@ -33,15 +36,16 @@
 //!   `illum`, use every term. Absent values are OpenGL's defaults: `Ka` 0.2,
 //!   `Kd` 0.8, `Ks` 0, `Ke` 0, `Ns` 0, opacity 1.
 //!
-//! What is ignored: texture coordinates and texture maps (`vt`, `map_Kd`,
-//! `bump` and the like; textures are not supported yet), vertex colours,
-//! smoothing groups, polylines (`l`), points, free-form geometry and MTL
-//! statements not listed above (`Ni`, `Tf`, physically based extensions).
+//! What is ignored: texture coordinates and texture maps (`vt` is checked
+//! and counted, so that faces may index it, but its values are not kept;
+//! `map_Kd`, `bump` and the like; textures are not supported yet), vertex
+//! colours, smoothing groups, polylines (`l`), points, free-form geometry and
+//! MTL statements not listed above (`Ni`, `Tf`, physically based extensions).
 //! Text that is not UTF-8 is read with replacement characters; a leading
 //! byte order mark is skipped.
 
-use std::cell::Cell;
 use std::collections::{HashMap, HashSet};
+use std::io::BufRead;
 use std::path::{Path, PathBuf};
 
 use glam::Vec3;
@@ -54,30 +58,20 @@ use crate::material::Material;
 /// Load an OBJ file and the MTL files it names (relative to the OBJ's
 /// folder) into one triangle mesh. See the module documentation for what is
 /// supported; every error names the file and, for a bad statement, its line.
+///
+/// The file is read once, as a stream: what stays in memory is its vertices,
+/// normals and triangle corners, never its text.
 pub fn load(path: &Path) -> Result<Mesh> {
-    let text = read_text(path).map_err(|err| Error::io(path, &err))?;
-    let scanned = scan_obj(path, &text)?;
-
-    let options = tobj::LoadOptions { single_index: true, triangulate: true, ignore_points: true, ignore_lines: true };
-    let next_library = Cell::new(0usize);
-    let mut reader = scanned.tobj_text.as_bytes();
-    let loaded = tobj::load_obj_buf(&mut reader, &options, |_| {
-        // tobj asks once per `mtllib` statement, in file order; the scan has
-        // already read and checked each one.
-        let k = next_library.get();
-        next_library.set(k + 1);
-        let library = scanned.libraries.get(k).map(String::as_str).unwrap_or_default();
-        tobj::load_mtl_buf(&mut library.as_bytes())
-    });
-    let unexpected = |err: tobj::LoadError| Error::Field {
-        path: Some(path.to_path_buf()),
-        field: "obj".into(),
-        message: format!("tobj could not load the checked file: {err}"),
-    };
-    let (models, materials) = loaded.map_err(unexpected)?;
-    let materials = materials.map_err(unexpected)?;
-
-    let mesh = assemble(&models, &materials, scanned.faces).map_err(|err| err.in_file(path))?;
+    let file = std::fs::File::open(path).map_err(|err| Error::io(path, &err))?;
+    let mut statements = Statements::new(std::io::BufReader::with_capacity(1 << 16, file));
+    let mut reader = ObjReader::new(path);
+    let mut text = String::new();
+    while let Some(line) = statements.next(&mut text).map_err(|err| Error::io(path, &err))? {
+        if let Err(err) = reader.statement(line, text.trim()) {
+            return Err(reader.first_error(err, &mut statements));
+        }
+    }
+    let mesh = reader.finish().map_err(|err| err.in_file(path))?;
     mesh.validate().map_err(|err| err.in_file(path))?;
     Ok(mesh)
 }
@@ -114,62 +108,151 @@ fn argument<'a>(line: &'a str, keyword: &str) -> &'a str {
     line[keyword.len()..].trim()
 }
 
+/// The message for a token that is not a number.
+fn not_a_number(token: &str) -> String {
+    let hint = if token.starts_with('#') { " (comments must be on lines of their own)" } else { "" };
+    format!("`{token}` is not a number{hint}")
+}
+
 /// Parse a statement's numeric arguments.
 fn numbers<'a>(tokens: impl Iterator<Item = &'a str>) -> Result<Vec<f32>, String> {
-    tokens
-        .map(|t| {
-            t.parse::<f32>().map_err(|_| {
-                let hint = if t.starts_with('#') { " (comments must be on lines of their own)" } else { "" };
-                format!("`{t}` is not a number{hint}")
-            })
-        })
-        .collect()
+    tokens.map(|t| t.parse::<f32>().map_err(|_| not_a_number(t))).collect()
 }
 
-/// The result of checking an OBJ file.
-struct Scanned {
-    /// The statements tobj is to read, one line per line of the file: `v`
-    /// (without vertex colours), `vn`, `f`, `o`, `g`, `mtllib` and `usemtl`.
-    tobj_text: String,
-    /// For each `mtllib` statement in order, its libraries' checked text.
-    libraries: Vec<String>,
-    /// Number of faces with at least three vertices.
-    faces: usize,
+/// Parse a statement's numeric arguments without allocating: the first `N`
+/// values and how many there are. Every argument must be a number.
+fn numbers_up_to<'a, const N: usize>(tokens: impl Iterator<Item = &'a str>) -> Result<([f32; N], usize), String> {
+    let mut values = [0.0; N];
+    let mut count = 0;
+    for token in tokens {
+        let value = token.parse::<f32>().map_err(|_| not_a_number(token))?;
+        if let Some(slot) = values.get_mut(count) {
+            *slot = value;
+        }
+        count += 1;
+    }
+    Ok((values, count))
 }
 
-/// How many elements of each kind precede the current line.
-#[derive(Default)]
-struct Counts {
-    positions: usize,
+/// The statements of a text stream: lines without their line ends, invalid
+/// UTF-8 replaced, a leading byte order mark removed, a line that ends in
+/// `\` (a comment excepted) joined to the next.
+struct Statements<R> {
+    reader: R,
+    bytes: Vec<u8>,
+    /// Lines read so far.
+    line: usize,
+}
+
+impl<R: BufRead> Statements<R> {
+    fn new(reader: R) -> Self {
+        Statements { reader, bytes: Vec::new(), line: 0 }
+    }
+
+    /// Read the next statement into `text`; returns the number of its first
+    /// line, or `None` at the end of the stream.
+    fn next(&mut self, text: &mut String) -> std::io::Result<Option<usize>> {
+        text.clear();
+        let mut first = None;
+        loop {
+            self.bytes.clear();
+            if self.reader.read_until(b'\n', &mut self.bytes)? == 0 {
+                return Ok(first);
+            }
+            self.line += 1;
+            let bytes = self.bytes.strip_suffix(b"\n").unwrap_or(&self.bytes);
+            let bytes = bytes.strip_suffix(b"\r").unwrap_or(bytes);
+            let piece = String::from_utf8_lossy(bytes);
+            text.push_str(if self.line == 1 { piece.strip_prefix('\u{feff}').unwrap_or(&piece) } else { &piece });
+            first.get_or_insert(self.line);
+            let end = text.trim_end();
+            if !end.ends_with('\\') || text.trim_start().starts_with('#') {
+                return Ok(first);
+            }
+            let joint = end[..end.len() - 1].trim_end().len();
+            text.truncate(joint);
+            text.push(' ');
+        }
+    }
+}
+
+/// "No such element": a face vertex without a normal.
+const NONE: u32 = u32::MAX;
+
+/// A face vertex: indices into the file's positions and normals (0-based,
+/// [`NONE`] for a missing normal). The texture coordinate index is checked
+/// but not kept until textures are supported.
+#[derive(Clone, Copy)]
+struct Corner {
+    position: u32,
+    normal: u32,
+}
+
+/// An OBJ file being read: what its statements so far have defined.
+struct ObjReader<'a> {
+    path: &'a Path,
+    folder: &'a Path,
+    positions: Vec<Vec3>,
+    /// The `vn` values as given (not yet normalized).
+    normals: Vec<Vec3>,
+    /// Number of `vt` statements (their values are not used yet).
     texcoords: usize,
-    normals: usize,
+    /// Every face's triangles in file order, fan-split.
+    triangles: Vec<[Corner; 3]>,
+    /// Number of `f` statements.
+    faces: usize,
+    /// `(first triangle, material)` wherever the material of the faces
+    /// changes: an index into `materials`, `None` before any `usemtl` (or
+    /// without libraries).
+    material_runs: Vec<(usize, Option<usize>)>,
+    /// The material the next face gets.
+    material: Option<usize>,
+    /// Each `mtllib` argument so far, for messages.
+    libraries: Vec<String>,
+    /// The materials of those libraries, in file order, and each name's
+    /// index in it (a name defined twice: the later one).
+    materials: Vec<tobj::Material>,
+    material_slots: HashMap<String, usize>,
+    /// Every `newmtl` name of those libraries.
+    material_names: HashSet<String>,
+    /// A `usemtl` before any `mtllib`: an error if the file names a library
+    /// later, else ignored (the mesh then has no materials).
+    unknown_before_library: Option<Error>,
 }
 
-/// Check every statement of an OBJ file that glint uses, reading and checking
-/// its material libraries as they are named.
-fn scan_obj(path: &Path, text: &str) -> Result<Scanned> {
-    let folder = path.parent().unwrap_or(Path::new(""));
-    let names_libraries = text.lines().any(|l| l.split_whitespace().next() == Some("mtllib"));
-    let mut counts = Counts::default();
-    let mut libraries = Vec::new();
-    let mut library_names: Vec<&str> = Vec::new();
-    let mut materials: HashSet<String> = HashSet::new();
-    let mut faces = 0;
-    let mut tobj_text = String::with_capacity(text.len());
+impl<'a> ObjReader<'a> {
+    fn new(path: &'a Path) -> Self {
+        ObjReader {
+            path,
+            folder: path.parent().unwrap_or(Path::new("")),
+            positions: Vec::new(),
+            normals: Vec::new(),
+            texcoords: 0,
+            triangles: Vec::new(),
+            faces: 0,
+            material_runs: Vec::new(),
+            material: None,
+            libraries: Vec::new(),
+            materials: Vec::new(),
+            material_slots: HashMap::new(),
+            material_names: HashSet::new(),
+            unknown_before_library: None,
+        }
+    }
 
-    for (index, raw) in text.lines().enumerate() {
-        let line_number = index + 1;
-        let line = raw.trim();
-        let fail = |message: String| Err(syntax(path, line_number, format!("{}: {message}", quote(line))));
-        let mut tokens = line.split_whitespace();
+    /// Check and apply one statement (trimmed), which starts on `line`.
+    fn statement(&mut self, line: usize, text: &str) -> Result<()> {
+        let path = self.path;
+        let fail = |message: String| Err(syntax(path, line, format!("{}: {message}", quote(text))));
+        let mut tokens = text.split_whitespace();
         let keyword = tokens.next().unwrap_or_default();
-        let kept: String = match keyword {
+        match keyword {
             "v" => {
-                let values = match numbers(tokens.clone()) {
-                    Ok(values) => values,
+                let (values, count) = match numbers_up_to::<6>(tokens) {
+                    Ok(parsed) => parsed,
                     Err(message) => return fail(message),
                 };
-                let mut xyz = match values.len() {
+                let mut xyz = match count {
                     3 | 4 | 6 => Vec3::new(values[0], values[1], values[2]),
                     n => {
                         return fail(format!(
@@ -177,7 +260,7 @@ fn scan_obj(path: &Path, text: &str) -> Result<Scanned> {
                         ))
                     }
                 };
-                if values.len() == 4 {
+                if count == 4 {
                     if values[3] == 0.0 {
                         return fail("the weight w is 0".into());
                     }
@@ -186,58 +269,72 @@ fn scan_obj(path: &Path, text: &str) -> Result<Scanned> {
                 if !xyz.is_finite() {
                     return fail(format!("position {xyz} is not finite"));
                 }
-                counts.positions += 1;
-                // Vertex colours are not used; tobj need not see them.
-                tokens.take(if values.len() == 4 { 4 } else { 3 }).fold("v".to_owned(), |s, t| s + " " + t)
+                if self.positions.len() >= NONE as usize {
+                    return fail(format!("more than {NONE} vertices"));
+                }
+                // Vertex colours are not used.
+                self.positions.push(xyz);
             }
             "vt" => {
-                match numbers(tokens) {
-                    Ok(values) if (1..=3).contains(&values.len()) => {}
-                    Ok(values) => {
-                        return fail(format!("a texture coordinate needs 1 to 3 numbers, found {}", values.len()))
-                    }
+                match numbers_up_to::<3>(tokens) {
+                    Ok((_, 1..=3)) => {}
+                    Ok((_, n)) => return fail(format!("a texture coordinate needs 1 to 3 numbers, found {n}")),
                     Err(message) => return fail(message),
                 }
-                counts.texcoords += 1;
-                String::new()
+                self.texcoords += 1;
             }
             "vn" => {
-                let values = match numbers(tokens) {
-                    Ok(values) => values,
+                let (values, count) = match numbers_up_to::<3>(tokens) {
+                    Ok(parsed) => parsed,
                     Err(message) => return fail(message),
                 };
-                if values.len() != 3 {
-                    return fail(format!("a normal needs 3 numbers (x y z), found {}", values.len()));
+                if count != 3 {
+                    return fail(format!("a normal needs 3 numbers (x y z), found {count}"));
                 }
                 if !values.iter().all(|v| v.is_finite()) {
                     return fail("the normal is not finite".into());
                 }
-                counts.normals += 1;
-                line.to_owned()
+                if self.normals.len() >= NONE as usize {
+                    return fail(format!("more than {} normals", NONE - 1));
+                }
+                self.normals.push(Vec3::from_array(values));
             }
             "f" => {
-                let corners: Vec<&str> = tokens.collect();
-                if corners.len() < 3 {
-                    return fail(format!("a face needs at least 3 vertices, found {}", corners.len()));
+                let count = tokens.clone().count();
+                if count < 3 {
+                    return fail(format!("a face needs at least 3 vertices, found {count}"));
                 }
-                for corner in &corners {
-                    if let Err(message) = check_face_vertex(corner, &counts) {
-                        return fail(message);
+                if self.material_runs.last().map(|run| run.1) != Some(self.material) {
+                    self.material_runs.push((self.triangles.len(), self.material));
+                }
+                let mut fan = [Corner { position: 0, normal: NONE }; 2];
+                for (k, token) in tokens.enumerate() {
+                    let corner = match self.corner(token) {
+                        Ok(corner) => corner,
+                        Err(message) => return fail(message),
+                    };
+                    match k {
+                        0 | 1 => fan[k] = corner,
+                        _ => {
+                            self.triangles.push([fan[0], fan[1], corner]);
+                            fan[1] = corner;
+                        }
                     }
                 }
-                faces += 1;
-                line.to_owned()
+                self.faces += 1;
             }
-            "o" | "g" => format!("{keyword} {}", argument(line, keyword)),
             "mtllib" => {
-                let spec = argument(line, keyword);
+                if let Some(err) = self.unknown_before_library.take() {
+                    return Err(err);
+                }
+                let spec = argument(text, keyword);
                 if spec.is_empty() {
                     return fail("no file name".into());
                 }
                 let mut combined = String::new();
-                for file in library_files(folder, spec) {
-                    let text = match read_text(&file) {
-                        Ok(text) => text,
+                for file in library_files(self.folder, spec) {
+                    let library = match read_text(&file) {
+                        Ok(library) => library,
                         Err(err) => {
                             return fail(format!(
                                 "cannot read material library {}: {}",
@@ -246,34 +343,158 @@ fn scan_obj(path: &Path, text: &str) -> Result<Scanned> {
                             ))
                         }
                     };
-                    combined += &scan_mtl(&file, &text, &mut materials)?;
+                    combined += &scan_mtl(&file, &library, &mut self.material_names)?;
                     combined.push('\n');
                 }
-                libraries.push(combined);
-                library_names.push(spec);
-                format!("mtllib {spec}")
+                let (materials, slots) = tobj::load_mtl_buf(&mut combined.as_bytes()).map_err(|err| Error::Field {
+                    path: Some(path.to_path_buf()),
+                    field: "obj".into(),
+                    message: format!("tobj could not load the checked file: {err}"),
+                })?;
+                let offset = self.materials.len();
+                self.materials.extend(materials);
+                self.material_slots.extend(slots.into_iter().map(|(name, slot)| (name, slot + offset)));
+                self.libraries.push(spec.to_owned());
             }
             "usemtl" => {
-                let name = argument(line, keyword);
+                let name = argument(text, keyword);
                 if name.is_empty() {
                     return fail("no material name".into());
                 }
-                if names_libraries && !materials.contains(name) {
-                    let loaded = if library_names.is_empty() {
-                        "no material library is named before this line".to_owned()
-                    } else {
-                        format!("it is not in {}", library_names.join(", "))
-                    };
-                    return fail(format!("unknown material `{name}`: {loaded}"));
+                if self.libraries.is_empty() {
+                    // Whether the file names a library at all is known only
+                    // at its `mtllib`, or at the end.
+                    if self.unknown_before_library.is_none() {
+                        let message = format!(
+                            "{}: unknown material `{name}`: no material library is named before this line",
+                            quote(text)
+                        );
+                        self.unknown_before_library = Some(syntax(path, line, message));
+                    }
+                } else if !self.material_names.contains(name) {
+                    return fail(format!("unknown material `{name}`: it is not in {}", self.libraries.join(", ")));
                 }
-                format!("usemtl {name}")
+                self.material = self.material_slots.get(name).copied();
             }
-            _ => String::new(),
-        };
-        tobj_text += &kept;
-        tobj_text.push('\n');
+            // `o` and `g` (all models are merged), comments, and everything
+            // the module documentation lists as ignored.
+            _ => {}
+        }
+        Ok(())
     }
-    Ok(Scanned { tobj_text, libraries, faces })
+
+    /// Read one `f` vertex (`v`, `v/vt`, `v//vn` or `v/vt/vn`), checking it
+    /// against the elements defined so far; the error is the message without
+    /// the statement.
+    fn corner(&self, token: &str) -> Result<Corner, String> {
+        if token.bytes().filter(|&b| b == b'/').count() > 2 {
+            return Err(format!("`{token}`: a face vertex is v, v/vt, v//vn or v/vt/vn"));
+        }
+        if token.starts_with('/') {
+            return Err(format!("`{token}`: no vertex index"));
+        }
+        let kinds =
+            [("vertex", self.positions.len()), ("texture coordinate", self.texcoords), ("normal", self.normals.len())];
+        let mut indices = [NONE; 3];
+        for ((part, (kind, defined)), slot) in token.split('/').zip(kinds).zip(&mut indices) {
+            if part.is_empty() {
+                continue;
+            }
+            let index: i64 = part.parse().map_err(|_| format!("`{part}` is not a {kind} index"))?;
+            if index == 0 {
+                return Err(format!("{kind} index 0 is invalid (OBJ indices start at 1)"));
+            }
+            if index.unsigned_abs() > defined as u64 {
+                return Err(format!("{kind} index {index} out of range ({defined} defined before this line)"));
+            }
+            // In range, so both fit: 1-based from the start, or counted back
+            // from the last element defined.
+            *slot = if index > 0 { index - 1 } else { defined as i64 + index } as u32;
+        }
+        Ok(Corner { position: indices[0], normal: indices[2] })
+    }
+
+    /// The error to report when a statement failed with `err`: an earlier
+    /// `usemtl` of an unknown material if the rest of the file names a
+    /// library (`statements` continues after the failed statement).
+    fn first_error<R: BufRead>(&mut self, err: Error, statements: &mut Statements<R>) -> Error {
+        let Some(earlier) = self.unknown_before_library.take() else { return err };
+        let mut text = String::new();
+        loop {
+            match statements.next(&mut text) {
+                Ok(Some(_)) if text.split_whitespace().next() == Some("mtllib") => return earlier,
+                Ok(Some(_)) => {}
+                Ok(None) => return err,
+                Err(io) => return Error::io(self.path, &io),
+            }
+        }
+    }
+
+    /// Build the mesh: share vertices by position (and given normal), drop
+    /// degenerate triangles, generate the normals the file does not give and
+    /// map the materials.
+    fn finish(self) -> Result<Mesh> {
+        let given_normals =
+            !self.triangles.is_empty() && self.triangles.iter().flatten().all(|corner| corner.normal != NONE);
+
+        let mut shared: HashMap<([u32; 3], [u32; 3]), u32> =
+            HashMap::with_capacity(self.positions.len().min(3 * self.triangles.len()));
+        let mut positions = Vec::new();
+        let mut file_normals = Vec::new();
+        let mut triangles = Vec::with_capacity(self.triangles.len());
+        // The material of each kept triangle, when the libraries define any.
+        let mut slots: Vec<Option<usize>> = Vec::new();
+        let mut run = 0;
+        for (t, corners) in self.triangles.iter().enumerate() {
+            let [a, b, c] = corners.map(|corner| {
+                let p = self.positions[corner.position as usize];
+                let n = if given_normals { self.normals[corner.normal as usize] } else { Vec3::ZERO };
+                *shared.entry((bits(p), bits(n))).or_insert_with(|| {
+                    positions.push(p);
+                    file_normals.push(n.normalize_or_zero());
+                    positions.len() as u32 - 1
+                })
+            });
+            if a != b && b != c && c != a {
+                triangles.push([a, b, c]);
+                if !self.materials.is_empty() {
+                    while self.material_runs.get(run + 1).is_some_and(|next| next.0 <= t) {
+                        run += 1;
+                    }
+                    slots.push(self.material_runs[run].1);
+                }
+            }
+        }
+        drop(shared);
+        if triangles.is_empty() {
+            let why = if self.faces == 0 { "the file has no faces" } else { "every face is degenerate" };
+            return Err(Error::field("mesh", format!("no triangles ({why})")));
+        }
+        let ObjReader { materials, .. } = self;
+
+        let needs_generated = !given_normals || file_normals.contains(&Vec3::ZERO);
+        let generated =
+            if needs_generated { vertex_normals(&positions, &triangles, NormalWeighting::Angle) } else { Vec::new() };
+        let normals = if given_normals {
+            file_normals.iter().enumerate().map(|(i, &n)| if n == Vec3::ZERO { generated[i] } else { n }).collect()
+        } else {
+            generated
+        };
+
+        let mut named: Vec<NamedMaterial> =
+            materials.iter().map(|m| NamedMaterial { name: m.name.clone(), material: to_material(m) }).collect();
+        let triangle_materials = if named.is_empty() {
+            Vec::new()
+        } else {
+            let default_slot = named.len() as u32;
+            if slots.iter().any(Option::is_none) {
+                named.push(NamedMaterial { name: "default".into(), material: Material::default() });
+            }
+            slots.iter().map(|slot| slot.map_or(default_slot, |s| s as u32)).collect()
+        };
+
+        Ok(Mesh { positions, normals, colors: Vec::new(), triangles, triangle_materials, materials: named })
+    }
 }
 
 /// The files an `mtllib` argument names: the whole argument if such a file
@@ -285,32 +506,6 @@ fn library_files(folder: &Path, spec: &str) -> Vec<PathBuf> {
     } else {
         spec.split_whitespace().map(|name| folder.join(name)).collect()
     }
-}
-
-/// Check one `f` vertex (`v`, `v/vt`, `v//vn` or `v/vt/vn`) against the
-/// elements defined so far; the error is the message without the statement.
-fn check_face_vertex(corner: &str, counts: &Counts) -> Result<(), String> {
-    let parts: Vec<&str> = corner.split('/').collect();
-    if parts.len() > 3 {
-        return Err(format!("`{corner}`: a face vertex is v, v/vt, v//vn or v/vt/vn"));
-    }
-    if parts[0].is_empty() {
-        return Err(format!("`{corner}`: no vertex index"));
-    }
-    let kinds = [("vertex", counts.positions), ("texture coordinate", counts.texcoords), ("normal", counts.normals)];
-    for (part, (kind, defined)) in parts.iter().zip(kinds) {
-        if part.is_empty() {
-            continue;
-        }
-        let index: i64 = part.parse().map_err(|_| format!("`{part}` is not a {kind} index"))?;
-        if index == 0 {
-            return Err(format!("{kind} index 0 is invalid (OBJ indices start at 1)"));
-        }
-        if index.unsigned_abs() > defined as u64 {
-            return Err(format!("{kind} index {index} out of range ({defined} defined before this line)"));
-        }
-    }
-    Ok(())
 }
 
 /// Check every statement of an MTL file that glint uses; returns the text
@@ -412,69 +607,6 @@ fn to_material(mtl: &tobj::Material) -> Material {
 /// Bit pattern of a vector for exact-equality keys, with -0 taken as +0.
 fn bits(v: Vec3) -> [u32; 3] {
     (v + Vec3::ZERO).to_array().map(f32::to_bits)
-}
-
-/// Merge tobj's models into one mesh. `faces` is the number of faces the
-/// scan saw, for the message when no triangle is left.
-fn assemble(models: &[tobj::Model], materials: &[tobj::Material], faces: usize) -> Result<Mesh> {
-    let used: Vec<&tobj::Mesh> = models.iter().map(|m| &m.mesh).filter(|m| !m.indices.is_empty()).collect();
-    let given_normals = !used.is_empty() && used.iter().all(|m| m.normals.len() == m.positions.len());
-
-    // Share vertices by position (and given normal) across models; tobj
-    // splits them by texture coordinate and by model.
-    let mut shared: HashMap<([u32; 3], [u32; 3]), u32> = HashMap::new();
-    let mut positions = Vec::new();
-    let mut file_normals = Vec::new();
-    let mut triangles = Vec::new();
-    let mut slots: Vec<Option<usize>> = Vec::new();
-    for mesh in &used {
-        let vertex = |i: usize| Vec3::new(mesh.positions[3 * i], mesh.positions[3 * i + 1], mesh.positions[3 * i + 2]);
-        let normal = |i: usize| Vec3::new(mesh.normals[3 * i], mesh.normals[3 * i + 1], mesh.normals[3 * i + 2]);
-        let local: Vec<u32> = (0..mesh.positions.len() / 3)
-            .map(|i| {
-                let (p, n) = (vertex(i), if given_normals { normal(i) } else { Vec3::ZERO });
-                *shared.entry((bits(p), bits(n))).or_insert_with(|| {
-                    positions.push(p);
-                    file_normals.push(n.normalize_or_zero());
-                    positions.len() as u32 - 1
-                })
-            })
-            .collect();
-        for corners in mesh.indices.chunks_exact(3) {
-            let [a, b, c] = [0, 1, 2].map(|k| local[corners[k] as usize]);
-            if a != b && b != c && c != a {
-                triangles.push([a, b, c]);
-                slots.push(mesh.material_id);
-            }
-        }
-    }
-    if triangles.is_empty() {
-        let why = if faces == 0 { "the file has no faces" } else { "every face is degenerate" };
-        return Err(Error::field("mesh", format!("no triangles ({why})")));
-    }
-
-    let needs_generated = !given_normals || file_normals.contains(&Vec3::ZERO);
-    let generated =
-        if needs_generated { vertex_normals(&positions, &triangles, NormalWeighting::Angle) } else { Vec::new() };
-    let normals = if given_normals {
-        file_normals.iter().enumerate().map(|(i, &n)| if n == Vec3::ZERO { generated[i] } else { n }).collect()
-    } else {
-        generated
-    };
-
-    let mut named: Vec<NamedMaterial> =
-        materials.iter().map(|m| NamedMaterial { name: m.name.clone(), material: to_material(m) }).collect();
-    let triangle_materials = if named.is_empty() {
-        Vec::new()
-    } else {
-        let default_slot = named.len() as u32;
-        if slots.iter().any(Option::is_none) {
-            named.push(NamedMaterial { name: "default".into(), material: Material::default() });
-        }
-        slots.iter().map(|slot| slot.map_or(default_slot, |s| s as u32)).collect()
-    };
-
-    Ok(Mesh { positions, normals, colors: Vec::new(), triangles, triangle_materials, materials: named })
 }
 
 /// Write `mesh` to `path` as a Wavefront OBJ file that [`load`] reads back
@@ -905,6 +1037,48 @@ mod tests {
         assert_eq!(mesh.positions, vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y]);
         assert_eq!(mesh.triangles, vec![[0, 1, 2], [0, 2, 3]]);
         assert_eq!(mesh.normals, vec![Vec3::Z; 4]);
+    }
+
+    #[test]
+    fn continued_lines_join_and_comments_do_not_continue() {
+        // A `\` at the end of a line (spaces after it allowed) joins the
+        // next; a comment ending in `\` does not swallow the vertex after it.
+        let obj = "# exported to C:\\models\\\nv 0 0 0\nv 1 \\\n 0 0\nv 0 1 0\nf 1 \\ \r\n2 \\\n3\nv 1 1 x\n";
+        let file = Temporary::new("continued", obj, None);
+        // The bad vertex is on line 9: the continued lines still count.
+        let (line, message) = syntax_error(load(file.path()), file.path());
+        assert_eq!((line, message.as_str()), (9, "v 1 1 x: `x` is not a number"));
+
+        let good = Temporary::new("continued_good", &obj.replace("v 1 1 x\n", ""), None);
+        let mesh = load(good.path()).unwrap();
+        assert_eq!(mesh.positions, vec![Vec3::ZERO, Vec3::X, Vec3::Y]);
+        assert_eq!(mesh.triangles, vec![[0, 1, 2]]);
+
+        // A bad statement that was continued is named by its first line,
+        // quoted as joined.
+        let bad = Temporary::new("continued_bad", "v 0 0 0\nv 1 \\\n0\\\nabc\n", None);
+        let (line, message) = syntax_error(load(bad.path()), bad.path());
+        assert_eq!((line, message.as_str()), (2, "v 1 0 abc: `abc` is not a number"));
+    }
+
+    #[test]
+    fn faces_keep_file_order_and_share_by_position_and_normal() {
+        // Vertices are numbered in the order faces first use them, not the
+        // order of `v`; two `v` with the same position (-0 and +0 alike) are
+        // one vertex; a position with two different normals is two.
+        let obj = "v 5 5 5\nv 0 0 1\nv 1 0 1\nv 0 1 1\nv -0 0 1\nvn 0 0 1\nvn 0 0 2\nvn 1 0 0\n\
+                   f 3//1 4//1 2//1\nf 5//2 3//1 4//1\nf 2//3 3//3 4//3\nf 3//2 4//2 2//2\n";
+        let mesh = load(Temporary::new("order", obj, None).path()).unwrap();
+        let (x, y, o) = (Vec3::new(1.0, 0.0, 1.0), Vec3::new(0.0, 1.0, 1.0), Vec3::Z);
+        // `v 5 5 5` is never used. `vn 0 0 2` normalizes to `vn 0 0 1` but is
+        // another normal of the file, so (-0 0 1, vn 2) is a vertex of its own
+        // (3, keeping the -0 it was first used with), which the last face's
+        // (0 0 1, vn 2) shares.
+        assert_eq!(mesh.positions, vec![x, y, o, o, o, x, y, x, y]);
+        assert_eq!(mesh.positions[3].x.to_bits(), (-0.0f32).to_bits());
+        assert_eq!(mesh.triangles, vec![[0, 1, 2], [3, 0, 1], [4, 5, 6], [7, 8, 3]]);
+        let (z, e) = (Vec3::Z, Vec3::X);
+        assert_eq!(mesh.normals, vec![z, z, z, z, e, e, e, z, z]);
     }
 
     #[test]
