@@ -29,6 +29,7 @@ from ._glint import (
     __version__,
     render,
     render_views,
+    set_threads,
     thread_count,
     transform,
 )
@@ -50,6 +51,7 @@ __all__ = [
     "orbit_cameras",
     "render",
     "render_views",
+    "set_threads",
     "thread_count",
     "transform",
 ]

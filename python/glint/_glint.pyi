@@ -15,6 +15,12 @@ Tuple3 = Tuple[float, float, float]
 Bounds = Tuple[Tuple3, Tuple3]
 StrPath = Union[str, "PathLike[str]"]
 AovName = Literal["depth", "normal", "alpha", "object_id", "emission", "ambient", "diffuse", "specular"]
+# The enum strings (matched case-insensitively, `_` read as `-`).
+Interpolation = Literal["flat", "gouraud", "phong"]
+Model = Literal["blinn-phong", "phong", "lambert"]
+Cull = Literal["back", "front", "none"]
+Output = Literal["none", "srgb"]
+ShapeName = Literal["sphere", "icosphere", "cube", "plane", "torus", "cylinder", "teapot"]
 
 class SceneError(ValueError):
     """A scene, scene file, mesh file or value glint cannot use (one line naming file, line, field)."""
@@ -199,6 +205,7 @@ class Mesh:
     @property
     def triangle_count(self) -> int: ...
     def bounds(self) -> Optional[Bounds]: ...
+    def __reduce__(self) -> Any: ...
 
 class Camera:
     """A camera: look-at (perspective or orthographic) or fixed matrices (OpenCV / OpenGL)."""
@@ -268,13 +275,13 @@ class Scene:
         height: int = 600,
         background: Optional[Color] = None,
         samples: int = 1,
-        output: str = "none",
+        output: Output = "none",
         transparent: bool = False,
-        interpolation: str = "phong",
-        model: str = "blinn-phong",
+        interpolation: Interpolation = "phong",
+        model: Model = "blinn-phong",
         local_viewer: bool = True,
         two_sided: bool = False,
-        cull: str = "back",
+        cull: Cull = "back",
         camera: Optional[Camera] = None,
     ) -> None: ...
     @staticmethod
@@ -298,7 +305,7 @@ class Scene:
     ) -> int: ...
     def add_shape(
         self,
-        shape: Literal["sphere", "icosphere", "cube", "plane", "torus", "cylinder", "teapot"],
+        shape: ShapeName,
         *,
         material: Union[None, str, Material, List[Union[str, Material]]] = None,
         transform: Optional[Matrix4] = None,
@@ -323,13 +330,14 @@ class Scene:
     height: int
     background: Tuple3
     samples: int
-    output: str
+    output: Output
     transparent: bool
-    interpolation: str
-    model: str
+    interpolation: Interpolation
+    model: Model
     local_viewer: bool
     two_sided: bool
-    cull: str
+    cull: Cull
+    def __reduce__(self) -> Any: ...
 
 class Frame:
     """A rendered picture: colour and the AOVs asked for, as NumPy arrays."""
@@ -367,6 +375,8 @@ class Frame:
     def _repr_png_(self) -> bytes: ...
     @property
     def stats(self) -> Dict[str, int]: ...
+    def __array__(self, dtype: Any = None, copy: Optional[bool] = None) -> npt.NDArray[Any]: ...
+    def __reduce__(self) -> Any: ...
 
 AovsArg = Union[None, str, Iterable[str]]
 
@@ -376,16 +386,17 @@ def render(
     *,
     width: Optional[int] = None,
     height: Optional[int] = None,
-    interpolation: Optional[str] = None,
-    model: Optional[str] = None,
+    interpolation: Optional[Interpolation] = None,
+    model: Optional[Model] = None,
     samples: Optional[int] = None,
     aovs: AovsArg = None,
     background: Optional[Color] = None,
-    output: Optional[str] = None,
+    output: Optional[Output] = None,
     transparent: Optional[bool] = None,
     local_viewer: Optional[bool] = None,
     two_sided: Optional[bool] = None,
-    cull: Optional[str] = None,
+    cull: Optional[Cull] = None,
+    threads: Optional[int] = None,
 ) -> Frame: ...
 def render_views(
     scene: Scene,
@@ -393,18 +404,20 @@ def render_views(
     *,
     width: Optional[int] = None,
     height: Optional[int] = None,
-    interpolation: Optional[str] = None,
-    model: Optional[str] = None,
+    interpolation: Optional[Interpolation] = None,
+    model: Optional[Model] = None,
     samples: Optional[int] = None,
     aovs: AovsArg = None,
     background: Optional[Color] = None,
-    output: Optional[str] = None,
+    output: Optional[Output] = None,
     transparent: Optional[bool] = None,
     local_viewer: Optional[bool] = None,
     two_sided: Optional[bool] = None,
-    cull: Optional[str] = None,
+    cull: Optional[Cull] = None,
+    threads: Optional[int] = None,
 ) -> List[Frame]: ...
 def transform(
     translate: Optional[Vector] = None, rotate: Optional[Vector] = None, scale: Union[None, float, Vector] = None
 ) -> npt.NDArray[np.float64]: ...
 def thread_count() -> int: ...
+def set_threads(threads: Optional[int]) -> None: ...

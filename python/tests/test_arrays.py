@@ -98,6 +98,28 @@ def test_colors_uint8_and_rgba():
     assert np.allclose(mesh.colors, c8[:, :3] / 255.0)
 
 
+def test_integer_colors_are_8_bit_whatever_the_dtype():
+    c8 = np.array([[255, 0, 0], [0, 255, 0], [0, 0, 255], [51, 102, 204]], dtype=np.uint8)
+    # 51 / 255 = 0.2, 102 / 255 = 0.4, 204 / 255 = 0.8, as float32.
+    expected = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [0.2, 0.4, 0.8]], dtype=np.float32)
+    for dtype in (np.uint8, np.uint16, np.uint32, np.uint64, np.int8, np.int16, np.int32, np.int64):
+        if np.iinfo(dtype).max < 255:
+            continue
+        mesh = glint.Mesh(V, F, colors=c8.astype(dtype))
+        assert np.array_equal(mesh.colors, expected), dtype
+    # A Python list of ints is int64: 0..255 too.
+    assert np.array_equal(glint.Mesh(V, F, colors=c8.tolist()).colors, expected)
+    # Outside 0..255: refused, naming the element and the dtype.
+    wide = c8.astype(np.int64)
+    wide[2, 1] = 256
+    bad("colors[2, 1]: 256 is outside 0..255; integer colours (int64) are 8-bit values", V, F, colors=wide)
+    wide[2, 1] = -1
+    bad("colors[2, 1]: -1 is outside 0..255; integer colours (int64) are 8-bit values", V, F, colors=wide)
+    bad("(uint32) are 8-bit values", V, F, colors=np.full((4, 3), 2**31, dtype=np.uint32))
+    # Floats are linear values, whatever their size.
+    assert np.array_equal(glint.Mesh(V, F, colors=np.full((4, 3), 2.5)).colors, np.full((4, 3), 2.5, np.float32))
+
+
 def test_material_arguments():
     scene = glint.Scene()
     with pytest.raises(ValueError, match="unknown material preset \"unobtainium\"; the presets are: emerald"):

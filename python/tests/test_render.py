@@ -207,3 +207,45 @@ def test_vertex_colours_replace_ambient_and_diffuse():
 
 def test_thread_count():
     assert glint.thread_count() >= 1
+
+
+def test_threads_argument_and_set_threads(scene):
+    default = glint.thread_count()
+    reference = glint.render(scene, aovs="all")
+    try:
+        for threads in (1, 3):
+            # Per call...
+            frame = glint.render(scene, aovs="all", threads=threads)
+            assert np.array_equal(frame.rgba, reference.rgba)
+            assert all(np.array_equal(frame.aov(n), reference.aov(n)) for n in ALL)
+            views = glint.render_views(scene, [scene.camera, scene.camera], threads=threads)
+            assert all(np.array_equal(v.rgba, reference.rgba) for v in views)
+            # ...and as the default of calls that give none.
+            glint.set_threads(threads)
+            assert glint.thread_count() == threads
+            assert np.array_equal(glint.render(scene).rgba, reference.rgba)
+        for wrong in (-1, 1025):
+            with pytest.raises(ValueError, match=rf"threads: must be from 1 to 1024 .*got {wrong}"):
+                glint.render(scene, threads=wrong)
+            with pytest.raises(ValueError, match="threads: must be from 1 to 1024"):
+                glint.set_threads(wrong)
+        assert glint.thread_count() == 3
+    finally:
+        glint.set_threads(None)
+    assert glint.thread_count() == default
+    glint.set_threads(2)
+    glint.set_threads(0)
+    assert glint.thread_count() == default
+
+
+def test_asarray_gives_the_rgba_array(scene):
+    frame = glint.render(scene)
+    array = np.asarray(frame)
+    assert array.shape == (36, 48, 4) and array.dtype == np.float32
+    assert np.shares_memory(array, frame.rgba)
+    assert np.array_equal(np.array(frame), frame.rgba) and not np.shares_memory(np.array(frame), frame.rgba)
+    wide = np.asarray(frame, dtype=np.float64)
+    assert wide.dtype == np.float64 and np.array_equal(wide, frame.rgba)
+    if int(np.__version__.split(".")[0]) >= 2:
+        with pytest.raises(ValueError):
+            np.asarray(frame, dtype=np.float64, copy=False)

@@ -142,8 +142,12 @@ def test_add_mesh_returns_object_ids_and_shares_meshes(scene):
     assert (first, second) == (3, 4)
     assert scene.object_names[3:] == ["green", "sphere"]
     assert scene.mesh(3).vertex_count == sphere.vertex_count
-    with pytest.raises(ValueError, match="index: 9 out of range"):
-        scene.mesh(9)
+    # Negative indices count from the end, as for a list.
+    assert scene.mesh(-1).vertex_count == sphere.vertex_count
+    assert scene.mesh(-5).triangle_count == scene.mesh(0).triangle_count
+    for index in (5, 9, -6, 2**62):
+        with pytest.raises(IndexError, match=rf"mesh index {index} out of range \(5 objects\)"):
+            scene.mesh(index)
 
 
 def test_add_shape_every_shape_and_bad_parameters():

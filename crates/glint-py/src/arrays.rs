@@ -105,13 +105,27 @@ pub fn float_rows(obj: &Bound<'_, PyAny>, name: &str, columns: &[usize]) -> PyRe
 }
 
 /// Per-vertex colours: `(N, 3)` or `(N, 4)` (alpha is ignored), floats as
-/// given (linear RGB) or `uint8` divided by 255.
+/// given (linear RGB), or integers of any dtype as 0 to 255 (divided by 255;
+/// a value outside that range is refused, naming the dtype).
 pub fn colors(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Array2<f32>> {
     let array = as_array(obj, name, "iuf", "numbers")?;
-    let is_u8 = array.getattr("dtype")?.getattr("name")?.extract::<String>()? == "uint8";
+    let dtype = array.getattr("dtype")?;
+    let integer = dtype.getattr("kind")?.extract::<String>()? != "f";
     let rows = float_rows(&array, name, &[3, 4])?;
     let rgb = rows.slice(numpy::ndarray::s![.., 0..3]).to_owned();
-    Ok(if is_u8 { rgb.mapv(|v| v / 255.0) } else { rgb })
+    if !integer {
+        return Ok(rgb);
+    }
+    // Integers convert to f32 exactly up to 2^24, and a wider value stays
+    // above 255 when rounded, so the check on the rounded values is exact.
+    if let Some(((row, column), value)) = rgb.indexed_iter().find(|(_, v)| !(0.0..=255.0).contains(*v)) {
+        let dtype_name: String = dtype.getattr("name")?.extract()?;
+        return Err(PyValueError::new_err(format!(
+            "{name}[{row}, {column}]: {value} is outside 0..255; integer colours ({dtype_name}) are 8-bit values \
+             (give floats for linear RGB)"
+        )));
+    }
+    Ok(rgb.mapv(|v| v / 255.0))
 }
 
 /// An `(M, 3)` array of integer vertex indices, each in `0..vertex_count`.

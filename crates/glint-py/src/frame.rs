@@ -248,6 +248,45 @@ impl PyFrame {
         Ok(d)
     }
 
+    /// `numpy.asarray(frame)`: the RGBA array, (H, W, 4) float32 (`rgba`
+    /// itself unless `dtype` or `copy=True` asks for a copy).
+    #[pyo3(signature = (dtype=None, copy=None))]
+    fn __array__<'py>(
+        &self,
+        py: Python<'py>,
+        dtype: Option<&Bound<'py, PyAny>>,
+        copy: Option<bool>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let rgba = self.rgba.bind(py).clone().into_any();
+        let numpy = py.import("numpy")?;
+        let same_dtype = match dtype {
+            None => true,
+            Some(d) => numpy.call_method1("dtype", (d,))?.eq(rgba.getattr("dtype")?)?,
+        };
+        match (same_dtype, copy) {
+            (true, None | Some(false)) => Ok(rgba),
+            (false, Some(false)) => Err(PyValueError::new_err(
+                "Frame: cannot give the array in another dtype without a copy (the colour is float32)",
+            )),
+            (true, Some(true)) => rgba.call_method0("copy"),
+            (false, _) => rgba.call_method1("astype", (dtype,)),
+        }
+    }
+
+    /// Pickle support: size, the colour and AOV arrays, the statistics (see
+    /// `_frame_from_state`).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let f = slf.get();
+        let aovs: Vec<(&'static str, Bound<'py, PyArrayDyn<f32>>)> =
+            f.aovs.iter().map(|(aov, buffer)| (aov.name(), buffer.bind(py).clone())).collect();
+        let s = &f.stats;
+        let stats = (s.triangles, s.outside, s.culled, s.degenerate, s.rasterized, s.covered_pixels);
+        let args = (f.width, f.height, f.rgba.bind(py).clone(), aovs, stats);
+        let rebuild = py.import("glint._glint")?.getattr("_frame_from_state")?;
+        Ok((rebuild, args.into_pyobject(py)?))
+    }
+
     fn __repr__(&self) -> String {
         let names: Vec<&str> = self.aovs.iter().map(|(a, _)| a.name()).collect();
         format!(
@@ -258,4 +297,37 @@ impl PyFrame {
             self.stats.covered_pixels
         )
     }
+}
+
+/// An array of the frame's shape and float32, as the frame's own copy.
+fn owned_array<'py>(array: &Bound<'py, PyAny>, shape: &[usize], what: &str) -> PyResult<Bound<'py, PyArrayDyn<f32>>> {
+    let py = array.py();
+    let array = py.import("numpy")?.call_method1("array", (array, "float32"))?;
+    let got: Vec<usize> = array.getattr("shape")?.extract()?;
+    if got != shape {
+        return Err(crate::state::damaged(what));
+    }
+    Ok(array.cast_into::<PyArrayDyn<f32>>()?)
+}
+
+/// The unpickling constructor of `Frame` (the arguments `__reduce__` gives).
+#[pyfunction]
+pub fn _frame_from_state(
+    width: u32,
+    height: u32,
+    rgba: &Bound<'_, PyAny>,
+    aovs: Vec<(String, Bound<'_, PyAny>)>,
+    stats: (usize, usize, usize, usize, usize, usize),
+) -> PyResult<PyFrame> {
+    let (w, h) = (width as usize, height as usize);
+    let rgba = owned_array(rgba, &[h, w, 4], "frame colour")?.into_any().cast_into::<PyArray3<f32>>()?.unbind();
+    let mut buffers = Vec::with_capacity(aovs.len());
+    for (name, array) in aovs {
+        let aov = aov_named(&name)?;
+        let shape: Vec<usize> = if aov.channels() == 1 { vec![h, w] } else { vec![h, w, 3] };
+        buffers.push((aov, owned_array(&array, &shape, "frame AOV")?.unbind()));
+    }
+    let (triangles, outside, culled, degenerate, rasterized, covered_pixels) = stats;
+    let stats = RenderStats { triangles, outside, culled, degenerate, rasterized, covered_pixels };
+    Ok(PyFrame { width, height, rgba, aovs: buffers, stats })
 }

@@ -26,6 +26,7 @@ mod material;
 mod mesh;
 mod pool;
 mod scene;
+mod state;
 
 use glam::{DMat4, Vec3};
 use glint::{AovSet, RenderOptions};
@@ -53,6 +54,8 @@ struct Overrides {
     two_sided: Option<bool>,
     cull: Option<glint::Cull>,
     aovs: AovSet,
+    /// Worker threads (0: the default count).
+    threads: usize,
 }
 
 /// The AOVs of an `aovs` argument: None, `"all"`, a name, or names.
@@ -90,6 +93,7 @@ impl Overrides {
         local_viewer: Option<bool>,
         two_sided: Option<bool>,
         cull: Option<&str>,
+        threads: Option<i64>,
     ) -> PyResult<Overrides> {
         Ok(Overrides {
             width: width.map(|w| camera::image_edge(w, "width")).transpose()?,
@@ -104,6 +108,7 @@ impl Overrides {
             two_sided,
             cull: cull.map(scene::cull).transpose()?,
             aovs: aov_set(aovs)?,
+            threads: pool::thread_argument(threads, "threads")?,
         })
     }
 }
@@ -140,13 +145,13 @@ fn render_jobs(
     cameras: Vec<Option<PyCamera>>,
     o: Overrides,
 ) -> PyResult<Vec<PyFrame>> {
-    let prepared = PyScene::prepared(scene)?;
+    let prepared = PyScene::prepared(scene, o.threads)?;
     let jobs: Vec<Job> = {
         let s = scene.try_borrow()?;
         cameras.iter().map(|c| job(&s, c.as_ref(), &o)).collect()
     };
     let options = RenderOptions { aovs: o.aovs };
-    let frames = pool::run(py, || {
+    let frames = pool::run(py, o.threads, || {
         jobs.iter().map(|j| prepared.render(&j.view, &j.image, &j.shading, &options)).collect::<glint::Result<Vec<_>>>()
     })?
     .map_err(error::to_py_err)?;
@@ -158,10 +163,12 @@ fn render_jobs(
 /// render only; `aovs` names the extra outputs (`"depth"`, `"normal"`,
 /// `"alpha"`, `"object_id"`, `"emission"`, `"ambient"`, `"diffuse"`,
 /// `"specular"`, or `"all"`). The image size is `width`/`height`, else the
-/// camera's, else the scene's. The GIL is released while rendering.
+/// camera's, else the scene's. `threads` is the number of worker threads
+/// (default: `set_threads`'s). The GIL is released while rendering.
 #[pyfunction]
 #[pyo3(signature = (scene, camera=None, *, width=None, height=None, interpolation=None, model=None, samples=None,
-    aovs=None, background=None, output=None, transparent=None, local_viewer=None, two_sided=None, cull=None))]
+    aovs=None, background=None, output=None, transparent=None, local_viewer=None, two_sided=None, cull=None,
+    threads=None))]
 #[allow(clippy::too_many_arguments)]
 fn render(
     py: Python<'_>,
@@ -179,6 +186,7 @@ fn render(
     local_viewer: Option<bool>,
     two_sided: Option<bool>,
     cull: Option<&str>,
+    threads: Option<i64>,
 ) -> PyResult<PyFrame> {
     let o = Overrides::parse(
         width,
@@ -193,6 +201,7 @@ fn render(
         local_viewer,
         two_sided,
         cull,
+        threads,
     )?;
     let mut frames = render_jobs(py, scene, vec![camera.map(|c| *c.get())], o)?;
     frames.pop().ok_or_else(|| PyValueError::new_err("no frame"))
@@ -203,7 +212,8 @@ fn render(
 /// same keyword arguments as `render`.
 #[pyfunction]
 #[pyo3(signature = (scene, cameras, *, width=None, height=None, interpolation=None, model=None, samples=None,
-    aovs=None, background=None, output=None, transparent=None, local_viewer=None, two_sided=None, cull=None))]
+    aovs=None, background=None, output=None, transparent=None, local_viewer=None, two_sided=None, cull=None,
+    threads=None))]
 #[allow(clippy::too_many_arguments)]
 fn render_views(
     py: Python<'_>,
@@ -221,6 +231,7 @@ fn render_views(
     local_viewer: Option<bool>,
     two_sided: Option<bool>,
     cull: Option<&str>,
+    threads: Option<i64>,
 ) -> PyResult<Vec<PyFrame>> {
     let o = Overrides::parse(
         width,
@@ -235,6 +246,7 @@ fn render_views(
         local_viewer,
         two_sided,
         cull,
+        threads,
     )?;
     let mut list = Vec::new();
     for (i, item) in cameras.try_iter()?.enumerate() {
@@ -277,11 +289,21 @@ fn transform<'py>(
     Ok(arrays::dmat4_to_numpy(py, m.as_mat4().as_dmat4()))
 }
 
-/// The number of worker threads renders use (`RAYON_NUM_THREADS`, else one
-/// per core).
+/// The number of worker threads renders use when they ask for none
+/// (`set_threads`'s count, else `RAYON_NUM_THREADS`, else one per core).
 #[pyfunction]
 fn thread_count() -> PyResult<usize> {
     pool::threads()
+}
+
+/// Set the number of worker threads renders use when they ask for none
+/// (`threads=`); None or 0 restores the default (`RAYON_NUM_THREADS`, else
+/// one per core). Each count's threads are started once, on first use.
+#[pyfunction]
+#[pyo3(signature = (threads))]
+fn set_threads(threads: Option<i64>) -> PyResult<()> {
+    pool::set_default(pool::thread_argument(threads, "threads")?);
+    Ok(())
 }
 
 /// The extension module.
@@ -303,8 +325,12 @@ fn _glint(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(render_views, m)?)?;
     m.add_function(wrap_pyfunction!(transform, m)?)?;
     m.add_function(wrap_pyfunction!(thread_count, m)?)?;
+    m.add_function(wrap_pyfunction!(set_threads, m)?)?;
     m.add_function(wrap_pyfunction!(light::_rebuild, m)?)?;
     m.add_function(wrap_pyfunction!(camera::_camera_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(mesh::_mesh_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(scene::_scene_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(frame::_frame_from_state, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

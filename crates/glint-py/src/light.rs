@@ -416,3 +416,58 @@ pub fn to_python<'py>(py: Python<'py>, light: &Light) -> PyResult<Bound<'py, PyA
         Light::Spot(inner) => Bound::new(py, PySpotLight { inner })?.into_any(),
     })
 }
+
+/// A light's pickling state: its kind and its numbers (see `state`).
+pub fn state<'py>(py: Python<'py>, light: &Light) -> (&'static str, Bound<'py, pyo3::types::PyBytes>) {
+    let colors = |c: &LightColor| [c.ambient, c.diffuse, c.specular].into_iter().flat_map(|v| v.to_array());
+    let attenuation = |a: &Attenuation| [a.constant, a.linear, a.quadratic];
+    let values: Vec<f32> = match light {
+        Light::Ambient { color } => color.to_array().to_vec(),
+        Light::Directional(d) => d.direction.to_array().into_iter().chain(colors(&d.color)).collect(),
+        Light::Point(p) => {
+            p.position.to_array().into_iter().chain(attenuation(&p.attenuation)).chain(colors(&p.color)).collect()
+        }
+        Light::Spot(s) => s
+            .position
+            .to_array()
+            .into_iter()
+            .chain(s.direction.to_array())
+            .chain([s.cutoff_deg, s.exponent])
+            .chain(attenuation(&s.attenuation))
+            .chain(colors(&s.color))
+            .collect(),
+    };
+    (light.kind_name(), crate::state::f32_bytes(py, values))
+}
+
+/// A light back from its pickling state (the scene checks lights when it is
+/// prepared, as for every light).
+pub fn from_state(kind: &str, values: &[u8]) -> PyResult<Light> {
+    let v = crate::state::read_f32s(values, "light")?;
+    let wanted = match kind {
+        "ambient" => 3,
+        "directional" => 12,
+        "point" => 15,
+        "spot" => 20,
+        _ => 0,
+    };
+    if wanted == 0 || v.len() != wanted {
+        return Err(crate::state::damaged("light"));
+    }
+    let vec3 = |i: usize| Vec3::new(v[i], v[i + 1], v[i + 2]);
+    let color = |i: usize| LightColor { ambient: vec3(i), diffuse: vec3(i + 3), specular: vec3(i + 6) };
+    let attenuation = |i: usize| Attenuation { constant: v[i], linear: v[i + 1], quadratic: v[i + 2] };
+    Ok(match kind {
+        "ambient" => Light::Ambient { color: vec3(0) },
+        "directional" => Light::Directional(DirectionalLight { direction: vec3(0), color: color(3) }),
+        "point" => Light::Point(PointLight { position: vec3(0), attenuation: attenuation(3), color: color(6) }),
+        _ => Light::Spot(SpotLight {
+            position: vec3(0),
+            direction: vec3(3),
+            cutoff_deg: v[6],
+            exponent: v[7],
+            attenuation: attenuation(8),
+            color: color(11),
+        }),
+    })
+}

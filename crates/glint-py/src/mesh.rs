@@ -8,14 +8,17 @@ use std::sync::Arc;
 use glint::mesh::normals::{vertex_normals, NormalWeighting};
 use glint::mesh::shapes::{self, MAX_ICOSPHERE_SUBDIVISIONS, MAX_SEGMENTS};
 use glint::mesh::teapot::{self, MAX_TEAPOT_SUBDIVISIONS};
+use glint::mesh::NamedMaterial;
 use glint::Mesh;
 use numpy::ndarray::Array2;
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyTuple};
 
 use crate::arrays::{self, tuple3, vec3_rows, vec3s_to_numpy};
 use crate::error::to_py_err;
+use crate::state::{self, MaterialState};
 
 /// An indexed triangle mesh in object space.
 #[pyclass(name = "Mesh", module = "glint", frozen)]
@@ -253,6 +256,26 @@ impl PyMesh {
         self.inner.bounds().map(|(lo, hi)| (tuple3(lo), tuple3(hi)))
     }
 
+    /// Pickle support: the mesh's arrays, bit for bit (see `_mesh_from_state`).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let this = slf.get();
+        let m = &this.inner;
+        let materials: Vec<(String, MaterialState<'py>)> =
+            m.materials.iter().map(|n| (n.name.clone(), state::material_state(py, &n.material))).collect();
+        let args = (
+            this.name.clone(),
+            state::vec3_bytes(py, &m.positions),
+            state::vec3_bytes(py, &m.normals),
+            state::vec3_bytes(py, &m.colors),
+            state::u32_bytes(py, m.triangles.iter().flatten().copied()),
+            state::u32_bytes(py, m.triangle_materials.iter().copied()),
+            materials,
+        );
+        let rebuild = py.import("glint._glint")?.getattr("_mesh_from_state")?;
+        Ok((rebuild, args.into_pyobject(py)?))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "glint.Mesh({:?}, {} vertices, {} triangles{})",
@@ -262,4 +285,38 @@ impl PyMesh {
             if self.inner.colors.is_empty() { "" } else { ", vertex colours" }
         )
     }
+}
+
+/// The unpickling constructor of `Mesh` (the arguments `__reduce__` gives).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+pub fn _mesh_from_state(
+    name: String,
+    positions: &[u8],
+    normals: &[u8],
+    colors: &[u8],
+    triangles: &[u8],
+    triangle_materials: &[u8],
+    materials: Vec<(String, (Bound<'_, PyBytes>, Option<String>))>,
+) -> PyResult<PyMesh> {
+    let corners = state::read_u32s(triangles, "mesh triangles")?;
+    if corners.len() % 3 != 0 {
+        return Err(state::damaged("mesh triangles"));
+    }
+    let materials = materials
+        .into_iter()
+        .map(|(name, (values, brdf))| {
+            Ok(NamedMaterial { name, material: state::material_from_state(values.as_bytes(), brdf.as_deref())? })
+        })
+        .collect::<PyResult<_>>()?;
+    let mesh = Mesh {
+        positions: state::read_vec3s(positions, "mesh positions")?,
+        normals: state::read_vec3s(normals, "mesh normals")?,
+        colors: state::read_vec3s(colors, "mesh colors")?,
+        triangles: corners.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        triangle_materials: state::read_u32s(triangle_materials, "mesh materials")?,
+        materials,
+    };
+    mesh.validate().map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(PyMesh { inner: Arc::new(mesh), name })
 }

@@ -15,9 +15,9 @@ use glint::{
     Brdf, Cull, ImageSettings, Interpolation, Light, Material, Object, OutputEncoding, PreparedScene, Scene,
     ShadingSettings,
 };
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyIndexError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyBytes, PyDict, PyList, PyTuple};
 
 use crate::arrays::{self, tuple3};
 use crate::camera::{image_edge, PyCamera, View};
@@ -26,6 +26,7 @@ use crate::light;
 use crate::material;
 use crate::mesh::{self, PyMesh};
 use crate::pool;
+use crate::state;
 
 /// A scene: what to render.
 #[pyclass(name = "Scene", module = "glint")]
@@ -134,8 +135,9 @@ impl PyScene {
         *self.prepared.get_mut().unwrap_or_else(|e| e.into_inner()) = None;
     }
 
-    /// The prepared scene, built (with the GIL released) if not cached.
-    pub fn prepared(slf: &Bound<'_, PyScene>) -> PyResult<Arc<PreparedScene>> {
+    /// The prepared scene, built (with the GIL released, on the pool of
+    /// `threads` workers, 0 for the default count) if not cached.
+    pub fn prepared(slf: &Bound<'_, PyScene>, threads: usize) -> PyResult<Arc<PreparedScene>> {
         let py = slf.py();
         let (snapshot, generation) = {
             let scene = slf.try_borrow()?;
@@ -145,7 +147,7 @@ impl PyScene {
             // Meshes are shared, so the copy is cheap.
             (scene.inner.clone(), scene.generation)
         };
-        let prepared = pool::run(py, || PreparedScene::new(&snapshot))?.map_err(to_py_err)?;
+        let prepared = pool::run(py, threads, || PreparedScene::new(&snapshot))?.map_err(to_py_err)?;
         let prepared = Arc::new(prepared);
         let scene = slf.try_borrow()?;
         if scene.generation == generation {
@@ -358,11 +360,15 @@ impl PyScene {
         self.inner.objects.iter().map(|o| o.name.clone()).collect()
     }
 
-    /// The mesh of object `index`.
-    fn mesh(&self, index: usize) -> PyResult<PyMesh> {
-        let object = self.inner.objects.get(index).ok_or_else(|| {
-            PyValueError::new_err(format!("index: {index} out of range ({} objects)", self.inner.objects.len()))
-        })?;
+    /// The mesh of object `index`; negative indices count from the end, as
+    /// for a list. `IndexError` when out of range.
+    fn mesh(&self, index: isize) -> PyResult<PyMesh> {
+        let count = self.inner.objects.len();
+        let object = index
+            .checked_add(if index < 0 { count as isize } else { 0 })
+            .and_then(|i| usize::try_from(i).ok())
+            .and_then(|i| self.inner.objects.get(i))
+            .ok_or_else(|| PyIndexError::new_err(format!("mesh index {index} out of range ({count} objects)")))?;
         Ok(PyMesh { inner: Arc::clone(&object.mesh), name: object.name.clone() })
     }
 
@@ -401,7 +407,7 @@ impl PyScene {
     /// Validate and prepare the objects and lights now (renders do it on
     /// first use and cache it).
     fn prepare(slf: &Bound<'_, Self>) -> PyResult<()> {
-        PyScene::prepared(slf).map(|_| ())
+        PyScene::prepared(slf, 0).map(|_| ())
     }
 
     /// An independent copy (meshes are shared; they are immutable).
@@ -553,6 +559,51 @@ impl PyScene {
         Ok(())
     }
 
+    /// Pickle support: settings, cameras, lights and objects as core values,
+    /// bit for bit; each mesh once, however many objects share it (see
+    /// `_scene_from_state`).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let this = slf.try_borrow()?;
+        let scene = &this.inner;
+        let (image, shading) = (&scene.image, &scene.shading);
+        let image_state = (
+            image.width,
+            image.height,
+            state::vec3_bytes(py, &[image.background]),
+            image.samples,
+            name_of(image.output, OUTPUTS),
+            image.transparent,
+        );
+        let shading_state = (
+            name_of(shading.model, MODELS),
+            name_of(shading.interpolation, INTERPOLATIONS),
+            shading.local_viewer,
+            shading.two_sided,
+            name_of(shading.cull, CULLS),
+        );
+        // The core scene's own camera (a look-at camera), kept as well.
+        let core_camera = PyCamera { view: View::LookAt(scene.camera), size: None };
+        let lights: Vec<_> = scene.lights.iter().map(|l| light::state(py, l)).collect();
+        let mut meshes: Vec<PyMesh> = Vec::new();
+        let mut objects = Vec::with_capacity(scene.objects.len());
+        for object in &scene.objects {
+            let index = match meshes.iter().position(|m| Arc::ptr_eq(&m.inner, &object.mesh)) {
+                Some(index) => index,
+                None => {
+                    meshes.push(PyMesh { inner: Arc::clone(&object.mesh), name: object.name.clone() });
+                    meshes.len() - 1
+                }
+            };
+            let materials: Vec<_> = object.materials.iter().map(|m| state::material_state(py, m)).collect();
+            let transform = state::f32_bytes(py, object.world_from_object.to_cols_array());
+            objects.push((object.name.clone(), index, materials, transform));
+        }
+        let args = (image_state, shading_state, this.camera, core_camera, lights, meshes, objects);
+        let rebuild = py.import("glint._glint")?.getattr("_scene_from_state")?;
+        Ok((rebuild, args.into_pyobject(py)?))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "glint.Scene({} objects, {} triangles, {} lights, {}x{})",
@@ -563,4 +614,61 @@ impl PyScene {
             self.inner.image.height
         )
     }
+}
+
+/// What `Scene.__reduce__` pickles per object: name, mesh index, material
+/// states, transform bytes.
+type ObjectState<'py> = (String, usize, Vec<(Bound<'py, PyBytes>, Option<String>)>, Bound<'py, PyBytes>);
+
+/// The unpickling constructor of `Scene` (the arguments `__reduce__` gives).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+pub fn _scene_from_state<'py>(
+    image: (i64, i64, Bound<'py, PyBytes>, i64, String, bool),
+    shading: (String, String, bool, bool, String),
+    camera: Bound<'py, PyCamera>,
+    core_camera: Bound<'py, PyCamera>,
+    lights: Vec<(String, Bound<'py, PyBytes>)>,
+    meshes: Vec<Bound<'py, PyMesh>>,
+    objects: Vec<ObjectState<'py>>,
+) -> PyResult<PyScene> {
+    let (width, height, background, samples, output, transparent) = image;
+    let [r, g, b] = state::read_array::<3>(background.as_bytes(), "background")?;
+    let image = ImageSettings {
+        width: image_edge(width, "width")?,
+        height: image_edge(height, "height")?,
+        background: Vec3::new(r, g, b),
+        samples: self::samples(samples)?,
+        output: self::output(&output)?,
+        transparent,
+    };
+    let (model, interpolation, local_viewer, two_sided, cull) = shading;
+    let shading = ShadingSettings {
+        model: self::model(&model)?,
+        interpolation: self::interpolation(&interpolation)?,
+        local_viewer,
+        two_sided,
+        cull: self::cull(&cull)?,
+    };
+    let View::LookAt(core_camera) = core_camera.get().view else { return Err(state::damaged("camera")) };
+    let lights =
+        lights.iter().map(|(kind, values)| light::from_state(kind, values.as_bytes())).collect::<PyResult<_>>()?;
+    let objects = objects
+        .into_iter()
+        .map(|(name, index, materials, transform)| {
+            let mesh = meshes.get(index).ok_or_else(|| state::damaged("object mesh"))?;
+            let materials = materials
+                .iter()
+                .map(|(values, brdf)| state::material_from_state(values.as_bytes(), brdf.as_deref()))
+                .collect::<PyResult<Vec<_>>>()?;
+            if materials.is_empty() {
+                return Err(state::damaged("object materials"));
+            }
+            let world_from_object = Mat4::from_cols_array(&state::read_array::<16>(transform.as_bytes(), "transform")?);
+            Ok(Object { name, mesh: Arc::clone(&mesh.get().inner), materials, world_from_object })
+        })
+        .collect::<PyResult<_>>()?;
+    let mut scene = PyScene::wrap(Scene { image, shading, camera: core_camera, lights, objects });
+    scene.camera = *camera.get();
+    Ok(scene)
 }
