@@ -63,7 +63,12 @@ pub mod mesh;
 pub mod output;
 pub mod pipeline;
 pub mod scene;
+// Internals, public only for the benches and tests (as are the stage modules
+// of `pipeline`): not API, hidden from the docs, so that a redesign breaks no
+// user. The API is what this file re-exports, and the modules above.
+#[doc(hidden)]
 pub mod shade;
+#[doc(hidden)]
 pub mod wide;
 
 /// Check that this CPU runs the instructions glint was compiled for.

@@ -17,12 +17,21 @@
 //! Every per-frame parallel stage runs its items through
 //! [`queue::for_each_claimed`].
 
+// The stages are internals, public only for the benches and tests: not API
+// (hidden from the docs), so that a redesign breaks no user.
+#[doc(hidden)]
 pub mod clip;
+#[doc(hidden)]
 pub mod cluster;
+#[doc(hidden)]
 pub mod fragment;
+#[doc(hidden)]
 pub mod queue;
+#[doc(hidden)]
 pub mod raster;
+#[doc(hidden)]
 pub mod resolve;
+#[doc(hidden)]
 pub mod vertex;
 
 use std::sync::atomic::{AtomicUsize, Ordering};
