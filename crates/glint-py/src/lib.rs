@@ -26,6 +26,7 @@ mod material;
 mod mesh;
 mod pool;
 mod scene;
+mod state;
 
 use glam::Vec3;
 use glint::{AovSet, RenderOptions};
@@ -54,6 +55,8 @@ struct Overrides {
     cull: Option<glint::Cull>,
     aovs: AovSet,
     budget: glint::MemoryBudget,
+    /// Worker threads (0: the default count).
+    threads: usize,
 }
 
 /// The AOVs of an `aovs` argument: None, `"all"`, a name, or names.
@@ -110,6 +113,7 @@ impl Overrides {
         two_sided: Option<bool>,
         cull: Option<&str>,
         max_memory: Option<&Bound<'_, PyAny>>,
+        threads: Option<i64>,
     ) -> PyResult<Overrides> {
         Ok(Overrides {
             width: width.map(|w| camera::image_edge(w, "width")).transpose()?,
@@ -125,6 +129,7 @@ impl Overrides {
             cull: cull.map(scene::cull).transpose()?,
             aovs: aov_set(aovs)?,
             budget: budget(max_memory)?,
+            threads: pool::thread_argument(threads, "threads")?,
         })
     }
 }
@@ -161,7 +166,7 @@ fn render_jobs(
     cameras: Vec<Option<PyCamera>>,
     o: Overrides,
 ) -> PyResult<Vec<PyFrame>> {
-    let prepared = PyScene::prepared(scene, &o.budget)?;
+    let prepared = PyScene::prepared(scene, &o.budget, o.threads)?;
     let jobs: Vec<Job> = {
         let s = scene.try_borrow()?;
         cameras.iter().map(|c| job(&s, c.as_ref(), &o)).collect()
@@ -172,7 +177,7 @@ fn render_jobs(
         PyErr::warn(py, category.as_any(), &std::ffi::CString::new(warning).unwrap_or_default(), 1)?;
     }
     let options = RenderOptions { aovs: o.aovs, budget: o.budget };
-    let frames = pool::run(py, || {
+    let frames = pool::run(py, o.threads, || {
         jobs.iter().map(|j| prepared.render(&j.view, &j.image, &j.shading, &options)).collect::<glint::Result<Vec<_>>>()
     })?
     .map_err(error::to_py_err)?;
@@ -184,11 +189,12 @@ fn render_jobs(
 /// render only; `aovs` names the extra outputs (`"depth"`, `"normal"`,
 /// `"alpha"`, `"object_id"`, `"emission"`, `"ambient"`, `"diffuse"`,
 /// `"specular"`, or `"all"`). The image size is `width`/`height`, else the
-/// camera's, else the scene's. The GIL is released while rendering.
+/// camera's, else the scene's. `threads` is the number of worker threads
+/// (default: `set_threads`'s). The GIL is released while rendering.
 #[pyfunction]
 #[pyo3(signature = (scene, camera=None, *, width=None, height=None, interpolation=None, model=None, samples=None,
     aovs=None, background=None, output=None, transparent=None, local_viewer=None, two_sided=None, cull=None,
-    max_memory=None))]
+    max_memory=None, threads=None))]
 #[allow(clippy::too_many_arguments)]
 fn render(
     py: Python<'_>,
@@ -207,6 +213,7 @@ fn render(
     two_sided: Option<bool>,
     cull: Option<&str>,
     max_memory: Option<&Bound<'_, PyAny>>,
+    threads: Option<i64>,
 ) -> PyResult<PyFrame> {
     let o = Overrides::parse(
         width,
@@ -222,6 +229,7 @@ fn render(
         two_sided,
         cull,
         max_memory,
+        threads,
     )?;
     let mut frames = render_jobs(py, scene, vec![camera.map(|c| *c.get())], o)?;
     frames.pop().ok_or_else(|| PyValueError::new_err("no frame"))
@@ -233,7 +241,7 @@ fn render(
 #[pyfunction]
 #[pyo3(signature = (scene, cameras, *, width=None, height=None, interpolation=None, model=None, samples=None,
     aovs=None, background=None, output=None, transparent=None, local_viewer=None, two_sided=None, cull=None,
-    max_memory=None))]
+    max_memory=None, threads=None))]
 #[allow(clippy::too_many_arguments)]
 fn render_views(
     py: Python<'_>,
@@ -252,6 +260,7 @@ fn render_views(
     two_sided: Option<bool>,
     cull: Option<&str>,
     max_memory: Option<&Bound<'_, PyAny>>,
+    threads: Option<i64>,
 ) -> PyResult<Vec<PyFrame>> {
     let o = Overrides::parse(
         width,
@@ -267,6 +276,7 @@ fn render_views(
         two_sided,
         cull,
         max_memory,
+        threads,
     )?;
     let mut list = Vec::new();
     for (i, item) in cameras.try_iter()?.enumerate() {
@@ -305,11 +315,21 @@ fn transform<'py>(
     Ok(arrays::dmat4_to_numpy(py, m.as_dmat4()))
 }
 
-/// The number of worker threads renders use (`RAYON_NUM_THREADS`, else one
-/// per core).
+/// The number of worker threads renders use when they ask for none
+/// (`set_threads`'s count, else `RAYON_NUM_THREADS`, else one per core).
 #[pyfunction]
 fn thread_count() -> PyResult<usize> {
     pool::threads()
+}
+
+/// Set the number of worker threads renders use when they ask for none
+/// (`threads=`); None or 0 restores the default (`RAYON_NUM_THREADS`, else
+/// one per core). Each count's threads are started once, on first use.
+#[pyfunction]
+#[pyo3(signature = (threads))]
+fn set_threads(threads: Option<i64>) -> PyResult<()> {
+    pool::set_default(pool::thread_argument(threads, "threads")?);
+    Ok(())
 }
 
 /// The extension module.
@@ -331,8 +351,12 @@ fn _glint(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(render_views, m)?)?;
     m.add_function(wrap_pyfunction!(transform, m)?)?;
     m.add_function(wrap_pyfunction!(thread_count, m)?)?;
+    m.add_function(wrap_pyfunction!(set_threads, m)?)?;
     m.add_function(wrap_pyfunction!(light::_rebuild, m)?)?;
     m.add_function(wrap_pyfunction!(camera::_camera_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(mesh::_mesh_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(scene::_scene_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(frame::_frame_from_state, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
