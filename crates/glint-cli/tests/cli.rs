@@ -757,9 +757,9 @@ fn scene_dir(text: &str) -> tempfile::TempDir {
 }
 
 /// The largest image allowed, 16384 x 16384: its colour alone is 16384^2
-/// pixels x 4 channels x 4 bytes = 4 GiB, and `render` always computes
-/// the alpha AOV (1 GiB more). Under a 4 GiB address space it used to
-/// abort (exit 134); now it is refused before anything is allocated.
+/// pixels x 4 channels x 4 bytes = 4 GiB (`render` computes only the AOVs
+/// it writes: none here). Under a 4 GiB address space it used to abort
+/// (exit 134); now it is refused before anything is allocated.
 #[test]
 fn the_largest_image_is_refused_under_ulimit() {
     let dir = scene_dir(&base_with(2, "width = 16384").replace("height = 24", "height = 16384"));
@@ -767,9 +767,7 @@ fn the_largest_image_is_refused_under_ulimit() {
     assert_error(
         &run,
         &[
-            "the render needs 5 GiB",
-            "colour 4 GiB for 16384x16384",
-            "AOVs 1 GiB for alpha",
+            "the render needs 4 GiB (colour 4 GiB for 16384x16384)",
             "ulimit -v",
             "lower the width",
         ],
@@ -789,7 +787,7 @@ fn max_memory_refuses_a_render_that_needs_more() {
     );
     assert_error(
         &run,
-        &["the render needs 9 GiB", "AOVs 5 GiB for depth,normal,alpha", "but the budget is 1 GiB;", "--max-memory"],
+        &["the render needs 8 GiB", "AOVs 4 GiB for depth,normal)", "but the budget is 1 GiB;", "--max-memory"],
     );
     let run = glint(dir.path(), &["bench", "scene.toml", "--frames", "1", "--max-memory", "4096M"]);
     assert_error(&run, &["the render needs 4 GiB", "but the budget is 4 GiB"]);

@@ -71,23 +71,6 @@ impl DistinctMaterials {
     }
 }
 
-fn check_material(field: &str, m: &Material) -> Result<()> {
-    for (name, v) in
-        [("emission", m.emission), ("ambient", m.ambient), ("diffuse", m.diffuse), ("specular", m.specular)]
-    {
-        if !v.is_finite() {
-            return Err(Error::field(format!("{field}.{name}"), "must be finite"));
-        }
-    }
-    if !(m.shininess.is_finite() && m.shininess >= 0.0) {
-        return Err(Error::field(format!("{field}.shininess"), "must be finite and >= 0"));
-    }
-    if !(0.0..=1.0).contains(&m.opacity) {
-        return Err(Error::field(format!("{field}.opacity"), "must be in [0, 1]"));
-    }
-    Ok(())
-}
-
 impl WorldGeometry {
     /// Validate every object of `scene` and move it to world space.
     pub fn new(scene: &Scene) -> Result<WorldGeometry> {
@@ -104,21 +87,11 @@ impl WorldGeometry {
                 }
                 other => other,
             })?;
-            if object.materials.is_empty() {
-                return Err(Error::field(format!("{field}.materials"), "an object needs at least one material"));
-            }
-            for (i, m) in object.materials.iter().enumerate() {
-                check_material(&format!("{field}.materials[{i}]"), m)?;
-            }
+            // The object's own rules (materials, transform), in one place.
+            object.validate().map_err(|e| e.under(&field))?;
             let m = object.world_from_object;
             let linear = Mat3::from_mat4(m);
             let det = linear.determinant();
-            if !m.is_finite() || det.abs() <= f32::MIN_POSITIVE || !det.is_finite() {
-                return Err(Error::field(format!("{field}.transform"), "must be finite and invertible"));
-            }
-            if m.row(3) != Vec4::W {
-                return Err(Error::field(format!("{field}.transform"), "must be affine (last row 0 0 0 1)"));
-            }
             let normal_from_object = linear.inverse().transpose();
             // A mirroring transform turns counter-clockwise into clockwise;
             // swap two corners so front faces stay front faces.
