@@ -764,14 +764,7 @@ fn scene_dir(text: &str) -> tempfile::TempDir {
 fn the_largest_image_is_refused_under_ulimit() {
     let dir = scene_dir(&base_with(2, "width = 16384").replace("height = 24", "height = 16384"));
     let run = glint_limited(dir.path(), 4 << 20, &["render", "scene.toml", "-o", "out.npy"]);
-    assert_error(
-        &run,
-        &[
-            "the render needs 4 GiB (colour 4 GiB for 16384x16384)",
-            "ulimit -v",
-            "lower the width",
-        ],
-    );
+    assert_error(&run, &["the render needs 4 GiB (colour 4 GiB for 16384x16384)", "ulimit -v", "lower the width"]);
     assert_eq!(entries(dir.path()), vec!["scene.toml".to_string()]);
 }
 
