@@ -597,11 +597,15 @@ fn a_camera_looking_away_is_diagnosed() {
     assert!(image.bytes.chunks_exact(4).all(|p| p == [0, 0, 0, 255]));
 }
 
+/// BASE without its light (lines 9-11).
+fn base_without_light() -> Vec<&'static str> {
+    BASE.iter().enumerate().filter(|(i, _)| !(8..=10).contains(i)).map(|(_, l)| *l).collect()
+}
+
 #[test]
 fn a_scene_without_lights_is_diagnosed() {
     let dir = tempfile::tempdir().expect("tempdir");
-    // BASE without its light (lines 9-11).
-    let scene: Vec<&str> = BASE.iter().enumerate().filter(|(i, _)| !(8..=10).contains(i)).map(|(_, l)| *l).collect();
+    let scene = base_without_light();
     std::fs::write(dir.path().join("scene.toml"), scene.join("\n")).unwrap();
     let run = glint(dir.path(), &["render", "scene.toml", "-o", "dark.png"]);
     assert_eq!(run.status, Some(0), "{}", run.stderr);
@@ -617,8 +621,7 @@ fn black_surfaces_on_a_grey_background_are_diagnosed() {
     let dir = tempfile::tempdir().expect("tempdir");
     // BASE without its light, on a grey background: as many black pixels as
     // covered ones, which only the alpha AOV (a second render) can explain.
-    let mut scene: Vec<&str> =
-        BASE.iter().enumerate().filter(|(i, _)| !(8..=10).contains(i)).map(|(_, l)| *l).collect();
+    let mut scene = base_without_light();
     scene[3] = "background = [0.5, 0.5, 0.5]";
     std::fs::write(dir.path().join("scene.toml"), scene.join("\n")).unwrap();
     let run = glint(dir.path(), &["render", "scene.toml", "-o", "dark.png"]);
