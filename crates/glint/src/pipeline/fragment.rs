@@ -20,10 +20,9 @@ use super::vertex::{LitSide, VertexOutputs, WorldGeometry};
 use crate::scene::{Interpolation, ShadingSettings};
 use crate::shade::surface::{blend, finish_normal};
 use crate::shade::{
-    light, BrdfLanes, LaneMaterials, LightSet, LitMaterial, MaterialLanes, MaterialLightTable, Surface, SurfaceCorners,
-    Terms, TermsLanes, Viewer,
+    light, LaneMaterials, LightSet, LitMaterial, MaterialLightTable, Surface, SurfaceCorners, Terms, TermsLanes, Viewer,
 };
-use crate::wide::{f32x8, i32x8, F32x16, V3};
+use crate::wide::{f32x8, i32x8, F32x16, Lanes, V3};
 use wide::CmpEq;
 
 /// Everything shading needs for one view, shared read-only by all tiles.
@@ -123,12 +122,20 @@ pub struct PhongCorners {
     material: u32,
 }
 
-/// The interpolated surface at the lanes of a block, the model of every
-/// lane, and the one material of every lane when they share one unchanged.
+/// The interpolated geometry at the lanes of a block, and what they are
+/// made of: the one material of every lane when they share one unchanged
+/// (the common case, lit without building anything per lane), else the
+/// vertex colours the per-lane materials need.
+///
+/// Plain lanes only: the material lanes are built where they are lit, so
+/// the common case never carries (or copies) a per-lane material that it
+/// does not use. Measured: building them here and merging the two cases'
+/// values cost a third more instructions per Phong block.
 struct PhongInputs {
-    surface: Surface<f32x8>,
-    brdf: BrdfLanes<f32x8>,
+    position: V3<f32x8>,
+    normal: V3<f32x8>,
     one_material: Option<u32>,
+    vertex_color: [f32x8; 4],
 }
 
 /// Eight neighbouring samples of one tile row, one lane each: lane `i` is
@@ -259,28 +266,86 @@ impl ShadeContext<'_> {
     /// it, then lit.
     #[inline(always)]
     pub fn phong_block(&self, triangles: &SetupList, block: &Block) -> TermsLanes<f32x8> {
-        let PhongInputs { surface, brdf, one_material } = self.phong_inputs(triangles, block);
-        let products = one_material.map(|m| self.products.of(m));
-        light(&surface, &brdf, products, self.lights, self.viewer)
+        let inputs = self.phong_inputs(triangles, block);
+        match inputs.one_material {
+            Some(id) => self.lit(self.one_material(id), inputs.position, inputs.normal),
+            None => self.phong_block_per_lane(triangles, block, &inputs),
+        }
     }
 
     /// [`ShadeContext::phong_block`] of two blocks at once (`a` in lanes 0
     /// to 7): the same values, lit in one pass of sixteen lanes.
     #[inline(always)]
     pub fn phong_pair(&self, triangles: &SetupList, a: &Block, b: &Block) -> TermsLanes<F32x16> {
-        let (a, b) = (self.phong_inputs(triangles, a), self.phong_inputs(triangles, b));
-        let surface = Surface {
-            position: V3::from_halves(a.surface.position, b.surface.position),
-            normal: V3::from_halves(a.surface.normal, b.surface.normal),
-            material: MaterialLanes::from_halves(&a.surface.material, &b.surface.material),
-        };
-        let brdf = BrdfLanes::from_halves(&a.brdf, &b.brdf);
-        let one_material = a.one_material.filter(|&m| b.one_material == Some(m));
-        let products = one_material.map(|m| self.products.of(m));
-        light(&surface, &brdf, products, self.lights, self.viewer)
+        let inputs = [self.phong_inputs(triangles, a), self.phong_inputs(triangles, b)];
+        match (inputs[0].one_material, inputs[1].one_material) {
+            (Some(x), Some(y)) if x == y => {
+                let [position, normal] = halves(&inputs);
+                self.lit(self.one_material(x), position, normal)
+            }
+            _ => self.phong_pair_per_lane(triangles, [a, b], &inputs),
+        }
     }
 
-    /// The surface at the lanes of `block`, interpolated, and its material.
+    /// Material `id` in every lane.
+    #[inline(always)]
+    fn one_material<T: Lanes>(&self, id: u32) -> LitMaterial<T> {
+        LitMaterial::one(&self.world.materials, self.shading.model, id)
+    }
+
+    /// The lighting of lanes at `position` with unit normal `normal`.
+    #[inline(always)]
+    fn lit<T: Lanes>(&self, material: LitMaterial<T>, position: V3<T>, normal: V3<T>) -> TermsLanes<T> {
+        let products = material.one.map(|m| self.products.of(m));
+        let surface = Surface { position, normal, material: material.lanes };
+        light(&surface, &material.brdf, products, self.lights, self.viewer)
+    }
+
+    /// [`ShadeContext::phong_block`] where the lanes' materials differ or
+    /// carry vertex colours. Out of line: less common, and inlined it would
+    /// double the code of the loop.
+    #[inline(never)]
+    fn phong_block_per_lane(&self, triangles: &SetupList, block: &Block, inputs: &PhongInputs) -> TermsLanes<f32x8> {
+        self.lit(self.lane_materials(triangles, block, inputs), inputs.position, inputs.normal)
+    }
+
+    /// [`ShadeContext::phong_pair`] where the lanes' materials differ or
+    /// carry vertex colours (out of line, as [`Self::phong_block_per_lane`]).
+    #[inline(never)]
+    fn phong_pair_per_lane(
+        &self,
+        triangles: &SetupList,
+        blocks: [&Block; 2],
+        inputs: &[PhongInputs; 2],
+    ) -> TermsLanes<F32x16> {
+        let [a, b] = [0, 1].map(|k| self.lane_materials(triangles, blocks[k], &inputs[k]));
+        let [position, normal] = halves(inputs);
+        self.lit(LitMaterial::from_halves(&a, &b), position, normal)
+    }
+
+    /// The material of every lane of `block`, vertex colours applied.
+    #[inline(always)]
+    fn lane_materials(&self, triangles: &SetupList, block: &Block, inputs: &PhongInputs) -> LitMaterial<f32x8> {
+        let world = self.world;
+        let material_of = |id: u32| world.triangle_material[triangles.get(id).triangle as usize];
+        let which = match inputs.one_material {
+            Some(id) => LaneMaterials::One(id),
+            None => {
+                // Empty lanes take the material of the first covered one.
+                let first = block.ids.iter().find(|&&id| id != NO_TRIANGLE).map_or(0, |&id| material_of(id));
+                let ids = block.ids.map(|id| if id == NO_TRIANGLE { first } else { material_of(id) });
+                let colors = (!world.colors.is_empty()).then(|| {
+                    let c = inputs.vertex_color.map(|c| c.to_array());
+                    std::array::from_fn(|i| Vec4::new(c[0][i], c[1][i], c[2][i], c[3][i]))
+                });
+                LaneMaterials::PerLane(ids, colors)
+            }
+        };
+        LitMaterial::new(&world.materials, self.shading.model, which)
+    }
+
+    /// The surface at the lanes of `block`, interpolated, and whether its
+    /// lanes share one material unchanged.
     #[inline(always)]
     fn phong_inputs(&self, triangles: &SetupList, block: &Block) -> PhongInputs {
         let world = self.world;
@@ -330,31 +395,18 @@ impl ShadeContext<'_> {
             }
             n = V3 { x: normal[0].into(), y: normal[1].into(), z: normal[2].into() };
         }
-        let first = first_material.unwrap_or(0);
-        let which = if world.colors.is_empty() && !mixed {
-            LaneMaterials::One(first)
-        } else {
-            let ids = block.ids.map(|id| {
-                if id == NO_TRIANGLE {
-                    first
-                } else {
-                    world.triangle_material[triangles.get(id).triangle as usize]
-                }
-            });
-            let colors = (!world.colors.is_empty()).then(|| {
-                let c = vertex_color.map(|c| c.to_array());
-                std::array::from_fn(|i| Vec4::new(c[0][i], c[1][i], c[2][i], c[3][i]))
-            });
-            LaneMaterials::PerLane(ids, colors)
-        };
-        let LitMaterial { lanes, brdf, one } = LitMaterial::new(&world.materials, self.shading.model, which);
-        PhongInputs {
-            surface: Surface { position: p, normal: n.normalize_or_zero(), material: lanes },
-            brdf,
-            one_material: one,
-        }
+        let one_material = (world.colors.is_empty() && !mixed).then(|| first_material.unwrap_or(0));
+        PhongInputs { position: p, normal: n.normalize_or_zero(), one_material, vertex_color }
     }
+}
 
+/// Two blocks' positions and normals side by side.
+#[inline(always)]
+fn halves(inputs: &[PhongInputs; 2]) -> [V3<F32x16>; 2] {
+    [V3::from_halves(inputs[0].position, inputs[1].position), V3::from_halves(inputs[0].normal, inputs[1].normal)]
+}
+
+impl ShadeContext<'_> {
     /// The colour (clamped) and terms of a Gouraud or flat sample.
     #[inline]
     pub fn interpolated_color(&self, t: &SetupTriangle, sx: i32, sy: i32) -> (Vec3, Terms) {

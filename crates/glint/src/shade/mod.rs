@@ -62,7 +62,7 @@ pub fn light<T: Lanes>(
     let v = viewer.at(surface.position);
     match brdf {
         BrdfLanes::One(b) => shade_lanes(&surface.material, products, lights, *b, surface.position, surface.normal, v),
-        BrdfLanes::Mixed(masks) => light_mixed(surface, masks, products, lights, v),
+        BrdfLanes::Mixed(masks) => light_mixed(*surface, *masks, products, lights, v),
     }
 }
 
@@ -71,21 +71,21 @@ pub fn light<T: Lanes>(
 /// triple the code of every caller.
 #[inline(never)]
 fn light_mixed<T: Lanes>(
-    surface: &Surface<T>,
-    masks: &[T::Mask; Brdf::ALL.len()],
+    surface: Surface<T>,
+    masks: [T::Mask; Brdf::ALL.len()],
     products: Option<&[LightProducts]>,
     lights: &LightSet,
     v: crate::wide::V3<T>,
 ) -> TermsLanes<T> {
     let mut out: Option<TermsLanes<T>> = None;
     for (b, mask) in Brdf::ALL.into_iter().zip(masks) {
-        if !T::any(*mask) {
+        if !T::any(mask) {
             continue;
         }
         let t = shade_lanes(&surface.material, products, lights, b, surface.position, surface.normal, v);
         out = Some(match out {
             None => t,
-            Some(o) => TermsLanes::select(*mask, t, o),
+            Some(o) => TermsLanes::select(mask, t, o),
         });
     }
     // A mixed block has lanes of at least two models.

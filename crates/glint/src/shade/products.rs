@@ -64,21 +64,7 @@ pub struct MaterialLanes<T> {
     pub shininess: T,
 }
 
-impl MaterialLanes<f32> {
-    /// One material as a single lane.
-    #[inline(always)]
-    pub fn one(m: &Material) -> Self {
-        MaterialLanes {
-            emission: V3::from_vec3(m.emission),
-            ambient: V3::from_vec3(m.ambient),
-            diffuse: V3::from_vec3(m.diffuse),
-            specular: V3::from_vec3(m.specular),
-            shininess: m.shininess,
-        }
-    }
-}
-
-impl MaterialLanes<f32x8> {
+impl<T: Lanes> MaterialLanes<T> {
     /// The same material in every lane.
     #[inline(always)]
     pub fn splat(m: &Material) -> Self {
@@ -87,10 +73,12 @@ impl MaterialLanes<f32x8> {
             ambient: V3::splat(m.ambient),
             diffuse: V3::splat(m.diffuse),
             specular: V3::splat(m.specular),
-            shininess: f32x8::splat(m.shininess),
+            shininess: T::splat(m.shininess),
         }
     }
+}
 
+impl MaterialLanes<f32x8> {
     /// Eight materials, one per lane; splatted when they are all the same
     /// (the common case), gathered otherwise.
     #[inline(always)]
@@ -131,32 +119,41 @@ pub enum LaneMaterials {
     PerLane([u32; 8], Option<[Vec4; 8]>),
 }
 
-/// The material of eight lanes, ready to light: the coefficients, the
-/// model of every lane, and the index of the material when every lane has
-/// it unchanged (its row of the [`MaterialLightTable`] then applies).
-#[derive(Debug, Clone, Copy)]
-pub struct LitMaterial {
+/// The material of some lanes, ready to light: the coefficients, the model
+/// of every lane, and the index of the material when every lane has it
+/// unchanged (its row of the [`MaterialLightTable`] then applies).
+#[derive(Clone, Copy)]
+pub struct LitMaterial<T: Lanes> {
     /// The coefficients of every lane.
-    pub lanes: MaterialLanes<f32x8>,
+    pub lanes: MaterialLanes<T>,
     /// The model of every lane.
-    pub brdf: BrdfLanes<f32x8>,
+    pub brdf: BrdfLanes<T>,
     /// The one material of every lane, without vertex colours.
     pub one: Option<u32>,
 }
 
-impl LitMaterial {
+impl<T: Lanes> LitMaterial<T> {
+    /// Material `id` unchanged in every lane (`default` is the model of
+    /// materials that name none): the common case, which every path takes
+    /// through here or through [`LitMaterial::new`].
+    #[inline(always)]
+    pub fn one(materials: &[Material], default: Brdf, id: u32) -> LitMaterial<T> {
+        let m = &materials[id as usize];
+        LitMaterial { lanes: MaterialLanes::splat(m), brdf: BrdfLanes::One(m.brdf.unwrap_or(default)), one: Some(id) }
+    }
+}
+
+impl LitMaterial<f32x8> {
     /// The lanes' material, built the one way every path builds it
     /// (`default` is the model of materials that name none).
     #[inline(always)]
-    pub fn new(materials: &[Material], default: Brdf, which: LaneMaterials) -> LitMaterial {
+    pub fn new(materials: &[Material], default: Brdf, which: LaneMaterials) -> LitMaterial<f32x8> {
         let brdf_of = |m: &Material| m.brdf.unwrap_or(default);
-        let one = |id: u32| {
-            let m = &materials[id as usize];
-            LitMaterial { lanes: MaterialLanes::splat(m), brdf: BrdfLanes::One(brdf_of(m)), one: Some(id) }
-        };
         match which {
-            LaneMaterials::One(id) => one(id),
-            LaneMaterials::PerLane(ids, None) if ids.iter().all(|&i| i == ids[0]) => one(ids[0]),
+            LaneMaterials::One(id) => LitMaterial::one(materials, default, id),
+            LaneMaterials::PerLane(ids, None) if ids.iter().all(|&i| i == ids[0]) => {
+                LitMaterial::one(materials, default, ids[0])
+            }
             LaneMaterials::PerLane(ids, colors) => {
                 let ms: [Material; 8] = std::array::from_fn(|i| {
                     let m = materials[ids[i] as usize];
@@ -173,6 +170,18 @@ impl LitMaterial {
                 };
                 LitMaterial { lanes: MaterialLanes::gather(&ms), brdf, one: None }
             }
+        }
+    }
+}
+
+impl LitMaterial<F32x16> {
+    /// Two blocks' materials side by side (`a` in lanes 0 to 7).
+    #[inline(always)]
+    pub fn from_halves(a: &LitMaterial<f32x8>, b: &LitMaterial<f32x8>) -> Self {
+        LitMaterial {
+            lanes: MaterialLanes::from_halves(&a.lanes, &b.lanes),
+            brdf: BrdfLanes::from_halves(&a.brdf, &b.brdf),
+            one: a.one.filter(|&m| b.one == Some(m)),
         }
     }
 }
