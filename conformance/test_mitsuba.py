@@ -1,0 +1,246 @@
+"""Tests of the Mitsuba comparison's machinery (mitsuba_suite.py).
+
+Mitsuba renders planes at known geometry, and each pixel is checked against
+a hand calculation in float64 at the pixel centre's ray: the light
+conversions (a point light of colour C = intensity pi C, a directional one =
+irradiance pi C), the camera (vertical fov, pixel centres, orientation), the
+sum over lights and lobes, and the roughconductor parameters (alpha, eta, k,
+the tangent written as texture coordinates) against the microfacet formulas
+written out from Walter et al. 2007 and the exact conductor Fresnel. Then
+the refusals. Skipped where the `mitsuba` package is missing (install.sh
+installs it).
+
+    python -m unittest discover -s conformance -p 'test_mitsuba.py'
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import sys
+import tempfile
+import unittest
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from meshes import plane, uv_sphere, write_obj  # noqa: E402
+
+HAVE_MITSUBA = importlib.util.find_spec("mitsuba") is not None
+if HAVE_MITSUBA:
+    import mitsuba_suite as ms  # noqa: E402
+
+W, H = 48, 32
+EYE = np.array([0.3, 2.5, 3.0])
+TARGET = np.array([0.0, 0.0, 0.0])
+FOV_Y = 50.0
+
+
+def _doc(lights, material, obj_extra=None, mesh="plane.obj", width=W, height=H):
+    return {
+        "image": {"width": width, "height": height},
+        "shading": {"interpolation": "phong"},
+        "camera": {"eye": list(EYE), "target": list(TARGET), "fov_y": FOV_Y, "near": 0.5, "far": 20.0},
+        "lights": lights,
+        "materials": {"m": material},
+        "objects": [{"mesh": mesh, "material": "m", **(obj_extra or {})}],
+    }
+
+
+def _pixel_rays(width=W, height=H):
+    """World-space unit directions through the pixel centres (H x W x 3),
+    from gluLookAt and the vertical field of view, written out again here."""
+    f = (TARGET - EYE) / np.linalg.norm(TARGET - EYE)
+    s = np.cross(f, [0.0, 1.0, 0.0])
+    s /= np.linalg.norm(s)
+    u = np.cross(s, f)
+    t = math.tan(math.radians(FOV_Y) / 2.0)
+    x = (2.0 * (np.arange(width) + 0.5) / width - 1.0) * t * width / height
+    y = (1.0 - 2.0 * (np.arange(height) + 0.5) / height) * t
+    d = x[None, :, None] * s + y[:, None, None] * u + f
+    return d / np.linalg.norm(d, axis=-1, keepdims=True)
+
+
+def _plane_hits():
+    """Points where the pixel rays meet the plane y = 0 (H x W x 3)."""
+    d = _pixel_rays()
+    t = -EYE[1] / d[..., 1]
+    return EYE + t[..., None] * d
+
+
+def _fresnel_conductor(cos_theta, eta, k):
+    """Unpolarized reflectance of a conductor of index eta + i k (per
+    channel) for light from vacuum at cos_theta, from the complex Fresnel
+    amplitudes."""
+    n2 = (np.asarray(eta) + 1j * np.asarray(k)) ** 2
+    c = cos_theta[..., None]
+    root = np.sqrt(n2 - (1.0 - c * c))
+    rs = (c - root) / (c + root)
+    rp = (n2 * c - root) / (n2 * c + root)
+    return 0.5 * (np.abs(rs) ** 2 + np.abs(rp) ** 2)
+
+
+def _ggx(h, ax, ay):
+    """GGX D in a local frame (x: tangent, z: normal), Walter et al. eq. 33 made anisotropic."""
+    return 1.0 / (math.pi * ax * ay * (h[..., 0] ** 2 / ax**2 + h[..., 1] ** 2 / ay**2 + h[..., 2] ** 2) ** 2)
+
+
+def _ggx_g1(w, ax, ay):
+    """Smith G1 of GGX: 1 / (1 + Lambda), Lambda = (sqrt(1 + (ax^2 wx^2 + ay^2 wy^2) / wz^2) - 1) / 2."""
+    lam = 0.5 * (np.sqrt(1.0 + (ax**2 * w[..., 0] ** 2 + ay**2 * w[..., 1] ** 2) / w[..., 2] ** 2) - 1.0)
+    return 1.0 / (1.0 + lam)
+
+
+@unittest.skipUnless(HAVE_MITSUBA, "the mitsuba package is not installed (conformance/install.sh)")
+class MitsubaTests(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.dir = Path(self.tmp.name)
+        write_obj(self.dir / "plane.obj", plane(40.0, 4))
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def render(self, doc):
+        scene = ms.load_mitsuba_scene(self.dir / "scene.toml", doc)
+        color, covered, facts = ms.render_mitsuba(scene, self.dir)
+        return color, covered, facts
+
+    def test_point_lights_are_pi_c_lambert_by_hand(self):
+        """Two point lights (attenuation [0, 0, 1] and [0, 0, 4]) on a
+        Lambert plane: radiance = sum k_d / pi * (pi C / c) / d^2 * cos."""
+        kd = np.array([0.8, 0.5, 0.3])
+        lights = [
+            {"type": "point", "position": [0.5, 1.5, -0.5], "color": [1.0, 2.0, 3.0], "attenuation": [0, 0, 1]},
+            {"type": "point", "position": [-1.0, 0.7, 1.0], "color": [2.0, 1.0, 0.5], "attenuation": [0, 0, 4]},
+        ]
+        color, covered, facts = self.render(_doc(lights, {"model": "lambert", "diffuse": list(kd)}))
+        self.assertTrue(covered.all())
+        self.assertEqual(facts["mitsuba_passes"], 2)
+        p = _plane_hits()
+        want = np.zeros((H, W, 3))
+        for light in lights:
+            d = np.asarray(light["position"]) - p
+            r = np.linalg.norm(d, axis=-1)
+            cos = d[..., 1] / r
+            want += (kd / math.pi) * (math.pi * np.asarray(light["color"]) / light["attenuation"][2]) * (
+                cos / r**2
+            )[..., None]
+        np.testing.assert_allclose(color, want, rtol=2e-5, atol=1e-7)
+
+    def test_directional_light_is_irradiance_pi_c(self):
+        """A directional light of colour C on a Lambert plane: k_d C cos, the same at every pixel."""
+        kd, c = np.array([0.9, 0.6, 0.2]), np.array([0.7, 0.8, 1.2])
+        direction = np.array([0.3, -0.8, -0.4])
+        lights = [{"type": "directional", "direction": list(direction), "color": list(c)}]
+        color, covered, _ = self.render(_doc(lights, {"model": "lambert", "diffuse": list(kd)}))
+        cos = 0.8 / np.linalg.norm(direction)
+        np.testing.assert_allclose(color[covered], np.broadcast_to(kd * c * cos, (covered.sum(), 3)), rtol=2e-5)
+
+    def test_cook_torrance_anisotropic_ggx_by_hand(self):
+        """cook-torrance, GGX, alpha = [0.15, 0.5], ior + extinction, a
+        tangent at 30 degrees in the plane, k_d > 0: the diffuse pass plus
+        the roughconductor pass against k_d / pi + D F G / (4 cos_l cos_v)
+        (Smith separable G), times pi C cos_l / d^2."""
+        kd, c = np.array([0.1, 0.05, 0.02]), np.array([1.5, 1.5, 1.5])
+        eta, k = np.array([0.2, 0.9, 1.1]), np.array([3.9, 2.4, 2.1])
+        ax, ay = 0.15, 0.5
+        tangent = np.array([math.cos(math.radians(30.0)), 0.0, -math.sin(math.radians(30.0))])
+        light = np.array([0.4, 1.2, -0.8])
+        material = {
+            "model": "cook-torrance",
+            "diffuse": list(kd),
+            "distribution": "ggx",
+            "alpha": [ax, ay],
+            "ior": list(eta),
+            "extinction": list(k),
+        }
+        doc = _doc(
+            [{"type": "point", "position": list(light), "color": list(c), "attenuation": [0, 0, 1]}],
+            material,
+            {"tangent": list(tangent)},
+        )
+        color, covered, facts = self.render(doc)
+        self.assertEqual(facts["mitsuba_passes"], 2)
+        p = _plane_hits()
+        to_light = light - p
+        r = np.linalg.norm(to_light, axis=-1)
+        wl = to_light / r[..., None]
+        wv = (EYE - p) / np.linalg.norm(EYE - p, axis=-1, keepdims=True)
+        bitangent = np.cross([0.0, 1.0, 0.0], tangent)  # n x t
+        frame = np.stack([tangent, bitangent, [0.0, 1.0, 0.0]])  # rows: local x, y, z
+        lo, vo = wl @ frame.T, wv @ frame.T
+        h = (lo + vo) / np.linalg.norm(lo + vo, axis=-1, keepdims=True)
+        f_spec = (
+            _ggx(h, ax, ay)[..., None]
+            * _fresnel_conductor(np.sum(h * vo, axis=-1), eta, k)
+            * (_ggx_g1(lo, ax, ay) * _ggx_g1(vo, ax, ay))[..., None]
+            / (4.0 * lo[..., 2] * vo[..., 2])[..., None]
+        )
+        want = (kd / math.pi + f_spec) * (math.pi * c) * (lo[..., 2] / r**2)[..., None]
+        self.assertGreater(want.max(), 0.5)  # the highlight is in the picture
+        np.testing.assert_allclose(color, want, rtol=2e-4, atol=1e-6)
+        # With the tangent turned by 90 degrees the picture changes: the
+        # tangent does reach Mitsuba.
+        doc["objects"][0]["tangent"] = list(bitangent)
+        turned, _, _ = self.render(doc)
+        self.assertGreater(np.abs(turned - color).max(), 0.05)
+
+    def test_roughness_is_alpha_squared_and_conductor_names(self):
+        brdf = ms.brdf_of({"model": "cook-torrance", "roughness": 0.5, "conductor": "Au"}, "lambert", (0, 0, 0), "m")
+        self.assertEqual(brdf.alpha, (0.25, 0.25))
+        diffuse, spec = ms.bsdf_dicts(brdf)
+        self.assertEqual(spec["material"], "Au")
+        self.assertEqual(spec["alpha"], 0.25)
+        self.assertNotIn("alpha_u", spec)
+        brdf = ms.brdf_of(
+            {"model": "cook-torrance", "alpha": [0.1, 0.3], "ior": 1.5, "distribution": "beckmann"}, "x", (0, 0, 0), "m"
+        )
+        _, spec = ms.bsdf_dicts(brdf)
+        self.assertEqual((spec["alpha_u"], spec["alpha_v"], spec["distribution"]), (0.1, 0.3, "beckmann"))
+        self.assertEqual(spec["k"]["value"], [0.0, 0.0, 0.0])
+        self.assertEqual(spec["eta"]["value"], [1.5, 1.5, 1.5])
+
+    def test_tangent_texcoords_give_projected_dpdu(self):
+        """dp/du of every triangle (solved from its corners' texture
+        coordinates) lies along the tangent projected onto its plane."""
+        mesh = uv_sphere(1.0, 12, 6)
+        t = np.array([0.2, 1.0, 0.3])
+        uvs, uv_tris = ms.tangent_texcoords(mesh, t)
+        p = mesh.positions.astype(np.float64)[mesh.triangles]
+        uv = uvs[uv_tris]
+        dp1, dp2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+        du1, du2 = uv[:, 1] - uv[:, 0], uv[:, 2] - uv[:, 0]
+        det = du1[:, 0] * du2[:, 1] - du1[:, 1] * du2[:, 0]
+        dpdu = (du2[:, 1, None] * dp1 - du1[:, 1, None] * dp2) / det[:, None]
+        n = np.cross(dp1, dp2)
+        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        proj = t / np.linalg.norm(t) - (n @ (t / np.linalg.norm(t)))[:, None] * n
+        cos = np.sum(dpdu * proj, axis=1) / (np.linalg.norm(dpdu, axis=1) * np.linalg.norm(proj, axis=1))
+        np.testing.assert_allclose(cos, 1.0, atol=1e-5)
+
+    def test_refusals_name_the_field(self):
+        point = {"type": "point", "position": [0, 2, 0], "color": [1, 1, 1], "attenuation": [0, 0, 1]}
+        lambert = {"model": "lambert", "diffuse": [0.5, 0.5, 0.5]}
+        cases = [
+            (_doc([{**point, "attenuation": [1, 0, 0]}], lambert), "attenuation"),
+            (_doc([point], {"diffuse": [0.5, 0.5, 0.5]}), "blinn-phong"),
+            (_doc([point, {"type": "ambient", "color": [0.1, 0.1, 0.1]}], lambert), "ambient"),
+            (_doc([{**point, "type": "spot"}], lambert), "spot"),
+            (_doc([point], {"model": "cook-torrance", "alpha": 0.2, "specular": [0.04] * 3}), "Schlick"),
+            (_doc([point], {"model": "cook-torrance", "alpha": 0.2, "ior": 1.5, "geometry": "v-cavity"}), "geometry"),
+            (_doc([point], {"model": "cook-torrance", "alpha": 0.2, "roughness": 0.3, "ior": 1.5}), "exactly one"),
+            (_doc([point], {"model": "cook-torrance", "alpha": [0.1, 0.3], "ior": 1.5}), "tangent"),
+            (_doc([point], {**lambert, "emission": [0.1, 0, 0]}), "emission"),
+        ]
+        for doc, word in cases:
+            with self.subTest(word=word), self.assertRaises(ms.MitsubaError) as caught:
+                ms.load_mitsuba_scene(self.dir / "scene.toml", doc)
+            self.assertIn(word, str(caught.exception))
+
+
+if __name__ == "__main__":
+    unittest.main()
