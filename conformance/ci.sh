@@ -2,9 +2,11 @@
 # CI for the conformance suite, from a clean machine: installs Mesa's
 # software OpenGL and the pinned Python packages (install.sh), tests the
 # suite's own machinery, validates the reference against float64 NumPy
-# (check_shader.py), builds the release CLI, and compares glint with Mesa on
+# (check_shader.py), builds the release CLI, compares glint with Mesa on
 # the CI third of the scenes (those marked `# ci`: every interpolation and
-# every light type). Exit status 0 only when all of it passes.
+# every light type), then with Mitsuba 3 on every scene of mitsuba_scenes/
+# (mitsuba_suite.py; a scene glint cannot read yet is printed as SKIP and
+# does not fail). Exit status 0 only when all of it passes.
 #
 #   bash conformance/ci.sh            # the CI subset
 #   bash conformance/ci.sh --all      # every scene (python conformance/run.py)
@@ -23,7 +25,7 @@ elif [[ $# -gt 0 ]]; then
     exit 2
 fi
 
-echo "== conformance: install (Mesa llvmpipe, EGL/OSMesa, Python packages)"
+echo "== conformance: install (Mesa llvmpipe, EGL/OSMesa, Python packages with Mitsuba 3)"
 PYTHON="$python" bash conformance/install.sh
 
 echo "== conformance: unit tests of the suite"
@@ -41,3 +43,6 @@ fi
 
 echo "== conformance: glint against Mesa (run.py ${subset[*]:-all scenes})"
 "$python" conformance/run.py "${subset[@]}" --glint "$glint"
+
+echo "== conformance: glint against Mitsuba 3 (mitsuba_suite.py, every scene of mitsuba_scenes/)"
+"$python" conformance/mitsuba_suite.py --glint "$glint"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what the conformance suite needs on a Debian bookworm machine, as root:
 # Mesa's software OpenGL (llvmpipe) reachable headless through EGL (surfaceless
-# platform) or OSMesa, and the pinned Python packages of requirements.txt.
+# platform) or OSMesa, and the pinned Python packages of requirements.txt
+# (NumPy, PyOpenGL, and Mitsuba 3 with Dr.Jit: a 63 MB wheel, no build).
 #
 # Idempotent and quiet: when everything is already there it asks no registry and
 # returns in well under a second. PYTHON selects the interpreter (default python3,

@@ -1,6 +1,7 @@
 """glint against Mitsuba 3: the same scene file rendered by both, compared.
 
     python conformance/mitsuba_suite.py [SCENE.toml ...] [--glint PATH] [--out DIR] [--mitsuba-only]
+                                        [--pictures DIR] [--strict]
 
 Scenes default to conformance/mitsuba_scenes/*.toml (a folder of its own, so
 that run.py, the Mesa suite, never picks them up). For each scene, under
@@ -9,8 +10,10 @@ linear, alpha = coverage), glint.npy (from `glint render SCENE -o glint.npy
 --aov alpha`), alpha.aov.npy, mitsuba.png, glint.png, diff.png (the difference
 x32, as run.py draws it) and metrics.json. Exit status 0 only when every scene
 passes; a scene glint cannot read yet (it exits 2 naming a field or value) is
-reported as "SKIP" and counted as skipped, never as a pass. The last line reads
-`N passed, N failed, N skipped`.
+reported as "SKIP" and counted as skipped, never as a pass (a skip does not
+fail the exit status unless --strict). The last line reads `N passed, N
+failed, N skipped`. --pictures DIR also writes DIR/NAME.png, glint | Mitsuba |
+difference x32 (docs/images/mitsuba/ holds one).
 
 (Named mitsuba_suite.py, not mitsuba.py: the suite's folder is on sys.path when
 its scripts and tests run, and a module mitsuba.py there would hide the
@@ -627,7 +630,18 @@ def render_glint(binary: Path, scene_path: Path, out_dir: Path) -> tuple[np.ndar
 # The runner
 
 
-def run_scene(scene_path: Path, out_root: Path, binary: Path | None) -> dict:
+def side_by_side(glint: np.ndarray, mitsuba: np.ndarray, diff: np.ndarray, zoom: int = 2) -> np.ndarray:
+    """glint | Mitsuba | difference (8-bit RGB, 4-pixel grey gaps), each
+    enlarged `zoom` times (nearest)."""
+    from compare import quantize
+
+    tiles = [quantize(glint[..., :3]).astype(np.uint8), quantize(mitsuba[..., :3]).astype(np.uint8), diff[..., :3]]
+    tiles = [t.repeat(zoom, axis=0).repeat(zoom, axis=1) for t in tiles]
+    gap = np.full((tiles[0].shape[0], 4, 3), 96, dtype=np.uint8)
+    return np.concatenate([tiles[0], gap, tiles[1], gap, tiles[2]], axis=1)
+
+
+def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: Path | None = None) -> dict:
     """Render one scene in both and compare; the row of metrics.json.
     `status`: pass, fail, skip (glint cannot read it), error or mitsuba-only."""
     name = scene_path.stem
@@ -664,7 +678,10 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None) -> dict:
     ref4, test4 = ref.copy(), test.copy()
     ref4[..., 3] = test4[..., 3] = 1.0
     m = compare(ref4, covered, test4, test_covered, exempt)
-    write_png(out_dir / "diff.png", difference_image(ref4, covered, test4, test_covered, exempt))
+    diff = difference_image(ref4, covered, test4, test_covered, exempt)
+    write_png(out_dir / "diff.png", diff)
+    if pictures is not None:
+        write_png(pictures / f"{name}.png", side_by_side(test, ref, diff), compact=True)
     both = covered & test_covered
     err = np.abs(ref4[..., :3].astype(np.float64) - test4[..., :3])[both].max(axis=-1)
     row.update(asdict(m))
@@ -681,6 +698,8 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--glint", help="the glint binary [default: $GLINT, else target/release/glint]")
     parser.add_argument("--out", type=Path, default=HERE / "out" / "mitsuba", help="[default: conformance/out/mitsuba]")
     parser.add_argument("--mitsuba-only", action="store_true", help="render Mitsuba's pictures only")
+    parser.add_argument("--pictures", type=Path, help="also write DIR/NAME.png: glint | Mitsuba | difference x32")
+    parser.add_argument("--strict", action="store_true", help="count skipped scenes as failures in the exit status")
     args = parser.parse_args(argv)
     scenes = args.scenes or sorted(SCENE_DIR.glob("*.toml"))
     binary = None if args.mitsuba_only else glint_binary(args.glint)
@@ -694,7 +713,7 @@ def main(argv: list[str]) -> int:
     t0 = time.perf_counter()
     for path in scenes:
         try:
-            row = run_scene(path, args.out, binary)
+            row = run_scene(path, args.out, binary, args.pictures)
         except (SceneError, ValueError, OSError, RuntimeError) as err:
             row = {"scene": path.stem, "status": "error", "error": str(err)}
         status = row["status"]
@@ -716,7 +735,7 @@ def main(argv: list[str]) -> int:
             print(f"ERROR {row['scene']:<36} {row['error']}")
     print(f"({time.perf_counter() - t0:.1f} s)")
     print(f"{counts['pass']} passed, {counts['fail']} failed, {counts['skip']} skipped")
-    return 0 if counts["fail"] == 0 else 1
+    return 0 if counts["fail"] == 0 and not (args.strict and counts["skip"]) else 1
 
 
 if __name__ == "__main__":

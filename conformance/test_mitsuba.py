@@ -94,6 +94,25 @@ def _ggx_g1(w, ax, ay):
     return 1.0 / (1.0 + lam)
 
 
+def _beckmann(h, ax, ay):
+    """Beckmann D in a local frame, Walter et al. eq. 25 made anisotropic."""
+    c2 = h[..., 2] ** 2
+    return np.exp(-(h[..., 0] ** 2 / ax**2 + h[..., 1] ** 2 / ay**2) / c2) / (math.pi * ax * ay * c2 * c2)
+
+
+def _beckmann_g1(w, ax, ay, rational):
+    """Smith G1 of Beckmann, a = w_z / sqrt(ax^2 w_x^2 + ay^2 w_y^2): exact,
+    1 / (1 + Lambda(a)) with Lambda = (erf(a) - 1) / 2 + exp(-a^2) / (2 a sqrt(pi)),
+    or Walter et al.'s rational approximation (eq. 27), 1 for a >= 1.6."""
+    from math import erf
+
+    a = w[..., 2] / np.sqrt(ax**2 * w[..., 0] ** 2 + ay**2 * w[..., 1] ** 2)
+    if rational:
+        return np.where(a < 1.6, (3.535 * a + 2.181 * a * a) / (1.0 + 2.276 * a + 2.577 * a * a), 1.0)
+    erf_a = np.vectorize(erf)(a)
+    return 1.0 / (1.0 + 0.5 * (erf_a - 1.0) + np.exp(-a * a) / (2.0 * a * math.sqrt(math.pi)))
+
+
 @unittest.skipUnless(HAVE_MITSUBA, "the mitsuba package is not installed (conformance/install.sh)")
 class MitsubaTests(unittest.TestCase):
     def setUp(self):
@@ -140,20 +159,20 @@ class MitsubaTests(unittest.TestCase):
         cos = 0.8 / np.linalg.norm(direction)
         np.testing.assert_allclose(color[covered], np.broadcast_to(kd * c * cos, (covered.sum(), 3)), rtol=2e-5)
 
-    def test_cook_torrance_anisotropic_ggx_by_hand(self):
-        """cook-torrance, GGX, alpha = [0.15, 0.5], ior + extinction, a
-        tangent at 30 degrees in the plane, k_d > 0: the diffuse pass plus
-        the roughconductor pass against k_d / pi + D F G / (4 cos_l cos_v)
-        (Smith separable G), times pi C cos_l / d^2."""
+    def _microfacet_plane(self, distribution, alpha, g1):
+        """Mitsuba's picture of a cook-torrance plane (a tangent at 30 degrees
+        in the plane, ior + extinction, k_d > 0, one point light) and the
+        hand calculation k_d / pi + D F G1(l) G1(v) / (4 cos_l cos_v), times
+        pi C cos_l / d^2, with the given D and G1."""
         kd, c = np.array([0.1, 0.05, 0.02]), np.array([1.5, 1.5, 1.5])
         eta, k = np.array([0.2, 0.9, 1.1]), np.array([3.9, 2.4, 2.1])
-        ax, ay = 0.15, 0.5
+        ax, ay = alpha
         tangent = np.array([math.cos(math.radians(30.0)), 0.0, -math.sin(math.radians(30.0))])
         light = np.array([0.4, 1.2, -0.8])
         material = {
             "model": "cook-torrance",
             "diffuse": list(kd),
-            "distribution": "ggx",
+            "distribution": distribution,
             "alpha": [ax, ay],
             "ior": list(eta),
             "extinction": list(k),
@@ -164,6 +183,7 @@ class MitsubaTests(unittest.TestCase):
             {"tangent": list(tangent)},
         )
         color, covered, facts = self.render(doc)
+        self.assertTrue(covered.all())
         self.assertEqual(facts["mitsuba_passes"], 2)
         p = _plane_hits()
         to_light = light - p
@@ -174,20 +194,41 @@ class MitsubaTests(unittest.TestCase):
         frame = np.stack([tangent, bitangent, [0.0, 1.0, 0.0]])  # rows: local x, y, z
         lo, vo = wl @ frame.T, wv @ frame.T
         h = (lo + vo) / np.linalg.norm(lo + vo, axis=-1, keepdims=True)
+        d = (_ggx if distribution == "ggx" else _beckmann)(h, ax, ay)
         f_spec = (
-            _ggx(h, ax, ay)[..., None]
+            d[..., None]
             * _fresnel_conductor(np.sum(h * vo, axis=-1), eta, k)
-            * (_ggx_g1(lo, ax, ay) * _ggx_g1(vo, ax, ay))[..., None]
+            * (g1(lo, ax, ay) * g1(vo, ax, ay))[..., None]
             / (4.0 * lo[..., 2] * vo[..., 2])[..., None]
         )
         want = (kd / math.pi + f_spec) * (math.pi * c) * (lo[..., 2] / r**2)[..., None]
         self.assertGreater(want.max(), 0.5)  # the highlight is in the picture
+        return color, want, doc, bitangent
+
+    def test_cook_torrance_anisotropic_ggx_by_hand(self):
+        """GGX, alpha = [0.15, 0.5]: Mitsuba equals the formulas (and the
+        tangent, written as texture coordinates, reaches it)."""
+        color, want, doc, bitangent = self._microfacet_plane("ggx", (0.15, 0.5), _ggx_g1)
         np.testing.assert_allclose(color, want, rtol=2e-4, atol=1e-6)
-        # With the tangent turned by 90 degrees the picture changes: the
-        # tangent does reach Mitsuba.
         doc["objects"][0]["tangent"] = list(bitangent)
         turned, _, _ = self.render(doc)
         self.assertGreater(np.abs(turned - color).max(), 0.05)
+
+    def test_cook_torrance_beckmann_smith_is_rational(self):
+        """Beckmann, alpha = [0.3, 0.12] (grazing enough for the shadowing
+        to matter): Mitsuba equals the formulas with Walter's rational G1
+        (to 3e-4), not those with the exact Lambda (0.15 % off here; each
+        G1 is up to 0.31 % off, G = G1 G1 up to about 0.6 %)."""
+        g1 = lambda w, ax, ay: _beckmann_g1(w, ax, ay, rational=True)  # noqa: E731
+        color, want, _, _ = self._microfacet_plane("beckmann", (0.3, 0.12), g1)
+        np.testing.assert_allclose(color, want, rtol=3e-4, atol=1e-6)
+        exact = lambda w, ax, ay: _beckmann_g1(w, ax, ay, rational=False)  # noqa: E731
+        _, want_exact, _, _ = self._microfacet_plane("beckmann", (0.3, 0.12), exact)
+        spec = want_exact > 1e-3
+        relative = np.abs(color[spec] / want_exact[spec] - 1.0).max()
+        self.assertGreater(relative, 1e-3)
+        self.assertLess(relative, 0.0065)
+        print(f"\nBeckmann: Mitsuba (rational Smith G) against the exact Lambda: up to {100 * relative:.2f} %")
 
     def test_roughness_is_alpha_squared_and_conductor_names(self):
         brdf = ms.brdf_of({"model": "cook-torrance", "roughness": 0.5, "conductor": "Au"}, "lambert", (0, 0, 0), "m")

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every check glint has, in the order a contributor wants them to fail:
 # formatting, lints, then all tests (unit, integration, doc, CLI), the
-# Python package's tests, and the conformance suite against Mesa. Exit
+# Python package's tests, and the conformance suites against Mesa and Mitsuba 3. Exit
 # status 0 and the closing line "all checks passed" only when every one of
 # them ran and passed; a suite that cannot run fails the script.
 set -euo pipefail
@@ -29,8 +29,8 @@ fi
 echo "== python package (pytest)"
 bash python/run_tests.sh
 
-echo "== conformance: glint against Mesa llvmpipe (the CI subset; --all: bash conformance/ci.sh --all)"
-if [ "$(id -u)" = 0 ] || python3 -c "import OpenGL, numpy" 2>/dev/null; then
+echo "== conformance: glint against Mesa llvmpipe (the CI subset; --all: bash conformance/ci.sh --all) and Mitsuba 3"
+if [ "$(id -u)" = 0 ] || python3 -c "import OpenGL, numpy, mitsuba" 2>/dev/null; then
   bash conformance/ci.sh
 else
   # Everything else passed, but glint was not compared with OpenGL: that is
