@@ -486,6 +486,7 @@ def bsdf_dicts(brdf: Brdf) -> tuple[dict, dict | None]:
 
 
 BLACK = {"type": "diffuse", "reflectance": _rgb_dict([0.0, 0.0, 0.0])}
+AOVS = "pp:position,ng:geo_normal,ns:sh_normal"
 
 
 def mitsuba_mesh_files(ms: MitsubaScene, work_dir: Path) -> list[Path]:
@@ -536,9 +537,14 @@ def scene_dicts(ms: MitsubaScene, mesh_files: list[Path]) -> list[dict]:
     out = []
     for light in s.lights:
         for lobe in passes:
+            integrator = {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0}
+            if not out:
+                # The first pass also writes the hit point and the two normals
+                # (channels 4 to 12; its colour is the same bits as without).
+                integrator = {"type": "aov", "aovs": AOVS, "inner": integrator}
             d: dict = {
                 "type": "scene",
-                "integrator": {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0},
+                "integrator": integrator,
                 "sensor": sensor,
                 "light": light_dict(light),
             }
@@ -566,18 +572,40 @@ def _transform(matrix: np.ndarray):
     return mi.ScalarTransform4f(np.asarray(matrix, dtype=np.float64).tolist())
 
 
+def terminator_band(ms: MitsubaScene, aovs: np.ndarray, covered: np.ndarray) -> np.ndarray:
+    """Pixels where, for some light, the interpolated normal faces the light
+    and the triangle does not (n_s.L > 0 >= n_g.L): there Mitsuba's shadow ray
+    hits the mesh itself and that light's term is lost, while glint (no
+    shadows yet) keeps it. `aovs`: the first pass's position, geometric and
+    shading normals (H x W x 9)."""
+    p, ng, ns = aovs[..., 0:3], aovs[..., 3:6], aovs[..., 6:9]
+    band = np.zeros(covered.shape, dtype=bool)
+    for light in ms.scene.lights:
+        if light.kind == "directional":
+            to_light = np.broadcast_to(np.asarray(light.position[:3]), p.shape)
+        else:
+            to_light = np.asarray(light.position[:3]) - p
+        band |= (np.sum(ns * to_light, axis=-1) > 0.0) & (np.sum(ng * to_light, axis=-1) <= 0.0)
+    return band & covered
+
+
 def render_mitsuba(ms: MitsubaScene, work_dir: Path) -> tuple[np.ndarray, np.ndarray, dict]:
     """Mitsuba's picture of the scene: linear RGB (H x W x 3, float64, the
     sum of the passes, unclamped), its coverage (H x W bool) and facts about
-    the render (passes, time)."""
+    the render (passes, time, `terminator`: the terminator_band mask)."""
     mi = mitsuba_module()
     t0 = time.perf_counter()
     files = mitsuba_mesh_files(ms, work_dir)
     total = None
     coverage = None
+    aovs = None
     dicts = scene_dicts(ms, files)
     for d in dicts:
         image = np.array(mi.render(mi.load_dict(d), spp=1), dtype=np.float64)
+        if aovs is None:
+            if image.shape != (ms.scene.height, ms.scene.width, 13):
+                raise RuntimeError(f"Mitsuba's first pass is {image.shape}, expected RGBA + 9 AOV channels")
+            aovs, image = image[..., 4:], image[..., :4]
         if image.shape != (ms.scene.height, ms.scene.width, 4):
             raise RuntimeError(f"Mitsuba's picture is {image.shape}")
         total = image[..., :3] if total is None else total + image[..., :3]
@@ -586,7 +614,11 @@ def render_mitsuba(ms: MitsubaScene, work_dir: Path) -> tuple[np.ndarray, np.nda
         if coverage is not None and not np.array_equal(coverage, covered):
             raise RuntimeError("Mitsuba's passes cover different pixels")
         coverage = covered
-    facts = {"mitsuba_passes": len(dicts), "mitsuba_ms": (time.perf_counter() - t0) * 1e3}
+    facts = {
+        "mitsuba_passes": len(dicts),
+        "mitsuba_ms": (time.perf_counter() - t0) * 1e3,
+        "terminator": terminator_band(ms, aovs, coverage),
+    }
     return total, coverage, facts
 
 
@@ -617,7 +649,10 @@ def render_glint(binary: Path, scene_path: Path, out_dir: Path) -> tuple[np.ndar
         timeout=600,
     )
     if done.returncode == 2:
-        raise GlintCannotRead(done.stderr.strip().splitlines()[-1] if done.stderr.strip() else "exit status 2")
+        message = done.stderr.strip().splitlines()[-1] if done.stderr.strip() else "exit status 2"
+        # "glint: error: /path/scene.toml:37: materials.x.model: ..." -> "line 37: materials.x.model: ..."
+        message = message.removeprefix("glint: error: ").replace(f"{scene_path}:", "line ", 1)
+        raise GlintCannotRead(message)
     if done.returncode != 0:
         raise RuntimeError(f"glint render failed ({done.returncode}): {done.stderr.strip()}")
     color = np.load(color_path).astype(np.float32)
@@ -652,7 +687,9 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: P
     row: dict = {"scene": name}
     ms = load_mitsuba_scene(scene_path)
     color, covered, facts = render_mitsuba(ms, out_dir)
+    terminator = facts.pop("terminator")
     row.update(facts)
+    row["terminator_pixels"] = int(terminator.sum())
     row["mitsuba_over_1"] = int((color[covered] > 1.0).any(axis=-1).sum())
     ref = np.concatenate([np.clip(color, 0.0, 1.0), covered[..., None].astype(np.float64)], axis=-1)
     ref = ref.astype(np.float32)
@@ -686,6 +723,10 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: P
     err = np.abs(ref4[..., :3].astype(np.float64) - test4[..., :3])[both].max(axis=-1)
     row.update(asdict(m))
     row["mean_error_float"] = float(err.mean() * 255.0) if err.size else 0.0
+    # Diagnosis, not a threshold: the largest error away from the pixels
+    # where Mitsuba's shadow ray drops a light at its terminator.
+    off = (~terminator)[both]
+    row["max_error_float_off_terminator"] = float(err[off].max() * 255.0) if off.any() else 0.0
     row["status"] = "pass" if m.passed else "fail"
     row["failures"] = m.failures()
     (out_dir / "metrics.json").write_text(json.dumps(row, indent=2) + "\n")
@@ -723,6 +764,7 @@ def main(argv: list[str]) -> int:
                 f"{status.upper():<5} {row['scene']:<36} IoU {row['iou']:.5f}  <=2: {100 * row['within_2']:7.3f} %  "
                 f"max {row['max_error']:2d}/255 (float {row['max_error_float']:.2f}, mean {row['mean_error_float']:.3f})"
                 f"  >8 off-edge: {row['over_8_outside']}"
+                f"  off-terminator max {row['max_error_float_off_terminator']:.2f} ({row['terminator_pixels']} px)"
                 + ("" if status == "pass" else "  -- " + "; ".join(row["failures"]))
             )
         elif status == "skip":
