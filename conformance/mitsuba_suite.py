@@ -213,7 +213,9 @@ def brdf_of(table: Mapping[str, Any], default_model: str, diffuse, where: str) -
         if "extinction" in table:
             raise MitsubaError(f"{where}.extinction: not with `conductor`")
         if table["conductor"] not in CONDUCTORS:
-            raise MitsubaError(f"{where}.conductor: expected one of {', '.join(CONDUCTORS)}, got {table['conductor']!r}")
+            raise MitsubaError(
+                f"{where}.conductor: expected one of {', '.join(CONDUCTORS)}, got {table['conductor']!r}"
+            )
         return Brdf("cook-torrance", kd, distribution, alpha, conductor=table["conductor"])
     eta = _rgb(table["ior"], f"{where}.ior", 1e-6)
     k = _rgb(table.get("extinction", 0.0), f"{where}.extinction")
@@ -337,7 +339,10 @@ def write_obj_uv(path: str | Path, positions, normals, uvs, triangles, uv_triang
     lines += [f"vn {x:.9g} {y:.9g} {z:.9g}" for x, y, z in np.asarray(normals, np.float32).tolist()]
     tri = np.asarray(triangles, np.int64) + 1
     uvt = np.asarray(uv_triangles, np.int64) + 1
-    lines += [f"f {a}/{ta}/{a} {b}/{tb}/{b} {c}/{tc}/{c}" for (a, b, c), (ta, tb, tc) in zip(tri.tolist(), uvt.tolist())]
+    lines += [
+        f"f {a}/{ta}/{a} {b}/{tb}/{b} {c}/{tc}/{c}"
+        for (a, b, c), (ta, tb, tc) in zip(tri.tolist(), uvt.tolist(), strict=True)
+    ]
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(str(path) + ".tmp")
     tmp.write_text("\n".join(lines) + "\n")
@@ -762,7 +767,8 @@ def main(argv: list[str]) -> int:
             counts[status] += 1
             print(
                 f"{status.upper():<5} {row['scene']:<36} IoU {row['iou']:.5f}  <=2: {100 * row['within_2']:7.3f} %  "
-                f"max {row['max_error']:2d}/255 (float {row['max_error_float']:.2f}, mean {row['mean_error_float']:.3f})"
+                f"max {row['max_error']:2d}/255 (float {row['max_error_float']:.2f}, "
+                f"mean {row['mean_error_float']:.3f})"
                 f"  >8 off-edge: {row['over_8_outside']}"
                 f"  off-terminator max {row['max_error_float_off_terminator']:.2f} ({row['terminator_pixels']} px)"
                 + ("" if status == "pass" else "  -- " + "; ".join(row["failures"]))

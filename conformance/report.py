@@ -39,6 +39,25 @@ KNOWN_GLINT_DIFFERENCES = {
 GALLERY_WIDTH = 320
 
 
+#: The closing section: the other comparison, against Mitsuba 3 (mitsuba_suite.py),
+#: whose picture lives in docs/images/mitsuba/ (not rewritten by the report).
+MITSUBA_SECTION = [
+    "## Against Mitsuba 3",
+    "",
+    "The BRDF models without an OpenGL counterpart (Lambert as a reflectance function, Cook-Torrance with GGX or "
+    "Beckmann, isotropic and anisotropic, conductors and dielectric Fresnel) are compared with Mitsuba 3 "
+    "(`scalar_rgb`, the `direct` integrator, one centred sample per pixel) by `python conformance/mitsuba_suite.py "
+    "--glint PATH` on the scenes of `conformance/mitsuba_scenes/`, with the thresholds above. A point light of colour "
+    "C with attenuation [0, 0, c] is a Mitsuba point light of intensity pi C / c, a directional light an irradiance "
+    "of pi C; each light and each lobe (diffuse, microfacet) is a render of its own, and the renders are added. "
+    "Scenes glint cannot read yet are reported as skipped, not passed. What matches what, the tangent frames, the "
+    "measured errors and what cannot be compared: "
+    '[conformance/README.md, "Against Mitsuba 3"](../conformance/README.md#against-mitsuba-3-mitsuba_suitepy).',
+    "",
+    "![glint | Mitsuba | difference x32](images/mitsuba/m01_lambert_point_lights.png)",
+]
+
+
 def scene_title(path: Path, limit: int = 120) -> str:
     """The first sentence of the scene file's leading comment, at most
     `limit` characters."""
@@ -300,6 +319,9 @@ def write_report(
         "shininess above 128 in fixed function, built-in `shape`s (written with `glint mesh` instead), MTL "
         "materials."
     )
+    add("")
+    for line in MITSUBA_SECTION:
+        add(line)
     add("")
     doc_path.parent.mkdir(parents=True, exist_ok=True)
     doc_path.write_text("\n".join(md) + "\n")

@@ -145,9 +145,11 @@ class MitsubaTests(unittest.TestCase):
             d = np.asarray(light["position"]) - p
             r = np.linalg.norm(d, axis=-1)
             cos = d[..., 1] / r
-            want += (kd / math.pi) * (math.pi * np.asarray(light["color"]) / light["attenuation"][2]) * (
-                cos / r**2
-            )[..., None]
+            want += (
+                (kd / math.pi)
+                * (math.pi * np.asarray(light["color"]) / light["attenuation"][2])
+                * (cos / r**2)[..., None]
+            )
         np.testing.assert_allclose(color, want, rtol=2e-5, atol=1e-7)
 
     def test_directional_light_is_irradiance_pi_c(self):
