@@ -89,7 +89,7 @@ if str(HERE) not in sys.path:
     sys.path.insert(0, str(HERE))
 
 from compare import compare, difference_image, discontinuity_mask, write_png  # noqa: E402
-from meshes import MESH_DIR, Mesh, ensure_suite_meshes, face_normals, uv_sphere  # noqa: E402
+from meshes import MESH_DIR, Mesh, _is_current, ensure_suite_meshes, face_normals, uv_sphere  # noqa: E402
 from scene import Scene, SceneError, parse_scene  # noqa: E402
 
 REPO = HERE.parent
@@ -440,8 +440,7 @@ def ensure_meshes(scenes: list[Path]) -> None:
     for name in names & set(MITSUBA_MESHES):
         description, write = MITSUBA_MESHES[name]
         target = MESH_DIR / name
-        current = target.exists() and target.open().readline().rstrip("\n") == f"# {description}"
-        if not current:
+        if not _is_current(target, description):
             write(target, description)
 
 
@@ -491,7 +490,7 @@ def bsdf_dicts(brdf: Brdf) -> tuple[dict, dict | None]:
 
 
 BLACK = {"type": "diffuse", "reflectance": _rgb_dict([0.0, 0.0, 0.0])}
-AOVS = "pp:position,ng:geo_normal,ns:sh_normal"
+AOVS = "pp:position,ng:geo_normal,ns:sh_normal,du:dp_du"
 
 
 def mitsuba_mesh_files(ms: MitsubaScene, work_dir: Path) -> list[Path]:
@@ -544,8 +543,8 @@ def scene_dicts(ms: MitsubaScene, mesh_files: list[Path]) -> list[dict]:
         for lobe in passes:
             integrator = {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0}
             if not out:
-                # The first pass also writes the hit point and the two normals
-                # (channels 4 to 12; its colour is the same bits as without).
+                # The first pass also writes the hit point, the two normals and
+                # dp/du (channels 4 to 15; its colour is the same bits as without).
                 integrator = {"type": "aov", "aovs": AOVS, "inner": integrator}
             d: dict = {
                 "type": "scene",
@@ -582,7 +581,7 @@ def terminator_band(ms: MitsubaScene, aovs: np.ndarray, covered: np.ndarray) -> 
     and the triangle does not (n_s.L > 0 >= n_g.L): there Mitsuba's shadow ray
     hits the mesh itself and that light's term is lost, while glint (no
     shadows yet) keeps it. `aovs`: the first pass's position, geometric and
-    shading normals (H x W x 9)."""
+    shading normals (and dp/du: H x W x 12)."""
     p, ng, ns = aovs[..., 0:3], aovs[..., 3:6], aovs[..., 6:9]
     band = np.zeros(covered.shape, dtype=bool)
     for light in ms.scene.lights:
@@ -597,7 +596,9 @@ def terminator_band(ms: MitsubaScene, aovs: np.ndarray, covered: np.ndarray) -> 
 def render_mitsuba(ms: MitsubaScene, work_dir: Path) -> tuple[np.ndarray, np.ndarray, dict]:
     """Mitsuba's picture of the scene: linear RGB (H x W x 3, float64, the
     sum of the passes, unclamped), its coverage (H x W bool) and facts about
-    the render (passes, time, `terminator`: the terminator_band mask)."""
+    the render (passes, time, `terminator`: the terminator_band mask, `aovs`:
+    per pixel Mitsuba's hit point, geometric normal, shading normal and dp/du,
+    H x W x 12, for diagnosis and tests)."""
     mi = mitsuba_module()
     t0 = time.perf_counter()
     files = mitsuba_mesh_files(ms, work_dir)
@@ -608,8 +609,8 @@ def render_mitsuba(ms: MitsubaScene, work_dir: Path) -> tuple[np.ndarray, np.nda
     for d in dicts:
         image = np.array(mi.render(mi.load_dict(d), spp=1), dtype=np.float64)
         if aovs is None:
-            if image.shape != (ms.scene.height, ms.scene.width, 13):
-                raise RuntimeError(f"Mitsuba's first pass is {image.shape}, expected RGBA + 9 AOV channels")
+            if image.shape != (ms.scene.height, ms.scene.width, 16):
+                raise RuntimeError(f"Mitsuba's first pass is {image.shape}, expected RGBA + 12 AOV channels")
             aovs, image = image[..., 4:], image[..., :4]
         if image.shape != (ms.scene.height, ms.scene.width, 4):
             raise RuntimeError(f"Mitsuba's picture is {image.shape}")
@@ -623,6 +624,7 @@ def render_mitsuba(ms: MitsubaScene, work_dir: Path) -> tuple[np.ndarray, np.nda
         "mitsuba_passes": len(dicts),
         "mitsuba_ms": (time.perf_counter() - t0) * 1e3,
         "terminator": terminator_band(ms, aovs, coverage),
+        "aovs": aovs,
     }
     return total, coverage, facts
 
@@ -693,6 +695,7 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: P
     ms = load_mitsuba_scene(scene_path)
     color, covered, facts = render_mitsuba(ms, out_dir)
     terminator = facts.pop("terminator")
+    facts.pop("aovs")
     row.update(facts)
     row["terminator_pixels"] = int(terminator.sum())
     row["mitsuba_over_1"] = int((color[covered] > 1.0).any(axis=-1).sum())

@@ -113,6 +113,67 @@ def _beckmann_g1(w, ax, ay, rational):
     return 1.0 / (1.0 + 0.5 * (erf_a - 1.0) + np.exp(-a * a) / (2.0 * a * math.sqrt(math.pi)))
 
 
+#: Mitsuba's RGB index of refraction of its named conductors (scalar_rgb),
+#: as conformance/README.md lists them.
+CONDUCTOR_RGB = {
+    "Au": ((0.143036, 0.375307, 1.44205), (3.983, 2.38556, 1.60336)),
+    "Ag": ((0.155276, 0.116728, 0.138388), (4.82835, 3.12222, 2.1469)),
+    "Cu": ((0.201005, 0.92375, 1.10222), (3.91326, 2.45305, 2.14209)),
+    "Al": ((1.6575, 0.880405, 0.521244), (9.22381, 6.2695, 4.837)),
+}
+
+
+def _formula_picture(scene, aovs, exact_beckmann=False):
+    """The radiance the formulas give at Mitsuba's own hit points (aovs:
+    position, geometric normal, shading normal, dp/du per pixel), without
+    shadows: sum over lights of (k_d / pi + D F G / (4 cos_l cos_v)) pi C
+    cos_l / d^2, where cos_l, cos_v > 0, the tangent dp/du made orthogonal
+    to the shading normal. One object per scene."""
+    p, ns, dpdu = aovs[..., 0:3], aovs[..., 6:9], aovs[..., 9:12]
+    brdf = scene.brdfs[0]
+    v = np.asarray(scene.scene.eye) - p
+    v /= np.linalg.norm(v, axis=-1, keepdims=True) + 1e-300
+    t = dpdu - np.sum(dpdu * ns, axis=-1, keepdims=True) * ns
+    t /= np.linalg.norm(t, axis=-1, keepdims=True) + 1e-300
+    b = np.cross(ns, t)
+
+    def local(w):
+        return np.stack([np.sum(w * t, -1), np.sum(w * b, -1), np.sum(w * ns, -1)], axis=-1)
+
+    out = np.zeros(p.shape)
+    for light in scene.scene.lights:
+        if light.kind == "directional":
+            to_light, r2, c = (
+                np.broadcast_to(np.asarray(light.position[:3]), p.shape),
+                1.0,
+                math.pi * np.asarray(light.diffuse),
+            )
+        else:
+            to_light = np.asarray(light.position[:3]) - p
+            r2 = np.sum(to_light * to_light, axis=-1)
+            to_light = to_light / np.sqrt(r2)[..., None]
+            c = math.pi * np.asarray(light.diffuse) / light.attenuation[2]
+        lo, vo = local(to_light), local(v)
+        lit = (lo[..., 2] > 0.0) & (vo[..., 2] > 0.0)
+        f = np.broadcast_to(np.asarray(brdf.diffuse) / math.pi, p.shape).copy()
+        if brdf.model == "cook-torrance":
+            ax, ay = brdf.alpha
+            with np.errstate(all="ignore"):
+                h = lo + vo
+                h /= np.linalg.norm(h, axis=-1, keepdims=True)
+                if brdf.distribution == "ggx":
+                    d, g = _ggx(h, ax, ay), _ggx_g1(lo, ax, ay) * _ggx_g1(vo, ax, ay)
+                else:
+                    rational = not exact_beckmann
+                    d = _beckmann(h, ax, ay)
+                    g = _beckmann_g1(lo, ax, ay, rational) * _beckmann_g1(vo, ax, ay, rational)
+                eta, k = CONDUCTOR_RGB[brdf.conductor] if brdf.conductor else (brdf.eta, brdf.k)
+                fresnel = _fresnel_conductor(np.sum(h * vo, axis=-1), eta, k)
+                f = f + (d * g / (4.0 * lo[..., 2] * vo[..., 2]))[..., None] * fresnel
+        out += np.where(lit[..., None], f * c * (lo[..., 2] / r2)[..., None], 0.0)
+    return out
+
+
 @unittest.skipUnless(HAVE_MITSUBA, "the mitsuba package is not installed (conformance/install.sh)")
 class MitsubaTests(unittest.TestCase):
     def setUp(self):
@@ -231,6 +292,30 @@ class MitsubaTests(unittest.TestCase):
         self.assertGreater(relative, 1e-3)
         self.assertLess(relative, 0.0065)
         print(f"\nBeckmann: Mitsuba (rational Smith G) against the exact Lambda: up to {100 * relative:.2f} %")
+
+    def test_scene_files_equal_the_formulas_at_mitsubas_hit_points(self):
+        """Two of mitsuba_scenes/ (the Beckmann copper sphere: a named
+        conductor under a point and a directional light; the anisotropic GGX
+        tube: the tangent written as texture coordinates on a curved mesh)
+        rendered by Mitsuba equal the formulas at Mitsuba's own hit points
+        and normals (tangent: dp/du made orthogonal to the shading normal)
+        to float32 rounding, away from the terminator band; with the exact
+        Beckmann Lambda (what glint is to compute) the copper sphere is
+        still within 0.3/255."""
+        for name in ("m04_ct_beckmann_copper", "m06_ct_ggx_anisotropic_tube"):
+            with self.subTest(scene=name):
+                path = HERE / "mitsuba_scenes" / f"{name}.toml"
+                ms.ensure_meshes([path])
+                scene = ms.load_mitsuba_scene(path)
+                color, covered, facts = ms.render_mitsuba(scene, self.dir)
+                inner = covered & ~facts["terminator"]
+                self.assertGreater(inner.sum(), 5000)
+                want = _formula_picture(scene, facts["aovs"])
+                self.assertGreater(want[inner].max(), 0.8)  # highlights are in the picture
+                np.testing.assert_allclose(color[inner], want[inner], rtol=1e-4, atol=2e-6)
+                if name.startswith("m04"):
+                    exact = _formula_picture(scene, facts["aovs"], exact_beckmann=True)
+                    self.assertLess(np.abs(np.clip(exact, 0, 1) - np.clip(color, 0, 1))[inner].max() * 255, 0.3)
 
     def test_roughness_is_alpha_squared_and_conductor_names(self):
         brdf = ms.brdf_of({"model": "cook-torrance", "roughness": 0.5, "conductor": "Au"}, "lambert", (0, 0, 0), "m")
