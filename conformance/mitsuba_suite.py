@@ -769,7 +769,7 @@ def main(argv: list[str]) -> int:
         if status in ("pass", "fail"):
             counts[status] += 1
             print(
-                f"{status.upper():<5} {row['scene']:<36} IoU {row['iou']:.5f}  <=2: {100 * row['within_2']:7.3f} %  "
+                f"{status.upper():<5} {row['scene']:<40} IoU {row['iou']:.5f}  <=2: {100 * row['within_2']:7.3f} %  "
                 f"max {row['max_error']:2d}/255 (float {row['max_error_float']:.2f}, "
                 f"mean {row['mean_error_float']:.3f})"
                 f"  >8 off-edge: {row['over_8_outside']}"
@@ -778,12 +778,12 @@ def main(argv: list[str]) -> int:
             )
         elif status == "skip":
             counts["skip"] += 1
-            print(f"SKIP  {row['scene']:<36} skipped: {row['reason']}")
+            print(f"SKIP  {row['scene']:<40} skipped: {row['reason']}")
         elif status == "mitsuba-only":
-            print(f"MI    {row['scene']:<36} {row['mitsuba_passes']} passes, {row['mitsuba_ms']:.0f} ms")
+            print(f"MI    {row['scene']:<40} {row['mitsuba_passes']} passes, {row['mitsuba_ms']:.0f} ms")
         else:
             counts["fail"] += 1
-            print(f"ERROR {row['scene']:<36} {row['error']}")
+            print(f"ERROR {row['scene']:<40} {row['error']}")
     print(f"({time.perf_counter() - t0:.1f} s)")
     print(f"{counts['pass']} passed, {counts['fail']} failed, {counts['skip']} skipped")
     return 0 if counts["fail"] == 0 and not (args.strict and counts["skip"]) else 1
