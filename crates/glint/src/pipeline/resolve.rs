@@ -330,6 +330,7 @@ fn for_each_sample(
 /// are read from `gouraud`, blended as the rasterizer kept each sample),
 /// encoded, and written with the background in its empty lanes, straight
 /// into the frame.
+#[inline(never)]
 fn shade_and_resolve_plain(
     ctx: &ShadeContext<'_>,
     triangles: &SetupList,
