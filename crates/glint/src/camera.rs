@@ -25,6 +25,22 @@ pub enum Projection {
     },
 }
 
+impl Projection {
+    /// The field of view in (0, 180) degrees, or the orthographic height
+    /// finite and > 0. The field is `fov_y` or `height`.
+    pub fn validate(&self) -> Result<()> {
+        match *self {
+            Projection::Perspective { fov_y_deg } if !(fov_y_deg > 0.0 && fov_y_deg < 180.0) => {
+                Err(Error::field("fov_y", format!("must be in (0, 180) degrees, found {fov_y_deg}")))
+            }
+            Projection::Orthographic { height } if !(height.is_finite() && height > 0.0) => {
+                Err(Error::field("height", format!("must be finite and > 0, found {height}")))
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 /// A look-at camera. The aspect ratio comes from the image.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Camera {
@@ -84,18 +100,8 @@ impl Camera {
                 return Err(Error::field(name, "must be finite"));
             }
         }
-        match self.projection {
-            Projection::Perspective { fov_y_deg } if !(fov_y_deg > 0.0 && fov_y_deg < 180.0) => {
-                return Err(Error::field("fov_y", format!("must be in (0, 180) degrees, found {fov_y_deg}")));
-            }
-            Projection::Orthographic { height } if !(height.is_finite() && height > 0.0) => {
-                return Err(Error::field("height", format!("must be finite and > 0, found {height}")));
-            }
-            _ => {}
-        }
-        if !(self.near.is_finite() && self.near > 0.0) {
-            return Err(Error::field("near", format!("must be finite and > 0, found {}", self.near)));
-        }
+        self.projection.validate()?;
+        Camera::validate_near(self.near)?;
         if !(self.far.is_finite() && self.far > self.near) {
             return Err(Error::field(
                 "far",
@@ -113,6 +119,26 @@ impl Camera {
             ));
         }
         Ok(())
+    }
+
+    /// The rule for `near` on its own: finite and > 0 (`far` must also
+    /// exceed it, which [`Camera::validate`] checks).
+    pub fn validate_near(near: f32) -> Result<()> {
+        if near.is_finite() && near > 0.0 {
+            Ok(())
+        } else {
+            Err(Error::field("near", format!("must be finite and > 0, found {near}")))
+        }
+    }
+
+    /// The rule for `up` on its own: not the zero vector (it must also not
+    /// be parallel to the view direction, which [`Camera::validate`] checks).
+    pub fn validate_up(up: Vec3) -> Result<()> {
+        if up == Vec3::ZERO {
+            Err(Error::field("up", "must not be the zero vector"))
+        } else {
+            Ok(())
+        }
     }
 
     /// The unit vector from the target back to the eye: OpenGL's infinite

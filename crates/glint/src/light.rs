@@ -163,16 +163,49 @@ impl LightColor {
 }
 
 impl Attenuation {
-    /// Each term finite and >= 0, not all 0; field `attenuation`.
+    /// Each term finite and >= 0, not all 0. The field is `attenuation`, or
+    /// `attenuation[i]` for the term at fault (0 constant, 1 linear, 2
+    /// quadratic).
     pub fn validate(&self) -> Result<()> {
         let parts = [self.constant, self.linear, self.quadratic];
-        if parts.iter().any(|v| !v.is_finite() || *v < 0.0) || parts.iter().all(|v| *v == 0.0) {
+        if let Some(i) = parts.iter().position(|v| !v.is_finite() || *v < 0.0) {
             return Err(Error::field(
-                "attenuation",
-                "each of constant, linear, quadratic must be finite and >= 0, and not all 0",
+                format!("attenuation[{i}]"),
+                format!("must be finite and >= 0, got {}", parts[i]),
             ));
         }
+        if parts.iter().all(|v| *v == 0.0) {
+            return Err(Error::field("attenuation", "constant, linear and quadratic must not all be 0"));
+        }
         Ok(())
+    }
+}
+
+/// The rule for a spot light's cutoff angle: [`SPOT_CUTOFF_RANGE_DEG`].
+pub fn validate_cutoff(deg: f32) -> Result<()> {
+    let (low, high) = SPOT_CUTOFF_RANGE_DEG;
+    if deg > low && deg <= high {
+        Ok(())
+    } else {
+        Err(Error::field("cutoff", format!("must be in ({low}, {high}] degrees, got {deg}")))
+    }
+}
+
+/// The rule for a spot light's exponent: [`SPOT_EXPONENT_RANGE`].
+pub fn validate_exponent(exponent: f32) -> Result<()> {
+    let (low, high) = SPOT_EXPONENT_RANGE;
+    if (low..=high).contains(&exponent) {
+        Ok(())
+    } else {
+        Err(Error::field("exponent", format!("must be in [{low}, {high}], got {exponent}")))
+    }
+}
+
+/// The rule for a light's direction: [`unit_direction`] finds one.
+pub fn validate_direction(direction: Vec3) -> Result<()> {
+    match unit_direction(direction) {
+        Some(_) => Ok(()),
+        None => Err(Error::field("direction", "must be a finite, non-zero vector")),
     }
 }
 
@@ -182,10 +215,6 @@ impl Light {
     /// [`Error::under`] and attach a file where there is one.
     pub fn validate(&self) -> Result<()> {
         let position = |p: Vec3| if p.is_finite() { Ok(()) } else { Err(Error::field("position", "must be finite")) };
-        let direction = |d: Vec3| match unit_direction(d) {
-            Some(_) => Ok(()),
-            None => Err(Error::field("direction", "must be a finite, non-zero vector")),
-        };
         match self {
             Light::Ambient { color } => {
                 if !color.is_finite() {
@@ -194,7 +223,7 @@ impl Light {
             }
             Light::Directional(d) => {
                 d.color.validate()?;
-                direction(d.direction)?;
+                validate_direction(d.direction)?;
             }
             Light::Point(p) => {
                 p.color.validate()?;
@@ -205,15 +234,9 @@ impl Light {
                 s.color.validate()?;
                 s.attenuation.validate()?;
                 position(s.position)?;
-                let (low, high) = SPOT_CUTOFF_RANGE_DEG;
-                if !(s.cutoff_deg > low && s.cutoff_deg <= high) {
-                    return Err(Error::field("cutoff", "must be in (0, 90] degrees"));
-                }
-                let (low, high) = SPOT_EXPONENT_RANGE;
-                if !(low..=high).contains(&s.exponent) {
-                    return Err(Error::field("exponent", "must be in [0, 128]"));
-                }
-                direction(s.direction)?;
+                validate_cutoff(s.cutoff_deg)?;
+                validate_exponent(s.exponent)?;
+                validate_direction(s.direction)?;
             }
         }
         Ok(())

@@ -150,12 +150,25 @@ impl Material {
                 return Err(Error::field(name, "must be finite"));
             }
         }
-        if !(self.shininess.is_finite() && self.shininess >= 0.0) {
-            return Err(Error::field("shininess", "must be finite and >= 0"));
+        Material::validate_shininess(self.shininess)?;
+        Material::validate_opacity(self.opacity)
+    }
+
+    /// The rule for `shininess`: finite and >= 0.
+    pub fn validate_shininess(shininess: f32) -> Result<()> {
+        if shininess.is_finite() && shininess >= 0.0 {
+            Ok(())
+        } else {
+            Err(Error::field("shininess", format!("must be finite and >= 0, got {shininess}")))
         }
-        if !(0.0..=1.0).contains(&self.opacity) {
-            return Err(Error::field("opacity", "must be in [0, 1]"));
+    }
+
+    /// The rule for `opacity`: in [0, 1].
+    pub fn validate_opacity(opacity: f32) -> Result<()> {
+        if (0.0..=1.0).contains(&opacity) {
+            Ok(())
+        } else {
+            Err(Error::field("opacity", format!("must be in [0, 1], got {opacity}")))
         }
-        Ok(())
     }
 }

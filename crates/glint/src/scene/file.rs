@@ -1,37 +1,54 @@
-//! The scene file format: one structure, written as TOML or as JSON, read into
-//! a [`Scene`]. `docs/scene-format.md` documents every field.
+//! The scene file format: one structure ([`SceneFile`]), read from and written
+//! as TOML or JSON. `docs/scene-format.md` documents every field.
 //!
-//! Design rule: every value is checked while it is read, at a known path such
-//! as `lights[2].cutoff`, so that a rejection carries both that path and the
-//! parser's position of the value (hence the line). serde's derive cannot pass
-//! a path down to the values it reads, and its internally tagged and untagged
-//! enums buffer their input, which loses the position; so the tables are read
-//! by the small hand-written visitors below (`Table`, `TableSchema`) and
-//! each value is checked inside the visitor that receives it. Rules that
-//! relate several fields (eye and target, `mesh` or `shape`, material names)
-//! are checked once the whole file is read, and name the field.
+//! The structure is plain serde derive, one struct per table, with
+//! `deny_unknown_fields`: serde reads it, [`serde_path_to_error`] gives the
+//! field path of a rejection (`lights[2].cutoff`) and the parser its
+//! position (toml attaches the span of the value being read to an error
+//! raised inside that value's `Deserialize`, serde_json its line), so a
+//! message names the file, the line and the field. A value's own rule runs as
+//! a `deserialize_with` function (the `checked!` list below) that calls the
+//! core type's validator ([`Light`], [`Material`], [`Camera`],
+//! [`ImageSettings`], [`validate_transform`], the shape registry of
+//! [`crate::mesh::builtin`]), so that no range is written twice. Rules that
+//! relate fields (a field the light's `type` does not have, a parameter the
+//! shape does not have) run once the file is read; where such a rule names a
+//! field, [`Source::line_of`] finds that field's line by walking the text a
+//! second time to the path. Rules that only the whole scene can break
+//! (`far > near`, `mesh` or `shape`, material names) name the field and the
+//! file.
+//!
+//! To add a key to a table: add an `Option` field to its struct (the field
+//! name is the key), with `#[serde(default, skip_serializing_if =
+//! "Option::is_none")]`; where the value has a rule, add a line to
+//! `checked!` that calls the core's validator and name it in
+//! `deserialize_with`; then use the field where the table becomes its core
+//! type (`MaterialFile::material`, ...) and fill it where the core type
+//! becomes the table (`MaterialFile::from`), so the writer keeps it. A
+//! built-in shape parameter is also a slot in `ObjectFile::parameters`.
 
 use std::collections::HashMap;
 use std::fmt;
+use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
+use std::str::FromStr;
 use std::sync::Arc;
 
 use glam::{Mat3, Mat4, Vec3};
 use serde::de::{self, DeserializeSeed, Deserializer, IgnoredAny, MapAccess, SeqAccess, Visitor};
+use serde::ser::{SerializeMap, Serializer};
+use serde::{Deserialize, Serialize};
 
 use crate::camera::{Camera, Projection};
 use crate::error::{Error, Result};
-use crate::light::{
-    Attenuation, DirectionalLight, Light, LightColor, PointLight, SpotLight, SPOT_CUTOFF_RANGE_DEG, SPOT_EXPONENT_RANGE,
-};
-use crate::material::Brdf;
-use crate::material::{Material, PRESETS};
-use crate::mesh::builtin::{ParameterRange, ParameterValue, Shape, ShapeKind, ShapeParameter};
+use crate::light::{self, Attenuation, DirectionalLight, Light, LightColor, PointLight, SpotLight};
+use crate::material::{Brdf, Material, PRESETS};
+use crate::mesh::builtin::{check_parameter, ParameterRange, ParameterValue, Shape, ShapeKind, ShapeParameter};
 use crate::mesh::{obj, Mesh};
-use crate::names::EnumNames;
+use crate::names::{EnumNames, UnknownName};
 use crate::scene::{
     compose_transform, validate_transform, Cull, ImageSettings, Interpolation, MeshSource, Object, OutputEncoding,
-    Scene, ShadingSettings, IMAGE_SAMPLES, MAX_IMAGE_SIZE,
+    Scene, ShadingSettings,
 };
 
 /// The text of the built-in demo scene (`glint`'s example scene file).
@@ -42,25 +59,13 @@ pub use crate::mesh::builtin::MAX_SHAPE_TRIANGLES;
 /// Read a scene file: `.toml` or `.json` by extension. Mesh paths in it are
 /// relative to the file's directory.
 pub fn load(path: &Path) -> Result<Scene> {
-    let format = match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
-        Some("toml") => Format::Toml,
-        Some("json") => Format::Json,
-        _ => {
-            return Err(Error::Io {
-                path: path.to_path_buf(),
-                message: "not a scene file: the name must end in .toml or .json".to_string(),
-            })
-        }
-    };
+    let format = Format::of(path)?;
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, &e))?;
     let base_dir = match path.parent() {
         Some(dir) if !dir.as_os_str().is_empty() => dir,
         _ => Path::new("."),
     };
-    match format {
-        Format::Toml => parse_toml(&text, path, base_dir),
-        Format::Json => parse_json(&text, path, base_dir),
-    }
+    parse(Source { text: &text, format, file: path }, base_dir)
 }
 
 impl Scene {
@@ -73,60 +78,133 @@ impl Scene {
 /// Parse a scene written in TOML. `source` names the text in messages;
 /// mesh paths are resolved against `base_dir`.
 pub fn parse_toml(text: &str, source: &Path, base_dir: &Path) -> Result<Scene> {
-    let parsed = Nested::root().deserialize(toml::Deserializer::new(text)).map_err(|e| toml_error(text, source, &e))?;
-    build(parsed, source, base_dir)
+    parse(Source { text, format: Format::Toml, file: source }, base_dir)
 }
 
 /// Parse a scene written in JSON (the same structure as the TOML form).
 /// `source` names the text in messages; mesh paths are resolved against
 /// `base_dir`.
 pub fn parse_json(text: &str, source: &Path, base_dir: &Path) -> Result<Scene> {
-    let mut deserializer = serde_json::Deserializer::from_str(text);
-    let parsed = Nested::root()
-        .deserialize(&mut deserializer)
-        .and_then(|parsed| deserializer.end().map(|()| parsed))
-        .map_err(|e| json_error(source, &e))?;
-    build(parsed, source, base_dir)
+    parse(Source { text, format: Format::Json, file: source }, base_dir)
 }
 
-#[derive(Debug, Clone, Copy)]
-enum Format {
+fn parse(source: Source<'_>, base_dir: &Path) -> Result<Scene> {
+    let document: Document = source.read()?;
+    build(document.0, &source, base_dir)
+}
+
+/// The two spellings of the format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Format {
     Toml,
     Json,
 }
 
+impl Format {
+    /// The format a file's extension names.
+    pub(crate) fn of(path: &Path) -> Result<Format> {
+        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+            Some("toml") => Ok(Format::Toml),
+            Some("json") => Ok(Format::Json),
+            _ => Err(Error::Io {
+                path: path.to_path_buf(),
+                message: "not a scene file: the name must end in .toml or .json".to_string(),
+            }),
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------
-// Parser errors to glint errors: one line, the file, the line, the path.
+// The text being read: parser errors to glint errors (one line, the file, the
+// line, the field path), and the line of a field found again.
+
+/// A scene file's text, its format and the name messages give it.
+struct Source<'a> {
+    text: &'a str,
+    format: Format,
+    file: &'a Path,
+}
+
+impl Source<'_> {
+    /// Deserialize the whole text as `T`, every error with file, line and path.
+    fn read<T: de::DeserializeOwned>(&self) -> Result<T> {
+        match self.format {
+            Format::Toml => serde_path_to_error::deserialize(toml::Deserializer::new(self.text)).map_err(|e| {
+                let line = e.inner().span().map(|span| self.line_at(span.start));
+                self.error(line, &field_path(e.path()), e.inner().message())
+            }),
+            Format::Json => {
+                let mut deserializer = serde_json::Deserializer::from_str(self.text);
+                let value = serde_path_to_error::deserialize(&mut deserializer).map_err(|e| {
+                    let data = e.inner().classify() == serde_json::error::Category::Data;
+                    let path = match field_path(e.path()) {
+                        path if path.is_empty() && data => "scene".to_string(),
+                        path => path,
+                    };
+                    self.json_error(&path, e.inner())
+                })?;
+                deserializer.end().map_err(|e| self.json_error("", &e))?;
+                Ok(value)
+            }
+        }
+    }
+
+    fn json_error(&self, path: &str, err: &serde_json::Error) -> Error {
+        let full = err.to_string();
+        let suffix = format!(" at line {} column {}", err.line(), err.column());
+        let message = full.strip_suffix(&suffix).unwrap_or(&full);
+        self.error((err.line() > 0).then_some(err.line()), path, message)
+    }
+
+    /// The 1-based line of byte `offset`.
+    fn line_at(&self, offset: usize) -> usize {
+        let end = offset.min(self.text.len());
+        self.text.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1
+    }
+
+    /// An error at `line` (where known) on the field `path` (`""` for none),
+    /// with the parser's or a rule's `message` made one line.
+    fn error(&self, line: Option<usize>, path: &str, message: &str) -> Error {
+        let (suffix, message) = split_suffix(message);
+        let message = one_line(message);
+        let mut field = format!("{path}{suffix}");
+        // serde names a key given twice (JSON allows it) without its path.
+        if let Some(key) = message.strip_prefix("duplicate field `").and_then(|m| m.split('`').next()) {
+            field = join(&field, key);
+        }
+        match line {
+            Some(line) => {
+                let message = if field.is_empty() { message } else { format!("{field}: {message}") };
+                Error::Syntax { path: self.file.to_path_buf(), line, message }
+            }
+            None => Error::Field {
+                path: Some(self.file.to_path_buf()),
+                field: if field.is_empty() { "scene".to_string() } else { field },
+                message,
+            },
+        }
+    }
+
+    /// The line where the value at `path` is written, found by reading the
+    /// text again up to it.
+    fn line_of(&self, path: &[Step<'_>]) -> Option<usize> {
+        let probe = Probe { path };
+        match self.format {
+            Format::Toml => {
+                let err = probe.deserialize(toml::Deserializer::new(self.text)).err()?;
+                (err.message() == Probe::FOUND).then(|| err.span().map(|s| self.line_at(s.start)))?
+            }
+            Format::Json => {
+                let err = probe.deserialize(&mut serde_json::Deserializer::from_str(self.text)).err()?;
+                (err.to_string().starts_with(Probe::FOUND) && err.line() > 0).then_some(err.line())
+            }
+        }
+    }
+}
 
 fn one_line(message: &str) -> String {
     message.lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join("; ")
 }
-
-fn toml_error(text: &str, source: &Path, err: &toml::de::Error) -> Error {
-    let message = one_line(err.message());
-    match err.span() {
-        Some(span) => {
-            let end = span.start.min(text.len());
-            let line = text.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1;
-            Error::Syntax { path: source.to_path_buf(), line, message }
-        }
-        None => Error::Field { path: Some(source.to_path_buf()), field: "scene".to_string(), message },
-    }
-}
-
-fn json_error(source: &Path, err: &serde_json::Error) -> Error {
-    let full = err.to_string();
-    let suffix = format!(" at line {} column {}", err.line(), err.column());
-    let message = one_line(full.strip_suffix(&suffix).unwrap_or(&full));
-    if err.line() == 0 {
-        Error::Field { path: Some(source.to_path_buf()), field: "scene".to_string(), message }
-    } else {
-        Error::Syntax { path: source.to_path_buf(), line: err.line(), message }
-    }
-}
-
-// ---------------------------------------------------------------------------
-// Field paths.
 
 /// `parent.key`, quoting a key that is not a bare TOML key.
 fn join(parent: &str, key: &str) -> String {
@@ -143,35 +221,120 @@ fn index(parent: &str, i: usize) -> String {
     format!("{parent}[{i}]")
 }
 
-// ---------------------------------------------------------------------------
-// Leaf values: read whole into `Raw`, then checked into their final type.
-
-/// A value as the file spelled it, before it is checked. Tables are not kept:
-/// a table where a plain value belongs is only ever reported.
-#[derive(Debug, Clone, PartialEq)]
-enum Raw {
-    Bool(bool),
-    Integer(i128),
-    Float(f64),
-    Str(String),
-    Array(Vec<Raw>),
-    Table,
-    Null,
+/// The path serde_path_to_error recorded, spelled as the format's documentation does.
+fn field_path(path: &serde_path_to_error::Path) -> String {
+    use serde_path_to_error::Segment;
+    let mut out = String::new();
+    for segment in path.iter() {
+        match segment {
+            Segment::Seq { index: i } => out = index(&out, *i),
+            Segment::Map { key } => out = join(&out, key),
+            Segment::Enum { variant } => out = join(&out, variant),
+            Segment::Unknown => out = join(&out, "?"),
+        }
+    }
+    out
 }
 
-impl fmt::Display for Raw {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Raw::Bool(b) => write!(f, "the boolean {b}"),
-            Raw::Integer(i) => write!(f, "the integer {i}"),
-            Raw::Float(x) => write!(f, "the number {}", Number(*x)),
-            Raw::Str(s) => write!(f, "the string {s:?}"),
-            Raw::Array(items) => write!(f, "an array of {} values", items.len()),
-            Raw::Table => write!(f, "a table"),
-            Raw::Null => write!(f, "null"),
+/// One step of a field path, for [`Source::line_of`].
+#[derive(Debug, Clone, Copy)]
+enum Step<'a> {
+    Key(&'a str),
+    Index(usize),
+}
+
+fn steps_text(path: &[Step<'_>]) -> String {
+    path.iter().fold(String::new(), |out, step| match step {
+        Step::Key(key) => join(&out, key),
+        Step::Index(i) => index(&out, *i),
+    })
+}
+
+/// Walks the text to `path` and fails there, so that the parser's error
+/// carries the position of that value.
+struct Probe<'p> {
+    path: &'p [Step<'p>],
+}
+
+impl Probe<'_> {
+    const FOUND: &'static str = "found the field";
+}
+
+impl<'de> DeserializeSeed<'de> for Probe<'_> {
+    type Value = ();
+    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> std::result::Result<(), D::Error> {
+        if self.path.is_empty() {
+            return Err(de::Error::custom(Probe::FOUND));
+        }
+        deserializer.deserialize_any(self)
+    }
+}
+
+impl<'de> Visitor<'de> for Probe<'_> {
+    type Value = ();
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a table or an array")
+    }
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> std::result::Result<(), A::Error> {
+        while let Some(key) = map.next_key::<String>()? {
+            match self.path.split_first() {
+                Some((Step::Key(wanted), rest)) if *wanted == key => return map.next_value_seed(Probe { path: rest }),
+                _ => map.next_value::<IgnoredAny>().map(|_| ())?,
+            }
+        }
+        Err(de::Error::custom("no such field"))
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> std::result::Result<(), A::Error> {
+        let mut i = 0;
+        loop {
+            let found = match self.path.split_first() {
+                Some((Step::Index(wanted), rest)) if *wanted == i => seq.next_element_seed(Probe { path: rest })?,
+                _ => seq.next_element::<IgnoredAny>()?.map(|_| ()),
+            };
+            if found.is_none() {
+                return Err(de::Error::custom("no such element"));
+            }
+            i += 1;
         }
     }
 }
+
+// ---------------------------------------------------------------------------
+// Values: numbers, names, and the core's rules as `deserialize_with`.
+
+/// A rule's message for the field being read, with a tail for the path
+/// (`[1]`: the second component) that [`Source::error`] appends.
+fn with_suffix(suffix: &str, message: &str) -> String {
+    if suffix.is_empty() {
+        message.to_string()
+    } else {
+        format!("{SUFFIX}{suffix}{SUFFIX}{message}")
+    }
+}
+
+/// Marks the path tail in a rule's message ([`with_suffix`]).
+const SUFFIX: char = '\u{1}';
+
+fn split_suffix(message: &str) -> (&str, &str) {
+    message.strip_prefix(SUFFIX).and_then(|rest| rest.split_once(SUFFIX)).unwrap_or(("", message))
+}
+
+/// `value` held to a core rule. The rule's field names the value itself
+/// (`cutoff`), or a part of it (`attenuation[1]`): the part is kept.
+fn rule<T, E: de::Error>(value: T, check: impl FnOnce(&T) -> Result<()>) -> std::result::Result<T, E> {
+    match check(&value) {
+        Ok(()) => Ok(value),
+        Err(Error::Field { field, message, .. }) | Err(Error::Limit { what: field, message, .. }) => {
+            let part = field.trim_start_matches(|c: char| c.is_ascii_alphanumeric() || c == '_');
+            Err(E::custom(with_suffix(part, &message)))
+        }
+        Err(other) => Err(E::custom(other)),
+    }
+}
+
+/// A finite number that fits an `f32`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Real(f32);
 
 /// A number for messages: plain when of a readable size, else scientific.
 struct Number(f64);
@@ -187,779 +350,400 @@ impl fmt::Display for Number {
     }
 }
 
-/// Why a value was rejected; `at` is appended to the value's path (`[1]` for
-/// the second component of an array).
-#[derive(Debug)]
-struct Rejection {
-    at: String,
-    message: String,
-}
-
-impl From<String> for Rejection {
-    fn from(message: String) -> Self {
-        Rejection { at: String::new(), message }
-    }
-}
-
-type Checked<T> = std::result::Result<T, Rejection>;
-
-fn reject<T>(message: String) -> Checked<T> {
-    Err(Rejection::from(message))
-}
-
-/// An interval for a real number; `None` for an open end at infinity, the
-/// flag says whether the end point is included.
-#[derive(Debug, Clone, Copy)]
-struct Bounds {
-    low: Option<(f64, bool)>,
-    high: Option<(f64, bool)>,
-}
-
-impl Bounds {
-    const ANY: Bounds = Bounds { low: None, high: None };
-    const POSITIVE: Bounds = Bounds { low: Some((0.0, false)), high: None };
-    const NON_NEGATIVE: Bounds = Bounds { low: Some((0.0, true)), high: None };
-    const UNIT: Bounds = Bounds { low: Some((0.0, true)), high: Some((1.0, true)) };
-    const CUTOFF: Bounds = Bounds {
-        low: Some((SPOT_CUTOFF_RANGE_DEG.0 as f64, false)),
-        high: Some((SPOT_CUTOFF_RANGE_DEG.1 as f64, true)),
-    };
-    const SPOT_EXPONENT: Bounds =
-        Bounds { low: Some((SPOT_EXPONENT_RANGE.0 as f64, true)), high: Some((SPOT_EXPONENT_RANGE.1 as f64, true)) };
-    const FIELD_OF_VIEW: Bounds = Bounds { low: Some((0.0, false)), high: Some((180.0, false)) };
-
-    fn contains(self, x: f64) -> bool {
-        let above = match self.low {
-            None => true,
-            Some((lo, true)) => x >= lo,
-            Some((lo, false)) => x > lo,
-        };
-        let below = match self.high {
-            None => true,
-            Some((hi, true)) => x <= hi,
-            Some((hi, false)) => x < hi,
-        };
-        above && below
-    }
-}
-
-impl fmt::Display for Bounds {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match (self.low, self.high) {
-            (Some((lo, lo_in)), Some((hi, hi_in))) => {
-                write!(f, "in {}{lo}, {hi}{}", if lo_in { '[' } else { '(' }, if hi_in { ']' } else { ')' })
-            }
-            (Some((lo, true)), None) => write!(f, ">= {lo}"),
-            (Some((lo, false)), None) => write!(f, "> {lo}"),
-            (None, Some((hi, true))) => write!(f, "<= {hi}"),
-            (None, Some((hi, false))) => write!(f, "< {hi}"),
-            (None, None) => write!(f, "finite"),
+impl Real {
+    fn new<E: de::Error>(x: f64) -> std::result::Result<Real, E> {
+        if !x.is_finite() {
+            return Err(E::custom(format!("expected a finite number, found {}", Number(x))));
         }
-    }
-}
-
-/// A finite real number within `bounds`, as `f32`.
-fn real(raw: Raw, bounds: Bounds) -> Checked<f32> {
-    let x = match raw {
-        Raw::Integer(i) => i as f64,
-        Raw::Float(x) => x,
-        other => return reject(format!("expected a number, found {other}")),
-    };
-    if !x.is_finite() {
-        return reject(format!("expected a finite number, found {}", Number(x)));
-    }
-    if !bounds.contains(x) {
-        return reject(format!("must be {bounds}, found {}", Number(x)));
-    }
-    let single = x as f32;
-    if !single.is_finite() {
-        return reject(format!("{} is too large (the largest 32-bit float is {:e})", Number(x), f32::MAX));
-    }
-    Ok(single)
-}
-
-/// An integer in `low..=high`.
-fn integer(raw: Raw, low: u32, high: u32) -> Checked<u32> {
-    match raw {
-        Raw::Integer(i) if (i128::from(low)..=i128::from(high)).contains(&i) => Ok(i as u32),
-        Raw::Integer(i) => reject(format!("must be in {low}..={high}, found {i}")),
-        Raw::Float(x) => reject(format!("expected an integer, found the number {}", Number(x))),
-        other => reject(format!("expected an integer, found {other}")),
-    }
-}
-
-fn boolean(raw: Raw) -> Checked<bool> {
-    match raw {
-        Raw::Bool(b) => Ok(b),
-        other => reject(format!("expected true or false, found {other}")),
-    }
-}
-
-fn string(raw: Raw) -> Checked<String> {
-    match raw {
-        Raw::Str(s) => Ok(s),
-        other => reject(format!("expected a string, found {other}")),
-    }
-}
-
-/// `"a", "b" or "c"`.
-fn quoted_list(names: impl Iterator<Item = &'static str>) -> String {
-    let names: Vec<String> = names.map(|n| format!("{n:?}")).collect();
-    match names.split_last() {
-        None => String::new(),
-        Some((last, [])) => last.clone(),
-        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
-    }
-}
-
-/// One of a fixed set of strings.
-fn choice<T: Copy>(raw: Raw, options: &[(&'static str, T)]) -> Checked<T> {
-    let allowed = || quoted_list(options.iter().map(|(name, _)| *name));
-    match raw {
-        Raw::Str(s) => match options.iter().find(|(name, _)| *name == s) {
-            Some(&(_, value)) => Ok(value),
-            None => reject(format!("unknown value {s:?}, expected {}", allowed())),
-        },
-        other => reject(format!("expected {}, found {other}", allowed())),
-    }
-}
-
-/// An array of exactly `N` finite numbers within `bounds`.
-fn reals<const N: usize>(raw: Raw, bounds: Bounds) -> Checked<[f32; N]> {
-    let items = match raw {
-        Raw::Array(items) if items.len() == N => items,
-        other => return reject(format!("expected an array of {N} numbers, found {other}")),
-    };
-    let mut out = [0.0; N];
-    for (i, (slot, item)) in out.iter_mut().zip(items).enumerate() {
-        *slot = real(item, bounds).map_err(|r| Rejection { at: format!("[{i}]"), message: r.message })?;
-    }
-    Ok(out)
-}
-
-/// Three finite numbers (a position, a translation, angles).
-fn vector(raw: Raw) -> Checked<Vec3> {
-    reals::<3>(raw, Bounds::ANY).map(Vec3::from_array)
-}
-
-/// A linear RGB colour: three finite numbers. As in OpenGL, values above 1
-/// and below 0 (a light that darkens) are allowed; the result is clamped at
-/// the end.
-fn colour(raw: Raw) -> Checked<Vec3> {
-    reals::<3>(raw, Bounds::ANY).map(Vec3::from_array)
-}
-
-/// A direction, normalized (in f64, rounded once).
-fn unit_direction(raw: Raw) -> Checked<Vec3> {
-    let v = vector(raw)?;
-    let unit = v.as_dvec3().try_normalize().map(|u| u.as_vec3());
-    unit.ok_or_else(|| Rejection::from("must not be the zero vector".to_string()))
-}
-
-fn attenuation(raw: Raw) -> Checked<Attenuation> {
-    let [constant, linear, quadratic] = reals::<3>(raw, Bounds::NON_NEGATIVE)?;
-    if constant == 0.0 && linear == 0.0 && quadratic == 0.0 {
-        return reject("constant, linear and quadratic must not all be 0".to_string());
-    }
-    Ok(Attenuation { constant, linear, quadratic })
-}
-
-/// A uniform scale (a number) or per-axis scale factors; none may be 0.
-fn scale(raw: Raw) -> Checked<Vec3> {
-    let factors = match raw {
-        Raw::Integer(_) | Raw::Float(_) => Vec3::splat(real(raw, Bounds::ANY)?),
-        Raw::Array(_) => Vec3::from_array(reals::<3>(raw, Bounds::ANY)?),
-        other => return reject(format!("expected a number or an array of 3 numbers, found {other}")),
-    };
-    if let Some(axis) = factors.to_array().iter().position(|&s| s == 0.0) {
-        let at = if factors == Vec3::ZERO { String::new() } else { format!("[{axis}]") };
-        return Err(Rejection { at, message: "a scale factor must not be 0".to_string() });
-    }
-    // The core's rule for a transform, here where the line is known: the
-    // factors' product is the determinant, which must be a normal f32.
-    if validate_transform(&Mat4::from_scale(factors)).is_err() {
-        let product = factors.as_dvec3().element_product();
-        return reject(format!(
-            "the factors multiply to {product:.2e}, which makes a transform that is not finite and invertible in 32-bit floats"
-        ));
-    }
-    Ok(factors)
-}
-
-/// 16 numbers, row-major, of an invertible affine transform.
-fn affine_matrix(raw: Raw) -> Checked<Mat4> {
-    let rows = reals::<16>(raw, Bounds::ANY)?;
-    // `from_cols_array` reads column-major: the rows given become columns.
-    let m = Mat4::from_cols_array(&rows).transpose();
-    let last = m.row(3);
-    if last != glam::Vec4::W {
-        return reject(format!(
-            "must be affine: the last row must be 0, 0, 0, 1, found {}, {}, {}, {}",
-            last.x, last.y, last.z, last.w
-        ));
-    }
-    let linear = Mat3::from_mat4(m);
-    let scale = linear.x_axis.length() * linear.y_axis.length() * linear.z_axis.length();
-    let det = linear.determinant();
-    if !(det.is_finite() && det.abs() > 1e-6 * scale) || validate_transform(&m).is_err() {
-        return reject("is not invertible (its upper-left 3x3 part is singular)".to_string());
-    }
-    Ok(m)
-}
-
-fn preset(raw: Raw) -> Checked<Material> {
-    let name = string(raw)?;
-    Material::preset(&name).ok_or_else(|| {
-        let names: Vec<&str> = PRESETS.iter().map(|p| p.name).collect();
-        Rejection::from(format!("unknown preset {name:?}; the presets are: {}", names.join(", ")))
-    })
-}
-
-// ---------------------------------------------------------------------------
-// The visitors.
-
-/// Implements the scalar `visit_*` methods of a visitor by handing the value,
-/// as a [`Raw`], to the visitor's own `scalar` method.
-macro_rules! visit_scalars {
-    () => {
-        fn visit_bool<E: de::Error>(self, v: bool) -> std::result::Result<Self::Value, E> {
-            self.scalar(Raw::Bool(v))
+        let single = x as f32;
+        if !single.is_finite() {
+            return Err(E::custom(format!("{} is too large (the largest 32-bit float is {:e})", Number(x), f32::MAX)));
         }
-        fn visit_i64<E: de::Error>(self, v: i64) -> std::result::Result<Self::Value, E> {
-            self.scalar(Raw::Integer(v.into()))
-        }
-        fn visit_u64<E: de::Error>(self, v: u64) -> std::result::Result<Self::Value, E> {
-            self.scalar(Raw::Integer(v.into()))
-        }
-        fn visit_f64<E: de::Error>(self, v: f64) -> std::result::Result<Self::Value, E> {
-            self.scalar(Raw::Float(v))
-        }
-        fn visit_str<E: de::Error>(self, v: &str) -> std::result::Result<Self::Value, E> {
-            self.scalar(Raw::Str(v.to_owned()))
-        }
-        fn visit_string<E: de::Error>(self, v: String) -> std::result::Result<Self::Value, E> {
-            self.scalar(Raw::Str(v))
-        }
-        fn visit_unit<E: de::Error>(self) -> std::result::Result<Self::Value, E> {
-            self.scalar(Raw::Null)
-        }
-    };
-}
-
-/// Reads any value into a [`Raw`] without judging it (array elements).
-struct AnyRaw;
-
-impl AnyRaw {
-    fn scalar<E: de::Error>(self, raw: Raw) -> std::result::Result<Raw, E> {
-        Ok(raw)
+        Ok(Real(single))
     }
 }
 
-impl<'de> DeserializeSeed<'de> for AnyRaw {
-    type Value = Raw;
-    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> std::result::Result<Raw, D::Error> {
-        deserializer.deserialize_any(self)
-    }
-}
+struct RealVisitor;
 
-impl<'de> Visitor<'de> for AnyRaw {
-    type Value = Raw;
+impl Visitor<'_> for RealVisitor {
+    type Value = Real;
     fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("a value")
+        f.write_str("a number")
     }
-    visit_scalars!();
-    fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> std::result::Result<Raw, A::Error> {
-        collect_seq(seq).map(Raw::Array)
+    fn visit_f64<E: de::Error>(self, v: f64) -> std::result::Result<Real, E> {
+        Real::new(v)
     }
-    fn visit_map<A: MapAccess<'de>>(self, map: A) -> std::result::Result<Raw, A::Error> {
-        skip_map(map).map(|()| Raw::Table)
+    fn visit_i64<E: de::Error>(self, v: i64) -> std::result::Result<Real, E> {
+        Real::new(v as f64)
     }
-}
-
-fn collect_seq<'de, A: SeqAccess<'de>>(mut seq: A) -> std::result::Result<Vec<Raw>, A::Error> {
-    let mut items = Vec::new();
-    while let Some(item) = seq.next_element_seed(AnyRaw)? {
-        items.push(item);
-    }
-    Ok(items)
-}
-
-fn skip_map<'de, A: MapAccess<'de>>(mut map: A) -> std::result::Result<(), A::Error> {
-    while map.next_entry::<IgnoredAny, IgnoredAny>()?.is_some() {}
-    Ok(())
-}
-
-fn path_error<E: de::Error>(path: &str, rejection: Rejection) -> E {
-    E::custom(format!("{path}{}: {}", rejection.at, rejection.message))
-}
-
-/// One plain value at `path`, checked by `check` inside the visitor, that is
-/// while the parser still points at the value (so its position is the
-/// value's).
-struct Leaf<'p, F> {
-    path: &'p str,
-    check: F,
-}
-
-impl<T, F: FnOnce(Raw) -> Checked<T>> Leaf<'_, F> {
-    fn scalar<E: de::Error>(self, raw: Raw) -> std::result::Result<T, E> {
-        (self.check)(raw).map_err(|r| path_error(self.path, r))
+    fn visit_u64<E: de::Error>(self, v: u64) -> std::result::Result<Real, E> {
+        Real::new(v as f64)
     }
 }
 
-impl<'de, T, F: FnOnce(Raw) -> Checked<T>> DeserializeSeed<'de> for Leaf<'_, F> {
-    type Value = T;
-    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> std::result::Result<T, D::Error> {
-        deserializer.deserialize_any(self)
+impl<'de> Deserialize<'de> for Real {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Real, D::Error> {
+        deserializer.deserialize_f64(RealVisitor)
     }
 }
 
-impl<'de, T, F: FnOnce(Raw) -> Checked<T>> Visitor<'de> for Leaf<'_, F> {
+impl Serialize for Real {
+    /// The shortest decimal that reads back as the same `f32`.
+    fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        // Display gives the shortest string that parses back to the same f32;
+        // as f64 it is that decimal, which the reader rounds to the f32 again.
+        serializer.serialize_f64(self.0.to_string().parse::<f64>().unwrap_or(f64::from(self.0)))
+    }
+}
+
+/// Three numbers: a position, a colour, angles.
+type Triple = [Real; 3];
+
+fn vec3([x, y, z]: Triple) -> Vec3 {
+    Vec3::new(x.0, y.0, z.0)
+}
+
+fn triple(v: Vec3) -> Triple {
+    v.to_array().map(Real)
+}
+
+fn attenuation_of([constant, linear, quadratic]: Triple) -> Attenuation {
+    Attenuation { constant: constant.0, linear: linear.0, quadratic: quadratic.0 }
+}
+
+/// A value of a core enum, by the name [`EnumNames`] gives it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Named<T>(T);
+
+struct NamedVisitor<T>(PhantomData<T>);
+
+impl<T: EnumNames + FromStr<Err = UnknownName>> Visitor<'_> for NamedVisitor<T> {
+    type Value = Named<T>;
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&T::expected())
+    }
+    fn visit_str<E: de::Error>(self, v: &str) -> std::result::Result<Named<T>, E> {
+        v.parse().map(Named).map_err(E::custom)
+    }
+}
+
+impl<'de, T: EnumNames + FromStr<Err = UnknownName>> Deserialize<'de> for Named<T> {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
+        deserializer.deserialize_str(NamedVisitor(PhantomData))
+    }
+}
+
+impl<T: EnumNames> Serialize for Named<T> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.0.name())
+    }
+}
+
+/// `deserialize_with` functions: each reads a value of its type and holds it
+/// to a rule of the core (or of the format, for the mesh path), so the value
+/// is refused at its line. The field is an `Option`, given or not.
+macro_rules! checked {
+    ($($(#[$meta:meta])* $name:ident: $ty:ty => $check:expr;)+) => {$(
+        $(#[$meta])*
+        fn $name<'de, D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Option<$ty>, D::Error> {
+            let value = <$ty as Deserialize>::deserialize(deserializer)?;
+            rule(value, $check).map(Some)
+        }
+    )+};
+}
+
+checked! {
+    width: u32 => |w| ImageSettings::validate_size("width", *w);
+    height: u32 => |h| ImageSettings::validate_size("height", *h);
+    samples: u32 => |n| ImageSettings::validate_samples(*n);
+    fov_y: Real => |x| Projection::Perspective { fov_y_deg: x.0 }.validate();
+    view_height: Real => |x| Projection::Orthographic { height: x.0 }.validate();
+    near: Real => |x| Camera::validate_near(x.0);
+    up: Triple => |v| Camera::validate_up(vec3(*v));
+    direction: Triple => |v| light::validate_direction(vec3(*v));
+    attenuation: Triple => |v| attenuation_of(*v).validate();
+    cutoff: Real => |x| light::validate_cutoff(x.0);
+    exponent: Real => |x| light::validate_exponent(x.0);
+    shininess: Real => |x| Material::validate_shininess(x.0);
+    opacity: Real => |x| Material::validate_opacity(x.0);
+    preset: String => |name| match Material::preset(name) {
+        Some(_) => Ok(()),
+        None => {
+            let names: Vec<&str> = PRESETS.iter().map(|p| p.name).collect();
+            Err(Error::field("preset", format!("unknown preset {name:?}; the presets are: {}", names.join(", "))))
+        }
+    };
+    mesh_path: String => |path| if path.trim().is_empty() {
+        Err(Error::field("mesh", "must not be empty"))
+    } else {
+        Ok(())
+    };
+}
+
+/// A table, never an array in its place (serde's derive would read a
+/// struct from an array of its fields in order).
+trait Section: for<'de> Deserialize<'de> {
+    /// Words for messages: "a light table".
+    const WHAT: &'static str;
+}
+
+struct SectionVisitor<T>(PhantomData<T>);
+
+impl<'de, T: Section> Visitor<'de> for SectionVisitor<T> {
     type Value = T;
     fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "a value for {}", self.path)
-    }
-    visit_scalars!();
-    fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> std::result::Result<T, A::Error> {
-        let items = collect_seq(seq)?;
-        self.scalar(Raw::Array(items))
+        f.write_str(T::WHAT)
     }
     fn visit_map<A: MapAccess<'de>>(self, map: A) -> std::result::Result<T, A::Error> {
-        skip_map(map)?;
-        self.scalar(Raw::Table)
+        T::deserialize(de::value::MapAccessDeserializer::new(map))
     }
 }
 
-/// The fields of one kind of table, as an enum with their spelling.
-trait FieldName: Copy + PartialEq + 'static {
-    /// Every field, in the order the documentation lists them.
-    const ALL: &'static [(&'static str, Self)];
+/// `deserialize_with` for a table field.
+fn table<'de, D: Deserializer<'de>, T: Section>(deserializer: D) -> std::result::Result<T, D::Error> {
+    deserializer.deserialize_any(SectionVisitor(PhantomData))
+}
 
-    fn name(self) -> &'static str {
-        Self::ALL.iter().find(|(_, f)| *f == self).map_or("?", |(name, _)| name)
-    }
+/// A table, for the elements of an array of tables.
+struct Entry<T>(T);
 
-    fn list() -> String {
-        Self::ALL.iter().map(|(name, _)| *name).collect::<Vec<_>>().join(", ")
+impl<'de, T: Section> Deserialize<'de> for Entry<T> {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
+        table(deserializer).map(Entry)
     }
 }
 
-/// Declares a table's field enum and its [`FieldName`] spelling table.
-macro_rules! fields {
-    ($(#[$meta:meta])* enum $name:ident { $($variant:ident = $text:literal),+ $(,)? }) => {
-        $(#[$meta])*
-        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-        enum $name { $($variant),+ }
-        impl FieldName for $name {
-            const ALL: &'static [(&'static str, Self)] = &[$(($text, $name::$variant)),+];
+/// `deserialize_with` for an array of tables (`[[lights]]`).
+fn tables<'de, D: Deserializer<'de>, T: Section>(deserializer: D) -> std::result::Result<Vec<T>, D::Error> {
+    struct Tables<T>(PhantomData<T>);
+    impl<'de, T: Section> Visitor<'de> for Tables<T> {
+        type Value = Vec<T>;
+        fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            write!(f, "an array of {}s", T::WHAT.trim_start_matches("a "))
         }
-    };
-}
-
-/// Reads a key of a table whose fields are `K`: rejects unknown keys (listing
-/// the known ones), keys given twice (JSON allows that syntactically) and keys
-/// that `applies` refuses (a field that the table's kind does not have).
-struct KeySeed<'a, K> {
-    table: &'a str,
-    seen: &'a [K],
-    applies: &'a dyn Fn(K) -> std::result::Result<(), String>,
-}
-
-impl<'de, K: FieldName> DeserializeSeed<'de> for KeySeed<'_, K> {
-    type Value = K;
-    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> std::result::Result<K, D::Error> {
-        deserializer.deserialize_identifier(self)
-    }
-}
-
-impl<'de, K: FieldName> Visitor<'de> for KeySeed<'_, K> {
-    type Value = K;
-    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "a field name ({})", K::list())
-    }
-    fn visit_str<E: de::Error>(self, v: &str) -> std::result::Result<K, E> {
-        let path = join(self.table, v);
-        let Some(&(_, key)) = K::ALL.iter().find(|(name, _)| *name == v) else {
-            return Err(E::custom(format!("{path}: unknown field `{v}`, expected one of: {}", K::list())));
-        };
-        if self.seen.contains(&key) {
-            return Err(E::custom(format!("{path}: given twice")));
+        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> std::result::Result<Vec<T>, A::Error> {
+            let mut out = Vec::new();
+            while let Some(Entry(item)) = seq.next_element::<Entry<T>>()? {
+                out.push(item);
+            }
+            Ok(out)
         }
-        (self.applies)(key).map_err(|message| E::custom(format!("{path}: {message}")))?;
-        Ok(key)
     }
-}
-
-/// A table being read: the parser's map, the table's path and the fields
-/// read so far.
-struct Table<A, K> {
-    map: A,
-    path: String,
-    seen: Vec<K>,
-}
-
-impl<'de, A: MapAccess<'de>, K: FieldName> Table<A, K> {
-    /// The next field, or `None` at the end of the table.
-    fn next(&mut self) -> std::result::Result<Option<K>, A::Error> {
-        self.next_where(|_| Ok(()))
-    }
-
-    /// The next field, refused with the returned message when `applies`
-    /// says it does not belong to this table's kind.
-    fn next_where(
-        &mut self,
-        applies: impl Fn(K) -> std::result::Result<(), String>,
-    ) -> std::result::Result<Option<K>, A::Error> {
-        let key = self.map.next_key_seed(KeySeed { table: &self.path, seen: &self.seen, applies: &applies })?;
-        if let Some(key) = key {
-            self.seen.push(key);
-        }
-        Ok(key)
-    }
-
-    fn path_of(&self, field: K) -> String {
-        join(&self.path, field.name())
-    }
-
-    /// The value of `field`, checked by `check`.
-    fn value<T>(&mut self, field: K, check: impl FnOnce(Raw) -> Checked<T>) -> std::result::Result<T, A::Error> {
-        let path = self.path_of(field);
-        self.map.next_value_seed(Leaf { path: &path, check })
-    }
-
-    /// The value of `field`, read by `seed`.
-    fn value_seed<S: DeserializeSeed<'de>>(&mut self, seed: S) -> std::result::Result<S::Value, A::Error> {
-        self.map.next_value_seed(seed)
-    }
-
-    /// An error about the table as a whole.
-    fn error(&self, message: &str) -> A::Error {
-        de::Error::custom(format!("{}: {message}", self.path))
-    }
-}
-
-/// How one kind of table is read into its output.
-trait TableSchema: Sized {
-    type Field: FieldName;
-    type Output;
-    /// Words for messages: "a table", "a light table".
-    const WHAT: &'static str;
-    fn read<'de, A: MapAccess<'de>>(
-        self,
-        table: &mut Table<A, Self::Field>,
-    ) -> std::result::Result<Self::Output, A::Error>;
-}
-
-/// A table at `path`, read by `schema`.
-struct Nested<S> {
-    path: String,
-    schema: S,
-}
-
-impl Nested<DocumentSchema> {
-    fn root() -> Self {
-        Nested { path: String::new(), schema: DocumentSchema }
-    }
-}
-
-impl<S: TableSchema> Nested<S> {
-    fn scalar<E: de::Error>(self, raw: Raw) -> std::result::Result<S::Output, E> {
-        let path = if self.path.is_empty() { "scene" } else { &self.path };
-        Err(E::custom(format!("{path}: expected {}, found {raw}", S::WHAT)))
-    }
-}
-
-impl<'de, S: TableSchema> DeserializeSeed<'de> for Nested<S> {
-    type Value = S::Output;
-    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> std::result::Result<S::Output, D::Error> {
-        deserializer.deserialize_any(self)
-    }
-}
-
-impl<'de, S: TableSchema> Visitor<'de> for Nested<S> {
-    type Value = S::Output;
-    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(S::WHAT)
-    }
-    visit_scalars!();
-    fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> std::result::Result<S::Output, A::Error> {
-        let items = collect_seq(seq)?;
-        self.scalar(Raw::Array(items))
-    }
-    fn visit_map<A: MapAccess<'de>>(self, map: A) -> std::result::Result<S::Output, A::Error> {
-        let mut table = Table { map, path: self.path, seen: Vec::new() };
-        self.schema.read(&mut table)
-    }
-}
-
-/// An array of tables at `path` (`[[lights]]`), each read by `schema`.
-struct ListOf<S> {
-    path: String,
-    schema: S,
-}
-
-impl<S: TableSchema + Copy> ListOf<S> {
-    fn scalar<E: de::Error>(self, raw: Raw) -> std::result::Result<Vec<S::Output>, E> {
-        Err(E::custom(format!("{}: expected an array of tables ([[{}]]), found {raw}", self.path, self.path)))
-    }
-}
-
-impl<'de, S: TableSchema + Copy> DeserializeSeed<'de> for ListOf<S> {
-    type Value = Vec<S::Output>;
-    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> std::result::Result<Self::Value, D::Error> {
-        deserializer.deserialize_any(self)
-    }
-}
-
-impl<'de, S: TableSchema + Copy> Visitor<'de> for ListOf<S> {
-    type Value = Vec<S::Output>;
-    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("an array of tables")
-    }
-    visit_scalars!();
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> std::result::Result<Self::Value, A::Error> {
-        let mut out = Vec::new();
-        while let Some(item) =
-            seq.next_element_seed(Nested { path: index(&self.path, out.len()), schema: self.schema })?
-        {
-            out.push(item);
-        }
-        Ok(out)
-    }
-    fn visit_map<A: MapAccess<'de>>(self, map: A) -> std::result::Result<Self::Value, A::Error> {
-        skip_map(map)?;
-        self.scalar(Raw::Table)
-    }
+    deserializer.deserialize_seq(Tables(PhantomData))
 }
 
 // ---------------------------------------------------------------------------
-// The document, section by section.
+// The document, table by table.
 
-/// What the file says, checked field by field, before the cross-field rules
-/// and before any mesh is loaded.
-#[derive(Debug, Default)]
-struct ParsedScene {
-    image: ImageSettings,
-    shading: ShadingSettings,
-    camera: Camera,
-    lights: Vec<Light>,
-    materials: Vec<(String, Material)>,
-    objects: Vec<ParsedObject>,
+/// A scene in the scene-file format, as read or to be written: each table
+/// holds what the file gives, each absent field its default.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SceneFile {
+    #[serde(deserialize_with = "table")]
+    image: ImageFile,
+    #[serde(deserialize_with = "table")]
+    shading: ShadingFile,
+    #[serde(deserialize_with = "table")]
+    camera: CameraFile,
+    #[serde(deserialize_with = "tables", skip_serializing_if = "Vec::is_empty")]
+    lights: Vec<LightFile>,
+    #[serde(skip_serializing_if = "Materials::is_empty")]
+    materials: Materials,
+    #[serde(deserialize_with = "tables", skip_serializing_if = "Vec::is_empty")]
+    objects: Vec<ObjectFile>,
 }
 
-fields! {
-    enum DocumentField {
-        Image = "image",
-        Shading = "shading",
-        Camera = "camera",
-        Lights = "lights",
-        Materials = "materials",
-        Objects = "objects",
-    }
-}
-
-#[derive(Debug, Clone, Copy)]
-struct DocumentSchema;
-
-impl TableSchema for DocumentSchema {
-    type Field = DocumentField;
-    type Output = ParsedScene;
+impl Section for SceneFile {
     const WHAT: &'static str = "a table of sections (image, shading, camera, lights, materials, objects)";
+}
 
-    fn read<'de, A: MapAccess<'de>>(
-        self,
-        t: &mut Table<A, DocumentField>,
-    ) -> std::result::Result<ParsedScene, A::Error> {
-        let mut scene = ParsedScene::default();
-        while let Some(field) = t.next()? {
-            let path = t.path_of(field);
-            match field {
-                DocumentField::Image => scene.image = t.value_seed(Nested { path, schema: ImageSchema })?,
-                DocumentField::Shading => scene.shading = t.value_seed(Nested { path, schema: ShadingSchema })?,
-                DocumentField::Camera => scene.camera = t.value_seed(Nested { path, schema: CameraSchema })?,
-                DocumentField::Lights => scene.lights = t.value_seed(ListOf { path, schema: LightSchema })?,
-                DocumentField::Materials => scene.materials = t.value_seed(MaterialsSeed { path })?,
-                DocumentField::Objects => scene.objects = t.value_seed(ListOf { path, schema: ObjectSchema })?,
-            }
-        }
-        Ok(scene)
+/// The whole text: [`SceneFile`], a table.
+struct Document(SceneFile);
+
+impl<'de> Deserialize<'de> for Document {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
+        table(deserializer).map(Document)
     }
 }
 
-fields! {
-    enum ImageField {
-        Width = "width",
-        Height = "height",
-        Background = "background",
-        Samples = "samples",
-        Output = "output",
-        Transparent = "transparent",
-    }
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct ImageFile {
+    #[serde(deserialize_with = "width", skip_serializing_if = "Option::is_none")]
+    width: Option<u32>,
+    #[serde(deserialize_with = "height", skip_serializing_if = "Option::is_none")]
+    height: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    background: Option<Triple>,
+    #[serde(deserialize_with = "samples", skip_serializing_if = "Option::is_none")]
+    samples: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    output: Option<Named<OutputEncoding>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    transparent: Option<bool>,
 }
 
-#[derive(Debug, Clone, Copy)]
-struct ImageSchema;
-
-impl TableSchema for ImageSchema {
-    type Field = ImageField;
-    type Output = ImageSettings;
+impl Section for ImageFile {
     const WHAT: &'static str = "a table";
+}
 
-    fn read<'de, A: MapAccess<'de>>(
-        self,
-        t: &mut Table<A, ImageField>,
-    ) -> std::result::Result<ImageSettings, A::Error> {
-        let mut image = ImageSettings::default();
-        while let Some(field) = t.next()? {
-            match field {
-                ImageField::Width => image.width = t.value(field, |r| integer(r, 1, MAX_IMAGE_SIZE))?,
-                ImageField::Height => image.height = t.value(field, |r| integer(r, 1, MAX_IMAGE_SIZE))?,
-                ImageField::Background => image.background = t.value(field, colour)?,
-                ImageField::Samples => {
-                    image.samples = t.value(field, |r| match integer(r, 1, 4) {
-                        Ok(n) if IMAGE_SAMPLES.contains(&n) => Ok(n),
-                        Ok(n) => reject(format!("must be 1, 2 or 4 (samples per axis), found {n}")),
-                        Err(e) => Err(e),
-                    })?
-                }
-                ImageField::Output => image.output = t.value(field, |r| choice(r, OutputEncoding::NAMES))?,
-                ImageField::Transparent => image.transparent = t.value(field, boolean)?,
-            }
+impl ImageFile {
+    fn settings(&self) -> ImageSettings {
+        let d = ImageSettings::default();
+        ImageSettings {
+            width: self.width.unwrap_or(d.width),
+            height: self.height.unwrap_or(d.height),
+            background: self.background.map_or(d.background, vec3),
+            samples: self.samples.unwrap_or(d.samples),
+            output: self.output.map_or(d.output, |n| n.0),
+            transparent: self.transparent.unwrap_or(d.transparent),
         }
-        Ok(image)
     }
 }
 
-fields! {
-    enum ShadingField {
-        Brdf = "model",
-        Interpolation = "interpolation",
-        LocalViewer = "local_viewer",
-        TwoSided = "two_sided",
-        Cull = "cull",
+impl From<&ImageSettings> for ImageFile {
+    fn from(image: &ImageSettings) -> Self {
+        ImageFile {
+            width: Some(image.width),
+            height: Some(image.height),
+            background: Some(triple(image.background)),
+            samples: Some(image.samples),
+            output: Some(Named(image.output)),
+            transparent: Some(image.transparent),
+        }
     }
 }
 
-#[derive(Debug, Clone, Copy)]
-struct ShadingSchema;
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct ShadingFile {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    model: Option<Named<Brdf>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    interpolation: Option<Named<Interpolation>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    local_viewer: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    two_sided: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    cull: Option<Named<Cull>>,
+}
 
-impl TableSchema for ShadingSchema {
-    type Field = ShadingField;
-    type Output = ShadingSettings;
+impl Section for ShadingFile {
     const WHAT: &'static str = "a table";
+}
 
-    fn read<'de, A: MapAccess<'de>>(
-        self,
-        t: &mut Table<A, ShadingField>,
-    ) -> std::result::Result<ShadingSettings, A::Error> {
-        let mut shading = ShadingSettings::default();
-        while let Some(field) = t.next()? {
-            match field {
-                ShadingField::Brdf => shading.model = t.value(field, |r| choice(r, Brdf::NAMES))?,
-                ShadingField::Interpolation => {
-                    shading.interpolation = t.value(field, |r| choice(r, Interpolation::NAMES))?
-                }
-                ShadingField::LocalViewer => shading.local_viewer = t.value(field, boolean)?,
-                ShadingField::TwoSided => shading.two_sided = t.value(field, boolean)?,
-                ShadingField::Cull => shading.cull = t.value(field, |r| choice(r, Cull::NAMES))?,
-            }
+impl ShadingFile {
+    fn settings(&self) -> ShadingSettings {
+        let d = ShadingSettings::default();
+        ShadingSettings {
+            model: self.model.map_or(d.model, |n| n.0),
+            interpolation: self.interpolation.map_or(d.interpolation, |n| n.0),
+            local_viewer: self.local_viewer.unwrap_or(d.local_viewer),
+            two_sided: self.two_sided.unwrap_or(d.two_sided),
+            cull: self.cull.map_or(d.cull, |n| n.0),
         }
-        Ok(shading)
     }
 }
 
-fields! {
-    enum CameraField {
-        Projection = "projection",
-        Eye = "eye",
-        Target = "target",
-        Up = "up",
-        FovY = "fov_y",
-        Height = "height",
-        Near = "near",
-        Far = "far",
+impl From<&ShadingSettings> for ShadingFile {
+    fn from(s: &ShadingSettings) -> Self {
+        ShadingFile {
+            model: Some(Named(s.model)),
+            interpolation: Some(Named(s.interpolation)),
+            local_viewer: Some(s.local_viewer),
+            two_sided: Some(s.two_sided),
+            cull: Some(Named(s.cull)),
+        }
     }
 }
 
-/// The orthographic view height when the file gives none.
-const DEFAULT_ORTHOGRAPHIC_HEIGHT: f32 = 2.0;
-
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum ProjectionKind {
     Perspective,
     Orthographic,
 }
 
-#[derive(Debug, Clone, Copy)]
-struct CameraSchema;
+crate::names::enum_names!(ProjectionKind {
+    "perspective" => ProjectionKind::Perspective,
+    "orthographic" => ProjectionKind::Orthographic,
+});
 
-impl TableSchema for CameraSchema {
-    type Field = CameraField;
-    type Output = Camera;
+/// The orthographic view height when the file gives none.
+const DEFAULT_ORTHOGRAPHIC_HEIGHT: f32 = 2.0;
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct CameraFile {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    projection: Option<Named<ProjectionKind>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    eye: Option<Triple>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    target: Option<Triple>,
+    #[serde(deserialize_with = "up", skip_serializing_if = "Option::is_none")]
+    up: Option<Triple>,
+    #[serde(deserialize_with = "fov_y", skip_serializing_if = "Option::is_none")]
+    fov_y: Option<Real>,
+    #[serde(deserialize_with = "view_height", skip_serializing_if = "Option::is_none")]
+    height: Option<Real>,
+    #[serde(deserialize_with = "near", skip_serializing_if = "Option::is_none")]
+    near: Option<Real>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    far: Option<Real>,
+}
+
+impl Section for CameraFile {
     const WHAT: &'static str = "a table";
+}
 
-    fn read<'de, A: MapAccess<'de>>(self, t: &mut Table<A, CameraField>) -> std::result::Result<Camera, A::Error> {
-        let mut camera = Camera::default();
-        let mut kind = ProjectionKind::Perspective;
-        let default_fov = match camera.projection {
+impl CameraFile {
+    fn camera(&self) -> Camera {
+        let d = Camera::default();
+        let default_fov = match d.projection {
             Projection::Perspective { fov_y_deg } => fov_y_deg,
             Projection::Orthographic { .. } => 45.0,
         };
-        let (mut fov_y_deg, mut height) = (default_fov, DEFAULT_ORTHOGRAPHIC_HEIGHT);
-        while let Some(field) = t.next()? {
-            match field {
-                CameraField::Projection => {
-                    kind = t.value(field, |r| {
-                        choice(
-                            r,
-                            &[
-                                ("perspective", ProjectionKind::Perspective),
-                                ("orthographic", ProjectionKind::Orthographic),
-                            ],
-                        )
-                    })?
-                }
-                CameraField::Eye => camera.eye = t.value(field, vector)?,
-                CameraField::Target => camera.target = t.value(field, vector)?,
-                CameraField::Up => {
-                    camera.up = t.value(field, |r| {
-                        let up = vector(r)?;
-                        if up == Vec3::ZERO {
-                            return reject("must not be the zero vector".to_string());
-                        }
-                        Ok(up)
-                    })?
-                }
-                CameraField::FovY => fov_y_deg = t.value(field, |r| real(r, Bounds::FIELD_OF_VIEW))?,
-                CameraField::Height => height = t.value(field, |r| real(r, Bounds::POSITIVE))?,
-                CameraField::Near => camera.near = t.value(field, |r| real(r, Bounds::POSITIVE))?,
-                CameraField::Far => camera.far = t.value(field, |r| real(r, Bounds::POSITIVE))?,
+        let projection = match self.projection.map_or(ProjectionKind::Perspective, |n| n.0) {
+            ProjectionKind::Perspective => {
+                Projection::Perspective { fov_y_deg: self.fov_y.map_or(default_fov, |x| x.0) }
             }
-        }
-        camera.projection = match kind {
-            ProjectionKind::Perspective => Projection::Perspective { fov_y_deg },
-            ProjectionKind::Orthographic => Projection::Orthographic { height },
+            ProjectionKind::Orthographic => {
+                Projection::Orthographic { height: self.height.map_or(DEFAULT_ORTHOGRAPHIC_HEIGHT, |x| x.0) }
+            }
         };
-        Ok(camera)
+        Camera {
+            eye: self.eye.map_or(d.eye, vec3),
+            target: self.target.map_or(d.target, vec3),
+            up: self.up.map_or(d.up, vec3),
+            projection,
+            near: self.near.map_or(d.near, |x| x.0),
+            far: self.far.map_or(d.far, |x| x.0),
+        }
+    }
+}
+
+impl From<&Camera> for CameraFile {
+    fn from(c: &Camera) -> Self {
+        let (projection, fov_y, height) = match c.projection {
+            Projection::Perspective { fov_y_deg } => (ProjectionKind::Perspective, Some(Real(fov_y_deg)), None),
+            Projection::Orthographic { height } => (ProjectionKind::Orthographic, None, Some(Real(height))),
+        };
+        CameraFile {
+            projection: Some(Named(projection)),
+            eye: Some(triple(c.eye)),
+            target: Some(triple(c.target)),
+            up: Some(triple(c.up)),
+            fov_y,
+            height,
+            near: Some(Real(c.near)),
+            far: Some(Real(c.far)),
+        }
     }
 }
 
 // --- lights
-
-fields! {
-    enum LightField {
-        Type = "type",
-        Color = "color",
-        Ambient = "ambient",
-        Diffuse = "diffuse",
-        Specular = "specular",
-        Position = "position",
-        Direction = "direction",
-        Attenuation = "attenuation",
-        Cutoff = "cutoff",
-        Exponent = "exponent",
-    }
-}
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum LightKind {
@@ -969,12 +753,35 @@ enum LightKind {
     Spot,
 }
 
-const LIGHT_KINDS: &[(&str, LightKind)] = &[
-    ("ambient", LightKind::Ambient),
-    ("directional", LightKind::Directional),
-    ("point", LightKind::Point),
-    ("spot", LightKind::Spot),
-];
+crate::names::enum_names!(LightKind {
+    "ambient" => LightKind::Ambient,
+    "directional" => LightKind::Directional,
+    "point" => LightKind::Point,
+    "spot" => LightKind::Spot,
+});
+
+impl LightKind {
+    /// The keys a light of this kind has, in the documentation's order.
+    fn fields(self) -> &'static [&'static str] {
+        match self {
+            LightKind::Ambient => &["type", "color"],
+            LightKind::Directional => &["type", "color", "ambient", "diffuse", "specular", "direction"],
+            LightKind::Point => &["type", "color", "ambient", "diffuse", "specular", "position", "attenuation"],
+            LightKind::Spot => &[
+                "type",
+                "color",
+                "ambient",
+                "diffuse",
+                "specular",
+                "position",
+                "direction",
+                "attenuation",
+                "cutoff",
+                "exponent",
+            ],
+        }
+    }
+}
 
 /// The position of a point or spot light that gives none. OpenGL has no
 /// default for a positional light (its default light is directional).
@@ -990,445 +797,556 @@ const DEFAULT_SPOT_CUTOFF_DEG: f32 = 90.0;
 /// the global ambient is the sum of the ambient lights given.)
 const DEFAULT_AMBIENT_LIGHT: Vec3 = Vec3::ZERO;
 
-impl LightKind {
-    fn name(self) -> &'static str {
-        LIGHT_KINDS.iter().find(|(_, k)| *k == self).map_or("?", |(name, _)| name)
-    }
+/// One `[[lights]]` table: `type` and the fields of that type.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LightFile {
+    #[serde(rename = "type")]
+    kind: Named<LightKind>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    color: Option<Triple>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    ambient: Option<Triple>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    diffuse: Option<Triple>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    specular: Option<Triple>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    position: Option<Triple>,
+    #[serde(default, deserialize_with = "direction", skip_serializing_if = "Option::is_none")]
+    direction: Option<Triple>,
+    #[serde(default, deserialize_with = "attenuation", skip_serializing_if = "Option::is_none")]
+    attenuation: Option<Triple>,
+    #[serde(default, deserialize_with = "cutoff", skip_serializing_if = "Option::is_none")]
+    cutoff: Option<Real>,
+    #[serde(default, deserialize_with = "exponent", skip_serializing_if = "Option::is_none")]
+    exponent: Option<Real>,
+}
 
-    fn fields(self) -> &'static [LightField] {
-        use LightField::*;
-        match self {
-            LightKind::Ambient => &[Type, Color],
-            LightKind::Directional => &[Type, Color, Ambient, Diffuse, Specular, Direction],
-            LightKind::Point => &[Type, Color, Ambient, Diffuse, Specular, Position, Attenuation],
-            LightKind::Spot => {
-                &[Type, Color, Ambient, Diffuse, Specular, Position, Direction, Attenuation, Cutoff, Exponent]
-            }
-        }
-    }
+impl Section for LightFile {
+    const WHAT: &'static str = "a light table";
+}
 
-    /// `Err` with a message when this kind has no such field; `where_given`
-    /// is added after the field's name (", given above").
-    fn accepts(self, field: LightField, where_given: &str) -> std::result::Result<(), String> {
-        if self.fields().contains(&field) {
-            return Ok(());
+impl LightFile {
+    fn light(&self) -> Light {
+        let defaults = LightColor::default();
+        let v = |t: Option<Triple>| t.map(vec3);
+        let color = LightColor {
+            ambient: v(self.ambient).unwrap_or(defaults.ambient),
+            diffuse: v(self.diffuse).or(v(self.color)).unwrap_or(defaults.diffuse),
+            specular: v(self.specular).or(v(self.color)).unwrap_or(defaults.specular),
+        };
+        let position = v(self.position).unwrap_or(DEFAULT_LIGHT_POSITION);
+        // Normalized in f64, rounded once.
+        let direction = v(self.direction)
+            .and_then(|d| d.as_dvec3().try_normalize())
+            .map_or(DEFAULT_LIGHT_DIRECTION, |d| d.as_vec3());
+        let attenuation = self.attenuation.map(attenuation_of).unwrap_or_default();
+        match self.kind.0 {
+            LightKind::Ambient => Light::Ambient { color: v(self.color).unwrap_or(DEFAULT_AMBIENT_LIGHT) },
+            LightKind::Directional => Light::Directional(DirectionalLight { direction, color }),
+            LightKind::Point => Light::Point(PointLight { position, attenuation, color }),
+            LightKind::Spot => Light::Spot(SpotLight {
+                position,
+                direction,
+                cutoff_deg: self.cutoff.map_or(DEFAULT_SPOT_CUTOFF_DEG, |x| x.0),
+                exponent: self.exponent.map_or(0.0, |x| x.0),
+                attenuation,
+                color,
+            }),
         }
-        let own: Vec<&str> = self.fields().iter().map(|f| f.name()).collect();
-        Err(format!("a {} light has no `{}`{where_given} (its fields: {})", self.name(), field.name(), own.join(", ")))
     }
 }
 
-#[derive(Debug, Clone, Copy)]
-struct LightSchema;
-
-impl TableSchema for LightSchema {
-    type Field = LightField;
-    type Output = Light;
-    const WHAT: &'static str = "a light table";
-
-    fn read<'de, A: MapAccess<'de>>(self, t: &mut Table<A, LightField>) -> std::result::Result<Light, A::Error> {
-        let mut kind: Option<LightKind> = None;
-        let (mut color, mut ambient, mut diffuse, mut specular) = (None, None, None, None);
-        let (mut position, mut direction, mut atten, mut cutoff, mut exponent) = (None, None, None, None, None);
-        while let Some(field) = t.next_where(|f| kind.map_or(Ok(()), |k| k.accepts(f, "")))? {
-            match field {
-                LightField::Type => {
-                    let earlier = t.seen.clone();
-                    kind = Some(t.value(field, |r| {
-                        let k = choice(r, LIGHT_KINDS)?;
-                        match earlier.iter().find_map(|&f| k.accepts(f, ", given above").err()) {
-                            Some(message) => reject(message),
-                            None => Ok(k),
-                        }
-                    })?);
-                }
-                LightField::Color => color = Some(t.value(field, colour)?),
-                LightField::Ambient => ambient = Some(t.value(field, colour)?),
-                LightField::Diffuse => diffuse = Some(t.value(field, colour)?),
-                LightField::Specular => specular = Some(t.value(field, colour)?),
-                LightField::Position => position = Some(t.value(field, vector)?),
-                LightField::Direction => direction = Some(t.value(field, unit_direction)?),
-                LightField::Attenuation => atten = Some(t.value(field, attenuation)?),
-                LightField::Cutoff => cutoff = Some(t.value(field, |r| real(r, Bounds::CUTOFF))?),
-                LightField::Exponent => exponent = Some(t.value(field, |r| real(r, Bounds::SPOT_EXPONENT))?),
+impl From<&Light> for LightFile {
+    fn from(l: &Light) -> Self {
+        let mut file = LightFile {
+            kind: Named(LightKind::Ambient),
+            color: None,
+            ambient: None,
+            diffuse: None,
+            specular: None,
+            position: None,
+            direction: None,
+            attenuation: None,
+            cutoff: None,
+            exponent: None,
+        };
+        let attenuation = |a: &Attenuation| Some([a.constant, a.linear, a.quadratic].map(Real));
+        let colors = |file: &mut LightFile, c: &LightColor| {
+            file.ambient = Some(triple(c.ambient));
+            file.diffuse = Some(triple(c.diffuse));
+            file.specular = Some(triple(c.specular));
+        };
+        match l {
+            Light::Ambient { color } => file.color = Some(triple(*color)),
+            Light::Directional(d) => {
+                file.kind = Named(LightKind::Directional);
+                colors(&mut file, &d.color);
+                file.direction = Some(triple(d.direction));
+            }
+            Light::Point(p) => {
+                file.kind = Named(LightKind::Point);
+                colors(&mut file, &p.color);
+                file.position = Some(triple(p.position));
+                file.attenuation = attenuation(&p.attenuation);
+            }
+            Light::Spot(s) => {
+                file.kind = Named(LightKind::Spot);
+                colors(&mut file, &s.color);
+                file.position = Some(triple(s.position));
+                file.direction = Some(triple(s.direction));
+                file.attenuation = attenuation(&s.attenuation);
+                file.cutoff = Some(Real(s.cutoff_deg));
+                file.exponent = Some(Real(s.exponent));
             }
         }
-        let Some(kind) = kind else {
-            return Err(
-                t.error(&format!("missing field `type` ({})", quoted_list(LIGHT_KINDS.iter().map(|(n, _)| *n))))
-            );
-        };
-        let defaults = LightColor::default();
-        let light_color = LightColor {
-            ambient: ambient.unwrap_or(defaults.ambient),
-            diffuse: diffuse.or(color).unwrap_or(defaults.diffuse),
-            specular: specular.or(color).unwrap_or(defaults.specular),
-        };
-        Ok(match kind {
-            LightKind::Ambient => Light::Ambient { color: color.unwrap_or(DEFAULT_AMBIENT_LIGHT) },
-            LightKind::Directional => Light::Directional(DirectionalLight {
-                direction: direction.unwrap_or(DEFAULT_LIGHT_DIRECTION),
-                color: light_color,
-            }),
-            LightKind::Point => Light::Point(PointLight {
-                position: position.unwrap_or(DEFAULT_LIGHT_POSITION),
-                attenuation: atten.unwrap_or_default(),
-                color: light_color,
-            }),
-            LightKind::Spot => Light::Spot(SpotLight {
-                position: position.unwrap_or(DEFAULT_LIGHT_POSITION),
-                direction: direction.unwrap_or(DEFAULT_LIGHT_DIRECTION),
-                cutoff_deg: cutoff.unwrap_or(DEFAULT_SPOT_CUTOFF_DEG),
-                exponent: exponent.unwrap_or(0.0),
-                attenuation: atten.unwrap_or_default(),
-                color: light_color,
-            }),
-        })
+        file
     }
 }
 
 // --- materials
 
-fields! {
-    enum MaterialField {
-        Preset = "preset",
-        Emission = "emission",
-        Ambient = "ambient",
-        Diffuse = "diffuse",
-        Specular = "specular",
-        Shininess = "shininess",
-        Opacity = "opacity",
-        Model = "model",
+/// A material table: a preset (optional) and fields that override it.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct MaterialFile {
+    #[serde(deserialize_with = "preset", skip_serializing_if = "Option::is_none")]
+    preset: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    emission: Option<Triple>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ambient: Option<Triple>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    diffuse: Option<Triple>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    specular: Option<Triple>,
+    #[serde(deserialize_with = "shininess", skip_serializing_if = "Option::is_none")]
+    shininess: Option<Real>,
+    #[serde(deserialize_with = "opacity", skip_serializing_if = "Option::is_none")]
+    opacity: Option<Real>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    model: Option<Named<Brdf>>,
+}
+
+impl Section for MaterialFile {
+    const WHAT: &'static str = "a material table";
+}
+
+impl MaterialFile {
+    /// The preset (the base whatever its place in the table), each given
+    /// field overriding it.
+    fn material(&self) -> Material {
+        let base = self.preset.as_deref().and_then(Material::preset).unwrap_or_default();
+        Material {
+            emission: self.emission.map_or(base.emission, vec3),
+            ambient: self.ambient.map_or(base.ambient, vec3),
+            diffuse: self.diffuse.map_or(base.diffuse, vec3),
+            specular: self.specular.map_or(base.specular, vec3),
+            shininess: self.shininess.map_or(base.shininess, |x| x.0),
+            opacity: self.opacity.map_or(base.opacity, |x| x.0),
+            brdf: self.model.map(|n| n.0).or(base.brdf),
+        }
     }
 }
 
-#[derive(Debug, Clone, Copy)]
-struct MaterialSchema;
-
-impl TableSchema for MaterialSchema {
-    type Field = MaterialField;
-    type Output = Material;
-    const WHAT: &'static str = "a material table";
-
-    fn read<'de, A: MapAccess<'de>>(self, t: &mut Table<A, MaterialField>) -> std::result::Result<Material, A::Error> {
-        // The preset is the base whatever its place in the table; the other
-        // fields override it.
-        let mut base = None;
-        let (mut emission, mut ambient, mut diffuse, mut specular, mut shininess, mut opacity) =
-            (None, None, None, None, None, None);
-        let mut model = None;
-        while let Some(field) = t.next()? {
-            match field {
-                MaterialField::Preset => base = Some(t.value(field, preset)?),
-                MaterialField::Emission => emission = Some(t.value(field, colour)?),
-                MaterialField::Ambient => ambient = Some(t.value(field, colour)?),
-                MaterialField::Diffuse => diffuse = Some(t.value(field, colour)?),
-                MaterialField::Specular => specular = Some(t.value(field, colour)?),
-                MaterialField::Shininess => shininess = Some(t.value(field, |r| real(r, Bounds::NON_NEGATIVE))?),
-                MaterialField::Opacity => opacity = Some(t.value(field, |r| real(r, Bounds::UNIT))?),
-                MaterialField::Model => model = Some(t.value(field, |r| choice(r, Brdf::NAMES))?),
-            }
+impl From<&Material> for MaterialFile {
+    /// Every field (`model` only when the material names one).
+    fn from(m: &Material) -> Self {
+        MaterialFile {
+            preset: None,
+            emission: Some(triple(m.emission)),
+            ambient: Some(triple(m.ambient)),
+            diffuse: Some(triple(m.diffuse)),
+            specular: Some(triple(m.specular)),
+            shininess: Some(Real(m.shininess)),
+            opacity: Some(Real(m.opacity)),
+            model: m.brdf.map(Named),
         }
-        let base = base.unwrap_or_default();
-        Ok(Material {
-            emission: emission.unwrap_or(base.emission),
-            ambient: ambient.unwrap_or(base.ambient),
-            diffuse: diffuse.unwrap_or(base.diffuse),
-            specular: specular.unwrap_or(base.specular),
-            shininess: shininess.unwrap_or(base.shininess),
-            opacity: opacity.unwrap_or(base.opacity),
-            brdf: model.or(base.brdf),
-        })
     }
 }
 
 /// The `[materials]` table: names of the file's choosing, each a material
-/// table. Kept in file order for messages.
-struct MaterialsSeed {
-    path: String,
-}
+/// table, in file order. A name given twice (JSON allows it) is refused.
+#[derive(Debug, Clone, Default, PartialEq)]
+struct Materials(Vec<(String, MaterialFile)>);
 
-impl MaterialsSeed {
-    fn scalar<E: de::Error>(self, raw: Raw) -> std::result::Result<Vec<(String, Material)>, E> {
-        Err(E::custom(format!("{}: expected a table of named materials, found {raw}", self.path)))
-    }
-}
-
-impl<'de> DeserializeSeed<'de> for MaterialsSeed {
-    type Value = Vec<(String, Material)>;
-    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> std::result::Result<Self::Value, D::Error> {
-        deserializer.deserialize_any(self)
+impl Materials {
+    fn is_empty(&self) -> bool {
+        self.0.is_empty()
     }
 }
 
-impl<'de> Visitor<'de> for MaterialsSeed {
-    type Value = Vec<(String, Material)>;
-    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("a table of named materials")
+/// Refuses a value at its place (the line and path are the value's).
+struct Refuse(&'static str);
+
+impl<'de> DeserializeSeed<'de> for Refuse {
+    type Value = ();
+    fn deserialize<D: Deserializer<'de>>(self, _: D) -> std::result::Result<(), D::Error> {
+        Err(de::Error::custom(self.0))
     }
-    visit_scalars!();
-    fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> std::result::Result<Self::Value, A::Error> {
-        let items = collect_seq(seq)?;
-        self.scalar(Raw::Array(items))
-    }
-    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> std::result::Result<Self::Value, A::Error> {
-        let mut out: Vec<(String, Material)> = Vec::new();
-        while let Some(name) = map.next_key::<String>()? {
-            let path = join(&self.path, &name);
-            if out.iter().any(|(n, _)| *n == name) {
-                return Err(de::Error::custom(format!("{path}: given twice")));
+}
+
+impl<'de> Deserialize<'de> for Materials {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
+        struct Names;
+        impl<'de> Visitor<'de> for Names {
+            type Value = Materials;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a table of named materials")
             }
-            let material = map.next_value_seed(Nested { path, schema: MaterialSchema })?;
-            out.push((name, material));
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> std::result::Result<Materials, A::Error> {
+                let mut out: Vec<(String, MaterialFile)> = Vec::new();
+                while let Some(name) = map.next_key::<String>()? {
+                    if out.iter().any(|(n, _)| *n == name) {
+                        map.next_value_seed(Refuse("given twice"))?;
+                    }
+                    let Entry(material) = map.next_value::<Entry<MaterialFile>>()?;
+                    out.push((name, material));
+                }
+                Ok(Materials(out))
+            }
         }
-        Ok(out)
+        deserializer.deserialize_map(Names)
+    }
+}
+
+impl Serialize for Materials {
+    fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        let mut map = serializer.serialize_map(Some(self.0.len()))?;
+        for (name, material) in &self.0 {
+            map.serialize_entry(name, material)?;
+        }
+        map.end()
+    }
+}
+
+/// An object's `material`: a name (of `[materials]` or a preset) or an
+/// inline material table.
+#[derive(Debug, Clone, PartialEq)]
+enum MaterialRef {
+    Named(String),
+    Inline(MaterialFile),
+}
+
+impl<'de> Deserialize<'de> for MaterialRef {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
+        struct Either;
+        impl<'de> Visitor<'de> for Either {
+            type Value = MaterialRef;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a material name (a string) or a material table")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> std::result::Result<MaterialRef, E> {
+                Ok(MaterialRef::Named(v.to_string()))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> std::result::Result<MaterialRef, A::Error> {
+                MaterialFile::deserialize(de::value::MapAccessDeserializer::new(map)).map(MaterialRef::Inline)
+            }
+        }
+        deserializer.deserialize_any(Either)
+    }
+}
+
+impl Serialize for MaterialRef {
+    fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            MaterialRef::Named(name) => serializer.serialize_str(name),
+            MaterialRef::Inline(material) => material.serialize(serializer),
+        }
     }
 }
 
 // --- objects
 
-fields! {
-    enum ObjectField {
-        Name = "name",
-        Mesh = "mesh",
-        Shape = "shape",
-        Material = "material",
-        Translate = "translate",
-        Rotate = "rotate",
-        Scale = "scale",
-        Matrix = "matrix",
-        Radius = "radius",
-        Segments = "segments",
-        Rings = "rings",
-        Subdivisions = "subdivisions",
-        Size = "size",
-        MajorRadius = "major_radius",
-        MinorRadius = "minor_radius",
-        MajorSegments = "major_segments",
-        MinorSegments = "minor_segments",
-        Height = "height",
+/// `scale`: a number (uniform) or three factors; none 0, and a transform
+/// the core accepts ([`validate_transform`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Scale(Vec3);
+
+impl Scale {
+    fn check<E: de::Error>(factors: Vec3) -> std::result::Result<Scale, E> {
+        if let Some(axis) = factors.to_array().iter().position(|&s| s == 0.0) {
+            let part = if factors == Vec3::ZERO { String::new() } else { format!("[{axis}]") };
+            return Err(E::custom(with_suffix(&part, "a scale factor must not be 0")));
+        }
+        // The core's rule for a transform, here where the line is known: the
+        // factors' product is the determinant, which must be a normal f32.
+        if validate_transform(&Mat4::from_scale(factors)).is_err() {
+            let product = factors.as_dvec3().element_product();
+            return Err(E::custom(format!(
+                "the factors multiply to {product:.2e}, which makes a transform that is not finite and invertible in 32-bit floats"
+            )));
+        }
+        Ok(Scale(factors))
     }
 }
 
-impl ObjectField {
-    /// The shape parameter of the same name, if the field is one
-    /// ([`crate::mesh::builtin`] is the registry).
-    fn shape_parameter(self) -> Option<ShapeParameter> {
-        ShapeParameter::from_name(self.name())
-    }
-
-    /// Whether the field is a parameter of some built-in shape.
-    fn is_shape_parameter(self) -> bool {
-        self.shape_parameter().is_some()
-    }
-}
-
-/// The names of the parameters of `shape`, for messages.
-fn parameter_names(shape: ShapeKind) -> Vec<&'static str> {
-    shape.parameters().iter().map(|(p, _, _)| p.name()).collect()
-}
-
-/// `Err` with a message when `field` is a shape parameter `shape` does not
-/// have; `where_given` is added after the field's name.
-fn accepts(shape: ShapeKind, field: ObjectField, where_given: &str) -> std::result::Result<(), String> {
-    match field.shape_parameter() {
-        Some(parameter) if !shape.has(parameter) => Err(format!(
-            "shape {:?} has no parameter `{}`{where_given} (its parameters: {})",
-            shape.name(),
-            field.name(),
-            parameter_names(shape).join(", ")
-        )),
-        _ => Ok(()),
+impl<'de> Deserialize<'de> for Scale {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
+        struct Factors;
+        impl<'de> Visitor<'de> for Factors {
+            type Value = Scale;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a number or an array of 3 numbers")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> std::result::Result<Scale, E> {
+                Scale::check(Vec3::splat(Real::new(v)?.0))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> std::result::Result<Scale, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> std::result::Result<Scale, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> std::result::Result<Scale, A::Error> {
+                let factors = Triple::deserialize(de::value::SeqAccessDeserializer::new(seq))?;
+                Scale::check(vec3(factors))
+            }
+        }
+        deserializer.deserialize_any(Factors)
     }
 }
 
-/// `subdivisions` checked against the range of `shape`.
-fn check_subdivisions(shape: ShapeKind, n: u32) -> std::result::Result<u32, String> {
-    let Some(ParameterRange::Count { low, high }) = shape.range(ShapeParameter::Subdivisions) else {
-        return Err(format!("a {} has no subdivisions", shape.name()));
+impl Serialize for Scale {
+    fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        if self.0.x == self.0.y && self.0.y == self.0.z {
+            Real(self.0.x).serialize(serializer)
+        } else {
+            triple(self.0).serialize(serializer)
+        }
+    }
+}
+
+/// `matrix`: 16 numbers, row-major, of an invertible affine transform.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Matrix(Mat4);
+
+impl<'de> Deserialize<'de> for Matrix {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
+        let rows = <[Real; 16]>::deserialize(deserializer)?.map(|x| x.0);
+        // `from_cols_array` reads column-major: the rows given become columns.
+        let m = Mat4::from_cols_array(&rows).transpose();
+        let last = m.row(3);
+        if last != glam::Vec4::W {
+            return Err(de::Error::custom(format!(
+                "must be affine: the last row must be 0, 0, 0, 1, found {}, {}, {}, {}",
+                last.x, last.y, last.z, last.w
+            )));
+        }
+        let linear = Mat3::from_mat4(m);
+        let scale = linear.x_axis.length() * linear.y_axis.length() * linear.z_axis.length();
+        let det = linear.determinant();
+        if !(det.is_finite() && det.abs() > 1e-6 * scale) || validate_transform(&m).is_err() {
+            return Err(de::Error::custom("is not invertible (its upper-left 3x3 part is singular)"));
+        }
+        Ok(Matrix(m))
+    }
+}
+
+impl Serialize for Matrix {
+    fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        self.0.transpose().to_cols_array().map(Real).serialize(serializer)
+    }
+}
+
+/// A built-in shape parameter's value, within the widest range any shape
+/// gives it ([`ShapeParameter::widest_range`]); the shape's own range is
+/// checked once the shape is known.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Parameter(ParameterValue);
+
+fn shape_parameter<'de, D: Deserializer<'de>>(
+    deserializer: D,
+    parameter: ShapeParameter,
+) -> std::result::Result<Option<Parameter>, D::Error> {
+    let (range, value) = match parameter.widest_range() {
+        Some(range @ ParameterRange::Count { .. }) => (range, ParameterValue::Count(u32::deserialize(deserializer)?)),
+        range => (range.unwrap_or(ParameterRange::Length), ParameterValue::Length(Real::deserialize(deserializer)?.0)),
     };
-    if (low..=high).contains(&n) {
-        Ok(n)
-    } else {
-        Err(format!("must be in {low}..={high} for a {}, found {n}", shape.name()))
-    }
+    check_parameter(range, value).map_err(de::Error::custom)?;
+    Ok(Some(Parameter(value)))
 }
 
-/// A shape parameter's value within the widest range any shape allows
-/// (the shape may come later in the table).
-fn shape_parameter_value(parameter: ShapeParameter, raw: Raw) -> Checked<ParameterValue> {
-    match parameter.widest_range() {
-        Some(ParameterRange::Count { low, high }) => integer(raw, low, high).map(ParameterValue::Count),
-        Some(ParameterRange::Length) | None => real(raw, Bounds::POSITIVE).map(ParameterValue::Length),
-    }
-}
-
-/// An object's `material`: a name (of `[materials]` or a preset) or an inline
-/// material table.
-#[derive(Debug, Clone, PartialEq)]
-enum MaterialChoice {
-    Named(String),
-    Inline(Material),
-}
-
-struct MaterialChoiceSeed {
-    path: String,
-}
-
-impl MaterialChoiceSeed {
-    fn scalar<E: de::Error>(self, raw: Raw) -> std::result::Result<MaterialChoice, E> {
-        match raw {
-            Raw::Str(name) => Ok(MaterialChoice::Named(name)),
-            other => Err(E::custom(format!(
-                "{}: expected a material name (a string) or a material table, found {other}",
-                self.path
-            ))),
+impl Serialize for Parameter {
+    fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        match self.0 {
+            ParameterValue::Length(v) => Real(v).serialize(serializer),
+            ParameterValue::Count(n) => serializer.serialize_u32(n),
         }
     }
 }
 
-impl<'de> DeserializeSeed<'de> for MaterialChoiceSeed {
-    type Value = MaterialChoice;
-    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> std::result::Result<MaterialChoice, D::Error> {
-        deserializer.deserialize_any(self)
+/// `deserialize_with` functions for the shape parameters, by name.
+macro_rules! shape_parameters {
+    ($($name:ident => $parameter:ident),+ $(,)?) => {$(
+        pub(super) fn $name<'de, D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Option<Parameter>, D::Error> {
+            shape_parameter(deserializer, ShapeParameter::$parameter)
+        }
+    )+};
+}
+
+/// The functions live in a module of their own: their names are the keys.
+mod parameter {
+    use super::*;
+    shape_parameters! {
+        radius => Radius,
+        segments => Segments,
+        rings => Rings,
+        subdivisions => Subdivisions,
+        size => Size,
+        major_radius => MajorRadius,
+        minor_radius => MinorRadius,
+        major_segments => MajorSegments,
+        minor_segments => MinorSegments,
+        height => Height,
     }
 }
 
-impl<'de> Visitor<'de> for MaterialChoiceSeed {
-    type Value = MaterialChoice;
-    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("a material name or a material table")
-    }
-    visit_scalars!();
-    fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> std::result::Result<MaterialChoice, A::Error> {
-        let items = collect_seq(seq)?;
-        self.scalar(Raw::Array(items))
-    }
-    fn visit_map<A: MapAccess<'de>>(self, map: A) -> std::result::Result<MaterialChoice, A::Error> {
-        let mut table = Table { map, path: self.path, seen: Vec::new() };
-        MaterialSchema.read(&mut table).map(MaterialChoice::Inline)
-    }
-}
-
-/// One `[[objects]]` entry, each field as given.
-#[derive(Debug, Clone, Default)]
-struct ParsedObject {
+/// One `[[objects]]` table.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct ObjectFile {
+    #[serde(skip_serializing_if = "Option::is_none")]
     name: Option<String>,
+    #[serde(deserialize_with = "mesh_path", skip_serializing_if = "Option::is_none")]
     mesh: Option<String>,
-    shape: Option<ShapeKind>,
-    /// The shape parameters given, with their values.
-    parameters: Vec<(ShapeParameter, ParameterValue)>,
-    /// The shape parameters given, in file order (for messages).
-    parameters_given: Vec<ObjectField>,
-    material: Option<MaterialChoice>,
-    translate: Option<Vec3>,
-    rotate: Option<Vec3>,
-    scale: Option<Vec3>,
-    matrix: Option<Mat4>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    shape: Option<Named<ShapeKind>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    material: Option<MaterialRef>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    translate: Option<Triple>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rotate: Option<Triple>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    scale: Option<Scale>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    matrix: Option<Matrix>,
+    // The built-in shapes' parameters ([`crate::mesh::builtin`]).
+    #[serde(deserialize_with = "parameter::radius", skip_serializing_if = "Option::is_none")]
+    radius: Option<Parameter>,
+    #[serde(deserialize_with = "parameter::segments", skip_serializing_if = "Option::is_none")]
+    segments: Option<Parameter>,
+    #[serde(deserialize_with = "parameter::rings", skip_serializing_if = "Option::is_none")]
+    rings: Option<Parameter>,
+    #[serde(deserialize_with = "parameter::subdivisions", skip_serializing_if = "Option::is_none")]
+    subdivisions: Option<Parameter>,
+    #[serde(deserialize_with = "parameter::size", skip_serializing_if = "Option::is_none")]
+    size: Option<Parameter>,
+    #[serde(deserialize_with = "parameter::major_radius", skip_serializing_if = "Option::is_none")]
+    major_radius: Option<Parameter>,
+    #[serde(deserialize_with = "parameter::minor_radius", skip_serializing_if = "Option::is_none")]
+    minor_radius: Option<Parameter>,
+    #[serde(deserialize_with = "parameter::major_segments", skip_serializing_if = "Option::is_none")]
+    major_segments: Option<Parameter>,
+    #[serde(deserialize_with = "parameter::minor_segments", skip_serializing_if = "Option::is_none")]
+    minor_segments: Option<Parameter>,
+    #[serde(deserialize_with = "parameter::height", skip_serializing_if = "Option::is_none")]
+    height: Option<Parameter>,
 }
 
-#[derive(Debug, Clone, Copy)]
-struct ObjectSchema;
-
-impl TableSchema for ObjectSchema {
-    type Field = ObjectField;
-    type Output = ParsedObject;
+impl Section for ObjectFile {
     const WHAT: &'static str = "an object table";
+}
 
-    fn read<'de, A: MapAccess<'de>>(
-        self,
-        t: &mut Table<A, ObjectField>,
-    ) -> std::result::Result<ParsedObject, A::Error> {
-        let mut object = ParsedObject::default();
-        while let Some(field) = t.next_where(|f| object.shape.map_or(Ok(()), |s| accepts(s, f, "")))? {
-            match field {
-                ObjectField::Name => object.name = Some(t.value(field, string)?),
-                ObjectField::Mesh => {
-                    object.mesh = Some(t.value(field, |r| match string(r)? {
-                        s if s.trim().is_empty() => reject("must not be empty".to_string()),
-                        s => Ok(s),
-                    })?)
-                }
-                ObjectField::Shape => {
-                    let earlier = object.parameters_given.clone();
-                    let subdivisions = object.parameters.iter().find_map(|(p, v)| match (p, v) {
-                        (ShapeParameter::Subdivisions, ParameterValue::Count(n)) => Some(*n),
-                        _ => None,
-                    });
-                    object.shape = Some(t.value(field, |r| {
-                        let shape = choice(r, ShapeKind::NAMES)?;
-                        if let Some(message) = earlier.iter().find_map(|&f| accepts(shape, f, ", given above").err()) {
-                            return reject(message);
-                        }
-                        if let Some(n) = subdivisions {
-                            check_subdivisions(shape, n).map_err(|m| format!("subdivisions (given above) {m}"))?;
-                        }
-                        Ok(shape)
-                    })?);
-                }
-                ObjectField::Material => {
-                    object.material = Some(t.value_seed(MaterialChoiceSeed { path: t.path_of(field) })?)
-                }
-                ObjectField::Translate => object.translate = Some(t.value(field, vector)?),
-                ObjectField::Rotate => object.rotate = Some(t.value(field, vector)?),
-                ObjectField::Scale => object.scale = Some(t.value(field, scale)?),
-                ObjectField::Matrix => object.matrix = Some(t.value(field, affine_matrix)?),
-                ObjectField::Subdivisions => {
-                    let shape = object.shape;
-                    let n = t.value(field, |r| {
-                        let n = match shape_parameter_value(ShapeParameter::Subdivisions, r)? {
-                            ParameterValue::Count(n) => n,
-                            ParameterValue::Length(_) => 0,
-                        };
-                        match shape {
-                            Some(shape) => Ok(check_subdivisions(shape, n)?),
-                            None => Ok(n),
-                        }
-                    })?;
-                    object.parameters.push((ShapeParameter::Subdivisions, ParameterValue::Count(n)));
-                }
-                _ => {
-                    // Every other field is a shape parameter (a test checks
-                    // that each one's name is in the registry).
-                    if let Some(parameter) = field.shape_parameter() {
-                        let value = t.value(field, |r| shape_parameter_value(parameter, r))?;
-                        object.parameters.push((parameter, value));
-                    }
-                }
-            }
-            if field.is_shape_parameter() {
-                object.parameters_given.push(field);
-            }
-        }
-        Ok(object)
+impl ObjectFile {
+    /// Every shape parameter's slot (a test checks that each parameter of
+    /// the registry has one).
+    fn parameters(&mut self) -> [(ShapeParameter, &mut Option<Parameter>); 10] {
+        use ShapeParameter::*;
+        [
+            (Radius, &mut self.radius),
+            (Segments, &mut self.segments),
+            (Rings, &mut self.rings),
+            (Subdivisions, &mut self.subdivisions),
+            (Size, &mut self.size),
+            (MajorRadius, &mut self.major_radius),
+            (MinorRadius, &mut self.minor_radius),
+            (MajorSegments, &mut self.major_segments),
+            (MinorSegments, &mut self.minor_segments),
+            (Height, &mut self.height),
+        ]
+    }
+
+    /// The shape parameters given, with their values.
+    fn parameters_given(&mut self) -> Vec<(ShapeParameter, ParameterValue)> {
+        self.parameters().into_iter().filter_map(|(p, v)| v.map(|v| (p, v.0))).collect()
     }
 }
 
 // ---------------------------------------------------------------------------
-// From the parsed file to the scene: cross-field rules, materials, meshes.
+// From the file to the scene: the rules that relate fields, materials, meshes.
 
-fn build(parsed: ParsedScene, source: &Path, base_dir: &Path) -> Result<Scene> {
-    let field_error =
-        |field: String, message: String| Error::Field { path: Some(source.to_path_buf()), field, message };
-    // The core's rules, so that no value reaches the renderer's own checks
-    // without the file. The readers above already hold each value to them
-    // where the line is known; these catch what only a combination breaks.
-    let in_file = |prefix: String| move |e: Error| e.under(&prefix).in_file(source);
-    parsed.image.validate().map_err(in_file("image".into()))?;
-    parsed.camera.validate().map_err(in_file("camera".into()))?;
-    for (i, light) in parsed.lights.iter().enumerate() {
-        light.validate().map_err(in_file(index("lights", i)))?;
+/// `Err` with an error at the later of two fields when a table of some kind
+/// has a field its kind does not: `kind_key` is the field that says the kind
+/// (`type`, `shape`), `field` the one it refuses, `table` their table.
+fn at_the_later(source: &Source<'_>, table: &[Step<'_>], kind_key: &str, field: &str, message: &str) -> Error {
+    let at = |key: &str| {
+        let mut steps: Vec<Step<'_>> = table.to_vec();
+        steps.push(Step::Key(key));
+        source.line_of(&steps).map(|line| (line, steps_text(&steps)))
+    };
+    match (at(field), at(kind_key)) {
+        (Some((line, path)), Some((kind_line, _))) if line >= kind_line => source.error(Some(line), &path, message),
+        (_, Some((kind_line, kind_path))) => source.error(Some(kind_line), &kind_path, &given_above(message, field)),
+        (Some((line, path)), None) => source.error(Some(line), &path, message),
+        (None, None) => source.error(None, &join(&steps_text(table), field), message),
     }
-    for (name, material) in &parsed.materials {
+}
+
+/// The message for a field reported at the kind given after it: "..., given
+/// above (...)".
+fn given_above(message: &str, field: &str) -> String {
+    match message.split_once(" (") {
+        Some((head, tail)) if head.contains(&format!("`{field}`")) => format!("{head}, given above ({tail}"),
+        _ => format!("{field} (given above) {message}"),
+    }
+}
+
+fn build(file: SceneFile, source: &Source<'_>, base_dir: &Path) -> Result<Scene> {
+    let field_error =
+        |field: String, message: String| Error::Field { path: Some(source.file.to_path_buf()), field, message };
+    let in_file = |prefix: String| move |e: Error| e.under(&prefix).in_file(source.file);
+
+    let image = file.image.settings();
+    let shading = file.shading.settings();
+    let camera = file.camera.camera();
+    // The core's rules, so that no value reaches the renderer's own checks
+    // without the file. Each value was held to its own rule where its line
+    // is known; these catch what only a combination breaks.
+    image.validate().map_err(in_file("image".into()))?;
+    camera.validate().map_err(in_file("camera".into()))?;
+
+    let mut lights = Vec::with_capacity(file.lights.len());
+    for (i, light_file) in file.lights.iter().enumerate() {
+        let kind = light_file.kind.0;
+        for key in keys_given(light_file) {
+            if !kind.fields().contains(&key.as_str()) {
+                let message =
+                    format!("a {} light has no `{key}` (its fields: {})", kind.name(), kind.fields().join(", "));
+                return Err(at_the_later(source, &[Step::Key("lights"), Step::Index(i)], "type", &key, &message));
+            }
+        }
+        let light = light_file.light();
+        light.validate().map_err(in_file(index("lights", i)))?;
+        lights.push(light);
+    }
+    let materials: Vec<(String, Material)> =
+        file.materials.0.iter().map(|(name, m)| (name.clone(), m.material())).collect();
+    for (name, material) in &materials {
         material.validate().map_err(in_file(join("materials", name)))?;
     }
 
     // Check every object before loading any mesh: a typo in the last object
     // should not cost the time of loading the first.
-    let mut plans = Vec::with_capacity(parsed.objects.len());
-    for (i, object) in parsed.objects.iter().enumerate() {
+    let mut plans = Vec::with_capacity(file.objects.len());
+    for (i, mut object) in file.objects.into_iter().enumerate() {
         let path = index("objects", i);
-        let plan = plan_object(object, &parsed.materials).map_err(|(field, message)| {
+        if let Some(kind) = object.shape.map(|n| n.0) {
+            check_shape_parameters(source, i, kind, &mut object)?;
+        }
+        let plan = plan_object(&mut object, &materials).map_err(|(field, message)| {
             let field = if field.is_empty() { path.clone() } else { join(&path, field) };
             field_error(field, message)
         })?;
@@ -1453,7 +1371,7 @@ fn build(parsed: ParsedScene, source: &Path, base_dir: &Path) -> Result<Scene> {
         }
     }
     let triangles = shapes.iter().map(|s| s.triangle_bound()).sum();
-    crate::budget::check_shapes(source, triangles, &crate::budget::MemoryBudget::machine())?;
+    crate::budget::check_shapes(source.file, triangles, &crate::budget::MemoryBudget::machine())?;
 
     let mut files: HashMap<PathBuf, Arc<Mesh>> = HashMap::new();
     let mut built_shapes: Vec<(Shape, Arc<Mesh>)> = Vec::new();
@@ -1501,7 +1419,44 @@ fn build(parsed: ParsedScene, source: &Path, base_dir: &Path) -> Result<Scene> {
         objects.push(Object { name: plan.name, mesh, materials, world_from_object: plan.world_from_object, source });
     }
 
-    Ok(Scene { image: parsed.image, shading: parsed.shading, camera: parsed.camera, lights: parsed.lights, objects })
+    Ok(Scene { image, shading, camera, lights, objects })
+}
+
+/// The keys a table gives: those its file type writes back (every `None` is
+/// skipped).
+fn keys_given<T: Serialize>(table: &T) -> Vec<String> {
+    match serde_json::to_value(table) {
+        Ok(serde_json::Value::Object(map)) => map.keys().cloned().collect(),
+        _ => Vec::new(),
+    }
+}
+
+/// Every shape parameter the object gives belongs to its shape and is in
+/// the shape's range; refused at the later of the parameter and `shape`.
+fn check_shape_parameters(source: &Source<'_>, i: usize, kind: ShapeKind, object: &mut ObjectFile) -> Result<()> {
+    let table = [Step::Key("objects"), Step::Index(i)];
+    for (parameter, value) in object.parameters_given() {
+        let message = match kind.range(parameter) {
+            None => {
+                let own: Vec<&str> = kind.parameters().iter().map(|(p, _, _)| p.name()).collect();
+                format!(
+                    "shape {:?} has no parameter `{}` (its parameters: {})",
+                    kind.name(),
+                    parameter.name(),
+                    own.join(", ")
+                )
+            }
+            Some(range) => match (check_parameter(range, value), range, value) {
+                (Ok(()), _, _) => continue,
+                (Err(_), ParameterRange::Count { low, high }, ParameterValue::Count(n)) => {
+                    format!("must be in {low}..={high} for a {}, found {n}", kind.name())
+                }
+                (Err(message), _, _) => format!("{message} (for a {})", kind.name()),
+            },
+        };
+        return Err(at_the_later(source, &table, "shape", parameter.name(), &message));
+    }
+    Ok(())
 }
 
 /// A field-relative path (`""` for the table itself) and a message.
@@ -1522,22 +1477,26 @@ struct ObjectPlan {
 }
 
 fn plan_object(
-    object: &ParsedObject,
+    object: &mut ObjectFile,
     materials: &[(String, Material)],
 ) -> std::result::Result<ObjectPlan, FieldProblem> {
-    let geometry = match (&object.mesh, object.shape) {
+    let given = object.parameters_given();
+    let geometry = match (&object.mesh, object.shape.map(|n| n.0)) {
         (Some(_), Some(_)) => {
             return Err(("shape", "give either `mesh` (a file) or `shape` (a built-in shape), not both".to_string()))
         }
         (None, None) => return Err(("", "needs `mesh` (a file) or `shape` (a built-in shape)".to_string())),
         (Some(file), None) => {
-            if let Some(&field) = object.parameters_given.first() {
-                return Err((field.name(), "is a parameter of built-in shapes; this object loads `mesh`".to_string()));
+            if let Some((parameter, _)) = given.first() {
+                return Err((
+                    parameter.name(),
+                    "is a parameter of built-in shapes; this object loads `mesh`".to_string(),
+                ));
             }
             Geometry::File(file.clone())
         }
         (None, Some(kind)) => {
-            let spec = Shape::new(kind, &object.parameters);
+            let spec = Shape::new(kind, &given);
             match spec.validate() {
                 Ok(()) => {}
                 Err(Error::Field { field, message, .. }) => {
@@ -1546,7 +1505,7 @@ fn plan_object(
                 }
                 Err(_) => {
                     let triangles = spec.triangle_bound();
-                    let field = object.parameters_given.first().map_or("shape", |f| f.name());
+                    let field = given.first().map_or("shape", |(p, _)| p.name());
                     return Err((
                         field,
                         format!(
@@ -1561,7 +1520,7 @@ fn plan_object(
     };
 
     let world_from_object = match object.matrix {
-        Some(matrix) => {
+        Some(Matrix(matrix)) => {
             let given: Vec<&str> = [
                 ("translate", object.translate.is_some()),
                 ("rotate", object.rotate.is_some()),
@@ -1576,16 +1535,16 @@ fn plan_object(
             matrix
         }
         None => compose_transform(
-            object.translate.unwrap_or(Vec3::ZERO),
-            object.rotate.unwrap_or(Vec3::ZERO),
-            object.scale.unwrap_or(Vec3::ONE),
+            object.translate.map_or(Vec3::ZERO, vec3),
+            object.rotate.map_or(Vec3::ZERO, vec3),
+            object.scale.map_or(Vec3::ONE, |s| s.0),
         ),
     };
 
     let material = match &object.material {
         None => None,
-        Some(MaterialChoice::Inline(material)) => Some(*material),
-        Some(MaterialChoice::Named(name)) => match materials.iter().find(|(n, _)| n == name) {
+        Some(MaterialRef::Inline(material)) => Some(material.material()),
+        Some(MaterialRef::Named(name)) => match materials.iter().find(|(n, _)| n == name) {
             Some((_, material)) => Some(*material),
             None => match Material::preset(name) {
                 Some(material) => Some(material),
@@ -1604,10 +1563,77 @@ fn plan_object(
     let name = match (&object.name, &object.mesh, object.shape) {
         (Some(name), _, _) => name.clone(),
         (None, Some(file), _) => file.clone(),
-        (None, None, Some(kind)) => kind.name().to_string(),
+        (None, None, Some(kind)) => kind.0.name().to_string(),
         (None, None, None) => String::new(),
     };
     Ok(ObjectPlan { name, geometry, material, world_from_object })
+}
+
+// ---------------------------------------------------------------------------
+// From the scene to the file (the writer, [`crate::scene::write`]).
+
+impl SceneFile {
+    /// The scene as a scene file: every field explicit, placements as
+    /// `matrix`, materials inline. An object's mesh is what it came from
+    /// ([`MeshSource`]); a mesh built in code has no name in a file, and a
+    /// scene holding one cannot be written.
+    pub fn from_scene(scene: &Scene) -> Result<SceneFile> {
+        let objects = scene.objects.iter().enumerate().map(|(i, o)| object_file(i, o)).collect::<Result<_>>()?;
+        Ok(SceneFile {
+            image: ImageFile::from(&scene.image),
+            shading: ShadingFile::from(&scene.shading),
+            camera: CameraFile::from(&scene.camera),
+            lights: scene.lights.iter().map(LightFile::from).collect(),
+            materials: Materials::default(),
+            objects,
+        })
+    }
+}
+
+fn object_file(i: usize, o: &Object) -> Result<ObjectFile> {
+    let field = |name: &str| format!("objects[{i}].{name}");
+    let mut file = ObjectFile { name: Some(o.name.clone()), ..ObjectFile::default() };
+    match &o.source {
+        MeshSource::Code => {
+            return Err(Error::field(
+                field("mesh"),
+                format!("{:?} was built in code: a scene file can only name an OBJ file or a built-in shape", o.name),
+            ))
+        }
+        MeshSource::File(path) => {
+            let absolute = path.canonicalize().unwrap_or_else(|_| path.clone());
+            file.mesh = Some(absolute.to_string_lossy().into_owned());
+        }
+        MeshSource::Shape(shape) => {
+            file.shape = Some(Named(shape.kind()));
+            let values = shape.parameters();
+            for (parameter, slot) in file.parameters() {
+                *slot = values.iter().find(|(p, _)| *p == parameter).map(|(_, v)| Parameter(*v));
+            }
+        }
+    }
+    // The materials the reader gives an object that names none.
+    let own: Vec<Material> = match o.mesh.materials.as_slice() {
+        [] => vec![Material::default()],
+        slots => slots.iter().map(|m| m.material).collect(),
+    };
+    // The reader gives an object whose `material` is a table that material
+    // in every slot of its mesh (at least one).
+    let slots = o.mesh.materials.len().max(1);
+    match o.materials.as_slice() {
+        _ if o.materials == own => {}
+        [first, rest @ ..] if o.materials.len() == slots && rest.iter().all(|m| m == first) => {
+            file.material = Some(MaterialRef::Inline(MaterialFile::from(first)))
+        }
+        _ => {
+            return Err(Error::field(
+                field("materials"),
+                "are not one material for every slot, nor its OBJ's own: a scene file cannot give them",
+            ))
+        }
+    }
+    file.matrix = Some(Matrix(o.world_from_object));
+    Ok(file)
 }
 
 #[cfg(test)]
@@ -2081,12 +2107,19 @@ name = "bunny"                    # (glint addition) optional
     }
 
     #[test]
-    fn every_object_field_after_matrix_is_a_registered_shape_parameter() {
-        let after: Vec<ObjectField> =
-            ObjectField::ALL.iter().map(|(_, f)| *f).skip_while(|f| *f != ObjectField::Radius).collect();
-        assert_eq!(after.len(), ShapeParameter::NAMES.len());
-        for field in after {
-            assert!(field.is_shape_parameter(), "{field:?}");
+    fn every_registered_shape_parameter_is_a_key_with_a_slot() {
+        for &(name, parameter) in ShapeParameter::NAMES {
+            let value = match parameter.widest_range() {
+                Some(ParameterRange::Count { low, .. }) => format!("{low}"),
+                _ => "1.5".to_string(),
+            };
+            let text = format!("[[objects]]\nmesh = \"m.obj\"\n{name} = {value}\n");
+            let file: Document = Source { text: &text, format: Format::Toml, file: Path::new("t.toml") }
+                .read()
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+            let mut object = file.0.objects[0].clone();
+            let given = object.parameters_given();
+            assert_eq!(given.iter().map(|(p, _)| *p).collect::<Vec<_>>(), [parameter], "{name}");
         }
     }
 

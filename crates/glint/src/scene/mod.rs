@@ -15,7 +15,7 @@ use crate::light::Light;
 use crate::material::{Brdf, Material};
 use crate::mesh::Mesh;
 
-pub use file::{load, parse_json, parse_toml, DEMO_TOML, MAX_SHAPE_TRIANGLES};
+pub use file::{load, parse_json, parse_toml, SceneFile, DEMO_TOML, MAX_SHAPE_TRIANGLES};
 pub use write::{save, to_document, to_json, to_toml, MeshSource};
 
 /// How the final colour is encoded.
@@ -56,18 +56,33 @@ impl ImageSettings {
     /// Check every value. Errors name the field relative to the image
     /// (`width`); callers prefix it (`image`).
     pub fn validate(&self) -> Result<()> {
-        for (name, v) in [("width", self.width), ("height", self.height)] {
-            if v == 0 || v > MAX_IMAGE_SIZE {
-                return Err(Error::field(name, format!("must be in 1..={MAX_IMAGE_SIZE}, got {v}")));
-            }
-        }
-        if !IMAGE_SAMPLES.contains(&self.samples) {
-            return Err(Error::field("samples", format!("must be 1, 2 or 4, got {}", self.samples)));
-        }
+        ImageSettings::validate_size("width", self.width)?;
+        ImageSettings::validate_size("height", self.height)?;
+        ImageSettings::validate_samples(self.samples)?;
         if !self.background.is_finite() {
             return Err(Error::field("background", "must be finite"));
         }
         Ok(())
+    }
+}
+
+impl ImageSettings {
+    /// The rule for a width or height (`name`): 1..=[`MAX_IMAGE_SIZE`].
+    pub fn validate_size(name: &str, pixels: u32) -> Result<()> {
+        if (1..=MAX_IMAGE_SIZE).contains(&pixels) {
+            Ok(())
+        } else {
+            Err(Error::field(name, format!("must be in 1..={MAX_IMAGE_SIZE}, got {pixels}")))
+        }
+    }
+
+    /// The rule for `samples`: one of [`IMAGE_SAMPLES`] per axis.
+    pub fn validate_samples(samples: u32) -> Result<()> {
+        if IMAGE_SAMPLES.contains(&samples) {
+            Ok(())
+        } else {
+            Err(Error::field("samples", format!("must be 1, 2 or 4 (samples per axis), got {samples}")))
+        }
     }
 }
 
