@@ -109,7 +109,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         ));
     }
     let pool = thread_pool(args.threads)?;
-    let (mut scene, name) = load_scene(args.scene.as_deref())?;
+    let (mut scene, name) = load_scene(args.scene.as_deref(), &budget)?;
     args.overrides.apply(&mut scene);
 
     let options = RenderOptions { budget, ..RenderOptions::default() };

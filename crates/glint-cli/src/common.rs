@@ -195,10 +195,11 @@ pub fn run_in<T: Send>(pool: Option<&rayon::ThreadPool>, work: impl FnOnce() -> 
     }
 }
 
-/// The scene at `path`, or the built-in demo; with the name to report.
-pub fn load_scene(path: Option<&Path>) -> Result<(Scene, String)> {
+/// The scene at `path`, or the built-in demo; with the name to report. Its
+/// built-in shapes must fit in `budget` (`--max-memory`, or the machine's).
+pub fn load_scene(path: Option<&Path>, budget: &glint::MemoryBudget) -> Result<(Scene, String)> {
     match path {
-        Some(path) => Ok((glint::scene::file::load(path)?, path.display().to_string())),
+        Some(path) => Ok((glint::scene::load_within(path, budget)?, path.display().to_string())),
         None => Ok((glint::scene::demo(), "demo".to_string())),
     }
 }

@@ -27,7 +27,7 @@ pub struct InfoArgs {
 
 /// Run `glint info`.
 pub fn run(args: &InfoArgs) -> Result<()> {
-    let (scene, name) = load_scene(args.scene.as_deref())?;
+    let (scene, name) = load_scene(args.scene.as_deref(), &glint::MemoryBudget::machine())?;
     let description = describe(&scene, &name);
     if args.json {
         print_stdout(&format!("{description}\n"))

@@ -100,7 +100,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         }
     }
 
-    let (mut scene, _) = load_scene(args.scene.as_deref())?;
+    let (mut scene, _) = load_scene(args.scene.as_deref(), &budget)?;
     args.overrides.apply(&mut scene);
     if let Some(encoding) = args.output {
         scene.image.output = encoding.into();

@@ -812,12 +812,38 @@ fn fine_shapes_are_refused_before_they_are_built() {
     assert_error(&run, &["scene.toml: the built-in shapes need", "16777472 triangles", "ulimit -v", "segments, rings"]);
 }
 
+/// `--max-memory` is also the reader's budget for built-in shapes: a sphere
+/// of 1024 x 1024 has 2 x 1024 x 1024 = 2097152 triangles, some 88 bytes
+/// each as a mesh and in world space (176 MiB), far over 64 MiB, and is
+/// refused before it is built, naming its object.
+#[test]
+fn max_memory_is_the_readers_budget_for_shapes() {
+    let text = base_with(15, "segments = 1024").replace("rings = 8", "rings = 1024\nname = \"fine sphere\"");
+    let dir = scene_dir(&text);
+    let run = glint(dir.path(), &["render", "scene.toml", "-o", "out.png", "--max-memory", "64M"]);
+    assert_error(
+        &run,
+        &[
+            "scene.toml: the built-in shapes need",
+            "2097152 triangles",
+            "objects[0] \"fine sphere\" with 2097152",
+            "but the budget is 64 MiB",
+            "segments, rings",
+        ],
+    );
+    assert_eq!(entries(dir.path()), vec!["scene.toml".to_string()]);
+}
+
 /// A budget below what preparing the scene takes: a sphere of 512 x 512
 /// (524288 triangles, about 260k vertices: some 12 MiB as a mesh) under
-/// `--max-memory 4M`.
+/// `--max-memory 4M`. The sphere is an OBJ file (written by `glint mesh`),
+/// so that the reader's check of built-in shapes (the test above) does not
+/// answer first.
 #[test]
 fn max_memory_refuses_a_scene_that_needs_more() {
-    let dir = scene_dir(&base_with(15, "segments = 512").replace("rings = 8", "rings = 512"));
+    let dir = scene_dir(&base_with(14, "mesh = \"sphere.obj\"").replace("segments = 16\nrings = 8\n", ""));
+    let mesh = ["mesh", "sphere", "--segments", "512", "--rings", "512", "-o", "sphere.obj"];
+    assert_eq!(glint(dir.path(), &mesh).status, Some(0));
     let run = glint(dir.path(), &["render", "scene.toml", "-o", "out.png", "--max-memory", "4M"]);
     assert_error(
         &run,

@@ -229,17 +229,25 @@ pub fn shape_bytes(vertices: u64, triangles: u64) -> u64 {
 
 /// Refuse the built-in shapes of scene file `source` (triangles, as the
 /// reader bounds them) when, as meshes and their world-space copy, they
-/// would not fit in `budget`: checked before any shape is built.
-pub fn check_shapes(source: &std::path::Path, triangles: u64, budget: &MemoryBudget) -> Result<()> {
+/// would not fit in `budget`: checked before any shape is built. `largest`
+/// names the object of the largest shape (`objects[0] "fine sphere"`) and
+/// its triangles, for the message.
+pub fn check_shapes(
+    source: &std::path::Path,
+    triangles: u64,
+    largest: (&str, u64),
+    budget: &MemoryBudget,
+) -> Result<()> {
     // A built-in shape has about as many vertices as triangles, or fewer
     // (a sphere half as many).
     let bytes = shape_bytes(triangles, triangles);
     if bytes <= budget.bytes {
         return Ok(());
     }
+    let (object, most) = largest;
     Err(Error::resource_limit(format!(
-        "{}: the built-in shapes need {} ({triangles} triangles, as meshes and in world space) but {}; \
-         lower their segments, rings or subdivisions",
+        "{}: the built-in shapes need {} ({triangles} triangles, as meshes and in world space; \
+         the largest is {object} with {most}) but {}; lower their segments, rings or subdivisions",
         source.display(),
         format_bytes(bytes),
         budget.describe()

@@ -39,6 +39,7 @@ use serde::de::{self, DeserializeSeed, Deserializer, IgnoredAny, MapAccess, SeqA
 use serde::ser::{SerializeMap, Serializer};
 use serde::{Deserialize, Serialize};
 
+use crate::budget::MemoryBudget;
 use crate::camera::{Camera, Projection};
 use crate::error::{Error, Result};
 use crate::light::{self, Attenuation, DirectionalLight, Light, LightColor, PointLight, SpotLight};
@@ -57,15 +58,22 @@ pub const DEMO_TOML: &str = include_str!("demo.toml");
 pub use crate::mesh::builtin::MAX_SHAPE_TRIANGLES;
 
 /// Read a scene file: `.toml` or `.json` by extension. Mesh paths in it are
-/// relative to the file's directory.
+/// relative to the file's directory. Built-in shapes are held to the
+/// machine's memory ([`MemoryBudget::machine`]); see [`load_within`].
 pub fn load(path: &Path) -> Result<Scene> {
+    load_within(path, &MemoryBudget::machine())
+}
+
+/// [`load`], refusing built-in shapes that would not fit in `budget`
+/// (`--max-memory`) before any is built.
+pub fn load_within(path: &Path, budget: &MemoryBudget) -> Result<Scene> {
     let format = Format::of(path)?;
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, &e))?;
     let base_dir = match path.parent() {
         Some(dir) if !dir.as_os_str().is_empty() => dir,
         _ => Path::new("."),
     };
-    parse(Source { text: &text, format, file: path }, base_dir)
+    parse(Source { text: &text, format, file: path }, base_dir, budget)
 }
 
 impl Scene {
@@ -78,19 +86,19 @@ impl Scene {
 /// Parse a scene written in TOML. `source` names the text in messages;
 /// mesh paths are resolved against `base_dir`.
 pub fn parse_toml(text: &str, source: &Path, base_dir: &Path) -> Result<Scene> {
-    parse(Source { text, format: Format::Toml, file: source }, base_dir)
+    parse(Source { text, format: Format::Toml, file: source }, base_dir, &MemoryBudget::machine())
 }
 
 /// Parse a scene written in JSON (the same structure as the TOML form).
 /// `source` names the text in messages; mesh paths are resolved against
 /// `base_dir`.
 pub fn parse_json(text: &str, source: &Path, base_dir: &Path) -> Result<Scene> {
-    parse(Source { text, format: Format::Json, file: source }, base_dir)
+    parse(Source { text, format: Format::Json, file: source }, base_dir, &MemoryBudget::machine())
 }
 
-fn parse(source: Source<'_>, base_dir: &Path) -> Result<Scene> {
+fn parse(source: Source<'_>, base_dir: &Path, budget: &MemoryBudget) -> Result<Scene> {
     let document: Document = source.read()?;
-    build(document.0, &source, base_dir)
+    build(document.0, &source, base_dir, budget)
 }
 
 /// The two spellings of the format.
@@ -1304,7 +1312,7 @@ fn given_above(message: &str, field: &str) -> String {
     }
 }
 
-fn build(file: SceneFile, source: &Source<'_>, base_dir: &Path) -> Result<Scene> {
+fn build(file: SceneFile, source: &Source<'_>, base_dir: &Path, budget: &MemoryBudget) -> Result<Scene> {
     let field_error =
         |field: String, message: String| Error::Field { path: Some(source.file.to_path_buf()), field, message };
     let in_file = |prefix: String| move |e: Error| e.under(&prefix).in_file(source.file);
@@ -1362,16 +1370,19 @@ fn build(file: SceneFile, source: &Source<'_>, base_dir: &Path) -> Result<Scene>
     }
 
     // Shapes that would not fit in memory are refused before any is built.
-    let mut shapes: Vec<&Shape> = Vec::new();
-    for plan in &plans {
+    let mut shapes: Vec<(&Shape, usize)> = Vec::new();
+    for (i, plan) in plans.iter().enumerate() {
         if let Geometry::Shape(spec) = &plan.geometry {
-            if !shapes.contains(&spec) {
-                shapes.push(spec);
+            if !shapes.iter().any(|(s, _)| *s == spec) {
+                shapes.push((spec, i));
             }
         }
     }
-    let triangles = shapes.iter().map(|s| s.triangle_bound()).sum();
-    crate::budget::check_shapes(source.file, triangles, &crate::budget::MemoryBudget::machine())?;
+    let triangles = shapes.iter().map(|(s, _)| s.triangle_bound()).sum();
+    if let Some(&(largest, i)) = shapes.iter().max_by_key(|(s, _)| s.triangle_bound()) {
+        let object = format!("{} {:?}", index("objects", i), plans[i].name);
+        crate::budget::check_shapes(source.file, triangles, (&object, largest.triangle_bound()), budget)?;
+    }
 
     let mut files: HashMap<PathBuf, Arc<Mesh>> = HashMap::new();
     let mut built_shapes: Vec<(Shape, Arc<Mesh>)> = Vec::new();

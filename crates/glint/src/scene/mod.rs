@@ -15,7 +15,7 @@ use crate::light::Light;
 use crate::material::{Brdf, Material};
 use crate::mesh::Mesh;
 
-pub use file::{load, parse_json, parse_toml, SceneFile, DEMO_TOML, MAX_SHAPE_TRIANGLES};
+pub use file::{load, load_within, parse_json, parse_toml, SceneFile, DEMO_TOML, MAX_SHAPE_TRIANGLES};
 pub use write::{save, to_document, to_json, to_toml, MeshSource};
 
 /// How the final colour is encoded.
