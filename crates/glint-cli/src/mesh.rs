@@ -10,7 +10,9 @@
 //! not at all.
 
 use std::path::PathBuf;
+use std::sync::OnceLock;
 
+use clap::builder::PossibleValue;
 use clap::{Args, ValueEnum};
 use glint::mesh::builtin::{check_parameter, ParameterValue, Shape, ShapeKind, ShapeParameter};
 use glint::mesh::{obj, Mesh};
@@ -18,23 +20,21 @@ use glint::{EnumNames, Error, Result};
 
 use crate::common::print_stderr;
 
-/// The built-in shapes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ShapeArg {
-    /// Latitude-longitude sphere, poles on y (--radius --segments --rings).
-    Sphere,
-    /// Subdivided icosahedron (--radius --subdivisions).
-    Icosphere,
-    /// Cube centred at the origin (--size).
-    Cube,
-    /// Square in the XZ plane facing +y (--size --subdivisions).
-    Plane,
-    /// Torus around y (--major-radius --minor-radius --major-segments --minor-segments).
-    Torus,
-    /// Capped cylinder, axis y (--radius --height --segments).
-    Cylinder,
-    /// Newell's Utah teapot, 3.15 tall, on y = 0 (--subdivisions).
-    Teapot,
+/// A built-in shape, named as the registry names it ([`ShapeKind`]): the
+/// values `glint mesh` takes, and their help, come from the registry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ShapeArg(pub ShapeKind);
+
+impl ValueEnum for ShapeArg {
+    fn value_variants<'a>() -> &'a [Self] {
+        static VARIANTS: OnceLock<Vec<ShapeArg>> = OnceLock::new();
+        VARIANTS.get_or_init(|| ShapeKind::NAMES.iter().map(|&(_, kind)| ShapeArg(kind)).collect())
+    }
+
+    fn to_possible_value(&self) -> Option<PossibleValue> {
+        let flags: Vec<String> = self.0.parameters().iter().map(|(p, _, _)| flag(*p)).collect();
+        Some(PossibleValue::new(self.0.name()).help(flags.join(" ")))
+    }
 }
 
 /// The arguments of `glint mesh`.
@@ -78,26 +78,6 @@ pub struct MeshArgs {
     pub height: Option<f32>,
 }
 
-impl ShapeArg {
-    /// The registry's kind (the same spelling: a test checks it).
-    fn kind(self) -> ShapeKind {
-        match self {
-            ShapeArg::Sphere => ShapeKind::Sphere,
-            ShapeArg::Icosphere => ShapeKind::Icosphere,
-            ShapeArg::Cube => ShapeKind::Cube,
-            ShapeArg::Plane => ShapeKind::Plane,
-            ShapeArg::Torus => ShapeKind::Torus,
-            ShapeArg::Cylinder => ShapeKind::Cylinder,
-            ShapeArg::Teapot => ShapeKind::Teapot,
-        }
-    }
-
-    /// The name scene files use.
-    fn name(self) -> &'static str {
-        self.kind().name()
-    }
-}
-
 /// The flag of a shape parameter: `--major-radius` for `major_radius`.
 fn flag(parameter: ShapeParameter) -> String {
     format!("--{}", parameter.name().replace('_', "-"))
@@ -126,7 +106,7 @@ impl MeshArgs {
     /// The mesh the flags describe, every flag checked first against the
     /// shape registry ([`glint::mesh::builtin`]).
     pub fn build(&self) -> Result<Mesh> {
-        let kind = self.shape.kind();
+        let kind = self.shape.0;
         let given = self.given();
         if let Some(&(parameter, _)) = given.iter().find(|(p, _)| !kind.has(*p)) {
             let own: Vec<String> = kind.parameters().iter().map(|(p, _, _)| flag(*p)).collect();
@@ -176,7 +156,7 @@ pub fn run(args: &MeshArgs) -> Result<()> {
     print_stderr(&format!(
         "wrote {}: {}, {} vertices, {} triangles",
         args.out.display(),
-        args.shape.name(),
+        args.shape.0.name(),
         mesh.positions.len(),
         mesh.triangle_count()
     ));
@@ -188,12 +168,18 @@ mod tests {
     use super::*;
 
     #[test]
-    fn shape_arguments_are_spelled_as_in_the_registry() {
+    fn shape_arguments_are_the_registry_with_their_parameters() {
         let args = ShapeArg::value_variants();
         assert_eq!(args.len(), ShapeKind::NAMES.len());
         for arg in args {
-            let name = arg.to_possible_value().map(|v| v.get_name().to_string());
-            assert_eq!(name.as_deref(), Some(arg.name()));
+            let value = arg.to_possible_value().expect("a value");
+            assert_eq!(ShapeKind::from_name(value.get_name()), Some(arg.0));
+            let help = value.get_help().map(|h| h.to_string()).unwrap_or_default();
+            for (parameter, _, _) in arg.0.parameters() {
+                assert!(help.contains(&flag(*parameter)), "{}: {help}", value.get_name());
+            }
         }
+        let torus = ShapeArg(ShapeKind::Torus).to_possible_value().and_then(|v| v.get_help().map(|h| h.to_string()));
+        assert_eq!(torus.as_deref(), Some("--major-radius --minor-radius --major-segments --minor-segments"));
     }
 }
