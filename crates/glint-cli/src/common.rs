@@ -15,8 +15,8 @@ use glint::{Brdf, Error, Interpolation, OutputEncoding, Result, Scene};
 /// The largest image side a scene file or a flag may ask for.
 pub const MAX_IMAGE_SIDE: u32 = glint::scene::MAX_IMAGE_SIZE;
 
-/// The most worker threads `--threads` accepts.
-pub const MAX_THREADS: usize = 1024;
+/// The most worker threads `--threads` accepts (the core's limit).
+pub const MAX_THREADS: usize = glint::MAX_THREADS;
 
 /// `--interpolation`: where the illumination equation is evaluated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -22,8 +22,9 @@ use std::sync::atomic::{AtomicPtr, AtomicUsize, Ordering};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
-/// The most worker threads a render may ask for (as `glint --threads`).
-pub const MAX_THREADS: usize = 1024;
+/// The most worker threads a render may ask for (the core's limit, as
+/// `glint --threads`).
+pub const MAX_THREADS: usize = glint::MAX_THREADS;
 
 struct ProcessPool {
     pid: u32,

@@ -97,6 +97,10 @@ pub fn check_cpu() -> std::result::Result<(), String> {
     Ok(())
 }
 
+/// The most worker threads a render may be given: `glint --threads` and
+/// Python's `threads=` / `glint.set_threads` hold their argument to it.
+pub const MAX_THREADS: usize = 1024;
+
 pub use budget::MemoryBudget;
 pub use camera::{Camera, CameraMatrices, Projection};
 pub use error::{Error, ErrorKind, Result};
