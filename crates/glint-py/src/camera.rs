@@ -10,7 +10,7 @@
 //! on the same pixel: `u_glint = u_opencv + 0.5`, `v_glint = v_opencv + 0.5`.
 
 use glam::{DMat3, DMat4, DVec3, DVec4, Vec3};
-use glint::{Camera, CameraMatrices, Projection};
+use glint::{Camera, CameraMatrices, ImageSettings, Projection};
 use numpy::ndarray::Array2;
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
@@ -53,12 +53,26 @@ fn value_error(message: String) -> PyErr {
     PyValueError::new_err(message)
 }
 
-/// An image edge given by the user.
-pub fn image_edge(value: i64, name: &str) -> PyResult<u32> {
-    if value < 1 || value > MAX_IMAGE_SIZE as i64 {
-        return Err(value_error(format!("{name}: must be in 1..={MAX_IMAGE_SIZE}, got {value}")));
+/// A core rule's error as a `ValueError` naming Python's argument
+/// (`height` is `view_height` here).
+fn core_error(err: glint::Error) -> PyErr {
+    match err {
+        glint::Error::Field { field, message, .. } => {
+            let argument = if field == "height" { "view_height" } else { field.as_str() };
+            value_error(format!("{argument}: {message}"))
+        }
+        other => value_error(other.to_string()),
     }
-    Ok(value as u32)
+}
+
+/// An image edge given by the user ([`ImageSettings::validate_size`]).
+pub fn image_edge(value: i64, name: &str) -> PyResult<u32> {
+    let edge = u32::try_from(value).unwrap_or(0);
+    ImageSettings::validate_size(name, edge).map_err(|_| {
+        // The core's message, with the value as given (it may not fit a u32).
+        value_error(format!("{name}: must be in 1..={MAX_IMAGE_SIZE}, got {value}"))
+    })?;
+    Ok(edge)
 }
 
 fn optional_size(width: Option<i64>, height: Option<i64>) -> PyResult<Option<(u32, u32)>> {
@@ -69,17 +83,8 @@ fn optional_size(width: Option<i64>, height: Option<i64>) -> PyResult<Option<(u3
     }
 }
 
-fn check_clipping(near: f64, far: f64) -> PyResult<()> {
-    if !(near.is_finite() && near > 0.0) {
-        return Err(value_error(format!("near: must be a finite number > 0, got {near}")));
-    }
-    if !(far.is_finite() && far > near) {
-        return Err(value_error(format!("far: must be finite and greater than near ({near}), got {far}")));
-    }
-    Ok(())
-}
-
-/// The checks of the scene format's `[camera]`, naming the argument.
+/// A look-at camera held to the scene format's `[camera]` rules
+/// ([`Camera::validate`]), naming the argument.
 fn look_at_camera(
     eye: &Bound<'_, PyAny>,
     target: &Bound<'_, PyAny>,
@@ -88,22 +93,15 @@ fn look_at_camera(
     near: f64,
     far: f64,
 ) -> PyResult<Camera> {
-    check_clipping(near, far)?;
     let eye = vec3(eye, "eye")?;
     let target = vec3(target, "target")?;
     let up = match up {
         Some(u) => vec3(u, "up")?,
         None => Vec3::Y,
     };
-    let Some(forward) = (target - eye).try_normalize() else {
-        return Err(value_error(format!("target: must differ from eye ({eye})")));
-    };
-    if up.normalize_or_zero().cross(forward).length() < 1e-5 {
-        return Err(value_error(format!(
-            "up: {up} is zero or parallel to the view direction (target - eye = {forward})"
-        )));
-    }
-    Ok(Camera { eye, target, up, projection, near: near as f32, far: far as f32 })
+    let camera = Camera { eye, target, up, projection, near: near as f32, far: far as f32 };
+    camera.validate().map_err(core_error)?;
+    Ok(camera)
 }
 
 /// Whether the upper 3 x 3 of `m` is a rotation (orthonormal, det +1).
@@ -201,9 +199,6 @@ impl PyCamera {
         width: Option<i64>,
         height: Option<i64>,
     ) -> PyResult<Self> {
-        if !(fov_y > 0.0 && fov_y < 180.0) {
-            return Err(value_error(format!("fov_y: must be in (0, 180) degrees, got {fov_y}")));
-        }
         let projection = Projection::Perspective { fov_y_deg: fov_y as f32 };
         let camera = look_at_camera(eye, target, up, projection, near, far)?;
         Ok(PyCamera { view: View::LookAt(camera), size: optional_size(width, height)? })
@@ -224,9 +219,6 @@ impl PyCamera {
         width: Option<i64>,
         height: Option<i64>,
     ) -> PyResult<Self> {
-        if !(view_height.is_finite() && view_height > 0.0) {
-            return Err(value_error(format!("view_height: must be a finite number > 0, got {view_height}")));
-        }
         let projection = Projection::Orthographic { height: view_height as f32 };
         let camera = look_at_camera(eye, target, up, projection, near, far)?;
         Ok(PyCamera { view: View::LookAt(camera), size: optional_size(width, height)? })
@@ -251,7 +243,7 @@ impl PyCamera {
         far: f64,
     ) -> PyResult<Self> {
         let (w, h) = (image_edge(width, "width")?, image_edge(height, "height")?);
-        check_clipping(near, far)?;
+        Camera::validate_clipping(near as f32, far as f32).map_err(core_error)?;
         let k = float_block(K, "K", &[3, 3])?;
         if k[8] == 0.0 {
             return Err(value_error("K: K[2, 2] must not be 0".to_string()));

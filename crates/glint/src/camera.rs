@@ -31,10 +31,10 @@ impl Projection {
     pub fn validate(&self) -> Result<()> {
         match *self {
             Projection::Perspective { fov_y_deg } if !(fov_y_deg > 0.0 && fov_y_deg < 180.0) => {
-                Err(Error::field("fov_y", format!("must be in (0, 180) degrees, found {fov_y_deg}")))
+                Err(Error::field("fov_y", format!("must be in (0, 180) degrees, got {fov_y_deg}")))
             }
             Projection::Orthographic { height } if !(height.is_finite() && height > 0.0) => {
-                Err(Error::field("height", format!("must be finite and > 0, found {height}")))
+                Err(Error::field("height", format!("must be a finite number > 0, got {height}")))
             }
             _ => Ok(()),
         }
@@ -101,21 +101,19 @@ impl Camera {
             }
         }
         self.projection.validate()?;
-        Camera::validate_near(self.near)?;
-        if !(self.far.is_finite() && self.far > self.near) {
-            return Err(Error::field(
-                "far",
-                format!("must be greater than camera.near ({}), found {}", self.near, self.far),
-            ));
-        }
+        Camera::validate_clipping(self.near, self.far)?;
         let Some(forward) = (self.target - self.eye).try_normalize() else {
-            return Err(Error::field("target", format!("must differ from camera.eye ({})", fmt_vec(self.eye))));
+            return Err(Error::field("target", format!("must differ from eye ({})", fmt_vec(self.eye))));
         };
         let up = self.up.normalize_or_zero();
         if up.cross(forward).length() < 1e-5 {
             return Err(Error::field(
                 "up",
-                format!("{} is parallel to the view direction (target - eye = {})", fmt_vec(self.up), fmt_vec(forward)),
+                format!(
+                    "{} is zero or parallel to the view direction (target - eye = {})",
+                    fmt_vec(self.up),
+                    fmt_vec(forward)
+                ),
             ));
         }
         Ok(())
@@ -127,7 +125,19 @@ impl Camera {
         if near.is_finite() && near > 0.0 {
             Ok(())
         } else {
-            Err(Error::field("near", format!("must be finite and > 0, found {near}")))
+            Err(Error::field("near", format!("must be a finite number > 0, got {near}")))
+        }
+    }
+
+    /// The rule for the clipping planes: `near` ([`Camera::validate_near`])
+    /// and `far` finite and greater. Also the rule of cameras given by
+    /// matrices (Python's `Camera.from_opencv`).
+    pub fn validate_clipping(near: f32, far: f32) -> Result<()> {
+        Camera::validate_near(near)?;
+        if far.is_finite() && far > near {
+            Ok(())
+        } else {
+            Err(Error::field("far", format!("must be finite and greater than near ({near}), got {far}")))
         }
     }
 
