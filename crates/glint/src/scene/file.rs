@@ -19,13 +19,14 @@
 //! file.
 //!
 //! To add a key to a table: add an `Option` field to its struct (the field
-//! name is the key), with `#[serde(default, skip_serializing_if =
-//! "Option::is_none")]`; where the value has a rule, add a line to
-//! `checked!` that calls the core's validator and name it in
-//! `deserialize_with`; then use the field where the table becomes its core
-//! type (`MaterialFile::material`, ...) and fill it where the core type
-//! becomes the table (`MaterialFile::from`), so the writer keeps it. A
-//! built-in shape parameter is also a slot in `ObjectFile::parameters`.
+//! name is the key), with `#[serde(deserialize_with = "given",
+//! skip_serializing_if = "Option::is_none")]`; where the value has a rule,
+//! add a line to `checked!` that calls the core's validator and name that
+//! function in `deserialize_with` instead; then use the field where the
+//! table becomes its core type (`MaterialFile::material`, ...) and fill it
+//! where the core type becomes the table (`MaterialFile::from`), so that
+//! the writer keeps it. A built-in shape parameter is also a slot in
+//! `ObjectFile::parameters`.
 
 use std::collections::HashMap;
 use std::fmt;
@@ -488,6 +489,13 @@ checked! {
     };
 }
 
+/// `deserialize_with` for a field without a rule of its own: the value
+/// itself, so that JSON's `null` is refused like any other wrong type (serde
+/// would read it as the field left out).
+fn given<'de, D: Deserializer<'de>, T: Deserialize<'de>>(deserializer: D) -> std::result::Result<Option<T>, D::Error> {
+    T::deserialize(deserializer).map(Some)
+}
+
 /// A table, never an array in its place (serde's derive would read a
 /// struct from an array of its fields in order).
 trait Section: for<'de> Deserialize<'de> {
@@ -582,13 +590,13 @@ struct ImageFile {
     width: Option<u32>,
     #[serde(deserialize_with = "height", skip_serializing_if = "Option::is_none")]
     height: Option<u32>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     background: Option<Triple>,
     #[serde(deserialize_with = "samples", skip_serializing_if = "Option::is_none")]
     samples: Option<u32>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     output: Option<Named<OutputEncoding>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     transparent: Option<bool>,
 }
 
@@ -626,15 +634,15 @@ impl From<&ImageSettings> for ImageFile {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 struct ShadingFile {
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     model: Option<Named<Brdf>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     interpolation: Option<Named<Interpolation>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     local_viewer: Option<bool>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     two_sided: Option<bool>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     cull: Option<Named<Cull>>,
 }
 
@@ -684,11 +692,11 @@ const DEFAULT_ORTHOGRAPHIC_HEIGHT: f32 = 2.0;
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 struct CameraFile {
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     projection: Option<Named<ProjectionKind>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     eye: Option<Triple>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     target: Option<Triple>,
     #[serde(deserialize_with = "up", skip_serializing_if = "Option::is_none")]
     up: Option<Triple>,
@@ -698,7 +706,7 @@ struct CameraFile {
     height: Option<Real>,
     #[serde(deserialize_with = "near", skip_serializing_if = "Option::is_none")]
     near: Option<Real>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     far: Option<Real>,
 }
 
@@ -811,15 +819,15 @@ const DEFAULT_AMBIENT_LIGHT: Vec3 = Vec3::ZERO;
 struct LightFile {
     #[serde(rename = "type")]
     kind: Named<LightKind>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     color: Option<Triple>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     ambient: Option<Triple>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     diffuse: Option<Triple>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     specular: Option<Triple>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     position: Option<Triple>,
     #[serde(default, deserialize_with = "direction", skip_serializing_if = "Option::is_none")]
     direction: Option<Triple>,
@@ -921,19 +929,19 @@ impl From<&Light> for LightFile {
 struct MaterialFile {
     #[serde(deserialize_with = "preset", skip_serializing_if = "Option::is_none")]
     preset: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     emission: Option<Triple>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     ambient: Option<Triple>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     diffuse: Option<Triple>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     specular: Option<Triple>,
     #[serde(deserialize_with = "shininess", skip_serializing_if = "Option::is_none")]
     shininess: Option<Real>,
     #[serde(deserialize_with = "opacity", skip_serializing_if = "Option::is_none")]
     opacity: Option<Real>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     model: Option<Named<Brdf>>,
 }
 
@@ -1215,21 +1223,21 @@ mod parameter {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 struct ObjectFile {
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     name: Option<String>,
     #[serde(deserialize_with = "mesh_path", skip_serializing_if = "Option::is_none")]
     mesh: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     shape: Option<Named<ShapeKind>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     material: Option<MaterialRef>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     translate: Option<Triple>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     rotate: Option<Triple>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     scale: Option<Scale>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     matrix: Option<Matrix>,
     // The built-in shapes' parameters ([`crate::mesh::builtin`]).
     #[serde(deserialize_with = "parameter::radius", skip_serializing_if = "Option::is_none")]
@@ -2238,6 +2246,8 @@ name = "bunny"                    # (glint addition) optional
             ("{\"objects\": [{\"shape\": \"cube\"},\n {\"shape\": \"cube\", \"rings\": 3}]}", 2, "objects[1].rings"),
             ("{\"materials\": {\"a\": {}, \"a\": {}}}", 1, "materials.a"),
             ("[1, 2]", 1, "scene"),
+            ("{\"camera\": {\"eye\": null}}", 1, "camera.eye"),
+            ("{\"image\": {\"width\": null}}", 1, "image.width"),
         ];
         for (text, line, field) in cases {
             let message = match parse_json(text, Path::new("test.json"), &data_dir()) {
