@@ -1,5 +1,5 @@
-//! Triangle meshes: the in-memory type, OBJ/MTL loading, built-in shapes and
-//! normal generation.
+//! Triangle meshes: the in-memory type, mesh files (OBJ/MTL, PLY, STL; see
+//! [`load`]), built-in shapes and normal generation.
 //!
 //! Design rule: a [`Mesh`] is always complete once built: every vertex has a
 //! unit normal, every index is in range, every triangle has a material slot.
@@ -8,8 +8,12 @@
 pub mod builtin;
 pub mod normals;
 pub mod obj;
+pub mod ply;
 pub mod shapes;
+pub mod stl;
 pub mod teapot;
+
+use std::path::Path;
 
 use glam::Vec3;
 
@@ -45,10 +49,56 @@ pub struct Mesh {
     pub materials: Vec<NamedMaterial>,
 }
 
+/// The mesh file types [`load`] reads, by extension (compared without case).
+pub const MESH_FILE_EXTENSIONS: [&str; 3] = ["obj", "ply", "stl"];
+
+/// Load a mesh file, the reader chosen by its extension: `.obj` ([`obj`]),
+/// `.ply` ([`ply`]), `.stl` ([`stl`]), in any case. Warnings about tolerated
+/// defects go to standard error as `glint: warning: FILE: ...` lines; use
+/// [`load_reporting`] to receive them instead.
+///
+/// Every front end (scene files, Python) loads mesh files through this one
+/// function, so they accept the same files.
+pub fn load(path: &Path) -> Result<Mesh> {
+    load_reporting(path, &mut |warning| eprintln!("glint: warning: {warning}"))
+}
+
+/// [`load`], with each warning (one line, starting with the file name)
+/// passed to `warn`.
+pub fn load_reporting(path: &Path, warn: &mut dyn FnMut(String)) -> Result<Mesh> {
+    let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let mut warn_in_file = |warning: String| warn(format!("{}: {warning}", path.display()));
+    let mesh = match extension.as_deref() {
+        Some("obj") => obj::load(path)?,
+        Some("ply") => ply::load(path, &mut warn_in_file)?,
+        Some("stl") => stl::load(path, &mut warn_in_file)?,
+        _ => {
+            let what = match path.extension() {
+                Some(e) => format!("`.{}` files", e.to_string_lossy()),
+                None => "files without an extension".to_owned(),
+            };
+            return Err(Error::Field {
+                path: Some(path.to_path_buf()),
+                field: "mesh".into(),
+                message: format!("glint cannot read {what}; mesh files must be .obj, .ply or .stl"),
+            });
+        }
+    };
+    mesh.validate().map_err(|err| err.in_file(path))?;
+    Ok(mesh)
+}
+
 impl Mesh {
     /// Number of triangles.
     pub fn triangle_count(&self) -> usize {
         self.triangles.len()
+    }
+
+    /// This mesh welded by position with smooth, angle-weighted normals
+    /// that keep edges sharper than `crease_degrees` (180: fully smooth);
+    /// see [`normals::smooth_normals`].
+    pub fn smooth_normals(&self, crease_degrees: f32) -> Mesh {
+        normals::smooth_normals(self, crease_degrees)
     }
 
     /// Axis-aligned bounds `(min, max)`; `None` for a mesh without vertices.

@@ -6,6 +6,8 @@
 //! indices). A mesh with a missing or NaN normal would poison every fragment
 //! it touches, so the fallbacks are part of the contract, not an afterthought.
 
+use std::collections::HashMap;
+
 use glam::Vec3;
 
 /// How the faces around a vertex are weighted when their normals are summed.
@@ -98,6 +100,101 @@ fn neighbour_normal(vertex: u32, triangles: &[[u32; 3]], own: &[Vec3], count: us
         .flat_map(|t| t.iter())
         .map(|&i| own[i as usize])
         .find(|n| *n != Vec3::ZERO)
+}
+
+/// The mesh with vertices welded by position and smooth, angle-weighted
+/// normals, keeping creases: each triangle corner gets the angle-weighted
+/// sum of the unit normals of the triangles around its position whose
+/// normals are within `crease_degrees` of its own triangle's normal (180 or
+/// more: every triangle around it, fully smooth; 0: only triangles parallel
+/// to its own, flat). Corners that end up with equal position, normal and
+/// colour share one vertex. For STL files, whose triangles share no
+/// vertices, this turns flat shading into smooth shading with sharp edges
+/// kept (the scene's `smooth`, Python's `Mesh.load(path, smooth=...)`).
+///
+/// Triangle order, materials and colours are kept. A degenerate triangle
+/// (zero area) takes the fully smooth normal of each of its corners; a
+/// corner whose sum vanishes keeps the normal it had.
+pub fn smooth_normals(mesh: &super::Mesh, crease_degrees: f32) -> super::Mesh {
+    let key = |v: Vec3| (v + Vec3::ZERO).to_array().map(f32::to_bits); // -0.0 welds with 0.0
+    // Weld: one id per distinct position.
+    let mut ids: HashMap<[u32; 3], u32> = HashMap::with_capacity(mesh.positions.len());
+    let mut welded: Vec<Vec3> = Vec::new();
+    let vertex_id: Vec<u32> = mesh
+        .positions
+        .iter()
+        .map(|&p| {
+            *ids.entry(key(p)).or_insert_with(|| {
+                welded.push(p);
+                welded.len() as u32 - 1
+            })
+        })
+        .collect();
+    drop(ids);
+    let corners: Vec<[u32; 3]> = mesh.triangles.iter().map(|t| t.map(|i| vertex_id[i as usize])).collect();
+    let unit: Vec<Vec3> = corners.iter().map(|t| face_normal(welded[t[0] as usize], welded[t[1] as usize], welded[t[2] as usize])).collect();
+    let angle = |t: usize, c: usize| {
+        let p = corners[t].map(|i| welded[i as usize]);
+        corner_angle(p[(c + 1) % 3] - p[c], p[(c + 2) % 3] - p[c])
+    };
+    // The triangles around each welded position (compressed rows).
+    let mut start = vec![0u32; welded.len() + 1];
+    for t in &corners {
+        for &i in t {
+            start[i as usize + 1] += 1;
+        }
+    }
+    for i in 0..welded.len() {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut around = vec![(0u32, 0u8); 3 * corners.len()];
+    for (t, tri) in corners.iter().enumerate() {
+        for (c, &i) in tri.iter().enumerate() {
+            around[fill[i as usize] as usize] = (t as u32, c as u8);
+            fill[i as usize] += 1;
+        }
+    }
+    drop(fill);
+    let cos_limit = if crease_degrees >= 180.0 { -2.0 } else { crease_degrees.max(0.0).to_radians().cos() - 1e-6 };
+
+    let mut out = super::Mesh {
+        triangle_materials: mesh.triangle_materials.clone(),
+        materials: mesh.materials.clone(),
+        triangles: Vec::with_capacity(corners.len()),
+        ..super::Mesh::default()
+    };
+    let has_colours = !mesh.colors.is_empty();
+    let mut shared: HashMap<(u32, [u32; 3], [u32; 3]), u32> = HashMap::with_capacity(welded.len());
+    for (t, tri) in corners.iter().enumerate() {
+        let own = unit[t];
+        let mut new = [0u32; 3];
+        for (c, &id) in tri.iter().enumerate() {
+            let mut sum = Vec3::ZERO;
+            for &(f, fc) in &around[start[id as usize] as usize..start[id as usize + 1] as usize] {
+                let n = unit[f as usize];
+                if n != Vec3::ZERO && (own == Vec3::ZERO || n.dot(own) >= cos_limit) {
+                    sum += n * angle(f as usize, fc as usize);
+                }
+            }
+            let original = mesh.triangles[t][c] as usize;
+            let normal = match sum.normalize_or_zero() {
+                n if n != Vec3::ZERO => n,
+                _ => mesh.normals[original],
+            };
+            let colour = if has_colours { mesh.colors[original] } else { Vec3::ZERO };
+            new[c] = *shared.entry((id, key(normal), key(colour))).or_insert_with(|| {
+                out.positions.push(welded[id as usize]);
+                out.normals.push(normal);
+                if has_colours {
+                    out.colors.push(colour);
+                }
+                out.positions.len() as u32 - 1
+            });
+        }
+        out.triangles.push(new);
+    }
+    out
 }
 
 #[cfg(test)]
@@ -219,5 +316,56 @@ mod tests {
         let positions = vec![Vec3::ZERO, Vec3::X, Vec3::Y];
         let n = vertex_normals(&positions, &[[0, 1, 2], [0, 2, 7]], NormalWeighting::Area);
         assert_eq!(n, vec![Vec3::Z; 3]);
+    }
+
+    /// A unit cube as an STL would have it: 12 triangles, 36 corners of
+    /// their own, flat normals.
+    fn flat_cube() -> super::super::Mesh {
+        let mut m = super::super::Mesh::default();
+        for axis in 0..3 {
+            for sign in [-1.0f32, 1.0] {
+                let mut n = Vec3::ZERO;
+                n[axis] = sign;
+                let (u, v) = (n.any_orthonormal_vector(), n.cross(n.any_orthonormal_vector()));
+                let quad = [n - u - v, n + u - v, n + u + v, n - u + v].map(|p| p * 0.5);
+                for tri in [[0, 1, 2], [0, 2, 3]] {
+                    let first = m.positions.len() as u32;
+                    for k in tri {
+                        m.positions.push(quad[k]);
+                        m.normals.push(n);
+                    }
+                    m.triangles.push([first, first + 1, first + 2]);
+                }
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn smoothing_a_cube_welds_its_corners() {
+        let cube = flat_cube();
+        for t in &cube.triangles {
+            let p = t.map(|i| cube.positions[i as usize]);
+            assert!(face_normal(p[0], p[1], p[2]).dot(cube.normals[t[0] as usize]) > 0.99, "counter-clockwise");
+        }
+        // Fully smooth: 8 vertices, each normal along its corner's diagonal
+        // (three faces, each meeting the corner at a right angle in total).
+        let smooth = smooth_normals(&cube, 180.0);
+        assert_eq!(smooth.positions.len(), 8);
+        assert_eq!(smooth.triangles.len(), 12);
+        for (p, n) in smooth.positions.iter().zip(&smooth.normals) {
+            assert!((*n - p.normalize()).length() < 1e-6, "{p} {n}");
+        }
+        // A 30 degree crease keeps the 90 degree edges: 6 faces x 4 corners.
+        let creased = smooth_normals(&cube, 30.0);
+        assert_eq!(creased.positions.len(), 24);
+        for t in &creased.triangles {
+            let p = t.map(|i| creased.positions[i as usize]);
+            for &i in t {
+                assert!((creased.normals[i as usize] - face_normal(p[0], p[1], p[2])).length() < 1e-6);
+            }
+        }
+        // 90 degrees includes the neighbouring faces again (cos 90 = 0 <= dot).
+        assert_eq!(smooth_normals(&cube, 90.0).positions.len(), 8);
     }
 }

@@ -46,7 +46,7 @@ use crate::error::{Error, Result};
 use crate::light::{self, Attenuation, DirectionalLight, Light, LightColor, PointLight, SpotLight};
 use crate::material::{Brdf, Material, PRESETS};
 use crate::mesh::builtin::{check_parameter, ParameterRange, ParameterValue, Shape, ShapeKind, ShapeParameter};
-use crate::mesh::{obj, Mesh};
+use crate::mesh::{self, Mesh};
 use crate::names::{EnumNames, UnknownName};
 use crate::scene::{
     compose_transform, validate_transform, Cull, ImageSettings, Interpolation, MeshSource, Object, OutputEncoding,
@@ -1407,7 +1407,7 @@ fn build(file: SceneFile, source: &Source<'_>, base_dir: &Path, budget: &MemoryB
                 match files.get(&key) {
                     Some(mesh) => Arc::clone(mesh),
                     None => {
-                        let mesh = Arc::new(obj::load(&file)?);
+                        let mesh = Arc::new(mesh::load(&file)?);
                         files.insert(key, Arc::clone(&mesh));
                         mesh
                     }
