@@ -168,6 +168,42 @@ fn obj_malformed_vertex_line() {
 }
 
 #[test]
+fn ply_whose_header_lies() {
+    let scene = base_plus(&["", "[[objects]]", "mesh = \"tri.ply\""]);
+    let ply = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n\
+        element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    assert_render_error(
+        &[("scene.toml", &scene), ("tri.ply", ply)],
+        &["tri.ply: ply: face 0: the file ends at line 13, but the header declares 1 face records"],
+    );
+}
+
+#[test]
+fn truncated_binary_ply_and_empty_stl() {
+    let scene = base_plus(&["", "[[objects]]", "mesh = \"tri.PLY\""]);
+    let mut ply = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+        property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+        .to_vec();
+    let body = ply.len();
+    ply.extend(std::iter::repeat_n(0u8, 3 * 12 + 1 + 8)); // the face's third index is missing
+    let dir = tempfile::tempdir().expect("tempdir");
+    std::fs::write(dir.path().join("scene.toml"), &scene).unwrap();
+    std::fs::write(dir.path().join("tri.PLY"), &ply).unwrap();
+    let run = glint(dir.path(), &["render", "scene.toml", "-o", "out.png"]);
+    let at = format!("tri.PLY: ply: face 0: the file ends at byte {}", body + 36 + 9);
+    assert_error(&run, &[&at]);
+
+    let scene = base_plus(&["", "[[objects]]", "mesh = \"empty.stl\""]);
+    let empty = format!("{}\0\0\0\0", " ".repeat(80));
+    assert_render_error(&[("scene.toml", &scene), ("empty.stl", &empty)], &["empty.stl: stl: no triangles"]);
+    let scene = base_plus(&["", "[[objects]]", "mesh = \"model.3ds\""]);
+    assert_render_error(
+        &[("scene.toml", &scene), ("model.3ds", "x")],
+        &["model.3ds: mesh: glint cannot read `.3ds` files; mesh files must be .obj, .ply or .stl"],
+    );
+}
+
+#[test]
 fn missing_obj_file() {
     let scene = base_plus(&["", "[[objects]]", "mesh = \"nowhere.obj\""]);
     assert_render_error(&[("scene.toml", &scene)], &["scene.toml", "objects[1].mesh", "nowhere.obj"]);

@@ -1,4 +1,4 @@
-//! `glint.Mesh`: an immutable triangle mesh, from NumPy arrays, an OBJ file or
+//! `glint.Mesh`: an immutable triangle mesh, from NumPy arrays, a mesh file (OBJ, PLY, STL) or
 //! a built-in shape. Meshes are shared (not copied) by the objects that use
 //! them.
 
@@ -134,6 +134,55 @@ impl PyMesh {
         let name = path.display().to_string();
         let absolute = std::path::absolute(&path).unwrap_or(path);
         Ok(PyMesh { inner: Arc::new(mesh), name, source: MeshSource::File(absolute) })
+    }
+
+    /// `Mesh.load(path, smooth=False)`: read a mesh file of any supported
+    /// type, chosen by its extension (.obj, .ply, .stl). Tolerated defects
+    /// are reported as `UserWarning`s. `smooth`: `True` welds the vertices
+    /// and gives smooth angle-weighted normals, a number (degrees, 0 to 180)
+    /// does so but keeps edges sharper than that angle; `False` keeps the
+    /// file's normals (STL: flat).
+    #[staticmethod]
+    #[pyo3(signature = (path, smooth=None))]
+    fn load(py: Python<'_>, path: PathBuf, smooth: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let crease = match smooth.filter(|s| !s.is_none()) {
+            None => None,
+            Some(s) if s.is_instance_of::<pyo3::types::PyBool>() => s.extract::<bool>()?.then_some(180.0),
+            Some(s) => {
+                let degrees: f64 = s
+                    .extract()
+                    .map_err(|_| PyValueError::new_err("smooth: expected True, False or a crease angle in degrees"))?;
+                if !(0.0..=180.0).contains(&degrees) {
+                    return Err(PyValueError::new_err(format!(
+                        "smooth: {degrees} degrees is not a crease angle (0 to 180)"
+                    )));
+                }
+                Some(degrees as f32)
+            }
+        };
+        let (mesh, warnings) = py.detach(|| {
+            let mut warnings = Vec::new();
+            let mesh = glint::mesh::load_reporting(&path, &mut |w| warnings.push(w))
+                .map(|m| match crease {
+                    Some(degrees) => m.smooth_normals(degrees),
+                    None => m,
+                });
+            (mesh, warnings)
+        });
+        let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+        for warning in warnings {
+            let text = std::ffi::CString::new(warning.replace('\0', " ")).unwrap_or_default();
+            PyErr::warn(py, &category, &text, 1)?;
+        }
+        let mesh = mesh.map_err(to_py_err)?;
+        let name = path.display().to_string();
+        // A scene file cannot say `smooth` yet, so a smoothed mesh is saved
+        // as one made in code would be (`Scene.save` refuses it).
+        let source = match crease {
+            None => MeshSource::File(std::path::absolute(&path).unwrap_or(path)),
+            Some(_) => MeshSource::Code,
+        };
+        Ok(PyMesh { inner: Arc::new(mesh), name, source })
     }
 
     /// A latitude-longitude sphere centred at the origin, poles on y.

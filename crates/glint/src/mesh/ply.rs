@@ -437,7 +437,9 @@ impl Body for Ascii<'_> {
         if !ty.is_float() {
             return self.int_of(token, ty).map(|v| v as f64);
         }
-        token.parse::<f64>().map_err(|_| Short::Bad(format!("`{token}` is not a number")))
+        // float32 text is rounded once, to float32 (not through f64).
+        let value = if ty == Scalar::F32 { token.parse::<f32>().map(f64::from) } else { token.parse::<f64>() };
+        value.map_err(|_| Short::Bad(format!("`{token}` is not a number")))
     }
 
     fn int(&mut self, ty: Scalar) -> Result<i64, Short> {
