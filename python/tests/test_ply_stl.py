@@ -104,7 +104,16 @@ def test_stl_files_match_numpy_stl(path):
     assert np.array_equal(n[:, 0], n[:, 1]) and np.array_equal(n[:, 0], n[:, 2])
 
 
-@pytest.mark.parametrize("path", STLS, ids=lambda p: p.name)
+# trimesh takes a binary STL that starts with `solid` and has one byte more
+# than 84 + 50 n for ascii, and fails on it (numpy-stl and glint read it).
+TRIMESH_STLS = [
+    pytest.param(p, marks=pytest.mark.xfail(reason="trimesh reads this binary STL as ascii"))
+    if p.name == "numpy-stl_binary_HalfDonut.stl" else p
+    for p in STLS
+]
+
+
+@pytest.mark.parametrize("path", TRIMESH_STLS, ids=lambda p: p.name)
 def test_stl_files_match_trimesh(path):
     trimesh = pytest.importorskip("trimesh")
     reference = trimesh.load(path, process=False, force="mesh")

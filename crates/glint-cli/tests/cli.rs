@@ -185,7 +185,8 @@ fn truncated_binary_ply_and_empty_stl() {
         property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
         .to_vec();
     let body = ply.len();
-    ply.extend(std::iter::repeat_n(0u8, 3 * 12 + 1 + 8)); // the face's third index is missing
+    ply.extend([0u8; 3 * 12]);
+    ply.extend([3u8, 0, 0, 0, 0, 1, 0, 0, 0]); // a triangle whose third index is missing
     let dir = tempfile::tempdir().expect("tempdir");
     std::fs::write(dir.path().join("scene.toml"), &scene).unwrap();
     std::fs::write(dir.path().join("tri.PLY"), &ply).unwrap();

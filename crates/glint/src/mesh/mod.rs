@@ -64,10 +64,20 @@ pub fn load(path: &Path) -> Result<Mesh> {
 }
 
 /// [`load`], with each warning (one line, starting with the file name)
-/// passed to `warn`.
+/// passed to `warn`, once the file has loaded: a file that fails to load
+/// gives its one error and no warnings.
 pub fn load_reporting(path: &Path, warn: &mut dyn FnMut(String)) -> Result<Mesh> {
+    let mut warnings = Vec::new();
+    let mesh = load_collecting(path, &mut warnings)?;
+    for warning in warnings {
+        warn(format!("{}: {warning}", path.display()));
+    }
+    Ok(mesh)
+}
+
+fn load_collecting(path: &Path, warnings: &mut Vec<String>) -> Result<Mesh> {
     let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    let mut warn_in_file = |warning: String| warn(format!("{}: {warning}", path.display()));
+    let mut warn_in_file = |warning: String| warnings.push(warning);
     let mesh = match extension.as_deref() {
         Some("obj") => obj::load(path)?,
         Some("ply") => ply::load(path, &mut warn_in_file)?,
