@@ -303,6 +303,8 @@ trait Body {
     fn place(&self) -> String;
     /// Whether anything but blanks follows.
     fn has_more(&mut self) -> bool;
+    /// Bytes left.
+    fn remaining(&self) -> usize;
     /// Skip `count` records of `size` bytes each, if the body can do so at
     /// once (binary); false if it cannot (the caller then reads them).
     fn skip_fixed(&mut self, _size: usize, _count: usize) -> Option<bool> {
@@ -376,6 +378,10 @@ impl Body for Binary<'_> {
 
     fn has_more(&mut self) -> bool {
         self.pos < self.data.len()
+    }
+
+    fn remaining(&self) -> usize {
+        self.data.len() - self.pos
     }
 
     fn skip_fixed(&mut self, size: usize, count: usize) -> Option<bool> {
@@ -453,6 +459,10 @@ impl Body for Ascii<'_> {
 
     fn place(&self) -> String {
         format!("line {}", self.line)
+    }
+
+    fn remaining(&self) -> usize {
+        self.data.len() - self.pos
     }
 
     fn has_more(&mut self) -> bool {
@@ -620,10 +630,10 @@ fn record_problem(element: &Element, index: usize, place: String, short: Short) 
 }
 
 /// Room to reserve for `count` records claimed by a header: no more than
-/// the body could hold (one byte per record), so a lying header cannot make
-/// glint reserve memory it will never fill.
-fn reserve(count: usize, body_len: usize) -> usize {
-    count.min(body_len)
+/// the rest of the body could hold (a record takes a byte at least), so a
+/// lying header cannot make glint reserve memory it will never fill.
+fn room(count: usize, body: &impl Body) -> usize {
+    count.min(body.remaining())
 }
 
 fn read_vertices(element: &Element, layout: &VertexLayout, body: &mut impl Body, out: &mut Parsed) -> Result<(), Problem> {
@@ -646,13 +656,13 @@ fn read_vertices(element: &Element, layout: &VertexLayout, body: &mut impl Body,
             Kind::List { .. } => 1.0,
         })
         .collect();
-    let room = reserve(element.count, usize::MAX);
-    out.positions.reserve(room.min(1 << 24));
+    let room = room(element.count, body);
+    out.positions.reserve(room);
     if layout.normal.is_some() {
-        out.normals.reserve(room.min(1 << 24));
+        out.normals.reserve(room);
     }
     if layout.colour.is_some() {
-        out.colors.reserve(room.min(1 << 24));
+        out.colors.reserve(room);
     }
     for index in 0..element.count {
         let mut values = [0.0f32; 9];
@@ -707,7 +717,7 @@ fn read_faces(
     let vertex_count = out.positions.len();
     let mut short_faces = 0;
     let mut corners: Vec<u32> = Vec::with_capacity(16);
-    out.triangles.reserve(element.count.min(1 << 24));
+    out.triangles.reserve(room(element.count, body));
     for index in 0..element.count {
         let mut rgb = [0.0f32; 3];
         corners.clear();
@@ -756,9 +766,9 @@ fn read_faces(
 
 fn skip_element(element: &Element, body: &mut impl Body) -> Result<(), Problem> {
     if let Some(size) = element.fixed_size() {
-        match body.skip_fixed(size, element.count) {
-            Some(true) => return Ok(()),
-            Some(false) | None => {} // read record by record, for the message or for ascii
+        // Otherwise read record by record: for the message, or for ascii.
+        if body.skip_fixed(size, element.count) == Some(true) {
+            return Ok(());
         }
     }
     for index in 0..element.count {
