@@ -75,10 +75,29 @@ pub fn vertex_normals(positions: &[Vec3], triangles: &[[u32; 3]], weighting: Nor
     }
 
     let own: Vec<Vec3> = sums.iter().map(|s| s.normalize_or_zero()).collect();
+    if !own.contains(&Vec3::ZERO) {
+        return own;
+    }
+    // The fallbacks in one pass over the triangles (in order): a vertex
+    // without a normal of its own takes the first own normal among the
+    // corners (in order) of the first triangle using it that has one.
     let mut normals = own.clone();
-    for (vertex, normal) in normals.iter_mut().enumerate() {
-        if *normal == Vec3::ZERO {
-            *normal = neighbour_normal(vertex as u32, triangles, &own, count).unwrap_or(Vec3::Y);
+    let mut settled: Vec<bool> = own.iter().map(|n| *n != Vec3::ZERO).collect();
+    for tri in triangles.iter().filter(|t| in_range(t)) {
+        if tri.iter().all(|&i| settled[i as usize]) {
+            continue;
+        }
+        let Some(neighbour) = tri.iter().map(|&i| own[i as usize]).find(|n| *n != Vec3::ZERO) else { continue };
+        for &i in tri {
+            if !settled[i as usize] {
+                normals[i as usize] = neighbour;
+                settled[i as usize] = true;
+            }
+        }
+    }
+    for (normal, settled) in normals.iter_mut().zip(settled) {
+        if !settled {
+            *normal = Vec3::Y;
         }
     }
     normals
@@ -89,17 +108,6 @@ pub fn vertex_normals(positions: &[Vec3], triangles: &[[u32; 3]], weighting: Nor
 /// `acos` of a normalized dot product).
 fn corner_angle(e1: Vec3, e2: Vec3) -> f32 {
     e1.cross(e2).length().atan2(e1.dot(e2))
-}
-
-/// The first non-zero normal among the other corners of the triangles that
-/// use `vertex`.
-fn neighbour_normal(vertex: u32, triangles: &[[u32; 3]], own: &[Vec3], count: usize) -> Option<Vec3> {
-    triangles
-        .iter()
-        .filter(|t| t.contains(&vertex) && t.iter().all(|&i| (i as usize) < count))
-        .flat_map(|t| t.iter())
-        .map(|&i| own[i as usize])
-        .find(|n| *n != Vec3::ZERO)
 }
 
 /// The mesh with vertices welded by position and smooth, angle-weighted
