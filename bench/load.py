@@ -17,7 +17,7 @@ vertices, as glint does not unless asked to smooth). Each is run `--rounds`
 times, alternating, in this process after one untimed warm-up load each (so
 both read from the page cache); the best time is reported. Peak memory: each
 loader once more in a fresh Python process, its peak resident set size
-(`ru_maxrss`) less that of the same process before the load; the bound
+(`VmHWM`, Linux) less that of the same process before the load; the bound
 compared is twice the file size plus the mesh glint returns (its arrays'
 bytes). glint must be built optimized (`maturin develop --release`).
 """
@@ -118,7 +118,7 @@ def mesh_bytes(path):
 
 
 PEAK = """
-import resource, sys
+import sys
 which, path = sys.argv[1], sys.argv[2]
 if which == "glint":
     import glint
@@ -127,10 +127,19 @@ else:
     import trimesh
     load = trimesh.load
 import numpy
-before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+
+
+def hwm():
+    # The peak resident set of this process image (VmHWM, fresh at exec;
+    # ru_maxrss is not: it starts from the parent's peak at the fork).
+    for line in open("/proc/self/status"):
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) * 1024
+
+
+before = hwm()
 mesh = load(path)
-after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-print((after - before) * 1024)
+print(hwm() - before)
 """
 
 
