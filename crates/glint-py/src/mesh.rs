@@ -162,11 +162,10 @@ impl PyMesh {
         };
         let (mesh, warnings) = py.detach(|| {
             let mut warnings = Vec::new();
-            let mesh = glint::mesh::load_reporting(&path, &mut |w| warnings.push(w))
-                .map(|m| match crease {
-                    Some(degrees) => m.smooth_normals(degrees),
-                    None => m,
-                });
+            let mesh = glint::mesh::load_reporting(&path, &mut |w| warnings.push(w)).map(|m| match crease {
+                Some(degrees) => m.smooth_normals(degrees),
+                None => m,
+            });
             (mesh, warnings)
         });
         let category = py.get_type::<pyo3::exceptions::PyUserWarning>();

@@ -51,9 +51,11 @@ fn binary_stls_by_their_declared_counts() {
 #[test]
 fn ascii_stls_with_every_solid_block() {
     // (file, `endfacet` lines)
-    for (name, n) in
-        [("trimesh_multibody.stl", 32), ("trimesh_two_objects_mixed_case_names.stl", 24), ("numpy-stl_ascii_HalfDonut.stl", 288)]
-    {
+    for (name, n) in [
+        ("trimesh_multibody.stl", 32),
+        ("trimesh_two_objects_mixed_case_names.stl", 24),
+        ("numpy-stl_ascii_HalfDonut.stl", 288),
+    ] {
         let (mesh, warnings) = load(name);
         assert!(warnings.is_empty(), "{name}: {warnings:?}");
         assert_eq!(mesh.triangles.len(), n, "{name}");

@@ -124,7 +124,8 @@ fn corner_angle(e1: Vec3, e2: Vec3) -> f32 {
 /// (zero area) takes the fully smooth normal of each of its corners; a
 /// corner whose sum vanishes keeps the normal it had.
 pub fn smooth_normals(mesh: &super::Mesh, crease_degrees: f32) -> super::Mesh {
-    let key = |v: Vec3| (v + Vec3::ZERO).to_array().map(f32::to_bits); // -0.0 welds with 0.0
+    // Bits as hash keys; adding +0.0 turns -0.0 into 0.0, so they weld.
+    let key = |v: Vec3| (v + Vec3::ZERO).to_array().map(f32::to_bits);
     // Weld: one id per distinct position.
     let mut ids: HashMap<[u32; 3], u32> = HashMap::with_capacity(mesh.positions.len());
     let mut welded: Vec<Vec3> = Vec::new();
@@ -140,7 +141,10 @@ pub fn smooth_normals(mesh: &super::Mesh, crease_degrees: f32) -> super::Mesh {
         .collect();
     drop(ids);
     let corners: Vec<[u32; 3]> = mesh.triangles.iter().map(|t| t.map(|i| vertex_id[i as usize])).collect();
-    let unit: Vec<Vec3> = corners.iter().map(|t| face_normal(welded[t[0] as usize], welded[t[1] as usize], welded[t[2] as usize])).collect();
+    let unit: Vec<Vec3> = corners
+        .iter()
+        .map(|t| face_normal(welded[t[0] as usize], welded[t[1] as usize], welded[t[2] as usize]))
+        .collect();
     let angle = |t: usize, c: usize| {
         let p = corners[t].map(|i| welded[i as usize]);
         corner_angle(p[(c + 1) % 3] - p[c], p[(c + 2) % 3] - p[c])

@@ -636,7 +636,12 @@ fn room(count: usize, body: &impl Body) -> usize {
     count.min(body.remaining())
 }
 
-fn read_vertices(element: &Element, layout: &VertexLayout, body: &mut impl Body, out: &mut Parsed) -> Result<(), Problem> {
+fn read_vertices(
+    element: &Element,
+    layout: &VertexLayout,
+    body: &mut impl Body,
+    out: &mut Parsed,
+) -> Result<(), Problem> {
     // Which slot each property fills: 0..3 position, 3..6 normal, 6..9 colour.
     let mut slot = vec![usize::MAX; element.properties.len()];
     for (k, &p) in layout.position.iter().enumerate() {
@@ -731,9 +736,7 @@ fn read_faces(
                     for _ in 0..n {
                         let i = body.int(item)?;
                         if i < 0 || i as usize >= vertex_count {
-                            return Err(Short::Bad(format!(
-                                "vertex index {i} out of range ({vertex_count} vertices)"
-                            )));
+                            return Err(Short::Bad(format!("vertex index {i} out of range ({vertex_count} vertices)")));
                         }
                         corners.push(i as u32);
                     }
@@ -936,7 +939,10 @@ mod tests {
     #[test]
     fn float_colours_are_used_as_given() {
         let text = SQUARE_ASCII
-            .replace("property float z\n", "property float z\nproperty float red\nproperty float green\nproperty float blue\n")
+            .replace(
+                "property float z\n",
+                "property float z\nproperty float red\nproperty float green\nproperty float blue\n",
+            )
             .replace("0 0 0\n1 0 0\n1 1 0\n0 1 0\n", "0 0 0 0.5 0.25 1\n1 0 0 0 0 0\n1 1 0 1 1 1\n0 1 0 0.1 0.2 0.3\n");
         let m = ok(text.as_bytes());
         assert_eq!(m.colors[0], Vec3::new(0.5, 0.25, 1.0));
@@ -984,7 +990,10 @@ mod tests {
         assert_eq!(err(fewer.as_bytes()), "m.ply: ply: no triangles (1 faces)");
 
         let out_of_range = SQUARE_ASCII.replace("4 0 1 2 3", "4 0 1 2 4");
-        assert_eq!(err(out_of_range.as_bytes()), "m.ply: ply: face 0 (line 15): vertex index 4 out of range (4 vertices)");
+        assert_eq!(
+            err(out_of_range.as_bytes()),
+            "m.ply: ply: face 0 (line 15): vertex index 4 out of range (4 vertices)"
+        );
         let negative = SQUARE_ASCII.replace("4 0 1 2 3", "3 0 -1 2");
         assert_eq!(err(negative.as_bytes()), "m.ply: ply: face 0 (line 15): vertex index -1 out of range (4 vertices)");
         let not_a_number = SQUARE_ASCII.replace("1 1 0", "1 one 0");
@@ -1009,7 +1018,10 @@ mod tests {
         // ny is cut.
         assert_eq!(
             err(&full[..body + 61 + 12 + 8 + 3]),
-            format!("m.ply: ply: vertex 1: the file ends at byte {}, but the header declares 3 vertex records", body + 61 + 20)
+            format!(
+                "m.ply: ply: vertex 1: the file ends at byte {}, but the header declares 3 vertex records",
+                body + 61 + 20
+            )
         );
         // An index out of range in a binary face names the face and the byte
         // after the bad index.

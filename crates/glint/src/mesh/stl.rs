@@ -303,11 +303,15 @@ mod tests {
             "binary STL: the header declares 2 triangles (84 + 50 x 2 = 184 bytes), but the file has 150 bytes: \
              it ends inside triangle 1 (byte 134)"
         );
-        assert_eq!(read(&binary_file(b"solid empty", &[])).0.unwrap_err(), "no triangles (a binary STL that declares 0 triangles)");
+        assert_eq!(
+            read(&binary_file(b"solid empty", &[])).0.unwrap_err(),
+            "no triangles (a binary STL that declares 0 triangles)"
+        );
         assert!(read(b"hello").0.unwrap_err().starts_with("not an STL file: 5 bytes"));
     }
 
-    const ASCII: &str = "solid first\n  facet normal 0 0 1\n    outer loop\n      vertex 0 0 0\n      vertex 1 0 0\n      \
+    const ASCII: &str =
+        "solid first\n  facet normal 0 0 1\n    outer loop\n      vertex 0 0 0\n      vertex 1 0 0\n      \
         vertex 0 1 0\n    endloop\n  endfacet\nendsolid first\n\
         SOLID second part\r\n FACET NORMAL 0 0 0\r\n OUTER LOOP\r\n VERTEX 0 0 0\r\n VERTEX 1 0 0\r\n \
         VERTEX 0 0 1e0\r\n ENDLOOP\r\n ENDFACET\r\nENDSOLID\r\n";
@@ -326,10 +330,19 @@ mod tests {
         assert_eq!(err(&ASCII.replace("vertex 1 0 0", "vertex 1 0")), "5: `vertex` needs 3 numbers");
         assert_eq!(err(&ASCII.replace("vertex 1 0 0", "vertex 1 zero 0")), "5: `zero` is not a number");
         assert_eq!(err(&ASCII.replace("  endfacet\n", "")), "8: `endsolid` inside the facet of line 2 (no `endfacet`)");
-        assert_eq!(err(&ASCII.replace("      vertex 0 1 0\n", "")), "7: the facet of line 2 has 2 vertices; a facet needs 3");
+        assert_eq!(
+            err(&ASCII.replace("      vertex 0 1 0\n", "")),
+            "7: the facet of line 2 has 2 vertices; a facet needs 3"
+        );
         assert_eq!(err(&ASCII.replace("outer loop", "outer lop\n banana")), "4: unknown STL statement `banana`");
-        assert_eq!(err("solid a\nendsolid a\nsolid b\nendsolid\n"), "no triangles (an ascii STL with 2 empty `solid` blocks)");
-        assert_eq!(err("solid a\n facet normal 0 0 1\n outer loop\n vertex 0 0 0\n"), "2: the file ends inside this facet (no `endfacet`)");
+        assert_eq!(
+            err("solid a\nendsolid a\nsolid b\nendsolid\n"),
+            "no triangles (an ascii STL with 2 empty `solid` blocks)"
+        );
+        assert_eq!(
+            err("solid a\n facet normal 0 0 1\n outer loop\n vertex 0 0 0\n"),
+            "2: the file ends inside this facet (no `endfacet`)"
+        );
         let (m, w) = read(ASCII.replace("endsolid first\n", "").as_bytes());
         assert_eq!(m.unwrap().triangles.len(), 2);
         assert_eq!(w, ["1 of 2 `solid` blocks have no `endsolid`; read to the next block or the end"]);
