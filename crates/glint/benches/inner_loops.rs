@@ -10,7 +10,7 @@ use glam::{Vec3, Vec4};
 use glint::pipeline::clip::ClipVertex;
 use glint::pipeline::cluster::{ClusterBounds, ClusterCull};
 use glint::pipeline::raster::{Viewport, VisibilityBuffer};
-use glint::shade::{shade_fragment, shade_lanes, LightSet, MaterialLanes, MaterialLightTable};
+use glint::shade::{shade_fragment, shade_lanes, LightSet, MaterialLanes, MaterialLightTable, PackedParams};
 use glint::wide::{f32x8, pow, V3};
 use glint::{Attenuation, Brdf, DirectionalLight, Light, LightColor, Material, PointLight, SpotLight};
 
@@ -72,7 +72,8 @@ fn bench_shade(c: &mut Criterion) {
     // As the tiles light them: one material, its light products from the
     // scene's table, eight lanes or two blocks of eight at once.
     let table = MaterialLightTable::new(&[m], &lights);
-    let lanes = MaterialLanes::gather(&[m; 8]);
+    let lanes = MaterialLanes::gather(&[m; 8], [0; 8]);
+    let params = [PackedParams::new(&m, Vec3::X)];
     let normal_lanes = |c: &[Vec3]| V3 {
         x: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].x)),
         y: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].y)),
@@ -87,6 +88,7 @@ fn bench_shade(c: &mut Criterion) {
                     let t = shade_lanes(
                         &lanes,
                         Some(table.of(0)),
+                        &params,
                         &lights,
                         Brdf::BlinnPhong,
                         V3::splat(Vec3::ZERO),
@@ -108,6 +110,7 @@ fn bench_shade(c: &mut Criterion) {
                     let t = shade_lanes(
                         &pair,
                         Some(table.of(0)),
+                        &params,
                         &lights,
                         Brdf::BlinnPhong,
                         V3::splat(Vec3::ZERO),

@@ -37,6 +37,7 @@ fn sphere_material() -> Material {
         shininess: 20.0,
         opacity: 1.0,
         brdf: None,
+        params: glint::BrdfParams::DEFAULT,
     }
 }
 
@@ -246,6 +247,7 @@ fn faceted_cube_shows_three_exact_face_colours() {
         shininess: 20.0,
         opacity: 1.0,
         brdf: None,
+        params: glint::BrdfParams::DEFAULT,
     };
     let mut s: Scene = scene(
         CUBE_SIZE,

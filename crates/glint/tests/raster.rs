@@ -806,6 +806,7 @@ fn gouraud_colours_are_interpolated_perspective_correctly() {
         shininess: 12.0,
         opacity: 1.0,
         brdf: None,
+        params: glint::BrdfParams::DEFAULT,
     };
     // A point light just above the first corner: the three vertex colours
     // differ a lot.

@@ -99,6 +99,7 @@ fn term_aovs_add_up_to_the_colour() {
         shininess: 8.0,
         opacity: 1.0,
         brdf: None,
+        params: glint::BrdfParams::DEFAULT,
     };
     let lights = vec![
         Light::Ambient { color: Vec3::splat(0.3) },

@@ -298,7 +298,7 @@ impl ShadeContext<'_> {
     fn lit<T: Lanes>(&self, material: LitMaterial<T>, position: V3<T>, normal: V3<T>) -> TermsLanes<T> {
         let products = material.one.map(|m| self.products.of(m));
         let surface = Surface { position, normal, material: material.lanes };
-        light(&surface, &material.brdf, products, self.lights, self.viewer)
+        light(&surface, &material.brdf, products, &self.world.params, self.lights, self.viewer)
     }
 
     /// [`ShadeContext::phong_block`] where the lanes' materials differ or

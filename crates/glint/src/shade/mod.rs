@@ -38,7 +38,9 @@ pub mod terms;
 pub use brdf::BrdfLanes;
 pub use equation::{shade_fragment, shade_lanes};
 pub use lights::{DirectionalSource, LightSet, PointSource, SpotSource};
-pub use products::{with_color, LaneMaterials, LightProducts, LitMaterial, MaterialLanes, MaterialLightTable};
+pub use products::{
+    with_color, LaneMaterials, LightProducts, LitMaterial, MaterialLanes, MaterialLightTable, PackedParams, ParamLanes,
+};
 pub use surface::{Surface, SurfaceCorners, Viewer};
 pub use terms::{Terms, TermsLanes};
 
@@ -47,22 +49,26 @@ use crate::wide::Lanes;
 
 /// The equation at `surface` under `lights`: the one lighting entry point.
 ///
-/// `brdf` is the model of every lane; `products` is the row of the scene's
+/// `brdf` is the model of every lane; `params` the scene's table of
+/// model parameters ([`MaterialLanes::ids`] index it); `products` is the row of the scene's
 /// [`MaterialLightTable`] when every lane has that one material unchanged
 /// (its products are then loaded instead of multiplied, the same bits), or
 /// `None`. Lanes of different models are lit one model at a time.
 #[inline(always)]
 pub fn light<T: Lanes>(
     surface: &Surface<T>,
-    brdf: &BrdfLanes<T>,
+    brdf: &BrdfLanes,
     products: Option<&[LightProducts]>,
+    params: &[PackedParams],
     lights: &LightSet,
     viewer: Viewer,
 ) -> TermsLanes<T> {
     let v = viewer.at(surface.position);
     match brdf {
-        BrdfLanes::One(b) => shade_lanes(&surface.material, products, lights, *b, surface.position, surface.normal, v),
-        BrdfLanes::Mixed(masks) => light_mixed(*surface, *masks, products, lights, v),
+        BrdfLanes::One(b) => {
+            shade_lanes(&surface.material, products, params, lights, *b, surface.position, surface.normal, v)
+        }
+        BrdfLanes::Mixed(bits) => light_mixed(*surface, *bits, products, params, lights, v),
     }
 }
 
@@ -72,24 +78,24 @@ pub fn light<T: Lanes>(
 #[inline(never)]
 fn light_mixed<T: Lanes>(
     surface: Surface<T>,
-    masks: [T::Mask; Brdf::ALL.len()],
+    bits: [u32; Brdf::ALL.len()],
     products: Option<&[LightProducts]>,
+    params: &[PackedParams],
     lights: &LightSet,
     v: crate::wide::V3<T>,
 ) -> TermsLanes<T> {
+    let (m, p, n) = (&surface.material, surface.position, surface.normal);
     let mut out: Option<TermsLanes<T>> = None;
-    for (b, mask) in Brdf::ALL.into_iter().zip(masks) {
-        if !T::any(mask) {
+    for (b, bits) in Brdf::ALL.into_iter().zip(bits) {
+        if bits == 0 {
             continue;
         }
-        let t = shade_lanes(&surface.material, products, lights, b, surface.position, surface.normal, v);
+        let t = shade_lanes(m, products, params, lights, b, p, n, v);
         out = Some(match out {
             None => t,
-            Some(o) => TermsLanes::select(mask, t, o),
+            Some(o) => TermsLanes::select(T::mask_from_bits(bits), t, o),
         });
     }
     // A mixed block has lanes of at least two models.
-    out.unwrap_or_else(|| {
-        shade_lanes(&surface.material, products, lights, Brdf::ALL[0], surface.position, surface.normal, v)
-    })
+    out.unwrap_or_else(|| shade_lanes(m, products, params, lights, Brdf::ALL[0], p, n, v))
 }

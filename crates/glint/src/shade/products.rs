@@ -8,7 +8,7 @@ use crate::light::LightColor;
 use crate::material::{Brdf, Material};
 use crate::wide::{f32x8, F32x16, Lanes, V3};
 
-use super::brdf::BrdfLanes;
+use super::brdf::{self, BrdfLanes};
 use super::lights::LightSet;
 
 /// One material's coefficients times one light's colours: `[k_a A_j,
@@ -49,6 +49,75 @@ impl MaterialLightTable {
     }
 }
 
+/// How many numbers [`PackedParams`] holds.
+pub const PARAM_NUMBERS: usize = 17;
+/// How many colours [`PackedParams`] holds.
+pub const PARAM_COLORS: usize = 4;
+
+/// A material's parameters for the models beyond OpenGL's, as the light
+/// loop reads them: numbers and colours in slots each model's file names
+/// (its `pack`), for every model at once (so that the table does not
+/// depend on the scene's default model), and the object's world-space
+/// tangent. One per distinct material and object tangent, computed once
+/// per scene ([`crate::pipeline::vertex::WorldGeometry::params`]); lanes
+/// carry only the index ([`MaterialLanes::ids`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PackedParams {
+    /// The models' numbers.
+    pub p: [f32; PARAM_NUMBERS],
+    /// The models' colours.
+    pub c: [Vec3; PARAM_COLORS],
+    /// The object's tangent (world space, not yet projected onto the
+    /// surface).
+    pub tangent: Vec3,
+}
+
+impl PackedParams {
+    /// The parameters of material `m` on an object of world-space tangent
+    /// `tangent`.
+    pub fn new(m: &Material, tangent: Vec3) -> PackedParams {
+        brdf::pack(m, tangent)
+    }
+}
+
+/// [`PackedParams`] in lanes.
+#[derive(Debug, Clone, Copy)]
+pub struct ParamLanes<T> {
+    /// The models' numbers.
+    pub p: [T; PARAM_NUMBERS],
+    /// The models' colours.
+    pub c: [V3<T>; PARAM_COLORS],
+    /// The object's tangent.
+    pub tangent: V3<T>,
+}
+
+impl<T: Lanes> ParamLanes<T> {
+    /// The same parameters in every lane.
+    #[inline(always)]
+    pub fn splat(q: &PackedParams) -> Self {
+        ParamLanes { p: q.p.map(T::splat), c: q.c.map(V3::splat), tangent: V3::splat(q.tangent) }
+    }
+
+    /// The parameters of each lane's material: `table[ids[i]]` in lane `i`.
+    #[inline(always)]
+    pub fn gather(table: &[PackedParams], ids: &[u32; 16]) -> Self {
+        let ids = &ids[..T::LANES];
+        if ids.iter().all(|&i| i == ids[0]) {
+            return ParamLanes::splat(&table[ids[0] as usize]);
+        }
+        let at = |i: usize| &table[ids[i] as usize];
+        #[inline(always)]
+        fn v3<T: Lanes>(f: impl Fn(usize) -> Vec3) -> V3<T> {
+            V3 { x: T::from_lanes(|i| f(i).x), y: T::from_lanes(|i| f(i).y), z: T::from_lanes(|i| f(i).z) }
+        }
+        ParamLanes {
+            p: std::array::from_fn(|k| T::from_lanes(|i| at(i).p[k])),
+            c: std::array::from_fn(|k| v3(|i| at(i).c[k])),
+            tangent: v3(|i| at(i).tangent),
+        }
+    }
+}
+
 /// The material coefficients of every lane.
 #[derive(Debug, Clone, Copy)]
 pub struct MaterialLanes<T> {
@@ -62,37 +131,45 @@ pub struct MaterialLanes<T> {
     pub specular: V3<T>,
     /// `n_s`.
     pub shininess: T,
+    /// Each lane's index into the scene's table of [`PackedParams`] (the
+    /// first `T::LANES`; read only by the models beyond OpenGL's).
+    pub ids: [u32; 16],
 }
 
 impl<T: Lanes> MaterialLanes<T> {
-    /// The same material in every lane.
+    /// The same material, of index `id` (its row of the scene's table of
+    /// [`PackedParams`]), in every lane.
     #[inline(always)]
-    pub fn splat(m: &Material) -> Self {
+    pub fn splat(m: &Material, id: u32) -> Self {
         MaterialLanes {
             emission: V3::splat(m.emission),
             ambient: V3::splat(m.ambient),
             diffuse: V3::splat(m.diffuse),
             specular: V3::splat(m.specular),
             shininess: T::splat(m.shininess),
+            ids: [id; 16],
         }
     }
 }
 
 impl MaterialLanes<f32x8> {
-    /// Eight materials, one per lane; splatted when they are all the same
-    /// (the common case), gathered otherwise.
+    /// Eight materials, one per lane, of indices `ids`; splatted when they
+    /// are all the same (the common case), gathered otherwise.
     #[inline(always)]
-    pub fn gather(ms: &[Material; 8]) -> Self {
-        if ms.iter().all(|m| m == &ms[0]) {
-            return MaterialLanes::splat(&ms[0]);
+    pub fn gather(ms: &[Material; 8], ids: [u32; 8]) -> Self {
+        if ms.iter().all(|m| m == &ms[0]) && ids.iter().all(|&i| i == ids[0]) {
+            return MaterialLanes::splat(&ms[0], ids[0]);
         }
         let lane = |f: fn(&Material) -> f32| f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&ms[i])));
+        let mut all = [ids[0]; 16];
+        all[..8].copy_from_slice(&ids);
         MaterialLanes {
             emission: V3 { x: lane(|m| m.emission.x), y: lane(|m| m.emission.y), z: lane(|m| m.emission.z) },
             ambient: V3 { x: lane(|m| m.ambient.x), y: lane(|m| m.ambient.y), z: lane(|m| m.ambient.z) },
             diffuse: V3 { x: lane(|m| m.diffuse.x), y: lane(|m| m.diffuse.y), z: lane(|m| m.diffuse.z) },
             specular: V3 { x: lane(|m| m.specular.x), y: lane(|m| m.specular.y), z: lane(|m| m.specular.z) },
             shininess: lane(|m| m.shininess),
+            ids: all,
         }
     }
 }
@@ -127,7 +204,7 @@ pub struct LitMaterial<T: Lanes> {
     /// The coefficients of every lane.
     pub lanes: MaterialLanes<T>,
     /// The model of every lane.
-    pub brdf: BrdfLanes<T>,
+    pub brdf: BrdfLanes,
     /// The one material of every lane, without vertex colours.
     pub one: Option<u32>,
 }
@@ -139,7 +216,11 @@ impl<T: Lanes> LitMaterial<T> {
     #[inline(always)]
     pub fn one(materials: &[Material], default: Brdf, id: u32) -> LitMaterial<T> {
         let m = &materials[id as usize];
-        LitMaterial { lanes: MaterialLanes::splat(m), brdf: BrdfLanes::One(m.brdf.unwrap_or(default)), one: Some(id) }
+        LitMaterial {
+            lanes: MaterialLanes::splat(m, id),
+            brdf: BrdfLanes::One(m.brdf.unwrap_or(default)),
+            one: Some(id),
+        }
     }
 }
 
@@ -163,12 +244,11 @@ impl LitMaterial<f32x8> {
                 let brdf = if ms.iter().all(|m| brdf_of(m) == first) {
                     BrdfLanes::One(first)
                 } else {
-                    BrdfLanes::Mixed(Brdf::ALL.map(|b| {
-                        let lanes: [u32; 8] = std::array::from_fn(|i| if brdf_of(&ms[i]) == b { !0 } else { 0 });
-                        bytemuck::cast(lanes)
-                    }))
+                    BrdfLanes::Mixed(
+                        Brdf::ALL.map(|b| (0..8).filter(|&i| brdf_of(&ms[i]) == b).fold(0u32, |bits, i| bits | 1 << i)),
+                    )
                 };
-                LitMaterial { lanes: MaterialLanes::gather(&ms), brdf, one: None }
+                LitMaterial { lanes: MaterialLanes::gather(&ms, ids), brdf, one: None }
             }
         }
     }
@@ -186,33 +266,23 @@ impl LitMaterial<F32x16> {
     }
 }
 
-impl<T: Lanes> BrdfLanes<T> {
-    /// The lanes of model `b`, all or none of them for [`BrdfLanes::One`].
-    #[inline(always)]
-    fn mask(&self, b: Brdf, all: T::Mask, none: T::Mask) -> T::Mask {
-        match self {
-            BrdfLanes::One(one) => {
-                if *one == b {
-                    all
-                } else {
-                    none
-                }
-            }
-            BrdfLanes::Mixed(masks) => masks[b as usize],
-        }
-    }
-}
-
-impl BrdfLanes<F32x16> {
+impl BrdfLanes {
     /// Two blocks' models side by side (`a` in lanes 0 to 7).
     #[inline(always)]
-    pub fn from_halves(a: &BrdfLanes<f32x8>, b: &BrdfLanes<f32x8>) -> Self {
+    pub fn from_halves(a: &BrdfLanes, b: &BrdfLanes) -> Self {
+        let bits = |x: &BrdfLanes, m: Brdf| match x {
+            BrdfLanes::One(one) => {
+                if *one == m {
+                    0xff
+                } else {
+                    0
+                }
+            }
+            BrdfLanes::Mixed(bits) => bits[m as usize],
+        };
         match (a, b) {
             (BrdfLanes::One(x), BrdfLanes::One(y)) if x == y => BrdfLanes::One(*x),
-            _ => {
-                let (all, none) = (bytemuck::cast([!0u32; 8]), f32x8::splat(0.0));
-                BrdfLanes::Mixed(Brdf::ALL.map(|m| F32x16::from_halves(a.mask(m, all, none), b.mask(m, all, none))))
-            }
+            _ => BrdfLanes::Mixed(Brdf::ALL.map(|m| bits(a, m) | bits(b, m) << 8)),
         }
     }
 }
@@ -227,6 +297,11 @@ impl MaterialLanes<F32x16> {
             diffuse: V3::from_halves(a.diffuse, b.diffuse),
             specular: V3::from_halves(a.specular, b.specular),
             shininess: F32x16::from_halves(a.shininess, b.shininess),
+            ids: {
+                let mut ids = a.ids;
+                ids[8..].copy_from_slice(&b.ids[..8]);
+                ids
+            },
         }
     }
 }

@@ -55,6 +55,12 @@ pub trait Lanes:
     fn exp2_integral(self) -> Self;
     /// `self * m + a`, rounded once.
     fn mul_add(self, m: Self, a: Self) -> Self;
+    /// How many lanes.
+    const LANES: usize;
+    /// Lane `i` is `f(i)`.
+    fn from_lanes(f: impl Fn(usize) -> f32) -> Self;
+    /// Lane `i` set where bit `i` of `bits` is.
+    fn mask_from_bits(bits: u32) -> Self::Mask;
 
     /// `self` where `self > o`, else `o`.
     #[inline(always)]
@@ -78,6 +84,15 @@ pub trait Lanes:
 
 impl Lanes for f32 {
     type Mask = bool;
+    const LANES: usize = 1;
+    #[inline(always)]
+    fn from_lanes(f: impl Fn(usize) -> f32) -> Self {
+        f(0)
+    }
+    #[inline(always)]
+    fn mask_from_bits(bits: u32) -> bool {
+        bits & 1 != 0
+    }
     #[inline(always)]
     fn mul_add(self, m: Self, a: Self) -> Self {
         #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
@@ -136,6 +151,15 @@ impl Lanes for f32 {
 
 impl Lanes for f32x8 {
     type Mask = f32x8;
+    const LANES: usize = 8;
+    #[inline(always)]
+    fn from_lanes(f: impl Fn(usize) -> f32) -> Self {
+        f32x8::from(std::array::from_fn::<f32, 8, _>(f))
+    }
+    #[inline(always)]
+    fn mask_from_bits(bits: u32) -> f32x8 {
+        mask_from_bits(bits)
+    }
     #[inline(always)]
     fn mul_add(self, m: Self, a: Self) -> Self {
         #[cfg(all(target_feature = "avx", target_feature = "fma"))]
@@ -265,6 +289,15 @@ impl Lanes for F32x16 {
     // inherent methods of the same names (`mul_add`, `max`, `min`) round or
     // treat NaN differently, and would win method lookup.
     type Mask = F32x16;
+    const LANES: usize = 16;
+    #[inline(always)]
+    fn from_lanes(f: impl Fn(usize) -> f32) -> Self {
+        F32x16::from_halves(<f32x8 as Lanes>::from_lanes(&f), <f32x8 as Lanes>::from_lanes(|i| f(i + 8)))
+    }
+    #[inline(always)]
+    fn mask_from_bits(bits: u32) -> F32x16 {
+        F32x16::from_halves(mask_from_bits(bits & 0xff), mask_from_bits(bits >> 8))
+    }
     #[inline(always)]
     fn mul_add(self, m: Self, a: Self) -> Self {
         F32x16 { lo: Lanes::mul_add(self.lo, m.lo, a.lo), hi: Lanes::mul_add(self.hi, m.hi, a.hi) }
@@ -466,6 +499,11 @@ impl<T: Lanes> V3<T> {
     pub fn scale(self, s: T) -> Self {
         V3 { x: self.x * s, y: self.y * s, z: self.z * s }
     }
+    /// Lane-wise cross product.
+    #[inline(always)]
+    pub fn cross(self, o: Self) -> Self {
+        V3 { x: self.y * o.z - self.z * o.y, y: self.z * o.x - self.x * o.z, z: self.x * o.y - self.y * o.x }
+    }
     /// Unit vector, or zero where the length is zero.
     #[inline(always)]
     pub fn normalize_or_zero(self) -> Self {
@@ -584,8 +622,16 @@ pub fn pow<T: Lanes>(x: T, n: T) -> T {
     let c = LOG2_SERIES.map(T::splat);
     let series = t2.mul_add(t2.mul_add(t2.mul_add(t2.mul_add(c[4], c[3]), c[2]), c[1]), c[0]);
     let log2x = t.mul_add(series, e);
+    let at_zero = T::select(n.gt(T::splat(0.0)), T::splat(0.0), T::splat(1.0));
+    T::select(positive, exp2(n * log2x), at_zero)
+}
+
+/// `2^y` for `y <= 127` (within 1e-7 relative of the exact power for `y`
+/// in [-126, 127]); below `-127` it flushes to 0.
+#[inline(always)]
+pub fn exp2<T: Lanes>(y: T) -> T {
     // 2^y = 2^i 2^f with i integral and f in [-0.5, 0.5].
-    let y = (n * log2x).max(T::splat(-127.0));
+    let y = y.max(T::splat(-127.0));
     let i = (y + T::splat(ROUNDER)) - T::splat(ROUNDER);
     let f = y - i;
     let k = EXP2_SERIES.map(T::splat);
@@ -594,8 +640,14 @@ pub fn pow<T: Lanes>(x: T, n: T) -> T {
         p = f.mul_add(p, coefficient);
     }
     let p = f.mul_add(p, T::splat(1.0));
-    let at_zero = T::select(n.gt(T::splat(0.0)), T::splat(0.0), T::splat(1.0));
-    T::select(positive, p * i.exp2_integral(), at_zero)
+    p * i.exp2_integral()
+}
+
+/// `e^x` for `x <= 88` as `2^(x log2 e)` (the rounding of the product adds
+/// `|x|` 6e-8 relative).
+#[inline(always)]
+pub fn exp<T: Lanes>(x: T) -> T {
+    exp2(x * T::splat(std::f32::consts::LOG2_E))
 }
 
 /// Streaming (non-temporal) stores of RGBA pixels, for frame buffers that

@@ -250,6 +250,9 @@ pub fn gl_lighting(m: &Material, lights: &[Light], model: Brdf, p: DVec3, n: DVe
                 Brdf::BlinnPhong => positive_pow(n.dot((l + v).normalize()), shininess),
                 Brdf::Phong => positive_pow((2.0 * n_dot_l * n - l).dot(v), shininess),
                 Brdf::Lambert => 0.0,
+                // The OpenGL reference covers OpenGL's models only; the
+                // others are checked against their papers (shade/brdf).
+                other => unimplemented!("no OpenGL reference for {other:?}"),
             };
             c += kd * dv(diffuse) * n_dot_l + ks * dv(specular) * highlight;
         }
