@@ -22,6 +22,39 @@ struct BlockGeometry<T> {
     b: V3<T>,
 }
 
+/// Where a light's lobes come from: a trait with an always-inlined method
+/// (a closure here was compiled as a call per light).
+trait LobeSource<T> {
+    fn lobes(&self, g: &LightGeometry<T>) -> Lobes<T>;
+}
+
+/// OpenGL's models ([`brdf::classic_lobes`]).
+struct Classic<'a, T> {
+    model: Brdf,
+    m: &'a MaterialLanes<T>,
+}
+
+impl<T: Lanes> LobeSource<T> for Classic<'_, T> {
+    #[inline(always)]
+    fn lobes(&self, g: &LightGeometry<T>) -> Lobes<T> {
+        brdf::classic_lobes(self.model, g, self.m)
+    }
+}
+
+/// Any model, with the lanes' parameters ([`brdf::lobes`]).
+struct Any<'a, T> {
+    model: Brdf,
+    m: &'a MaterialLanes<T>,
+    q: &'a ParamLanes<T>,
+}
+
+impl<T: Lanes> LobeSource<T> for Any<'_, T> {
+    #[inline(always)]
+    fn lobes(&self, g: &LightGeometry<T>) -> Lobes<T> {
+        brdf::lobes(self.model, g, self.m, self.q)
+    }
+}
+
 /// The bracket of the equation for one light, scaled by `factor = att * spot`
 /// (zero where the light does not reach), added into `terms`. The
 /// coefficient products `k_a A_j`, `k_d D_j`, `k_s S_j` come from
@@ -31,7 +64,7 @@ struct BlockGeometry<T> {
 fn add_light<T: Lanes>(
     terms: &mut TermsLanes<T>,
     m: &MaterialLanes<T>,
-    lobes: &impl Fn(&LightGeometry<T>) -> Lobes<T>,
+    lobes: &impl LobeSource<T>,
     products: Option<&LightProducts>,
     model: Brdf,
     [n, v]: [V3<T>; 2],
@@ -59,7 +92,7 @@ fn add_light<T: Lanes>(
         return;
     }
     let g = LightGeometry { n, v, l, n_dot_l, n_dot_v: block.n_dot_v, t: block.t, b: block.b };
-    let lobes = lobes(&g);
+    let lobes = lobes.lobes(&g);
     let add = |sum: V3<T>, lobe: Lobe<T>, k: usize, coefficient: V3<T>, light: Vec3| match lobe {
         Lobe::Off => sum,
         Lobe::Weight(w) => product(k, coefficient, light).mul_add(T::keep(lit, factor * w), sum),
@@ -99,7 +132,7 @@ pub fn shade_lanes<T: Lanes>(
         // OpenGL's models read no parameters: the lanes of nothing.
         let zero = V3::splat(Vec3::ZERO);
         let block = BlockGeometry { n_dot_v: T::splat(0.0), t: zero, b: zero };
-        light_loop(m, &|g| brdf::classic_lobes(model, g, m), products, lights, model, p, n, v, &block)
+        light_loop(m, &Classic { model, m }, products, lights, model, p, n, v, &block)
     } else {
         shade_other(m, products, params, lights, model, p, n, v)
     }
@@ -125,7 +158,7 @@ fn shade_other<T: Lanes>(
     let zero = V3::splat(Vec3::ZERO);
     let (t, b) = if brdf::needs_tangent(model) { brdf::tangent_frame(n, q.tangent) } else { (zero, zero) };
     let block = BlockGeometry { n_dot_v: n.dot(v), t, b };
-    let run = |model: Brdf| light_loop(m, &|g| brdf::lobes(model, g, m, &q), products, lights, model, p, n, v, &block);
+    let run = |model: Brdf| light_loop(m, &Any { model, m, q: &q }, products, lights, model, p, n, v, &block);
     match model {
         Brdf::BlinnPhongNormalized => run(Brdf::BlinnPhongNormalized),
         Brdf::CookTorrance => run(Brdf::CookTorrance),
@@ -142,7 +175,7 @@ fn shade_other<T: Lanes>(
 #[allow(clippy::too_many_arguments)]
 fn light_loop<T: Lanes>(
     m: &MaterialLanes<T>,
-    lobes: &impl Fn(&LightGeometry<T>) -> Lobes<T>,
+    lobes: &impl LobeSource<T>,
     products: Option<&[LightProducts]>,
     lights: &LightSet,
     model: Brdf,
