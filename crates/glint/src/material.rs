@@ -485,3 +485,118 @@ pub fn roughness_to_alpha(roughness: f32) -> Result<f32> {
     }
     Ok(roughness * roughness)
 }
+
+/// The model parameters as a scene file's material table and Python's
+/// `Material(...)` name them (docs/scene-format.md), before they are
+/// checked together: the one home of the rules that tie them (`alpha` or
+/// `roughness`; `conductor` or `ior` with `extinction`; `bands` or
+/// `thresholds`; no `specular` beside an `ior`; `alpha` is Gooch's for a
+/// Gooch material). Each value's own range is [`BrdfParams::validate`]'s.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ModelKeys {
+    /// `distribution`.
+    pub distribution: Option<Distribution>,
+    /// `alpha`: one number or `[ax, ay]` (Gooch: its one `alpha`).
+    pub alpha: Option<[f32; 2]>,
+    /// `roughness`: one number or two, `alpha = roughness^2`.
+    pub roughness: Option<[f32; 2]>,
+    /// `geometry`.
+    pub geometry: Option<Geometry>,
+    /// `ior`, per channel.
+    pub ior: Option<Vec3>,
+    /// `extinction`, per channel.
+    pub extinction: Option<Vec3>,
+    /// `conductor`: a name of [`CONDUCTORS`].
+    pub conductor: Option<String>,
+    /// `form` (Ward's normalization).
+    pub form: Option<WardForm>,
+    /// `sigma`, degrees.
+    pub sigma: Option<f32>,
+    /// `cool`.
+    pub cool: Option<Vec3>,
+    /// `warm`.
+    pub warm: Option<Vec3>,
+    /// `beta` (Gooch).
+    pub beta: Option<f32>,
+    /// `bands` (toon).
+    pub bands: Option<u32>,
+    /// `thresholds` (toon).
+    pub thresholds: Option<Vec<f32>>,
+    /// `rim` (toon).
+    pub rim: Option<f32>,
+}
+
+impl ModelKeys {
+    /// `params` with these keys applied, for a material of model `model`
+    /// (`None`: the scene's default) whose table or call gave `specular`
+    /// when `specular_given`. Errors name the key.
+    pub fn apply(&self, mut params: BrdfParams, model: Option<Brdf>, specular_given: bool) -> Result<BrdfParams> {
+        let q = &mut params;
+        if let Some(d) = self.distribution {
+            q.distribution = d;
+        }
+        if model == Some(Brdf::Gooch) {
+            if let Some(a) = self.alpha {
+                if a[0] != a[1] {
+                    return Err(Error::field("alpha", "Gooch's alpha is one number"));
+                }
+                q.gooch_alpha = a[0];
+            }
+        } else if let Some(a) = self.alpha {
+            if self.roughness.is_some() {
+                return Err(Error::field("roughness", "give alpha or roughness, not both"));
+            }
+            q.alpha = a;
+        }
+        if let Some([rx, ry]) = self.roughness {
+            q.alpha = [roughness_to_alpha(rx)?, roughness_to_alpha(ry)?];
+        }
+        if let Some(g) = self.geometry {
+            q.geometry = g;
+        }
+        if (self.ior.is_some() || self.conductor.is_some()) && specular_given {
+            return Err(Error::field("specular", Fresnel::SPECULAR_WITH_IOR));
+        }
+        match (&self.ior, &self.extinction, &self.conductor) {
+            (None, None, None) => {}
+            (Some(_), _, Some(_)) | (_, Some(_), Some(_)) => {
+                return Err(Error::field("conductor", "give conductor or ior (and extinction), not both"))
+            }
+            (None, None, Some(name)) => {
+                q.fresnel = Fresnel::conductor(name).ok_or_else(|| {
+                    let names: Vec<String> = CONDUCTORS.iter().map(|(n, ..)| format!("{n:?}")).collect();
+                    Error::field("conductor", format!("unknown value {name:?}, expected {}", names.join(", ")))
+                })?;
+            }
+            (None, Some(_), None) => return Err(Error::field("extinction", "needs ior")),
+            (Some(ior), extinction, None) => {
+                q.fresnel = Fresnel::Exact { ior: *ior, extinction: extinction.unwrap_or(Vec3::ZERO) };
+            }
+        }
+        if let Some(f) = self.form {
+            q.ward = f;
+        }
+        if let Some(s) = self.sigma {
+            q.sigma = s;
+        }
+        if let Some(c) = self.cool {
+            q.cool = c;
+        }
+        if let Some(w) = self.warm {
+            q.warm = w;
+        }
+        if let Some(b) = self.beta {
+            q.gooch_beta = b;
+        }
+        match (self.bands, &self.thresholds) {
+            (Some(_), Some(_)) => return Err(Error::field("thresholds", "give bands or thresholds, not both")),
+            (Some(b), None) => (q.toon_thresholds, q.toon_count) = BrdfParams::toon_bands(b)?,
+            (None, Some(t)) => (q.toon_thresholds, q.toon_count) = BrdfParams::toon_from_thresholds(t)?,
+            (None, None) => {}
+        }
+        if let Some(r) = self.rim {
+            q.rim = r;
+        }
+        Ok(params)
+    }
+}

@@ -44,7 +44,7 @@ use crate::budget::MemoryBudget;
 use crate::camera::{Camera, Projection};
 use crate::error::{Error, Result};
 use crate::light::{self, Attenuation, DirectionalLight, Light, LightColor, PointLight, SpotLight};
-use crate::material::{Brdf, Material, PRESETS};
+use crate::material::{self as material, Brdf, Distribution, Fresnel, Material, ModelKeys, WardForm, PRESETS};
 use crate::mesh::builtin::{check_parameter, ParameterRange, ParameterValue, Shape, ShapeKind, ShapeParameter};
 use crate::mesh::{self, Mesh};
 use crate::names::{EnumNames, UnknownName};
@@ -420,6 +420,56 @@ fn attenuation_of([constant, linear, quadratic]: Triple) -> Attenuation {
     Attenuation { constant: constant.0, linear: linear.0, quadratic: quadratic.0 }
 }
 
+/// One number for every component, or `N` numbers (`alpha = 0.2` or
+/// `alpha = [0.1, 0.4]`; `ior = 1.5` or `ior = [0.2, 0.4, 1.4]`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Reals<const N: usize>([f32; N]);
+
+struct RealsVisitor<const N: usize>;
+
+impl<'de, const N: usize> Visitor<'de> for RealsVisitor<N> {
+    type Value = Reals<N>;
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "a number or an array of {N} numbers")
+    }
+    fn visit_f64<E: de::Error>(self, v: f64) -> std::result::Result<Reals<N>, E> {
+        Ok(Reals([Real::new::<E>(v)?.0; N]))
+    }
+    fn visit_i64<E: de::Error>(self, v: i64) -> std::result::Result<Reals<N>, E> {
+        self.visit_f64(v as f64)
+    }
+    fn visit_u64<E: de::Error>(self, v: u64) -> std::result::Result<Reals<N>, E> {
+        self.visit_f64(v as f64)
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> std::result::Result<Reals<N>, A::Error> {
+        let mut out = [0.0; N];
+        for (i, x) in out.iter_mut().enumerate() {
+            *x = seq.next_element::<Real>()?.ok_or_else(|| de::Error::invalid_length(i, &self))?.0;
+        }
+        if seq.next_element::<IgnoredAny>()?.is_some() {
+            return Err(de::Error::invalid_length(N + 1, &self));
+        }
+        Ok(Reals(out))
+    }
+}
+
+impl<'de, const N: usize> Deserialize<'de> for Reals<N> {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Reals<N>, D::Error> {
+        deserializer.deserialize_any(RealsVisitor::<N>)
+    }
+}
+
+impl<const N: usize> Serialize for Reals<N> {
+    /// One number when every component is the same.
+    fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        if self.0.iter().all(|&x| x == self.0[0]) {
+            Real(self.0[0]).serialize(serializer)
+        } else {
+            self.0.map(Real).serialize(serializer)
+        }
+    }
+}
+
 /// A value of a core enum, by the name [`EnumNames`] gives it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Named<T>(T);
@@ -492,6 +542,15 @@ checked! {
 /// `deserialize_with` for a field without a rule of its own: the value
 /// itself, so that JSON's `null` is refused like any other wrong type (serde
 /// would read it as the field left out).
+/// `tangent`: three numbers, not all zero.
+fn tangent<'de, D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Option<Triple>, D::Error> {
+    let t = Triple::deserialize(deserializer)?;
+    if vec3(t).length_squared() == 0.0 {
+        return Err(de::Error::custom("must not be zero (it gives the direction of alpha[0])"));
+    }
+    Ok(Some(t))
+}
+
 fn given<'de, D: Deserializer<'de>, T: Deserialize<'de>>(deserializer: D) -> std::result::Result<Option<T>, D::Error> {
     T::deserialize(deserializer).map(Some)
 }
@@ -943,6 +1002,37 @@ struct MaterialFile {
     opacity: Option<Real>,
     #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     model: Option<Named<Brdf>>,
+    // The model parameters ([`ModelKeys`], docs/scene-format.md).
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    distribution: Option<Named<Distribution>>,
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    alpha: Option<Reals<2>>,
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    roughness: Option<Reals<2>>,
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    geometry: Option<Named<material::Geometry>>,
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    ior: Option<Reals<3>>,
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    extinction: Option<Reals<3>>,
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    conductor: Option<String>,
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    form: Option<Named<WardForm>>,
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    sigma: Option<Real>,
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    cool: Option<Triple>,
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    warm: Option<Triple>,
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    beta: Option<Real>,
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    bands: Option<u32>,
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    thresholds: Option<Vec<Real>>,
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    rim: Option<Real>,
 }
 
 impl Section for MaterialFile {
@@ -952,18 +1042,37 @@ impl Section for MaterialFile {
 impl MaterialFile {
     /// The preset (the base whatever its place in the table), each given
     /// field overriding it.
-    fn material(&self) -> Material {
+    /// Errors name the key (`roughness`), relative to the table.
+    fn material(&self) -> Result<Material> {
         let base = self.preset.as_deref().and_then(Material::preset).unwrap_or_default();
-        Material {
+        let brdf = self.model.map(|n| n.0).or(base.brdf);
+        let keys = ModelKeys {
+            distribution: self.distribution.map(|n| n.0),
+            alpha: self.alpha.map(|a| a.0),
+            roughness: self.roughness.map(|r| r.0),
+            geometry: self.geometry.map(|n| n.0),
+            ior: self.ior.map(|r| Vec3::from_array(r.0)),
+            extinction: self.extinction.map(|r| Vec3::from_array(r.0)),
+            conductor: self.conductor.clone(),
+            form: self.form.map(|n| n.0),
+            sigma: self.sigma.map(|x| x.0),
+            cool: self.cool.map(vec3),
+            warm: self.warm.map(vec3),
+            beta: self.beta.map(|x| x.0),
+            bands: self.bands,
+            thresholds: self.thresholds.as_ref().map(|t| t.iter().map(|x| x.0).collect()),
+            rim: self.rim.map(|x| x.0),
+        };
+        Ok(Material {
             emission: self.emission.map_or(base.emission, vec3),
             ambient: self.ambient.map_or(base.ambient, vec3),
             diffuse: self.diffuse.map_or(base.diffuse, vec3),
             specular: self.specular.map_or(base.specular, vec3),
             shininess: self.shininess.map_or(base.shininess, |x| x.0),
             opacity: self.opacity.map_or(base.opacity, |x| x.0),
-            brdf: self.model.map(|n| n.0).or(base.brdf),
-            params: base.params,
-        }
+            brdf,
+            params: keys.apply(base.params, brdf, self.specular.is_some())?,
+        })
     }
 }
 
@@ -975,10 +1084,49 @@ impl From<&Material> for MaterialFile {
             emission: Some(triple(m.emission)),
             ambient: Some(triple(m.ambient)),
             diffuse: Some(triple(m.diffuse)),
-            specular: Some(triple(m.specular)),
+            // With an `ior` the Fresnel term scales the lobe and `specular` is refused.
+            specular: matches!(m.params.fresnel, Fresnel::Schlick).then_some(triple(m.specular)),
             shininess: Some(Real(m.shininess)),
             opacity: Some(Real(m.opacity)),
             model: m.brdf.map(Named),
+            ..MaterialFile::params_of(m)
+        }
+    }
+}
+
+impl MaterialFile {
+    /// The model parameters of `m` that differ from the defaults (the
+    /// specular colour is Schlick's F0, so a material with an `ior` is
+    /// written without `specular`).
+    fn params_of(m: &Material) -> MaterialFile {
+        let (q, d) = (&m.params, material::BrdfParams::DEFAULT);
+        let differs = |same: bool| !same;
+        let (ior, extinction) = match q.fresnel {
+            Fresnel::Schlick => (None, None),
+            Fresnel::Exact { ior, extinction } => {
+                (Some(Reals(ior.to_array())), (extinction != Vec3::ZERO).then_some(Reals(extinction.to_array())))
+            }
+        };
+        let count = q.toon_count as usize;
+        MaterialFile {
+            distribution: differs(q.distribution == d.distribution).then_some(Named(q.distribution)),
+            alpha: if m.brdf == Some(Brdf::Gooch) {
+                differs(q.gooch_alpha == d.gooch_alpha).then_some(Reals([q.gooch_alpha; 2]))
+            } else {
+                differs(q.alpha == d.alpha).then_some(Reals(q.alpha))
+            },
+            geometry: differs(q.geometry == d.geometry).then_some(Named(q.geometry)),
+            ior,
+            extinction,
+            form: differs(q.ward == d.ward).then_some(Named(q.ward)),
+            sigma: differs(q.sigma == d.sigma).then_some(Real(q.sigma)),
+            cool: differs(q.cool == d.cool).then_some(triple(q.cool)),
+            warm: differs(q.warm == d.warm).then_some(triple(q.warm)),
+            beta: differs(q.gooch_beta == d.gooch_beta).then_some(Real(q.gooch_beta)),
+            thresholds: differs(q.toon_thresholds == d.toon_thresholds && q.toon_count == d.toon_count)
+                .then(|| q.toon_thresholds[..count].iter().map(|&t| Real(t)).collect()),
+            rim: differs(q.rim == d.rim).then_some(Real(q.rim)),
+            ..MaterialFile::default()
         }
     }
 }
@@ -1240,6 +1388,9 @@ struct ObjectFile {
     scale: Option<Scale>,
     #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     matrix: Option<Matrix>,
+    /// The tangent of anisotropic models, in object space ([`Object::tangent`]).
+    #[serde(deserialize_with = "tangent", skip_serializing_if = "Option::is_none")]
+    tangent: Option<Triple>,
     // The built-in shapes' parameters ([`crate::mesh::builtin`]).
     #[serde(deserialize_with = "parameter::radius", skip_serializing_if = "Option::is_none")]
     radius: Option<Parameter>,
@@ -1349,8 +1500,12 @@ fn build(file: SceneFile, source: &Source<'_>, base_dir: &Path, budget: &MemoryB
         light.validate().map_err(in_file(index("lights", i)))?;
         lights.push(light);
     }
-    let materials: Vec<(String, Material)> =
-        file.materials.0.iter().map(|(name, m)| (name.clone(), m.material())).collect();
+    let materials: Vec<(String, Material)> = file
+        .materials
+        .0
+        .iter()
+        .map(|(name, m)| Ok((name.clone(), m.material().map_err(in_file(join("materials", name)))?)))
+        .collect::<Result<_>>()?;
     for (name, material) in &materials {
         material.validate().map_err(in_file(join("materials", name)))?;
     }
@@ -1442,7 +1597,7 @@ fn build(file: SceneFile, source: &Source<'_>, base_dir: &Path, budget: &MemoryB
             materials,
             world_from_object: plan.world_from_object,
             source,
-            tangent: glam::Vec3::X,
+            tangent: plan.tangent,
         });
     }
 
@@ -1501,6 +1656,7 @@ struct ObjectPlan {
     /// The material that overrides the mesh's own, if any.
     material: Option<Material>,
     world_from_object: Mat4,
+    tangent: Vec3,
 }
 
 fn plan_object(
@@ -1570,7 +1726,10 @@ fn plan_object(
 
     let material = match &object.material {
         None => None,
-        Some(MaterialRef::Inline(material)) => Some(material.material()),
+        Some(MaterialRef::Inline(material)) => Some(material.material().map_err(|e| match e {
+            Error::Field { field, message, .. } => ("material", format!("{field}: {message}")),
+            other => ("material", other.to_string()),
+        })?),
         Some(MaterialRef::Named(name)) => match materials.iter().find(|(n, _)| n == name) {
             Some((_, material)) => Some(*material),
             None => match Material::preset(name) {
@@ -1593,7 +1752,7 @@ fn plan_object(
         (None, None, Some(kind)) => kind.0.name().to_string(),
         (None, None, None) => String::new(),
     };
-    Ok(ObjectPlan { name, geometry, material, world_from_object })
+    Ok(ObjectPlan { name, geometry, material, world_from_object, tangent: object.tangent.map_or(Vec3::X, vec3) })
 }
 
 // ---------------------------------------------------------------------------
@@ -1619,7 +1778,11 @@ impl SceneFile {
 
 fn object_file(i: usize, o: &Object) -> Result<ObjectFile> {
     let field = |name: &str| format!("objects[{i}].{name}");
-    let mut file = ObjectFile { name: Some(o.name.clone()), ..ObjectFile::default() };
+    let mut file = ObjectFile {
+        name: Some(o.name.clone()),
+        tangent: (o.tangent != Vec3::X).then_some(triple(o.tangent)),
+        ..ObjectFile::default()
+    };
     match &o.source {
         MeshSource::Code => {
             return Err(Error::field(
