@@ -27,6 +27,7 @@ from ._glint import (
     SceneError,
     SpotLight,
     __version__,
+    _brdf,
     render,
     render_views,
     set_threads,
@@ -34,6 +35,28 @@ from ._glint import (
     transform,
 )
 from ._cameras import fit_camera, orbit_cameras
+
+
+def brdf(material, l, v, n=(0.0, 0.0, 1.0), t=(1.0, 0.0, 0.0)):
+    """The reflectance ``f_r(l, v)`` of ``material`` (no cosine), per RGB channel.
+
+    ``l`` (towards the light), ``v`` (towards the viewer), the normal ``n``
+    and the tangent ``t`` (projected onto the surface, for the anisotropic
+    models) are unit vectors, arrays of shape (..., 3) that broadcast
+    together; the result has their broadcast shape, float32, 0 where
+    ``n . l <= 0``. Under glint's lights a BRDF contributes
+    ``pi f_r (N.L) C``, so Lambert's ``k_d / pi`` is OpenGL's diffuse term.
+    Gooch and toon are not reflectance functions: ``ValueError``.
+    """
+    import numpy as np
+
+    arrays = np.broadcast_arrays(*(np.asarray(a, dtype=np.float64) for a in (l, v, n, t)))
+    shape = arrays[0].shape
+    if len(shape) == 0 or shape[-1] != 3:
+        raise ValueError(f"l, v, n, t: must have shape (..., 3), got {shape}")
+    rows = [np.ascontiguousarray(a.reshape(-1, 3)) for a in arrays]
+    return _brdf(material, *rows).reshape(shape)
+
 
 __all__ = [
     "AmbientLight",
@@ -47,6 +70,7 @@ __all__ = [
     "SceneError",
     "SpotLight",
     "__version__",
+    "brdf",
     "fit_camera",
     "orbit_cameras",
     "render",

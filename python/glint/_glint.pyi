@@ -26,7 +26,13 @@ class SceneError(ValueError):
     """A scene, scene file, mesh file or value glint cannot use (one line naming file, line, field)."""
 
 class Material:
-    """OpenGL's material coefficients. Colours: three numbers (linear RGB) or one (a grey)."""
+    """OpenGL's material coefficients and the reflectance model's parameters.
+
+    Colours: three numbers (linear RGB) or one (a grey). ``model`` is a model
+    name of the scene format ("blinn-phong", "cook-torrance", "ward", ...);
+    the other keywords are that model's parameters (docs/scene-format.md).
+    For ``model="gooch"``, ``alpha`` is Gooch's alpha.
+    """
 
     def __init__(
         self,
@@ -36,7 +42,26 @@ class Material:
         emission: Optional[Color] = None,
         shininess: Optional[float] = None,
         opacity: Optional[float] = None,
+        *,
+        model: Optional[str] = None,
+        distribution: Optional[str] = None,
+        alpha: Optional[Union[float, Sequence[float]]] = None,
+        roughness: Optional[Union[float, Sequence[float]]] = None,
+        geometry: Optional[str] = None,
+        ior: Optional[Color] = None,
+        extinction: Optional[Color] = None,
+        conductor: Optional[str] = None,
+        form: Optional[str] = None,
+        sigma: Optional[float] = None,
+        cool: Optional[Color] = None,
+        warm: Optional[Color] = None,
+        beta: Optional[float] = None,
+        bands: Optional[int] = None,
+        thresholds: Optional[Sequence[float]] = None,
+        rim: Optional[float] = None,
     ) -> None: ...
+    @staticmethod
+    def metallic_roughness(base_color: Color, metallic: float, roughness: float) -> Material: ...
     @staticmethod
     def preset(
         name: str,
@@ -47,6 +72,22 @@ class Material:
         emission: Optional[Color] = None,
         shininess: Optional[float] = None,
         opacity: Optional[float] = None,
+        model: Optional[str] = None,
+        distribution: Optional[str] = None,
+        alpha: Optional[Union[float, Sequence[float]]] = None,
+        roughness: Optional[Union[float, Sequence[float]]] = None,
+        geometry: Optional[str] = None,
+        ior: Optional[Color] = None,
+        extinction: Optional[Color] = None,
+        conductor: Optional[str] = None,
+        form: Optional[str] = None,
+        sigma: Optional[float] = None,
+        cool: Optional[Color] = None,
+        warm: Optional[Color] = None,
+        beta: Optional[float] = None,
+        bands: Optional[int] = None,
+        thresholds: Optional[Sequence[float]] = None,
+        rim: Optional[float] = None,
     ) -> Material: ...
     @staticmethod
     def presets() -> List[str]: ...
@@ -59,6 +100,22 @@ class Material:
         emission: Optional[Color] = None,
         shininess: Optional[float] = None,
         opacity: Optional[float] = None,
+        model: Optional[str] = None,
+        distribution: Optional[str] = None,
+        alpha: Optional[Union[float, Sequence[float]]] = None,
+        roughness: Optional[Union[float, Sequence[float]]] = None,
+        geometry: Optional[str] = None,
+        ior: Optional[Color] = None,
+        extinction: Optional[Color] = None,
+        conductor: Optional[str] = None,
+        form: Optional[str] = None,
+        sigma: Optional[float] = None,
+        cool: Optional[Color] = None,
+        warm: Optional[Color] = None,
+        beta: Optional[float] = None,
+        bands: Optional[int] = None,
+        thresholds: Optional[Sequence[float]] = None,
+        rim: Optional[float] = None,
     ) -> Material: ...
     @property
     def diffuse(self) -> Tuple3: ...
@@ -72,6 +129,12 @@ class Material:
     def shininess(self) -> float: ...
     @property
     def opacity(self) -> float: ...
+    @property
+    def model(self) -> Optional[str]: ...
+    @property
+    def alpha(self) -> Tuple[float, float]: ...
+
+def _brdf(material: Union[Material, str], l: Any, v: Any, n: Any, t: Any) -> Any: ...
 
 class AmbientLight:
     """Adds ``color`` to the global ambient."""

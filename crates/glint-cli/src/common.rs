@@ -48,6 +48,18 @@ pub enum ModelArg {
     Phong,
     /// No specular term.
     Lambert,
+    /// Lambert plus (n + 8) / (8 pi) (N.H)^n.
+    BlinnPhongNormalized,
+    /// Lambert plus the microfacet lobe D F G / (4 (N.L)(N.V)).
+    CookTorrance,
+    /// Lambert plus Ward's anisotropic lobe.
+    Ward,
+    /// Oren and Nayar's rough diffuse surface.
+    OrenNayar,
+    /// Gooch's cool-to-warm tones.
+    Gooch,
+    /// Banded cartoon shading.
+    Toon,
 }
 
 impl From<ModelArg> for Brdf {
@@ -56,6 +68,12 @@ impl From<ModelArg> for Brdf {
             ModelArg::BlinnPhong => Brdf::BlinnPhong,
             ModelArg::Phong => Brdf::Phong,
             ModelArg::Lambert => Brdf::Lambert,
+            ModelArg::BlinnPhongNormalized => Brdf::BlinnPhongNormalized,
+            ModelArg::CookTorrance => Brdf::CookTorrance,
+            ModelArg::Ward => Brdf::Ward,
+            ModelArg::OrenNayar => Brdf::OrenNayar,
+            ModelArg::Gooch => Brdf::Gooch,
+            ModelArg::Toon => Brdf::Toon,
         }
     }
 }

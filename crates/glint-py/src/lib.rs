@@ -18,6 +18,7 @@
 #![warn(missing_docs)]
 
 mod arrays;
+mod brdf;
 mod camera;
 mod error;
 mod frame;
@@ -348,6 +349,8 @@ fn _glint(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyCamera>()?;
     m.add_class::<PyFrame>()?;
     m.add_function(wrap_pyfunction!(render, m)?)?;
+    m.add_function(wrap_pyfunction!(brdf::brdf, m)?)?;
+    m.add_function(wrap_pyfunction!(material::_material_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(render_views, m)?)?;
     m.add_function(wrap_pyfunction!(transform, m)?)?;
     m.add_function(wrap_pyfunction!(thread_count, m)?)?;

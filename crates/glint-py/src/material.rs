@@ -1,11 +1,12 @@
 //! `glint.Material`: OpenGL's material coefficients and the named presets.
 
 use glam::Vec3;
-use glint::material::PRESETS;
-use glint::Material;
-use pyo3::exceptions::PyValueError;
+use glint::material::{roughness_to_alpha, BrdfParams, PRESETS};
+use glint::names::EnumNames;
+use glint::{Brdf, Distribution, Fresnel, Geometry, Material, WardForm};
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyTuple;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::arrays::{color, decimal, tuple3};
 
@@ -17,15 +18,161 @@ pub struct PyMaterial {
     pub inner: Material,
 }
 
-/// Check the values the pipeline requires, naming the argument.
+/// Check the values the pipeline requires, naming the argument (the
+/// core's rules, [`Material::validate`]).
 pub fn check(m: &Material) -> PyResult<()> {
-    if !(m.shininess.is_finite() && m.shininess >= 0.0) {
-        return Err(PyValueError::new_err(format!("shininess: must be finite and >= 0, got {}", m.shininess)));
+    m.validate().map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// The keywords of the models beyond the Blinn-Phong family, in the order
+/// they are applied.
+const MODEL_KEYWORDS: &[&str] = &[
+    "model",
+    "distribution",
+    "alpha",
+    "roughness",
+    "geometry",
+    "ior",
+    "extinction",
+    "conductor",
+    "form",
+    "sigma",
+    "cool",
+    "warm",
+    "beta",
+    "bands",
+    "thresholds",
+    "rim",
+];
+
+/// A name of enum `T`, or a `ValueError` naming the keyword.
+fn named<T: EnumNames>(v: &Bound<'_, PyAny>, key: &str) -> PyResult<T> {
+    let name: String = v.extract().map_err(|_| PyValueError::new_err(format!("{key}: must be a string")))?;
+    T::from_name(&name)
+        .ok_or_else(|| PyValueError::new_err(format!("{key}: unknown value {name:?}, expected {}", T::expected())))
+}
+
+/// One number or `N` of them.
+fn numbers<const N: usize>(v: &Bound<'_, PyAny>, key: &str) -> PyResult<[f32; N]> {
+    if let Ok(x) = v.extract::<f64>() {
+        return Ok([x as f32; N]);
     }
-    if !(0.0..=1.0).contains(&m.opacity) {
-        return Err(PyValueError::new_err(format!("opacity: must be in [0, 1], got {}", m.opacity)));
+    let list: Vec<f64> =
+        v.extract().map_err(|_| PyValueError::new_err(format!("{key}: must be a number or {N} numbers")))?;
+    let arr: [f64; N] =
+        list.try_into().map_err(|_| PyValueError::new_err(format!("{key}: must be a number or {N} numbers")))?;
+    Ok(arr.map(|x| x as f32))
+}
+
+/// Apply the model keywords of `kwargs` to `m`; `specular_given` says
+/// whether `specular` was among the caller's keywords.
+fn with_model_keywords(
+    mut m: Material,
+    kwargs: Option<&Bound<'_, PyDict>>,
+    specular_given: bool,
+) -> PyResult<Material> {
+    let Some(kwargs) = kwargs else { return Ok(m) };
+    for key in kwargs.keys() {
+        let key: String = key.extract()?;
+        if !MODEL_KEYWORDS.contains(&key.as_str()) {
+            return Err(PyTypeError::new_err(format!("Material: unexpected keyword argument {key:?}")));
+        }
     }
-    Ok(())
+    let get = |key: &str| kwargs.get_item(key);
+    if let Some(v) = get("model")? {
+        m.brdf = if v.is_none() { None } else { Some(named::<Brdf>(&v, "model")?) };
+    }
+    let model = m.brdf.unwrap_or_default();
+    let q = &mut m.params;
+    if let Some(v) = get("distribution")? {
+        q.distribution = named::<Distribution>(&v, "distribution")?;
+    }
+    let alpha = get("alpha")?;
+    let roughness = get("roughness")?;
+    if model == Brdf::Gooch {
+        if let Some(v) = &alpha {
+            q.gooch_alpha = numbers::<1>(v, "alpha")?[0];
+        }
+    } else if let Some(v) = &alpha {
+        if roughness.is_some() {
+            return Err(PyValueError::new_err("roughness: give alpha or roughness, not both"));
+        }
+        q.alpha = numbers::<2>(v, "alpha")?;
+    }
+    if let Some(v) = roughness {
+        let r = numbers::<2>(&v, "roughness")?;
+        let a = |x: f32| roughness_to_alpha(x).map_err(|e| PyValueError::new_err(e.to_string()));
+        q.alpha = [a(r[0])?, a(r[1])?];
+    }
+    if let Some(v) = get("geometry")? {
+        q.geometry = named::<Geometry>(&v, "geometry")?;
+    }
+    let ior = get("ior")?;
+    let extinction = get("extinction")?;
+    let conductor = get("conductor")?;
+    if (ior.is_some() || conductor.is_some()) && specular_given {
+        return Err(PyValueError::new_err(format!("specular: {}", Fresnel::SPECULAR_WITH_IOR)));
+    }
+    match (ior, extinction, conductor) {
+        (None, None, None) => {}
+        (_, _, Some(c)) => {
+            if get("ior")?.is_some() || get("extinction")?.is_some() {
+                return Err(PyValueError::new_err("conductor: give conductor or ior (and extinction), not both"));
+            }
+            let name: String = c.extract().map_err(|_| PyValueError::new_err("conductor: must be a string"))?;
+            q.fresnel = Fresnel::conductor(&name).ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "conductor: unknown value {name:?}, expected \"Au\", \"Ag\", \"Cu\" or \"Al\""
+                ))
+            })?;
+        }
+        (None, Some(_), None) => return Err(PyValueError::new_err("extinction: needs ior")),
+        (Some(i), e, None) => {
+            let ior = Vec3::from_array(numbers::<3>(&i, "ior")?);
+            let extinction = match e {
+                Some(e) => Vec3::from_array(numbers::<3>(&e, "extinction")?),
+                None => Vec3::ZERO,
+            };
+            q.fresnel = Fresnel::Exact { ior, extinction };
+        }
+    }
+    if let Some(v) = get("form")? {
+        q.ward = named::<WardForm>(&v, "form")?;
+    }
+    if let Some(v) = get("sigma")? {
+        q.sigma = numbers::<1>(&v, "sigma")?[0];
+    }
+    if let Some(v) = get("cool")? {
+        q.cool = color(&v, "cool")?;
+    }
+    if let Some(v) = get("warm")? {
+        q.warm = color(&v, "warm")?;
+    }
+    if let Some(v) = get("beta")? {
+        q.gooch_beta = numbers::<1>(&v, "beta")?[0];
+    }
+    let bands = get("bands")?;
+    let thresholds = get("thresholds")?;
+    let toon = match (bands, thresholds) {
+        (Some(_), Some(_)) => return Err(PyValueError::new_err("thresholds: give bands or thresholds, not both")),
+        (Some(b), None) => {
+            let b: u32 = b.extract().map_err(|_| PyValueError::new_err("bands: must be a whole number"))?;
+            Some(BrdfParams::toon_bands(b))
+        }
+        (None, Some(t)) => {
+            let t: Vec<f32> =
+                t.extract().map_err(|_| PyValueError::new_err("thresholds: must be a list of numbers"))?;
+            Some(BrdfParams::toon_from_thresholds(&t))
+        }
+        (None, None) => None,
+    };
+    if let Some(toon) = toon {
+        (q.toon_thresholds, q.toon_count) = toon.map_err(|e| PyValueError::new_err(e.to_string()))?;
+    }
+    if let Some(v) = get("rim")? {
+        q.rim = numbers::<1>(&v, "rim")?[0];
+    }
+    Ok(m)
 }
 
 /// Apply the keyword overrides to `base`.
@@ -38,6 +185,7 @@ fn with_overrides(
     specular: Option<&Bound<'_, PyAny>>,
     shininess: Option<f64>,
     opacity: Option<f64>,
+    kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Material> {
     let set = |target: &mut Vec3, value: Option<&Bound<'_, PyAny>>, name: &str| -> PyResult<()> {
         if let Some(v) = value {
@@ -55,6 +203,7 @@ fn with_overrides(
     if let Some(o) = opacity {
         m.opacity = o as f32;
     }
+    let m = with_model_keywords(m, kwargs, specular.is_some())?;
     check(&m)?;
     Ok(m)
 }
@@ -88,7 +237,9 @@ impl PyMaterial {
     /// `Material(diffuse=0.8, ambient=0.2, specular=0, emission=0, shininess=0, opacity=1)`.
     /// Colours are three numbers (linear RGB) or one number (a grey).
     #[new]
-    #[pyo3(signature = (diffuse=None, ambient=None, specular=None, emission=None, shininess=None, opacity=None))]
+    /// The models' own parameters are keywords too (`model="cook-torrance",
+    /// alpha=0.2`, see docs/scene-format.md).
+    #[pyo3(signature = (diffuse=None, ambient=None, specular=None, emission=None, shininess=None, opacity=None, **kwargs))]
     fn new(
         diffuse: Option<&Bound<'_, PyAny>>,
         ambient: Option<&Bound<'_, PyAny>>,
@@ -96,15 +247,17 @@ impl PyMaterial {
         emission: Option<&Bound<'_, PyAny>>,
         shininess: Option<f64>,
         opacity: Option<f64>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let inner = with_overrides(Material::default(), emission, ambient, diffuse, specular, shininess, opacity)?;
+        let inner =
+            with_overrides(Material::default(), emission, ambient, diffuse, specular, shininess, opacity, kwargs)?;
         Ok(PyMaterial { inner })
     }
 
     /// A named preset (`glint.Material.presets()` lists them), with optional
     /// overrides. Case, `_` and `-` are forgiven.
     #[staticmethod]
-    #[pyo3(name = "preset", signature = (name, *, diffuse=None, ambient=None, specular=None, emission=None, shininess=None, opacity=None))]
+    #[pyo3(name = "preset", signature = (name, *, diffuse=None, ambient=None, specular=None, emission=None, shininess=None, opacity=None, **kwargs))]
     #[allow(clippy::too_many_arguments)]
     fn py_preset(
         name: &str,
@@ -114,8 +267,9 @@ impl PyMaterial {
         emission: Option<&Bound<'_, PyAny>>,
         shininess: Option<f64>,
         opacity: Option<f64>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let inner = with_overrides(preset(name)?, emission, ambient, diffuse, specular, shininess, opacity)?;
+        let inner = with_overrides(preset(name)?, emission, ambient, diffuse, specular, shininess, opacity, kwargs)?;
         Ok(PyMaterial { inner })
     }
 
@@ -126,7 +280,8 @@ impl PyMaterial {
     }
 
     /// A copy with some values replaced.
-    #[pyo3(signature = (*, diffuse=None, ambient=None, specular=None, emission=None, shininess=None, opacity=None))]
+    #[pyo3(signature = (*, diffuse=None, ambient=None, specular=None, emission=None, shininess=None, opacity=None, **kwargs))]
+    #[allow(clippy::too_many_arguments)]
     fn replace(
         &self,
         diffuse: Option<&Bound<'_, PyAny>>,
@@ -135,9 +290,33 @@ impl PyMaterial {
         emission: Option<&Bound<'_, PyAny>>,
         shininess: Option<f64>,
         opacity: Option<f64>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let inner = with_overrides(self.inner, emission, ambient, diffuse, specular, shininess, opacity)?;
+        let inner = with_overrides(self.inner, emission, ambient, diffuse, specular, shininess, opacity, kwargs)?;
         Ok(PyMaterial { inner })
+    }
+
+    /// glTF's metallic-roughness material as Cook-Torrance (GGX, Smith,
+    /// Schlick): `k_d = base (1 - metallic)`, `F0 = mix(0.04, base,
+    /// metallic)`, `alpha = roughness^2`.
+    #[staticmethod]
+    fn metallic_roughness(base_color: &Bound<'_, PyAny>, metallic: f64, roughness: f64) -> PyResult<Self> {
+        let base = color(base_color, "base_color")?;
+        let inner = Material::metallic_roughness(base, metallic as f32, roughness as f32)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(PyMaterial { inner })
+    }
+
+    /// The reflectance model's name, or None (the scene's).
+    #[getter]
+    fn model(&self) -> Option<&'static str> {
+        self.inner.brdf.map(|b| b.name())
+    }
+
+    /// The microfacet slope parameter `(ax, ay)` of Cook-Torrance and Ward.
+    #[getter]
+    fn alpha(&self) -> (f64, f64) {
+        (decimal(self.inner.params.alpha[0]), decimal(self.inner.params.alpha[1]))
     }
 
     /// `k_d`, the diffuse reflectance.
@@ -191,9 +370,15 @@ impl PyMaterial {
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let m = slf.get().inner;
-        let args =
-            (tuple3(m.diffuse), tuple3(m.ambient), tuple3(m.specular), tuple3(m.emission), m.shininess, m.opacity);
-        Ok((slf.get_type().into_any(), args.into_pyobject(slf.py())?))
+        let py = slf.py();
+        let state = crate::state::material_state(py, &slf.get().inner);
+        let rebuild = py.import("glint._glint")?.getattr("_material_from_state")?;
+        Ok((rebuild, (state,).into_pyobject(py)?))
     }
+}
+
+/// A material back from its pickled state.
+#[pyfunction]
+pub fn _material_from_state(state: (Vec<u8>, Option<String>)) -> PyResult<PyMaterial> {
+    Ok(PyMaterial { inner: crate::state::material_from_state(&state.0, state.1.as_deref())? })
 }

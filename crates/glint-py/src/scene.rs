@@ -167,7 +167,7 @@ impl PyScene {
             material::check(m)?;
         }
         let world_from_object = transform(transform_arg)?;
-        self.inner.objects.push(Object { name, mesh, materials, world_from_object, source });
+        self.inner.objects.push(Object { name, mesh, materials, world_from_object, source, tangent: Vec3::X });
         self.changed();
         Ok(self.inner.objects.len() - 1)
     }
@@ -696,6 +696,7 @@ pub fn _scene_from_state<'py>(
                 materials,
                 world_from_object,
                 source: mesh.source.clone(),
+                tangent: Vec3::X,
             })
         })
         .collect::<PyResult<_>>()?;

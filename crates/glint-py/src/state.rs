@@ -9,7 +9,7 @@
 //! pickle is a `ValueError`, never a panic.
 
 use glam::Vec3;
-use glint::{Brdf, Material};
+use glint::{Brdf, BrdfParams, Distribution, Fresnel, Geometry, Material, WardForm};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
@@ -70,27 +70,73 @@ pub fn read_array<const N: usize>(bytes: &[u8], what: &str) -> PyResult<[f32; N]
     read_f32s(bytes, what)?.try_into().map_err(|_| damaged(what))
 }
 
-/// A material's state: its 14 numbers and its model's name (None: the
-/// scene's).
+/// A material's state: its 41 numbers (the 14 of OpenGL's coefficients,
+/// then the models' parameters, enums as their index) and its model's name
+/// (None: the scene's).
 pub type MaterialState<'py> = (Bound<'py, PyBytes>, Option<&'static str>);
+
+/// How many numbers a material's state holds.
+const MATERIAL_NUMBERS: usize = 41;
 
 /// The state of a material.
 pub fn material_state<'py>(py: Python<'py>, m: &Material) -> MaterialState<'py> {
-    let Material { emission, ambient, diffuse, specular, shininess, opacity, brdf } = *m;
-    let mut values = Vec::with_capacity(14);
+    let Material { emission, ambient, diffuse, specular, shininess, opacity, brdf, params: q } = *m;
+    let mut values = Vec::with_capacity(MATERIAL_NUMBERS);
     for v in [emission, ambient, diffuse, specular] {
         values.extend(v.to_array());
     }
     values.extend([shininess, opacity]);
+    values.extend(q.alpha);
+    values.push(q.sigma);
+    values.extend(q.cool.to_array().into_iter().chain(q.warm.to_array()));
+    values.extend([q.gooch_alpha, q.gooch_beta]);
+    values.extend(q.toon_thresholds);
+    values.extend([f32::from(q.toon_count), q.rim]);
+    let (tag, ior, extinction) = match q.fresnel {
+        Fresnel::Schlick => (0.0, Vec3::ZERO, Vec3::ZERO),
+        Fresnel::Exact { ior, extinction } => (1.0, ior, extinction),
+    };
+    values.push(tag);
+    values.extend(ior.to_array().into_iter().chain(extinction.to_array()));
+    values.extend([q.distribution as u8, q.geometry as u8, q.ward as u8].map(f32::from));
+    debug_assert_eq!(values.len(), MATERIAL_NUMBERS);
     let brdf = brdf.map(|b| MODELS.iter().find(|(_, v)| *v == b).map_or("?", |(n, _)| *n));
     (f32_bytes(py, values), brdf)
 }
 
+/// The value of an enum from its index in the state.
+fn variant<T: Copy>(x: f32, all: &[T]) -> PyResult<T> {
+    all.get(x as usize).copied().filter(|_| x.fract() == 0.0 && x >= 0.0).ok_or_else(|| damaged("material"))
+}
+
 /// A material back from its state, checked.
 pub fn material_from_state(values: &[u8], brdf: Option<&str>) -> PyResult<Material> {
-    let v: [f32; 14] = read_array(values, "material")?;
+    let v: [f32; MATERIAL_NUMBERS] = read_array(values, "material")?;
     let vec3 = |i: usize| Vec3::new(v[i], v[i + 1], v[i + 2]);
     let brdf: Option<Brdf> = brdf.map(crate::scene::model).transpose()?;
+    let count = v[29];
+    if !(count.fract() == 0.0 && (0.0..=255.0).contains(&count)) {
+        return Err(damaged("material"));
+    }
+    let params = BrdfParams {
+        alpha: [v[14], v[15]],
+        sigma: v[16],
+        cool: vec3(17),
+        warm: vec3(20),
+        gooch_alpha: v[23],
+        gooch_beta: v[24],
+        toon_thresholds: [v[25], v[26], v[27], v[28]],
+        toon_count: count as u8,
+        rim: v[30],
+        fresnel: match v[31] {
+            0.0 => Fresnel::Schlick,
+            1.0 => Fresnel::Exact { ior: vec3(32), extinction: vec3(35) },
+            _ => return Err(damaged("material")),
+        },
+        distribution: variant(v[38], &[Distribution::Ggx, Distribution::Beckmann])?,
+        geometry: variant(v[39], &[Geometry::Smith, Geometry::VCavity])?,
+        ward: variant(v[40], &[WardForm::Gmd2010, WardForm::Ward1992])?,
+    };
     let m = Material {
         emission: vec3(0),
         ambient: vec3(3),
@@ -99,6 +145,7 @@ pub fn material_from_state(values: &[u8], brdf: Option<&str>) -> PyResult<Materi
         shininess: v[12],
         opacity: v[13],
         brdf,
+        params,
     };
     material::check(&m)?;
     Ok(m)

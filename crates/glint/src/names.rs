@@ -5,7 +5,7 @@
 use std::fmt;
 
 use crate::frame::Aov;
-use crate::material::Brdf;
+use crate::material::{Brdf, Distribution, Geometry, WardForm};
 use crate::scene::{Cull, Interpolation, OutputEncoding};
 
 /// An enum whose values have one spelling each in every front end.
@@ -77,7 +77,20 @@ macro_rules! enum_names {
 /// [`crate::mesh::builtin`]).
 pub(crate) use enum_names;
 
-enum_names!(Brdf { "blinn-phong" => Brdf::BlinnPhong, "phong" => Brdf::Phong, "lambert" => Brdf::Lambert });
+enum_names!(Brdf {
+    "blinn-phong" => Brdf::BlinnPhong,
+    "phong" => Brdf::Phong,
+    "lambert" => Brdf::Lambert,
+    "blinn-phong-normalized" => Brdf::BlinnPhongNormalized,
+    "cook-torrance" => Brdf::CookTorrance,
+    "ward" => Brdf::Ward,
+    "oren-nayar" => Brdf::OrenNayar,
+    "gooch" => Brdf::Gooch,
+    "toon" => Brdf::Toon,
+});
+enum_names!(Distribution { "ggx" => Distribution::Ggx, "beckmann" => Distribution::Beckmann });
+enum_names!(Geometry { "smith" => Geometry::Smith, "v-cavity" => Geometry::VCavity });
+enum_names!(WardForm { "gmd2010" => WardForm::Gmd2010, "ward1992" => WardForm::Ward1992 });
 enum_names!(Interpolation {
     "flat" => Interpolation::Flat,
     "gouraud" => Interpolation::Gouraud,
@@ -111,6 +124,9 @@ mod tests {
     #[test]
     fn every_name_reads_back_as_its_value() {
         round_trips::<Brdf>();
+        round_trips::<Distribution>();
+        round_trips::<Geometry>();
+        round_trips::<WardForm>();
         round_trips::<Interpolation>();
         round_trips::<Cull>();
         round_trips::<OutputEncoding>();
@@ -120,6 +136,11 @@ mod tests {
     #[test]
     fn names_are_those_of_the_scene_format() {
         assert_eq!(Brdf::BlinnPhong.to_string(), "blinn-phong");
+        assert_eq!(Brdf::CookTorrance.to_string(), "cook-torrance");
+        assert_eq!(Brdf::ALL.len(), <Brdf as EnumNames>::NAMES.len());
+        for (i, b) in Brdf::ALL.into_iter().enumerate() {
+            assert_eq!(b as usize, i);
+        }
         assert_eq!(Aov::ObjectId.to_string(), "object_id");
         assert_eq!(Cull::None.to_string(), "none");
         assert_eq!(<OutputEncoding as EnumNames>::NAMES.len(), 2);

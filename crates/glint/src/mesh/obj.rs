@@ -53,7 +53,7 @@ use glam::Vec3;
 use super::normals::{vertex_normals, NormalWeighting};
 use super::{Mesh, NamedMaterial};
 use crate::error::{Error, Result};
-use crate::material::Material;
+use crate::material::{BrdfParams, Material};
 
 /// Load an OBJ file and the MTL files it names (relative to the OBJ's
 /// folder) into one triangle mesh. See the module documentation for what is
@@ -598,9 +598,28 @@ fn to_material(mtl: &tobj::Material) -> Material {
             shininess,
             opacity,
             brdf: None,
+            params: BrdfParams::DEFAULT,
         },
-        1 => Material { emission, ambient, diffuse, specular: Vec3::ZERO, shininess, opacity, brdf: None },
-        _ => Material { emission, ambient, diffuse, specular, shininess, opacity, brdf: None },
+        1 => Material {
+            emission,
+            ambient,
+            diffuse,
+            specular: Vec3::ZERO,
+            shininess,
+            opacity,
+            brdf: None,
+            params: BrdfParams::DEFAULT,
+        },
+        _ => Material {
+            emission,
+            ambient,
+            diffuse,
+            specular,
+            shininess,
+            opacity,
+            brdf: None,
+            params: BrdfParams::DEFAULT,
+        },
     }
 }
 
@@ -719,7 +738,8 @@ mod tests {
                 specular: Vec3::ZERO,
                 shininess: 0.0,
                 opacity: 1.0,
-                brdf: None
+                brdf: None,
+                params: BrdfParams::DEFAULT,
             }
         );
         // illum 1: Ks dropped; Ka absent, so OpenGL's 0.2.
@@ -732,7 +752,8 @@ mod tests {
                 specular: Vec3::ZERO,
                 shininess: 10.0,
                 opacity: 1.0,
-                brdf: None
+                brdf: None,
+                params: BrdfParams::DEFAULT,
             }
         );
         // illum 2: everything; `Kd 0.5` is grey.
@@ -745,7 +766,8 @@ mod tests {
                 specular: Vec3::splat(0.8),
                 shininess: 96.0,
                 opacity: 0.75,
-                brdf: None
+                brdf: None,
+                params: BrdfParams::DEFAULT,
             }
         );
         // No illum, only `Tr 0.25`: full model, OpenGL defaults, opacity 0.75.

@@ -347,7 +347,8 @@ impl ShadeContext<'_> {
             });
             LaneMaterials::PerLane(ids, colors)
         };
-        let LitMaterial { lanes, brdf, one } = LitMaterial::new(&world.materials, self.shading.model, which);
+        let LitMaterial { lanes, brdf, one } =
+            LitMaterial::new(&world.materials, &world.material_tangents, self.shading.model, which);
         PhongInputs {
             surface: Surface { position: p, normal: n.normalize_or_zero(), material: lanes },
             brdf,

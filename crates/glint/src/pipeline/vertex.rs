@@ -49,23 +49,49 @@ pub struct WorldGeometry {
     /// different objects share one entry, and so one row of the scene's
     /// light table).
     pub materials: Vec<Material>,
+    /// The world-space tangent of each of `materials` (its object's
+    /// `tangent`: materials of objects with different tangents are
+    /// distinct).
+    pub material_tangents: Vec<Vec3>,
 }
 
 /// Indices of the distinct materials seen so far, by their bits.
 #[derive(Default)]
-struct DistinctMaterials(HashMap<[u32; 15], u32>);
+struct DistinctMaterials(HashMap<Vec<u32>, u32>);
+
+/// Every value of material `m` on an object of tangent `t`, as bits.
+fn material_key(m: &Material, t: Vec3) -> Vec<u32> {
+    use crate::material::Fresnel;
+    let q = &m.params;
+    let mut floats: Vec<f32> = [m.emission, m.ambient, m.diffuse, m.specular, q.cool, q.warm, t]
+        .into_iter()
+        .flat_map(|v| v.to_array())
+        .collect();
+    floats.extend([m.shininess, m.opacity, q.alpha[0], q.alpha[1], q.sigma, q.gooch_alpha, q.gooch_beta, q.rim]);
+    floats.extend(q.toon_thresholds);
+    let (ior, extinction) = match q.fresnel {
+        Fresnel::Schlick => (Vec3::splat(-1.0), Vec3::splat(-1.0)),
+        Fresnel::Exact { ior, extinction } => (ior, extinction),
+    };
+    floats.extend(ior.to_array().into_iter().chain(extinction.to_array()));
+    let mut key: Vec<u32> = floats.into_iter().map(f32::to_bits).collect();
+    key.extend([
+        m.brdf.map_or(0, |b| b as u32 + 1),
+        q.distribution as u32,
+        q.geometry as u32,
+        q.ward as u32,
+        u32::from(q.toon_count),
+    ]);
+    key
+}
 
 impl DistinctMaterials {
-    /// The index of `m` in `materials`, pushed there if new.
-    fn intern(&mut self, materials: &mut Vec<Material>, m: Material) -> u32 {
-        let mut key = [0; 15];
-        let floats = [m.emission, m.ambient, m.diffuse, m.specular].into_iter().flat_map(|v| v.to_array());
-        for (k, x) in key.iter_mut().zip(floats.chain([m.shininess, m.opacity])) {
-            *k = x.to_bits();
-        }
-        key[14] = m.brdf.map_or(0, |b| b as u32 + 1);
-        *self.0.entry(key).or_insert_with(|| {
+    /// The index of `m` on an object of tangent `t` in `materials`, pushed
+    /// there (and `t` to `tangents`) if new.
+    fn intern(&mut self, materials: &mut Vec<Material>, tangents: &mut Vec<Vec3>, m: Material, t: Vec3) -> u32 {
+        *self.0.entry(material_key(&m, t)).or_insert_with(|| {
             materials.push(m);
+            tangents.push(t);
             materials.len() as u32 - 1
         })
     }
@@ -101,9 +127,10 @@ impl WorldGeometry {
             // materials, interned as its triangles use them.
             let slots = object.materials.len() as u32;
             let mut slot_index: Vec<Option<u32>> = vec![None; object.materials.len()];
-            let mut slot_material = |slot: u32, materials: &mut Vec<Material>| -> u32 {
-                *slot_index[slot as usize]
-                    .get_or_insert_with(|| distinct.intern(materials, object.materials[slot as usize]))
+            let mut slot_material = |slot: u32, materials: &mut Vec<Material>, tangents: &mut Vec<Vec3>| -> u32 {
+                *slot_index[slot as usize].get_or_insert_with(|| {
+                    distinct.intern(materials, tangents, object.materials[slot as usize], object.tangent)
+                })
             };
 
             // World vertex index of (object vertex, material); most vertices
@@ -125,7 +152,7 @@ impl WorldGeometry {
             }
             for (t, tri) in mesh.triangles.iter().enumerate() {
                 let slot = mesh.triangle_materials.get(t).copied().unwrap_or(0).min(slots - 1);
-                let material = slot_material(slot, &mut world.materials);
+                let material = slot_material(slot, &mut world.materials, &mut world.material_tangents);
                 let mut out = [0u32; 3];
                 for (corner, &v) in tri.iter().enumerate() {
                     let assigned = &mut first_material[v as usize];
@@ -156,7 +183,7 @@ impl WorldGeometry {
             // Vertices no triangle uses still need a valid material index.
             for vm in &mut world.vertex_material[base as usize..] {
                 if *vm == u32::MAX {
-                    *vm = slot_material(0, &mut world.materials);
+                    *vm = slot_material(0, &mut world.materials, &mut world.material_tangents);
                 }
             }
         }
@@ -280,7 +307,7 @@ fn light_items<F>(
     out: &mut LitSide,
     count: usize,
     keep_terms: bool,
-    materials: &[Material],
+    (materials, tangents): (&[Material], &[Vec3]),
     item: F,
     lights: &LightSet,
     products: &MaterialLightTable,
@@ -313,7 +340,8 @@ fn light_items<F>(
                 z: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].3.z)),
             };
             let colors = lanes[0].1.is_some().then(|| lanes.map(|l| l.1.unwrap_or(Vec4::ZERO)));
-            let material = LitMaterial::new(materials, model, LaneMaterials::PerLane(lanes.map(|l| l.0), colors));
+            let material =
+                LitMaterial::new(materials, tangents, model, LaneMaterials::PerLane(lanes.map(|l| l.0), colors));
             let surface = Surface { position: p, normal: n, material: material.lanes };
             let products = material.one.map(|m| products.of(m));
             let shaded = light(&surface, &material.brdf, products, lights, viewer);
@@ -397,7 +425,7 @@ impl VertexOutputs {
                     }
                 };
                 let n = world.positions.len();
-                let m = &world.materials;
+                let m = (&world.materials[..], &world.material_tangents[..]);
                 let front_needed = needed.map(|v| &v.front[..]);
                 light_items(front, n, keep_terms, m, vertex(1.0), lights, products, model, viewer, front_needed);
                 if two_sided {
@@ -420,7 +448,7 @@ impl VertexOutputs {
                     }
                 };
                 let n = world.triangles.len();
-                let m = &world.materials;
+                let m = (&world.materials[..], &world.material_tangents[..]);
                 light_items(front, n, keep_terms, m, face(1.0), lights, products, model, viewer, None);
                 if two_sided {
                     light_items(back, n, keep_terms, m, face(-1.0), lights, products, model, viewer, None);

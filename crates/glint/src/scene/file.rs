@@ -1138,6 +1138,7 @@ impl TableSchema for MaterialSchema {
             shininess: shininess.unwrap_or(base.shininess),
             opacity: opacity.unwrap_or(base.opacity),
             brdf: model.or(base.brdf),
+            params: base.params,
         })
     }
 }
@@ -1498,7 +1499,14 @@ fn build(parsed: ParsedScene, source: &Path, base_dir: &Path) -> Result<Scene> {
             }
             Geometry::Shape(spec) => MeshSource::Shape(spec),
         };
-        objects.push(Object { name: plan.name, mesh, materials, world_from_object: plan.world_from_object, source });
+        objects.push(Object {
+            name: plan.name,
+            mesh,
+            materials,
+            world_from_object: plan.world_from_object,
+            source,
+            tangent: glam::Vec3::X,
+        });
     }
 
     Ok(Scene { image: parsed.image, shading: parsed.shading, camera: parsed.camera, lights: parsed.lights, objects })
@@ -2017,15 +2025,15 @@ name = "bunny"                    # (glint addition) optional
         ]));
         let brdfs: Vec<Option<Brdf>> = scene.objects.iter().map(|o| o.materials[0].brdf).collect();
         assert_eq!(brdfs, [Some(Brdf::Lambert), Some(Brdf::Phong), None]);
-        let text = lines(&["[materials.m]", "model = \"cook-torrance\""]);
+        let text = lines(&["[materials.m]", "model = \"cook\""]);
         let message = assert_toml_error(&text, 2, "materials.m.model");
-        assert!(message.contains("\"blinn-phong\", \"phong\" or \"lambert\""), "{message}");
+        assert!(message.contains("\"blinn-phong\", \"phong\", \"lambert\""), "{message}");
     }
 
     #[test]
     fn messages_say_what_is_allowed() {
         let message = assert_toml_error(&lines(&["[shading]", "model = \"blinn\""]), 2, "shading.model");
-        assert!(message.contains("\"blinn-phong\", \"phong\" or \"lambert\""), "{message}");
+        assert!(message.contains("\"blinn-phong\", \"phong\", \"lambert\""), "{message}");
         let message = assert_toml_error(&lines(&["[[lights]]", "type = \"spot\"", "cutoff = 95.0"]), 3, "cutoff");
         assert!(message.contains("(0, 90]") && message.contains("95"), "{message}");
         let message = assert_toml_error(&lines(&["[image]", "width = 100000"]), 2, "image.width");

@@ -151,12 +151,23 @@ pub struct Object {
     /// scene can be written back as a scene file ([`save`]). It must describe
     /// `mesh`: whoever replaces the mesh sets it too.
     pub source: MeshSource,
+    /// The world-space tangent of the anisotropic models (Cook-Torrance and
+    /// Ward with `ax != ay`), projected onto the surface at every sample:
+    /// `t' = normalize(t - (t.n) n)`. `+x` unless given.
+    pub tangent: Vec3,
 }
 
 impl Object {
     /// An object with a single material.
     pub fn new(name: impl Into<String>, mesh: Arc<Mesh>, material: Material, world_from_object: Mat4) -> Self {
-        Object { name: name.into(), mesh, materials: vec![material], world_from_object, source: MeshSource::Code }
+        Object {
+            name: name.into(),
+            mesh,
+            materials: vec![material],
+            world_from_object,
+            source: MeshSource::Code,
+            tangent: Vec3::X,
+        }
     }
 
     /// Check the materials and the transform (not the mesh: see
@@ -168,6 +179,9 @@ impl Object {
         }
         for (i, m) in self.materials.iter().enumerate() {
             m.validate().map_err(|e| e.under(&format!("materials[{i}]")))?;
+        }
+        if !(self.tangent.is_finite() && self.tangent.length_squared() > 0.0) {
+            return Err(Error::field("tangent", "must be finite and not zero"));
         }
         validate_transform(&self.world_from_object)
     }

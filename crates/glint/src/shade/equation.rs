@@ -6,12 +6,21 @@ use crate::light::LightColor;
 use crate::material::{Brdf, Material};
 use crate::wide::{Lanes, V3};
 
-use super::brdf::{self, BrdfLanes, LightGeometry};
+use super::brdf::{self, BrdfLanes, LightGeometry, Lobe};
 use super::surface::{Surface, Viewer};
 
 use super::lights::LightSet;
-use super::products::{LightProducts, MaterialLanes};
+use super::products::{LightProducts, MaterialLanes, PackedParams};
 use super::terms::{Terms, TermsLanes};
+
+/// The per-block quantities a model's lobes read besides the light: `N.V`
+/// and the tangent frame (zero for OpenGL's models, which read neither).
+#[derive(Debug, Clone, Copy)]
+struct BlockGeometry<T> {
+    n_dot_v: T,
+    t: V3<T>,
+    b: V3<T>,
+}
 
 /// The bracket of the equation for one light, scaled by `factor = att * spot`
 /// (zero where the light does not reach), added into `terms`. The
@@ -25,6 +34,7 @@ fn add_light<T: Lanes>(
     products: Option<&LightProducts>,
     model: Brdf,
     [n, v]: [V3<T>; 2],
+    block: &BlockGeometry<T>,
     l: V3<T>,
     color: &LightColor,
     factor: T,
@@ -41,17 +51,22 @@ fn add_light<T: Lanes>(
     }
     let n_dot_l = n.dot(l);
     // B_j: no diffuse or specular from a light below the surface. Where no
-    // lane is lit, both terms would add exact zeros: skip them.
+    // lane is lit, both terms would add exact zeros: skip them (except for
+    // Gooch's tones, which shade the far side too).
     let lit = n_dot_l.gt(zero);
-    if !T::any(lit) {
+    if !T::any(lit) && model != Brdf::Gooch {
         return;
     }
-    let lobes = brdf::lobes(model, &LightGeometry { n, v, l, n_dot_l }, m);
-    let diffuse_factor = T::keep(lit, factor * lobes.diffuse);
-    terms.diffuse = product(1, m.diffuse, color.diffuse).mul_add(diffuse_factor, terms.diffuse);
-    let Some(power) = lobes.specular else { return };
-    let highlight = T::keep(lit, factor * power);
-    terms.specular = product(2, m.specular, color.specular).mul_add(highlight, terms.specular);
+    let g = LightGeometry { n, v, l, n_dot_l, n_dot_v: block.n_dot_v, t: block.t, b: block.b };
+    let lobes = brdf::lobes(model, &g, m);
+    let add = |sum: V3<T>, lobe: Lobe<T>, k: usize, coefficient: V3<T>, light: Vec3| match lobe {
+        Lobe::Off => sum,
+        Lobe::Weight(w) => product(k, coefficient, light).mul_add(T::keep(lit, factor * w), sum),
+        Lobe::Color(c) => (c * V3::splat(light)).mul_add(T::keep(lit, factor), sum),
+        Lobe::Everywhere(c) => (c * V3::splat(light)).mul_add(factor, sum),
+    };
+    terms.diffuse = add(terms.diffuse, lobes.diffuse, 1, m.diffuse, color.diffuse);
+    terms.specular = add(terms.specular, lobes.specular, 2, m.specular, color.specular);
 }
 
 /// Unit vector and distance from `p` to `position`.
@@ -65,7 +80,8 @@ fn towards<T: Lanes>(position: Vec3, p: V3<T>) -> (V3<T>, T) {
 /// `p` is the world position, `n` the unit normal, `v` the unit vector
 /// towards the viewer, per lane. `products` is the material's row of a
 /// [`MaterialLightTable`] when every lane has that material (its products
-/// are then loaded instead of multiplied), or `None`.
+/// are then loaded instead of multiplied), or `None`. OpenGL's models are
+/// lit inline; the others out of line, one instance of the loop each.
 #[inline(always)]
 pub fn shade_lanes<T: Lanes>(
     m: &MaterialLanes<T>,
@@ -75,6 +91,56 @@ pub fn shade_lanes<T: Lanes>(
     p: V3<T>,
     n: V3<T>,
     v: V3<T>,
+) -> TermsLanes<T> {
+    if model.is_classic() {
+        let zero = V3::splat(Vec3::ZERO);
+        let block = BlockGeometry { n_dot_v: T::splat(0.0), t: zero, b: zero };
+        light_loop(m, products, lights, model, p, n, v, &block)
+    } else {
+        shade_other(m, products, lights, model, p, n, v)
+    }
+}
+
+/// [`shade_lanes`] for the models beyond OpenGL's: `N.V` and the tangent
+/// frame once per block, then the loop, one instance per model (the model
+/// is matched once here, not per light).
+#[inline(never)]
+fn shade_other<T: Lanes>(
+    m: &MaterialLanes<T>,
+    products: Option<&[LightProducts]>,
+    lights: &LightSet,
+    model: Brdf,
+    p: V3<T>,
+    n: V3<T>,
+    v: V3<T>,
+) -> TermsLanes<T> {
+    let zero = V3::splat(Vec3::ZERO);
+    let (t, b) = if brdf::needs_tangent(model) { brdf::tangent_frame(n, m.params.tangent) } else { (zero, zero) };
+    let block = BlockGeometry { n_dot_v: n.dot(v), t, b };
+    let run = |model: Brdf| light_loop(m, products, lights, model, p, n, v, &block);
+    match model {
+        Brdf::BlinnPhongNormalized => run(Brdf::BlinnPhongNormalized),
+        Brdf::CookTorrance => run(Brdf::CookTorrance),
+        Brdf::Ward => run(Brdf::Ward),
+        Brdf::OrenNayar => run(Brdf::OrenNayar),
+        Brdf::Gooch => run(Brdf::Gooch),
+        Brdf::Toon => run(Brdf::Toon),
+        classic => run(classic),
+    }
+}
+
+/// Every light's bracket, kinds summed apart.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn light_loop<T: Lanes>(
+    m: &MaterialLanes<T>,
+    products: Option<&[LightProducts]>,
+    lights: &LightSet,
+    model: Brdf,
+    p: V3<T>,
+    n: V3<T>,
+    v: V3<T>,
+    block: &BlockGeometry<T>,
 ) -> TermsLanes<T> {
     let zero = V3::splat(Vec3::ZERO);
     let mut terms = TermsLanes {
@@ -87,12 +153,12 @@ pub fn shade_lanes<T: Lanes>(
     let (points, spots) = (lights.directional.len(), lights.directional.len() + lights.point.len());
     let of = |j: usize| products.map(|row| &row[j]);
     for (j, d) in lights.directional.iter().enumerate() {
-        add_light(&mut terms, m, of(j), model, [n, v], V3::splat(d.to_light), &d.color, T::splat(1.0));
+        add_light(&mut terms, m, of(j), model, [n, v], block, V3::splat(d.to_light), &d.color, T::splat(1.0));
     }
     for (j, s) in lights.point.iter().enumerate() {
         let (l, r) = towards(s.position, p);
         let att = s.attenuation.at(r);
-        add_light(&mut terms, m, of(points + j), model, [n, v], l, &s.color, att);
+        add_light(&mut terms, m, of(points + j), model, [n, v], block, l, &s.color, att);
     }
     for (j, s) in lights.spot.iter().enumerate() {
         let (l, r) = towards(s.position, p);
@@ -104,7 +170,7 @@ pub fn shade_lanes<T: Lanes>(
             continue;
         }
         let spot = s.falloff(spot_dot);
-        add_light(&mut terms, m, of(spots + j), model, [n, v], l, &s.color, T::keep(inside, att * spot));
+        add_light(&mut terms, m, of(spots + j), model, [n, v], block, l, &s.color, T::keep(inside, att * spot));
     }
     terms
 }
@@ -118,7 +184,24 @@ pub fn shade_lanes<T: Lanes>(
 /// SIMD path.
 #[inline]
 pub fn shade_fragment(m: &Material, lights: &LightSet, brdf: Brdf, p: Vec3, n: Vec3, v: Vec3) -> Terms {
-    let surface = Surface { position: V3::from_vec3(p), normal: V3::from_vec3(n), material: MaterialLanes::one(m) };
+    shade_fragment_with_tangent(m, Vec3::X, lights, brdf, p, n, v)
+}
+
+/// [`shade_fragment`] on an object whose world-space tangent is `tangent`
+/// (read by the anisotropic models).
+#[inline]
+pub fn shade_fragment_with_tangent(
+    m: &Material,
+    tangent: Vec3,
+    lights: &LightSet,
+    brdf: Brdf,
+    p: Vec3,
+    n: Vec3,
+    v: Vec3,
+) -> Terms {
+    let params = if brdf.is_classic() { PackedParams::ZERO } else { brdf::pack(brdf, m).with_tangent(tangent) };
+    let surface =
+        Surface { position: V3::from_vec3(p), normal: V3::from_vec3(n), material: MaterialLanes::one(m, &params) };
     // An infinite viewer along `v` is `v` itself at every point.
     super::light(&surface, &BrdfLanes::One(brdf), None, lights, Viewer::Infinite(v)).to_terms()
 }
@@ -154,6 +237,7 @@ mod tests {
             shininess,
             opacity: 1.0,
             brdf: None,
+            params: crate::material::BrdfParams::DEFAULT,
         }
     }
 
@@ -446,9 +530,46 @@ mod tests {
             z: gather(&|i| g(lane(i)).z),
         };
         let (p, n, v) = (v3(|l| l.0), v3(|l| l.1), v3(|l| l.2));
-        let material = MaterialLanes::from_halves(&MaterialLanes::splat(&m), &MaterialLanes::splat(&m));
-        let table = MaterialLightTable::new(&[only(0.0, 1.0, 1.0, 1.0, 1.0), m], &lights);
-        for model in [Brdf::BlinnPhong, Brdf::Phong, Brdf::Lambert] {
+        use crate::material::{BrdfParams, Distribution, Fresnel, Geometry, WardForm};
+        let d = BrdfParams::DEFAULT;
+        let aniso = BrdfParams { alpha: [0.35, 0.12], ..d };
+        let cases = [
+            (Brdf::BlinnPhong, d),
+            (Brdf::Phong, d),
+            (Brdf::Lambert, d),
+            (Brdf::BlinnPhongNormalized, d),
+            (Brdf::CookTorrance, BrdfParams { alpha: [0.3, 0.3], ..d }),
+            (Brdf::CookTorrance, BrdfParams { distribution: Distribution::Beckmann, ..aniso }),
+            (
+                Brdf::CookTorrance,
+                BrdfParams {
+                    distribution: Distribution::Beckmann,
+                    fresnel: Fresnel::conductor("Au").unwrap(),
+                    alpha: [0.4, 0.4],
+                    ..d
+                },
+            ),
+            (
+                Brdf::CookTorrance,
+                BrdfParams { geometry: Geometry::VCavity, fresnel: Fresnel::dielectric(Vec3::splat(1.5)), ..aniso },
+            ),
+            (Brdf::Ward, aniso),
+            (Brdf::Ward, BrdfParams { ward: WardForm::Ward1992, alpha: [0.2, 0.2], ..d }),
+            (Brdf::OrenNayar, BrdfParams { sigma: 30.0, ..d }),
+            (Brdf::Gooch, d),
+            (Brdf::Toon, BrdfParams { toon_thresholds: [0.2, 0.5, 0.8, 2.0], toon_count: 3, rim: 0.4, ..d }),
+        ];
+        let tangent = Vec3::new(0.3, 0.2, 1.0);
+        for (model, params) in cases {
+            let m = Material { params, ..m };
+            let packed = if model.is_classic() {
+                PackedParams::ZERO
+            } else {
+                crate::shade::brdf::pack(model, &m).with_tangent(tangent)
+            };
+            let table = MaterialLightTable::new(&[only(0.0, 1.0, 1.0, 1.0, 1.0), m], &lights);
+            let material =
+                MaterialLanes::from_halves(&MaterialLanes::splat(&m, &packed), &MaterialLanes::splat(&m, &packed));
             let t = shade_lanes(&material, None, &lights, model, p, n, v);
             // The scene's table of light products gives the same bits as
             // multiplying them out.
@@ -473,7 +594,7 @@ mod tests {
             let mut lit = 0;
             for i in 0..16 {
                 let (p, n, v) = lane(i);
-                let want = shade_fragment(&m, &lights, model, p, n, v);
+                let want = shade_fragment_with_tangent(&m, tangent, &lights, model, p, n, v);
                 let got = [at(&t.emission, i), at(&t.ambient, i), at(&t.diffuse, i), at(&t.specular, i)];
                 let want = [want.emission, want.ambient, want.diffuse, want.specular];
                 for (g, w) in got.iter().zip(want) {
@@ -481,7 +602,9 @@ mod tests {
                 }
                 lit += usize::from(want[2] != Vec3::ZERO);
             }
-            assert!((4..16).contains(&lit), "{model:?}: {lit} of 16 lanes lit; both kinds should be tested");
+            // (Gooch's tones reach the unlit lanes too.)
+            let expected = if model == Brdf::Gooch { 16..17 } else { 4..16 };
+            assert!(expected.contains(&lit), "{model:?}: {lit} of 16 lanes lit; both kinds should be tested");
         }
     }
 }

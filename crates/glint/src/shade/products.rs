@@ -8,7 +8,7 @@ use crate::light::LightColor;
 use crate::material::{Brdf, Material};
 use crate::wide::{f32x8, F32x16, Lanes, V3};
 
-use super::brdf::BrdfLanes;
+use super::brdf::{self, BrdfLanes};
 use super::lights::LightSet;
 
 /// One material's coefficients times one light's colours: `[k_a A_j,
@@ -49,6 +49,49 @@ impl MaterialLightTable {
     }
 }
 
+/// A material's parameters for its model, as lanes carry them: six
+/// numbers and two colours whose meaning each model's file gives (its
+/// `pack`), and the object's world-space tangent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PackedParams {
+    /// The model's numbers.
+    pub p: [f32; 6],
+    /// The model's colours.
+    pub c: [Vec3; 2],
+    /// The object's tangent (world space, not yet projected onto the
+    /// surface).
+    pub tangent: Vec3,
+}
+
+impl PackedParams {
+    /// Nothing: the parameters of models that take none.
+    pub const ZERO: PackedParams = PackedParams { p: [0.0; 6], c: [Vec3::ZERO; 2], tangent: Vec3::X };
+
+    /// The same with the object's tangent `t`.
+    pub fn with_tangent(self, tangent: Vec3) -> PackedParams {
+        PackedParams { tangent, ..self }
+    }
+}
+
+/// [`PackedParams`] in lanes.
+#[derive(Debug, Clone, Copy)]
+pub struct ParamLanes<T> {
+    /// The model's numbers.
+    pub p: [T; 6],
+    /// The model's colours.
+    pub c: [V3<T>; 2],
+    /// The object's tangent.
+    pub tangent: V3<T>,
+}
+
+impl<T: Lanes> ParamLanes<T> {
+    /// The same parameters in every lane.
+    #[inline(always)]
+    pub fn splat(q: &PackedParams) -> Self {
+        ParamLanes { p: q.p.map(T::splat), c: q.c.map(V3::splat), tangent: V3::splat(q.tangent) }
+    }
+}
+
 /// The material coefficients of every lane.
 #[derive(Debug, Clone, Copy)]
 pub struct MaterialLanes<T> {
@@ -62,49 +105,65 @@ pub struct MaterialLanes<T> {
     pub specular: V3<T>,
     /// `n_s`.
     pub shininess: T,
+    /// The model's parameters (read only by the models beyond OpenGL's).
+    pub params: ParamLanes<T>,
 }
 
 impl MaterialLanes<f32> {
-    /// One material as a single lane.
+    /// One material as a single lane, with its model's parameters `q`.
     #[inline(always)]
-    pub fn one(m: &Material) -> Self {
+    pub fn one(m: &Material, q: &PackedParams) -> Self {
         MaterialLanes {
             emission: V3::from_vec3(m.emission),
             ambient: V3::from_vec3(m.ambient),
             diffuse: V3::from_vec3(m.diffuse),
             specular: V3::from_vec3(m.specular),
             shininess: m.shininess,
+            params: ParamLanes::splat(q),
         }
     }
 }
 
 impl MaterialLanes<f32x8> {
-    /// The same material in every lane.
+    /// The same material in every lane, with its model's parameters `q`.
     #[inline(always)]
-    pub fn splat(m: &Material) -> Self {
+    pub fn splat(m: &Material, q: &PackedParams) -> Self {
         MaterialLanes {
             emission: V3::splat(m.emission),
             ambient: V3::splat(m.ambient),
             diffuse: V3::splat(m.diffuse),
             specular: V3::splat(m.specular),
             shininess: f32x8::splat(m.shininess),
+            params: ParamLanes::splat(q),
         }
     }
 
-    /// Eight materials, one per lane; splatted when they are all the same
-    /// (the common case), gathered otherwise.
+    /// Eight materials, one per lane, with their parameters; splatted when
+    /// they are all the same (the common case), gathered otherwise.
     #[inline(always)]
-    pub fn gather(ms: &[Material; 8]) -> Self {
-        if ms.iter().all(|m| m == &ms[0]) {
-            return MaterialLanes::splat(&ms[0]);
+    pub fn gather(ms: &[Material; 8], qs: &[PackedParams; 8]) -> Self {
+        if ms.iter().all(|m| m == &ms[0]) && qs.iter().all(|q| q == &qs[0]) {
+            return MaterialLanes::splat(&ms[0], &qs[0]);
         }
-        let lane = |f: fn(&Material) -> f32| f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&ms[i])));
+        #[inline(always)]
+        fn lane(f: impl Fn(usize) -> f32) -> f32x8 {
+            f32x8::from(std::array::from_fn::<f32, 8, _>(f))
+        }
+        #[inline(always)]
+        fn v3(f: impl Fn(usize) -> Vec3) -> V3<f32x8> {
+            V3 { x: lane(|i| f(i).x), y: lane(|i| f(i).y), z: lane(|i| f(i).z) }
+        }
         MaterialLanes {
-            emission: V3 { x: lane(|m| m.emission.x), y: lane(|m| m.emission.y), z: lane(|m| m.emission.z) },
-            ambient: V3 { x: lane(|m| m.ambient.x), y: lane(|m| m.ambient.y), z: lane(|m| m.ambient.z) },
-            diffuse: V3 { x: lane(|m| m.diffuse.x), y: lane(|m| m.diffuse.y), z: lane(|m| m.diffuse.z) },
-            specular: V3 { x: lane(|m| m.specular.x), y: lane(|m| m.specular.y), z: lane(|m| m.specular.z) },
-            shininess: lane(|m| m.shininess),
+            emission: v3(|i| ms[i].emission),
+            ambient: v3(|i| ms[i].ambient),
+            diffuse: v3(|i| ms[i].diffuse),
+            specular: v3(|i| ms[i].specular),
+            shininess: lane(|i| ms[i].shininess),
+            params: ParamLanes {
+                p: std::array::from_fn(|k| lane(|i| qs[i].p[k])),
+                c: std::array::from_fn(|k| v3(|i| qs[i].c[k])),
+                tangent: v3(|i| qs[i].tangent),
+            },
         }
     }
 }
@@ -146,13 +205,26 @@ pub struct LitMaterial {
 
 impl LitMaterial {
     /// The lanes' material, built the one way every path builds it
-    /// (`default` is the model of materials that name none).
+    /// (`default` is the model of materials that name none; `tangents` the
+    /// world-space tangent of each material's object, one per material).
     #[inline(always)]
-    pub fn new(materials: &[Material], default: Brdf, which: LaneMaterials) -> LitMaterial {
+    pub fn new(materials: &[Material], tangents: &[Vec3], default: Brdf, which: LaneMaterials) -> LitMaterial {
         let brdf_of = |m: &Material| m.brdf.unwrap_or(default);
+        let params = |id: u32, m: &Material| {
+            let b = brdf_of(m);
+            if b.is_classic() {
+                PackedParams::ZERO
+            } else {
+                brdf::pack(b, m).with_tangent(tangents[id as usize])
+            }
+        };
         let one = |id: u32| {
             let m = &materials[id as usize];
-            LitMaterial { lanes: MaterialLanes::splat(m), brdf: BrdfLanes::One(brdf_of(m)), one: Some(id) }
+            LitMaterial {
+                lanes: MaterialLanes::splat(m, &params(id, m)),
+                brdf: BrdfLanes::One(brdf_of(m)),
+                one: Some(id),
+            }
         };
         match which {
             LaneMaterials::One(id) => one(id),
@@ -162,6 +234,7 @@ impl LitMaterial {
                     let m = materials[ids[i] as usize];
                     colors.map_or(m, |c| with_color(m, c[i]))
                 });
+                let qs: [PackedParams; 8] = std::array::from_fn(|i| params(ids[i], &ms[i]));
                 let first = brdf_of(&ms[0]);
                 let brdf = if ms.iter().all(|m| brdf_of(m) == first) {
                     BrdfLanes::One(first)
@@ -171,7 +244,7 @@ impl LitMaterial {
                         bytemuck::cast(lanes)
                     }))
                 };
-                LitMaterial { lanes: MaterialLanes::gather(&ms), brdf, one: None }
+                LitMaterial { lanes: MaterialLanes::gather(&ms, &qs), brdf, one: None }
             }
         }
     }
@@ -218,6 +291,11 @@ impl MaterialLanes<F32x16> {
             diffuse: V3::from_halves(a.diffuse, b.diffuse),
             specular: V3::from_halves(a.specular, b.specular),
             shininess: F32x16::from_halves(a.shininess, b.shininess),
+            params: ParamLanes {
+                p: std::array::from_fn(|k| F32x16::from_halves(a.params.p[k], b.params.p[k])),
+                c: std::array::from_fn(|k| V3::from_halves(a.params.c[k], b.params.c[k])),
+                tangent: V3::from_halves(a.params.tangent, b.params.tangent),
+            },
         }
     }
 }

@@ -466,6 +466,11 @@ impl<T: Lanes> V3<T> {
     pub fn scale(self, s: T) -> Self {
         V3 { x: self.x * s, y: self.y * s, z: self.z * s }
     }
+    /// Lane-wise cross product.
+    #[inline(always)]
+    pub fn cross(self, o: Self) -> Self {
+        V3 { x: self.y * o.z - self.z * o.y, y: self.z * o.x - self.x * o.z, z: self.x * o.y - self.y * o.x }
+    }
     /// Unit vector, or zero where the length is zero.
     #[inline(always)]
     pub fn normalize_or_zero(self) -> Self {
@@ -584,8 +589,16 @@ pub fn pow<T: Lanes>(x: T, n: T) -> T {
     let c = LOG2_SERIES.map(T::splat);
     let series = t2.mul_add(t2.mul_add(t2.mul_add(t2.mul_add(c[4], c[3]), c[2]), c[1]), c[0]);
     let log2x = t.mul_add(series, e);
+    let at_zero = T::select(n.gt(T::splat(0.0)), T::splat(0.0), T::splat(1.0));
+    T::select(positive, exp2(n * log2x), at_zero)
+}
+
+/// `2^y` for `y <= 127` (within 1e-7 relative of the exact power for `y`
+/// in [-126, 127]); below `-127` it flushes to 0.
+#[inline(always)]
+pub fn exp2<T: Lanes>(y: T) -> T {
     // 2^y = 2^i 2^f with i integral and f in [-0.5, 0.5].
-    let y = (n * log2x).max(T::splat(-127.0));
+    let y = y.max(T::splat(-127.0));
     let i = (y + T::splat(ROUNDER)) - T::splat(ROUNDER);
     let f = y - i;
     let k = EXP2_SERIES.map(T::splat);
@@ -594,8 +607,14 @@ pub fn pow<T: Lanes>(x: T, n: T) -> T {
         p = f.mul_add(p, coefficient);
     }
     let p = f.mul_add(p, T::splat(1.0));
-    let at_zero = T::select(n.gt(T::splat(0.0)), T::splat(0.0), T::splat(1.0));
-    T::select(positive, p * i.exp2_integral(), at_zero)
+    p * i.exp2_integral()
+}
+
+/// `e^x` for `x <= 88` as `2^(x log2 e)` (the rounding of the product adds
+/// `|x|` 6e-8 relative).
+#[inline(always)]
+pub fn exp<T: Lanes>(x: T) -> T {
+    exp2(x * T::splat(std::f32::consts::LOG2_E))
 }
 
 /// Streaming (non-temporal) stores of RGBA pixels, for frame buffers that

@@ -1,24 +1,42 @@
 //! The reflectance models, one file each, under one interface.
 //!
 //! Design rule: a BRDF sees one light at a time through [`LightGeometry`]
-//! (the unit normal, viewer and light directions of every lane and their
-//! `N.L`) and the lanes' material, and returns its [`Lobes`]: the weights by
-//! which the light loop ([`super::equation`]) multiplies the material's
-//! products with the light's colours. Everything the models share (the
-//! light's attenuation and spot factor, OpenGL's `B_j` gate for light below
-//! the surface, the ambient term) stays in the loop, so a new model is one
-//! new file here and one arm in [`lobes`]. [`Brdf`] is a closed enum,
-//! matched once per light and block of lanes; lanes of different models are
-//! lit one model at a time ([`BrdfLanes`]), never through a trait object.
+//! (the unit normal, viewer and light directions of every lane, their
+//! `N.L` and `N.V`, the tangent frame) and the lanes' material, and returns
+//! its [`Lobes`]: the weights by which the light loop
+//! ([`super::equation`]) multiplies the material's products with the
+//! light's colours. Everything the models share (the light's attenuation
+//! and spot factor, OpenGL's `B_j` gate for light below the surface, the
+//! ambient term) stays in the loop, so a new model is one new file here
+//! and one arm in [`lobes`] (and one in [`pack`], for its parameters).
+//! [`Brdf`] is a closed enum, matched once per light and block of lanes;
+//! lanes of different models are lit one model at a time ([`BrdfLanes`]),
+//! never through a trait object.
+//!
+//! The convention that ties a BRDF to OpenGL's lights: under a light of
+//! colour `C` (its diffuse colour `D_j` for the diffuse lobe, its specular
+//! colour `S_j` for the specular one) a BRDF `f_r` contributes `att spot pi
+//! f_r(L, V) (N.L) C`. Lambert's `f_r = k_d / pi` gives OpenGL's diffuse
+//! term `k_d D_j (N.L)` exactly. A lobe's weight is therefore `pi f_r
+//! (N.L)`, divided by `k_d` or `k_s` when it is a [`Lobe::Weight`] on the
+//! material's coefficient.
 
 mod blinn_phong;
+mod blinn_phong_normalized;
+mod cook_torrance;
+mod gooch;
 mod lambert;
+mod oren_nayar;
 mod phong;
+mod toon;
+mod ward;
 
-use crate::material::Brdf;
+use glam::Vec3;
+
+use crate::material::{Brdf, Material};
 use crate::wide::{Lanes, V3};
 
-use super::products::MaterialLanes;
+use super::products::{MaterialLanes, PackedParams};
 
 /// One light as every lane sees it.
 #[derive(Debug, Clone, Copy)]
@@ -31,17 +49,40 @@ pub struct LightGeometry<T> {
     pub l: V3<T>,
     /// `N.L`, as the loop computed it for the gate.
     pub n_dot_l: T,
+    /// `N.V` (computed once per block; zero for OpenGL's models, which do
+    /// not read it).
+    pub n_dot_v: T,
+    /// Unit tangent `X` orthogonal to `N` (anisotropic models only; zero
+    /// for the others).
+    pub t: V3<T>,
+    /// Unit bitangent `Y = N x X`.
+    pub b: V3<T>,
 }
 
-/// What a model makes of one light, before the light's attenuation and
-/// colour: the light adds `factor * diffuse * k_d D_j` and `factor *
-/// specular * k_s S_j` where `N.L > 0`.
+/// What a model makes of one light's diffuse or specular colour.
+#[derive(Debug, Clone, Copy)]
+pub enum Lobe<T> {
+    /// No lobe.
+    Off,
+    /// A weight on the material's coefficient times the light's colour
+    /// (`k_d D_j`, `k_s S_j`), where the light is above the surface.
+    Weight(T),
+    /// A colour on the light's colour alone (`D_j`, `S_j`), where the
+    /// light is above the surface: the lobe's own RGB reflectance (a
+    /// Fresnel term per channel).
+    Color(V3<T>),
+    /// As [`Lobe::Color`], for every lane, lit from above or not (Gooch's
+    /// tones, which shade the side turned away too).
+    Everywhere(V3<T>),
+}
+
+/// What a model makes of one light, before the light's attenuation.
 #[derive(Debug, Clone, Copy)]
 pub struct Lobes<T> {
-    /// The diffuse weight, `N.L` for Lambert's lobe.
-    pub diffuse: T,
-    /// The specular weight, or `None` for a model without a specular lobe.
-    pub specular: Option<T>,
+    /// The diffuse lobe, `Weight(N.L)` for Lambert's.
+    pub diffuse: Lobe<T>,
+    /// The specular lobe.
+    pub specular: Lobe<T>,
 }
 
 /// The lobes of model `brdf` for light `g` at lanes of material `m`.
@@ -51,7 +92,84 @@ pub fn lobes<T: Lanes>(brdf: Brdf, g: &LightGeometry<T>, m: &MaterialLanes<T>) -
         Brdf::BlinnPhong => blinn_phong::lobes(g, m),
         Brdf::Phong => phong::lobes(g, m),
         Brdf::Lambert => lambert::lobes(g),
+        Brdf::BlinnPhongNormalized => blinn_phong_normalized::lobes(g, m),
+        Brdf::CookTorrance => cook_torrance::lobes(g, m),
+        Brdf::Ward => ward::lobes(g, m),
+        Brdf::OrenNayar => oren_nayar::lobes(g, m),
+        Brdf::Gooch => gooch::lobes(g, m),
+        Brdf::Toon => toon::lobes(g, m),
     }
+}
+
+/// Material `m`'s parameters for model `brdf`, as its lanes carry them
+/// (see each model's `pack`).
+pub fn pack(brdf: Brdf, m: &Material) -> PackedParams {
+    match brdf {
+        Brdf::BlinnPhong | Brdf::Phong | Brdf::Lambert | Brdf::BlinnPhongNormalized => PackedParams::ZERO,
+        Brdf::CookTorrance => cook_torrance::pack(m),
+        Brdf::Ward => ward::pack(m),
+        Brdf::OrenNayar => oren_nayar::pack(m),
+        Brdf::Gooch => gooch::pack(m),
+        Brdf::Toon => toon::pack(m),
+    }
+}
+
+/// Whether model `brdf` reads the tangent frame.
+#[inline(always)]
+pub fn needs_tangent(brdf: Brdf) -> bool {
+    matches!(brdf, Brdf::CookTorrance | Brdf::Ward)
+}
+
+/// A flag of [`PackedParams`] (0 or 1) as a mask.
+#[inline(always)]
+pub(crate) fn flag<T: Lanes>(x: T) -> T::Mask {
+    x.gt(T::splat(0.5))
+}
+
+/// `f_r(L, V)` of material `m` under model `brdf` (no cosine), at unit
+/// normal `n` and tangent `t` (projected onto the surface), for unit `l`
+/// towards the light and `v` towards the viewer: the scalar lanes of the
+/// light loop, divided by `pi (N.L)`. Zero where `N.L <= 0`. `None` for the
+/// models that are not reflectance functions (Gooch, toon).
+pub fn reflectance(m: &Material, brdf: Brdf, l: Vec3, v: Vec3, n: Vec3, t: Vec3) -> Option<Vec3> {
+    if !brdf.is_reflectance() {
+        return None;
+    }
+    let lanes = MaterialLanes::one(m, &pack(brdf, m));
+    let (nv, tv) = (V3::from_vec3(n), V3::from_vec3(t));
+    let (t, b) = tangent_frame(nv, tv);
+    let n_dot_l = n.dot(l);
+    if n_dot_l <= 0.0 {
+        return Some(Vec3::ZERO);
+    }
+    let g = LightGeometry { n: nv, v: V3::from_vec3(v), l: V3::from_vec3(l), n_dot_l, n_dot_v: n.dot(v), t, b };
+    let lobes = lobes(brdf, &g, &lanes);
+    let part = |lobe: Lobe<f32>, k: Vec3| match lobe {
+        Lobe::Off => Vec3::ZERO,
+        Lobe::Weight(w) => k * w,
+        Lobe::Color(c) | Lobe::Everywhere(c) => c.to_vec3(),
+    };
+    let total = part(lobes.diffuse, m.diffuse) + part(lobes.specular, m.specular);
+    Some(total / (std::f32::consts::PI * n_dot_l))
+}
+
+/// The unit tangent and bitangent at unit normal `n` from the object's
+/// tangent `t`: `t' = normalize(t - (t.n) n)`, `b = n x t'`. Where `t` is
+/// (nearly) along `n`, a tangent from `n` alone stands in (Frisvad's
+/// basis as Duff et al. 2017 revise it), so the frame is always
+/// orthonormal.
+#[inline(always)]
+pub fn tangent_frame<T: Lanes>(n: V3<T>, t: V3<T>) -> (V3<T>, V3<T>) {
+    let projected = t - n.scale(t.dot(n));
+    let len2 = projected.dot(projected);
+    let fine = len2.gt(T::splat(1e-8));
+    let (one, zero) = (T::splat(1.0), T::splat(0.0));
+    let sign = T::select(n.z.ge(zero), one, -one);
+    let a = -one / (sign + n.z);
+    let c = n.x * n.y * a;
+    let fallback = V3 { x: one + sign * n.x * n.x * a, y: sign * c, z: -sign * n.x };
+    let t = V3::select(fine, projected.scale(one / T::select(fine, len2, one).sqrt()), fallback);
+    (t, n.cross(t))
 }
 
 /// The model of every lane.
@@ -63,3 +181,6 @@ pub enum BrdfLanes<T: Lanes> {
     /// model are empty).
     Mixed([T::Mask; Brdf::ALL.len()]),
 }
+
+#[cfg(test)]
+mod tests;

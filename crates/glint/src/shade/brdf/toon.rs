@@ -1,0 +1,42 @@
+//! Cartoon shading: `N.L` and the Blinn-Phong highlight `(N.H)^n` in bands.
+//! Not a reflectance function.
+//!
+//! With `k` thresholds `t_1 < ... < t_k` in (0, 1) (`thresholds`, or
+//! `bands = k + 1` uniform ones, `t_i = i / (k + 1)`), a value `x` becomes
+//! `#{i : x >= t_i} / k`: 0 below the first threshold, 1 from the last. The
+//! diffuse term is `k_d D_j` times the band of `N.L`, the specular `k_s
+//! S_j` times the band of `(N.H)^n`; with `rim = r > 0`, lanes with `N.V <
+//! r` get the full highlight from every light above their surface (a
+//! light rim along the silhouette).
+
+use super::{blinn_phong, LightGeometry, Lobe, Lobes};
+use crate::material::{Material, MAX_TOON_THRESHOLDS};
+use crate::shade::products::{MaterialLanes, PackedParams};
+use crate::wide::Lanes;
+
+/// The lanes' numbers: `[t_1, t_2, t_3, t_4, 1 / k, rim]`, thresholds past
+/// the `k`th at 2 (never reached).
+pub fn pack(m: &Material) -> PackedParams {
+    let q = &m.params;
+    let k = usize::from(q.toon_count).clamp(1, MAX_TOON_THRESHOLDS);
+    let mut t = [2.0; MAX_TOON_THRESHOLDS];
+    t[..k].copy_from_slice(&q.toon_thresholds[..k]);
+    PackedParams { p: [t[0], t[1], t[2], t[3], 1.0 / k as f32, q.rim], ..PackedParams::ZERO }
+}
+
+/// The band of `x`.
+#[inline(always)]
+fn band<T: Lanes>(x: T, p: &[T; 6]) -> T {
+    let (zero, one) = (T::splat(0.0), T::splat(1.0));
+    let count = p[..MAX_TOON_THRESHOLDS].iter().fold(zero, |n, &t| n + T::select(x.ge(t), one, zero));
+    count * p[4]
+}
+
+/// Toon's lobes: bands of `N.L` and of the highlight.
+#[inline(always)]
+pub fn lobes<T: Lanes>(g: &LightGeometry<T>, m: &MaterialLanes<T>) -> Lobes<T> {
+    let p = &m.params.p;
+    let rim = T::select(p[5].gt(g.n_dot_v), T::splat(1.0), T::splat(0.0));
+    let highlight = band(blinn_phong::highlight(g, m), p).max(rim);
+    Lobes { diffuse: Lobe::Weight(band(g.n_dot_l, p)), specular: Lobe::Weight(highlight) }
+}
