@@ -7,6 +7,7 @@
 //! unwraps user input.
 
 mod bench;
+mod brdf;
 mod common;
 mod diagnose;
 mod info;
@@ -74,6 +75,17 @@ enum Command {
     /// and `f a//a b//b c//c` lines, numbers in the shortest form that reads
     /// back to the same 32-bit float, and is replaced atomically.
     Mesh(mesh::MeshArgs),
+    /// Draw the BRDF view of a material: f_r with the light held fixed.
+    ///
+    /// One sheet of four panels: the polar plot of f_r in the plane of
+    /// incidence (one curve per colour channel, circles at quarters of the
+    /// largest value; the light solid, its mirror direction dashed), the
+    /// lobe in 3D (every outgoing direction at radius f_r, rendered by glint
+    /// over the surface's disc, the light as a rod), a sphere of the material
+    /// lit from the same angle, and the directional albedo against the angle
+    /// of incidence (0 to 90 degrees across, grid lines at quarters of 1).
+    /// --json and --npy give the numbers.
+    Brdf(brdf::BrdfArgs),
 }
 
 fn run(command: &Command) -> glint::Result<()> {
@@ -83,6 +95,7 @@ fn run(command: &Command) -> glint::Result<()> {
         Command::Info(args) => info::run(args),
         Command::Materials(args) => materials::run(args),
         Command::Mesh(args) => mesh::run(args),
+        Command::Brdf(args) => brdf::run(args),
     }
 }
 

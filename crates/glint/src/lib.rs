@@ -54,6 +54,7 @@
 
 #![warn(missing_docs)]
 
+pub mod brdf_view;
 pub mod budget;
 pub mod camera;
 pub mod error;

@@ -114,6 +114,19 @@ pub fn write_color(path: &Path, frame: &Frame) -> Result<()> {
     }
 }
 
+/// Write a table of numbers (`rows` x `columns` values, row by row) to
+/// `path` as a NumPy array of shape `(rows, columns)`; the name must end
+/// in `.npy`.
+pub fn write_npy_table(path: &Path, rows: usize, columns: usize, data: &[f32]) -> Result<()> {
+    if !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("npy")) {
+        return Err(Error::Io { path: path.to_path_buf(), message: "a table is written as .npy".to_string() });
+    }
+    if data.len() != rows * columns {
+        return Err(Error::field("table", format!("has {} values, expected {rows} x {columns}", data.len())));
+    }
+    write_atomically(path, |out| npy::write_table(out, rows, columns, data))
+}
+
 /// Write the AOV `aov` of `frame` to `path`, in the format its extension names.
 ///
 /// EXR and NPY keep the values exactly: EXR channels are `Z` (depth), `A`
@@ -377,7 +390,7 @@ mod tests {
 
     #[test]
     fn npy_header_is_numpy_v1_aligned_to_64_bytes() {
-        let header = npy::header([2, 3, 4]);
+        let header = npy::header(&[2, 3, 4]);
         // Magic, version 1.0, then the header length 118 (0x76) little-endian:
         // 10 + 118 = 128 bytes in all.
         let dict = "{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3, 4), }";

@@ -14,10 +14,10 @@ use super::{EncodeResult, Pixels};
 const ALIGNMENT: usize = 64;
 
 /// The magic, version, length and padded dict for a C-ordered `<f4` array of
-/// shape `(rows, columns, channels)`.
-pub(super) fn header(shape: [usize; 3]) -> Vec<u8> {
-    let [rows, columns, channels] = shape;
-    let dict = format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({rows}, {columns}, {channels}), }}");
+/// shape `shape` (two or more dimensions).
+pub(super) fn header(shape: &[usize]) -> Vec<u8> {
+    let dims: Vec<String> = shape.iter().map(usize::to_string).collect();
+    let dict = format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({}), }}", dims.join(", "));
     // 6 magic + 2 version + 2 length bytes, the dict, at least one space or
     // the newline: round the whole up to the alignment.
     let unpadded = 10 + dict.len() + 1;
@@ -25,7 +25,7 @@ pub(super) fn header(shape: [usize; 3]) -> Vec<u8> {
     let header_len = total - 10;
     let mut bytes = Vec::with_capacity(total);
     bytes.extend_from_slice(b"\x93NUMPY\x01\x00");
-    // The dict of a 3-D shape is well under 65535 bytes, version 1.0's limit.
+    // The dict of a 2-D or 3-D shape is well under 65535 bytes, version 1.0's limit.
     bytes.extend_from_slice(&(header_len as u16).to_le_bytes());
     bytes.extend_from_slice(dict.as_bytes());
     bytes.resize(total - 1, b' ');
@@ -35,10 +35,17 @@ pub(super) fn header(shape: [usize; 3]) -> Vec<u8> {
 
 /// Write `pixels` as an array of shape `(height, width, channels)`.
 pub(super) fn write(out: &mut impl Write, pixels: &Pixels) -> EncodeResult {
-    out.write_all(&header([pixels.height, pixels.width, pixels.channels()])).map_err(|err| err.to_string())?;
+    out.write_all(&header(&[pixels.height, pixels.width, pixels.channels()])).map_err(|err| err.to_string())?;
     let mut bytes = Vec::with_capacity(4 * pixels.data.len());
     for value in pixels.data {
         bytes.extend_from_slice(&value.to_le_bytes());
     }
+    out.write_all(&bytes).map_err(|err| err.to_string())
+}
+
+/// Write `data` as a table of shape `(rows, columns)`.
+pub(super) fn write_table(out: &mut impl Write, rows: usize, columns: usize, data: &[f32]) -> EncodeResult {
+    out.write_all(&header(&[rows, columns])).map_err(|err| err.to_string())?;
+    let bytes: Vec<u8> = data.iter().flat_map(|v| v.to_le_bytes()).collect();
     out.write_all(&bytes).map_err(|err| err.to_string())
 }
