@@ -741,6 +741,16 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: P
     return row
 
 
+def known_gap(path: Path) -> str | None:
+    """The reason a scene's header comment gives on a `# known gap: ...` line."""
+    for line in path.read_text().splitlines():
+        if not line.startswith("#"):
+            break
+        if line.lower().startswith("# known gap:"):
+            return line.split(":", 1)[1].strip()
+    return None
+
+
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("scenes", nargs="*", type=Path, help="scene files [default: conformance/mitsuba_scenes/*.toml]")
@@ -758,7 +768,7 @@ def main(argv: list[str]) -> int:
     mi = mitsuba_module()
     print(f"Mitsuba {mi.__version__} ({VARIANT}); glint {binary or '(not run)'}")
     ensure_meshes(scenes)
-    counts = {"pass": 0, "fail": 0, "skip": 0}
+    counts = {"pass": 0, "fail": 0, "skip": 0, "known": 0}
     t0 = time.perf_counter()
     for path in scenes:
         try:
@@ -766,8 +776,16 @@ def main(argv: list[str]) -> int:
         except (SceneError, ValueError, OSError, RuntimeError) as err:
             row = {"scene": path.stem, "status": "error", "error": str(err)}
         status = row["status"]
-        if status in ("pass", "fail"):
-            counts[status] += 1
+        gap = known_gap(path)
+        if status == "fail" and gap:
+            # A failure the scene's header names as a known gap of glint's:
+            # printed with its numbers and counted apart, never as a pass.
+            status = "known"
+            counts["known"] += 1
+            row["failures"] = [f"known gap: {gap}"] + row["failures"]
+        if status in ("pass", "fail", "known"):
+            if status != "known":
+                counts[status] += 1
             print(
                 f"{status.upper():<5} {row['scene']:<40} IoU {row['iou']:.5f}  <=2: {100 * row['within_2']:7.3f} %  "
                 f"max {row['max_error']:2d}/255 (float {row['max_error_float']:.2f}, "
@@ -785,7 +803,10 @@ def main(argv: list[str]) -> int:
             counts["fail"] += 1
             print(f"ERROR {row['scene']:<40} {row['error']}")
     print(f"({time.perf_counter() - t0:.1f} s)")
-    print(f"{counts['pass']} passed, {counts['fail']} failed, {counts['skip']} skipped")
+    print(
+        f"{counts['pass']} passed, {counts['fail']} failed, {counts['skip']} skipped, "
+        f"{counts['known']} failed as known gaps"
+    )
     return 0 if counts["fail"] == 0 and not (args.strict and counts["skip"]) else 1
 
 

@@ -164,11 +164,13 @@ def test_cook_torrance_with_schlick(distribution, geometry, alpha):
 
 @pytest.mark.parametrize("conductor", ["Au", "Ag", "Cu", "Al"])
 def test_cook_torrance_with_a_measured_conductor(conductor):
+    # Mitsuba 3's conductor spectra as Mitsuba integrates them to RGB
+    # (conformance/README.md, read with mi.traverse).
     table = {
-        "Au": ((0.18299, 0.42108, 1.3734), (3.4242, 2.3459, 1.7704)),
-        "Ag": ((0.15943, 0.14512, 0.13547), (3.9291, 3.19, 2.3808)),
-        "Cu": ((0.27105, 0.67693, 1.3164), (3.6092, 2.6248, 2.2921)),
-        "Al": ((1.3456, 0.96521, 0.61722), (7.4746, 6.3995, 5.3031)),
+        "Au": ((0.143036, 0.375307, 1.44205), (3.983, 2.38556, 1.60336)),
+        "Ag": ((0.155276, 0.116728, 0.138388), (4.82835, 3.12222, 2.1469)),
+        "Cu": ((0.201005, 0.92375, 1.10222), (3.91326, 2.45305, 2.14209)),
+        "Al": ((1.6575, 0.880405, 0.521244), (9.22381, 6.2695, 4.837)),
     }
     eta, kappa = (np.array(x, dtype=np.float32).astype(np.float64) for x in table[conductor])
     l, v = _directions(2)

@@ -59,7 +59,7 @@ fn parse_light(text: &str) -> Result<(f32, f32)> {
 fn material(args: &BrdfArgs) -> Result<(Material, Brdf, String)> {
     let (scene_default, objects) = match &args.scene {
         Some(path) => {
-            let (scene, _) = load_scene(Some(path))?;
+            let (scene, _) = load_scene(Some(path), &glint::MemoryBudget::machine())?;
             (scene.shading.model, scene.objects)
         }
         None => (Brdf::BlinnPhong, Vec::new()),

@@ -147,15 +147,18 @@ pub enum Fresnel {
 }
 
 /// The measured conductors glint names: (name, `ior` RGB, `extinction`
-/// RGB) at 650, 550 and 450 nm, as refractiveindex.info tabulates them
-/// (gold, silver and copper from Johnson and Christy 1972, aluminium from
-/// Rakic 1995), in the values Chaos Group's "Understanding metalness"
-/// lists.
+/// RGB), the measured spectra of Mitsuba 3's conductor table (its
+/// `roughconductor` `material = "Au"`, ...) integrated to linear sRGB by
+/// Mitsuba itself (`scalar_rgb`, read back with `mi.traverse`;
+/// conformance/README.md lists them). The same RGB as the renderer glint is
+/// proven against, rather than point samples at three wavelengths
+/// (refractiveindex.info's 650, 550 and 450 nm values differ by up to 0.3 in
+/// `ior`).
 pub const CONDUCTORS: &[(&str, [f32; 3], [f32; 3])] = &[
-    ("Au", [0.18299, 0.42108, 1.3734], [3.4242, 2.3459, 1.7704]),
-    ("Ag", [0.15943, 0.14512, 0.13547], [3.9291, 3.19, 2.3808]),
-    ("Cu", [0.27105, 0.67693, 1.3164], [3.6092, 2.6248, 2.2921]),
-    ("Al", [1.3456, 0.96521, 0.61722], [7.4746, 6.3995, 5.3031]),
+    ("Au", [0.143036, 0.375307, 1.44205], [3.983, 2.38556, 1.60336]),
+    ("Ag", [0.155276, 0.116728, 0.138388], [4.82835, 3.12222, 2.1469]),
+    ("Cu", [0.201005, 0.92375, 1.10222], [3.91326, 2.45305, 2.14209]),
+    ("Al", [1.6575, 0.880405, 0.521244], [9.22381, 6.2695, 4.837]),
 ];
 
 impl Fresnel {
