@@ -352,8 +352,10 @@ fn shade_and_resolve_plain(
         let count = (px1 - block.sx).min(LANES) as usize;
         let covered = block.covered();
         covered_pixels += (covered.move_mask() as u32 & ((1 << count) - 1)).count_ones() as usize;
-        let out: [f32x8; 3] =
-            std::array::from_fn(|k| covered.blend(encode_channel(rgb[k], image.output), background[k]));
+        // Spelled out: `array::from_fn` and `map` closures over lanes are
+        // not always inlined, and out of line they cost a call per block.
+        let channel = |k: usize| covered.blend(encode_channel(rgb[k], image.output), background[k]);
+        let out: [f32x8; 3] = [channel(0), channel(1), channel(2)];
         let pixel = ((block.sy - band_y0) * width_px + block.sx) as usize;
         stream::store_lanes(&mut color[4 * pixel..], [out[0], out[1], out[2], one], count);
     };
@@ -395,7 +397,8 @@ fn shade_and_resolve_plain(
                 // Blended as the triangles were rasterized.
                 Interpolation::Gouraud => {
                     let slot = vis.slot(px, py);
-                    let c = gouraud.each_ref().map(|plane| f32x8::from(&plane[slot..slot + 8]));
+                    let plane = |k: usize| f32x8::from(&gouraud[k][slot..slot + 8]);
+                    let c = [plane(0), plane(1), plane(2)];
                     store(band.color, &block, c);
                 }
                 Interpolation::Flat => {
