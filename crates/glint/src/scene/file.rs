@@ -1191,7 +1191,7 @@ impl Serialize for Materials {
 #[derive(Debug, Clone, PartialEq)]
 enum MaterialRef {
     Named(String),
-    Inline(MaterialFile),
+    Inline(Box<MaterialFile>),
 }
 
 impl<'de> Deserialize<'de> for MaterialRef {
@@ -1206,7 +1206,8 @@ impl<'de> Deserialize<'de> for MaterialRef {
                 Ok(MaterialRef::Named(v.to_string()))
             }
             fn visit_map<A: MapAccess<'de>>(self, map: A) -> std::result::Result<MaterialRef, A::Error> {
-                MaterialFile::deserialize(de::value::MapAccessDeserializer::new(map)).map(MaterialRef::Inline)
+                MaterialFile::deserialize(de::value::MapAccessDeserializer::new(map))
+                    .map(|m| MaterialRef::Inline(Box::new(m)))
             }
         }
         deserializer.deserialize_any(Either)
@@ -1813,7 +1814,7 @@ fn object_file(i: usize, o: &Object) -> Result<ObjectFile> {
     match o.materials.as_slice() {
         _ if o.materials == own => {}
         [first, rest @ ..] if o.materials.len() == slots && rest.iter().all(|m| m == first) => {
-            file.material = Some(MaterialRef::Inline(MaterialFile::from(first)))
+            file.material = Some(MaterialRef::Inline(Box::new(MaterialFile::from(first))))
         }
         _ => {
             return Err(Error::field(
