@@ -531,7 +531,13 @@ mod tests {
     fn the_phong_lobe_peaks_at_the_mirror_direction() {
         // Phong's (R.V)^n is largest where V is L's mirror image: at -theta
         // in the plane of incidence.
-        let m = Material { shininess: 60.0, brdf: Some(Brdf::Phong), ..Material::default() };
+        let m = Material {
+            diffuse: Vec3::ZERO,
+            specular: Vec3::ONE,
+            shininess: 60.0,
+            brdf: Some(Brdf::Phong),
+            ..Material::default()
+        };
         let s =
             sheet(&m, Brdf::Phong, &SheetOptions { theta_deg: 40.0, panel: 64, ..SheetOptions::default() }).unwrap();
         let peak = s.polar.iter().max_by(|a, b| a.1.y.total_cmp(&b.1.y)).unwrap().0;
