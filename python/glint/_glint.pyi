@@ -232,7 +232,12 @@ class Mesh:
         faces: npt.ArrayLike,
         normals: Optional[npt.ArrayLike] = None,
         colors: Optional[npt.ArrayLike] = None,
-    ) -> None: ...
+        *,
+        texcoords: Optional[npt.ArrayLike] = None,
+    ) -> None:
+        """``texcoords``: (N, 2) texture coordinates (s, t), t = 0 at the
+        image's bottom row (OpenGL's and OBJ's convention)."""
+        ...
     @staticmethod
     def load_obj(path: StrPath) -> Mesh: ...
     @staticmethod
@@ -263,6 +268,10 @@ class Mesh:
     def normals(self) -> npt.NDArray[np.float32]: ...
     @property
     def colors(self) -> Optional[npt.NDArray[np.float32]]: ...
+    @property
+    def texcoords(self) -> Optional[npt.NDArray[np.float32]]:
+        """(N, 2) texture coordinates (s, t), or None."""
+        ...
     @property
     def faces(self) -> npt.NDArray[np.uint32]: ...
     @property

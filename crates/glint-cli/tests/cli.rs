@@ -571,7 +571,7 @@ fn info_describes_the_scene() {
     assert_eq!(run.status, Some(0), "{}", run.stderr);
     assert!(run.stdout.contains("brass"), "{}", run.stdout);
     assert!(
-        run.stdout.contains("[0] ball: 266 vertices, 528 triangles, world bounds (-1, -1, -1) .. (1, 1, 1)"),
+        run.stdout.contains("[0] ball: 323 vertices, 528 triangles, world bounds (-1, -1, -1) .. (1, 1, 1)"),
         "{}",
         run.stdout
     );
@@ -743,7 +743,7 @@ fn mesh_writes_the_shape_a_scene_gets() {
     }
     let run = glint(dir.path(), &["mesh", "sphere", "--segments", "8", "--rings", "4", "--radius", "2", "-o", "s.obj"]);
     assert_eq!(run.status, Some(0), "{}", run.stderr);
-    assert!(run.stderr.contains("26 vertices, 48 triangles"), "{}", run.stderr);
+    assert!(run.stderr.contains("43 vertices, 48 triangles"), "{}", run.stderr);
 }
 
 #[test]

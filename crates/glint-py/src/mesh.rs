@@ -10,6 +10,7 @@ use glint::mesh::normals::{vertex_normals, NormalWeighting};
 use glint::mesh::NamedMaterial;
 use glint::scene::MeshSource;
 use glint::Mesh;
+use glam::Vec2;
 use numpy::ndarray::Array2;
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;
@@ -38,6 +39,7 @@ pub fn from_arrays(
     faces: &Bound<'_, PyAny>,
     normals: Option<&Bound<'_, PyAny>>,
     colors: Option<&Bound<'_, PyAny>>,
+    texcoords: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Mesh> {
     let positions = arrays::float_rows(vertices, "vertices", &[3])?;
     let count = positions.nrows();
@@ -74,7 +76,15 @@ pub fn from_arrays(
         }
         None => Vec::new(),
     };
-    let mesh = Mesh { positions, normals, colors, triangles, ..Mesh::default() };
+    let texcoords = match texcoords.filter(|t| !t.is_none()) {
+        Some(t) => {
+            let rows = arrays::float_rows(t, "texcoords", &[2])?;
+            same_rows(&rows, "texcoords")?;
+            rows.outer_iter().map(|r| Vec2::new(r[0], r[1])).collect()
+        }
+        None => Vec::new(),
+    };
+    let mesh = Mesh { positions, normals, colors, texcoords, triangles, ..Mesh::default() };
     mesh.validate().map_err(|e| PyValueError::new_err(e.to_string()))?;
     Ok(mesh)
 }
@@ -107,21 +117,24 @@ impl PyMesh {
 
 #[pymethods]
 impl PyMesh {
-    /// `Mesh(vertices, faces, normals=None, colors=None)`: `vertices` (N, 3)
-    /// floats, `faces` (M, 3) integer indices (counter-clockwise seen from the
-    /// front), `normals` (N, 3) (computed, angle-weighted, when omitted),
-    /// `colors` (N, 3) or (N, 4) linear RGB floats or uint8 (divided by 255;
-    /// alpha ignored), which replace the material's ambient and diffuse.
+    /// `Mesh(vertices, faces, normals=None, colors=None, *, texcoords=None)`:
+    /// `vertices` (N, 3) floats, `faces` (M, 3) integer indices
+    /// (counter-clockwise seen from the front), `normals` (N, 3) (computed,
+    /// angle-weighted, when omitted), `colors` (N, 3) or (N, 4) linear RGB
+    /// floats or uint8 (divided by 255; alpha ignored), which replace the
+    /// material's ambient and diffuse, `texcoords` (N, 2) texture
+    /// coordinates (s, t), t = 0 at the image's bottom row.
     #[new]
-    #[pyo3(signature = (vertices, faces, normals=None, colors=None))]
+    #[pyo3(signature = (vertices, faces, normals=None, colors=None, *, texcoords=None))]
     fn new(
         vertices: &Bound<'_, PyAny>,
         faces: &Bound<'_, PyAny>,
         normals: Option<&Bound<'_, PyAny>>,
         colors: Option<&Bound<'_, PyAny>>,
+        texcoords: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         Ok(PyMesh {
-            inner: Arc::new(from_arrays(vertices, faces, normals, colors)?),
+            inner: Arc::new(from_arrays(vertices, faces, normals, colors, texcoords)?),
             name: "mesh".to_string(),
             source: MeshSource::Code,
         })
@@ -279,6 +292,17 @@ impl PyMesh {
         (!self.inner.colors.is_empty()).then(|| vec3s_to_numpy(py, &self.inner.colors))
     }
 
+    /// Per-vertex texture coordinates (s, t), (N, 2) float32 (a copy), or
+    /// None; t = 0 is the image's bottom row (OpenGL's and OBJ's convention).
+    #[getter]
+    fn texcoords<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f32>>> {
+        (!self.inner.texcoords.is_empty()).then(|| {
+            let flat: Vec<f32> = self.inner.texcoords.iter().flat_map(|v| v.to_array()).collect();
+            let array = Array2::from_shape_vec((self.inner.texcoords.len(), 2), flat).expect("2 per row");
+            PyArray2::from_owned_array(py, array)
+        })
+    }
+
     /// Triangles, (M, 3) uint32 vertex indices (a copy).
     #[getter]
     fn faces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<u32>> {
@@ -329,6 +353,7 @@ impl PyMesh {
             state::vec3_bytes(py, &m.positions),
             state::vec3_bytes(py, &m.normals),
             state::vec3_bytes(py, &m.colors),
+            state::f32_bytes(py, m.texcoords.iter().flat_map(|v| v.to_array())),
             state::u32_bytes(py, m.triangles.iter().flatten().copied()),
             state::u32_bytes(py, m.triangle_materials.iter().copied()),
             materials,
@@ -343,7 +368,7 @@ impl PyMesh {
             self.name,
             self.inner.positions.len(),
             self.inner.triangles.len(),
-            if self.inner.colors.is_empty() { "" } else { ", vertex colours" }
+            if self.inner.colors.is_empty() { "" } else { ", vertex colours" },
         )
     }
 }
@@ -356,6 +381,7 @@ pub fn _mesh_from_state(
     positions: &[u8],
     normals: &[u8],
     colors: &[u8],
+    texcoords: &[u8],
     triangles: &[u8],
     triangle_materials: &[u8],
     materials: Vec<(String, (Bound<'_, PyBytes>, Option<String>))>,
@@ -370,10 +396,15 @@ pub fn _mesh_from_state(
             Ok(NamedMaterial { name, material: state::material_from_state(values.as_bytes(), brdf.as_deref())? })
         })
         .collect::<PyResult<_>>()?;
+    let texcoords = state::read_f32s(texcoords, "mesh texcoords")?;
+    if texcoords.len() % 2 != 0 {
+        return Err(state::damaged("mesh texcoords"));
+    }
     let mesh = Mesh {
         positions: state::read_vec3s(positions, "mesh positions")?,
         normals: state::read_vec3s(normals, "mesh normals")?,
         colors: state::read_vec3s(colors, "mesh colors")?,
+        texcoords: texcoords.chunks_exact(2).map(|c| Vec2::new(c[0], c[1])).collect(),
         triangles: corners.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
         triangle_materials: state::read_u32s(triangle_materials, "mesh materials")?,
         materials,

@@ -308,7 +308,7 @@ impl PyScene {
             return self.push_object(Arc::clone(&m.inner), m.source.clone(), name, material, transform);
         }
         let (core, default_name) = if let Some(faces) = faces.filter(|f| !f.is_none()) {
-            (Arc::new(mesh::from_arrays(mesh, faces, normals, colors)?), "mesh".to_string())
+            (Arc::new(mesh::from_arrays(mesh, faces, normals, colors, None)?), "mesh".to_string())
         } else if (mesh.hasattr("vertices")? && mesh.hasattr("faces")?) || mesh.hasattr("geometry")? {
             if normals.is_some() || colors.is_some() {
                 return Err(extra("normals, colors"));
@@ -321,7 +321,7 @@ impl PyScene {
             let n = get("normals");
             let c = get("colors");
             let label: String = get("name").map_or(Ok("trimesh".to_string()), |n| n.extract())?;
-            (Arc::new(mesh::from_arrays(&v, &f, n.as_ref(), c.as_ref())?), label)
+            (Arc::new(mesh::from_arrays(&v, &f, n.as_ref(), c.as_ref(), None)?), label)
         } else {
             return Err(PyValueError::new_err(
                 "faces: required when mesh is an array of vertices (or pass a glint.Mesh or trimesh.Trimesh)",

@@ -215,6 +215,7 @@ pub struct SceneNeeds {
 /// The memory of one mesh's arrays.
 pub fn mesh_bytes(mesh: &Mesh) -> u64 {
     bytes_of::<glam::Vec3>(mesh.positions.len() + mesh.normals.len() + mesh.colors.len())
+        + bytes_of::<glam::Vec2>(mesh.texcoords.len())
         + bytes_of::<[u32; 3]>(mesh.triangles.len())
         + bytes_of::<u32>(mesh.triangle_materials.len())
 }
@@ -223,7 +224,8 @@ pub fn mesh_bytes(mesh: &Mesh) -> u64 {
 /// mesh, and again in world space: what a scene file asks for before its
 /// shapes are built.
 pub fn shape_bytes(vertices: u64, triangles: u64) -> u64 {
-    let mesh = vertices.saturating_mul(24).saturating_add(triangles.saturating_mul(12));
+    // Position, normal and texture coordinate a vertex; three corners a triangle.
+    let mesh = vertices.saturating_mul(32).saturating_add(triangles.saturating_mul(12));
     mesh.saturating_add(world_bytes(vertices, triangles, false))
 }
 
@@ -574,20 +576,21 @@ mod tests {
         assert!(view.check(&SceneNeeds::default(), &MemoryBudget::new(6 * GIB)).is_ok());
     }
 
-    /// Each vertex is 24 bytes (position, normal) and each triangle 12
-    /// (three u32 corners); three objects sharing one mesh hold it once.
+    /// Each vertex is 32 bytes (position, normal, texture coordinate) and
+    /// each triangle 12 (three u32 corners); three objects sharing one mesh
+    /// hold it once.
     #[test]
     fn the_scene_estimate_counts_each_shared_mesh_once() {
         let sphere = Arc::new(crate::mesh::shapes::uv_sphere(1.0, 16, 8));
         let (v, t) = (sphere.positions.len() as u64, sphere.triangles.len() as u64);
-        assert_eq!(mesh_bytes(&sphere), 24 * v + 12 * t);
+        assert_eq!(mesh_bytes(&sphere), 32 * v + 12 * t);
         let mut scene = Scene::default();
         for _ in 0..3 {
             let material = crate::Material::default();
             scene.objects.push(crate::Object::new("s", Arc::clone(&sphere), material, glam::Mat4::IDENTITY));
         }
         let needs = SceneNeeds::of(&scene);
-        assert_eq!(needs.meshes, 24 * v + 12 * t);
+        assert_eq!(needs.meshes, 32 * v + 12 * t);
         assert_eq!((needs.vertices, needs.triangles), (3 * v, 3 * t));
         assert!(needs.check(&MemoryBudget::new(needs.total())).is_ok());
         let message = needs.check(&MemoryBudget::new(needs.total() - 1)).unwrap_err().to_string();

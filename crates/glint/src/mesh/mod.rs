@@ -15,7 +15,7 @@ pub mod teapot;
 
 use std::path::Path;
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 use crate::error::{Error, Result};
 use crate::material::Material;
@@ -40,6 +40,11 @@ pub struct Mesh {
     /// the material's ambient and diffuse coefficients (OpenGL's
     /// `glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE)`).
     pub colors: Vec<Vec3>,
+    /// Per-vertex texture coordinates `(s, t)`, or empty: OpenGL's and OBJ's
+    /// convention, `t = 0` at the image's bottom row (docs/conventions.md).
+    /// Meshes read from files that give none, and meshes built in code
+    /// without them, have none; built-in shapes have them.
+    pub texcoords: Vec<Vec2>,
     /// Triangles, counter-clockwise when seen from the front.
     pub triangles: Vec<[u32; 3]>,
     /// Per-triangle index into `materials`; empty when the mesh has no
@@ -120,7 +125,8 @@ impl Mesh {
     /// Check the invariants the pipeline relies on: finite positions; one
     /// finite, non-zero normal per vertex (the pipeline renormalizes, so
     /// meshes built in code need not pass unit normals); every
-    /// triangle index in range; `triangle_materials` empty, or one entry per
+    /// triangle index in range; `colors` and `texcoords` empty or one finite
+    /// value per vertex; `triangle_materials` empty, or one entry per
     /// triangle indexing `materials` (all 0 when `materials` is empty).
     ///
     /// The first violation is returned as an [`Error::Field`] on `mesh` whose
@@ -145,6 +151,12 @@ impl Mesh {
         }
         if let Some((i, c)) = self.colors.iter().enumerate().find(|(_, c)| !c.is_finite()) {
             return fail(format!("vertex {i}: color {c} is not finite"));
+        }
+        if !self.texcoords.is_empty() && self.texcoords.len() != vertex_count {
+            return fail(format!("{} texture coordinates for {} vertices", self.texcoords.len(), vertex_count));
+        }
+        if let Some((i, uv)) = self.texcoords.iter().enumerate().find(|(_, uv)| !uv.is_finite()) {
+            return fail(format!("vertex {i}: texture coordinate {uv} is not finite"));
         }
         for (t, tri) in self.triangles.iter().enumerate() {
             if let Some(&bad) = tri.iter().find(|&&i| i as usize >= vertex_count) {
@@ -227,6 +239,14 @@ mod tests {
         assert_eq!(message(&m), "mesh: 2 colors for 3 vertices");
         m.colors = vec![Vec3::ONE, Vec3::splat(f32::NAN), Vec3::ONE];
         assert_eq!(message(&m), "mesh: vertex 1: color [NaN, NaN, NaN] is not finite");
+
+        let mut m = triangle();
+        m.texcoords = vec![Vec2::ZERO; 4];
+        assert_eq!(message(&m), "mesh: 4 texture coordinates for 3 vertices");
+        m.texcoords = vec![Vec2::ZERO, Vec2::ONE, Vec2::new(0.5, f32::INFINITY)];
+        assert_eq!(message(&m), "mesh: vertex 2: texture coordinate [0.5, inf] is not finite");
+        m.texcoords.clear();
+        m.validate().unwrap();
 
         let mut m = triangle();
         m.normals.pop();

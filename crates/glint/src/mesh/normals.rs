@@ -115,12 +115,12 @@ fn corner_angle(e1: Vec3, e2: Vec3) -> f32 {
 /// sum of the unit normals of the triangles around its position whose
 /// normals are within `crease_degrees` of its own triangle's normal (180 or
 /// more: every triangle around it, fully smooth; 0: only triangles parallel
-/// to its own, flat). Corners that end up with equal position, normal and
-/// colour share one vertex. For STL files, whose triangles share no
+/// to its own, flat). Corners that end up with equal position, normal,
+/// colour and texture coordinate share one vertex (texture seams stay). For STL files, whose triangles share no
 /// vertices, this turns flat shading into smooth shading with sharp edges
 /// kept (the scene's `smooth`, Python's `Mesh.load(path, smooth=...)`).
 ///
-/// Triangle order, materials and colours are kept. A degenerate triangle
+/// Triangle order, materials, colours and texture coordinates are kept. A degenerate triangle
 /// (zero area) takes the fully smooth normal of each of its corners; a
 /// corner whose sum vanishes keeps the normal it had.
 pub fn smooth_normals(mesh: &super::Mesh, crease_degrees: f32) -> super::Mesh {
@@ -177,7 +177,9 @@ pub fn smooth_normals(mesh: &super::Mesh, crease_degrees: f32) -> super::Mesh {
         ..super::Mesh::default()
     };
     let has_colours = !mesh.colors.is_empty();
-    let mut shared: HashMap<(u32, [u32; 3], [u32; 3]), u32> = HashMap::with_capacity(welded.len());
+    let has_texcoords = !mesh.texcoords.is_empty();
+    let uv_key = |uv: glam::Vec2| (uv + glam::Vec2::ZERO).to_array().map(f32::to_bits);
+    let mut shared: HashMap<(u32, [u32; 3], [u32; 3], [u32; 2]), u32> = HashMap::with_capacity(welded.len());
     for (t, tri) in corners.iter().enumerate() {
         let own = unit[t];
         let mut new = [0u32; 3];
@@ -195,11 +197,15 @@ pub fn smooth_normals(mesh: &super::Mesh, crease_degrees: f32) -> super::Mesh {
                 _ => mesh.normals[original],
             };
             let colour = if has_colours { mesh.colors[original] } else { Vec3::ZERO };
-            new[c] = *shared.entry((id, key(normal), key(colour))).or_insert_with(|| {
+            let uv = if has_texcoords { mesh.texcoords[original] } else { glam::Vec2::ZERO };
+            new[c] = *shared.entry((id, key(normal), key(colour), uv_key(uv))).or_insert_with(|| {
                 out.positions.push(welded[id as usize]);
                 out.normals.push(normal);
                 if has_colours {
                     out.colors.push(colour);
+                }
+                if has_texcoords {
+                    out.texcoords.push(uv);
                 }
                 out.positions.len() as u32 - 1
             });

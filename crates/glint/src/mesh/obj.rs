@@ -19,9 +19,15 @@
 //!   if any face vertex lacks one, all normals are generated
 //!   ([`NormalWeighting::Angle`]), since mixing given and generated normals
 //!   across a surface shows seams. A zero-length `vn` is replaced by the
-//!   generated normal of that vertex. Vertices are shared by position (and
-//!   given normal), whatever their texture coordinates, and numbered in the
-//!   order the faces first use them.
+//!   generated normal of that vertex. Vertices are shared by position, given
+//!   normal and texture coordinate, and numbered in the order the faces first
+//!   use them: a texture seam (one position, two `vt`) is two vertices, with
+//!   the same normal (normals are generated on the mesh shared by position
+//!   and normal alone, so the seam does not show).
+//! - Texture coordinates: `vt u [v [w]]` (`v` 0 when absent, `w` ignored),
+//!   kept as given (OBJ's `t = 0` is the image's bottom row, glint's
+//!   convention too) when every face vertex names one; if any face vertex
+//!   lacks one, the mesh has none ([`Mesh::texcoords`] empty).
 //! - Materials: `mtllib` (several files on one line are allowed) and
 //!   `usemtl`; [`Mesh::materials`] lists the libraries' materials in file
 //!   order, and `triangle_materials` indexes it. Faces before the first
@@ -36,9 +42,8 @@
 //!   `illum`, use every term. Absent values are OpenGL's defaults: `Ka` 0.2,
 //!   `Kd` 0.8, `Ks` 0, `Ke` 0, `Ns` 0, opacity 1.
 //!
-//! What is ignored: texture coordinates and texture maps (`vt` is checked
-//! and counted, so that faces may index it, but its values are not kept;
-//! `map_Kd`, `bump` and the like; textures are not supported yet), vertex
+//! What is ignored: texture maps (`map_Kd`, `bump` and the like; textures
+//! are not supported yet), vertex
 //! colours, smoothing groups, polylines (`l`), points, free-form geometry and
 //! MTL statements not listed above (`Ni`, `Tf`, physically based extensions).
 //! Text that is not UTF-8 is read with replacement characters; a leading
@@ -48,7 +53,7 @@ use std::collections::{HashMap, HashSet};
 use std::io::BufRead;
 use std::path::{Path, PathBuf};
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 use super::normals::{vertex_normals, NormalWeighting};
 use super::{Mesh, NamedMaterial};
@@ -179,12 +184,12 @@ impl<R: BufRead> Statements<R> {
 /// "No such element": a face vertex without a normal.
 const NONE: u32 = u32::MAX;
 
-/// A face vertex: indices into the file's positions and normals (0-based,
-/// [`NONE`] for a missing normal). The texture coordinate index is checked
-/// but not kept until textures are supported.
+/// A face vertex: indices into the file's positions, texture coordinates
+/// and normals (0-based, [`NONE`] for a missing one).
 #[derive(Clone, Copy)]
 struct Corner {
     position: u32,
+    texcoord: u32,
     normal: u32,
 }
 
@@ -195,8 +200,8 @@ struct ObjReader<'a> {
     positions: Vec<Vec3>,
     /// The `vn` values as given (not yet normalized).
     normals: Vec<Vec3>,
-    /// Number of `vt` statements (their values are not used yet).
-    texcoords: usize,
+    /// The `vt` values `(u, v)`.
+    texcoords: Vec<Vec2>,
     /// Every face's triangles in file order, fan-split.
     triangles: Vec<[Corner; 3]>,
     /// Number of `f` statements.
@@ -227,7 +232,7 @@ impl<'a> ObjReader<'a> {
             folder: path.parent().unwrap_or(Path::new("")),
             positions: Vec::new(),
             normals: Vec::new(),
-            texcoords: 0,
+            texcoords: Vec::new(),
             triangles: Vec::new(),
             faces: 0,
             material_runs: Vec::new(),
@@ -276,12 +281,18 @@ impl<'a> ObjReader<'a> {
                 self.positions.push(xyz);
             }
             "vt" => {
-                match numbers_up_to::<3>(tokens) {
-                    Ok((_, 1..=3)) => {}
+                let uv = match numbers_up_to::<3>(tokens) {
+                    Ok((values, 1..=3)) => Vec2::new(values[0], values[1]),
                     Ok((_, n)) => return fail(format!("a texture coordinate needs 1 to 3 numbers, found {n}")),
                     Err(message) => return fail(message),
+                };
+                if !uv.is_finite() {
+                    return fail("the texture coordinate is not finite".into());
                 }
-                self.texcoords += 1;
+                if self.texcoords.len() >= NONE as usize {
+                    return fail(format!("more than {} texture coordinates", NONE - 1));
+                }
+                self.texcoords.push(uv);
             }
             "vn" => {
                 let (values, count) = match numbers_up_to::<3>(tokens) {
@@ -307,7 +318,7 @@ impl<'a> ObjReader<'a> {
                 if self.material_runs.last().map(|run| run.1) != Some(self.material) {
                     self.material_runs.push((self.triangles.len(), self.material));
                 }
-                let mut fan = [Corner { position: 0, normal: NONE }; 2];
+                let mut fan = [Corner { position: 0, texcoord: NONE, normal: NONE }; 2];
                 for (k, token) in tokens.enumerate() {
                     let corner = match self.corner(token) {
                         Ok(corner) => corner,
@@ -393,8 +404,11 @@ impl<'a> ObjReader<'a> {
         if token.starts_with('/') {
             return Err(format!("`{token}`: no vertex index"));
         }
-        let kinds =
-            [("vertex", self.positions.len()), ("texture coordinate", self.texcoords), ("normal", self.normals.len())];
+        let kinds = [
+            ("vertex", self.positions.len()),
+            ("texture coordinate", self.texcoords.len()),
+            ("normal", self.normals.len()),
+        ];
         let mut indices = [NONE; 3];
         for ((part, (kind, defined)), slot) in token.split('/').zip(kinds).zip(&mut indices) {
             if part.is_empty() {
@@ -411,7 +425,7 @@ impl<'a> ObjReader<'a> {
             // from the last element defined.
             *slot = if index > 0 { index - 1 } else { defined as i64 + index } as u32;
         }
-        Ok(Corner { position: indices[0], normal: indices[2] })
+        Ok(Corner { position: indices[0], texcoord: indices[1], normal: indices[2] })
     }
 
     /// The error to report when a statement failed with `err`: an earlier
@@ -431,17 +445,22 @@ impl<'a> ObjReader<'a> {
     }
 
     /// Build the mesh: share vertices by position (and given normal), drop
-    /// degenerate triangles, generate the normals the file does not give and
-    /// map the materials.
+    /// degenerate triangles, generate the normals the file does not give,
+    /// split the shared vertices by texture coordinate and map the
+    /// materials.
     fn finish(self) -> Result<Mesh> {
-        let given_normals =
-            !self.triangles.is_empty() && self.triangles.iter().flatten().all(|corner| corner.normal != NONE);
+        let corners = || self.triangles.iter().flatten();
+        let given_normals = !self.triangles.is_empty() && corners().all(|corner| corner.normal != NONE);
+        let given_texcoords = !self.triangles.is_empty() && corners().all(|corner| corner.texcoord != NONE);
 
         let mut shared: HashMap<([u32; 3], [u32; 3]), u32> =
             HashMap::with_capacity(self.positions.len().min(3 * self.triangles.len()));
         let mut positions = Vec::new();
         let mut file_normals = Vec::new();
         let mut triangles = Vec::with_capacity(self.triangles.len());
+        // With texture coordinates: each kept triangle's corners as
+        // (shared vertex, texture coordinate bits).
+        let mut textured: Vec<[(u32, [u32; 2]); 3]> = Vec::new();
         // The material of each kept triangle, when the libraries define any.
         let mut slots: Vec<Option<usize>> = Vec::new();
         let mut run = 0;
@@ -457,6 +476,10 @@ impl<'a> ObjReader<'a> {
             });
             if a != b && b != c && c != a {
                 triangles.push([a, b, c]);
+                if given_texcoords {
+                    let uv = corners.map(|corner| uv_bits(self.texcoords[corner.texcoord as usize]));
+                    textured.push([(a, uv[0]), (b, uv[1]), (c, uv[2])]);
+                }
                 if !self.materials.is_empty() {
                     while self.material_runs.get(run + 1).is_some_and(|next| next.0 <= t) {
                         run += 1;
@@ -475,10 +498,15 @@ impl<'a> ObjReader<'a> {
         let needs_generated = !given_normals || file_normals.contains(&Vec3::ZERO);
         let generated =
             if needs_generated { vertex_normals(&positions, &triangles, NormalWeighting::Angle) } else { Vec::new() };
-        let normals = if given_normals {
+        let normals: Vec<Vec3> = if given_normals {
             file_normals.iter().enumerate().map(|(i, &n)| if n == Vec3::ZERO { generated[i] } else { n }).collect()
         } else {
             generated
+        };
+        let (positions, normals, texcoords, triangles) = if given_texcoords {
+            split_by_texcoord(&positions, &normals, &textured)
+        } else {
+            (positions, normals, Vec::new(), triangles)
         };
 
         let mut named: Vec<NamedMaterial> =
@@ -493,8 +521,41 @@ impl<'a> ObjReader<'a> {
             slots.iter().map(|slot| slot.map_or(default_slot, |s| s as u32)).collect()
         };
 
-        Ok(Mesh { positions, normals, colors: Vec::new(), triangles, triangle_materials, materials: named })
+        Ok(Mesh { positions, normals, colors: Vec::new(), texcoords, triangles, triangle_materials, materials: named })
     }
+}
+
+/// The vertices of `textured` (each corner a shared vertex and its texture
+/// coordinate's bits), one per distinct pair, numbered in the order the
+/// triangles first use them: positions and normals copied from the shared
+/// vertex, so a seam splits a vertex without changing its normal.
+#[allow(clippy::type_complexity)]
+fn split_by_texcoord(
+    positions: &[Vec3],
+    normals: &[Vec3],
+    textured: &[[(u32, [u32; 2]); 3]],
+) -> (Vec<Vec3>, Vec<Vec3>, Vec<Vec2>, Vec<[u32; 3]>) {
+    let mut split: HashMap<(u32, [u32; 2]), u32> = HashMap::with_capacity(positions.len());
+    let (mut p, mut n, mut uv) = (Vec::new(), Vec::new(), Vec::new());
+    let triangles = textured
+        .iter()
+        .map(|corners| {
+            corners.map(|(vertex, st)| {
+                *split.entry((vertex, st)).or_insert_with(|| {
+                    p.push(positions[vertex as usize]);
+                    n.push(normals[vertex as usize]);
+                    uv.push(Vec2::from_array(st.map(f32::from_bits)));
+                    p.len() as u32 - 1
+                })
+            })
+        })
+        .collect();
+    (p, n, uv, triangles)
+}
+
+/// Bit pattern of a texture coordinate, with -0 taken as +0.
+fn uv_bits(uv: Vec2) -> [u32; 2] {
+    (uv + Vec2::ZERO).to_array().map(f32::to_bits)
 }
 
 /// The files an `mtllib` argument names: the whole argument if such a file
@@ -629,9 +690,10 @@ fn bits(v: Vec3) -> [u32; 3] {
 }
 
 /// Write `mesh` to `path` as a Wavefront OBJ file that [`load`] reads back
-/// exactly: a comment line, one `v x y z` and one `vn x y z` line per vertex,
-/// then one `f a//a b//b c//c` line per triangle (1-based, the vertex's
-/// position and normal share its index).
+/// exactly: a comment line, one `v x y z`, one `vn x y z` and, when the
+/// mesh has texture coordinates, one `vt s t` line per vertex, then one
+/// `f a//a b//b c//c` (or `f a/a/a ...`) line per triangle (1-based, the
+/// vertex's position, normal and texture coordinate share its index).
 ///
 /// Numbers are printed in the shortest form that parses back to the same
 /// `f32` (`0.70710677`, `1e-7`), so positions round-trip bit for bit; [`load`]
@@ -653,9 +715,17 @@ pub fn write(path: &Path, mesh: &Mesh) -> Result<()> {
         for n in &mesh.normals {
             writeln!(out, "vn {:?} {:?} {:?}", n.x, n.y, n.z)?;
         }
+        for t in &mesh.texcoords {
+            writeln!(out, "vt {:?} {:?}", t.x, t.y)?;
+        }
+        let textured = !mesh.texcoords.is_empty();
         for &[a, b, c] in &mesh.triangles {
             let [a, b, c] = [a, b, c].map(|i| u64::from(i) + 1);
-            writeln!(out, "f {a}//{a} {b}//{b} {c}//{c}")?;
+            if textured {
+                writeln!(out, "f {a}/{a}/{a} {b}/{b}/{b} {c}/{c}/{c}")?;
+            } else {
+                writeln!(out, "f {a}//{a} {b}//{b} {c}//{c}")?;
+            }
         }
         Ok(())
     })
@@ -777,10 +847,23 @@ mod tests {
     #[test]
     fn missing_normals_are_generated_angle_weighted() {
         // A tetrahedron O, X, Y, Z with texture coordinates that differ per
-        // face: the vertices are still shared (4, not 12).
+        // face: 9 distinct (v, vt) pairs, so 9 vertices, but the normals are
+        // those of the 4 shared positions (every copy of a position has the
+        // same normal, bit for bit).
         let mesh = load(&data("tetra_no_normals.obj")).unwrap();
-        assert_eq!(mesh.positions.len(), 4);
+        assert_eq!(mesh.positions.len(), 9);
+        assert_eq!(mesh.texcoords.len(), 9);
         assert_eq!(mesh.triangle_count(), 4);
+        for (i, p) in mesh.positions.iter().enumerate() {
+            for (j, q) in mesh.positions.iter().enumerate() {
+                if p == q {
+                    assert_eq!(mesh.normals[i].to_array().map(f32::to_bits), mesh.normals[j].to_array().map(f32::to_bits));
+                }
+            }
+        }
+        // The first face, `f 1/1 3/2 2/3`: O (0, 0), Y (1, 0), X (0, 1).
+        let first = mesh.triangles[0].map(|i| (mesh.positions[i as usize], mesh.texcoords[i as usize]));
+        assert_eq!(first, [(Vec3::ZERO, Vec2::ZERO), (Vec3::Y, Vec2::X), (Vec3::X, Vec2::Y)]);
         let at = |p: Vec3| mesh.positions.iter().position(|&q| q == p).unwrap();
         assert!(mesh.triangle_materials.is_empty() && mesh.materials.is_empty());
         // At O three right angles, normals -Z, -Y, -X.
@@ -1081,6 +1164,42 @@ mod tests {
     }
 
     #[test]
+    fn texture_coordinates_split_vertices_only_where_they_differ() {
+        // A quad of two triangles sharing the edge 1-3, with given normals;
+        // `vt` with one number has t = 0, a third number is ignored. The
+        // shared edge has the same vt on both sides except at vertex 3,
+        // whose second use names vt 4 (a seam): 5 vertices, not 4.
+        let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\n\
+                   vt 0.25\nvt 1 0 7\nvt 1 1\nvt 0 1\nvt 0.5 0.5\n\
+                   f 1/1/1 2/2/1 3/3/1\nf 1/1/1 3/5/1 4/4/1\n";
+        let mesh = load(Temporary::new("uv_quad", obj, None).path()).unwrap();
+        assert_eq!(mesh.positions.len(), 5);
+        let corners: Vec<Vec<(Vec3, Vec2)>> = mesh
+            .triangles
+            .iter()
+            .map(|t| t.iter().map(|&i| (mesh.positions[i as usize], mesh.texcoords[i as usize])).collect())
+            .collect();
+        let (o, x, xy, y) = (Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y);
+        assert_eq!(corners[0], [(o, Vec2::new(0.25, 0.0)), (x, Vec2::X), (xy, Vec2::ONE)]);
+        assert_eq!(corners[1], [(o, Vec2::new(0.25, 0.0)), (xy, Vec2::splat(0.5)), (y, Vec2::Y)]);
+        assert_eq!(mesh.triangles[0][0], mesh.triangles[1][0], "the same (v, vt, vn) is one vertex");
+        assert_eq!(mesh.normals, vec![Vec3::Z; 5]);
+
+        // One face vertex without vt: the mesh has no texture coordinates,
+        // and its vertices are shared by position and normal as before.
+        let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\n\
+                   f 1/1 2/2 3/3\nf 1 3 4\n";
+        let mesh = load(Temporary::new("uv_partial", obj, None).path()).unwrap();
+        assert!(mesh.texcoords.is_empty());
+        assert_eq!(mesh.positions.len(), 4);
+
+        // A texture coordinate that is not finite names its line.
+        let file = Temporary::new("uv_bad", "v 0 0 0\nvt 0 inf\n", None);
+        let (line, message) = syntax_error(load(file.path()), file.path());
+        assert_eq!((line, message.as_str()), (2, "vt 0 inf: the texture coordinate is not finite"));
+    }
+
+    #[test]
     fn zero_length_normal_falls_back_to_the_generated_one() {
         let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 0\nvn 0 0 3\nf 1//1 2//2 3//2\n";
         let mesh = load(Temporary::new("zero_normal", obj, None).path()).unwrap();
@@ -1105,8 +1224,8 @@ mod tests {
         assert!(message.starts_with(&format!("{}...: `", &long[..57])), "{message}");
     }
 
-    /// Every triangle corner of `a` and `b`: the same position bit for bit,
-    /// the same normal to within rounding.
+    /// Every triangle corner of `a` and `b`: the same position and texture
+    /// coordinate bit for bit, the same normal to within rounding.
     fn assert_same_triangles(a: &Mesh, b: &Mesh) {
         assert_eq!(a.triangles.len(), b.triangles.len());
         for (t, (ta, tb)) in a.triangles.iter().zip(&b.triangles).enumerate() {
@@ -1114,6 +1233,7 @@ mod tests {
                 let (i, j) = (ta[k] as usize, tb[k] as usize);
                 assert_eq!(a.positions[i], b.positions[j], "triangle {t} corner {k}");
                 assert!((a.normals[i] - b.normals[j]).length() < 1e-6, "triangle {t} corner {k}");
+                assert_eq!(a.texcoords.get(i), b.texcoords.get(j), "triangle {t} corner {k}");
             }
         }
     }
@@ -1143,6 +1263,7 @@ mod tests {
             write(&path, mesh).unwrap();
             let back = load(&path).unwrap();
             assert_eq!(back.positions.len(), mesh.positions.len(), "{name}");
+            assert_eq!(back.texcoords.len(), mesh.texcoords.len(), "{name}");
             assert_same_triangles(mesh, &back);
         }
         let text = std::fs::read_to_string(folder.join("awkward.obj")).unwrap();

@@ -17,9 +17,9 @@
 //! - colours `red green blue` (or `r g b`, `diffuse_red` ...): integer types
 //!   are divided by their maximum (255 for `uchar`), floats are used as
 //!   given, as linear RGB; `alpha` is ignored;
-//! - texture coordinates (`u v`, `s t`, `texture_u texture_v`, ...) are
-//!   skipped like any other property: glint's [`Mesh`] has no texture
-//!   coordinates yet.
+//! - texture coordinates `u v` (or `s t`, `texture_u texture_v`,
+//!   `texture_s texture_t`), any scalar type, used as given (`t = 0` at the
+//!   image's bottom row, see [`Mesh::texcoords`]).
 //!
 //! From the element `face`: the list `vertex_indices` (or `vertex_index`)
 //! with any integer count and index types; polygons are split into triangle
@@ -37,7 +37,7 @@
 
 use std::path::Path;
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 use super::normals::{vertex_normals, NormalWeighting};
 use super::Mesh;
@@ -505,6 +505,19 @@ struct VertexLayout {
     position: [usize; 3],
     normal: Option<[usize; 3]>,
     colour: Option<[usize; 3]>,
+    texcoord: Option<[usize; 2]>,
+}
+
+/// The names texture coordinates go by.
+const TEXCOORD_NAMES: [[&str; 2]; 4] =
+    [["u", "v"], ["s", "t"], ["texture_u", "texture_v"], ["texture_s", "texture_t"]];
+
+/// Indices of a pair of properties, both present or neither.
+fn pair(element: &Element, names: &[[&str; 2]]) -> Option<[usize; 2]> {
+    names.iter().find_map(|n| {
+        let [a, b] = n.map(|name| element.properties.iter().position(|p| p.name == name));
+        Some([a?, b?])
+    })
 }
 
 /// Indices of a triple of properties, all present or none.
@@ -523,6 +536,7 @@ struct Parsed {
     positions: Vec<Vec3>,
     normals: Vec<Vec3>,
     colors: Vec<Vec3>,
+    texcoords: Vec<Vec2>,
     triangles: Vec<[u32; 3]>,
     /// One colour per triangle, when the faces have colours.
     triangle_colors: Vec<Vec3>,
@@ -564,6 +578,7 @@ fn read_body(header: &Header, body: &mut impl Body, warn: &mut dyn FnMut(String)
         positions: Vec::new(),
         normals: Vec::new(),
         colors: Vec::new(),
+        texcoords: Vec::new(),
         triangles: Vec::new(),
         triangle_colors: Vec::new(),
     };
@@ -614,6 +629,10 @@ fn vertex_layout(vertex: &Element) -> Result<VertexLayout, Problem> {
         position,
         normal: checked(triple(vertex, &[["nx", "ny", "nz"], ["normal_x", "normal_y", "normal_z"]]))?,
         colour: checked(triple(vertex, &COLOUR_NAMES))?,
+        texcoord: match pair(vertex, &TEXCOORD_NAMES) {
+            Some([a, b]) => Some([scalar(a)?, scalar(b)?]),
+            None => None,
+        },
     })
 }
 
@@ -642,7 +661,8 @@ fn read_vertices(
     body: &mut impl Body,
     out: &mut Parsed,
 ) -> Result<(), Problem> {
-    // Which slot each property fills: 0..3 position, 3..6 normal, 6..9 colour.
+    // Which slot each property fills: 0..3 position, 3..6 normal, 6..9
+    // colour, 9..11 texture coordinate.
     let mut slot = vec![usize::MAX; element.properties.len()];
     for (k, &p) in layout.position.iter().enumerate() {
         slot[p] = k;
@@ -652,6 +672,9 @@ fn read_vertices(
     }
     for (k, &p) in layout.colour.iter().flatten().enumerate() {
         slot[p] = 6 + k;
+    }
+    for (k, &p) in layout.texcoord.iter().flatten().enumerate() {
+        slot[p] = 9 + k;
     }
     let colour_scale: Vec<f32> = element
         .properties
@@ -669,12 +692,16 @@ fn read_vertices(
     if layout.colour.is_some() {
         out.colors.reserve(room);
     }
+    if layout.texcoord.is_some() {
+        out.texcoords.reserve(room);
+    }
     for index in 0..element.count {
-        let mut values = [0.0f32; 9];
+        let mut values = [0.0f32; 11];
         for (k, property) in element.properties.iter().enumerate() {
             let step = match property.kind {
-                Kind::Scalar(ty) if slot[k] < 9 => body.float(ty).map(|v| {
-                    values[slot[k]] = if slot[k] >= 6 { v as f32 / colour_scale[k] } else { v as f32 };
+                Kind::Scalar(ty) if slot[k] < 11 => body.float(ty).map(|v| {
+                    let colour = (6..9).contains(&slot[k]);
+                    values[slot[k]] = if colour { v as f32 / colour_scale[k] } else { v as f32 };
                 }),
                 Kind::Scalar(ty) => body.skip(ty),
                 Kind::List { count, item } => skip_list(body, count, item),
@@ -696,6 +723,13 @@ fn read_vertices(
                 return Err(Problem::Body(format!("vertex {index}: colour {c} is not finite")));
             }
             out.colors.push(c);
+        }
+        if layout.texcoord.is_some() {
+            let uv = Vec2::new(values[9], values[10]);
+            if !uv.is_finite() {
+                return Err(Problem::Body(format!("vertex {index}: texture coordinate {uv} is not finite")));
+            }
+            out.texcoords.push(uv);
         }
     }
     Ok(())
@@ -788,7 +822,7 @@ fn skip_element(element: &Element, body: &mut impl Body) -> Result<(), Problem> 
 
 /// Normals and face colours resolved into a complete mesh.
 fn assemble(parsed: Parsed) -> Mesh {
-    let Parsed { positions, normals: file_normals, colors, triangles, triangle_colors } = parsed;
+    let Parsed { positions, normals: file_normals, colors, texcoords, triangles, triangle_colors } = parsed;
     let needs_generated = file_normals.is_empty() || file_normals.contains(&Vec3::ZERO);
     let generated =
         if needs_generated { vertex_normals(&positions, &triangles, NormalWeighting::Angle) } else { Vec::new() };
@@ -800,20 +834,24 @@ fn assemble(parsed: Parsed) -> Mesh {
         file_normals
     };
     if triangle_colors.is_empty() {
-        return Mesh { positions, normals, colors, triangles, ..Mesh::default() };
+        return Mesh { positions, normals, colors, texcoords, triangles, ..Mesh::default() };
     }
     // Face colours: three vertices of their own per triangle.
     let corners = triangles.len() * 3;
     let (mut p, mut n, mut c) = (Vec::with_capacity(corners), Vec::with_capacity(corners), Vec::with_capacity(corners));
+    let mut uv = Vec::with_capacity(if texcoords.is_empty() { 0 } else { corners });
     for (tri, &colour) in triangles.iter().zip(&triangle_colors) {
         for &i in tri {
             p.push(positions[i as usize]);
             n.push(normals[i as usize]);
             c.push(colour);
+            if !texcoords.is_empty() {
+                uv.push(texcoords[i as usize]);
+            }
         }
     }
     let triangles = (0..triangles.len() as u32).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
-    Mesh { positions: p, normals: n, colors: c, triangles, ..Mesh::default() }
+    Mesh { positions: p, normals: n, colors: c, texcoords: uv, triangles, ..Mesh::default() }
 }
 
 #[cfg(test)]
@@ -918,8 +956,44 @@ mod tests {
             assert_eq!(m.normals, vec![Vec3::Z; 3], "file normals renormalized");
             assert_eq!(m.colors[1], Vec3::new(1.0, 51.0 / 255.0, 0.0));
             assert_eq!(m.colors[2], Vec3::new(1.0, 102.0 / 255.0, 0.0));
+            assert_eq!(m.texcoords, vec![Vec2::new(0.25, 0.75); 3]);
             assert_eq!(m.triangles, vec![[0, 1, 2]]);
         }
+    }
+
+    #[test]
+    fn texture_coordinates_go_by_four_names() {
+        for [u, v] in TEXCOORD_NAMES {
+            // `u v` given before the position, as doubles, to show the order
+            // of properties does not matter.
+            let text = format!(
+                "ply\nformat ascii 1.0\nelement vertex 3\nproperty double {u}\nproperty double {v}\n\
+                 property float x\nproperty float y\nproperty float z\nelement face 1\n\
+                 property list uchar int vertex_indices\nend_header\n\
+                 0.5 -1 0 0 0\n1.5 0 1 0 0\n0 2.25 0 1 0\n3 0 1 2\n"
+            );
+            let m = ok(text.as_bytes());
+            assert_eq!(m.texcoords, [Vec2::new(0.5, -1.0), Vec2::new(1.5, 0.0), Vec2::new(0.0, 2.25)], "{u} {v}");
+            assert_eq!(m.positions[1], Vec3::X);
+        }
+        // One of the pair alone is an unknown property, skipped.
+        let (m, _) = read(SQUARE_ASCII.replace("property float z\n", "property float z\nproperty float u\n")
+            .replace("0 0 0\n1 0 0\n1 1 0\n0 1 0\n", "0 0 0 1\n1 0 0 1\n1 1 0 1\n0 1 0 1\n")
+            .as_bytes());
+        assert!(m.unwrap().texcoords.is_empty());
+        // A face-coloured mesh keeps each corner's coordinate.
+        let text = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+            property float z\nproperty float s\nproperty float t\nelement face 1\n\
+            property list uchar uint vertex_indices\nproperty uchar red\nproperty uchar green\n\
+            property uchar blue\nend_header\n0 0 0 0 0\n1 0 0 1 0\n0 1 0 0 1\n3 2 0 1 255 0 0\n";
+        let m = ok(text.as_bytes());
+        assert_eq!(m.texcoords, [Vec2::Y, Vec2::ZERO, Vec2::X]);
+        // Not finite: an error naming the vertex.
+        let text = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+            property float z\nproperty float u\nproperty float v\nelement face 1\n\
+            property list uchar uint vertex_indices\nend_header\n0 0 0 0 0\n1 0 0 nan 0\n0 1 0 0 1\n3 0 1 2\n";
+        let (err, _) = read(text.as_bytes());
+        assert_eq!(err.unwrap_err(), "m.ply: ply: vertex 1: texture coordinate [NaN, 0] is not finite");
     }
 
     #[test]

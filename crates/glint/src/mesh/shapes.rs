@@ -6,8 +6,18 @@
 //! interpolation shows the true surface and a sphere's highlight does not
 //! wobble with the tessellation. Where the surface has a crease (cube edges,
 //! cylinder rims) the vertices are duplicated, one copy per face, each with
-//! that face's normal. Vertices along a parametric seam are shared, so the
-//! closed shapes are watertight by index.
+//! that face's normal.
+//!
+//! Texture coordinates `(s, t)` (OpenGL's convention, `t = 0` at the image's
+//! bottom row; docs/conventions.md) follow each shape's parameters, so that
+//! `dp/ds` (the tangent of the anisotropic models) runs along the first
+//! parameter and `(dp/ds, dp/dt, normal)` is right-handed: where a
+//! parametric seam closes a surface (the sphere's and cylinder's azimuth,
+//! both circles of the torus) its vertices are duplicated, one copy with
+//! `s = 0` and one with `s = 1`, both with the same position and normal bit
+//! for bit, so the closed shapes are watertight by position. The icosphere
+//! has none (no parametrization without a seam through its triangles); nor
+//! has the teapot ([`super::teapot`]).
 //!
 //! The functions take counts and sizes as given and return a [`Mesh`], never
 //! an error: counts are clamped to the documented ranges; sizes are expected
@@ -17,7 +27,7 @@
 use std::collections::HashMap;
 use std::f32::consts::{PI, TAU};
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 use super::Mesh;
 
@@ -31,8 +41,8 @@ pub const MAX_SEGMENTS: u32 = 2048;
 pub const MAX_ICOSPHERE_SUBDIVISIONS: u32 = 8;
 
 /// A mesh without materials from its parts.
-fn mesh(positions: Vec<Vec3>, normals: Vec<Vec3>, triangles: Vec<[u32; 3]>) -> Mesh {
-    Mesh { positions, normals, colors: Vec::new(), triangles, triangle_materials: Vec::new(), materials: Vec::new() }
+fn mesh(positions: Vec<Vec3>, normals: Vec<Vec3>, texcoords: Vec<Vec2>, triangles: Vec<[u32; 3]>) -> Mesh {
+    Mesh { positions, normals, texcoords, triangles, ..Mesh::default() }
 }
 
 /// The unit vector at polar angle `theta` from +Y and azimuth `phi` measured
@@ -47,33 +57,51 @@ fn spherical(theta: f32, phi: f32) -> Vec3 {
 ///
 /// `segments` (3..=[`MAX_SEGMENTS`]) divide the azimuth around the y axis;
 /// `rings` (2..=[`MAX_SEGMENTS`]) divide the polar angle from the north pole
-/// (+Y) to the south pole. Each pole is a single vertex with a triangle fan
-/// around it (no degenerate triangles); the `rings - 1` latitude circles have
-/// `segments` vertices each, shared across the azimuth seam.
+/// (+Y) to the south pole. Each pole is a triangle fan (no degenerate
+/// triangles) around `segments` copies of the pole vertex; the `rings - 1`
+/// latitude circles have `segments + 1` vertices each, the last a copy of
+/// the first (the azimuth seam).
 ///
-/// `(rings - 1) * segments + 2` vertices and `2 * segments * (rings - 1)`
-/// triangles. Normals are `position / radius`.
+/// Texture coordinates: `s = phi / 2 pi` around the pole axis (the azimuth
+/// `phi` from +X towards -Z, counter-clockwise seen from above), `t = 1 -
+/// theta / pi` from the south pole (0) to the north pole (1); each pole copy
+/// has the `s` of the middle of its fan triangle.
+///
+/// `(rings - 1) * (segments + 1) + 2 * segments` vertices and `2 * segments
+/// * (rings - 1)` triangles. Normals are `position / radius`.
 pub fn uv_sphere(radius: f32, segments: u32, rings: u32) -> Mesh {
     let segments = segments.clamp(3, MAX_SEGMENTS);
     let rings = rings.clamp(2, MAX_SEGMENTS);
     let circles = rings - 1;
 
-    let mut normals = Vec::with_capacity((circles * segments + 2) as usize);
-    normals.push(Vec3::Y);
+    let count = (circles * (segments + 1) + 2 * segments) as usize;
+    let mut normals = Vec::with_capacity(count);
+    let mut texcoords = Vec::with_capacity(count);
+    let middle = |s: u32| (s as f32 + 0.5) / segments as f32;
+    for s in 0..segments {
+        normals.push(Vec3::Y);
+        texcoords.push(Vec2::new(middle(s), 1.0));
+    }
     for ring in 1..rings {
         let theta = PI * ring as f32 / rings as f32;
-        for segment in 0..segments {
-            normals.push(spherical(theta, TAU * segment as f32 / segments as f32));
+        let t = 1.0 - ring as f32 / rings as f32;
+        for segment in 0..=segments {
+            // The seam's copy has the first vertex's normal, bit for bit.
+            normals.push(spherical(theta, TAU * (segment % segments) as f32 / segments as f32));
+            texcoords.push(Vec2::new(segment as f32 / segments as f32, t));
         }
     }
-    normals.push(-Vec3::Y);
-    let south = normals.len() as u32 - 1;
-    // Vertex `segment` (taken modulo `segments`) of latitude circle `circle` (0-based).
-    let at = |circle: u32, segment: u32| 1 + circle * segments + segment % segments;
+    let south = normals.len() as u32;
+    for s in 0..segments {
+        normals.push(-Vec3::Y);
+        texcoords.push(Vec2::new(middle(s), 0.0));
+    }
+    // Vertex `segment` (0..=segments) of latitude circle `circle` (0-based).
+    let at = |circle: u32, segment: u32| segments + circle * (segments + 1) + segment;
 
     let mut triangles = Vec::with_capacity((2 * segments * circles) as usize);
     for s in 0..segments {
-        triangles.push([0, at(0, s), at(0, s + 1)]);
+        triangles.push([s, at(0, s), at(0, s + 1)]);
     }
     for circle in 0..circles - 1 {
         for s in 0..segments {
@@ -84,11 +112,11 @@ pub fn uv_sphere(radius: f32, segments: u32, rings: u32) -> Mesh {
         }
     }
     for s in 0..segments {
-        triangles.push([south, at(circles - 1, s + 1), at(circles - 1, s)]);
+        triangles.push([south + s, at(circles - 1, s + 1), at(circles - 1, s)]);
     }
 
     let positions = normals.iter().map(|&n| n * radius).collect();
-    mesh(positions, normals, triangles)
+    mesh(positions, normals, texcoords, triangles)
 }
 
 /// A geodesic sphere: the regular icosahedron with each triangle split into
@@ -164,12 +192,17 @@ pub fn icosphere(radius: f32, subdivisions: u32) -> Mesh {
     }
 
     let positions = normals.iter().map(|&n| n * radius).collect();
-    mesh(positions, normals, triangles)
+    mesh(positions, normals, Vec::new(), triangles)
 }
 
 /// An axis-aligned cube with edge length `size`: 6 faces of 4 vertices each
 /// (24 vertices, not shared, so each face carries its own normal), 12
 /// triangles.
+///
+/// Texture coordinates: each face is the whole square `[0, 1]^2`, `s` along
+/// +X on the +Y, -Y and +Z faces, -Z on +X, +Z on -X and -X on -Z; `t` along
+/// +Y on the four side faces, -Z on +Y and +Z on -Y (each face as seen from
+/// outside, upright for the sides).
 pub fn cube(size: f32) -> Mesh {
     let half = 0.5 * size;
     // Each face as (normal, u, v) with u x v = normal, so the corner order
@@ -184,17 +217,19 @@ pub fn cube(size: f32) -> Mesh {
     ];
     let mut positions = Vec::with_capacity(24);
     let mut normals = Vec::with_capacity(24);
+    let mut texcoords = Vec::with_capacity(24);
     let mut triangles = Vec::with_capacity(12);
     for (normal, u, v) in faces {
         let first = positions.len() as u32;
         for (su, sv) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
             positions.push((normal + u * su + v * sv) * half);
             normals.push(normal);
+            texcoords.push(Vec2::new(0.5 * (su + 1.0), 0.5 * (sv + 1.0)));
         }
         triangles.push([first, first + 1, first + 2]);
         triangles.push([first, first + 2, first + 3]);
     }
-    mesh(positions, normals, triangles)
+    mesh(positions, normals, texcoords, triangles)
 }
 
 /// A square of side `size` in the XZ plane (y = 0), facing +Y, divided into
@@ -203,14 +238,20 @@ pub fn cube(size: f32) -> Mesh {
 /// `(subdivisions + 1)^2` vertices, `2 * subdivisions^2` triangles, all
 /// normals +Y. Open: it has a boundary and is seen from above only when
 /// back faces are culled.
+///
+/// Texture coordinates: the square is `[0, 1]^2` seen from above with -Z up
+/// (a map on a table seen from +Z): `s` from 0 at x = -size/2 to 1 at
+/// +size/2, `t` from 0 at z = +size/2 to 1 at -size/2.
 pub fn plane(size: f32, subdivisions: u32) -> Mesh {
     let cells = subdivisions.clamp(1, MAX_SEGMENTS);
     let side = cells + 1;
     let coordinate = |i: u32| size * (i as f32 / cells as f32 - 0.5);
     let mut positions = Vec::with_capacity((side * side) as usize);
+    let mut texcoords = Vec::with_capacity((side * side) as usize);
     for iz in 0..side {
         for ix in 0..side {
             positions.push(Vec3::new(coordinate(ix), 0.0, coordinate(iz)));
+            texcoords.push(Vec2::new(ix as f32 / cells as f32, 1.0 - iz as f32 / cells as f32));
         }
     }
     let at = |ix: u32, iz: u32| iz * side + ix;
@@ -223,52 +264,66 @@ pub fn plane(size: f32, subdivisions: u32) -> Mesh {
         }
     }
     let normals = vec![Vec3::Y; positions.len()];
-    mesh(positions, normals, triangles)
+    mesh(positions, normals, texcoords, triangles)
 }
 
 /// A torus around the y axis: the circle of radius `minor_radius` swept
 /// around the circle of radius `major_radius` in the XZ plane.
 ///
 /// `major_segments` and `minor_segments` (each 3..=[`MAX_SEGMENTS`]) divide
-/// the two circles. `major_segments * minor_segments` vertices, shared across
-/// both seams, and twice as many triangles. Normals are the unit vectors from
-/// the nearest point of the core circle. A ring torus needs
-/// `major_radius > minor_radius > 0`; otherwise the surface intersects itself.
+/// the two circles. `(major_segments + 1) * (minor_segments + 1)` vertices
+/// (both seams duplicated) and `2 * major_segments * minor_segments`
+/// triangles. Normals are the unit vectors from the nearest point of the
+/// core circle. A ring torus needs `major_radius > minor_radius > 0`;
+/// otherwise the surface intersects itself.
+///
+/// Texture coordinates: `s = phi / 2 pi` around the y axis (from +X towards
+/// -Z), `t = theta / 2 pi` around the tube (0 on the outer equator, a
+/// quarter on top).
 pub fn torus(major_radius: f32, minor_radius: f32, major_segments: u32, minor_segments: u32) -> Mesh {
     let majors = major_segments.clamp(3, MAX_SEGMENTS);
     let minors = minor_segments.clamp(3, MAX_SEGMENTS);
-    let count = (majors * minors) as usize;
+    let count = ((majors + 1) * (minors + 1)) as usize;
     let mut positions = Vec::with_capacity(count);
     let mut normals = Vec::with_capacity(count);
-    for i in 0..majors {
-        // The direction from the y axis to the core circle, counter-clockwise seen from above.
-        let (sin_phi, cos_phi) = (TAU * i as f32 / majors as f32).sin_cos();
+    let mut texcoords = Vec::with_capacity(count);
+    for i in 0..=majors {
+        // The direction from the y axis to the core circle, counter-clockwise
+        // seen from above; the seams' copies are computed as their originals.
+        let (sin_phi, cos_phi) = (TAU * (i % majors) as f32 / majors as f32).sin_cos();
         let radial = Vec3::new(cos_phi, 0.0, -sin_phi);
-        for j in 0..minors {
-            let (sin_theta, cos_theta) = (TAU * j as f32 / minors as f32).sin_cos();
+        for j in 0..=minors {
+            let (sin_theta, cos_theta) = (TAU * (j % minors) as f32 / minors as f32).sin_cos();
             let normal = radial * cos_theta + Vec3::Y * sin_theta;
             positions.push(radial * major_radius + normal * minor_radius);
             normals.push(normal);
+            texcoords.push(Vec2::new(i as f32 / majors as f32, j as f32 / minors as f32));
         }
     }
-    let at = |i: u32, j: u32| (i % majors) * minors + j % minors;
-    let mut triangles = Vec::with_capacity(2 * count);
+    let at = |i: u32, j: u32| i * (minors + 1) + j;
+    let mut triangles = Vec::with_capacity(2 * (majors * minors) as usize);
     for i in 0..majors {
         for j in 0..minors {
             triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
             triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
         }
     }
-    mesh(positions, normals, triangles)
+    mesh(positions, normals, texcoords, triangles)
 }
 
 /// A closed cylinder with axis y from `-height / 2` to `+height / 2`.
 ///
 /// `segments` (3..=[`MAX_SEGMENTS`]) divide the circumference. The side has
-/// two circles of `segments` vertices with radial normals; each flat cap has
-/// its own centre vertex and circle of `segments` vertices with normal +Y or
-/// -Y, so the rims are sharp. `4 * segments + 2` vertices, `4 * segments`
-/// triangles (two per side quad, one per cap wedge).
+/// two circles of `segments + 1` vertices with radial normals (the last a
+/// copy of the first: the seam); each flat cap has its own centre vertex and
+/// circle of `segments` vertices with normal +Y or -Y, so the rims are
+/// sharp. `4 * segments + 4` vertices, `4 * segments` triangles (two per side
+/// quad, one per cap wedge).
+///
+/// Texture coordinates: on the side `s = phi / 2 pi` around the axis (from
+/// +X towards -Z), `t` from 0 at the bottom to 1 at the top; each cap is the
+/// disc inscribed in `[0, 1]^2` seen from outside, `s` along +X, `t` along
+/// -Z on the top cap and +Z on the bottom one.
 pub fn cylinder(radius: f32, height: f32, segments: u32) -> Mesh {
     let segments = segments.clamp(3, MAX_SEGMENTS);
     let half = 0.5 * height;
@@ -280,21 +335,23 @@ pub fn cylinder(radius: f32, height: f32, segments: u32) -> Mesh {
         .collect();
     let rim = |s: u32, y: f32| radial[s as usize] * radius + Vec3::new(0.0, y, 0.0);
     let n = segments;
-    let mut positions = Vec::with_capacity((4 * n + 2) as usize);
-    let mut normals = Vec::with_capacity((4 * n + 2) as usize);
+    let mut positions = Vec::with_capacity((4 * n + 4) as usize);
+    let mut normals = Vec::with_capacity((4 * n + 4) as usize);
+    let mut texcoords = Vec::with_capacity((4 * n + 4) as usize);
     let mut triangles = Vec::with_capacity((4 * n) as usize);
 
-    // Side: top circle at 0..n, bottom circle at n..2n.
-    for y in [half, -half] {
-        for s in 0..n {
-            positions.push(rim(s, y));
-            normals.push(radial[s as usize]);
+    // Side: top circle at 0..=n, bottom circle at n + 1..=2n + 1.
+    for (y, t) in [(half, 1.0), (-half, 0.0)] {
+        for s in 0..=n {
+            positions.push(rim(s % n, y));
+            normals.push(radial[(s % n) as usize]);
+            texcoords.push(Vec2::new(s as f32 / n as f32, t));
         }
     }
     for s in 0..n {
-        let next = (s + 1) % n;
-        triangles.push([s, n + s, n + next]);
-        triangles.push([s, n + next, next]);
+        let (below, next) = (n + 1 + s, s + 1);
+        triangles.push([s, below, below + 1]);
+        triangles.push([s, below + 1, next]);
     }
 
     // Caps: centre, then its circle.
@@ -303,13 +360,20 @@ pub fn cylinder(radius: f32, height: f32, segments: u32) -> Mesh {
         positions.push(Vec3::new(0.0, y, 0.0));
         positions.extend((0..n).map(|s| rim(s, y)));
         normals.extend(std::iter::repeat_n(normal, n as usize + 1));
+        // Seen from outside: -Z up on the top cap, +Z up on the bottom one.
+        let up = -normal.y;
+        texcoords.push(Vec2::splat(0.5));
+        texcoords.extend((0..n).map(|s| {
+            let r = radial[s as usize];
+            Vec2::new(0.5 + 0.5 * r.x, 0.5 + 0.5 * up * r.z)
+        }));
         for s in 0..n {
             let (a, b) = (centre + 1 + s, centre + 1 + (s + 1) % n);
             // Azimuth grows counter-clockwise seen from above.
             triangles.push(if y > 0.0 { [centre, a, b] } else { [centre, b, a] });
         }
     }
-    mesh(positions, normals, triangles)
+    mesh(positions, normals, texcoords, triangles)
 }
 
 #[cfg(test)]
@@ -443,8 +507,8 @@ pub(crate) mod tests {
             let radius = 2.5;
             let m = uv_sphere(radius, segments, rings);
             assert_eq!(m.triangle_count() as u32, 2 * segments * (rings - 1));
-            assert_eq!(m.positions.len() as u32, (rings - 1) * segments + 2);
-            assert_watertight(&m, false);
+            assert_eq!(m.positions.len() as u32, (rings - 1) * (segments + 1) + 2 * segments);
+            assert_watertight(&m, true);
             assert_normals_consistent(&m);
             for (p, n) in m.positions.iter().zip(&m.normals) {
                 assert!((p.length() - radius).abs() < 1e-5);
@@ -468,7 +532,7 @@ pub(crate) mod tests {
     fn uv_sphere_clamps_counts() {
         let m = uv_sphere(1.0, 0, 0);
         assert_eq!(m.triangle_count(), 2 * 3);
-        assert_watertight(&m, false);
+        assert_watertight(&m, true);
     }
 
     #[test]
@@ -543,9 +607,9 @@ pub(crate) mod tests {
     fn torus_counts_topology_and_normals() {
         let (major, minor) = (2.0, 0.5);
         let m = torus(major, minor, 24, 12);
-        assert_eq!(m.positions.len(), 24 * 12);
+        assert_eq!(m.positions.len(), 25 * 13);
         assert_eq!(m.triangle_count(), 2 * 24 * 12);
-        assert_watertight(&m, false);
+        assert_watertight(&m, true);
         assert_normals_consistent(&m);
         for (p, n) in m.positions.iter().zip(&m.normals) {
             // The nearest point of the core circle, and the normal away from it.
@@ -571,7 +635,7 @@ pub(crate) mod tests {
     fn cylinder_counts_topology_and_normals() {
         let (radius, height, n) = (0.75, 3.0, 16u32);
         let m = cylinder(radius, height, n);
-        assert_eq!(m.positions.len() as u32, 4 * n + 2);
+        assert_eq!(m.positions.len() as u32, 4 * n + 4);
         assert_eq!(m.triangle_count() as u32, 4 * n);
         assert_watertight(&m, true);
         assert_normals_consistent(&m);
@@ -586,5 +650,84 @@ pub(crate) mod tests {
         // A prism on a regular 16-gon: area n/2 r^2 sin(2 pi / n), times the height.
         let exact = n as f64 / 2.0 * 0.5625 * (std::f64::consts::TAU / n as f64).sin() * 3.0;
         assert!((signed_volume(&m) - exact).abs() < 1e-5);
+    }
+
+    /// On every triangle of `mesh`, `dp/ds` and `dp/dt` solved from its
+    /// corners (`dp = ds dp/ds + dt dp/dt`, Cramer's rule in f64); `check`
+    /// gets them with the triangle's centroid and its mean vertex normal.
+    fn for_each_uv_frame(mesh: &Mesh, mut check: impl FnMut(Vec3, Vec3, glam::DVec3, glam::DVec3)) {
+        assert_eq!(mesh.texcoords.len(), mesh.positions.len());
+        for tri in &mesh.triangles {
+            let p = tri.map(|i| mesh.positions[i as usize].as_dvec3());
+            let uv = tri.map(|i| mesh.texcoords[i as usize].as_dvec2());
+            let (e1, e2) = (p[1] - p[0], p[2] - p[0]);
+            let (d1, d2) = (uv[1] - uv[0], uv[2] - uv[0]);
+            let det = d1.x * d2.y - d1.y * d2.x;
+            assert!(det.abs() > 1e-12, "triangle {tri:?} has no area in (s, t)");
+            let dpds = (e1 * d2.y - e2 * d1.y) / det;
+            let dpdt = (e2 * d1.x - e1 * d2.x) / det;
+            let centroid = ((p[0] + p[1] + p[2]) / 3.0).as_vec3();
+            let normal = tri.iter().map(|&i| mesh.normals[i as usize]).sum::<Vec3>().normalize();
+            check(centroid, normal, dpds, dpdt);
+        }
+    }
+
+    /// `(dp/ds, dp/dt, normal)` is right-handed on every triangle.
+    fn assert_right_handed(mesh: &Mesh) {
+        for_each_uv_frame(mesh, |_, n, dpds, dpdt| {
+            assert!(dpds.cross(dpdt).dot(n.as_dvec3()) > 0.0, "dp/ds {dpds}, dp/dt {dpdt}, normal {n}");
+        });
+    }
+
+    #[test]
+    fn sphere_texture_coordinates_run_around_the_axis_and_pole_to_pole() {
+        let m = uv_sphere(2.0, 16, 8);
+        for (p, uv) in m.positions.iter().zip(&m.texcoords) {
+            // t = 1 - theta / pi, theta from +Y.
+            let theta = (p.y / 2.0).clamp(-1.0, 1.0).acos();
+            assert!((uv.y - (1.0 - theta / PI)).abs() < 1e-6, "{p} {uv}");
+            if p.x.abs() > 1e-6 || p.z.abs() > 1e-6 {
+                // s = phi / 2 pi, phi from +X towards -Z; the seam is 0 or 1.
+                let phi = (-p.z).atan2(p.x).rem_euclid(TAU);
+                let s = uv.x.rem_euclid(1.0);
+                assert!((s - phi / TAU).abs() < 1e-5 || (phi / TAU - s).abs() > 1.0 - 1e-5, "{p} {uv}");
+            }
+        }
+        // dp/ds points along growing azimuth: (-sin phi, 0, -cos phi) * 2 pi r sin theta.
+        for_each_uv_frame(&m, |c, _, dpds, _| {
+            let phi = (-c.z).atan2(c.x) as f64;
+            let along = glam::DVec3::new(-phi.sin(), 0.0, -phi.cos());
+            assert!(dpds.normalize().dot(along) > 0.99, "at {c}: dp/ds {dpds}");
+        });
+        assert_right_handed(&m);
+    }
+
+    #[test]
+    fn shapes_texture_coordinates_are_right_handed_and_in_the_unit_square() {
+        let shapes = [
+            uv_sphere(1.0, 7, 5),
+            cube(2.0),
+            plane(3.0, 4),
+            torus(2.0, 0.5, 9, 7),
+            cylinder(0.5, 2.0, 11),
+        ];
+        for m in &shapes {
+            m.validate().unwrap();
+            assert!(m.texcoords.iter().all(|uv| (0.0..=1.0).contains(&uv.x) && (0.0..=1.0).contains(&uv.y)));
+            assert_right_handed(m);
+        }
+        // Hand-checked corners: the plane's (-size/2, 0, +size/2) is (0, 0),
+        // the cube's +Z face's (-1, -1, 1) is (0, 0) and (1, 1, 1) is (1, 1),
+        // the cylinder's first side vertex (+X, top) is (0, 1).
+        let p = &shapes[2];
+        let corner = p.positions.iter().position(|&q| q == Vec3::new(-1.5, 0.0, 1.5)).unwrap();
+        assert_eq!(p.texcoords[corner], Vec2::ZERO);
+        let c = &shapes[1];
+        let at = |q: Vec3, n: Vec3| (0..24).find(|&i| c.positions[i] == q && c.normals[i] == n).unwrap();
+        assert_eq!(c.texcoords[at(Vec3::new(-1.0, -1.0, 1.0), Vec3::Z)], Vec2::ZERO);
+        assert_eq!(c.texcoords[at(Vec3::ONE, Vec3::Z)], Vec2::ONE);
+        assert_eq!(shapes[4].positions[0], Vec3::new(0.5, 1.0, 0.0));
+        assert_eq!(shapes[4].texcoords[0], Vec2::Y);
+        assert!(icosphere(1.0, 2).texcoords.is_empty());
     }
 }

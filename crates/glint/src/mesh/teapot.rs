@@ -386,7 +386,7 @@ pub fn teapot(subdivisions: u32) -> Mesh {
         })
         .collect();
 
-    Mesh { positions, normals, colors: Vec::new(), triangles, triangle_materials: Vec::new(), materials: Vec::new() }
+    Mesh { positions, normals, triangles, ..Mesh::default() }
 }
 
 /// Which patches to turn over (reverse the winding of) so that every part is
