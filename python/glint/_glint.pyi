@@ -361,7 +361,11 @@ class Scene:
         two_sided: bool = False,
         cull: Cull = "back",
         camera: Optional[Camera] = None,
-    ) -> None: ...
+        outline: Optional[Dict[str, Any]] = None,
+    ) -> None:
+        """``outline``: None or ``{"width": 1, "color": (0, 0, 0)}``, the
+        scene file's ``[image] outline`` (silhouette and crease lines)."""
+        ...
     @staticmethod
     def load(path: StrPath) -> Scene: ...
     @staticmethod
@@ -411,6 +415,7 @@ class Scene:
     samples: int
     output: Output
     transparent: bool
+    outline: Optional[Dict[str, Any]]
     interpolation: Interpolation
     model: Model
     local_viewer: bool

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pickle
+import re
 
 import numpy as np
 import pytest
@@ -290,3 +291,41 @@ def test_pickling_small_values():
                                  np.eye(3), [0, 0, 5], 64, 48),
     ]:
         assert pickle.loads(pickle.dumps(value)) == value
+
+
+def test_mesh_texcoords_round_trip_and_are_checked():
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32)
+    f = np.array([[0, 1, 2]])
+    uv = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    mesh = glint.Mesh(v, f, texcoords=uv)
+    assert mesh.texcoords.dtype == np.float32 and mesh.texcoords.shape == (3, 2)
+    assert np.array_equal(mesh.texcoords, uv)
+    assert glint.Mesh(v, f).texcoords is None
+    # The built-in sphere: t = 1 at the north pole, 0 at the south pole.
+    sphere = glint.Mesh.sphere(segments=8, rings=4)
+    t = sphere.texcoords[:, 1]
+    assert np.all(t[sphere.vertices[:, 1] > 0.999] == 1.0)
+    assert np.all(t[sphere.vertices[:, 1] < -0.999] == 0.0)
+    with pytest.raises(ValueError, match=r"texcoords: must have shape \(N, 2\)"):
+        glint.Mesh(v, f, texcoords=np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="texcoords: 2 rows for 3 vertices"):
+        glint.Mesh(v, f, texcoords=uv[:2])
+    assert np.array_equal(pickle.loads(pickle.dumps(mesh)).texcoords, uv)
+
+
+def test_scene_outline_keyword_and_property():
+    scene = glint.Scene(width=8, height=8, outline={"width": 2, "color": (1, 0, 0)})
+    assert scene.outline == {"width": 2, "color": (1.0, 0.0, 0.0)}
+    scene.outline = {}
+    assert scene.outline == {"width": 1, "color": (0.0, 0.0, 0.0)}
+    scene.outline = None
+    assert scene.outline is None
+    for bad, words in [
+        ({"width": 0}, "outline.width: must be in 1..=32 pixels, got 0"),
+        ({"width": -3}, "got -3"),
+        ({"color": (0, -1, 0)}, "outline.color: must be finite and >= 0"),
+        ({"colour": (0, 0, 0)}, "unknown key"),
+        (3, "expected None or a dict"),
+    ]:
+        with pytest.raises(ValueError, match=re.escape(words)):
+            glint.Scene(outline=bad)

@@ -923,3 +923,22 @@ fn a_far_near_ratio_past_depth_precision_is_warned_about() {
     let run = glint(dir.path(), &["render", "scene.toml", "-o", "out.png"]);
     assert!(!run.stderr.contains("far/near"), "{}", run.stderr);
 }
+
+#[test]
+fn a_bad_outline_is_one_line_naming_the_file_line_and_field() {
+    let cases = [
+        ("outline = { width = 0 }", "image.outline.width", "must be in 1..=32 pixels, got 0"),
+        ("outline = { width = -1 }", "image.outline.width", "got -1"),
+        ("outline = { color = [0.0, -0.5, 0.0] }", "image.outline.color", "must be finite and >= 0"),
+        ("outline = { color = \"black\" }", "image.outline.color", ""),
+    ];
+    for (line, field, words) in cases {
+        // Line 4 of BASE is blank, inside [image].
+        let text = base_with(4, line);
+        assert_render_error(&[("scene.toml", &text)], &["scene.toml:4:", field, words]);
+    }
+    // A good one renders.
+    let dir = scene_dir(&base_with(4, "outline = { width = 2, color = [1.0, 0.0, 0.0] }"));
+    let run = glint(dir.path(), &["render", "scene.toml", "-o", "out.png"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+}

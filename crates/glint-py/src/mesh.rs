@@ -5,12 +5,12 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
+use glam::Vec2;
 use glint::mesh::builtin::{ParameterRange, Shape, ShapeKind, ShapeParameter};
 use glint::mesh::normals::{vertex_normals, NormalWeighting};
 use glint::mesh::NamedMaterial;
 use glint::scene::MeshSource;
 use glint::Mesh;
-use glam::Vec2;
 use numpy::ndarray::Array2;
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;

@@ -13,7 +13,7 @@ use std::sync::{Arc, Mutex};
 use glam::{Mat4, Vec3};
 use glint::EnumNames;
 use glint::{
-    Brdf, Cull, ImageSettings, Interpolation, Light, Material, Object, OutputEncoding, PreparedScene, Scene,
+    Brdf, Cull, ImageSettings, Interpolation, Light, Material, Object, Outline, OutputEncoding, PreparedScene, Scene,
     ShadingSettings,
 };
 use pyo3::exceptions::{PyIndexError, PyValueError};
@@ -86,6 +86,44 @@ pub fn samples(value: i64) -> PyResult<u32> {
         return Err(PyValueError::new_err(format!("samples: must be 1, 2 or 4 (per axis), got {value}")));
     }
     Ok(value as u32)
+}
+
+/// An `outline` argument: None, or a dict with `width` (pixels, an
+/// integer) and `color` (linear RGB or a grey), each optional (1, black),
+/// held to the core's rule (`glint::Outline::validate`).
+pub fn outline(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Outline>> {
+    let Some(value) = value.filter(|v| !v.is_none()) else { return Ok(None) };
+    let dict = value.cast::<PyDict>().map_err(|_| {
+        PyValueError::new_err("outline: expected None or a dict such as {\"width\": 1, \"color\": (0, 0, 0)}")
+    })?;
+    let rule = |err: glint::Error| PyValueError::new_err(err.under("outline").to_string());
+    let mut outline = Outline::default();
+    for (key, item) in dict.iter() {
+        match key.extract::<String>().unwrap_or_default().as_str() {
+            "width" => {
+                let width: i64 = item
+                    .extract()
+                    .map_err(|_| PyValueError::new_err(format!("outline.width: expected an integer, got {item}")))?;
+                Outline::validate_width(width).map_err(rule)?;
+                outline.width = width as u32;
+            }
+            "color" => outline.color = arrays::color(&item, "outline.color")?,
+            _ => {
+                return Err(PyValueError::new_err(format!("outline: unknown key {key}; the keys are width and color")))
+            }
+        }
+    }
+    outline.validate().map_err(rule)?;
+    Ok(Some(outline))
+}
+
+/// An outline as the dict `outline` reads.
+fn outline_dict<'py>(py: Python<'py>, outline: &Option<Outline>) -> PyResult<Option<Bound<'py, PyDict>>> {
+    let Some(o) = outline else { return Ok(None) };
+    let dict = PyDict::new(py);
+    dict.set_item("width", o.width)?;
+    dict.set_item("color", tuple3(o.color))?;
+    Ok(Some(dict))
 }
 
 /// An affine, invertible object-to-world matrix (4 x 4, as on paper).
@@ -179,7 +217,8 @@ impl PyScene {
     /// argument has the scene format's default.
     #[new]
     #[pyo3(signature = (*, width=800, height=600, background=None, samples=1, output="none", transparent=false,
-        interpolation="phong", model="blinn-phong", local_viewer=true, two_sided=false, cull="back", camera=None))]
+        interpolation="phong", model="blinn-phong", local_viewer=true, two_sided=false, cull="back", camera=None,
+        outline=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         width: i64,
@@ -194,6 +233,7 @@ impl PyScene {
         two_sided: bool,
         cull: &str,
         camera: Option<&Bound<'_, PyCamera>>,
+        outline: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let image = ImageSettings {
             width: image_edge(width, "width")?,
@@ -202,6 +242,7 @@ impl PyScene {
             samples: self::samples(samples)?,
             output: self::output(output)?,
             transparent,
+            outline: self::outline(outline)?,
         };
         let shading = ShadingSettings {
             model: self::model(model)?,
@@ -521,6 +562,19 @@ impl PyScene {
         self.inner.image.transparent = value;
     }
 
+    /// Silhouette and crease lines: None, or `{"width": pixels, "color":
+    /// (r, g, b)}` (docs/scene-format.md, `[image] outline`).
+    #[getter]
+    fn get_outline<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        outline_dict(py, &self.inner.image.outline)
+    }
+
+    #[setter]
+    fn set_outline(&mut self, value: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        self.inner.image.outline = outline(value)?;
+        Ok(())
+    }
+
     /// `"flat"`, `"gouraud"` or `"phong"`.
     #[getter]
     fn get_interpolation(&self) -> &'static str {
@@ -594,6 +648,7 @@ impl PyScene {
             image.samples,
             name_of(image.output, OUTPUTS),
             image.transparent,
+            image.outline.map(|o| (o.width, state::vec3_bytes(py, &[o.color]))),
         );
         let shading_state = (
             name_of(shading.model, MODELS),
@@ -648,7 +703,7 @@ type ObjectState<'py> = (String, usize, Vec<(Bound<'py, PyBytes>, Option<String>
 #[pyfunction]
 #[allow(clippy::type_complexity)]
 pub fn _scene_from_state<'py>(
-    image: (i64, i64, Bound<'py, PyBytes>, i64, String, bool),
+    image: (i64, i64, Bound<'py, PyBytes>, i64, String, bool, Option<(u32, Bound<'py, PyBytes>)>),
     shading: (String, String, bool, bool, String),
     camera: Bound<'py, PyCamera>,
     core_camera: Bound<'py, PyCamera>,
@@ -656,8 +711,17 @@ pub fn _scene_from_state<'py>(
     meshes: Vec<Bound<'py, PyMesh>>,
     objects: Vec<ObjectState<'py>>,
 ) -> PyResult<PyScene> {
-    let (width, height, background, samples, output, transparent) = image;
+    let (width, height, background, samples, output, transparent, outline) = image;
     let [r, g, b] = state::read_array::<3>(background.as_bytes(), "background")?;
+    let outline = match outline {
+        Some((width, color)) => {
+            let [r, g, b] = state::read_array::<3>(color.as_bytes(), "outline")?;
+            let outline = Outline { width, color: Vec3::new(r, g, b) };
+            outline.validate().map_err(|_| state::damaged("outline"))?;
+            Some(outline)
+        }
+        None => None,
+    };
     let image = ImageSettings {
         width: image_edge(width, "width")?,
         height: image_edge(height, "height")?,
@@ -665,6 +729,7 @@ pub fn _scene_from_state<'py>(
         samples: self::samples(samples)?,
         output: self::output(&output)?,
         transparent,
+        outline,
     };
     let (model, interpolation, local_viewer, two_sided, cull) = shading;
     let shading = ShadingSettings {

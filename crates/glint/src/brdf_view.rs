@@ -255,6 +255,7 @@ fn panel_image(panel: u32) -> ImageSettings {
         samples: 2,
         output: OutputEncoding::Srgb,
         transparent: false,
+        outline: None,
     }
 }
 

@@ -111,4 +111,4 @@ pub use material::{Brdf, BrdfParams, Distribution, Fresnel, Geometry, Material, 
 pub use mesh::Mesh;
 pub use names::{EnumNames, UnknownName};
 pub use pipeline::{render, PreparedScene, RenderOptions};
-pub use scene::{Cull, ImageSettings, Interpolation, Object, OutputEncoding, Scene, ShadingSettings};
+pub use scene::{Cull, ImageSettings, Interpolation, Object, Outline, OutputEncoding, Scene, ShadingSettings};

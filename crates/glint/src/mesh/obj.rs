@@ -857,7 +857,10 @@ mod tests {
         for (i, p) in mesh.positions.iter().enumerate() {
             for (j, q) in mesh.positions.iter().enumerate() {
                 if p == q {
-                    assert_eq!(mesh.normals[i].to_array().map(f32::to_bits), mesh.normals[j].to_array().map(f32::to_bits));
+                    assert_eq!(
+                        mesh.normals[i].to_array().map(f32::to_bits),
+                        mesh.normals[j].to_array().map(f32::to_bits)
+                    );
                 }
             }
         }

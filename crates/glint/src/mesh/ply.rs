@@ -509,8 +509,7 @@ struct VertexLayout {
 }
 
 /// The names texture coordinates go by.
-const TEXCOORD_NAMES: [[&str; 2]; 4] =
-    [["u", "v"], ["s", "t"], ["texture_u", "texture_v"], ["texture_s", "texture_t"]];
+const TEXCOORD_NAMES: [[&str; 2]; 4] = [["u", "v"], ["s", "t"], ["texture_u", "texture_v"], ["texture_s", "texture_t"]];
 
 /// Indices of a pair of properties, both present or neither.
 fn pair(element: &Element, names: &[[&str; 2]]) -> Option<[usize; 2]> {
@@ -977,9 +976,12 @@ mod tests {
             assert_eq!(m.positions[1], Vec3::X);
         }
         // One of the pair alone is an unknown property, skipped.
-        let (m, _) = read(SQUARE_ASCII.replace("property float z\n", "property float z\nproperty float u\n")
-            .replace("0 0 0\n1 0 0\n1 1 0\n0 1 0\n", "0 0 0 1\n1 0 0 1\n1 1 0 1\n0 1 0 1\n")
-            .as_bytes());
+        let (m, _) = read(
+            SQUARE_ASCII
+                .replace("property float z\n", "property float z\nproperty float u\n")
+                .replace("0 0 0\n1 0 0\n1 1 0\n0 1 0\n", "0 0 0 1\n1 0 0 1\n1 1 0 1\n0 1 0 1\n")
+                .as_bytes(),
+        );
         assert!(m.unwrap().texcoords.is_empty());
         // A face-coloured mesh keeps each corner's coordinate.
         let text = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\

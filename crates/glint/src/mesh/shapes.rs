@@ -704,13 +704,7 @@ pub(crate) mod tests {
 
     #[test]
     fn shapes_texture_coordinates_are_right_handed_and_in_the_unit_square() {
-        let shapes = [
-            uv_sphere(1.0, 7, 5),
-            cube(2.0),
-            plane(3.0, 4),
-            torus(2.0, 0.5, 9, 7),
-            cylinder(0.5, 2.0, 11),
-        ];
+        let shapes = [uv_sphere(1.0, 7, 5), cube(2.0), plane(3.0, 4), torus(2.0, 0.5, 9, 7), cylinder(0.5, 2.0, 11)];
         for m in &shapes {
             m.validate().unwrap();
             assert!(m.texcoords.iter().all(|uv| (0.0..=1.0).contains(&uv.x) && (0.0..=1.0).contains(&uv.y)));

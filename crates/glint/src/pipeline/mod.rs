@@ -11,6 +11,7 @@
 //! | visibility (z-buffer) | [`raster::VisibilityBuffer`] | per tile |
 //! | shading of visible samples | [`fragment`] and [`crate::shade`] | per tile |
 //! | box filter, encoding, AOVs | [`resolve`] | per tile |
+//! | outlines (`[image] outline`) | [`outline`] | per frame, parallel over rows |
 //!
 //! Tiles are grouped in bands (rows of tiles) that run in parallel on rayon's
 //! current thread pool; the result is the same for any number of threads.
@@ -25,6 +26,8 @@ pub mod clip;
 pub mod cluster;
 #[doc(hidden)]
 pub mod fragment;
+#[doc(hidden)]
+pub mod outline;
 #[doc(hidden)]
 pub mod queue;
 #[doc(hidden)]
@@ -387,10 +390,15 @@ impl PreparedScene {
         let world = &self.world;
         let (vertices, triangles) = (world.positions.len() as u64, world.triangles.len() as u64);
         let threads = rayon::current_num_threads();
-        ViewNeeds::of(image, shading, options.aovs, vertices, triangles, threads)
-            .check(&self.needs, &options.budget)?;
+        // The outline pass reads the depth and normal AOVs (which leave the
+        // colour as it is); those not asked for are dropped after it.
+        let aov_set = match image.outline {
+            Some(_) => options.aovs.with(Aov::Depth).with(Aov::Normal),
+            None => options.aovs,
+        };
+        ViewNeeds::of(image, shading, aov_set, vertices, triangles, threads).check(&self.needs, &options.budget)?;
         let viewer = if shading.local_viewer { Viewer::Local(view.eye()) } else { Viewer::Infinite(view.backward()) };
-        let keep_terms = options.aovs.any_term();
+        let keep_terms = aov_set.any_term();
 
         let mut buffers = self.scratch.take();
         let mut vertex = std::mem::take(&mut buffers.vertex);
@@ -500,8 +508,7 @@ impl PreparedScene {
         let mut color = std::mem::take(&mut frame.color);
         let mut old_aovs = std::mem::take(&mut frame.aovs);
         let aovs = try_resize(&mut color, w * h * 4, 0.0, "colour buffer").and_then(|()| {
-            options
-                .aovs
+            aov_set
                 .iter()
                 .map(|aov| {
                     let reused = old_aovs.iter_mut().find(|b| b.aov == aov).map(|b| std::mem::take(&mut b.data));
@@ -558,6 +565,11 @@ impl PreparedScene {
         buffers.bins = bins;
         self.scratch.put(buffers);
 
+        if let Some(outline) = &image.outline {
+            let of = |aov: Aov| aovs.iter().find(|b| b.aov == aov).map(|b| &b.data[..]).unwrap_or_default();
+            outline::apply(outline, image.output, w, of(Aov::Depth), of(Aov::Normal), &mut color);
+            aovs.retain(|b| options.aovs.contains(b.aov));
+        }
         *frame = Frame { width: image.width, height: image.height, color, aovs, stats };
         Ok(times)
     }

@@ -53,7 +53,7 @@ fn encode_channel<T: Lanes>(c: T, output: OutputEncoding) -> T {
 
 /// Clamp to [0, 1] and apply the output encoding.
 #[inline(always)]
-fn encode(rgb: Vec3, output: OutputEncoding) -> Vec3 {
+pub(crate) fn encode(rgb: Vec3, output: OutputEncoding) -> Vec3 {
     Vec3::new(encode_channel(rgb.x, output), encode_channel(rgb.y, output), encode_channel(rgb.z, output))
 }
 

@@ -49,8 +49,8 @@ use crate::mesh::builtin::{check_parameter, ParameterRange, ParameterValue, Shap
 use crate::mesh::{self, Mesh};
 use crate::names::{EnumNames, UnknownName};
 use crate::scene::{
-    compose_transform, validate_transform, Cull, ImageSettings, Interpolation, MeshSource, Object, OutputEncoding,
-    Scene, ShadingSettings,
+    compose_transform, validate_transform, Cull, ImageSettings, Interpolation, MeshSource, Object, Outline,
+    OutputEncoding, Scene, ShadingSettings,
 };
 
 /// The text of the built-in demo scene (`glint`'s example scene file).
@@ -515,6 +515,8 @@ checked! {
     width: u32 => |w| ImageSettings::validate_size("width", *w);
     height: u32 => |h| ImageSettings::validate_size("height", *h);
     samples: u32 => |n| ImageSettings::validate_samples(*n);
+    outline_width: i64 => |w| Outline::validate_width(*w);
+    outline_color: Triple => |c| Outline::validate_color(vec3(*c));
     fov_y: Real => |x| Projection::Perspective { fov_y_deg: x.0 }.validate();
     view_height: Real => |x| Projection::Orthographic { height: x.0 }.validate();
     near: Real => |x| Camera::validate_near(x.0);
@@ -572,6 +574,11 @@ impl<'de, T: Section> Visitor<'de> for SectionVisitor<T> {
     fn visit_map<A: MapAccess<'de>>(self, map: A) -> std::result::Result<T, A::Error> {
         T::deserialize(de::value::MapAccessDeserializer::new(map))
     }
+}
+
+/// `deserialize_with` for an optional table field.
+fn optional_table<'de, D: Deserializer<'de>, T: Section>(deserializer: D) -> std::result::Result<Option<T>, D::Error> {
+    table(deserializer).map(Some)
 }
 
 /// `deserialize_with` for a table field.
@@ -657,10 +664,41 @@ struct ImageFile {
     output: Option<Named<OutputEncoding>>,
     #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     transparent: Option<bool>,
+    #[serde(deserialize_with = "optional_table", skip_serializing_if = "Option::is_none")]
+    outline: Option<OutlineFile>,
 }
 
 impl Section for ImageFile {
     const WHAT: &'static str = "a table";
+}
+
+/// `[image] outline = { width = 1, color = [0, 0, 0] }`: each field
+/// defaults to [`Outline::default`]'s.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct OutlineFile {
+    #[serde(deserialize_with = "outline_width", skip_serializing_if = "Option::is_none")]
+    width: Option<i64>,
+    #[serde(deserialize_with = "outline_color", skip_serializing_if = "Option::is_none")]
+    color: Option<Triple>,
+}
+
+impl Section for OutlineFile {
+    const WHAT: &'static str = "an outline table ({ width = 1, color = [0, 0, 0] })";
+}
+
+impl OutlineFile {
+    fn outline(&self) -> Outline {
+        let d = Outline::default();
+        // `width` was checked to be in 1..=MAX_OUTLINE_WIDTH.
+        Outline { width: self.width.map_or(d.width, |w| w as u32), color: self.color.map_or(d.color, vec3) }
+    }
+}
+
+impl From<&Outline> for OutlineFile {
+    fn from(outline: &Outline) -> Self {
+        OutlineFile { width: Some(i64::from(outline.width)), color: Some(triple(outline.color)) }
+    }
 }
 
 impl ImageFile {
@@ -673,6 +711,7 @@ impl ImageFile {
             samples: self.samples.unwrap_or(d.samples),
             output: self.output.map_or(d.output, |n| n.0),
             transparent: self.transparent.unwrap_or(d.transparent),
+            outline: self.outline.as_ref().map(OutlineFile::outline),
         }
     }
 }
@@ -686,6 +725,7 @@ impl From<&ImageSettings> for ImageFile {
             samples: Some(image.samples),
             output: Some(Named(image.output)),
             transparent: Some(image.transparent),
+            outline: image.outline.as_ref().map(OutlineFile::from),
         }
     }
 }
@@ -2012,6 +2052,38 @@ name = "bunny"                    # (glint addition) optional
         // A rotation of 45 degrees about y takes +x to (cos 45, 0, -sin 45) = (1, 0, -1) / sqrt(2).
         let p = bunny.world_from_object.transform_point3(Vec3::X);
         assert!(close(p, Vec3::new(1.0, 0.0, -1.0) / 2f32.sqrt()), "{p}");
+    }
+
+    #[test]
+    fn image_outline_reads_with_defaults_and_its_rules() {
+        let scene = toml_scene("[image]\noutline = { width = 3, color = [1.0, 0.5, 0.0] }\n");
+        assert_eq!(scene.image.outline, Some(Outline { width: 3, color: Vec3::new(1.0, 0.5, 0.0) }));
+        let scene = toml_scene("[image]\noutline = {}\n");
+        assert_eq!(scene.image.outline, Some(Outline { width: 1, color: Vec3::ZERO }));
+        assert_eq!(toml_scene("[image]\nwidth = 8\n").image.outline, None);
+        let scene = toml_scene("[image.outline]\nwidth = 2\n");
+        assert_eq!(scene.image.outline, Some(Outline { width: 2, color: Vec3::ZERO }));
+        // Written back, it reads the same.
+        let written = crate::scene::to_toml(&toml_scene("[image]\noutline = { width = 3, color = [1, 0.5, 0] }\n"));
+        assert_eq!(
+            toml_scene(&written.unwrap()).image.outline,
+            Some(Outline { width: 3, color: Vec3::new(1.0, 0.5, 0.0) })
+        );
+
+        let cases: &[(&str, &str, &str)] = &[
+            ("outline = { width = 0 }", "image.outline.width", "must be in 1..=32 pixels, got 0"),
+            ("outline = { width = -2 }", "image.outline.width", "must be in 1..=32 pixels, got -2"),
+            ("outline = { width = 33 }", "image.outline.width", "got 33"),
+            ("outline = { width = 1.5 }", "image.outline.width", ""),
+            ("outline = { color = [0, -1, 0] }", "image.outline.color", "must be finite and >= 0"),
+            ("outline = { color = [0, 0] }", "image.outline.color", ""),
+            ("outline = { colour = [0, 0, 0] }", "image.outline", "colour"),
+            ("outline = 1", "image.outline", ""),
+        ];
+        for (line, field, words) in cases {
+            let message = assert_toml_error(&format!("[image]\n{line}\n"), 2, field);
+            assert!(message.contains(words), "{message}");
+        }
     }
 
     #[test]

@@ -44,6 +44,58 @@ pub struct ImageSettings {
     /// When true the colour output's alpha is the coverage and the background
     /// is transparent; when false the image is opaque over `background`.
     pub transparent: bool,
+    /// Silhouette and crease lines drawn over the resolved picture, or none
+    /// ([`crate::pipeline::outline`]).
+    pub outline: Option<Outline>,
+}
+
+/// The outline image pass (`[image] outline = { width = 1, color = [0, 0,
+/// 0] }`): lines `width` pixels wide along the depth and normal
+/// discontinuities of the picture, drawn on the nearer surface in `color`
+/// (linear RGB, encoded like the background). The rule is
+/// [`crate::pipeline::outline`]'s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outline {
+    /// Line width in pixels, 1..=[`MAX_OUTLINE_WIDTH`].
+    pub width: u32,
+    /// Line colour, linear RGB, each component finite and >= 0.
+    pub color: Vec3,
+}
+
+/// The widest outline, in pixels.
+pub const MAX_OUTLINE_WIDTH: u32 = 32;
+
+impl Default for Outline {
+    fn default() -> Self {
+        Outline { width: 1, color: Vec3::ZERO }
+    }
+}
+
+impl Outline {
+    /// Check every value; errors name the field relative to the outline
+    /// (`width`).
+    pub fn validate(&self) -> Result<()> {
+        Outline::validate_width(i64::from(self.width))?;
+        Outline::validate_color(self.color)
+    }
+
+    /// The rule for `width`: 1..=[`MAX_OUTLINE_WIDTH`] pixels.
+    pub fn validate_width(width: i64) -> Result<()> {
+        if (1..=i64::from(MAX_OUTLINE_WIDTH)).contains(&width) {
+            Ok(())
+        } else {
+            Err(Error::field("width", format!("must be in 1..={MAX_OUTLINE_WIDTH} pixels, got {width}")))
+        }
+    }
+
+    /// The rule for `color`: finite components >= 0.
+    pub fn validate_color(color: Vec3) -> Result<()> {
+        if color.is_finite() && color.min_element() >= 0.0 {
+            Ok(())
+        } else {
+            Err(Error::field("color", format!("must be finite and >= 0, got {color}")))
+        }
+    }
 }
 
 /// The largest image width and height, in pixels.
@@ -61,6 +113,9 @@ impl ImageSettings {
         ImageSettings::validate_samples(self.samples)?;
         if !self.background.is_finite() {
             return Err(Error::field("background", "must be finite"));
+        }
+        if let Some(outline) = &self.outline {
+            outline.validate().map_err(|err| err.under("outline"))?;
         }
         Ok(())
     }
@@ -95,6 +150,7 @@ impl Default for ImageSettings {
             samples: 1,
             output: OutputEncoding::None,
             transparent: false,
+            outline: None,
         }
     }
 }
