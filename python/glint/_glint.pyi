@@ -385,6 +385,7 @@ class Scene:
         material: Union[None, str, Material, List[Union[str, Material]]] = None,
         transform: Optional[Matrix4] = None,
         name: Optional[str] = None,
+        tangent: Optional[Sequence[float]] = None,
     ) -> int: ...
     def add_shape(
         self,
@@ -393,6 +394,7 @@ class Scene:
         material: Union[None, str, Material, List[Union[str, Material]]] = None,
         transform: Optional[Matrix4] = None,
         name: Optional[str] = None,
+        tangent: Optional[Sequence[float]] = None,
         **params: Any,
     ) -> int: ...
     def add_light(self, light: Light) -> int: ...

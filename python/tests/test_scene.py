@@ -329,3 +329,22 @@ def test_scene_outline_keyword_and_property():
     ]:
         with pytest.raises(ValueError, match=re.escape(words)):
             glint.Scene(outline=bad)
+
+
+def test_tangent_keyword_is_held_to_the_scene_files_rule(tmp_path):
+    scene = glint.Scene()
+    scene.add_shape("sphere", segments=8, rings=4, tangent=(0, 1, 0))
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32)
+    with pytest.raises(ValueError, match=re.escape("tangent: must be finite and not zero")):
+        scene.add_mesh(v, [[0, 1, 2]], tangent=(0, 0, 0))
+    with pytest.raises(ValueError, match="tangent"):
+        scene.add_shape("cube", tangent=(float("nan"), 0, 0))
+    assert len(scene) == 1
+    path = tmp_path / "s.toml"
+    scene.save(path)
+    line = re.compile(r"tangent = \[0(\.0)?, 1(\.0)?, 0(\.0)?\]")
+    assert line.search(path.read_text())
+    # Pickled, the tangent stays: saved again, the same line.
+    again = pickle.loads(pickle.dumps(scene))
+    again.save(tmp_path / "t.toml")
+    assert line.search((tmp_path / "t.toml").read_text())

@@ -199,13 +199,22 @@ impl PyScene {
         name: String,
         material: Option<&Bound<'_, PyAny>>,
         transform_arg: Option<&Bound<'_, PyAny>>,
+        tangent: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<usize> {
         let materials = materials(material, &mesh)?;
         for m in &materials {
             material::check(m)?;
         }
         let world_from_object = transform(transform_arg)?;
-        self.inner.objects.push(Object { name, mesh, materials, world_from_object, source, tangent: Vec3::X });
+        let tangent = match tangent.filter(|t| !t.is_none()) {
+            Some(t) => {
+                let t = arrays::vec3(t, "tangent")?;
+                Object::validate_tangent(t).map_err(|e| PyValueError::new_err(e.to_string()))?;
+                t
+            }
+            None => Vec3::X,
+        };
+        self.inner.objects.push(Object { name, mesh, materials, world_from_object, source, tangent });
         self.changed();
         Ok(self.inner.objects.len() - 1)
     }
@@ -324,7 +333,10 @@ impl PyScene {
     /// a list of them (one per material slot of a multi-material OBJ), or
     /// None (the mesh file's own materials, else OpenGL's default).
     /// `transform` is the 4 x 4 object-to-world matrix (see `glint.transform`).
-    #[pyo3(signature = (mesh, faces=None, normals=None, colors=None, *, material=None, transform=None, name=None))]
+    /// `tangent` is the scene file's `tangent`: the direction of `alpha[0]`
+    /// for the anisotropic models (default +x; finite, not zero).
+    #[pyo3(signature = (mesh, faces=None, normals=None, colors=None, *, material=None, transform=None, name=None,
+        tangent=None))]
     #[allow(clippy::too_many_arguments)]
     fn add_mesh(
         &mut self,
@@ -336,6 +348,7 @@ impl PyScene {
         material: Option<&Bound<'_, PyAny>>,
         transform: Option<&Bound<'_, PyAny>>,
         name: Option<String>,
+        tangent: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<usize> {
         let extra = |what: &str| {
             PyValueError::new_err(format!("{what}: not allowed with a mesh object (they come from the mesh)"))
@@ -346,7 +359,7 @@ impl PyScene {
             }
             let m = m.get();
             let name = name.unwrap_or_else(|| m.name.clone());
-            return self.push_object(Arc::clone(&m.inner), m.source.clone(), name, material, transform);
+            return self.push_object(Arc::clone(&m.inner), m.source.clone(), name, material, transform, tangent);
         }
         let (core, default_name) = if let Some(faces) = faces.filter(|f| !f.is_none()) {
             (Arc::new(mesh::from_arrays(mesh, faces, normals, colors, None)?), "mesh".to_string())
@@ -368,13 +381,21 @@ impl PyScene {
                 "faces: required when mesh is an array of vertices (or pass a glint.Mesh or trimesh.Trimesh)",
             ));
         };
-        self.push_object(core, glint::scene::MeshSource::Code, name.unwrap_or(default_name), material, transform)
+        self.push_object(
+            core,
+            glint::scene::MeshSource::Code,
+            name.unwrap_or(default_name),
+            material,
+            transform,
+            tangent,
+        )
     }
 
     /// Add a built-in shape by name (`sphere`, `icosphere`, `cube`, `plane`,
     /// `torus`, `cylinder`, `teapot`) with its parameters (as `glint.Mesh.sphere`
-    /// etc.); returns the object's index.
-    #[pyo3(signature = (shape, *, material=None, transform=None, name=None, **params))]
+    /// etc.); returns the object's index. `tangent` as in `add_mesh`.
+    #[pyo3(signature = (shape, *, material=None, transform=None, name=None, tangent=None, **params))]
+    #[allow(clippy::too_many_arguments)]
     fn add_shape(
         &mut self,
         py: Python<'_>,
@@ -382,6 +403,7 @@ impl PyScene {
         material: Option<&Bound<'_, PyAny>>,
         transform: Option<&Bound<'_, PyAny>>,
         name: Option<String>,
+        tangent: Option<&Bound<'_, PyAny>>,
         params: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<usize> {
         if glint::mesh::builtin::ShapeKind::from_name(shape).is_none() {
@@ -391,7 +413,7 @@ impl PyScene {
         let class = py.get_type::<PyMesh>();
         let made = class.getattr(shape)?.call((), params)?;
         let made = made.cast::<PyMesh>()?.get().clone();
-        self.push_object(made.inner, made.source, name.unwrap_or(made.name), material, transform)
+        self.push_object(made.inner, made.source, name.unwrap_or(made.name), material, transform, tangent)
     }
 
     /// Add a light (`AmbientLight`, `DirectionalLight`, `PointLight` or
@@ -676,7 +698,7 @@ impl PyScene {
             };
             let materials: Vec<_> = object.materials.iter().map(|m| state::material_state(py, m)).collect();
             let transform = state::f32_bytes(py, object.world_from_object.to_cols_array());
-            objects.push((object.name.clone(), index, materials, transform));
+            objects.push((object.name.clone(), index, materials, transform, state::vec3_bytes(py, &[object.tangent])));
         }
         let args = (image_state, shading_state, this.camera, core_camera, lights, meshes, objects);
         let rebuild = py.import("glint._glint")?.getattr("_scene_from_state")?;
@@ -697,7 +719,8 @@ impl PyScene {
 
 /// What `Scene.__reduce__` pickles per object: name, mesh index, material
 /// states, transform bytes.
-type ObjectState<'py> = (String, usize, Vec<(Bound<'py, PyBytes>, Option<String>)>, Bound<'py, PyBytes>);
+type ObjectState<'py> =
+    (String, usize, Vec<(Bound<'py, PyBytes>, Option<String>)>, Bound<'py, PyBytes>, Bound<'py, PyBytes>);
 
 /// The unpickling constructor of `Scene` (the arguments `__reduce__` gives).
 #[pyfunction]
@@ -744,7 +767,7 @@ pub fn _scene_from_state<'py>(
         lights.iter().map(|(kind, values)| light::from_state(kind, values.as_bytes())).collect::<PyResult<_>>()?;
     let objects = objects
         .into_iter()
-        .map(|(name, index, materials, transform)| {
+        .map(|(name, index, materials, transform, tangent)| {
             let mesh = meshes.get(index).ok_or_else(|| state::damaged("object mesh"))?;
             let materials = materials
                 .iter()
@@ -754,6 +777,8 @@ pub fn _scene_from_state<'py>(
                 return Err(state::damaged("object materials"));
             }
             let world_from_object = Mat4::from_cols_array(&state::read_array::<16>(transform.as_bytes(), "transform")?);
+            let tangent = Vec3::from_array(state::read_array::<3>(tangent.as_bytes(), "tangent")?);
+            Object::validate_tangent(tangent).map_err(|_| state::damaged("tangent"))?;
             let mesh = mesh.get();
             Ok(Object {
                 name,
@@ -761,7 +786,7 @@ pub fn _scene_from_state<'py>(
                 materials,
                 world_from_object,
                 source: mesh.source.clone(),
-                tangent: Vec3::X,
+                tangent,
             })
         })
         .collect::<PyResult<_>>()?;

@@ -516,6 +516,7 @@ checked! {
     height: u32 => |h| ImageSettings::validate_size("height", *h);
     samples: u32 => |n| ImageSettings::validate_samples(*n);
     outline_width: i64 => |w| Outline::validate_width(*w);
+    tangent: Triple => |t| Object::validate_tangent(vec3(*t));
     outline_color: Triple => |c| Outline::validate_color(vec3(*c));
     fov_y: Real => |x| Projection::Perspective { fov_y_deg: x.0 }.validate();
     view_height: Real => |x| Projection::Orthographic { height: x.0 }.validate();
@@ -544,14 +545,6 @@ checked! {
 /// `deserialize_with` for a field without a rule of its own: the value
 /// itself, so that JSON's `null` is refused like any other wrong type (serde
 /// would read it as the field left out).
-/// `tangent`: three numbers, not all zero.
-fn tangent<'de, D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Option<Triple>, D::Error> {
-    let t = Triple::deserialize(deserializer)?;
-    if vec3(t).length_squared() == 0.0 {
-        return Err(de::Error::custom("must not be zero (it gives the direction of alpha[0])"));
-    }
-    Ok(Some(t))
-}
 
 fn given<'de, D: Deserializer<'de>, T: Deserialize<'de>>(deserializer: D) -> std::result::Result<Option<T>, D::Error> {
     T::deserialize(deserializer).map(Some)
@@ -1073,6 +1066,11 @@ struct MaterialFile {
     thresholds: Option<Vec<Real>>,
     #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     rim: Option<Real>,
+    // The metallic-roughness form (glTF's; `Material::metallic_roughness`).
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    base_color: Option<Triple>,
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    metallic: Option<Real>,
 }
 
 impl Section for MaterialFile {
@@ -1084,6 +1082,9 @@ impl MaterialFile {
     /// field overriding it.
     /// Errors name the key (`roughness`), relative to the table.
     fn material(&self) -> Result<Material> {
+        if self.base_color.is_some() || self.metallic.is_some() {
+            return self.metallic_roughness();
+        }
         let base = self.preset.as_deref().and_then(Material::preset).unwrap_or_default();
         let brdf = self.model.map(|n| n.0).or(base.brdf);
         let keys = ModelKeys {
@@ -1113,6 +1114,56 @@ impl MaterialFile {
             brdf,
             params: keys.apply(base.params, brdf, self.specular.is_some())?,
         })
+    }
+}
+
+impl MaterialFile {
+    /// The metallic-roughness form: `base_color` (default [1, 1, 1]),
+    /// `metallic` (default 1) and `roughness` (one number, default 1), glTF's
+    /// defaults, as [`Material::metallic_roughness`]; `emission` and
+    /// `opacity` may be given besides, every key that the form sets itself is
+    /// refused.
+    fn metallic_roughness(&self) -> Result<Material> {
+        let set_by_the_form = [
+            ("preset", self.preset.is_some()),
+            ("ambient", self.ambient.is_some()),
+            ("diffuse", self.diffuse.is_some()),
+            ("specular", self.specular.is_some()),
+            ("shininess", self.shininess.is_some()),
+            ("model", self.model.is_some_and(|m| m.0 != Brdf::CookTorrance)),
+            ("distribution", self.distribution.is_some()),
+            ("alpha", self.alpha.is_some()),
+            ("geometry", self.geometry.is_some()),
+            ("ior", self.ior.is_some()),
+            ("extinction", self.extinction.is_some()),
+            ("conductor", self.conductor.is_some()),
+            ("form", self.form.is_some()),
+            ("sigma", self.sigma.is_some()),
+            ("cool", self.cool.is_some()),
+            ("warm", self.warm.is_some()),
+            ("beta", self.beta.is_some()),
+            ("bands", self.bands.is_some()),
+            ("thresholds", self.thresholds.is_some()),
+            ("rim", self.rim.is_some()),
+        ];
+        if let Some((key, _)) = set_by_the_form.iter().find(|(_, given)| *given) {
+            return Err(Error::field(
+                *key,
+                "not allowed with base_color/metallic (the metallic-roughness form sets the cook-torrance material itself)",
+            ));
+        }
+        let roughness = match self.roughness.map(|r| r.0) {
+            None => 1.0,
+            Some([r, ry]) if r == ry => r,
+            Some(_) => {
+                return Err(Error::field("roughness", "the metallic-roughness form takes one number (isotropic)"))
+            }
+        };
+        let base_color = self.base_color.map_or(Vec3::ONE, vec3);
+        let mut m = Material::metallic_roughness(base_color, self.metallic.map_or(1.0, |x| x.0), roughness)?;
+        m.emission = self.emission.map_or(m.emission, vec3);
+        m.opacity = self.opacity.map_or(m.opacity, |x| x.0);
+        Ok(m)
     }
 }
 
@@ -2264,6 +2315,11 @@ name = "bunny"                    # (glint addition) optional
                 3,
                 "objects[0].material.shine",
             ),
+            (
+                &["[[objects]]", "shape = \"cube\"", "tangent = [0, 0, 0]"],
+                3,
+                "objects[0].tangent: must be finite and not zero",
+            ),
             (&["[[lights]]", "type = \"laser\""], 2, "lights[0].type"),
             (&["[[lights]]", "type = \"point\"", "cutoff = 20.0"], 3, "lights[0].cutoff"),
             (&["[[lights]]", "cutoff = 20.0", "type = \"point\""], 3, "cutoff"),
@@ -2309,6 +2365,48 @@ name = "bunny"                    # (glint addition) optional
         let text = lines(&["[materials.m]", "model = \"cook\""]);
         let message = assert_toml_error(&text, 2, "materials.m.model");
         assert!(message.contains("\"blinn-phong\", \"phong\", \"lambert\""), "{message}");
+    }
+
+    #[test]
+    fn metallic_roughness_keys_map_onto_cook_torrance() {
+        // By hand: k_d = base (1 - metallic) = (0.8, 0.6, 0.2) 0.75 = (0.6,
+        // 0.45, 0.15); F0 = 0.04 + (base - 0.04) 0.25 = (0.23, 0.18, 0.08);
+        // alpha = roughness^2 = 0.25; GGX, Smith, Schlick; k_a = k_d.
+        let scene = toml_scene(&lines(&[
+            "[materials.m]",
+            "base_color = [0.8, 0.6, 0.2]",
+            "metallic = 0.25",
+            "roughness = 0.5",
+            "opacity = 0.5",
+            "[[objects]]",
+            "shape = \"cube\"",
+            "material = \"m\"",
+        ]));
+        let m = scene.objects[0].materials[0];
+        let near = |a: Vec3, b: [f32; 3]| (a - Vec3::from_array(b)).abs().max_element() < 1e-6;
+        assert!(near(m.diffuse, [0.6, 0.45, 0.15]) && near(m.ambient, [0.6, 0.45, 0.15]), "{m:?}");
+        assert!(near(m.specular, [0.23, 0.18, 0.08]), "{m:?}");
+        assert_eq!((m.brdf, m.params.alpha, m.opacity), (Some(Brdf::CookTorrance), [0.25, 0.25], 0.5));
+        assert_eq!((m.params.distribution, m.params.fresnel), (Distribution::Ggx, Fresnel::Schlick));
+        // glTF's defaults: base 1, metallic 1, roughness 1: F0 = 1, no diffuse.
+        let scene = toml_scene(&lines(&["[[objects]]", "shape = \"cube\"", "material = { metallic = 1 }"]));
+        let m = scene.objects[0].materials[0];
+        assert_eq!((m.diffuse, m.specular, m.params.alpha), (Vec3::ZERO, Vec3::ONE, [1.0, 1.0]));
+        // Written back (as the cook-torrance material it is), it reads the same.
+        let again = toml_scene(&crate::scene::to_toml(&scene).unwrap());
+        assert_eq!(again.objects[0].materials[0], m);
+
+        let object = |material: &str| lines(&["[[objects]]", "shape = \"cube\"", &format!("material = {material}")]);
+        for (material, field) in [
+            ("{ base_color = [1, 1, 1], diffuse = [1, 0, 0] }", "objects[0].material: diffuse: not allowed"),
+            ("{ metallic = 0.5, model = \"ward\" }", "objects[0].material: model: not allowed"),
+            ("{ metallic = 1.5 }", "objects[0].material: metallic: must be in [0, 1]"),
+            ("{ metallic = 0, roughness = [0.2, 0.4] }", "objects[0].material: roughness: the metallic-roughness"),
+            ("{ base_color = [1, 1] }", "objects[0].material.base_color"),
+        ] {
+            let message = toml_error_text(&object(material));
+            assert!(message.starts_with("test.toml:") && message.contains(field), "{material}: {message}");
+        }
     }
 
     #[test]

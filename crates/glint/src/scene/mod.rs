@@ -251,10 +251,18 @@ impl Object {
         for (i, m) in self.materials.iter().enumerate() {
             m.validate().map_err(|e| e.under(&format!("materials[{i}]")))?;
         }
-        if !(self.tangent.is_finite() && self.tangent.length_squared() > 0.0) {
-            return Err(Error::field("tangent", "must be finite and not zero"));
-        }
+        Object::validate_tangent(self.tangent)?;
         validate_transform(&self.world_from_object)
+    }
+
+    /// The rule for `tangent`: finite and not zero (the scene file's
+    /// `tangent`, Python's `tangent=`).
+    pub fn validate_tangent(tangent: Vec3) -> Result<()> {
+        if tangent.is_finite() && tangent.length_squared() > 0.0 {
+            Ok(())
+        } else {
+            Err(Error::field("tangent", "must be finite and not zero (it gives the direction of alpha[0])"))
+        }
     }
 }
 
