@@ -105,7 +105,10 @@ def test_damaged_states_are_value_errors():
     with pytest.raises(ValueError, match="not a glint pickle: bad mesh positions"):
         rebuild(args[0], args[1][:-1], *args[2:])
     with pytest.raises(ValueError, match="out of range"):
-        rebuild(args[0], args[1], args[2], args[3], args[4][:-12] + bytes([255] * 12), *args[5:])
+        # args: name, positions, normals, colours, texture coordinates, triangles, ...
+        rebuild(*args[:5], args[5][:-12] + bytes([255] * 12), *args[6:])
+    with pytest.raises(ValueError, match="not a glint pickle: bad mesh texcoords"):
+        rebuild(*args[:4], args[4][:-4], *args[5:])
     frame = glint.render(small_scene(), aovs="depth")
     rebuild, args = frame.__reduce__()
     with pytest.raises(ValueError, match="not a glint pickle: bad frame AOV"):
