@@ -375,7 +375,7 @@ impl PyMesh {
 
 /// The unpickling constructor of `Mesh` (the arguments `__reduce__` gives).
 #[pyfunction]
-#[allow(clippy::type_complexity)]
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 pub fn _mesh_from_state(
     name: String,
     positions: &[u8],

@@ -179,7 +179,9 @@ pub fn smooth_normals(mesh: &super::Mesh, crease_degrees: f32) -> super::Mesh {
     let has_colours = !mesh.colors.is_empty();
     let has_texcoords = !mesh.texcoords.is_empty();
     let uv_key = |uv: glam::Vec2| (uv + glam::Vec2::ZERO).to_array().map(f32::to_bits);
-    let mut shared: HashMap<(u32, [u32; 3], [u32; 3], [u32; 2]), u32> = HashMap::with_capacity(welded.len());
+    // (welded position, normal, colour, texture coordinate) bits.
+    type Corner = (u32, [u32; 3], [u32; 3], [u32; 2]);
+    let mut shared: HashMap<Corner, u32> = HashMap::with_capacity(welded.len());
     for (t, tri) in corners.iter().enumerate() {
         let own = unit[t];
         let mut new = [0u32; 3];

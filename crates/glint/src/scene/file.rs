@@ -545,7 +545,6 @@ checked! {
 /// `deserialize_with` for a field without a rule of its own: the value
 /// itself, so that JSON's `null` is refused like any other wrong type (serde
 /// would read it as the field left out).
-
 fn given<'de, D: Deserializer<'de>, T: Deserialize<'de>>(deserializer: D) -> std::result::Result<Option<T>, D::Error> {
     T::deserialize(deserializer).map(Some)
 }
