@@ -374,6 +374,8 @@ pub fn _mesh_from_state(
         positions: state::read_vec3s(positions, "mesh positions")?,
         normals: state::read_vec3s(normals, "mesh normals")?,
         colors: state::read_vec3s(colors, "mesh colors")?,
+        // Texture coordinates are not pickled yet (nothing samples them).
+        texcoords: Vec::new(),
         triangles: corners.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
         triangle_materials: state::read_u32s(triangle_materials, "mesh materials")?,
         materials,

@@ -400,7 +400,15 @@ fn render_sphere(m: &Material, brdf: Brdf, theta: f32, phi: f32, panel: u32) -> 
 
 fn mesh_of(positions: Vec<Vec3>, triangles: Vec<[u32; 3]>) -> Mesh {
     let normals = vertex_normals(&positions, &triangles, NormalWeighting::Angle);
-    Mesh { positions, normals, colors: Vec::new(), triangles, triangle_materials: Vec::new(), materials: Vec::new() }
+    Mesh {
+        positions,
+        normals,
+        colors: Vec::new(),
+        texcoords: Vec::new(),
+        triangles,
+        triangle_materials: Vec::new(),
+        materials: Vec::new(),
+    }
 }
 
 // ---------------------------------------------------------------------------

@@ -1,4 +1,4 @@
-//! Triangle meshes: the in-memory type, mesh files (OBJ/MTL, PLY, STL; see
+//! Triangle meshes: the in-memory type, mesh files (OBJ/MTL, PLY, STL, glTF; see
 //! [`load`]), built-in shapes and normal generation.
 //!
 //! Design rule: a [`Mesh`] is always complete once built: every vertex has a
@@ -6,6 +6,7 @@
 //! The pipeline then never checks these per fragment.
 
 pub mod builtin;
+pub mod gltf;
 pub mod normals;
 pub mod obj;
 pub mod ply;
@@ -15,7 +16,7 @@ pub mod teapot;
 
 use std::path::Path;
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 use crate::error::{Error, Result};
 use crate::material::Material;
@@ -40,6 +41,9 @@ pub struct Mesh {
     /// the material's ambient and diffuse coefficients (OpenGL's
     /// `glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE)`).
     pub colors: Vec<Vec3>,
+    /// Per-vertex texture coordinates `(s, t)`, or empty. OpenGL's
+    /// convention: `t = 0` is the image's bottom row.
+    pub texcoords: Vec<Vec2>,
     /// Triangles, counter-clockwise when seen from the front.
     pub triangles: Vec<[u32; 3]>,
     /// Per-triangle index into `materials`; empty when the mesh has no
@@ -50,10 +54,10 @@ pub struct Mesh {
 }
 
 /// The mesh file types [`load`] reads, by extension (compared without case).
-pub const MESH_FILE_EXTENSIONS: [&str; 3] = ["obj", "ply", "stl"];
+pub const MESH_FILE_EXTENSIONS: [&str; 5] = ["obj", "ply", "stl", "gltf", "glb"];
 
 /// Load a mesh file, the reader chosen by its extension: `.obj` ([`obj`]),
-/// `.ply` ([`ply`]), `.stl` ([`stl`]), in any case. Warnings about tolerated
+/// `.ply` ([`ply`]), `.stl` ([`stl`]), `.gltf` and `.glb` ([`gltf`](mod@gltf)), in any case. Warnings about tolerated
 /// defects go to standard error as `glint: warning: FILE: ...` lines; use
 /// [`load_reporting`] to receive them instead.
 ///
@@ -82,6 +86,7 @@ fn load_collecting(path: &Path, warnings: &mut Vec<String>) -> Result<Mesh> {
         Some("obj") => obj::load(path)?,
         Some("ply") => ply::load(path, &mut warn_in_file)?,
         Some("stl") => stl::load(path, &mut warn_in_file)?,
+        Some("gltf" | "glb") => gltf::load(path, &mut warn_in_file)?,
         _ => {
             let what = match path.extension() {
                 Some(e) => format!("`.{}` files", e.to_string_lossy()),
@@ -90,7 +95,7 @@ fn load_collecting(path: &Path, warnings: &mut Vec<String>) -> Result<Mesh> {
             return Err(Error::Field {
                 path: Some(path.to_path_buf()),
                 field: "mesh".into(),
-                message: format!("glint cannot read {what}; mesh files must be .obj, .ply or .stl"),
+                message: format!("glint cannot read {what}; mesh files must be .obj, .ply, .stl, .gltf or .glb"),
             });
         }
     };
@@ -145,6 +150,12 @@ impl Mesh {
         }
         if let Some((i, c)) = self.colors.iter().enumerate().find(|(_, c)| !c.is_finite()) {
             return fail(format!("vertex {i}: color {c} is not finite"));
+        }
+        if !self.texcoords.is_empty() && self.texcoords.len() != vertex_count {
+            return fail(format!("{} texture coordinates for {} vertices", self.texcoords.len(), vertex_count));
+        }
+        if let Some((i, t)) = self.texcoords.iter().enumerate().find(|(_, t)| !t.is_finite()) {
+            return fail(format!("vertex {i}: texture coordinate {t} is not finite"));
         }
         for (t, tri) in self.triangles.iter().enumerate() {
             if let Some(&bad) = tri.iter().find(|&&i| i as usize >= vertex_count) {

@@ -493,7 +493,15 @@ impl<'a> ObjReader<'a> {
             slots.iter().map(|slot| slot.map_or(default_slot, |s| s as u32)).collect()
         };
 
-        Ok(Mesh { positions, normals, colors: Vec::new(), triangles, triangle_materials, materials: named })
+        Ok(Mesh {
+            positions,
+            normals,
+            colors: Vec::new(),
+            texcoords: Vec::new(),
+            triangles,
+            triangle_materials,
+            materials: named,
+        })
     }
 }
 

@@ -32,7 +32,15 @@ pub const MAX_ICOSPHERE_SUBDIVISIONS: u32 = 8;
 
 /// A mesh without materials from its parts.
 fn mesh(positions: Vec<Vec3>, normals: Vec<Vec3>, triangles: Vec<[u32; 3]>) -> Mesh {
-    Mesh { positions, normals, colors: Vec::new(), triangles, triangle_materials: Vec::new(), materials: Vec::new() }
+    Mesh {
+        positions,
+        normals,
+        colors: Vec::new(),
+        texcoords: Vec::new(),
+        triangles,
+        triangle_materials: Vec::new(),
+        materials: Vec::new(),
+    }
 }
 
 /// The unit vector at polar angle `theta` from +Y and azimuth `phi` measured

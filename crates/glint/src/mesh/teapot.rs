@@ -386,7 +386,15 @@ pub fn teapot(subdivisions: u32) -> Mesh {
         })
         .collect();
 
-    Mesh { positions, normals, colors: Vec::new(), triangles, triangle_materials: Vec::new(), materials: Vec::new() }
+    Mesh {
+        positions,
+        normals,
+        colors: Vec::new(),
+        texcoords: Vec::new(),
+        triangles,
+        triangle_materials: Vec::new(),
+        materials: Vec::new(),
+    }
 }
 
 /// Which patches to turn over (reverse the winding of) so that every part is
