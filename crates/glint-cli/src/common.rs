@@ -216,10 +216,62 @@ pub fn run_in<T: Send>(pool: Option<&rayon::ThreadPool>, work: impl FnOnce() -> 
 /// The scene at `path`, or the built-in demo; with the name to report. Its
 /// built-in shapes must fit in `budget` (`--max-memory`, or the machine's).
 pub fn load_scene(path: Option<&Path>, budget: &glint::MemoryBudget) -> Result<(Scene, String)> {
+    let loaded = load_any(path, budget, None)?;
+    Ok((loaded.scene, loaded.name))
+}
+
+/// What [`load_any`] read.
+pub struct Loaded {
+    /// The scene.
+    pub scene: Scene,
+    /// The name to report (the path, or `demo`).
+    pub name: String,
+    /// A model file's cameras (glTF); empty for scene files.
+    pub cameras: Vec<glint::mesh::gltf::GltfCamera>,
+    /// For a model file, the line saying what was chosen
+    /// ([`glint::scene::ModelScene::summary`]).
+    pub summary: Option<String>,
+}
+
+/// The scene file at `path`, or the scene of a bare mesh file
+/// ([`glint::scene::load_model`], framed from `view` if given), or the
+/// built-in demo.
+pub fn load_any(path: Option<&Path>, budget: &glint::MemoryBudget, view: Option<(f32, f32)>) -> Result<Loaded> {
     match path {
-        Some(path) => Ok((glint::scene::load_within(path, budget)?, path.display().to_string())),
-        None => Ok((glint::scene::demo(), "demo".to_string())),
+        Some(path) if glint::scene::is_model_file(path) => {
+            let model = glint::scene::load_model(path, view, &mut |w| print_stderr(&format!("glint: warning: {w}")))?;
+            Ok(Loaded {
+                scene: model.scene,
+                name: path.display().to_string(),
+                cameras: model.cameras,
+                summary: Some(model.summary),
+            })
+        }
+        Some(path) => {
+            if view.is_some() {
+                return Err(Error::field("--view", "frames a mesh file; a scene file has its own camera"));
+            }
+            Ok(Loaded {
+                scene: glint::scene::load_within(path, budget)?,
+                name: path.display().to_string(),
+                cameras: Vec::new(),
+                summary: None,
+            })
+        }
+        None => {
+            Ok(Loaded { scene: glint::scene::demo(), name: "demo".to_string(), cameras: Vec::new(), summary: None })
+        }
     }
+}
+
+/// `--view AZIMUTH,ELEVATION` in degrees.
+pub fn parse_view(text: &str) -> std::result::Result<(f32, f32), String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [a, e] = parts.as_slice() else {
+        return Err("expected AZIMUTH,ELEVATION in degrees, e.g. 30,20".into());
+    };
+    let number = |s: &str| s.parse::<f32>().map_err(|_| format!("{s:?} is not a number"));
+    Ok((number(a)?, number(e)?))
 }
 
 /// Write `text` to standard output. A closed pipe (`glint info | head`) is

@@ -12,12 +12,12 @@ use glint::material::{Preset, PRESETS};
 use glint::{Attenuation, Light, LightColor, Material, Object, Projection, Result, Scene};
 use serde_json::{json, Map, Value};
 
-use crate::common::{json_number, json_vec3, load_scene, print_stdout, text_number};
+use crate::common::{json_number, json_vec3, load_any, print_stdout, text_number};
 
 /// The arguments of `glint info`.
 #[derive(Debug, Args)]
 pub struct InfoArgs {
-    /// Scene file (.toml or .json) [default: the built-in demo scene]
+    /// Scene file (.toml or .json), or a mesh file (.obj .ply .stl .gltf .glb) as `glint render` frames it [default: the built-in demo scene]
     #[arg(value_name = "SCENE")]
     pub scene: Option<PathBuf>,
     /// Print one JSON object instead of text
@@ -27,8 +27,14 @@ pub struct InfoArgs {
 
 /// Run `glint info`.
 pub fn run(args: &InfoArgs) -> Result<()> {
-    let (scene, name) = load_scene(args.scene.as_deref(), &glint::MemoryBudget::machine())?;
-    let description = describe(&scene, &name);
+    let loaded = load_any(args.scene.as_deref(), &glint::MemoryBudget::machine(), None)?;
+    let mut description = describe(&loaded.scene, &loaded.name);
+    // A model file's own cameras (the scene's camera is one of them, or the framing one).
+    let cameras: Vec<Value> = loaded.cameras.iter().map(|c| camera_json(&c.name, &c.camera, c.aspect_ratio)).collect();
+    description["cameras"] = Value::Array(cameras);
+    if let Some(summary) = loaded.summary {
+        description["chosen"] = summary.into();
+    }
     if args.json {
         print_stdout(&format!("{description}\n"))
     } else {
@@ -156,6 +162,26 @@ fn object_json(object: &Object) -> Value {
         "triangles": object.mesh.triangle_count(),
         "world_bounds": bounds,
         "materials": materials,
+    })
+}
+
+fn projection_json(projection: Projection) -> Value {
+    match projection {
+        Projection::Perspective { fov_y_deg } => json!({ "kind": "perspective", "fov_y_deg": json_number(fov_y_deg) }),
+        Projection::Orthographic { height } => json!({ "kind": "orthographic", "height": json_number(height) }),
+    }
+}
+
+fn camera_json(name: &str, camera: &glint::Camera, aspect: Option<f32>) -> Value {
+    json!({
+        "name": name,
+        "eye": json_vec3(camera.eye),
+        "target": json_vec3(camera.target),
+        "up": json_vec3(camera.up),
+        "projection": projection_json(camera.projection),
+        "near": json_number(camera.near),
+        "far": json_number(camera.far),
+        "aspect_ratio": aspect.map(json_number),
     })
 }
 

@@ -12,7 +12,7 @@ use glint::output::{aov_path, check_destination, write_aov, write_color};
 use glint::{Aov, AovSet, Error, RenderOptions, Result};
 
 use crate::common::{
-    load_scene, print_stderr, run_in, thread_pool, warn_depth, EncodingArg, MemoryLimit, SceneOverrides,
+    load_any, parse_view, print_stderr, run_in, thread_pool, warn_depth, EncodingArg, MemoryLimit, SceneOverrides,
 };
 use crate::diagnose::diagnose;
 
@@ -59,9 +59,12 @@ impl AovArg {
 /// The arguments of `glint render`.
 #[derive(Debug, Args)]
 pub struct RenderArgs {
-    /// Scene file (.toml or .json) [default: the built-in demo scene]
+    /// Scene file (.toml or .json), or a mesh file (.obj .ply .stl .gltf .glb) to frame and light [default: the built-in demo scene]
     #[arg(value_name = "SCENE")]
     pub scene: Option<PathBuf>,
+    /// For a mesh file: frame it from AZIMUTH,ELEVATION degrees (azimuth from +z towards +x, elevation above the xz plane) instead of its own camera [default: the file's camera, else 30,20]
+    #[arg(long, value_name = "AZIMUTH,ELEVATION", value_parser = parse_view, allow_hyphen_values = true)]
+    pub view: Option<(f32, f32)>,
     /// Output picture: .png (8-bit RGBA), .exr or .npy (32-bit float RGBA)
     #[arg(short = 'o', long = "out", value_name = "OUT")]
     pub out: PathBuf,
@@ -100,7 +103,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         }
     }
 
-    let (mut scene, _) = load_scene(args.scene.as_deref(), &budget)?;
+    let loaded = load_any(args.scene.as_deref(), &budget, args.view)?;
+    if let Some(summary) = &loaded.summary {
+        print_stderr(&format!("glint: {summary}"));
+    }
+    let mut scene = loaded.scene;
     args.overrides.apply(&mut scene);
     if let Some(encoding) = args.output {
         scene.image.output = encoding.into();

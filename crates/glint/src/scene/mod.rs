@@ -1,7 +1,8 @@
 //! Scenes: what to render. The in-memory [`Scene`] here; the TOML/JSON file
-//! format in [`file`](mod@file).
+//! format in [`file`](mod@file); the scene of a bare mesh file in [`model`].
 
 pub mod file;
+pub mod model;
 pub mod write;
 
 use std::path::Path;
@@ -16,6 +17,7 @@ use crate::material::{Brdf, Material};
 use crate::mesh::Mesh;
 
 pub use file::{load, load_within, parse_json, parse_toml, SceneFile, DEMO_TOML, MAX_SHAPE_TRIANGLES};
+pub use model::{is_model_file, load_model, ModelScene};
 pub use write::{save, to_document, to_json, to_toml, MeshSource};
 
 /// How the final colour is encoded.
