@@ -200,7 +200,7 @@ fn truncated_binary_ply_and_empty_stl() {
     let scene = base_plus(&["", "[[objects]]", "mesh = \"model.3ds\""]);
     assert_render_error(
         &[("scene.toml", &scene), ("model.3ds", "x")],
-        &["model.3ds: mesh: glint cannot read `.3ds` files; mesh files must be .obj, .ply or .stl"],
+        &["model.3ds: mesh: glint cannot read `.3ds` files; mesh files must be .obj, .ply, .stl, .gltf or .glb"],
     );
 }
 
@@ -922,4 +922,98 @@ fn a_far_near_ratio_past_depth_precision_is_warned_about() {
     let dir = scene_dir(&base_plus(&[]).replace("[camera]", "[camera]\nnear = 0.001\nfar = 100.0"));
     let run = glint(dir.path(), &["render", "scene.toml", "-o", "out.png"]);
     assert!(!run.stderr.contains("far/near"), "{}", run.stderr);
+}
+
+fn gltf_data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../glint/tests/data/gltf").join(name)
+}
+
+/// `glint render MODEL -o out.png` in a fresh directory holding `files`
+/// (name, bytes): exit 2, one line with every needle, nothing written.
+fn assert_model_error(files: &[(&str, Vec<u8>)], model: &str, needles: &[&str]) {
+    let dir = tempfile::tempdir().expect("tempdir");
+    for (name, bytes) in files {
+        std::fs::write(dir.path().join(name), bytes).expect("write input");
+    }
+    let before = entries(dir.path());
+    let run = glint(dir.path(), &["render", model, "-o", "out.png"]);
+    assert_error(&run, needles);
+    assert_eq!(entries(dir.path()), before, "no output or temporary file may be left");
+}
+
+#[test]
+fn broken_gltf_files() {
+    let glb = std::fs::read(gltf_data("BoxTextured/glTF-Binary/BoxTextured.glb")).unwrap();
+    assert_model_error(
+        &[("box.glb", glb[..glb.len() - 10].to_vec())],
+        "box.glb",
+        &[&format!(
+            "box.glb: GLB: the header says {} bytes but the file has {} (truncated)",
+            glb.len(),
+            glb.len() - 10
+        )],
+    );
+    let gltf = std::fs::read(gltf_data("BoxTextured/glTF/BoxTextured.gltf")).unwrap();
+    let bin = std::fs::read(gltf_data("BoxTextured/glTF/BoxTextured0.bin")).unwrap();
+    assert_model_error(
+        &[("box.gltf", gltf.clone()), ("BoxTextured0.bin", bin[..100].to_vec())],
+        "box.gltf",
+        &["box.gltf: buffers[0]: byteLength is 840 but the data has 100 bytes (truncated)"],
+    );
+    assert_model_error(
+        &[("box.gltf", gltf.clone())],
+        "box.gltf",
+        &["box.gltf: buffers[0].uri: ", "BoxTextured0.bin: no such file"],
+    );
+    let text = String::from_utf8(gltf).unwrap();
+    let bad_index = text.replacen("\"indices\": 0", "\"indices\": 7", 1).into_bytes();
+    assert_model_error(
+        &[("box.gltf", bad_index), ("BoxTextured0.bin", bin.clone())],
+        "box.gltf",
+        &["box.gltf: meshes[0].primitives[0].indices: index out of bounds"],
+    );
+    let bad_stride = text.replacen("\"byteStride\": 8", "\"byteStride\": 4", 1).into_bytes();
+    assert_model_error(
+        &[("box.gltf", bad_stride), ("BoxTextured0.bin", bin)],
+        "box.gltf",
+        &["box.gltf: bufferViews[2].byteStride: 4 is less than the 8-byte elements of accessors[3]"],
+    );
+    let draco = std::fs::read(gltf_data("BoxTexturedDraco.glb")).unwrap();
+    assert_model_error(
+        &[("draco.glb", draco)],
+        "draco.glb",
+        &["draco.glb: extensionsRequired[0]: glint does not support the required extension KHR_draco_mesh_compression"],
+    );
+}
+
+#[test]
+fn any_mesh_file_renders_with_one_command() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let model = gltf_data("BoxTextured/glTF-Binary/BoxTextured.glb");
+    let run = glint(
+        dir.path(),
+        &["render", model.to_str().unwrap(), "-o", "box.png", "--width", "64", "--height", "48", "--view", "-30,10"],
+    );
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    assert!(
+        run.stderr.contains(
+            "12 triangles, framed from azimuth -30, elevation 10, a three-light rig, the file's 1 material(s)"
+        ),
+        "{}",
+        run.stderr
+    );
+    assert!(dir.path().join("box.png").exists());
+    // A view out of range is one error, and a view given to a scene file too.
+    let run = glint(dir.path(), &["render", model.to_str().unwrap(), "-o", "x.png", "--view", "0,95"]);
+    assert_error(&run, &["view: azimuth must be finite and elevation in [-90, 90], got 0,95"]);
+    // info --json of a model file: today's keys, and the file's cameras.
+    let cameras = gltf_data("Cameras/Cameras.gltf");
+    let run = glint(dir.path(), &["info", cameras.to_str().unwrap(), "--json"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let v: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    assert_eq!(v["triangles"], 2);
+    assert_eq!(v["objects"][0]["vertices"], 6);
+    assert_eq!(v["cameras"].as_array().unwrap().len(), 2);
+    assert_eq!(v["cameras"][1]["projection"]["kind"], "orthographic");
+    assert_eq!(v["camera"]["eye"], serde_json::json!([0.5, 0.5, 3.0]));
 }
