@@ -1,6 +1,6 @@
 """Mesh file loading: glint against trimesh, same files, same run.
 
-    python bench/load.py                 # ~10 MB and ~100 MB binary PLY and STL
+    python bench/load.py                 # ~10 MB and ~100 MB binary PLY, STL and glTF (GLB)
     python bench/load.py --sizes 10      # only the ~10 MB files
     python bench/load.py --rounds 5
 
@@ -8,7 +8,10 @@ The files are made from the Stanford bunny (crates/glint/tests/data/real,
 69451 triangles) by placing copies of it side by side, each copy shifted so
 that no vertex repeats, until the file reaches the size asked for; they are
 written by plyfile (binary little-endian PLY: float x y z, faces as
-`list uchar int`) and numpy-stl (binary STL), into bench/out/load/.
+`list uchar int`), numpy-stl (binary STL) and `write_glb` here (GLB: one
+node, one triangle-list primitive with float POSITION and NORMAL, the
+angle-unweighted vertex normals numpy computes, and u32 indices), into
+bench/out/load/.
 
 Timing: `glint.Mesh.load(path)` (the mesh complete: normals generated for
 the PLY, which has none; flat facet normals for the STL) against
@@ -82,14 +85,48 @@ def write_stl(path, xyz, faces):
     m.save(str(path))
 
 
+def write_glb(path, xyz, faces):
+    import struct
+
+    n = np.zeros_like(xyz)
+    cross = np.cross(xyz[faces[:, 1]] - xyz[faces[:, 0]], xyz[faces[:, 2]] - xyz[faces[:, 0]])
+    for k in range(3):
+        np.add.at(n, faces[:, k], cross)
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-30)
+    n[np.linalg.norm(n, axis=1) == 0] = (0, 1, 0)
+    pos, nor, idx = xyz.astype("<f4").tobytes(), n.astype("<f4").tobytes(), faces.astype("<u4").tobytes()
+    blob = pos + nor + idx
+    doc = {
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1}, "indices": 2}]}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": len(xyz), "type": "VEC3",
+             "min": xyz.min(axis=0).tolist(), "max": xyz.max(axis=0).tolist()},
+            {"bufferView": 1, "componentType": 5126, "count": len(xyz), "type": "VEC3"},
+            {"bufferView": 2, "componentType": 5125, "count": faces.size, "type": "SCALAR"}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": len(pos)},
+            {"buffer": 0, "byteOffset": len(pos), "byteLength": len(nor)},
+            {"buffer": 0, "byteOffset": len(pos) + len(nor), "byteLength": len(idx)}],
+        "buffers": [{"byteLength": len(blob)}],
+    }
+    text = json.dumps(doc).encode()
+    text += b" " * (-len(text) % 4)
+    body = struct.pack("<II", len(text), 0x4E4F534A) + text + struct.pack("<II", len(blob), 0x004E4942) + blob
+    with open(path, "wb") as f:
+        f.write(struct.pack("<III", 0x46546C67, 2, 12 + len(body)) + body)
+
+
 def make_files(sizes_mb):
     OUT.mkdir(parents=True, exist_ok=True)
     xyz, faces = bunny()
     ply_bytes = 12 * len(xyz) + 13 * len(faces)
     stl_bytes = 50 * len(faces)
+    glb_bytes = 24 * len(xyz) + 12 * len(faces)
     files = []
     for mb in sizes_mb:
-        for kind, per_copy, writer in (("ply", ply_bytes, write_ply), ("stl", stl_bytes, write_stl)):
+        for kind, per_copy, writer in (("ply", ply_bytes, write_ply), ("stl", stl_bytes, write_stl),
+                                       ("glb", glb_bytes, write_glb)):
             copies = max(1, round(mb * 1e6 / per_copy))
             path = OUT / f"bunny_x{copies}.{kind}"
             if not path.exists():

@@ -237,7 +237,7 @@ class Mesh:
     def load_obj(path: StrPath) -> Mesh: ...
     @staticmethod
     def load(path: StrPath, smooth: Union[bool, float, None] = None) -> Mesh:
-        """Read a .obj, .ply or .stl file (chosen by extension); ``smooth``:
+        """Read a .obj, .ply, .stl, .gltf or .glb file (chosen by extension); ``smooth``:
         True or a crease angle in degrees welds vertices and gives smooth
         angle-weighted normals. Tolerated defects raise ``UserWarning``s."""
         ...
@@ -354,7 +354,11 @@ class Scene:
         camera: Optional[Camera] = None,
     ) -> None: ...
     @staticmethod
-    def load(path: StrPath) -> Scene: ...
+    def load(path: StrPath, view: Optional[Tuple[float, float]] = None) -> Scene:
+        """A scene file (.toml, .json), or a mesh file (.obj .ply .stl .gltf
+        .glb) framed and lit as ``glint render`` does it: the file's camera,
+        lights and materials where it has them; ``view=(azimuth, elevation)``
+        in degrees frames it from there."""
     @staticmethod
     def from_toml(text: str, base_dir: Optional[StrPath] = None) -> Scene: ...
     @staticmethod

@@ -137,7 +137,8 @@ impl PyMesh {
     }
 
     /// `Mesh.load(path, smooth=False)`: read a mesh file of any supported
-    /// type, chosen by its extension (.obj, .ply, .stl). Tolerated defects
+    /// type, chosen by its extension (.obj, .ply, .stl, .gltf, .glb; glTF:
+    /// the default scene flattened, node transforms applied). Tolerated defects
     /// are reported as `UserWarning`s. `smooth`: `True` welds the vertices
     /// and gives smooth angle-weighted normals, a number (degrees, 0 to 180)
     /// does so but keeps edges sharper than that angle; `False` keeps the

@@ -217,9 +217,30 @@ impl PyScene {
         Ok(scene)
     }
 
-    /// Read a scene file (`.toml` or `.json`, `docs/scene-format.md`).
+    /// Read a scene file (`.toml` or `.json`, `docs/scene-format.md`), or a
+    /// bare mesh file (`.obj .ply .stl .gltf .glb`) framed and lit as `glint
+    /// render` does it (`glint::scene::load_model`: the file's camera, lights
+    /// and materials where it has them; `view=(azimuth, elevation)` in
+    /// degrees frames it from there). Reader warnings are `UserWarning`s.
     #[staticmethod]
-    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+    #[pyo3(signature = (path, view=None))]
+    fn load(py: Python<'_>, path: PathBuf, view: Option<(f32, f32)>) -> PyResult<Self> {
+        if glint::scene::is_model_file(&path) {
+            let (model, warnings) = py.detach(|| {
+                let mut warnings = Vec::new();
+                let model = glint::scene::load_model(&path, view, &mut |w| warnings.push(w));
+                (model, warnings)
+            });
+            let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+            for warning in warnings {
+                let text = std::ffi::CString::new(warning.replace('\0', " ")).unwrap_or_default();
+                PyErr::warn(py, &category, &text, 1)?;
+            }
+            return Ok(PyScene::wrap(model.map_err(to_py_err)?.scene));
+        }
+        if view.is_some() {
+            return Err(crate::error::SceneError::new_err("view: frames a mesh file; a scene file has its own camera"));
+        }
         // The core reports a wrong extension as an I/O error; it is a bad
         // argument, so it is a SceneError (ValueError) here.
         let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
