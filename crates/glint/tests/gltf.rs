@@ -78,7 +78,10 @@ fn the_cameras_sample() {
     // square's normal +z turns to (0, sin 45, cos 45) (the quaternion is not
     // quite unit: glTF nodes use it as written, normalized by the normal).
     let n = s.mesh.normals[0];
-    assert!((n - Vec3::new(0.0, 0.7071, 0.7071)).length() < 2e-3, "{n}");
+    assert!(
+        (n - Vec3::new(0.0, std::f32::consts::FRAC_1_SQRT_2, std::f32::consts::FRAC_1_SQRT_2)).length() < 2e-3,
+        "{n}"
+    );
     assert_eq!(s.cameras.len(), 2);
     let c = &s.cameras[0];
     assert_eq!(c.camera.eye, Vec3::new(0.5, 0.5, 3.0));
@@ -168,8 +171,8 @@ fn features_file() -> PathBuf {
              "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 4.0}}}
         ],
         "extensions": {"KHR_lights_punctual": {"lights": [
-            {"type": "point", "color": [1.0, 0.5, 0.25], "intensity": 6.283185307179586},
-            {"type": "directional", "intensity": 3.141592653589793},
+            {"type": "point", "color": [1.0, 0.5, 0.25], "intensity": std::f64::consts::TAU},
+            {"type": "directional", "intensity": std::f64::consts::PI},
             {"type": "spot", "intensity": 1.0, "range": 10.0, "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.5}}
         ]}},
         "accessors": [
@@ -329,6 +332,17 @@ fn broken_files_name_where() {
         "\"count\": 25,\n            \"max\": [\n                6.0",
     );
     assert!(error(&p).ends_with("accessors[3]: 25 elements of 8 bytes at offset 0, stride 8, run past the end of bufferViews[2] (192 bytes)"), "{}", error(&p));
+
+    // A node with two parents.
+    let cams = std::fs::read_to_string(data("Cameras/Cameras.gltf")).unwrap();
+    let p = dir.join("parents.gltf");
+    let twice = cams.replacen("\"mesh\" : 0\n", "\"mesh\" : 0, \"children\" : [ 1 ]\n", 1).replacen(
+        "\"camera\" : 1\n",
+        "\"camera\" : 1, \"children\" : [ 1 ]\n",
+        1,
+    );
+    std::fs::write(&p, twice).unwrap();
+    assert_eq!(error(&p), format!("{}: nodes[1]: is a child of both nodes[0] and nodes[2]", p.display()));
 
     // An unsupported required extension (a real file: Draco-compressed).
     let p = data("BoxTexturedDraco.glb");

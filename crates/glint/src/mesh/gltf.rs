@@ -329,6 +329,10 @@ fn decode_base64(s: &str) -> Option<Vec<u8>> {
     Some(out)
 }
 
+/// The most components an accessor without a buffer view may have (its
+/// zeros are allocated, not read): 2^28, 1 GiB of f32.
+const MAX_VIEWLESS_COMPONENTS: usize = 1 << 28;
+
 /// One accessor's elements as f32 components (`count * components`), with
 /// normalized integers mapped to [0, 1] or [-1, 1] as glTF specifies.
 fn read_accessor(accessor: &gltf::Accessor, buffers: &[Vec<u8>]) -> std::result::Result<Vec<f32>, Problem> {
@@ -338,15 +342,18 @@ fn read_accessor(accessor: &gltf::Accessor, buffers: &[Vec<u8>]) -> std::result:
     let kind = accessor.data_type();
     let normalized = accessor.normalized();
     let total = count.checked_mul(components).ok_or_else(|| (field.clone(), "count is too large".into()))?;
-    let mut out = vec![0.0f32; total];
+    // Elements come from a view (whose range is checked before anything is
+    // allocated) or are zeros to be replaced by sparse values: bound those.
+    if accessor.view().is_none() && total > MAX_VIEWLESS_COMPONENTS {
+        return Err((field, format!("count {count} without a bufferView is too large")));
+    }
+    let mut out = Vec::new();
     if let Some(view) = accessor.view() {
         let (bytes, stride) = view_bytes(&view, buffers, accessor.size(), &field)?;
         let start = accessor.offset();
         let element = accessor.size();
         if count > 0 {
-            let end = start
-                .checked_add((count - 1).checked_mul(stride).unwrap_or(usize::MAX))
-                .and_then(|e| e.checked_add(element));
+            let end = start.checked_add((count - 1).saturating_mul(stride)).and_then(|e| e.checked_add(element));
             if end.is_none_or(|e| e > bytes.len()) {
                 return Err((
                     field,
@@ -358,12 +365,16 @@ fn read_accessor(accessor: &gltf::Accessor, buffers: &[Vec<u8>]) -> std::result:
                 ));
             }
         }
+        out = vec![0.0f32; total];
         for i in 0..count {
             let at = start + i * stride;
             for c in 0..components {
                 out[i * components + c] = component(bytes, at + c * kind.size(), kind, normalized);
             }
         }
+    }
+    if out.is_empty() {
+        out = vec![0.0f32; total];
     }
     if let Some(sparse) = accessor.sparse() {
         let n = sparse.count();
@@ -377,7 +388,9 @@ fn read_accessor(accessor: &gltf::Accessor, buffers: &[Vec<u8>]) -> std::result:
         let (ib, _) = view_bytes(&indices.view(), buffers, index_type.size(), &sparse_field)?;
         let (vb, _) = view_bytes(&sparse.values().view(), buffers, accessor.size(), &sparse_field)?;
         let (io, vo) = (indices.offset(), sparse.values().offset());
-        if io + n * index_type.size() > ib.len() || vo + n * accessor.size() > vb.len() {
+        if io.saturating_add(n.saturating_mul(index_type.size())) > ib.len()
+            || vo.saturating_add(n.saturating_mul(accessor.size())) > vb.len()
+        {
             return Err((sparse_field, format!("{n} entries run past the end of their buffer views")));
         }
         for k in 0..n {
@@ -529,6 +542,20 @@ impl Flattener<'_> {
                 document.nodes().filter(|n| !is_child[n.index()]).collect()
             }
         };
+        // The specification's hierarchy is disjoint trees: a node with two
+        // parents would be drawn twice (and could make the walk explode);
+        // a cycle is caught by the depth below.
+        let mut parent = vec![None; document.nodes().len()];
+        for node in document.nodes() {
+            for child in node.children() {
+                if let Some(other) = parent[child.index()].replace(node.index()) {
+                    return Err((
+                        format!("nodes[{}]", child.index()),
+                        format!("is a child of both nodes[{other}] and nodes[{}]", node.index()),
+                    ));
+                }
+            }
+        }
         let mut stack: Vec<(gltf::Node, Mat4, usize)> =
             roots.into_iter().rev().map(|n| (n, Mat4::IDENTITY, 0)).collect();
         let node_count = document.nodes().len();
