@@ -1,4 +1,4 @@
-//! Triangle meshes: the in-memory type, mesh files (OBJ/MTL, PLY, STL; see
+//! Triangle meshes: the in-memory type, mesh files (OBJ/MTL, PLY, STL, glTF; see
 //! [`load`]), built-in shapes and normal generation.
 //!
 //! Design rule: a [`Mesh`] is always complete once built: every vertex has a
@@ -6,6 +6,7 @@
 //! The pipeline then never checks these per fragment.
 
 pub mod builtin;
+pub mod gltf;
 pub mod normals;
 pub mod obj;
 pub mod ply;
@@ -55,10 +56,10 @@ pub struct Mesh {
 }
 
 /// The mesh file types [`load`] reads, by extension (compared without case).
-pub const MESH_FILE_EXTENSIONS: [&str; 3] = ["obj", "ply", "stl"];
+pub const MESH_FILE_EXTENSIONS: [&str; 5] = ["obj", "ply", "stl", "gltf", "glb"];
 
 /// Load a mesh file, the reader chosen by its extension: `.obj` ([`obj`]),
-/// `.ply` ([`ply`]), `.stl` ([`stl`]), in any case. Warnings about tolerated
+/// `.ply` ([`ply`]), `.stl` ([`stl`]), `.gltf` and `.glb` ([`gltf`](mod@gltf)), in any case. Warnings about tolerated
 /// defects go to standard error as `glint: warning: FILE: ...` lines; use
 /// [`load_reporting`] to receive them instead.
 ///
@@ -87,6 +88,7 @@ fn load_collecting(path: &Path, warnings: &mut Vec<String>) -> Result<Mesh> {
         Some("obj") => obj::load(path)?,
         Some("ply") => ply::load(path, &mut warn_in_file)?,
         Some("stl") => stl::load(path, &mut warn_in_file)?,
+        Some("gltf" | "glb") => gltf::load(path, &mut warn_in_file)?,
         _ => {
             let what = match path.extension() {
                 Some(e) => format!("`.{}` files", e.to_string_lossy()),
@@ -95,7 +97,7 @@ fn load_collecting(path: &Path, warnings: &mut Vec<String>) -> Result<Mesh> {
             return Err(Error::Field {
                 path: Some(path.to_path_buf()),
                 field: "mesh".into(),
-                message: format!("glint cannot read {what}; mesh files must be .obj, .ply or .stl"),
+                message: format!("glint cannot read {what}; mesh files must be .obj, .ply, .stl, .gltf or .glb"),
             });
         }
     };
