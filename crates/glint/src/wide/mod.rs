@@ -1,18 +1,26 @@
 //! The one home for SIMD.
 //!
 //! Design rule: shading math is written once, generically over [`Lanes`],
-//! and instantiated for `f32` (the scalar path), [`f32x8`] (eight samples
-//! at a time) and [`F32x16`] (two blocks of eight lit together, for two
-//! independent dependency chains in flight). Only operations that IEEE 754
+//! and instantiated for `f32` (the scalar path), each instruction set's
+//! eight lanes ([`isa::Isa::F8`]: [`f32x8`] of the `wide` crate on the
+//! baseline, [`isa::avx2::F8`] on AVX2) and [`F32x16`] (two blocks of eight
+//! lit together, for two independent dependency chains in flight). Which
+//! instruction set runs is chosen at run time, once per frame ([`isa`]
+//! says how, and how to add an operation). Only operations that IEEE 754
 //! rounds identically lane by lane are used — add, subtract, multiply,
 //! divide, square root, fused multiply-add, compares and selects, bit casts
-//! — so the scalar and the SIMD path give bit-identical results on every
-//! machine, whatever instruction set the `wide` crate picks (SSE2, AVX2,
-//! NEON or plain scalar). A fused
+//! — so the scalar and the SIMD paths give bit-identical results on every
+//! machine and instruction set (SSE2, AVX2, NEON or plain scalar). A fused
 //! multiply-add is written only as [`Lanes::mul_add`], which is fused on
-//! every path: the FMA instruction where the build has it, else an exact
-//! emulation in SSE2 f64 arithmetic ([`fma`]; `f32::mul_add` lane by lane
-//! off x86-64), never a multiply and an add that would round twice.
+//! every path: the FMA instruction on the AVX2 path, else (the baseline
+//! path, and `f32` on x86-64 builds without FMA) an exact emulation in
+//! SSE2 f64 arithmetic ([`fma`]; `f32::mul_add` lane by lane off x86-64),
+//! never a multiply and an add that would round twice, nor a call to the C
+//! library's `fmaf` per lane.
+//!
+//! The free functions below ([`deinterleave3`], [`widen`], [`narrow`],
+//! [`floor_to_i32`], [`stream::store_lanes`]) are the baseline's; the
+//! pipeline calls them through [`isa::Isa`].
 //!
 //! [`pow`] replaces `powf` (a libm call per lane) by `exp2(n log2 x)` with
 //! series whose truncation error is below 1e-8; the result is within 1e-5
@@ -21,8 +29,9 @@
 //! step at most (see the tests).
 
 pub mod fma;
+pub mod isa;
 
-use std::ops::{Add, Div, Mul, Neg, Sub};
+use std::ops::{Add, BitOr, Div, Mul, Neg, Sub};
 
 use glam::Vec3;
 pub use wide::f32x8;
@@ -217,31 +226,32 @@ impl Lanes for f32x8 {
     }
 }
 
-/// Sixteen lanes as two [`f32x8`] halves: the lighting of two neighbouring
+/// Sixteen lanes as two eight-lane halves (`H`, an ISA's [`isa::F8Ops`]
+/// type): the lighting of two neighbouring
 /// blocks in one pass. Every operation is its halves' operations, so the
 /// results are the eight-lane (and the scalar) path's, bit for bit; the gain
 /// is two independent dependency chains in flight where one block's
 /// lighting (long chains of multiply-adds through `pow`) leaves the FMA
 /// units waiting on latency.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct F32x16 {
+pub struct F32x16<H = f32x8> {
     /// Lanes 0 to 7.
-    pub lo: f32x8,
+    pub lo: H,
     /// Lanes 8 to 15.
-    pub hi: f32x8,
+    pub hi: H,
 }
 
-impl F32x16 {
+impl<H> F32x16<H> {
     /// The two halves as one.
     #[inline(always)]
-    pub fn from_halves(lo: f32x8, hi: f32x8) -> Self {
+    pub fn from_halves(lo: H, hi: H) -> Self {
         F32x16 { lo, hi }
     }
 }
 
 macro_rules! f32x16_binary {
     ($($trait:ident $method:ident),*) => {$(
-        impl $trait for F32x16 {
+        impl<H: Lanes> $trait for F32x16<H> {
             type Output = Self;
             #[inline(always)]
             fn $method(self, o: Self) -> Self {
@@ -252,7 +262,7 @@ macro_rules! f32x16_binary {
 }
 f32x16_binary!(Add add, Sub sub, Mul mul, Div div);
 
-impl Neg for F32x16 {
+impl<H: Lanes> Neg for F32x16<H> {
     type Output = Self;
     #[inline(always)]
     fn neg(self) -> Self {
@@ -260,38 +270,38 @@ impl Neg for F32x16 {
     }
 }
 
-impl Lanes for F32x16 {
-    // Every method names the f32x8 `Lanes` method it forwards to: `wide`'s
-    // inherent methods of the same names (`mul_add`, `max`, `min`) round or
-    // treat NaN differently, and would win method lookup.
-    type Mask = F32x16;
+impl<H: Lanes<Mask = H> + BitOr<Output = H>> Lanes for F32x16<H> {
+    // Every method names the eight-lane `Lanes` method it forwards to:
+    // `wide`'s inherent methods of the same names (`mul_add`, `max`, `min`)
+    // round or treat NaN differently, and would win method lookup.
+    type Mask = F32x16<H>;
     #[inline(always)]
     fn mul_add(self, m: Self, a: Self) -> Self {
         F32x16 { lo: Lanes::mul_add(self.lo, m.lo, a.lo), hi: Lanes::mul_add(self.hi, m.hi, a.hi) }
     }
     #[inline(always)]
     fn splat(v: f32) -> Self {
-        F32x16 { lo: f32x8::splat(v), hi: f32x8::splat(v) }
+        F32x16 { lo: H::splat(v), hi: H::splat(v) }
     }
     #[inline(always)]
-    fn gt(self, o: Self) -> F32x16 {
+    fn gt(self, o: Self) -> Self {
         F32x16 { lo: Lanes::gt(self.lo, o.lo), hi: Lanes::gt(self.hi, o.hi) }
     }
     #[inline(always)]
-    fn ge(self, o: Self) -> F32x16 {
+    fn ge(self, o: Self) -> Self {
         F32x16 { lo: Lanes::ge(self.lo, o.lo), hi: Lanes::ge(self.hi, o.hi) }
     }
     #[inline(always)]
-    fn select(m: F32x16, a: Self, b: Self) -> Self {
-        F32x16 { lo: <f32x8 as Lanes>::select(m.lo, a.lo, b.lo), hi: <f32x8 as Lanes>::select(m.hi, a.hi, b.hi) }
+    fn select(m: Self, a: Self, b: Self) -> Self {
+        F32x16 { lo: H::select(m.lo, a.lo, b.lo), hi: H::select(m.hi, a.hi, b.hi) }
     }
     #[inline(always)]
-    fn and(a: F32x16, b: F32x16) -> F32x16 {
-        F32x16 { lo: <f32x8 as Lanes>::and(a.lo, b.lo), hi: <f32x8 as Lanes>::and(a.hi, b.hi) }
+    fn and(a: Self, b: Self) -> Self {
+        F32x16 { lo: H::and(a.lo, b.lo), hi: H::and(a.hi, b.hi) }
     }
     #[inline(always)]
-    fn any(m: F32x16) -> bool {
-        <f32x8 as Lanes>::any(m.lo | m.hi)
+    fn any(m: Self) -> bool {
+        H::any(m.lo | m.hi)
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
@@ -315,8 +325,8 @@ impl Lanes for F32x16 {
         F32x16 { lo: Lanes::min(self.lo, o.lo), hi: Lanes::min(self.hi, o.hi) }
     }
     #[inline(always)]
-    fn keep(m: F32x16, a: Self) -> Self {
-        F32x16 { lo: <f32x8 as Lanes>::keep(m.lo, a.lo), hi: <f32x8 as Lanes>::keep(m.hi, a.hi) }
+    fn keep(m: Self, a: Self) -> Self {
+        F32x16 { lo: H::keep(m.lo, a.lo), hi: H::keep(m.hi, a.hi) }
     }
 }
 
@@ -513,10 +523,10 @@ impl<T: Lanes> Mul for V3<T> {
     }
 }
 
-impl V3<F32x16> {
+impl<H: Copy> V3<F32x16<H>> {
     /// Two eight-lane vectors side by side (`lo` in lanes 0 to 7).
     #[inline(always)]
-    pub fn from_halves(lo: V3<f32x8>, hi: V3<f32x8>) -> Self {
+    pub fn from_halves(lo: V3<H>, hi: V3<H>) -> Self {
         V3 {
             x: F32x16::from_halves(lo.x, hi.x),
             y: F32x16::from_halves(lo.y, hi.y),
@@ -526,7 +536,7 @@ impl V3<F32x16> {
 
     /// Lanes 0 to 7 and 8 to 15.
     #[inline(always)]
-    pub fn halves(self) -> (V3<f32x8>, V3<f32x8>) {
+    pub fn halves(self) -> (V3<H>, V3<H>) {
         (V3 { x: self.x.lo, y: self.y.lo, z: self.z.lo }, V3 { x: self.x.hi, y: self.y.hi, z: self.z.hi })
     }
 }
