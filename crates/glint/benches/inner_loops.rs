@@ -2,16 +2,20 @@
 //! illumination equation (scalar, eight lanes, two blocks of eight), triangle
 //! rasterization into a tile, and the front end's projection of vertices
 //! (one or eight at a time) and cluster culling. `cargo bench -p glint`.
+//! The lanes are those of the instruction set renders pick here (the
+//! bench names say which; `GLINT_CPU=baseline` forces the baseline).
 
 use std::hint::black_box;
 
-use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use criterion::measurement::WallTime;
+use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion, Throughput};
 use glam::{Vec3, Vec4};
 use glint::pipeline::clip::ClipVertex;
 use glint::pipeline::cluster::{ClusterBounds, ClusterCull};
 use glint::pipeline::raster::{Viewport, VisibilityBuffer};
 use glint::shade::{shade_fragment, shade_lanes, LightSet, MaterialLanes, MaterialLightTable};
-use glint::wide::{f32x8, pow, V3};
+use glint::wide::isa::{F8Ops, Isa};
+use glint::wide::{pow, Lanes, V3};
 use glint::{Attenuation, Brdf, DirectionalLight, Light, LightColor, Material, PointLight, SpotLight};
 
 fn eight_lights() -> LightSet {
@@ -44,14 +48,24 @@ fn bench_pow(c: &mut Criterion) {
     g.throughput(Throughput::Elements(xs.len() as u64));
     g.bench_function("libm powf", |b| b.iter(|| xs.iter().map(|&x| black_box(x).powf(27.9)).sum::<f32>()));
     g.bench_function("wide::pow scalar", |b| b.iter(|| xs.iter().map(|&x| pow(black_box(x), 27.9)).sum::<f32>()));
-    g.bench_function("wide::pow f32x8", |b| {
+    glint::with_isa!(|isa| bench_pow_lanes(isa, &mut g, &xs));
+    g.finish();
+}
+
+fn bench_pow_lanes<I: Isa>(isa: I, g: &mut BenchmarkGroup<'_, WallTime>, xs: &[f32]) {
+    g.bench_function(format!("wide::pow f32x8 ({})", I::CPU.name()), |b| {
         b.iter(|| {
-            xs.chunks_exact(8)
-                .map(|c| pow(f32x8::from(<[f32; 8]>::try_from(black_box(c)).unwrap()), f32x8::splat(27.9)))
-                .fold(f32x8::splat(0.0), |a, v| a + v)
+            isa.run(
+                #[inline(always)]
+                || {
+                    xs.chunks_exact(8)
+                        .map(|c| pow(I::F8::from_slice(black_box(c)), I::F8::splat(27.9)))
+                        .fold(I::F8::splat(0.0), |a, v| a + v)
+                        .to_array()
+                },
+            )
         })
     });
-    g.finish();
 }
 
 fn bench_shade(c: &mut Criterion) {
@@ -69,58 +83,81 @@ fn bench_shade(c: &mut Criterion) {
                 .sum::<f32>()
         })
     });
-    // As the tiles light them: one material, its light products from the
-    // scene's table, eight lanes or two blocks of eight at once.
-    let table = MaterialLightTable::new(&[m], &lights);
-    let lanes = MaterialLanes::gather(&[m; 8]);
+    glint::with_isa!(|isa| bench_shade_lanes(isa, &mut g, &normals, &lights, m));
+    g.finish();
+}
+
+/// As the tiles light them: one material, its light products from the
+/// scene's table, eight lanes or two blocks of eight at once.
+fn bench_shade_lanes<I: Isa>(
+    isa: I,
+    g: &mut BenchmarkGroup<'_, WallTime>,
+    normals: &[Vec3],
+    lights: &LightSet,
+    m: Material,
+) {
+    let table = MaterialLightTable::new(&[m], lights);
+    let lanes = MaterialLanes::<I::F8>::gather(&[m; 8]);
     let normal_lanes = |c: &[Vec3]| V3 {
-        x: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].x)),
-        y: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].y)),
-        z: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].z)),
+        x: I::F8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].x)),
+        y: I::F8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].y)),
+        z: I::F8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].z)),
     };
-    g.bench_function("f32x8", |b| {
+    let name = I::CPU.name();
+    g.bench_function(format!("f32x8 ({name})"), |b| {
         b.iter(|| {
-            normals
-                .chunks_exact(8)
-                .map(|c| {
-                    let n = black_box(normal_lanes(c));
-                    let t = shade_lanes(
-                        &lanes,
-                        Some(table.of(0)),
-                        &lights,
-                        Brdf::BlinnPhong,
-                        V3::splat(Vec3::ZERO),
-                        n,
-                        V3::splat(Vec3::Z),
-                    );
-                    t.diffuse.x + t.specular.x
-                })
-                .fold(f32x8::splat(0.0), |a, v| a + v)
+            isa.run(
+                #[inline(always)]
+                || {
+                    normals
+                        .chunks_exact(8)
+                        .map(|c| {
+                            let n = black_box(normal_lanes(c));
+                            let t = shade_lanes(
+                                &lanes,
+                                Some(table.of(0)),
+                                lights,
+                                Brdf::BlinnPhong,
+                                V3::splat(Vec3::ZERO),
+                                n,
+                                V3::splat(Vec3::Z),
+                            );
+                            t.diffuse.x + t.specular.x
+                        })
+                        .fold(I::F8::splat(0.0), |a, v| a + v)
+                        .to_array()
+                },
+            )
         })
     });
     let pair = MaterialLanes::from_halves(&lanes, &lanes);
-    g.bench_function("f32x16 (two blocks)", |b| {
+    g.bench_function(format!("f32x16 (two blocks, {name})"), |b| {
         b.iter(|| {
-            normals
-                .chunks_exact(16)
-                .map(|c| {
-                    let n = black_box(V3::from_halves(normal_lanes(&c[..8]), normal_lanes(&c[8..])));
-                    let t = shade_lanes(
-                        &pair,
-                        Some(table.of(0)),
-                        &lights,
-                        Brdf::BlinnPhong,
-                        V3::splat(Vec3::ZERO),
-                        n,
-                        V3::splat(Vec3::Z),
-                    );
-                    let sum = t.diffuse.x + t.specular.x;
-                    sum.lo + sum.hi
-                })
-                .fold(f32x8::splat(0.0), |a, v| a + v)
+            isa.run(
+                #[inline(always)]
+                || {
+                    normals
+                        .chunks_exact(16)
+                        .map(|c| {
+                            let n = black_box(V3::from_halves(normal_lanes(&c[..8]), normal_lanes(&c[8..])));
+                            let t = shade_lanes(
+                                &pair,
+                                Some(table.of(0)),
+                                lights,
+                                Brdf::BlinnPhong,
+                                V3::splat(Vec3::ZERO),
+                                n,
+                                V3::splat(Vec3::Z),
+                            );
+                            let sum = t.diffuse.x + t.specular.x;
+                            sum.lo + sum.hi
+                        })
+                        .fold(I::F8::splat(0.0), |a, v| a + v)
+                        .to_array()
+                },
+            )
         })
     });
-    g.finish();
 }
 
 fn bench_raster(c: &mut Criterion) {
@@ -171,14 +208,7 @@ fn bench_front_end(c: &mut Criterion) {
             }
         })
     });
-    g.bench_function("project 4096 vertices eight at a time", |b| {
-        b.iter(|| {
-            for p in points.chunks_exact(8) {
-                let lanes = [0, 1, 2, 3].map(|k| f32x8::from(std::array::from_fn::<f32, 8, _>(|i| p[i][k])));
-                black_box(viewport.project_eight(black_box(lanes)));
-            }
-        })
-    });
+    glint::with_isa!(|isa| bench_project_eight(isa, &mut g, viewport, &points));
     // The bench harness's million-triangle sphere, from its camera: the
     // clusters of 64 triangles, each tested once.
     let sphere = glint::mesh::shapes::uv_sphere(1.0, 1000, 501);
@@ -199,6 +229,22 @@ fn bench_front_end(c: &mut Criterion) {
         b.iter(|| (0..clusters).filter(|&k| bounds.get(k).is_some_and(|c| test.culls(black_box(c)))).count())
     });
     g.finish();
+}
+
+fn bench_project_eight<I: Isa>(isa: I, g: &mut BenchmarkGroup<'_, WallTime>, viewport: Viewport, points: &[Vec4]) {
+    g.bench_function(format!("project 4096 vertices eight at a time ({})", I::CPU.name()), |b| {
+        b.iter(|| {
+            isa.run(
+                #[inline(always)]
+                || {
+                    for p in points.chunks_exact(8) {
+                        let lanes = [0, 1, 2, 3].map(|k| I::F8::from(std::array::from_fn::<f32, 8, _>(|i| p[i][k])));
+                        black_box(viewport.project_eight_in(isa, black_box(lanes)));
+                    }
+                },
+            )
+        })
+    });
 }
 
 criterion_group!(benches, bench_pow, bench_shade, bench_raster, bench_front_end);

@@ -16,9 +16,9 @@
 //!   the original triangle; attributes are looked up from those later, so
 //!   the clipper stays small and independent of what is being interpolated.
 
-use crate::wide::{f32x8, i32x8};
+use crate::wide::isa::{I8Ops, Isa};
+use crate::wide::Lanes;
 use glam::{Vec3, Vec4};
-use wide::CmpGe;
 
 /// Half-width of the x/y clipping volume in units of w (1 = the viewport).
 pub const GUARD_BAND: f32 = 4.0;
@@ -76,14 +76,14 @@ pub fn outcode(v: Vec4) -> u8 {
 /// [`outcode`] of eight points given coordinate by coordinate: the same
 /// bits, lane by lane.
 #[inline(always)]
-pub fn outcode_lanes(x: f32x8, y: f32x8, z: f32x8, w: f32x8) -> i32x8 {
-    let g = f32x8::splat(GUARD_BAND) * w;
+pub fn outcode_lanes<I: Isa>(x: I::F8, y: I::F8, z: I::F8, w: I::F8) -> I::I8 {
+    let g = I::F8::splat(GUARD_BAND) * w;
     let distances = [z + w, w - z, x + g, g - x, y + g, g - y];
-    let mut code = i32x8::splat(0);
+    let mut code = I::I8::splat(0);
     for (plane, d) in distances.into_iter().enumerate() {
         // Outside unless d >= 0: NaN counts as outside.
-        let inside: i32x8 = bytemuck::cast(d.cmp_ge(f32x8::splat(0.0)));
-        code |= !inside & i32x8::splat(1 << plane);
+        let inside: I::I8 = bytemuck::cast(d.ge(I::F8::splat(0.0)));
+        code |= !inside & I::I8::splat(1 << plane);
     }
     code
 }

@@ -22,8 +22,8 @@ use crate::shade::surface::{blend, finish_normal};
 use crate::shade::{
     light, LaneMaterials, LightSet, LitMaterial, MaterialLightTable, Surface, SurfaceCorners, Terms, TermsLanes, Viewer,
 };
-use crate::wide::{f32x8, i32x8, F32x16, Lanes, V3};
-use wide::CmpEq;
+use crate::wide::isa::{F8Ops, I8Ops, Isa};
+use crate::wide::{F32x16, Lanes, V3};
 
 /// Everything shading needs for one view, shared read-only by all tiles.
 #[derive(Debug, Clone, Copy)]
@@ -72,9 +72,9 @@ pub struct GouraudCorners {
 impl GouraudCorners {
     /// The Gouraud colour at sample `(sx, sy)`.
     #[inline(always)]
-    pub fn at(&self, sx: i32, sy: i32) -> Vec3 {
-        let w = self.weights.at(sx, sy);
-        blend(self.color, [w.x, w.y, w.z]).to_vec3()
+    pub fn at<I: Isa>(&self, sx: i32, sy: i32) -> Vec3 {
+        let c = blend(self.color, self.weights.at_in::<I>(sx, sy));
+        Vec3::new(c.x.into(), c.y.into(), c.z.into())
     }
 }
 
@@ -91,24 +91,24 @@ pub struct GouraudFragments<'a> {
     pub color: &'a mut [Vec<f32>; 3],
 }
 
-impl FragmentPayload for GouraudFragments<'_> {
+impl<I: Isa> FragmentPayload<I> for GouraudFragments<'_> {
     #[inline(always)]
     fn keep_sample(&mut self, slot: usize, sx: i32, sy: i32) {
-        let c = self.corners.at(sx, sy);
+        let c = self.corners.at::<I>(sx, sy);
         for (plane, c) in self.color.iter_mut().zip(c.to_array()) {
             plane[slot] = c;
         }
     }
 
     #[inline(always)]
-    fn keep_lanes(&mut self, slot: usize, sx: i32, sy: i32, kept: f32x8) {
-        if !kept.any() {
+    fn keep_lanes(&mut self, slot: usize, sx: i32, sy: i32, kept: I::F8) {
+        if !I::F8::any(kept) {
             return;
         }
-        let rgb = blend(self.corners.color, self.corners.weights.at_lanes(sx, sy));
+        let rgb = blend(self.corners.color, self.corners.weights.at_lanes::<I>(sx, sy));
         for (plane, c) in self.color.iter_mut().zip([rgb.x, rgb.y, rgb.z]) {
             let dst: &mut [f32; 8] = (&mut plane[slot..slot + 8]).try_into().expect("eight samples of slack");
-            *dst = kept.blend(c, f32x8::from(*dst)).to_array();
+            *dst = kept.blend(c, I::F8::from(*dst)).to_array();
         }
     }
 }
@@ -131,11 +131,11 @@ pub struct PhongCorners {
 /// the common case never carries (or copies) a per-lane material that it
 /// does not use. Measured: building them here and merging the two cases'
 /// values cost a third more instructions per Phong block.
-struct PhongInputs {
-    position: V3<f32x8>,
-    normal: V3<f32x8>,
+struct PhongInputs<I: Isa> {
+    position: V3<I::F8>,
+    normal: V3<I::F8>,
     one_material: Option<u32>,
-    vertex_color: [f32x8; 4],
+    vertex_color: [I::F8; 4],
 }
 
 /// Eight neighbouring samples of one tile row, one lane each: lane `i` is
@@ -155,9 +155,9 @@ impl Block {
     /// Every distinct triangle of the block, in lane order of first
     /// appearance, with the mask of its lanes.
     #[inline(always)]
-    pub fn triangles(&self) -> BlockTriangles {
-        let ids: i32x8 = bytemuck::cast(self.ids);
-        let left = !(ids.cmp_eq(i32x8::splat(NO_TRIANGLE as i32)).move_mask() as u32) & 0xff;
+    pub fn triangles<I: Isa>(&self) -> BlockTriangles<I> {
+        let ids: I::I8 = bytemuck::cast(self.ids);
+        let left = !(ids.cmp_eq(I::I8::splat(NO_TRIANGLE as i32)).move_mask() as u32) & 0xff;
         BlockTriangles { ids, left }
     }
 
@@ -169,9 +169,9 @@ impl Block {
 
     /// The lanes that show a triangle.
     #[inline(always)]
-    pub fn covered(&self) -> f32x8 {
-        let ids: i32x8 = bytemuck::cast(self.ids);
-        bytemuck::cast(!ids.cmp_eq(i32x8::splat(NO_TRIANGLE as i32)))
+    pub fn covered<I: Isa>(&self) -> I::F8 {
+        let ids: I::I8 = bytemuck::cast(self.ids);
+        bytemuck::cast(!ids.cmp_eq(I::I8::splat(NO_TRIANGLE as i32)))
     }
 }
 
@@ -179,22 +179,22 @@ impl Block {
 /// rather than a callback, so that the per-triangle work stays inlined in
 /// the shading loop (a callback was compiled out of line).
 #[derive(Debug, Clone, Copy)]
-pub struct BlockTriangles {
-    ids: i32x8,
+pub struct BlockTriangles<I: Isa> {
+    ids: I::I8,
     /// Covered lanes not yet returned.
     left: u32,
 }
 
-impl Iterator for BlockTriangles {
-    type Item = (u32, f32x8);
+impl<I: Isa> Iterator for BlockTriangles<I> {
+    type Item = (u32, I::F8);
 
     #[inline(always)]
-    fn next(&mut self) -> Option<(u32, f32x8)> {
+    fn next(&mut self) -> Option<(u32, I::F8)> {
         if self.left == 0 {
             return None;
         }
-        let t = self.ids.as_array_ref()[self.left.trailing_zeros() as usize] as u32;
-        let lanes = self.ids.cmp_eq(i32x8::splat(t as i32));
+        let t = self.ids.to_array()[self.left.trailing_zeros() as usize] as u32;
+        let lanes = self.ids.cmp_eq(I::I8::splat(t as i32));
         self.left &= !(lanes.move_mask() as u32);
         Some((t, bytemuck::cast(lanes)))
     }
@@ -249,12 +249,12 @@ impl ShadeContext<'_> {
 
     /// The Gouraud colours of the lanes of `block` (garbage in empty lanes).
     #[inline(always)]
-    pub fn gouraud_block(&self, triangles: &SetupList, block: &Block) -> V3<f32x8> {
-        let zero = f32x8::splat(0.0);
+    pub fn gouraud_block<I: Isa>(&self, _: I, triangles: &SetupList, block: &Block) -> V3<I::F8> {
+        let zero = I::F8::splat(0.0);
         let mut rgb = V3 { x: zero, y: zero, z: zero };
-        for (k, (t, lanes)) in block.triangles().enumerate() {
+        for (k, (t, lanes)) in block.triangles::<I>().enumerate() {
             let c = self.gouraud_corners(triangles.get(t));
-            let here = blend(c.color, c.weights.at_lanes(block.sx, block.sy));
+            let here = blend(c.color, c.weights.at_lanes::<I>(block.sx, block.sy));
             // The first triangle fills every lane (as in `phong_inputs`).
             rgb = if k == 0 { here } else { V3::select(lanes, here, rgb) };
         }
@@ -265,25 +265,25 @@ impl ShadeContext<'_> {
     /// surface interpolated per lane as [`ShadeContext::phong_corners`] gives
     /// it, then lit.
     #[inline(always)]
-    pub fn phong_block(&self, triangles: &SetupList, block: &Block) -> TermsLanes<f32x8> {
-        let inputs = self.phong_inputs(triangles, block);
+    pub fn phong_block<I: Isa>(&self, isa: I, triangles: &SetupList, block: &Block) -> TermsLanes<I::F8> {
+        let inputs = self.phong_inputs::<I>(triangles, block);
         match inputs.one_material {
-            Some(id) => self.lit(self.one_material(id), inputs.position, inputs.normal),
-            None => self.phong_block_per_lane(triangles, block, &inputs),
+            Some(id) => self.lit(isa, self.one_material(id), inputs.position, inputs.normal),
+            None => self.phong_block_per_lane(isa, triangles, block, &inputs),
         }
     }
 
     /// [`ShadeContext::phong_block`] of two blocks at once (`a` in lanes 0
     /// to 7): the same values, lit in one pass of sixteen lanes.
     #[inline(always)]
-    pub fn phong_pair(&self, triangles: &SetupList, a: &Block, b: &Block) -> TermsLanes<F32x16> {
-        let inputs = [self.phong_inputs(triangles, a), self.phong_inputs(triangles, b)];
+    pub fn phong_pair<I: Isa>(&self, isa: I, triangles: &SetupList, a: &Block, b: &Block) -> TermsLanes<F32x16<I::F8>> {
+        let inputs = [self.phong_inputs::<I>(triangles, a), self.phong_inputs::<I>(triangles, b)];
         match (inputs[0].one_material, inputs[1].one_material) {
             (Some(x), Some(y)) if x == y => {
                 let [position, normal] = halves(&inputs);
-                self.lit(self.one_material(x), position, normal)
+                self.lit(isa, self.one_material(x), position, normal)
             }
-            _ => self.phong_pair_per_lane(triangles, [a, b], &inputs),
+            _ => self.phong_pair_per_lane(isa, triangles, [a, b], &inputs),
         }
     }
 
@@ -295,37 +295,57 @@ impl ShadeContext<'_> {
 
     /// The lighting of lanes at `position` with unit normal `normal`.
     #[inline(always)]
-    fn lit<T: Lanes>(&self, material: LitMaterial<T>, position: V3<T>, normal: V3<T>) -> TermsLanes<T> {
+    fn lit<I: Isa, T: Lanes>(&self, isa: I, material: LitMaterial<T>, position: V3<T>, normal: V3<T>) -> TermsLanes<T> {
         let products = material.one.map(|m| self.products.of(m));
         let surface = Surface { position, normal, material: material.lanes };
-        light(&surface, &material.brdf, products, self.lights, self.viewer)
+        light(isa, &surface, &material.brdf, products, self.lights, self.viewer)
     }
 
     /// [`ShadeContext::phong_block`] where the lanes' materials differ or
     /// carry vertex colours. Out of line: less common, and inlined it would
-    /// double the code of the loop.
+    /// double the code of the loop. Runs in `isa`'s instructions.
     #[inline(never)]
-    fn phong_block_per_lane(&self, triangles: &SetupList, block: &Block, inputs: &PhongInputs) -> TermsLanes<f32x8> {
-        self.lit(self.lane_materials(triangles, block, inputs), inputs.position, inputs.normal)
+    fn phong_block_per_lane<I: Isa>(
+        &self,
+        isa: I,
+        triangles: &SetupList,
+        block: &Block,
+        inputs: &PhongInputs<I>,
+    ) -> TermsLanes<I::F8> {
+        isa.run(
+            #[inline(always)]
+            || self.lit(isa, self.lane_materials(triangles, block, inputs), inputs.position, inputs.normal),
+        )
     }
 
     /// [`ShadeContext::phong_pair`] where the lanes' materials differ or
     /// carry vertex colours (out of line, as [`Self::phong_block_per_lane`]).
     #[inline(never)]
-    fn phong_pair_per_lane(
+    fn phong_pair_per_lane<I: Isa>(
         &self,
+        isa: I,
         triangles: &SetupList,
         blocks: [&Block; 2],
-        inputs: &[PhongInputs; 2],
-    ) -> TermsLanes<F32x16> {
-        let [a, b] = [0, 1].map(|k| self.lane_materials(triangles, blocks[k], &inputs[k]));
-        let [position, normal] = halves(inputs);
-        self.lit(LitMaterial::from_halves(&a, &b), position, normal)
+        inputs: &[PhongInputs<I>; 2],
+    ) -> TermsLanes<F32x16<I::F8>> {
+        isa.run(
+            #[inline(always)]
+            || {
+                let [a, b] = [0, 1].map(|k| self.lane_materials(triangles, blocks[k], &inputs[k]));
+                let [position, normal] = halves(inputs);
+                self.lit(isa, LitMaterial::from_halves(&a, &b), position, normal)
+            },
+        )
     }
 
     /// The material of every lane of `block`, vertex colours applied.
     #[inline(always)]
-    fn lane_materials(&self, triangles: &SetupList, block: &Block, inputs: &PhongInputs) -> LitMaterial<f32x8> {
+    fn lane_materials<I: Isa>(
+        &self,
+        triangles: &SetupList,
+        block: &Block,
+        inputs: &PhongInputs<I>,
+    ) -> LitMaterial<I::F8> {
         let world = self.world;
         let material_of = |id: u32| world.triangle_material[triangles.get(id).triangle as usize];
         let which = match inputs.one_material {
@@ -347,18 +367,18 @@ impl ShadeContext<'_> {
     /// The surface at the lanes of `block`, interpolated, and whether its
     /// lanes share one material unchanged.
     #[inline(always)]
-    fn phong_inputs(&self, triangles: &SetupList, block: &Block) -> PhongInputs {
+    fn phong_inputs<I: Isa>(&self, triangles: &SetupList, block: &Block) -> PhongInputs<I> {
         let world = self.world;
-        let zero = f32x8::splat(0.0);
+        let zero = I::F8::splat(0.0);
         let zero3 = V3 { x: zero, y: zero, z: zero };
         let (mut p, mut n) = (zero3, zero3);
         let mut vertex_color = [zero; 4];
         // The first triangle's material, and whether another differs.
         let mut first_material = None;
         let mut mixed = false;
-        for (k, (t, lanes)) in block.triangles().enumerate() {
+        for (k, (t, lanes)) in block.triangles::<I>().enumerate() {
             let c = self.phong_corners(triangles.get(t));
-            let w = c.weights.at_lanes(block.sx, block.sy);
+            let w = c.weights.at_lanes::<I>(block.sx, block.sy);
             // The normal unnormalized, as the scalar path has it before
             // lighting.
             let (position, normal) = c.corners.interpolate(w);
@@ -379,11 +399,11 @@ impl ShadeContext<'_> {
             mixed |= first_material.is_some_and(|m| m != c.material);
             first_material.get_or_insert(c.material);
         }
-        let covered = block.covered();
+        let covered = block.covered::<I>();
         // Where the vertex normals cancel, the face normal stands in (rare:
         // found once per block, then lane by lane, as `finish_normal` does).
         let cancel = n.dot(n).cmp_eq(zero) & covered;
-        if cancel.any() {
+        if I::F8::any(cancel) {
             let mut normal = [n.x.to_array(), n.y.to_array(), n.z.to_array()];
             let lanes = cancel.move_mask();
             for (i, &id) in block.ids.iter().enumerate() {
@@ -393,7 +413,7 @@ impl ShadeContext<'_> {
                     [normal[0][i], normal[1][i], normal[2][i]] = face.to_array();
                 }
             }
-            n = V3 { x: normal[0].into(), y: normal[1].into(), z: normal[2].into() };
+            n = V3 { x: I::F8::from(normal[0]), y: I::F8::from(normal[1]), z: I::F8::from(normal[2]) };
         }
         let one_material = (world.colors.is_empty() && !mixed).then(|| first_material.unwrap_or(0));
         PhongInputs { position: p, normal: n.normalize_or_zero(), one_material, vertex_color }
@@ -402,14 +422,14 @@ impl ShadeContext<'_> {
 
 /// Two blocks' positions and normals side by side.
 #[inline(always)]
-fn halves(inputs: &[PhongInputs; 2]) -> [V3<F32x16>; 2] {
+fn halves<I: Isa>(inputs: &[PhongInputs<I>; 2]) -> [V3<F32x16<I::F8>>; 2] {
     [V3::from_halves(inputs[0].position, inputs[1].position), V3::from_halves(inputs[0].normal, inputs[1].normal)]
 }
 
 impl ShadeContext<'_> {
     /// The colour (clamped) and terms of a Gouraud or flat sample.
-    #[inline]
-    pub fn interpolated_color(&self, t: &SetupTriangle, sx: i32, sy: i32) -> (Vec3, Terms) {
+    #[inline(always)]
+    pub fn interpolated_color<I: Isa>(&self, _: I, t: &SetupTriangle, sx: i32, sy: i32) -> (Vec3, Terms) {
         let side = if self.flipped(t) { &self.vertex.back } else { &self.vertex.front };
         let tri = t.triangle as usize;
         match self.shading.interpolation {
@@ -417,7 +437,7 @@ impl ShadeContext<'_> {
             _ => {
                 // The colour exactly as the block path computes it, so
                 // asking for term AOVs does not move it by a rounding.
-                let color = self.gouraud_corners(t).at(sx, sy);
+                let color = self.gouraud_corners(t).at::<I>(sx, sy);
                 let terms = if self.keep_terms {
                     let idx = self.world.triangles[tri].map(|i| i as usize);
                     blend_terms(side, idx, t.original_weights(sx, sy))

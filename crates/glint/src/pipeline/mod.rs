@@ -45,7 +45,8 @@ use crate::error::{Error, Result};
 use crate::frame::{Aov, AovBuffer, AovSet, Frame, RenderStats, StageTimes};
 use crate::scene::{Cull, ImageSettings, Interpolation, Scene, ShadingSettings};
 use crate::shade::{LightSet, MaterialLightTable};
-use crate::wide::{deinterleave3, f32x8};
+use crate::wide::isa::Isa;
+use crate::wide::Lanes;
 
 use crate::shade::Viewer;
 use clip::{clip_triangle, ClipResult};
@@ -76,11 +77,11 @@ fn clip_position(clip_from_world: Mat4, p: Vec3) -> Vec4 {
 /// w]`, lane `i` point `i`): the same operations in the same order, so the
 /// same bits.
 #[inline(always)]
-fn clip_positions_eight(clip_from_world: Mat4, p: &[Vec3; 8]) -> [f32x8; 4] {
-    let [x, y, z] = deinterleave3(bytemuck::cast_ref(p));
+fn clip_positions_eight<I: Isa>(clip_from_world: Mat4, p: &[Vec3; 8]) -> [I::F8; 4] {
+    let [x, y, z] = I::deinterleave3(bytemuck::cast_ref(p));
     let cols = clip_from_world.to_cols_array_2d();
     std::array::from_fn(|r| {
-        let c = |k: usize| f32x8::splat(cols[k][r]);
+        let c = |k: usize| I::F8::splat(cols[k][r]);
         c(0) * x + c(1) * y + c(2) * z + c(3)
     })
 }
@@ -217,8 +218,47 @@ impl SetupSink<'_> {
 /// Clipping and setup of a run of triangles: the setup triangles in order
 /// into `out` and the tiles each overlaps (of `tile_samples`) into `rects`,
 /// both cleared first; returns what happened to the others.
+/// Runs in `isa`'s instructions.
 #[allow(clippy::too_many_arguments)]
-fn setup_chunk(
+fn setup_chunk<I: Isa>(
+    isa: I,
+    out: &mut Vec<SetupTriangle>,
+    rects: &mut Vec<TileRect>,
+    world: &WorldGeometry,
+    clip_from_world: Mat4,
+    screen: &[ScreenVertex],
+    first: usize,
+    count: usize,
+    viewport: Viewport,
+    cull: Cull,
+    tile_samples: u32,
+    needed: Option<(&NeededVertices, bool)>,
+    skip: Option<(&ClusterBounds, ClusterCull)>,
+) -> RenderStats {
+    isa.run(
+        #[inline(always)]
+        || {
+            setup_chunk_in(
+                out,
+                rects,
+                world,
+                clip_from_world,
+                screen,
+                first,
+                count,
+                viewport,
+                cull,
+                tile_samples,
+                needed,
+                skip,
+            )
+        },
+    )
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn setup_chunk_in(
     out: &mut Vec<SetupTriangle>,
     rects: &mut Vec<TileRect>,
     world: &WorldGeometry,
@@ -376,6 +416,21 @@ impl PreparedScene {
         if rayon::current_thread_index().is_none() {
             return rayon::scope(|_| self.render_into(view, image, shading, options, frame));
         }
+        // The instruction set, chosen once per frame: every stage below
+        // runs in it.
+        crate::with_isa!(|isa| self.render_view(isa, view, image, shading, options, frame))
+    }
+
+    /// [`PreparedScene::render_into`] in the instructions of `isa`.
+    fn render_view<I: Isa>(
+        &self,
+        isa: I,
+        view: &CameraMatrices,
+        image: &ImageSettings,
+        shading: &ShadingSettings,
+        options: &RenderOptions,
+        frame: &mut Frame,
+    ) -> Result<StageTimes> {
         let mut clock = Instant::now();
         let mut lap = || {
             let now = Instant::now();
@@ -413,17 +468,21 @@ impl PreparedScene {
         }
         let mut chunks: Vec<_> = screen.chunks_mut(PROJECT_CHUNK).zip(world.positions.chunks(PROJECT_CHUNK)).collect();
         queue::for_each_claimed(&mut chunks, |(out, world)| {
-            let eights = world.chunks_exact(8);
-            let rest = eights.remainder();
-            let (out_eights, out_rest) = out.split_at_mut(world.len() - rest.len());
-            for (o, p) in out_eights.chunks_exact_mut(8).zip(eights) {
-                o.copy_from_slice(
-                    &viewport.project_eight(clip_positions_eight(clip_from_world, p.try_into().expect("eight points"))),
-                );
-            }
-            for (o, p) in out_rest.iter_mut().zip(rest) {
-                *o = viewport.project(to_clip(p));
-            }
+            isa.run(
+                #[inline(always)]
+                || {
+                    let eights = world.chunks_exact(8);
+                    let rest = eights.remainder();
+                    let (out_eights, out_rest) = out.split_at_mut(world.len() - rest.len());
+                    for (o, p) in out_eights.chunks_exact_mut(8).zip(eights) {
+                        let clip = clip_positions_eight::<I>(clip_from_world, p.try_into().expect("eight points"));
+                        o.copy_from_slice(&viewport.project_eight_in(isa, clip));
+                    }
+                    for (o, p) in out_rest.iter_mut().zip(rest) {
+                        *o = viewport.project(to_clip(p));
+                    }
+                },
+            )
         });
         const CHUNK: usize = 4096;
         let n = world.triangles.len();
@@ -451,6 +510,7 @@ impl PreparedScene {
             // neighbouring runs', which another thread is pushing to.
             let (mut local_out, mut local_rects) = (std::mem::take(*out), std::mem::take(*rects));
             *stats = setup_chunk(
+                isa,
                 &mut local_out,
                 &mut local_rects,
                 world,
@@ -479,6 +539,7 @@ impl PreparedScene {
 
         // Light the vertices (Gouraud) or faces (flat).
         vertex.light(
+            isa,
             world,
             &self.lights,
             &self.products,
@@ -546,7 +607,7 @@ impl PreparedScene {
         let pool = TileScratchPool::new(std::mem::take(&mut buffers.tiles));
         let covered_pixels = AtomicUsize::new(0);
         queue::for_each_claimed(&mut bands, |band| {
-            let covered = render_band(&ctx, &triangles, &bins, image, band, &pool);
+            let covered = render_band(isa, &ctx, &triangles, &bins, image, band, &pool);
             covered_pixels.fetch_add(covered, Ordering::Relaxed);
         });
         stats.covered_pixels = covered_pixels.into_inner();
@@ -592,7 +653,7 @@ mod tests {
         for _ in 0..200 {
             let m = Mat4::from_cols_array(&std::array::from_fn(|_| next()));
             let points: [Vec3; 8] = std::array::from_fn(|_| Vec3::new(next(), next(), next()) * 100.0);
-            let lanes = clip_positions_eight(m, &points).map(|c| c.to_array());
+            let lanes = clip_positions_eight::<crate::wide::isa::Baseline>(m, &points).map(|c| c.to_array());
             for (i, &p) in points.iter().enumerate() {
                 let one = clip_position(m, p);
                 assert_eq!(one.to_array().map(f32::to_bits), (m * p.extend(1.0)).to_array().map(f32::to_bits));

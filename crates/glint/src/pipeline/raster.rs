@@ -25,8 +25,8 @@ use glam::Vec3;
 
 use super::clip::{outcode, outcode_lanes, ClipVertex};
 use super::queue::for_each_claimed;
-use crate::wide::{f32x8, f64x4, floor_to_i32, i32x8, lane_index, narrow, widen, Lanes};
-use wide::{CmpGt, CmpLt};
+use crate::wide::isa::{Baseline, D4Ops, F8Ops, I8Ops, Isa};
+use crate::wide::{f32x8, Lanes};
 
 /// Fractional bits of snapped screen coordinates.
 pub const SUBPIXEL_BITS: u32 = 8;
@@ -155,22 +155,28 @@ impl Viewport {
     /// outside the guard band may differ: they are never read). The scalar
     /// path's operations in its order, in f64 lanes.
     #[inline]
-    pub fn project_eight(&self, [x, y, z, w]: [f32x8; 4]) -> [ScreenVertex; 8] {
-        let outcodes = outcode_lanes(x, y, z, w).to_array();
+    pub fn project_eight(&self, lanes: [f32x8; 4]) -> [ScreenVertex; 8] {
+        self.project_eight_in(Baseline::new(), lanes)
+    }
+
+    /// [`Viewport::project_eight`] in the lanes of `I`.
+    #[inline(always)]
+    pub fn project_eight_in<I: Isa>(&self, _: I, [x, y, z, w]: [I::F8; 4]) -> [ScreenVertex; 8] {
+        let outcodes = outcode_lanes::<I>(x, y, z, w).to_array();
         let finite = x.is_finite() & y.is_finite() & z.is_finite() & w.is_finite();
-        let valid = finite & w.cmp_gt(f32x8::splat(0.0));
-        let (width, height) = (f64x4::splat(self.width as f64), f64x4::splat(self.height as f64));
-        let (one, half, grid) = (f64x4::splat(1.0), f64x4::splat(0.5), f64x4::splat(ONE as f64));
-        let ([x0, x1], [y0, y1], [z0, z1], [w0, w1]) = (widen(x), widen(y), widen(z), widen(w));
+        let valid = finite & w.cmp_gt(I::F8::splat(0.0));
+        let (width, height) = (I::D4::splat(self.width as f64), I::D4::splat(self.height as f64));
+        let (one, half, grid) = (I::D4::splat(1.0), I::D4::splat(0.5), I::D4::splat(ONE as f64));
+        let ([x0, x1], [y0, y1], [z0, z1], [w0, w1]) = (I::widen(x), I::widen(y), I::widen(z), I::widen(w));
         let (inv_w0, inv_w1) = (one / w0, one / w1);
         // An invalid vertex is all zeros but its outcode, as `project` makes it.
-        let valid_int: i32x8 = bytemuck::cast(valid);
+        let valid_int: I::I8 = bytemuck::cast(valid);
         // `snap`: floor(v ONE + 1/2).
-        let snap = |v0: f64x4, v1: f64x4| (floor_to_i32(v0 * grid + half, v1 * grid + half) & valid_int).to_array();
+        let snap = |v0: I::D4, v1: I::D4| (I::floor_to_i32(v0 * grid + half, v1 * grid + half) & valid_int).to_array();
         let sx = snap(((x0 * inv_w0 + one) * half) * width, ((x1 * inv_w1 + one) * half) * width);
         let sy = snap(((one - y0 * inv_w0) * half) * height, ((one - y1 * inv_w1) * half) * height);
-        let sz = Lanes::keep(valid, narrow(z0 * inv_w0, z1 * inv_w1)).to_array();
-        let iw = Lanes::keep(valid, narrow(inv_w0, inv_w1)).to_array();
+        let sz = I::F8::keep(valid, I::narrow(z0 * inv_w0, z1 * inv_w1)).to_array();
+        let iw = I::F8::keep(valid, I::narrow(inv_w0, inv_w1)).to_array();
         let valid = valid.move_mask();
         std::array::from_fn(|i| ScreenVertex {
             outcode: outcodes[i] as u8,
@@ -345,9 +351,9 @@ fn offset(sample: i32, corner: i32) -> f32 {
 /// (the integer difference fits i32 for every snapped coordinate, guard
 /// band included).
 #[inline(always)]
-fn offset_lanes(sample: i32, corner: i32) -> f32x8 {
-    let steps = lane_index() * i32x8::splat(ONE as i32);
-    f32x8::from_i32x8(i32x8::splat(sample * ONE as i32 + HALF as i32 - corner) + steps) * f32x8::splat(1.0 / ONE as f32)
+fn offset_lanes<I: Isa>(sample: i32, corner: i32) -> I::F8 {
+    let steps = I::lane_index() * I::I8::splat(ONE as i32);
+    I::F8::from_i32x8(I::I8::splat(sample * ONE as i32 + HALF as i32 - corner) + steps) * I::F8::splat(1.0 / ONE as f32)
 }
 
 /// The edge function of `a -> b` at `p`: positive on the inside of a
@@ -434,12 +440,18 @@ impl WeightPlanes {
         Vec3::new(a, b, c)
     }
 
+    /// [`WeightPlanes::at`] in the scalar lane of `I` (the same bits).
+    #[inline(always)]
+    pub fn at_in<I: Isa>(&self, sx: i32, sy: i32) -> [I::F1; 3] {
+        self.weights(I::F1::from((sx - self.origin[0]) as f32), I::F1::from((sy - self.origin[1]) as f32))
+    }
+
     /// [`WeightPlanes::at`] for the eight samples `(sx + i, sy)`, lane `i`:
     /// the same arithmetic, so the same bits.
     #[inline(always)]
-    pub fn at_lanes(&self, sx: i32, sy: i32) -> [f32x8; 3] {
-        let dx = f32x8::from_i32x8(i32x8::splat(sx - self.origin[0]) + lane_index());
-        self.weights(dx, f32x8::splat((sy - self.origin[1]) as f32))
+    pub fn at_lanes<I: Isa>(&self, sx: i32, sy: i32) -> [I::F8; 3] {
+        let dx = I::F8::from_i32x8(I::I8::splat(sx - self.origin[0]) + I::lane_index());
+        self.weights(dx, I::F8::splat((sy - self.origin[1]) as f32))
     }
 
     #[inline(always)]
@@ -608,22 +620,22 @@ impl TileBins {
 /// shade it at once (the one-pass Gouraud path, `resolve.rs`). A type
 /// parameter, so each kind is its own loop with nothing dispatched per
 /// sample.
-pub trait FragmentPayload {
+pub trait FragmentPayload<I: Isa> {
     /// Sample `slot` of the buffer, `(sx, sy)`, was kept.
     fn keep_sample(&mut self, slot: usize, sx: i32, sy: i32);
     /// The lanes `kept` (all bits set) of the eight samples from `slot`,
     /// `(sx + i, sy)`, were kept; `kept` may have no lane set.
-    fn keep_lanes(&mut self, slot: usize, sx: i32, sy: i32, kept: f32x8);
+    fn keep_lanes(&mut self, slot: usize, sx: i32, sy: i32, kept: I::F8);
 }
 
 /// Depth and triangle only (deferred shading).
 pub struct NoPayload;
 
-impl FragmentPayload for NoPayload {
+impl<I: Isa> FragmentPayload<I> for NoPayload {
     #[inline(always)]
     fn keep_sample(&mut self, _: usize, _: i32, _: i32) {}
     #[inline(always)]
-    fn keep_lanes(&mut self, _: usize, _: i32, _: i32, _: f32x8) {}
+    fn keep_lanes(&mut self, _: usize, _: i32, _: i32, _: I::F8) {}
 }
 
 /// Depth and triangle index per sample of one tile.
@@ -733,27 +745,38 @@ impl VisibilityBuffer {
     /// `index` (splatted); the others keep their values. Returns the lanes
     /// that took it.
     #[inline(always)]
-    fn keep_nearer_lanes(&mut self, slot: usize, z: f32x8, lanes: f32x8, index: i32x8) -> f32x8 {
+    fn keep_nearer_lanes<I: Isa>(&mut self, slot: usize, z: I::F8, lanes: I::F8, index: I::I8) -> I::F8 {
         let depth: &mut [f32; 8] = (&mut self.depth[slot..slot + 8]).try_into().expect("eight samples of slack");
-        let old = f32x8::from(*depth);
+        let old = I::F8::from(*depth);
         let nearer = z.cmp_lt(old) & lanes;
         *depth = nearer.blend(z, old).to_array();
         let ids: &mut [u32; 8] = (&mut self.triangle[slot..slot + 8]).try_into().expect("eight samples of slack");
-        let old_ids: i32x8 = bytemuck::cast(*ids);
-        *ids = bytemuck::cast(bytemuck::cast::<f32x8, i32x8>(nearer).blend(index, old_ids));
+        let old_ids: I::I8 = bytemuck::cast(*ids);
+        *ids = bytemuck::cast(bytemuck::cast::<I::F8, I::I8>(nearer).blend(index, old_ids));
         nearer
     }
 
     /// Rasterize triangle `index` (`t`) into the tile: keep each covered
     /// sample where it is nearer than what is there.
+    /// (The ISA is chosen per call: for tests and benches; the pipeline
+    /// calls [`VisibilityBuffer::rasterize_with`] in its own.)
     pub fn rasterize(&mut self, t: &SetupTriangle, index: u32) {
-        self.rasterize_with(t, index, &mut NoPayload);
+        crate::with_isa!(|isa| isa.run(
+            #[inline(always)]
+            || self.rasterize_with(isa, t, index, &mut NoPayload)
+        ))
     }
 
     /// [`VisibilityBuffer::rasterize`], telling `payload` of every sample
     /// kept (after its depth and triangle are written).
     #[inline(always)]
-    pub fn rasterize_with<P: FragmentPayload>(&mut self, t: &SetupTriangle, index: u32, payload: &mut P) {
+    pub fn rasterize_with<I: Isa, P: FragmentPayload<I>>(
+        &mut self,
+        _: I,
+        t: &SetupTriangle,
+        index: u32,
+        payload: &mut P,
+    ) {
         let [rx, ry, rw, rh] = self.rect;
         let stride = self.stride;
         let x0 = t.bounds[0].max(rx);
@@ -782,7 +805,7 @@ impl VisibilityBuffer {
         }
         let [step_x, step_y] = t.steps();
         let mut row = t.with_fill_rule(t.edges_at(x0, y0));
-        let (dzdx_lanes, index_lanes) = (f32x8::splat(dzdx), i32x8::splat(index as i32));
+        let (dzdx_lanes, index_lanes) = (I::F8::splat(dzdx), I::I8::splat(index as i32));
         // Inside where all three biased edge values are >= 0.
         if x1 - x0 < NARROW_WIDTH {
             // A box of a few columns (most triangles of a dense mesh): each
@@ -814,32 +837,32 @@ impl VisibilityBuffer {
             // The edge values of a row's first eight samples, stepped eight
             // samples right and one row down by integer adds (exact under
             // `fits`; the steps past the last vector wrap unused).
-            let mut row_lanes: [i32x8; 3] =
-                std::array::from_fn(|k| i32x8::splat(row[k] as i32) + lane_index() * i32x8::splat(step_x[k] as i32));
-            let right = step_x.map(|s| i32x8::splat((s * LANES as i64) as i32));
-            let down = step_y.map(|s| i32x8::splat(s as i32));
+            let mut row_lanes: [I::I8; 3] =
+                std::array::from_fn(|k| I::I8::splat(row[k] as i32) + I::lane_index() * I::I8::splat(step_x[k] as i32));
+            let right = step_x.map(|s| I::I8::splat((s * LANES as i64) as i32));
+            let down = step_y.map(|s| I::I8::splat(s as i32));
             // The last vector of a row: its lanes past the box are outside.
             let last_x = x0 + (x1 - x0) / LANES * LANES;
-            let last_in_box = i32x8::splat(x1 - last_x).cmp_gt(lane_index() - i32x8::splat(1));
+            let last_in_box = I::I8::splat(x1 - last_x).cmp_gt(I::lane_index() - I::I8::splat(1));
             // A triangle is convex: the sample centres it covers in a row
             // are one run, so past the run's end nothing more is covered.
             // (Not so for rows: a sliver can pass between the centres of one
             // row and cover some of the rows on either side.)
             for sy in y0..=y1 {
                 let row_base = ((sy - ry) * stride - rx) as isize;
-                let z_row = f32x8::splat(z0 + dzdy * offset(sy, t.y[0]));
+                let z_row = I::F8::splat(z0 + dzdy * offset(sy, t.y[0]));
                 let mut e = row_lanes;
                 let mut begun = false;
                 for sx in (x0..=x1).step_by(LANES as usize) {
-                    let mut covered = (e[0] | e[1] | e[2]).cmp_gt(i32x8::splat(-1));
+                    let mut covered = (e[0] | e[1] | e[2]).cmp_gt(I::I8::splat(-1));
                     if sx == last_x {
                         covered &= last_in_box;
                     }
-                    let inside: f32x8 = bytemuck::cast(covered);
-                    if inside.any() {
-                        let z = z_row + dzdx_lanes * offset_lanes(sx, t.x[0]);
+                    let inside: I::F8 = bytemuck::cast(covered);
+                    if I::F8::any(inside) {
+                        let z = z_row + dzdx_lanes * offset_lanes::<I>(sx, t.x[0]);
                         let slot = (row_base + sx as isize) as usize;
-                        let kept = self.keep_nearer_lanes(slot, z, inside, index_lanes);
+                        let kept = self.keep_nearer_lanes::<I>(slot, z, inside, index_lanes);
                         payload.keep_lanes(slot, sx, sy, kept);
                         begun = true;
                     } else if begun {
@@ -870,15 +893,15 @@ impl VisibilityBuffer {
                 }
             }
             let row_base = ((sy - ry) * stride - rx) as isize;
-            let z_row = f32x8::splat(z0 + dzdy * offset(sy, t.y[0]));
+            let z_row = I::F8::splat(z0 + dzdy * offset(sy, t.y[0]));
             // Eight samples at a time, the depth as `offset` and the narrow
             // path compute it; lanes past the span keep what they hold.
             let (first, last) = (first as i32, last as i32);
             for sx in (first..=last).step_by(LANES as usize) {
                 let slot = (row_base + sx as isize) as usize;
-                let z = z_row + dzdx_lanes * offset_lanes(sx, t.x[0]);
-                let in_span: f32x8 = bytemuck::cast(i32x8::splat(last - sx).cmp_gt(lane_index() - i32x8::splat(1)));
-                let kept = self.keep_nearer_lanes(slot, z, in_span, index_lanes);
+                let z = z_row + dzdx_lanes * offset_lanes::<I>(sx, t.x[0]);
+                let in_span: I::F8 = bytemuck::cast(I::I8::splat(last - sx).cmp_gt(I::lane_index() - I::I8::splat(1)));
+                let kept = self.keep_nearer_lanes::<I>(slot, z, in_span, index_lanes);
                 payload.keep_lanes(slot, sx, sy, kept);
             }
             row[0] += step_y[0];

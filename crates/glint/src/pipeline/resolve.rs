@@ -12,11 +12,12 @@
 use glam::Vec3;
 
 use super::fragment::{Block, GouraudFragments, ShadeContext};
-use super::raster::{SetupList, SetupTriangle, TileBins, VisibilityBuffer, LANES, NO_TRIANGLE, TILE_PIXELS};
+use super::raster::{NoPayload, SetupList, SetupTriangle, TileBins, VisibilityBuffer, LANES, NO_TRIANGLE, TILE_PIXELS};
 use crate::frame::Aov;
 use crate::scene::{ImageSettings, Interpolation, OutputEncoding};
 use crate::shade::{Terms, TermsLanes};
-use crate::wide::{f32x8, stream, Lanes, V3};
+use crate::wide::isa::{F8Ops, Isa};
+use crate::wide::{stream, Lanes, V3};
 
 /// The slices of the frame's buffers that one band of rows owns.
 #[derive(Debug)]
@@ -98,7 +99,25 @@ pub type TileScratchPool = std::sync::Mutex<Vec<TileScratch>>;
 
 /// Rasterize, shade and resolve every tile of `band`; returns the number of
 /// pixels with at least one covered sample.
-pub fn render_band(
+/// Runs in `isa`'s instructions, as every function below does.
+pub fn render_band<I: Isa>(
+    isa: I,
+    ctx: &ShadeContext<'_>,
+    triangles: &SetupList,
+    bins: &TileBins,
+    image: &ImageSettings,
+    band: &mut Band<'_>,
+    pool: &TileScratchPool,
+) -> usize {
+    isa.run(
+        #[inline(always)]
+        || render_band_in(isa, ctx, triangles, bins, image, band, pool),
+    )
+}
+
+#[inline(always)]
+fn render_band_in<I: Isa>(
+    isa: I,
     ctx: &ShadeContext<'_>,
     triangles: &SetupList,
     bins: &TileBins,
@@ -140,11 +159,11 @@ pub fn render_band(
             for &i in bin {
                 let t = triangles.get(i);
                 let mut payload = GouraudFragments { corners: ctx.gouraud_corners(t), color: &mut scratch.color };
-                scratch.vis.rasterize_with(t, i, &mut payload);
+                scratch.vis.rasterize_with(isa, t, i, &mut payload);
             }
         } else {
             for &i in bin {
-                scratch.vis.rasterize(triangles.get(i), i);
+                scratch.vis.rasterize_with(isa, triangles.get(i), i, &mut NoPayload);
             }
         }
         // Only the pixels some triangle's bounds touch need the full path;
@@ -157,11 +176,11 @@ pub fn render_band(
         let cover = [dx0 / s, dy0 / s, (dx1 + s - 1) / s, (dy1 + s - 1) / s];
         let [cx0, cy0, cx1, cy1] = cover;
         covered_pixels += if plain {
-            shade_and_resolve_plain(ctx, triangles, image, band, &scratch.vis, &scratch.color, cover)
+            shade_and_resolve_plain(isa, ctx, triangles, image, band, &scratch.vis, &scratch.color, cover)
         } else {
             scratch.fit_planes(ctx.keep_terms);
-            shade_tile(ctx, triangles, scratch);
-            resolve_tile(ctx, triangles, image, band, scratch, cover)
+            shade_tile(isa, ctx, triangles, scratch);
+            resolve_tile(isa, ctx, triangles, image, band, scratch, cover)
         };
         // The four strips of the tile around the covered rectangle.
         fill_background(image, band, [px0, band_y0, px1, cy0]);
@@ -214,13 +233,21 @@ fn fill_background(image: &ImageSettings, band: &mut Band<'_>, [x0, y0, x1, y1]:
 
 /// Shade every visible sample of the tile into `scratch.color` (and
 /// `scratch.terms`).
-fn shade_tile(ctx: &ShadeContext<'_>, triangles: &SetupList, scratch: &mut TileScratch) {
+fn shade_tile<I: Isa>(isa: I, ctx: &ShadeContext<'_>, triangles: &SetupList, scratch: &mut TileScratch) {
+    isa.run(
+        #[inline(always)]
+        || shade_tile_in(isa, ctx, triangles, scratch),
+    )
+}
+
+#[inline(always)]
+fn shade_tile_in<I: Isa>(isa: I, ctx: &ShadeContext<'_>, triangles: &SetupList, scratch: &mut TileScratch) {
     let TileScratch { vis, color, terms } = scratch;
     let interpolation = ctx.shading.interpolation;
     let [red, green, blue] = color;
     match interpolation {
         Interpolation::Phong => {
-            let mut put = |block: &Block, slot: usize, t: &TermsLanes<f32x8>| {
+            let mut put = |block: &Block, slot: usize, t: &TermsLanes<I::F8>| {
                 let total = t.clamped_total();
                 for (plane, c) in [&mut *red, &mut *green, &mut *blue].into_iter().zip([total.x, total.y, total.z]) {
                     plane[slot..slot + 8].copy_from_slice(&c.to_array());
@@ -237,15 +264,15 @@ fn shade_tile(ctx: &ShadeContext<'_>, triangles: &SetupList, scratch: &mut TileS
             // one-pass resolve.
             for_each_block_pair(vis, |a, b| match b {
                 Some((b, b_slot)) => {
-                    let (ta, tb) = ctx.phong_pair(triangles, &a.0, &b).halves();
+                    let (ta, tb) = ctx.phong_pair(isa, triangles, &a.0, &b).halves();
                     put(&a.0, a.1, &ta);
                     put(&b, b_slot, &tb);
                 }
-                None => put(&a.0, a.1, &ctx.phong_block(triangles, &a.0)),
+                None => put(&a.0, a.1, &ctx.phong_block(isa, triangles, &a.0)),
             });
         }
         Interpolation::Gouraud if !ctx.keep_terms => for_each_block(vis, |block, slot| {
-            let rgb = ctx.gouraud_block(triangles, &block);
+            let rgb = ctx.gouraud_block(isa, triangles, &block);
             red[slot..slot + 8].copy_from_slice(&rgb.x.to_array());
             green[slot..slot + 8].copy_from_slice(&rgb.y.to_array());
             blue[slot..slot + 8].copy_from_slice(&rgb.z.to_array());
@@ -254,7 +281,7 @@ fn shade_tile(ctx: &ShadeContext<'_>, triangles: &SetupList, scratch: &mut TileS
         // AOVs are rare enough not to need the fast path.
         _ => {
             for_each_sample(vis, triangles, |t, slot, sx, sy| {
-                let (c, ts) = ctx.interpolated_color(t, sx, sy);
+                let (c, ts) = ctx.interpolated_color(isa, t, sx, sy);
                 [red[slot], green[slot], blue[slot]] = c.to_array();
                 if ctx.keep_terms {
                     terms[slot] = ts;
@@ -330,8 +357,28 @@ fn for_each_sample(
 /// are read from `gouraud`, blended as the rasterizer kept each sample),
 /// encoded, and written with the background in its empty lanes, straight
 /// into the frame.
+#[allow(clippy::too_many_arguments)]
 #[inline(never)]
-fn shade_and_resolve_plain(
+fn shade_and_resolve_plain<I: Isa>(
+    isa: I,
+    ctx: &ShadeContext<'_>,
+    triangles: &SetupList,
+    image: &ImageSettings,
+    band: &mut Band<'_>,
+    vis: &VisibilityBuffer,
+    gouraud: &[Vec<f32>; 3],
+    cover: [i32; 4],
+) -> usize {
+    isa.run(
+        #[inline(always)]
+        || shade_and_resolve_plain_in(isa, ctx, triangles, image, band, vis, gouraud, cover),
+    )
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn shade_and_resolve_plain_in<I: Isa>(
+    isa: I,
     ctx: &ShadeContext<'_>,
     triangles: &SetupList,
     image: &ImageSettings,
@@ -342,25 +389,25 @@ fn shade_and_resolve_plain(
 ) -> usize {
     let band_y0 = band.row as i32 * TILE_PIXELS as i32;
     let width_px = image.width as i32;
-    let background = encode(image.background, image.output).to_array().map(f32x8::splat);
-    let one = f32x8::splat(1.0);
+    let background = encode(image.background, image.output).to_array().map(I::F8::splat);
+    let one = I::F8::splat(1.0);
     let mut covered_pixels = 0;
     // Encode and store the shaded lanes of `block` (`rgb` unclamped for
     // Gouraud and flat, clamped for Phong: encoding clamps again, which
     // changes nothing), the background in its empty ones.
-    let mut store = |color: &mut [f32], block: &Block, rgb: [f32x8; 3]| {
+    let mut store = |color: &mut [f32], block: &Block, rgb: [I::F8; 3]| {
         let count = (px1 - block.sx).min(LANES) as usize;
-        let covered = block.covered();
+        let covered = block.covered::<I>();
         covered_pixels += (covered.move_mask() as u32 & ((1 << count) - 1)).count_ones() as usize;
-        let out: [f32x8; 3] =
+        let out: [I::F8; 3] =
             std::array::from_fn(|k| covered.blend(encode_channel(rgb[k], image.output), background[k]));
         let pixel = ((block.sy - band_y0) * width_px + block.sx) as usize;
-        stream::store_lanes(&mut color[4 * pixel..], [out[0], out[1], out[2], one], count);
+        I::store_lanes(&mut color[4 * pixel..], [out[0], out[1], out[2], one], count);
     };
     let fill = |color: &mut [f32], block: &Block| {
         let count = (px1 - block.sx).min(LANES) as usize;
         let pixel = ((block.sy - band_y0) * width_px + block.sx) as usize;
-        stream::store_lanes(&mut color[4 * pixel..], [background[0], background[1], background[2], one], count);
+        I::store_lanes(&mut color[4 * pixel..], [background[0], background[1], background[2], one], count);
     };
     let block_at = |px: i32, py: i32| {
         let ids = if px < px1 { vis.block_ids(vis.slot(px, py)) } else { [NO_TRIANGLE; 8] };
@@ -375,9 +422,9 @@ fn shade_and_resolve_plain(
             match interpolation {
                 Interpolation::Phong => {
                     let next = block_at(px + LANES, py);
-                    let shaded = |b: &Block| ctx.phong_block(triangles, b).clamped_total();
+                    let shaded = |b: &Block| ctx.phong_block(isa, triangles, b).clamped_total();
                     let (a, b) = match (block.is_empty(), next.is_empty()) {
-                        (false, false) => ctx.phong_pair(triangles, &block, &next).clamped_total().halves(),
+                        (false, false) => ctx.phong_pair(isa, triangles, &block, &next).clamped_total().halves(),
                         (false, true) => (shaded(&block), V3::splat(Vec3::ZERO)),
                         (true, false) => (V3::splat(Vec3::ZERO), shaded(&next)),
                         (true, true) => (V3::splat(Vec3::ZERO), V3::splat(Vec3::ZERO)),
@@ -395,18 +442,18 @@ fn shade_and_resolve_plain(
                 // Blended as the triangles were rasterized.
                 Interpolation::Gouraud => {
                     let slot = vis.slot(px, py);
-                    let c = gouraud.each_ref().map(|plane| f32x8::from(&plane[slot..slot + 8]));
+                    let c = gouraud.each_ref().map(|plane| I::F8::from_slice(&plane[slot..slot + 8]));
                     store(band.color, &block, c);
                 }
                 Interpolation::Flat => {
                     let mut rgb = [[0.0f32; 8]; 3];
                     for (i, &t) in block.ids.iter().enumerate() {
                         if t != NO_TRIANGLE {
-                            let c = ctx.interpolated_color(triangles.get(t), px + i as i32, py).0;
+                            let c = ctx.interpolated_color(isa, triangles.get(t), px + i as i32, py).0;
                             [rgb[0][i], rgb[1][i], rgb[2][i]] = c.to_array();
                         }
                     }
-                    store(band.color, &block, rgb.map(f32x8::from));
+                    store(band.color, &block, rgb.map(I::F8::from));
                 }
             }
         }
@@ -415,7 +462,23 @@ fn shade_and_resolve_plain(
 }
 
 /// Box-filter, encode and write the pixels `[px0, py0, px1, py1)` of a shaded tile.
-fn resolve_tile(
+fn resolve_tile<I: Isa>(
+    isa: I,
+    ctx: &ShadeContext<'_>,
+    triangles: &SetupList,
+    image: &ImageSettings,
+    band: &mut Band<'_>,
+    scratch: &TileScratch,
+    cover: [i32; 4],
+) -> usize {
+    isa.run(
+        #[inline(always)]
+        || resolve_tile_in(ctx, triangles, image, band, scratch, cover),
+    )
+}
+
+#[inline(always)]
+fn resolve_tile_in(
     ctx: &ShadeContext<'_>,
     triangles: &SetupList,
     image: &ImageSettings,

@@ -19,7 +19,8 @@ use crate::scene::Scene;
 use crate::shade::{
     light, with_color, LaneMaterials, LightSet, LitMaterial, MaterialLightTable, Surface, Terms, Viewer,
 };
-use crate::wide::{f32x8, V3};
+use crate::wide::isa::{F8Ops, Isa};
+use crate::wide::V3;
 
 /// The most triangles a scene may have: setup triangles are addressed by
 /// 32-bit indices (see [`super::raster::SetupList`]).
@@ -276,7 +277,8 @@ impl NeededVertices {
 /// `out`, whose buffers are reused. With `needed`, runs of eight items none
 /// of which is needed are skipped.
 #[allow(clippy::too_many_arguments)]
-fn light_items<F>(
+fn light_items<I: Isa, F>(
+    isa: I,
     out: &mut LitSide,
     count: usize,
     keep_terms: bool,
@@ -291,41 +293,47 @@ fn light_items<F>(
     F: Fn(usize) -> Item + Sync,
 {
     // Lights items `first..first + color.len()`; `terms` is empty or as long
-    // as `color`.
+    // as `color`, in `isa`'s instructions.
     let light_chunk = |first: usize, color: &mut [Vec3], terms: &mut [Terms]| {
-        for (g, out) in color.chunks_mut(8).enumerate() {
-            let start = first + 8 * g;
-            let last = start + out.len() - 1;
-            // `start` is a multiple of eight: one flag covers the lanes.
-            if needed.is_some_and(|flags| !flags[start / 8].load(Ordering::Relaxed)) {
-                continue;
-            }
-            // Lanes past the end repeat the last item; their results are dropped.
-            let lanes: [Item; 8] = std::array::from_fn(|i| item((start + i).min(last)));
-            let p = V3 {
-                x: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].2.x)),
-                y: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].2.y)),
-                z: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].2.z)),
-            };
-            let n = V3 {
-                x: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].3.x)),
-                y: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].3.y)),
-                z: f32x8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].3.z)),
-            };
-            let colors = lanes[0].1.is_some().then(|| lanes.map(|l| l.1.unwrap_or(Vec4::ZERO)));
-            let material = LitMaterial::new(materials, model, LaneMaterials::PerLane(lanes.map(|l| l.0), colors));
-            let surface = Surface { position: p, normal: n, material: material.lanes };
-            let products = material.one.map(|m| products.of(m));
-            let shaded = light(&surface, &material.brdf, products, lights, viewer);
-            let total = shaded.clamped_total();
-            let [r, g_, b] = [total.x, total.y, total.z].map(|c| c.to_array());
-            for (i, o) in out.iter_mut().enumerate() {
-                *o = Vec3::new(r[i], g_[i], b[i]);
-            }
-            if !terms.is_empty() {
-                terms[8 * g..8 * g + out.len()].copy_from_slice(&shaded.unpack()[..out.len()]);
-            }
-        }
+        isa.run(
+            #[inline(always)]
+            || {
+                for (g, out) in color.chunks_mut(8).enumerate() {
+                    let start = first + 8 * g;
+                    let last = start + out.len() - 1;
+                    // `start` is a multiple of eight: one flag covers the lanes.
+                    if needed.is_some_and(|flags| !flags[start / 8].load(Ordering::Relaxed)) {
+                        continue;
+                    }
+                    // Lanes past the end repeat the last item; their results are dropped.
+                    let lanes: [Item; 8] = std::array::from_fn(|i| item((start + i).min(last)));
+                    let p = V3 {
+                        x: I::F8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].2.x)),
+                        y: I::F8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].2.y)),
+                        z: I::F8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].2.z)),
+                    };
+                    let n = V3 {
+                        x: I::F8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].3.x)),
+                        y: I::F8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].3.y)),
+                        z: I::F8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].3.z)),
+                    };
+                    let colors = lanes[0].1.is_some().then(|| lanes.map(|l| l.1.unwrap_or(Vec4::ZERO)));
+                    let material =
+                        LitMaterial::new(materials, model, LaneMaterials::PerLane(lanes.map(|l| l.0), colors));
+                    let surface = Surface { position: p, normal: n, material: material.lanes };
+                    let products = material.one.map(|m| products.of(m));
+                    let shaded = light(isa, &surface, &material.brdf, products, lights, viewer);
+                    let total = shaded.clamped_total();
+                    let [r, g_, b] = [total.x, total.y, total.z].map(|c| c.to_array());
+                    for (i, o) in out.iter_mut().enumerate() {
+                        *o = Vec3::new(r[i], g_[i], b[i]);
+                    }
+                    if !terms.is_empty() {
+                        terms[8 * g..8 * g + out.len()].copy_from_slice(&shaded.unpack()[..out.len()]);
+                    }
+                }
+            },
+        )
     };
     // Every element is overwritten below; resizing only sets the length.
     let LitSide { color, terms } = out;
@@ -362,8 +370,9 @@ impl VertexOutputs {
     /// (set-up triangles mark every corner they read, so no picture sees
     /// them).
     #[allow(clippy::too_many_arguments)]
-    pub fn light(
+    pub fn light<I: Isa>(
         &mut self,
+        isa: I,
         world: &WorldGeometry,
         lights: &LightSet,
         products: &MaterialLightTable,
@@ -399,10 +408,22 @@ impl VertexOutputs {
                 let n = world.positions.len();
                 let m = &world.materials;
                 let front_needed = needed.map(|v| &v.front[..]);
-                light_items(front, n, keep_terms, m, vertex(1.0), lights, products, model, viewer, front_needed);
+                light_items(isa, front, n, keep_terms, m, vertex(1.0), lights, products, model, viewer, front_needed);
                 if two_sided {
                     let back_needed = needed.map(|v| &v.back[..]);
-                    light_items(back, n, keep_terms, m, vertex(-1.0), lights, products, model, viewer, back_needed);
+                    light_items(
+                        isa,
+                        back,
+                        n,
+                        keep_terms,
+                        m,
+                        vertex(-1.0),
+                        lights,
+                        products,
+                        model,
+                        viewer,
+                        back_needed,
+                    );
                 } else {
                     clear(back);
                 }
@@ -421,9 +442,9 @@ impl VertexOutputs {
                 };
                 let n = world.triangles.len();
                 let m = &world.materials;
-                light_items(front, n, keep_terms, m, face(1.0), lights, products, model, viewer, None);
+                light_items(isa, front, n, keep_terms, m, face(1.0), lights, products, model, viewer, None);
                 if two_sided {
-                    light_items(back, n, keep_terms, m, face(-1.0), lights, products, model, viewer, None);
+                    light_items(isa, back, n, keep_terms, m, face(-1.0), lights, products, model, viewer, None);
                 } else {
                     clear(back);
                 }

@@ -120,7 +120,8 @@ pub fn shade_lanes<T: Lanes>(
 pub fn shade_fragment(m: &Material, lights: &LightSet, brdf: Brdf, p: Vec3, n: Vec3, v: Vec3) -> Terms {
     let surface = Surface { position: V3::from_vec3(p), normal: V3::from_vec3(n), material: MaterialLanes::splat(m) };
     // An infinite viewer along `v` is `v` itself at every point.
-    super::light(&surface, &BrdfLanes::One(brdf), None, lights, Viewer::Infinite(v)).to_terms()
+    super::light(crate::wide::isa::Baseline::new(), &surface, &BrdfLanes::One(brdf), None, lights, Viewer::Infinite(v))
+        .to_terms()
 }
 
 #[cfg(test)]

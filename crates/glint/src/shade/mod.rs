@@ -43,6 +43,7 @@ pub use surface::{Surface, SurfaceCorners, Viewer};
 pub use terms::{Terms, TermsLanes};
 
 use crate::material::Brdf;
+use crate::wide::isa::Isa;
 use crate::wide::Lanes;
 
 /// The equation at `surface` under `lights`: the one lighting entry point.
@@ -50,9 +51,11 @@ use crate::wide::Lanes;
 /// `brdf` is the model of every lane; `products` is the row of the scene's
 /// [`MaterialLightTable`] when every lane has that one material unchanged
 /// (its products are then loaded instead of multiplied, the same bits), or
-/// `None`. Lanes of different models are lit one model at a time.
+/// `None`. Lanes of different models are lit one model at a time, out of
+/// line (in `isa`'s instructions, as every caller's lanes are).
 #[inline(always)]
-pub fn light<T: Lanes>(
+pub fn light<I: Isa, T: Lanes>(
+    isa: I,
     surface: &Surface<T>,
     brdf: &BrdfLanes<T>,
     products: Option<&[LightProducts]>,
@@ -62,7 +65,7 @@ pub fn light<T: Lanes>(
     let v = viewer.at(surface.position);
     match brdf {
         BrdfLanes::One(b) => shade_lanes(&surface.material, products, lights, *b, surface.position, surface.normal, v),
-        BrdfLanes::Mixed(masks) => light_mixed(*surface, *masks, products, lights, v),
+        BrdfLanes::Mixed(masks) => light_mixed(isa, *surface, *masks, products, lights, v),
     }
 }
 
@@ -70,7 +73,23 @@ pub fn light<T: Lanes>(
 /// lane, and keeps its own. Out of line: rare, and the inlined loop would
 /// triple the code of every caller.
 #[inline(never)]
-fn light_mixed<T: Lanes>(
+fn light_mixed<I: Isa, T: Lanes>(
+    isa: I,
+    surface: Surface<T>,
+    masks: [T::Mask; Brdf::ALL.len()],
+    products: Option<&[LightProducts]>,
+    lights: &LightSet,
+    v: crate::wide::V3<T>,
+) -> TermsLanes<T> {
+    isa.run(
+        #[inline(always)]
+        || light_mixed_in(surface, masks, products, lights, v),
+    )
+}
+
+/// The body of [`light_mixed`], inlined into its ISA's instructions.
+#[inline(always)]
+fn light_mixed_in<T: Lanes>(
     surface: Surface<T>,
     masks: [T::Mask; Brdf::ALL.len()],
     products: Option<&[LightProducts]>,

@@ -6,7 +6,8 @@ use glam::{Vec3, Vec4};
 
 use crate::light::LightColor;
 use crate::material::{Brdf, Material};
-use crate::wide::{f32x8, F32x16, Lanes, V3};
+use crate::wide::isa::F8Ops;
+use crate::wide::{F32x16, Lanes, V3};
 
 use super::brdf::BrdfLanes;
 use super::lights::LightSet;
@@ -78,7 +79,7 @@ impl<T: Lanes> MaterialLanes<T> {
     }
 }
 
-impl MaterialLanes<f32x8> {
+impl<T: F8Ops> MaterialLanes<T> {
     /// Eight materials, one per lane; splatted when they are all the same
     /// (the common case), gathered otherwise.
     #[inline(always)]
@@ -86,7 +87,7 @@ impl MaterialLanes<f32x8> {
         if ms.iter().all(|m| m == &ms[0]) {
             return MaterialLanes::splat(&ms[0]);
         }
-        let lane = |f: fn(&Material) -> f32| f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&ms[i])));
+        let lane = |f: fn(&Material) -> f32| T::from(std::array::from_fn::<f32, 8, _>(|i| f(&ms[i])));
         MaterialLanes {
             emission: V3 { x: lane(|m| m.emission.x), y: lane(|m| m.emission.y), z: lane(|m| m.emission.z) },
             ambient: V3 { x: lane(|m| m.ambient.x), y: lane(|m| m.ambient.y), z: lane(|m| m.ambient.z) },
@@ -143,11 +144,11 @@ impl<T: Lanes> LitMaterial<T> {
     }
 }
 
-impl LitMaterial<f32x8> {
+impl<T: F8Ops> LitMaterial<T> {
     /// The lanes' material, built the one way every path builds it
     /// (`default` is the model of materials that name none).
     #[inline(always)]
-    pub fn new(materials: &[Material], default: Brdf, which: LaneMaterials) -> LitMaterial<f32x8> {
+    pub fn new(materials: &[Material], default: Brdf, which: LaneMaterials) -> LitMaterial<T> {
         let brdf_of = |m: &Material| m.brdf.unwrap_or(default);
         match which {
             LaneMaterials::One(id) => LitMaterial::one(materials, default, id),
@@ -174,10 +175,10 @@ impl LitMaterial<f32x8> {
     }
 }
 
-impl LitMaterial<F32x16> {
+impl<H: F8Ops> LitMaterial<F32x16<H>> {
     /// Two blocks' materials side by side (`a` in lanes 0 to 7).
     #[inline(always)]
-    pub fn from_halves(a: &LitMaterial<f32x8>, b: &LitMaterial<f32x8>) -> Self {
+    pub fn from_halves(a: &LitMaterial<H>, b: &LitMaterial<H>) -> Self {
         LitMaterial {
             lanes: MaterialLanes::from_halves(&a.lanes, &b.lanes),
             brdf: BrdfLanes::from_halves(&a.brdf, &b.brdf),
@@ -203,24 +204,24 @@ impl<T: Lanes> BrdfLanes<T> {
     }
 }
 
-impl BrdfLanes<F32x16> {
+impl<H: F8Ops> BrdfLanes<F32x16<H>> {
     /// Two blocks' models side by side (`a` in lanes 0 to 7).
     #[inline(always)]
-    pub fn from_halves(a: &BrdfLanes<f32x8>, b: &BrdfLanes<f32x8>) -> Self {
+    pub fn from_halves(a: &BrdfLanes<H>, b: &BrdfLanes<H>) -> Self {
         match (a, b) {
             (BrdfLanes::One(x), BrdfLanes::One(y)) if x == y => BrdfLanes::One(*x),
             _ => {
-                let (all, none) = (bytemuck::cast([!0u32; 8]), f32x8::splat(0.0));
+                let (all, none) = (bytemuck::cast([!0u32; 8]), H::splat(0.0));
                 BrdfLanes::Mixed(Brdf::ALL.map(|m| F32x16::from_halves(a.mask(m, all, none), b.mask(m, all, none))))
             }
         }
     }
 }
 
-impl MaterialLanes<F32x16> {
+impl<H: F8Ops> MaterialLanes<F32x16<H>> {
     /// Two blocks' materials side by side (`a` in lanes 0 to 7).
     #[inline(always)]
-    pub fn from_halves(a: &MaterialLanes<f32x8>, b: &MaterialLanes<f32x8>) -> Self {
+    pub fn from_halves(a: &MaterialLanes<H>, b: &MaterialLanes<H>) -> Self {
         MaterialLanes {
             emission: V3::from_halves(a.emission, b.emission),
             ambient: V3::from_halves(a.ambient, b.ambient),

@@ -3,7 +3,8 @@
 
 use glam::Vec3;
 
-use crate::wide::{f32x8, F32x16, Lanes, V3};
+use crate::wide::isa::F8Ops;
+use crate::wide::{F32x16, Lanes, V3};
 
 /// The four terms of the equation at one point; the colour is their sum
 /// (before clamping).
@@ -87,10 +88,10 @@ impl<T: Lanes> TermsLanes<T> {
     }
 }
 
-impl TermsLanes<F32x16> {
+impl<H: Copy> TermsLanes<F32x16<H>> {
     /// Lanes 0 to 7 and 8 to 15.
     #[inline(always)]
-    pub fn halves(&self) -> (TermsLanes<f32x8>, TermsLanes<f32x8>) {
+    pub fn halves(&self) -> (TermsLanes<H>, TermsLanes<H>) {
         let (e0, e1) = self.emission.halves();
         let (a0, a1) = self.ambient.halves();
         let (d0, d1) = self.diffuse.halves();
@@ -102,11 +103,11 @@ impl TermsLanes<F32x16> {
     }
 }
 
-impl TermsLanes<f32x8> {
+impl<T: F8Ops> TermsLanes<T> {
     /// The eight lanes as scalar terms.
     #[inline(always)]
     pub fn unpack(&self) -> [Terms; 8] {
-        let v = |c: &V3<f32x8>| (c.x.to_array(), c.y.to_array(), c.z.to_array());
+        let v = |c: &V3<T>| (c.x.to_array(), c.y.to_array(), c.z.to_array());
         let (e, a, d, s) = (v(&self.emission), v(&self.ambient), v(&self.diffuse), v(&self.specular));
         std::array::from_fn(|i| Terms {
             emission: Vec3::new(e.0[i], e.1[i], e.2[i]),
