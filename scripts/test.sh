@@ -17,13 +17,15 @@ echo "== cargo test"
 cargo test --workspace --quiet
 
 if [ "$(uname -m)" = x86_64 ]; then
-  # The default build targets x86-64-v3 (.cargo/config.toml); the library's
-  # tests once more for the SSE2 baseline, where each fused multiply-add is
-  # the exact emulation of crates/glint/src/wide/fma.rs (tested there
-  # against the C library's fmaf) and the scalar and SIMD paths must
-  # still agree.
-  echo "== cargo test -p glint, built for the x86-64 baseline (SSE2, no FMA)"
-  RUSTFLAGS="-C target-cpu=x86-64" CARGO_TARGET_DIR=target/x86-64 cargo test -p glint --quiet
+  # One binary runs on every x86-64 CPU: the pipeline picks AVX2 + FMA at
+  # run time where the CPU has them, else the SSE2 baseline, where each
+  # fused multiply-add is the exact emulation of crates/glint/src/wide/fma.rs
+  # (ARCHITECTURE.md, "One binary for every x86-64 CPU"). The tests above
+  # ran the path this machine picks; the library's and the CLI's tests once
+  # more with the baseline forced (the same build, no second target
+  # directory), where the pictures must not change.
+  echo "== cargo test -p glint -p glint-cli, the baseline path forced (GLINT_CPU=baseline)"
+  GLINT_CPU=baseline cargo test -p glint -p glint-cli --quiet
 fi
 
 echo "== python package (pytest)"

@@ -142,6 +142,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         lights: scene.lights.len(),
         ambient_lights: scene.lights.iter().filter(|l| matches!(l, Light::Ambient { .. })).count(),
         threads,
+        cpu: glint::Cpu::active().name(),
         interpolation: scene.shading.interpolation.name(),
         model: scene.shading.model.name(),
         frames: times_ms.len(),
@@ -179,6 +180,8 @@ struct Report {
     ambient_lights: usize,
     /// Worker threads of the pool the renders ran on.
     threads: usize,
+    /// The instruction set the renders ran on: `avx2` or `baseline`.
+    cpu: &'static str,
     interpolation: &'static str,
     model: &'static str,
     /// Timed frames (the warm-up not counted): `--frames`, or more under

@@ -196,6 +196,8 @@ pub fn describe(scene: &Scene, name: &str) -> Value {
         "objects": scene.objects.iter().map(object_json).collect::<Vec<_>>(),
         "triangles": scene.triangle_count(),
         "lights": scene.lights.iter().map(light_json).collect::<Vec<_>>(),
+        // The instruction set renders run on here (`GLINT_CPU`).
+        "cpu": glint::Cpu::active().name(),
         // The resolved scene in the scene-file format (what `glint render`
         // reads); null for a scene that has no such form.
         "scene_file": glint::scene::to_document(scene).ok().and_then(|d| serde_json::to_value(d).ok()),
@@ -235,6 +237,7 @@ fn to_text(d: &Value) -> String {
     let mut out = String::new();
     // Writing to a String cannot fail.
     let _ = writeln!(out, "scene     {}", inline(&d["scene"]));
+    let _ = writeln!(out, "cpu       {}", glint::Cpu::active().describe());
     let _ = writeln!(
         out,
         "image     {}",

@@ -94,7 +94,8 @@ fn one_line(error: &glint::Error) -> String {
 }
 
 fn main() -> ExitCode {
-    if let Err(message) = glint::check_cpu() {
+    // A `GLINT_CPU` this machine cannot honour is a usage error.
+    if let Err(message) = glint::Cpu::from_env() {
         print_stderr(&format!("glint: error: {message}"));
         return ExitCode::from(ERROR_STATUS);
     }

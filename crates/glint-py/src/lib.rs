@@ -332,10 +332,18 @@ fn set_threads(threads: Option<i64>) -> PyResult<()> {
     Ok(())
 }
 
+/// The instruction set renders run on: "avx2" (AVX2 and FMA) or
+/// "baseline" (SSE2), chosen at run time; the environment variable
+/// GLINT_CPU=baseline forces the baseline.
+#[pyfunction]
+fn cpu() -> &'static str {
+    glint::Cpu::active().name()
+}
+
 /// The extension module.
 #[pymodule]
 fn _glint(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    glint::check_cpu().map_err(pyo3::exceptions::PyImportError::new_err)?;
+    glint::Cpu::from_env().map_err(pyo3::exceptions::PyImportError::new_err)?;
     let py = m.py();
     m.add("SceneError", py.get_type::<error::SceneError>())?;
     m.add_class::<PyScene>()?;
@@ -358,5 +366,6 @@ fn _glint(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scene::_scene_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(frame::_frame_from_state, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(cpu, m)?)?;
     Ok(())
 }

@@ -73,30 +73,6 @@ pub mod shade;
 #[doc(hidden)]
 pub mod wide;
 
-/// Check that this CPU runs the instructions glint was compiled for.
-///
-/// On x86-64, glint builds for x86-64-v3 (AVX2) by default (see
-/// `.cargo/config.toml`); a CPU without AVX2 would die of an illegal
-/// instruction somewhere in the first render. Front ends call this first
-/// and report the error instead.
-pub fn check_cpu() -> std::result::Result<(), String> {
-    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-    {
-        // `is_x86_feature_detected!` answers from the compile-time flags
-        // here, so ask the CPU itself: leaf 7, EBX bit 5 is AVX2.
-        // SAFETY: cpuid exists on every x86-64 CPU (the intrinsic is safe
-        // from Rust 1.87 on; `rust-version` is older).
-        #[allow(unused_unsafe)]
-        let leaf7 = unsafe { std::arch::x86_64::__cpuid_count(7, 0) };
-        if leaf7.ebx & (1 << 5) == 0 {
-            return Err("this build of glint needs a CPU with AVX2 (x86-64-v3); rebuild with \
-                        RUSTFLAGS=\"-C target-cpu=x86-64\" for this machine"
-                .to_string());
-        }
-    }
-    Ok(())
-}
-
 /// The most worker threads a render may be given: `glint --threads` and
 /// Python's `threads=` / `glint.set_threads` hold their argument to it.
 pub const MAX_THREADS: usize = 1024;
@@ -111,3 +87,5 @@ pub use mesh::Mesh;
 pub use names::{EnumNames, UnknownName};
 pub use pipeline::{render, PreparedScene, RenderOptions};
 pub use scene::{Cull, ImageSettings, Interpolation, Object, OutputEncoding, Scene, ShadingSettings};
+/// The instruction set renders run on, chosen at run time (`GLINT_CPU`).
+pub use wide::isa::{Cpu, CPU_ENV};
