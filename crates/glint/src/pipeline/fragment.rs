@@ -331,7 +331,10 @@ impl ShadeContext<'_> {
         isa.run(
             #[inline(always)]
             || {
-                let [a, b] = [0, 1].map(|k| self.lane_materials(triangles, blocks[k], &inputs[k]));
+                let [a, b] = [0, 1].map(
+                    #[inline(always)]
+                    |k| self.lane_materials(triangles, blocks[k], &inputs[k]),
+                );
                 let [position, normal] = halves(inputs);
                 self.lit(isa, LitMaterial::from_halves(&a, &b), position, normal)
             },

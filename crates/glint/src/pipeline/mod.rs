@@ -45,7 +45,7 @@ use crate::error::{Error, Result};
 use crate::frame::{Aov, AovBuffer, AovSet, Frame, RenderStats, StageTimes};
 use crate::scene::{Cull, ImageSettings, Interpolation, Scene, ShadingSettings};
 use crate::shade::{LightSet, MaterialLightTable};
-use crate::wide::isa::Isa;
+use crate::wide::isa::{kernel, Isa};
 use crate::wide::Lanes;
 
 use crate::shade::Viewer;
@@ -80,10 +80,15 @@ fn clip_position(clip_from_world: Mat4, p: Vec3) -> Vec4 {
 fn clip_positions_eight<I: Isa>(clip_from_world: Mat4, p: &[Vec3; 8]) -> [I::F8; 4] {
     let [x, y, z] = I::deinterleave3(bytemuck::cast_ref(p));
     let cols = clip_from_world.to_cols_array_2d();
-    std::array::from_fn(|r| {
-        let c = |k: usize| I::F8::splat(cols[k][r]);
-        c(0) * x + c(1) * y + c(2) * z + c(3)
-    })
+    let c = kernel(
+        #[inline(always)]
+        |k: usize, r: usize| I::F8::splat(cols[k][r]),
+    );
+    let row = kernel(
+        #[inline(always)]
+        |r: usize| c(0, r) * x + c(1, r) * y + c(2, r) * z + c(3, r),
+    );
+    [row(0), row(1), row(2), row(3)]
 }
 
 /// The largest image edge, in pixels ([`crate::scene::MAX_IMAGE_SIZE`]).

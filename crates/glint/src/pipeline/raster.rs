@@ -25,7 +25,7 @@ use glam::Vec3;
 
 use super::clip::{outcode, outcode_lanes, ClipVertex};
 use super::queue::for_each_claimed;
-use crate::wide::isa::{Baseline, D4Ops, F8Ops, I8Ops, Isa};
+use crate::wide::isa::{kernel, Baseline, D4Ops, F8Ops, I8Ops, Isa};
 use crate::wide::{f32x8, Lanes};
 
 /// Fractional bits of snapped screen coordinates.
@@ -172,7 +172,10 @@ impl Viewport {
         // An invalid vertex is all zeros but its outcode, as `project` makes it.
         let valid_int: I::I8 = bytemuck::cast(valid);
         // `snap`: floor(v ONE + 1/2).
-        let snap = |v0: I::D4, v1: I::D4| (I::floor_to_i32(v0 * grid + half, v1 * grid + half) & valid_int).to_array();
+        let snap = kernel(
+            #[inline(always)]
+            |v0: I::D4, v1: I::D4| (I::floor_to_i32(v0 * grid + half, v1 * grid + half) & valid_int).to_array(),
+        );
         let sx = snap(((x0 * inv_w0 + one) * half) * width, ((x1 * inv_w1 + one) * half) * width);
         let sy = snap(((one - y0 * inv_w0) * half) * height, ((one - y1 * inv_w1) * half) * height);
         let sz = I::F8::keep(valid, I::narrow(z0 * inv_w0, z1 * inv_w1)).to_array();

@@ -16,7 +16,7 @@ use super::raster::{NoPayload, SetupList, SetupTriangle, TileBins, VisibilityBuf
 use crate::frame::Aov;
 use crate::scene::{ImageSettings, Interpolation, OutputEncoding};
 use crate::shade::{Terms, TermsLanes};
-use crate::wide::isa::{F8Ops, Isa};
+use crate::wide::isa::{kernel, F8Ops, Isa};
 use crate::wide::{stream, Lanes, V3};
 
 /// The slices of the frame's buffers that one band of rows owns.
@@ -247,46 +247,63 @@ fn shade_tile_in<I: Isa>(isa: I, ctx: &ShadeContext<'_>, triangles: &SetupList, 
     let [red, green, blue] = color;
     match interpolation {
         Interpolation::Phong => {
-            let mut put = |block: &Block, slot: usize, t: &TermsLanes<I::F8>| {
-                let total = t.clamped_total();
-                for (plane, c) in [&mut *red, &mut *green, &mut *blue].into_iter().zip([total.x, total.y, total.z]) {
-                    plane[slot..slot + 8].copy_from_slice(&c.to_array());
-                }
-                if ctx.keep_terms {
-                    for (i, lane) in t.unpack().into_iter().enumerate() {
-                        if block.ids[i] != NO_TRIANGLE {
-                            terms[slot + i] = lane;
+            let mut put = kernel(
+                #[inline(always)]
+                |block: &Block, slot: usize, t: &TermsLanes<I::F8>| {
+                    let total = t.clamped_total();
+                    for (plane, c) in [&mut *red, &mut *green, &mut *blue].into_iter().zip([total.x, total.y, total.z])
+                    {
+                        plane[slot..slot + 8].copy_from_slice(&c.to_array());
+                    }
+                    if ctx.keep_terms {
+                        for (i, lane) in t.unpack().into_iter().enumerate() {
+                            if block.ids[i] != NO_TRIANGLE {
+                                terms[slot + i] = lane;
+                            }
                         }
                     }
-                }
-            };
+                },
+            );
             // Two blocks lit at once where both show something, as in the
             // one-pass resolve.
-            for_each_block_pair(vis, |a, b| match b {
-                Some((b, b_slot)) => {
-                    let (ta, tb) = ctx.phong_pair(isa, triangles, &a.0, &b).halves();
-                    put(&a.0, a.1, &ta);
-                    put(&b, b_slot, &tb);
-                }
-                None => put(&a.0, a.1, &ctx.phong_block(isa, triangles, &a.0)),
-            });
+            for_each_block_pair(
+                vis,
+                #[inline(always)]
+                |a, b| match b {
+                    Some((b, b_slot)) => {
+                        let (ta, tb) = ctx.phong_pair(isa, triangles, &a.0, &b).halves();
+                        put(&a.0, a.1, &ta);
+                        put(&b, b_slot, &tb);
+                    }
+                    None => put(&a.0, a.1, &ctx.phong_block(isa, triangles, &a.0)),
+                },
+            );
         }
-        Interpolation::Gouraud if !ctx.keep_terms => for_each_block(vis, |block, slot| {
-            let rgb = ctx.gouraud_block(isa, triangles, &block);
-            red[slot..slot + 8].copy_from_slice(&rgb.x.to_array());
-            green[slot..slot + 8].copy_from_slice(&rgb.y.to_array());
-            blue[slot..slot + 8].copy_from_slice(&rgb.z.to_array());
-        }),
+        Interpolation::Gouraud if !ctx.keep_terms => for_each_block(
+            vis,
+            #[inline(always)]
+            |block, slot| {
+                let rgb = ctx.gouraud_block(isa, triangles, &block);
+                red[slot..slot + 8].copy_from_slice(&rgb.x.to_array());
+                green[slot..slot + 8].copy_from_slice(&rgb.y.to_array());
+                blue[slot..slot + 8].copy_from_slice(&rgb.z.to_array());
+            },
+        ),
         // Per sample: flat colours need no interpolation, and the terms
         // AOVs are rare enough not to need the fast path.
         _ => {
-            for_each_sample(vis, triangles, |t, slot, sx, sy| {
-                let (c, ts) = ctx.interpolated_color(isa, t, sx, sy);
-                [red[slot], green[slot], blue[slot]] = c.to_array();
-                if ctx.keep_terms {
-                    terms[slot] = ts;
-                }
-            });
+            for_each_sample(
+                vis,
+                triangles,
+                #[inline(always)]
+                |t, slot, sx, sy| {
+                    let (c, ts) = ctx.interpolated_color(isa, t, sx, sy);
+                    [red[slot], green[slot], blue[slot]] = c.to_array();
+                    if ctx.keep_terms {
+                        terms[slot] = ts;
+                    }
+                },
+            );
         }
     }
 }
@@ -317,15 +334,19 @@ fn for_each_block(vis: &VisibilityBuffer, mut shade: impl FnMut(Block, usize)) {
 #[inline(always)]
 fn for_each_block_pair(vis: &VisibilityBuffer, mut shade: impl FnMut((Block, usize), Option<(Block, usize)>)) {
     let mut pending: Option<(Block, usize)> = None;
-    for_each_block(vis, |block, slot| match pending.take() {
-        Some(first) if first.0.sy == block.sy => shade(first, Some((block, slot))),
-        // A row's last block goes alone.
-        Some(first) => {
-            shade(first, None);
-            pending = Some((block, slot));
-        }
-        None => pending = Some((block, slot)),
-    });
+    for_each_block(
+        vis,
+        #[inline(always)]
+        |block, slot| match pending.take() {
+            Some(first) if first.0.sy == block.sy => shade(first, Some((block, slot))),
+            // A row's last block goes alone.
+            Some(first) => {
+                shade(first, None);
+                pending = Some((block, slot));
+            }
+            None => pending = Some((block, slot)),
+        },
+    );
     if let Some(first) = pending {
         shade(first, None);
     }
@@ -395,20 +416,29 @@ fn shade_and_resolve_plain_in<I: Isa>(
     // Encode and store the shaded lanes of `block` (`rgb` unclamped for
     // Gouraud and flat, clamped for Phong: encoding clamps again, which
     // changes nothing), the background in its empty ones.
-    let mut store = |color: &mut [f32], block: &Block, rgb: [I::F8; 3]| {
-        let count = (px1 - block.sx).min(LANES) as usize;
-        let covered = block.covered::<I>();
-        covered_pixels += (covered.move_mask() as u32 & ((1 << count) - 1)).count_ones() as usize;
-        let out: [I::F8; 3] =
-            std::array::from_fn(|k| covered.blend(encode_channel(rgb[k], image.output), background[k]));
-        let pixel = ((block.sy - band_y0) * width_px + block.sx) as usize;
-        I::store_lanes(&mut color[4 * pixel..], [out[0], out[1], out[2], one], count);
-    };
-    let fill = |color: &mut [f32], block: &Block| {
-        let count = (px1 - block.sx).min(LANES) as usize;
-        let pixel = ((block.sy - band_y0) * width_px + block.sx) as usize;
-        I::store_lanes(&mut color[4 * pixel..], [background[0], background[1], background[2], one], count);
-    };
+    let mut store = kernel(
+        #[inline(always)]
+        |color: &mut [f32], block: &Block, rgb: [I::F8; 3]| {
+            let count = (px1 - block.sx).min(LANES) as usize;
+            let covered = block.covered::<I>();
+            covered_pixels += (covered.move_mask() as u32 & ((1 << count) - 1)).count_ones() as usize;
+            let channel = kernel(
+                #[inline(always)]
+                |k: usize| covered.blend(encode_channel(rgb[k], image.output), background[k]),
+            );
+            let out: [I::F8; 3] = [channel(0), channel(1), channel(2)];
+            let pixel = ((block.sy - band_y0) * width_px + block.sx) as usize;
+            I::store_lanes(&mut color[4 * pixel..], [out[0], out[1], out[2], one], count);
+        },
+    );
+    let fill = kernel(
+        #[inline(always)]
+        |color: &mut [f32], block: &Block| {
+            let count = (px1 - block.sx).min(LANES) as usize;
+            let pixel = ((block.sy - band_y0) * width_px + block.sx) as usize;
+            I::store_lanes(&mut color[4 * pixel..], [background[0], background[1], background[2], one], count);
+        },
+    );
     let block_at = |px: i32, py: i32| {
         let ids = if px < px1 { vis.block_ids(vis.slot(px, py)) } else { [NO_TRIANGLE; 8] };
         Block { sx: px, sy: py, ids }
@@ -422,7 +452,10 @@ fn shade_and_resolve_plain_in<I: Isa>(
             match interpolation {
                 Interpolation::Phong => {
                     let next = block_at(px + LANES, py);
-                    let shaded = |b: &Block| ctx.phong_block(isa, triangles, b).clamped_total();
+                    let shaded = kernel(
+                        #[inline(always)]
+                        |b: &Block| ctx.phong_block(isa, triangles, b).clamped_total(),
+                    );
                     let (a, b) = match (block.is_empty(), next.is_empty()) {
                         (false, false) => ctx.phong_pair(isa, triangles, &block, &next).clamped_total().halves(),
                         (false, true) => (shaded(&block), V3::splat(Vec3::ZERO)),

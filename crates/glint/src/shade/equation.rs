@@ -4,6 +4,7 @@ use glam::Vec3;
 
 use crate::light::LightColor;
 use crate::material::{Brdf, Material};
+use crate::wide::isa::kernel;
 use crate::wide::{Lanes, V3};
 
 use super::brdf::{self, BrdfLanes, LightGeometry};
@@ -31,10 +32,13 @@ fn add_light<T: Lanes>(
 ) {
     let zero = T::splat(0.0);
     // The same f32 products either way, so the same bits.
-    let product = |k: usize, coefficient: V3<T>, light: Vec3| match products {
-        Some(p) => V3::splat(p[k]),
-        None => coefficient * V3::splat(light),
-    };
+    let product = kernel(
+        #[inline(always)]
+        |k: usize, coefficient: V3<T>, light: Vec3| match products {
+            Some(p) => V3::splat(p[k]),
+            None => coefficient * V3::splat(light),
+        },
+    );
     // Most lights have no ambient part: adding its zero would change nothing.
     if color.ambient != Vec3::ZERO {
         terms.ambient = product(0, m.ambient, color.ambient).mul_add(factor, terms.ambient);

@@ -6,7 +6,7 @@ use glam::{Vec3, Vec4};
 
 use crate::light::LightColor;
 use crate::material::{Brdf, Material};
-use crate::wide::isa::F8Ops;
+use crate::wide::isa::{kernel, F8Ops};
 use crate::wide::{F32x16, Lanes, V3};
 
 use super::brdf::BrdfLanes;
@@ -87,7 +87,10 @@ impl<T: F8Ops> MaterialLanes<T> {
         if ms.iter().all(|m| m == &ms[0]) {
             return MaterialLanes::splat(&ms[0]);
         }
-        let lane = |f: fn(&Material) -> f32| T::from(std::array::from_fn::<f32, 8, _>(|i| f(&ms[i])));
+        let lane = kernel(
+            #[inline(always)]
+            |f: fn(&Material) -> f32| T::from(std::array::from_fn::<f32, 8, _>(|i| f(&ms[i]))),
+        );
         MaterialLanes {
             emission: V3 { x: lane(|m| m.emission.x), y: lane(|m| m.emission.y), z: lane(|m| m.emission.z) },
             ambient: V3 { x: lane(|m| m.ambient.x), y: lane(|m| m.ambient.y), z: lane(|m| m.ambient.z) },

@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 
-use crate::wide::isa::F8Ops;
+use crate::wide::isa::{kernel, F8Ops};
 use crate::wide::{F32x16, Lanes, V3};
 
 /// The four terms of the equation at one point; the colour is their sum
@@ -107,7 +107,10 @@ impl<T: F8Ops> TermsLanes<T> {
     /// The eight lanes as scalar terms.
     #[inline(always)]
     pub fn unpack(&self) -> [Terms; 8] {
-        let v = |c: &V3<T>| (c.x.to_array(), c.y.to_array(), c.z.to_array());
+        let v = kernel(
+            #[inline(always)]
+            |c: &V3<T>| (c.x.to_array(), c.y.to_array(), c.z.to_array()),
+        );
         let (e, a, d, s) = (v(&self.emission), v(&self.ambient), v(&self.diffuse), v(&self.specular));
         std::array::from_fn(|i| Terms {
             emission: Vec3::new(e.0[i], e.1[i], e.2[i]),

@@ -154,6 +154,17 @@ pub trait Isa: Copy + Debug + Send + Sync + 'static {
     }
 }
 
+/// `f` itself: a place to write `#[inline(always)]` on a closure that is
+/// bound to a name (`let f = kernel(#[inline(always)] |x| ...)`; Rust takes
+/// the attribute on a closure only in argument position). Closures that
+/// touch lanes are compiled with their ISA's features only where they are
+/// inlined into [`Isa::run`]; one left out of line would call its
+/// intrinsics instead of containing them.
+#[inline(always)]
+pub fn kernel<F>(f: F) -> F {
+    f
+}
+
 /// Which instruction set the pipeline runs on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Cpu {
