@@ -459,7 +459,11 @@ impl WeightPlanes {
 
     #[inline(always)]
     fn weights<T: Lanes>(&self, dx: T, dy: T) -> [T; 3] {
-        let q = self.persp.map(|[a, b, c]| T::splat(a).mul_add(dx, T::splat(b).mul_add(dy, T::splat(c))));
+        let plane = kernel(
+            #[inline(always)]
+            |[a, b, c]: [f32; 3]| T::splat(a).mul_add(dx, T::splat(b).mul_add(dy, T::splat(c))),
+        );
+        let q = [plane(self.persp[0]), plane(self.persp[1]), plane(self.persp[2])];
         let s = T::splat(1.0) / (q[0] + q[1] + q[2]);
         [q[0] * s, q[1] * s, q[2] * s]
     }

@@ -475,7 +475,8 @@ fn shade_and_resolve_plain_in<I: Isa>(
                 // Blended as the triangles were rasterized.
                 Interpolation::Gouraud => {
                     let slot = vis.slot(px, py);
-                    let c = gouraud.each_ref().map(|plane| I::F8::from_slice(&plane[slot..slot + 8]));
+                    let plane = |k: usize| &gouraud[k][slot..slot + 8];
+                    let c = [I::F8::from_slice(plane(0)), I::F8::from_slice(plane(1)), I::F8::from_slice(plane(2))];
                     store(band.color, &block, c);
                 }
                 Interpolation::Flat => {
@@ -486,7 +487,7 @@ fn shade_and_resolve_plain_in<I: Isa>(
                             [rgb[0][i], rgb[1][i], rgb[2][i]] = c.to_array();
                         }
                     }
-                    store(band.color, &block, rgb.map(I::F8::from));
+                    store(band.color, &block, [I::F8::from(rgb[0]), I::F8::from(rgb[1]), I::F8::from(rgb[2])]);
                 }
             }
         }

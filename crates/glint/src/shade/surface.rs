@@ -87,10 +87,15 @@ impl SurfaceCorners {
     /// The vertex colour (RGBA, `w` > 0 where there is one) at weights `w`.
     #[inline(always)]
     pub fn color<T: Lanes>(&self, w: [T; 3]) -> [T; 4] {
-        std::array::from_fn(|k| {
-            let [c0, c1, c2] = self.vertex_color.map(|v| T::splat(v[k]));
-            c2.mul_add(w[2], c1.mul_add(w[1], c0 * w[0]))
-        })
+        let v = &self.vertex_color;
+        let channel = crate::wide::isa::kernel(
+            #[inline(always)]
+            |k: usize| {
+                let [c0, c1, c2] = [T::splat(v[0][k]), T::splat(v[1][k]), T::splat(v[2][k])];
+                c2.mul_add(w[2], c1.mul_add(w[1], c0 * w[0]))
+            },
+        );
+        [channel(0), channel(1), channel(2), channel(3)]
     }
 }
 

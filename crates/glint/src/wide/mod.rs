@@ -591,14 +591,27 @@ pub fn pow<T: Lanes>(x: T, n: T) -> T {
     e = T::select(big, e + T::splat(1.0), e);
     let t = (m - T::splat(1.0)) / (m + T::splat(1.0));
     let t2 = t * t;
-    let c = LOG2_SERIES.map(T::splat);
+    // Spelled out rather than `map`ped: `core::array::map` is not always
+    // inlined, and out of line it would not run in the ISA's instructions.
+    let s = LOG2_SERIES;
+    let c = [T::splat(s[0]), T::splat(s[1]), T::splat(s[2]), T::splat(s[3]), T::splat(s[4])];
     let series = t2.mul_add(t2.mul_add(t2.mul_add(t2.mul_add(c[4], c[3]), c[2]), c[1]), c[0]);
     let log2x = t.mul_add(series, e);
     // 2^y = 2^i 2^f with i integral and f in [-0.5, 0.5].
     let y = (n * log2x).max(T::splat(-127.0));
     let i = (y + T::splat(ROUNDER)) - T::splat(ROUNDER);
     let f = y - i;
-    let k = EXP2_SERIES.map(T::splat);
+    let s = EXP2_SERIES;
+    let k = [s[0], s[1], s[2], s[3], s[4], s[5], s[6]];
+    let k = [
+        T::splat(k[0]),
+        T::splat(k[1]),
+        T::splat(k[2]),
+        T::splat(k[3]),
+        T::splat(k[4]),
+        T::splat(k[5]),
+        T::splat(k[6]),
+    ];
     let mut p = k[6];
     for &coefficient in k[..6].iter().rev() {
         p = f.mul_add(p, coefficient);
