@@ -13,7 +13,7 @@ use glam::{Vec3, Vec4};
 use glint::pipeline::clip::ClipVertex;
 use glint::pipeline::cluster::{ClusterBounds, ClusterCull};
 use glint::pipeline::raster::{Viewport, VisibilityBuffer};
-use glint::shade::{shade_fragment, shade_lanes, LightSet, MaterialLanes, MaterialLightTable};
+use glint::shade::{shade_fragment, shade_lanes, LightSet, MaterialLanes, MaterialLightTable, PackedParams};
 use glint::wide::isa::{F8Ops, Isa};
 use glint::wide::{pow, Lanes, V3};
 use glint::{Attenuation, Brdf, DirectionalLight, Light, LightColor, Material, PointLight, SpotLight};
@@ -97,7 +97,8 @@ fn bench_shade_lanes<I: Isa>(
     m: Material,
 ) {
     let table = MaterialLightTable::new(&[m], lights);
-    let lanes = MaterialLanes::<I::F8>::gather(&[m; 8]);
+    let lanes = MaterialLanes::<I::F8>::gather(&[m; 8], [0; 8]);
+    let params = [PackedParams::new(&m, Vec3::X)];
     let normal_lanes = |c: &[Vec3]| V3 {
         x: I::F8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].x)),
         y: I::F8::from(std::array::from_fn::<f32, 8, _>(|i| c[i].y)),
@@ -116,6 +117,7 @@ fn bench_shade_lanes<I: Isa>(
                             let t = shade_lanes(
                                 &lanes,
                                 Some(table.of(0)),
+                                &params,
                                 lights,
                                 Brdf::BlinnPhong,
                                 V3::splat(Vec3::ZERO),
@@ -143,6 +145,7 @@ fn bench_shade_lanes<I: Isa>(
                             let t = shade_lanes(
                                 &pair,
                                 Some(table.of(0)),
+                                &params,
                                 lights,
                                 Brdf::BlinnPhong,
                                 V3::splat(Vec3::ZERO),

@@ -529,6 +529,17 @@ pub mod avx2 {
 
     impl Lanes for F8 {
         type Mask = F8;
+        const LANES: usize = 8;
+        #[inline(always)]
+        fn from_lanes(f: impl Fn(usize) -> f32) -> F8 {
+            F8::from([f(0), f(1), f(2), f(3), f(4), f(5), f(6), f(7)])
+        }
+        #[inline(always)]
+        fn mask_from_bits(bits: u32) -> F8 {
+            let lane_bits = avx!(_mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128));
+            let set = avx!(_mm256_and_si256(_mm256_set1_epi32(bits as i32), lane_bits));
+            F8(avx!(_mm256_castsi256_ps(_mm256_cmpeq_epi32(set, lane_bits))))
+        }
         #[inline(always)]
         fn splat(v: f32) -> F8 {
             F8(avx!(_mm256_set1_ps(v)))
@@ -720,6 +731,15 @@ pub mod avx2 {
 
     impl Lanes for F1 {
         type Mask = bool;
+        const LANES: usize = 1;
+        #[inline(always)]
+        fn from_lanes(f: impl Fn(usize) -> f32) -> F1 {
+            F1(f(0))
+        }
+        #[inline(always)]
+        fn mask_from_bits(bits: u32) -> bool {
+            bits & 1 != 0
+        }
         #[inline(always)]
         fn splat(v: f32) -> F1 {
             F1(v)
