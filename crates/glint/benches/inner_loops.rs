@@ -115,6 +115,7 @@ fn bench_shade_lanes<I: Isa>(
                         .map(|c| {
                             let n = black_box(normal_lanes(c));
                             let t = shade_lanes(
+                                isa,
                                 &lanes,
                                 Some(table.of(0)),
                                 &params,
@@ -143,6 +144,7 @@ fn bench_shade_lanes<I: Isa>(
                         .map(|c| {
                             let n = black_box(V3::from_halves(normal_lanes(&c[..8]), normal_lanes(&c[8..])));
                             let t = shade_lanes(
+                                isa,
                                 &pair,
                                 Some(table.of(0)),
                                 &params,

@@ -4,7 +4,7 @@ use glam::Vec3;
 
 use crate::light::LightColor;
 use crate::material::{Brdf, Material};
-use crate::wide::isa::kernel;
+use crate::wide::isa::{kernel, Isa};
 use crate::wide::{Lanes, V3};
 
 use super::brdf::{self, BrdfLanes, LightGeometry, Lobe, Lobes};
@@ -97,12 +97,15 @@ fn add_light<T: Lanes>(
     }
     let g = LightGeometry { n, v, l, n_dot_l, n_dot_v: block.n_dot_v, t: block.t, b: block.b };
     let lobes = lobes.lobes(&g);
-    let add = |sum: V3<T>, lobe: Lobe<T>, k: usize, coefficient: V3<T>, light: Vec3| match lobe {
-        Lobe::Off => sum,
-        Lobe::Weight(w) => product(k, coefficient, light).mul_add(T::keep(lit, factor * w), sum),
-        Lobe::Color(c) => (c * V3::splat(light)).mul_add(T::keep(lit, factor), sum),
-        Lobe::Everywhere(c) => (c * V3::splat(light)).mul_add(factor, sum),
-    };
+    let add = kernel(
+        #[inline(always)]
+        |sum: V3<T>, lobe: Lobe<T>, k: usize, coefficient: V3<T>, light: Vec3| match lobe {
+            Lobe::Off => sum,
+            Lobe::Weight(w) => product(k, coefficient, light).mul_add(T::keep(lit, factor * w), sum),
+            Lobe::Color(c) => (c * V3::splat(light)).mul_add(T::keep(lit, factor), sum),
+            Lobe::Everywhere(c) => (c * V3::splat(light)).mul_add(factor, sum),
+        },
+    );
     terms.diffuse = add(terms.diffuse, lobes.diffuse, 1, m.diffuse, color.diffuse);
     terms.specular = add(terms.specular, lobes.specular, 2, m.specular, color.specular);
 }
@@ -122,7 +125,8 @@ fn towards<T: Lanes>(position: Vec3, p: V3<T>) -> (V3<T>, T) {
 /// lit inline; the others out of line, one instance of the loop each.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn shade_lanes<T: Lanes>(
+pub fn shade_lanes<I: Isa, T: Lanes>(
+    isa: I,
     m: &MaterialLanes<T>,
     products: Option<&[LightProducts]>,
     params: &[PackedParams],
@@ -138,17 +142,37 @@ pub fn shade_lanes<T: Lanes>(
         let block = BlockGeometry { n_dot_v: T::splat(0.0), t: zero, b: zero };
         light_loop(m, &Classic { model, m }, products, lights, model, p, n, v, &block)
     } else {
-        shade_other(m, products, params, lights, model, p, n, v)
+        shade_other(isa, m, products, params, lights, model, p, n, v)
     }
 }
 
 /// [`shade_lanes`] for the models beyond OpenGL's: the lanes' parameters
 /// from the scene's table, `N.V` and the tangent frame once per block, then
 /// the loop, one instance per model (the model is matched once here, not
-/// per light).
+/// per light). Out of line, in `isa`'s instructions.
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
-fn shade_other<T: Lanes>(
+fn shade_other<I: Isa, T: Lanes>(
+    isa: I,
+    m: &MaterialLanes<T>,
+    products: Option<&[LightProducts]>,
+    params: &[PackedParams],
+    lights: &LightSet,
+    model: Brdf,
+    p: V3<T>,
+    n: V3<T>,
+    v: V3<T>,
+) -> TermsLanes<T> {
+    isa.run(
+        #[inline(always)]
+        || shade_other_in(m, products, params, lights, model, p, n, v),
+    )
+}
+
+/// The body of [`shade_other`], inlined into its ISA's instructions.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn shade_other_in<T: Lanes>(
     m: &MaterialLanes<T>,
     products: Option<&[LightProducts]>,
     params: &[PackedParams],
@@ -162,7 +186,10 @@ fn shade_other<T: Lanes>(
     let zero = V3::splat(Vec3::ZERO);
     let (t, b) = if brdf::needs_tangent(model) { brdf::tangent_frame(n, q.tangent) } else { (zero, zero) };
     let block = BlockGeometry { n_dot_v: n.dot(v), t, b };
-    let run = |model: Brdf| light_loop(m, &Any { model, m, q: &q }, products, lights, model, p, n, v, &block);
+    let run = kernel(
+        #[inline(always)]
+        |model: Brdf| light_loop(m, &Any { model, m, q: &q }, products, lights, model, p, n, v, &block),
+    );
     match model {
         Brdf::BlinnPhongNormalized => run(Brdf::BlinnPhongNormalized),
         Brdf::CookTorrance => run(Brdf::CookTorrance),
@@ -197,7 +224,10 @@ fn light_loop<T: Lanes>(
     };
     // Light j's products, j counting the lights in the order visited.
     let (points, spots) = (lights.directional.len(), lights.directional.len() + lights.point.len());
-    let of = |j: usize| products.map(|row| &row[j]);
+    let of = kernel(
+        #[inline(always)]
+        |j: usize| products.map(|row| &row[j]),
+    );
     for (j, d) in lights.directional.iter().enumerate() {
         add_light(&mut terms, m, lobes, of(j), model, [n, v], block, V3::splat(d.to_light), &d.color, T::splat(1.0));
     }
@@ -249,8 +279,16 @@ pub fn shade_fragment_with_tangent(
     let surface =
         Surface { position: V3::from_vec3(p), normal: V3::from_vec3(n), material: MaterialLanes::splat(m, 0) };
     // An infinite viewer along `v` is `v` itself at every point.
-    super::light(crate::wide::isa::Baseline::new(), &surface, &BrdfLanes::One(brdf), None, &params, lights, Viewer::Infinite(v))
-        .to_terms()
+    super::light(
+        crate::wide::isa::Baseline::new(),
+        &surface,
+        &BrdfLanes::One(brdf),
+        None,
+        &params,
+        lights,
+        Viewer::Infinite(v),
+    )
+    .to_terms()
 }
 
 #[cfg(test)]
@@ -612,10 +650,20 @@ mod tests {
             let params = [PackedParams::new(&only(0.0, 1.0, 1.0, 1.0, 1.0), Vec3::Y), PackedParams::new(&m, tangent)];
             let table = MaterialLightTable::new(&[only(0.0, 1.0, 1.0, 1.0, 1.0), m], &lights);
             let material = MaterialLanes::from_halves(&MaterialLanes::splat(&m, 1), &MaterialLanes::splat(&m, 1));
-            let t = shade_lanes(&material, None, &params, &lights, model, p, n, v);
+            let t = shade_lanes(crate::wide::isa::Baseline::new(), &material, None, &params, &lights, model, p, n, v);
             // The scene's table of light products gives the same bits as
             // multiplying them out.
-            let from_table = shade_lanes(&material, Some(table.of(1)), &params, &lights, model, p, n, v);
+            let from_table = shade_lanes(
+                crate::wide::isa::Baseline::new(),
+                &material,
+                Some(table.of(1)),
+                &params,
+                &lights,
+                model,
+                p,
+                n,
+                v,
+            );
             for (a, b) in [
                 (&t.emission, &from_table.emission),
                 (&t.ambient, &from_table.ambient),

@@ -69,7 +69,7 @@ pub fn light<I: Isa, T: Lanes>(
     let v = viewer.at(surface.position);
     match brdf {
         BrdfLanes::One(b) => {
-            shade_lanes(&surface.material, products, params, lights, *b, surface.position, surface.normal, v)
+            shade_lanes(isa, &surface.material, products, params, lights, *b, surface.position, surface.normal, v)
         }
         BrdfLanes::Mixed(bits) => light_mixed(isa, *surface, *bits, products, params, lights, v),
     }
@@ -90,13 +90,14 @@ fn light_mixed<I: Isa, T: Lanes>(
 ) -> TermsLanes<T> {
     isa.run(
         #[inline(always)]
-        || light_mixed_in(surface, bits, products, params, lights, v),
+        || light_mixed_in(isa, surface, bits, products, params, lights, v),
     )
 }
 
 /// The body of [`light_mixed`], inlined into its ISA's instructions.
 #[inline(always)]
-fn light_mixed_in<T: Lanes>(
+fn light_mixed_in<I: Isa, T: Lanes>(
+    isa: I,
     surface: Surface<T>,
     bits: [u32; Brdf::ALL.len()],
     products: Option<&[LightProducts]>,
@@ -110,12 +111,12 @@ fn light_mixed_in<T: Lanes>(
         if bits == 0 {
             continue;
         }
-        let t = shade_lanes(m, products, params, lights, b, p, n, v);
+        let t = shade_lanes(isa, m, products, params, lights, b, p, n, v);
         out = Some(match out {
             None => t,
             Some(o) => TermsLanes::select(T::mask_from_bits(bits), t, o),
         });
     }
     // A mixed block has lanes of at least two models.
-    out.unwrap_or_else(|| shade_lanes(m, products, params, lights, Brdf::ALL[0], p, n, v))
+    out.unwrap_or_else(|| shade_lanes(isa, m, products, params, lights, Brdf::ALL[0], p, n, v))
 }

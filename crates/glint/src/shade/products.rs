@@ -96,7 +96,17 @@ impl<T: Lanes> ParamLanes<T> {
     /// The same parameters in every lane.
     #[inline(always)]
     pub fn splat(q: &PackedParams) -> Self {
-        ParamLanes { p: q.p.map(T::splat), c: q.c.map(V3::splat), tangent: V3::splat(q.tangent) }
+        // Loops, not `array::map`: a map's closure may be left out of line,
+        // outside the ISA's instructions.
+        let mut p = [T::splat(0.0); PARAM_NUMBERS];
+        for (lane, &x) in p.iter_mut().zip(&q.p) {
+            *lane = T::splat(x);
+        }
+        let mut c = [V3::splat(Vec3::ZERO); PARAM_COLORS];
+        for (lane, &x) in c.iter_mut().zip(&q.c) {
+            *lane = V3::splat(x);
+        }
+        ParamLanes { p, c, tangent: V3::splat(q.tangent) }
     }
 
     /// The parameters of each lane's material: `table[ids[i]]` in lane `i`.
@@ -111,10 +121,27 @@ impl<T: Lanes> ParamLanes<T> {
         fn v3<T: Lanes>(f: impl Fn(usize) -> Vec3) -> V3<T> {
             V3 { x: T::from_lanes(|i| f(i).x), y: T::from_lanes(|i| f(i).y), z: T::from_lanes(|i| f(i).z) }
         }
+        let mut p = [T::splat(0.0); PARAM_NUMBERS];
+        for (k, lane) in p.iter_mut().enumerate() {
+            *lane = T::from_lanes(
+                #[inline(always)]
+                |i| at(i).p[k],
+            );
+        }
+        let mut c = [V3::splat(Vec3::ZERO); PARAM_COLORS];
+        for (k, lane) in c.iter_mut().enumerate() {
+            *lane = v3(
+                #[inline(always)]
+                |i| at(i).c[k],
+            );
+        }
         ParamLanes {
-            p: std::array::from_fn(|k| T::from_lanes(|i| at(i).p[k])),
-            c: std::array::from_fn(|k| v3(|i| at(i).c[k])),
-            tangent: v3(|i| at(i).tangent),
+            p,
+            c,
+            tangent: v3(
+                #[inline(always)]
+                |i| at(i).tangent,
+            ),
         }
     }
 }
