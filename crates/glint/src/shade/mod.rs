@@ -45,6 +45,7 @@ pub use surface::{Surface, SurfaceCorners, Viewer};
 pub use terms::{Terms, TermsLanes};
 
 use crate::material::Brdf;
+use crate::wide::isa::Isa;
 use crate::wide::Lanes;
 
 /// The equation at `surface` under `lights`: the one lighting entry point.
@@ -53,9 +54,11 @@ use crate::wide::Lanes;
 /// model parameters ([`MaterialLanes::ids`] index it); `products` is the row of the scene's
 /// [`MaterialLightTable`] when every lane has that one material unchanged
 /// (its products are then loaded instead of multiplied, the same bits), or
-/// `None`. Lanes of different models are lit one model at a time.
+/// `None`. Lanes of different models are lit one model at a time, out of
+/// line (in `isa`'s instructions, as every caller's lanes are).
 #[inline(always)]
-pub fn light<T: Lanes>(
+pub fn light<I: Isa, T: Lanes>(
+    isa: I,
     surface: &Surface<T>,
     brdf: &BrdfLanes,
     products: Option<&[LightProducts]>,
@@ -66,9 +69,9 @@ pub fn light<T: Lanes>(
     let v = viewer.at(surface.position);
     match brdf {
         BrdfLanes::One(b) => {
-            shade_lanes(&surface.material, products, params, lights, *b, surface.position, surface.normal, v)
+            shade_lanes(isa, &surface.material, products, params, lights, *b, surface.position, surface.normal, v)
         }
-        BrdfLanes::Mixed(bits) => light_mixed(*surface, *bits, products, params, lights, v),
+        BrdfLanes::Mixed(bits) => light_mixed(isa, *surface, *bits, products, params, lights, v),
     }
 }
 
@@ -76,7 +79,25 @@ pub fn light<T: Lanes>(
 /// lane, and keeps its own. Out of line: rare, and the inlined loop would
 /// triple the code of every caller.
 #[inline(never)]
-fn light_mixed<T: Lanes>(
+fn light_mixed<I: Isa, T: Lanes>(
+    isa: I,
+    surface: Surface<T>,
+    bits: [u32; Brdf::ALL.len()],
+    products: Option<&[LightProducts]>,
+    params: &[PackedParams],
+    lights: &LightSet,
+    v: crate::wide::V3<T>,
+) -> TermsLanes<T> {
+    isa.run(
+        #[inline(always)]
+        || light_mixed_in(isa, surface, bits, products, params, lights, v),
+    )
+}
+
+/// The body of [`light_mixed`], inlined into its ISA's instructions.
+#[inline(always)]
+fn light_mixed_in<I: Isa, T: Lanes>(
+    isa: I,
     surface: Surface<T>,
     bits: [u32; Brdf::ALL.len()],
     products: Option<&[LightProducts]>,
@@ -90,12 +111,12 @@ fn light_mixed<T: Lanes>(
         if bits == 0 {
             continue;
         }
-        let t = shade_lanes(m, products, params, lights, b, p, n, v);
+        let t = shade_lanes(isa, m, products, params, lights, b, p, n, v);
         out = Some(match out {
             None => t,
             Some(o) => TermsLanes::select(T::mask_from_bits(bits), t, o),
         });
     }
     // A mixed block has lanes of at least two models.
-    out.unwrap_or_else(|| shade_lanes(m, products, params, lights, Brdf::ALL[0], p, n, v))
+    out.unwrap_or_else(|| shade_lanes(isa, m, products, params, lights, Brdf::ALL[0], p, n, v))
 }

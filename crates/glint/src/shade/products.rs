@@ -6,7 +6,8 @@ use glam::{Vec3, Vec4};
 
 use crate::light::LightColor;
 use crate::material::{Brdf, Material};
-use crate::wide::{f32x8, F32x16, Lanes, V3};
+use crate::wide::isa::{kernel, F8Ops};
+use crate::wide::{F32x16, Lanes, V3};
 
 use super::brdf::{self, BrdfLanes};
 use super::lights::LightSet;
@@ -95,7 +96,17 @@ impl<T: Lanes> ParamLanes<T> {
     /// The same parameters in every lane.
     #[inline(always)]
     pub fn splat(q: &PackedParams) -> Self {
-        ParamLanes { p: q.p.map(T::splat), c: q.c.map(V3::splat), tangent: V3::splat(q.tangent) }
+        // Loops, not `array::map`: a map's closure may be left out of line,
+        // outside the ISA's instructions.
+        let mut p = [T::splat(0.0); PARAM_NUMBERS];
+        for (lane, &x) in p.iter_mut().zip(&q.p) {
+            *lane = T::splat(x);
+        }
+        let mut c = [V3::splat(Vec3::ZERO); PARAM_COLORS];
+        for (lane, &x) in c.iter_mut().zip(&q.c) {
+            *lane = V3::splat(x);
+        }
+        ParamLanes { p, c, tangent: V3::splat(q.tangent) }
     }
 
     /// The parameters of each lane's material: `table[ids[i]]` in lane `i`.
@@ -110,10 +121,27 @@ impl<T: Lanes> ParamLanes<T> {
         fn v3<T: Lanes>(f: impl Fn(usize) -> Vec3) -> V3<T> {
             V3 { x: T::from_lanes(|i| f(i).x), y: T::from_lanes(|i| f(i).y), z: T::from_lanes(|i| f(i).z) }
         }
+        let mut p = [T::splat(0.0); PARAM_NUMBERS];
+        for (k, lane) in p.iter_mut().enumerate() {
+            *lane = T::from_lanes(
+                #[inline(always)]
+                |i| at(i).p[k],
+            );
+        }
+        let mut c = [V3::splat(Vec3::ZERO); PARAM_COLORS];
+        for (k, lane) in c.iter_mut().enumerate() {
+            *lane = v3(
+                #[inline(always)]
+                |i| at(i).c[k],
+            );
+        }
         ParamLanes {
-            p: std::array::from_fn(|k| T::from_lanes(|i| at(i).p[k])),
-            c: std::array::from_fn(|k| v3(|i| at(i).c[k])),
-            tangent: v3(|i| at(i).tangent),
+            p,
+            c,
+            tangent: v3(
+                #[inline(always)]
+                |i| at(i).tangent,
+            ),
         }
     }
 }
@@ -152,7 +180,7 @@ impl<T: Lanes> MaterialLanes<T> {
     }
 }
 
-impl MaterialLanes<f32x8> {
+impl<T: F8Ops> MaterialLanes<T> {
     /// Eight materials, one per lane, of indices `ids`; splatted when they
     /// are all the same (the common case), gathered otherwise.
     #[inline(always)]
@@ -160,7 +188,10 @@ impl MaterialLanes<f32x8> {
         if ms.iter().all(|m| m == &ms[0]) && ids.iter().all(|&i| i == ids[0]) {
             return MaterialLanes::splat(&ms[0], ids[0]);
         }
-        let lane = |f: fn(&Material) -> f32| f32x8::from(std::array::from_fn::<f32, 8, _>(|i| f(&ms[i])));
+        let lane = kernel(
+            #[inline(always)]
+            |f: fn(&Material) -> f32| T::from(std::array::from_fn::<f32, 8, _>(|i| f(&ms[i]))),
+        );
         let mut all = [ids[0]; 16];
         all[..8].copy_from_slice(&ids);
         MaterialLanes {
@@ -224,11 +255,11 @@ impl<T: Lanes> LitMaterial<T> {
     }
 }
 
-impl LitMaterial<f32x8> {
+impl<T: F8Ops> LitMaterial<T> {
     /// The lanes' material, built the one way every path builds it
     /// (`default` is the model of materials that name none).
     #[inline(always)]
-    pub fn new(materials: &[Material], default: Brdf, which: LaneMaterials) -> LitMaterial<f32x8> {
+    pub fn new(materials: &[Material], default: Brdf, which: LaneMaterials) -> LitMaterial<T> {
         let brdf_of = |m: &Material| m.brdf.unwrap_or(default);
         match which {
             LaneMaterials::One(id) => LitMaterial::one(materials, default, id),
@@ -254,10 +285,10 @@ impl LitMaterial<f32x8> {
     }
 }
 
-impl LitMaterial<F32x16> {
+impl<H: F8Ops> LitMaterial<F32x16<H>> {
     /// Two blocks' materials side by side (`a` in lanes 0 to 7).
     #[inline(always)]
-    pub fn from_halves(a: &LitMaterial<f32x8>, b: &LitMaterial<f32x8>) -> Self {
+    pub fn from_halves(a: &LitMaterial<H>, b: &LitMaterial<H>) -> Self {
         LitMaterial {
             lanes: MaterialLanes::from_halves(&a.lanes, &b.lanes),
             brdf: BrdfLanes::from_halves(&a.brdf, &b.brdf),
@@ -287,10 +318,10 @@ impl BrdfLanes {
     }
 }
 
-impl MaterialLanes<F32x16> {
+impl<H: F8Ops> MaterialLanes<F32x16<H>> {
     /// Two blocks' materials side by side (`a` in lanes 0 to 7).
     #[inline(always)]
-    pub fn from_halves(a: &MaterialLanes<f32x8>, b: &MaterialLanes<f32x8>) -> Self {
+    pub fn from_halves(a: &MaterialLanes<H>, b: &MaterialLanes<H>) -> Self {
         MaterialLanes {
             emission: V3::from_halves(a.emission, b.emission),
             ambient: V3::from_halves(a.ambient, b.ambient),
