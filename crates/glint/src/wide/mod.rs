@@ -154,7 +154,10 @@ impl Lanes for f32 {
     }
     #[inline(always)]
     fn exp2_integral(self) -> Self {
-        f32::from_bits((((self as i32) + 127) << 23) as u32)
+        // As the lanes' truncating conversion and integer add do: out of
+        // i32's range (or NaN) the value is i32::MIN, and the add wraps.
+        let t = if (-2147483648.0..2147483648.0).contains(&self) { self as i32 } else { i32::MIN };
+        f32::from_bits((t.wrapping_add(127) << 23) as u32)
     }
 }
 
