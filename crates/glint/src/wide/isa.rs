@@ -990,7 +990,15 @@ mod tests {
                             let (se, smant) = Lanes::split_exponent(p);
                             assert!(same(lanes(e)[i], se) && same(lanes(mant)[i], smant), "split_exponent({p})");
                         }
-                        let k = (rng.next() % 255) as f32 - 127.0;
+                        // In the shading range, or out of i32's (the
+                        // conversion's own edge cases, which `pow` meets
+                        // for huge exponents).
+                        let r = rng.next();
+                        let k = match r % 16 {
+                            0 => [3e30, -3e30, 2147483648.0, -2147483904.0, f32::INFINITY, f32::NAN, 2147483520.0, -2147483648.0]
+                                [(r >> 61) as usize],
+                            _ => (r % 255) as f32 - 127.0,
+                        };
                         assert!(same(lanes(I::F8::splat(k).exp2_integral())[i], Lanes::exp2_integral(k)), "2^{k}");
                     }
                     // The scalar lane of the ISA.

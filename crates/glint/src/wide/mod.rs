@@ -247,8 +247,22 @@ impl Lanes for f32x8 {
     }
     #[inline(always)]
     fn exp2_integral(self) -> Self {
-        // The value is integral, so truncation is exact.
-        let biased: i32x8 = self.trunc_int() + i32x8::splat(127);
+        // The value is integral, so truncation is exact. CVTTPS2DQ, as the
+        // AVX2 lanes use it: out of i32's range (or NaN) it gives i32::MIN,
+        // where `wide`'s `trunc_int` saturates as Rust's `as` does.
+        #[cfg(target_arch = "x86_64")]
+        let truncated: i32x8 = {
+            use std::arch::x86_64::{__m128, __m128i, _mm_cvttps_epi32};
+            let halves: [__m128; 2] = bytemuck::cast(self);
+            // SAFETY: SSE2 is part of every x86-64 target.
+            let ints: [__m128i; 2] = unsafe { [_mm_cvttps_epi32(halves[0]), _mm_cvttps_epi32(halves[1])] };
+            bytemuck::cast(ints)
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let truncated = i32x8::from(self.to_array().map(|v| {
+            if (-2147483648.0..2147483648.0).contains(&v) { v as i32 } else { i32::MIN }
+        }));
+        let biased: i32x8 = truncated + i32x8::splat(127);
         bytemuck::cast(biased << 23)
     }
 }
