@@ -995,8 +995,16 @@ mod tests {
                         // for huge exponents).
                         let r = rng.next();
                         let k = match r % 16 {
-                            0 => [3e30, -3e30, 2147483648.0, -2147483904.0, f32::INFINITY, f32::NAN, 2147483520.0, -2147483648.0]
-                                [(r >> 61) as usize],
+                            0 => [
+                                3e30,
+                                -3e30,
+                                2147483648.0,
+                                -2147483904.0,
+                                f32::INFINITY,
+                                f32::NAN,
+                                2147483520.0,
+                                -2147483648.0,
+                            ][(r >> 61) as usize],
                             _ => (r % 255) as f32 - 127.0,
                         };
                         assert!(same(lanes(I::F8::splat(k).exp2_integral())[i], Lanes::exp2_integral(k)), "2^{k}");

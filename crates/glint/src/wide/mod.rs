@@ -260,7 +260,11 @@ impl Lanes for f32x8 {
         };
         #[cfg(not(target_arch = "x86_64"))]
         let truncated = i32x8::from(self.to_array().map(|v| {
-            if (-2147483648.0..2147483648.0).contains(&v) { v as i32 } else { i32::MIN }
+            if (-2147483648.0..2147483648.0).contains(&v) {
+                v as i32
+            } else {
+                i32::MIN
+            }
         }));
         let biased: i32x8 = truncated + i32x8::splat(127);
         bytemuck::cast(biased << 23)
