@@ -64,7 +64,7 @@ fn material(args: &BrdfArgs) -> Result<(Material, Brdf, String)> {
         }
         None => (Brdf::BlinnPhong, Vec::new()),
     };
-    let default = args.model.map(Brdf::from).unwrap_or(scene_default);
+    let default = args.model.map(|m| m.0).unwrap_or(scene_default);
     if let Some(object) = objects.iter().find(|o| o.name == args.material) {
         let m = object.materials[0];
         return Ok((m, m.brdf.unwrap_or(default), format!("object {:?}", object.name)));

@@ -8,9 +8,9 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 use glam::Vec3;
-use glint::{Brdf, Error, Interpolation, OutputEncoding, Result, Scene};
+use glint::{Brdf, EnumNames, Error, Interpolation, OutputEncoding, Result, Scene};
 
 /// The largest image side a scene file or a flag may ask for.
 pub const MAX_IMAGE_SIDE: u32 = glint::scene::MAX_IMAGE_SIZE;
@@ -18,83 +18,43 @@ pub const MAX_IMAGE_SIDE: u32 = glint::scene::MAX_IMAGE_SIZE;
 /// The most worker threads `--threads` accepts (the core's limit).
 pub const MAX_THREADS: usize = glint::MAX_THREADS;
 
-/// `--interpolation`: where the illumination equation is evaluated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum InterpolationArg {
-    /// Once per triangle, with its face normal.
-    Flat,
-    /// At the vertices; colours interpolated.
-    Gouraud,
-    /// At every sample; normals interpolated.
-    Phong,
-}
+/// A flag value that is a core enum's, spelled and explained as the core's
+/// [`EnumNames`] table has it: the CLI keeps no list of its own.
+macro_rules! named_arg {
+    ($(#[$doc:meta])* $arg:ident($core:ty)) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub struct $arg(pub $core);
 
-impl From<InterpolationArg> for Interpolation {
-    fn from(arg: InterpolationArg) -> Interpolation {
-        match arg {
-            InterpolationArg::Flat => Interpolation::Flat,
-            InterpolationArg::Gouraud => Interpolation::Gouraud,
-            InterpolationArg::Phong => Interpolation::Phong,
+        impl clap::ValueEnum for $arg {
+            fn value_variants<'a>() -> &'a [Self] {
+                static VARIANTS: std::sync::OnceLock<Vec<$arg>> = std::sync::OnceLock::new();
+                VARIANTS.get_or_init(|| <$core as EnumNames>::NAMES.iter().map(|&(_, v)| $arg(v)).collect())
+            }
+
+            fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+                let value = clap::builder::PossibleValue::new(self.0.name());
+                Some(match self.0.help() {
+                    "" => value,
+                    help => value.help(help),
+                })
+            }
         }
-    }
+    };
 }
 
-/// `--model`: the specular term.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ModelArg {
-    /// (N.H)^n, OpenGL's.
-    BlinnPhong,
-    /// (R.V)^n.
-    Phong,
-    /// No specular term.
-    Lambert,
-    /// Lambert plus (n + 8) / (8 pi) (N.H)^n.
-    BlinnPhongNormalized,
-    /// Lambert plus the microfacet lobe D F G / (4 (N.L)(N.V)).
-    CookTorrance,
-    /// Lambert plus Ward's anisotropic lobe.
-    Ward,
-    /// Oren and Nayar's rough diffuse surface.
-    OrenNayar,
-    /// Gooch's cool-to-warm tones.
-    Gooch,
-    /// Banded cartoon shading.
-    Toon,
-}
-
-impl From<ModelArg> for Brdf {
-    fn from(arg: ModelArg) -> Brdf {
-        match arg {
-            ModelArg::BlinnPhong => Brdf::BlinnPhong,
-            ModelArg::Phong => Brdf::Phong,
-            ModelArg::Lambert => Brdf::Lambert,
-            ModelArg::BlinnPhongNormalized => Brdf::BlinnPhongNormalized,
-            ModelArg::CookTorrance => Brdf::CookTorrance,
-            ModelArg::Ward => Brdf::Ward,
-            ModelArg::OrenNayar => Brdf::OrenNayar,
-            ModelArg::Gooch => Brdf::Gooch,
-            ModelArg::Toon => Brdf::Toon,
-        }
-    }
-}
-
-/// `--output`: how the colour is encoded.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum EncodingArg {
-    /// Clamped linear values, as OpenGL writes them.
-    None,
-    /// Clamped, then the sRGB transfer function.
-    Srgb,
-}
-
-impl From<EncodingArg> for OutputEncoding {
-    fn from(arg: EncodingArg) -> OutputEncoding {
-        match arg {
-            EncodingArg::None => OutputEncoding::None,
-            EncodingArg::Srgb => OutputEncoding::Srgb,
-        }
-    }
-}
+named_arg!(
+    /// `--interpolation`: where the illumination equation is evaluated.
+    InterpolationArg(Interpolation)
+);
+named_arg!(
+    /// `--model`: the reflectance model of materials that name none.
+    ModelArg(Brdf)
+);
+named_arg!(
+    /// `--output`: how the colour is encoded.
+    EncodingArg(OutputEncoding)
+);
 
 /// The flags that replace fields of the scene, shared by `render` and `bench`.
 #[derive(Debug, Clone, Args)]
@@ -108,7 +68,7 @@ pub struct SceneOverrides {
     /// Where lighting is evaluated: per face, per vertex or per pixel [default: the scene's]
     #[arg(long, value_enum, value_name = "MODE")]
     pub interpolation: Option<InterpolationArg>,
-    /// Specular model [default: the scene's]
+    /// Reflectance model of materials that name none [default: the scene's]
     #[arg(long, value_enum)]
     pub model: Option<ModelArg>,
     /// Supersamples per axis, 1, 2 or 4, box filtered [default: the scene's]
@@ -144,10 +104,10 @@ impl SceneOverrides {
             scene.image.samples = samples;
         }
         if let Some(interpolation) = self.interpolation {
-            scene.shading.interpolation = interpolation.into();
+            scene.shading.interpolation = interpolation.0;
         }
         if let Some(model) = self.model {
-            scene.shading.model = model.into();
+            scene.shading.model = model.0;
         }
     }
 }
@@ -351,8 +311,8 @@ mod tests {
         let flags = SceneOverrides {
             width: Some(64),
             height: None,
-            interpolation: Some(InterpolationArg::Gouraud),
-            model: Some(ModelArg::Lambert),
+            interpolation: Some(InterpolationArg(Interpolation::Gouraud)),
+            model: Some(ModelArg(Brdf::Lambert)),
             samples: Some(2),
         };
         flags.apply(&mut scene);
@@ -393,26 +353,3 @@ mod tests {
     }
 }
 
-#[cfg(test)]
-mod names_tests {
-    use super::*;
-    use glint::EnumNames;
-
-    /// The flags' spellings (clap's, from the variant names) are the core's.
-    fn same_names<A: ValueEnum, T: EnumNames + std::fmt::Debug>(to_core: impl Fn(A) -> T) {
-        let args = A::value_variants();
-        assert_eq!(args.len(), T::NAMES.len());
-        for arg in args {
-            let name = arg.to_possible_value().map(|v| v.get_name().to_string());
-            let value = to_core(arg.clone());
-            assert_eq!(name.as_deref(), Some(value.name()), "{value:?}");
-        }
-    }
-
-    #[test]
-    fn flag_values_are_spelled_as_in_the_core() {
-        same_names::<InterpolationArg, Interpolation>(Interpolation::from);
-        same_names::<ModelArg, Brdf>(Brdf::from);
-        same_names::<EncodingArg, OutputEncoding>(OutputEncoding::from);
-    }
-}

@@ -110,7 +110,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let mut scene = loaded.scene;
     args.overrides.apply(&mut scene);
     if let Some(encoding) = args.output {
-        scene.image.output = encoding.into();
+        scene.image.output = encoding.0;
     }
 
     // Only the AOVs written are computed: without them a render takes the

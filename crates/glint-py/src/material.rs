@@ -1,14 +1,15 @@
 //! `glint.Material`: OpenGL's material coefficients and the named presets.
 
 use glam::Vec3;
-use glint::material::{roughness_to_alpha, BrdfParams, PRESETS};
+use glint::material::{ModelKeys, PRESETS};
 use glint::names::EnumNames;
-use glint::{Brdf, Distribution, Fresnel, Geometry, Material, WardForm};
+use glint::{Brdf, Distribution, Geometry, Material, WardForm};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 use crate::arrays::{color, decimal, tuple3};
+use crate::error::to_py_err;
 
 /// A surface material: the coefficients of the illumination equation.
 #[pyclass(name = "Material", module = "glint", frozen, eq)]
@@ -78,100 +79,42 @@ fn with_model_keywords(
             return Err(PyTypeError::new_err(format!("Material: unexpected keyword argument {key:?}")));
         }
     }
+    // Only the conversions from Python values are here; the rules (which
+    // keys go together, the ranges) are the core's, as for scene files.
     let get = |key: &str| kwargs.get_item(key);
     if let Some(v) = get("model")? {
         m.brdf = if v.is_none() { None } else { Some(named::<Brdf>(&v, "model")?) };
     }
-    let model = m.brdf.unwrap_or_default();
-    let q = &mut m.params;
-    if let Some(v) = get("distribution")? {
-        q.distribution = named::<Distribution>(&v, "distribution")?;
-    }
-    let alpha = get("alpha")?;
-    let roughness = get("roughness")?;
-    if model == Brdf::Gooch {
-        if let Some(v) = &alpha {
-            q.gooch_alpha = numbers::<1>(v, "alpha")?[0];
-        }
-    } else if let Some(v) = &alpha {
-        if roughness.is_some() {
-            return Err(PyValueError::new_err("roughness: give alpha or roughness, not both"));
-        }
-        q.alpha = numbers::<2>(v, "alpha")?;
-    }
-    if let Some(v) = roughness {
-        let r = numbers::<2>(&v, "roughness")?;
-        let a = |x: f32| roughness_to_alpha(x).map_err(|e| PyValueError::new_err(e.to_string()));
-        q.alpha = [a(r[0])?, a(r[1])?];
-    }
-    if let Some(v) = get("geometry")? {
-        q.geometry = named::<Geometry>(&v, "geometry")?;
-    }
-    let ior = get("ior")?;
-    let extinction = get("extinction")?;
-    let conductor = get("conductor")?;
-    if (ior.is_some() || conductor.is_some()) && specular_given {
-        return Err(PyValueError::new_err(format!("specular: {}", Fresnel::SPECULAR_WITH_IOR)));
-    }
-    match (ior, extinction, conductor) {
-        (None, None, None) => {}
-        (_, _, Some(c)) => {
-            if get("ior")?.is_some() || get("extinction")?.is_some() {
-                return Err(PyValueError::new_err("conductor: give conductor or ior (and extinction), not both"));
-            }
-            let name: String = c.extract().map_err(|_| PyValueError::new_err("conductor: must be a string"))?;
-            q.fresnel = Fresnel::conductor(&name).ok_or_else(|| {
-                PyValueError::new_err(format!(
-                    "conductor: unknown value {name:?}, expected \"Au\", \"Ag\", \"Cu\" or \"Al\""
-                ))
-            })?;
-        }
-        (None, Some(_), None) => return Err(PyValueError::new_err("extinction: needs ior")),
-        (Some(i), e, None) => {
-            let ior = Vec3::from_array(numbers::<3>(&i, "ior")?);
-            let extinction = match e {
-                Some(e) => Vec3::from_array(numbers::<3>(&e, "extinction")?),
-                None => Vec3::ZERO,
-            };
-            q.fresnel = Fresnel::Exact { ior, extinction };
-        }
-    }
-    if let Some(v) = get("form")? {
-        q.ward = named::<WardForm>(&v, "form")?;
-    }
-    if let Some(v) = get("sigma")? {
-        q.sigma = numbers::<1>(&v, "sigma")?[0];
-    }
-    if let Some(v) = get("cool")? {
-        q.cool = color(&v, "cool")?;
-    }
-    if let Some(v) = get("warm")? {
-        q.warm = color(&v, "warm")?;
-    }
-    if let Some(v) = get("beta")? {
-        q.gooch_beta = numbers::<1>(&v, "beta")?[0];
-    }
-    let bands = get("bands")?;
-    let thresholds = get("thresholds")?;
-    let toon = match (bands, thresholds) {
-        (Some(_), Some(_)) => return Err(PyValueError::new_err("thresholds: give bands or thresholds, not both")),
-        (Some(b), None) => {
-            let b: u32 = b.extract().map_err(|_| PyValueError::new_err("bands: must be a whole number"))?;
-            Some(BrdfParams::toon_bands(b))
-        }
-        (None, Some(t)) => {
-            let t: Vec<f32> =
-                t.extract().map_err(|_| PyValueError::new_err("thresholds: must be a list of numbers"))?;
-            Some(BrdfParams::toon_from_thresholds(&t))
-        }
-        (None, None) => None,
+    let opt = |key: &str| -> PyResult<Option<Bound<'_, PyAny>>> { Ok(get(key)?.filter(|v| !v.is_none())) };
+    let vec3 = |key: &str| -> PyResult<Option<Vec3>> {
+        opt(key)?.map(|v| Ok(Vec3::from_array(numbers::<3>(&v, key)?))).transpose()
     };
-    if let Some(toon) = toon {
-        (q.toon_thresholds, q.toon_count) = toon.map_err(|e| PyValueError::new_err(e.to_string()))?;
-    }
-    if let Some(v) = get("rim")? {
-        q.rim = numbers::<1>(&v, "rim")?[0];
-    }
+    let keys = ModelKeys {
+        distribution: opt("distribution")?.map(|v| named::<Distribution>(&v, "distribution")).transpose()?,
+        alpha: opt("alpha")?.map(|v| numbers::<2>(&v, "alpha")).transpose()?,
+        roughness: opt("roughness")?.map(|v| numbers::<2>(&v, "roughness")).transpose()?,
+        geometry: opt("geometry")?.map(|v| named::<Geometry>(&v, "geometry")).transpose()?,
+        ior: vec3("ior")?,
+        extinction: vec3("extinction")?,
+        conductor: opt("conductor")?
+            .map(|c| c.extract::<String>().map_err(|_| PyValueError::new_err("conductor: must be a string")))
+            .transpose()?,
+        form: opt("form")?.map(|v| named::<WardForm>(&v, "form")).transpose()?,
+        sigma: opt("sigma")?.map(|v| numbers::<1>(&v, "sigma").map(|[x]| x)).transpose()?,
+        cool: opt("cool")?.map(|v| color(&v, "cool")).transpose()?,
+        warm: opt("warm")?.map(|v| color(&v, "warm")).transpose()?,
+        beta: opt("beta")?.map(|v| numbers::<1>(&v, "beta").map(|[x]| x)).transpose()?,
+        bands: opt("bands")?
+            .map(|b| b.extract::<u32>().map_err(|_| PyValueError::new_err("bands: must be a whole number")))
+            .transpose()?,
+        thresholds: opt("thresholds")?
+            .map(|t| {
+                t.extract::<Vec<f32>>().map_err(|_| PyValueError::new_err("thresholds: must be a list of numbers"))
+            })
+            .transpose()?,
+        rim: opt("rim")?.map(|v| numbers::<1>(&v, "rim").map(|[x]| x)).transpose()?,
+    };
+    m.params = keys.apply(m.params, m.brdf, specular_given).map_err(to_py_err)?;
     Ok(m)
 }
 

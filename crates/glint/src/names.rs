@@ -12,6 +12,14 @@ use crate::scene::{Cull, Interpolation, OutputEncoding};
 pub trait EnumNames: Copy + PartialEq + 'static {
     /// Every value with its name, in the order the documentation lists them.
     const NAMES: &'static [(&'static str, Self)];
+    /// One line of help per value, in the order of [`Self::NAMES`] (empty
+    /// where the name says it all): the CLI's `--help` shows these.
+    const HELP: &'static [&'static str] = &[];
+
+    /// The help line of `self` (empty if it has none).
+    fn help(self) -> &'static str {
+        Self::NAMES.iter().position(|(_, v)| *v == self).and_then(|i| Self::HELP.get(i)).copied().unwrap_or("")
+    }
 
     /// The name of `self`.
     fn name(self) -> &'static str {
@@ -52,9 +60,10 @@ impl fmt::Display for UnknownName {
 impl std::error::Error for UnknownName {}
 
 macro_rules! enum_names {
-    ($ty:ty { $($text:literal => $value:expr),+ $(,)? }) => {
+    ($ty:ty { $($text:literal => $value:expr $(; $help:literal)?),+ $(,)? }) => {
         impl $crate::names::EnumNames for $ty {
             const NAMES: &'static [(&'static str, Self)] = &[$(($text, $value)),+];
+            const HELP: &'static [&'static str] = &[$(concat!("" $(, $help)?)),+];
         }
         impl std::fmt::Display for $ty {
             fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -78,26 +87,29 @@ macro_rules! enum_names {
 pub(crate) use enum_names;
 
 enum_names!(Brdf {
-    "blinn-phong" => Brdf::BlinnPhong,
-    "phong" => Brdf::Phong,
-    "lambert" => Brdf::Lambert,
-    "blinn-phong-normalized" => Brdf::BlinnPhongNormalized,
-    "cook-torrance" => Brdf::CookTorrance,
-    "ward" => Brdf::Ward,
-    "oren-nayar" => Brdf::OrenNayar,
-    "gooch" => Brdf::Gooch,
-    "toon" => Brdf::Toon,
+    "blinn-phong" => Brdf::BlinnPhong; "(N.H)^n, OpenGL's",
+    "phong" => Brdf::Phong; "(R.V)^n",
+    "lambert" => Brdf::Lambert; "No specular term",
+    "blinn-phong-normalized" => Brdf::BlinnPhongNormalized; "Lambert plus (n + 8) / (8 pi) (N.H)^n",
+    "cook-torrance" => Brdf::CookTorrance; "Lambert plus the microfacet lobe D F G / (4 (N.L)(N.V))",
+    "ward" => Brdf::Ward; "Lambert plus Ward's anisotropic lobe",
+    "oren-nayar" => Brdf::OrenNayar; "Oren and Nayar's rough diffuse surface",
+    "gooch" => Brdf::Gooch; "Gooch's cool-to-warm tones",
+    "toon" => Brdf::Toon; "Banded cartoon shading",
 });
 enum_names!(Distribution { "ggx" => Distribution::Ggx, "beckmann" => Distribution::Beckmann });
 enum_names!(Geometry { "smith" => Geometry::Smith, "v-cavity" => Geometry::VCavity });
 enum_names!(WardForm { "gmd2010" => WardForm::Gmd2010, "ward1992" => WardForm::Ward1992 });
 enum_names!(Interpolation {
-    "flat" => Interpolation::Flat,
-    "gouraud" => Interpolation::Gouraud,
-    "phong" => Interpolation::Phong,
+    "flat" => Interpolation::Flat; "Once per triangle, with its face normal",
+    "gouraud" => Interpolation::Gouraud; "At the vertices; colours interpolated",
+    "phong" => Interpolation::Phong; "At every sample; normals interpolated",
 });
 enum_names!(Cull { "back" => Cull::Back, "front" => Cull::Front, "none" => Cull::None });
-enum_names!(OutputEncoding { "none" => OutputEncoding::None, "srgb" => OutputEncoding::Srgb });
+enum_names!(OutputEncoding {
+    "none" => OutputEncoding::None; "Clamped linear values, as OpenGL writes them",
+    "srgb" => OutputEncoding::Srgb; "Clamped, then the sRGB transfer function",
+});
 enum_names!(Aov {
     "depth" => Aov::Depth,
     "normal" => Aov::Normal,
