@@ -57,6 +57,7 @@
 pub mod brdf_view;
 pub mod budget;
 pub mod camera;
+pub mod dataset;
 pub mod error;
 pub mod frame;
 pub mod light;

@@ -1,9 +1,14 @@
 //! OpenEXR: 32-bit float channels, values kept exactly, through the `exr`
-//! crate. One layer, scanlines top row first, lossless compression.
+//! crate. One layer, 64x64 tiles in increasing order, run-length compressed.
+//! The tiles are compressed in parallel but written in order, so the same
+//! pixels give the same bytes on every run (the crate's `FAST_LOSSLESS`
+//! alone leaves the order unspecified: whichever tile finished first).
 
 use std::io::{Seek, Write};
 
-use ::exr::prelude::{AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes, WritableImage};
+use ::exr::prelude::{
+    AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes, LineOrder, WritableImage,
+};
 
 use super::{EncodeResult, Pixels};
 
@@ -22,7 +27,7 @@ pub(super) fn write(out: &mut (impl Write + Seek), pixels: &Pixels) -> EncodeRes
     let layer = Layer::new(
         (pixels.width, pixels.height),
         LayerAttributes::default(),
-        Encoding::FAST_LOSSLESS,
+        Encoding { line_order: LineOrder::Increasing, ..Encoding::FAST_LOSSLESS },
         AnyChannels::sort(channels),
     );
     Image::from_layer(layer).write().to_buffered(out).map_err(|err| err.to_string())

@@ -92,25 +92,51 @@ pub fn three_light_rig(forward: Vec3, up: Vec3) -> Vec<Light> {
     ]
 }
 
-/// The framing camera of bounds `(lo, hi)` seen from `view` (azimuth,
-/// elevation in degrees): the bounding sphere just fills the view's height
-/// (and its width, for images wider than high).
-pub fn framing_camera(lo: Vec3, hi: Vec3, view: (f32, f32)) -> Camera {
-    let centre = (lo + hi) * 0.5;
-    let radius = ((hi - lo).length() * 0.5).max(1e-6);
+/// The bounding sphere of bounds `(lo, hi)`: the box's centre and half its
+/// diagonal (at least 1e-6). The one rule for a model's centre and size:
+/// [`framing_camera`] frames it, `dataset` normalises by it.
+pub fn bounding_sphere(lo: Vec3, hi: Vec3) -> (Vec3, f32) {
+    ((lo + hi) * 0.5, ((hi - lo).length() * 0.5).max(1e-6))
+}
+
+/// The direction from the target to the eye of a view (azimuth, elevation
+/// in radians): `(cos el sin az, sin el, cos el cos az)`.
+pub fn view_direction(az: f32, el: f32) -> Vec3 {
+    Vec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos())
+}
+
+/// The camera looking at the sphere (`centre`, `radius`) from `view`
+/// (azimuth, elevation in degrees) at `distance` from its centre (greater
+/// than `radius`) with a vertical field of view `fov_y_deg`: +y up (-z / +z
+/// when looking straight down / up), near half way to the sphere, far two
+/// radii behind it.
+pub fn orbit_camera(centre: Vec3, radius: f32, view: (f32, f32), fov_y_deg: f32, distance: f32) -> Camera {
     let (az, el) = (view.0.to_radians(), view.1.to_radians());
-    let back = Vec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos());
-    let distance = radius / (FRAMING_FOV_Y_DEG.to_radians() * 0.5).sin();
+    let back = view_direction(az, el);
     // Straight up or down, +y is parallel to the view: take -z / +z as up.
     let up = if el.cos().abs() < 1e-4 { Vec3::new(-az.sin(), 0.0, -az.cos()) * el.sin().signum() } else { Vec3::Y };
     Camera {
         eye: centre + back * distance,
         target: centre,
         up,
-        projection: Projection::Perspective { fov_y_deg: FRAMING_FOV_Y_DEG },
+        projection: Projection::Perspective { fov_y_deg },
         near: (distance - radius) * 0.5,
         far: distance + radius * 2.0,
     }
+}
+
+/// The distance at which a sphere of `radius` just fills a vertical field
+/// of view of `fov_y_deg`: `radius / sin(fov_y / 2)`.
+pub fn framing_distance(radius: f32, fov_y_deg: f32) -> f32 {
+    radius / (fov_y_deg.to_radians() * 0.5).sin()
+}
+
+/// The framing camera of bounds `(lo, hi)` seen from `view` (azimuth,
+/// elevation in degrees): the bounding sphere just fills the view's height
+/// (and its width, for images wider than high).
+pub fn framing_camera(lo: Vec3, hi: Vec3, view: (f32, f32)) -> Camera {
+    let (centre, radius) = bounding_sphere(lo, hi);
+    orbit_camera(centre, radius, view, FRAMING_FOV_Y_DEG, framing_distance(radius, FRAMING_FOV_Y_DEG))
 }
 
 /// The rule for a view: finite azimuth, elevation in [-90, 90]; the field

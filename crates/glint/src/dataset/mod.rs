@@ -1,0 +1,496 @@
+//! Datasets: many objects, many views each, every pass written as files,
+//! with the camera files ML tools read (docs/dataset.md).
+//!
+//! The unit of work is [`render_object`]: a pure function of the object
+//! and the [`DatasetConfig`] (plus where to write): it reads the mesh,
+//! normalises it to the unit sphere, renders every view that is not yet
+//! complete and writes the camera files and the object's `done.json`. A
+//! process pool or a Dask front end maps it over the objects; [`run`] is the
+//! local loop (one object at a time, each render on every core).
+//!
+//! The object's scene is [`crate::scene::load_model`]'s (its materials, or
+//! the neutral one; sRGB and culling for glTF, both sides for other
+//! formats) with three changes: the object is placed by its
+//! [`Normalization`] (the bounding sphere of [`bounding_sphere`], the rule
+//! `glint render MODEL` frames by, moved to the origin and scaled to radius
+//! 1), the lights are [`three_light_rig`] about the default view
+//! (30, 20 degrees), fixed in the world for every view so that views agree,
+//! and the background is transparent (alpha is coverage).
+//!
+//! Resuming: every file goes through [`crate::output`]'s atomic writer, so
+//! a file that exists is complete. A view whose files all exist is not
+//! rendered again; an object whose `done.json` matches the config is not
+//! even read. [`prepare_output`] refuses an OUT written with another config.
+
+pub mod cameras;
+pub mod source;
+pub mod views;
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+
+pub use cameras::{Intrinsics, Normalization, ViewFiles};
+pub use source::SourceObject;
+pub use views::{Pattern, SplitMix64, ViewPoint, ViewSpec};
+
+use crate::budget::MemoryBudget;
+use crate::camera::CameraMatrices;
+use crate::error::{Error, Result};
+use crate::frame::{Aov, AovSet, Frame};
+use crate::output::{write_aov, write_color, write_file_atomically};
+use crate::pipeline::{PreparedScene, RenderOptions};
+use crate::scene::model::{bounding_sphere, framing_camera, load_model, three_light_rig, DEFAULT_VIEW};
+use crate::scene::ImageSettings;
+
+/// A per-view output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
+#[serde(rename_all = "lowercase")]
+pub enum Pass {
+    /// Colour: `images/NNNN.png`, RGBA 8-bit, alpha the coverage.
+    Rgb,
+    /// Planar depth (-z_eye, world units = object radii; +inf where empty):
+    /// `depth/NNNN.exr`, one float32 channel `Z`.
+    Depth,
+    /// World-space unit normals: `normals/NNNN.exr`, float32 `R G B`
+    /// (zero where empty).
+    Normal,
+    /// Coverage: `masks/NNNN.png`, 8-bit grey (255 covered, 0 empty).
+    Mask,
+}
+
+impl Pass {
+    /// Every pass, in the order files are listed.
+    pub const ALL: [Pass; 4] = [Pass::Rgb, Pass::Depth, Pass::Normal, Pass::Mask];
+
+    /// The pass's name in flags and config files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Pass::Rgb => "rgb",
+            Pass::Depth => "depth",
+            Pass::Normal => "normal",
+            Pass::Mask => "mask",
+        }
+    }
+
+    /// The pass's file of view `index`, relative to the object's folder.
+    pub fn file(self, index: usize) -> String {
+        match self {
+            Pass::Rgb => format!("images/{index:04}.png"),
+            Pass::Depth => format!("depth/{index:04}.exr"),
+            Pass::Normal => format!("normals/{index:04}.exr"),
+            Pass::Mask => format!("masks/{index:04}.png"),
+        }
+    }
+}
+
+/// A camera file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
+#[serde(rename_all = "lowercase")]
+pub enum CameraFormat {
+    /// NeRF / instant-ngp / nerfstudio `transforms.json`.
+    Nerf,
+    /// OpenCV K, R, t: `cameras_opencv.json`.
+    Opencv,
+    /// COLMAP text: `sparse/0/cameras.txt`, `images.txt`, `points3D.txt`.
+    Colmap,
+}
+
+impl CameraFormat {
+    /// Every format written today (BOP is not yet).
+    pub const ALL: [CameraFormat; 3] = [CameraFormat::Nerf, CameraFormat::Opencv, CameraFormat::Colmap];
+}
+
+/// Everything a dataset run is given; the TOML of `--config` and of
+/// `OUT/config.toml`. Every key is optional in a file ([`Default`] fills
+/// it); [`DatasetConfig::resolved`] makes `views` explicit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DatasetConfig {
+    /// Views per object [24; orbit: azimuths x elevations].
+    pub views: Option<u32>,
+    /// The layout of view directions [fibonacci].
+    pub pattern: Pattern,
+    /// Orbit: azimuths per ring [8].
+    pub azimuths: u32,
+    /// Orbit: ring elevations in degrees [0, 30].
+    pub elevations: Vec<f32>,
+    /// Camera distance range from the centre in object radii [none: the
+    /// unit sphere fills the view's height].
+    pub radius: Option<[f32; 2]>,
+    /// Vertical field of view range in degrees [40, 40].
+    pub fov: [f32; 2],
+    /// Seed of the random views [0].
+    pub seed: u32,
+    /// Image width in pixels [512].
+    pub width: u32,
+    /// Image height in pixels [512].
+    pub height: u32,
+    /// Supersamples per axis: 1, 2 or 4 [2].
+    pub samples: u32,
+    /// The per-view files [rgb, depth, normal, mask].
+    pub passes: Vec<Pass>,
+    /// The camera files [nerf, opencv, colmap].
+    pub cameras: Vec<CameraFormat>,
+}
+
+impl Default for DatasetConfig {
+    fn default() -> Self {
+        DatasetConfig {
+            views: None,
+            pattern: Pattern::Fibonacci,
+            azimuths: 8,
+            elevations: vec![0.0, 30.0],
+            radius: None,
+            fov: [crate::scene::model::FRAMING_FOV_Y_DEG; 2],
+            seed: 0,
+            width: 512,
+            height: 512,
+            samples: 2,
+            passes: Pass::ALL.to_vec(),
+            cameras: CameraFormat::ALL.to_vec(),
+        }
+    }
+}
+
+/// Default views per object.
+pub const DEFAULT_VIEWS: u32 = 24;
+
+impl DatasetConfig {
+    /// The config with `views` filled in (orbit: azimuths x elevations,
+    /// else 24), passes and camera formats sorted and without repeats, and
+    /// every rule checked.
+    pub fn resolved(&self) -> Result<DatasetConfig> {
+        let mut c = self.clone();
+        let orbit = u32::try_from(u64::from(c.azimuths) * c.elevations.len() as u64).unwrap_or(u32::MAX);
+        c.views = Some(c.views.unwrap_or(if c.pattern == Pattern::Orbit { orbit } else { DEFAULT_VIEWS }));
+        c.passes.sort();
+        c.passes.dedup();
+        c.cameras.sort();
+        c.cameras.dedup();
+        if c.passes.is_empty() {
+            return Err(Error::field("passes", "must name at least one of rgb, depth, normal, mask"));
+        }
+        ImageSettings::validate_size("width", c.width)?;
+        ImageSettings::validate_size("height", c.height)?;
+        ImageSettings::validate_samples(c.samples)?;
+        c.view_spec().validate()?;
+        Ok(c)
+    }
+
+    /// The view generator's part of the config.
+    pub fn view_spec(&self) -> ViewSpec {
+        ViewSpec {
+            pattern: self.pattern,
+            views: self.views.unwrap_or(DEFAULT_VIEWS),
+            azimuths: self.azimuths,
+            elevations: self.elevations.clone(),
+            distance: self.radius,
+            fov_y_deg: self.fov,
+            seed: u64::from(self.seed),
+        }
+    }
+
+    /// The config file text (TOML), as written to `OUT/config.toml`.
+    pub fn to_toml(&self) -> Result<String> {
+        toml::to_string(self).map_err(|err| Error::field("config", err.to_string()))
+    }
+
+    /// The config of TOML `text` read from `path`; an unknown key or a bad
+    /// value names its line.
+    pub fn from_toml(text: &str, path: &Path) -> Result<DatasetConfig> {
+        toml::from_str(text).map_err(|err: toml::de::Error| {
+            let line = err.span().map(|s| text[..s.start].matches('\n').count() + 1).unwrap_or(1);
+            Error::Syntax { path: path.to_path_buf(), line, message: err.message().to_string() }
+        })
+    }
+
+    /// FNV-1a (64-bit) of the resolved config's TOML: what `done.json`
+    /// records to tell that an object was rendered with this config.
+    pub fn fingerprint(&self) -> Result<String> {
+        let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+        for byte in self.to_toml()?.bytes() {
+            hash = (hash ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
+        }
+        Ok(format!("{hash:016x}"))
+    }
+}
+
+/// What became of one object.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjectReport {
+    /// The object's id.
+    pub id: String,
+    /// Views rendered now.
+    pub rendered: usize,
+    /// Views whose files were already complete.
+    pub skipped: usize,
+    /// Whether the whole object was already done (`done.json`), not read.
+    pub already_done: bool,
+    /// Its triangle count (0 when not read).
+    pub triangles: usize,
+    /// Wall time in seconds.
+    pub seconds: f64,
+}
+
+/// Check that `out` can hold a dataset of `config` (resolved): create it,
+/// and write `out/config.toml`, or, if one is there, fail unless it is the
+/// same config (a rerun resumes only what the same config wrote).
+pub fn prepare_output(out: &Path, config: &DatasetConfig) -> Result<()> {
+    std::fs::create_dir_all(out).map_err(|err| Error::io(out, &err))?;
+    let path = out.join("config.toml");
+    let text = config.to_toml()?;
+    match std::fs::read_to_string(&path) {
+        Ok(old) if old == text => Ok(()),
+        Ok(_) => Err(Error::Field {
+            path: Some(path),
+            field: "config".into(),
+            message: "this folder was written with another config; resume with the same options or use a new OUT"
+                .into(),
+        }),
+        Err(err) if err.kind() == std::io::ErrorKind::NotFound => {
+            write_file_atomically(&path, |w| w.write_all(text.as_bytes()))
+        }
+        Err(err) => Err(Error::io(&path, &err)),
+    }
+}
+
+fn create_dir(path: &Path) -> Result<()> {
+    std::fs::create_dir_all(path).map_err(|err| Error::io(path, &err))
+}
+
+fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
+    let mut text = serde_json::to_string_pretty(value).map_err(|err| Error::field("json", err.to_string()))?;
+    text.push('\n');
+    write_file_atomically(path, |w| w.write_all(text.as_bytes()))
+}
+
+fn write_text(path: &Path, text: &str) -> Result<()> {
+    write_file_atomically(path, |w| w.write_all(text.as_bytes()))
+}
+
+/// Whether `dir/done.json` says the object is complete for `fingerprint`.
+fn is_done(dir: &Path, fingerprint: &str, views: u32) -> bool {
+    let Ok(text) = std::fs::read_to_string(dir.join("done.json")) else { return false };
+    let Ok(value) = serde_json::from_str::<serde_json::Value>(&text) else { return false };
+    value["config_fingerprint"] == fingerprint && value["views"] == views
+}
+
+/// Render object `object` with the resolved `config` into `out/ID/` (see
+/// the module doc). Warnings of the mesh reader go to `warn`. Any error
+/// (a bad file, a render over `budget`) is returned; files already written
+/// stay, complete.
+pub fn render_object(
+    object: &SourceObject,
+    config: &DatasetConfig,
+    out: &Path,
+    budget: &MemoryBudget,
+    warn: &mut dyn FnMut(String),
+) -> Result<ObjectReport> {
+    let start = Instant::now();
+    let dir = out.join(&object.id);
+    let views = config.view_spec().generate()?;
+    let fingerprint = config.fingerprint()?;
+    let mut report = ObjectReport {
+        id: object.id.clone(),
+        rendered: 0,
+        skipped: 0,
+        already_done: false,
+        triangles: 0,
+        seconds: 0.0,
+    };
+    if is_done(&dir, &fingerprint, views.len() as u32) {
+        report.already_done = true;
+        report.skipped = views.len();
+        report.seconds = start.elapsed().as_secs_f64();
+        return Ok(report);
+    }
+
+    let model = load_model(&object.path, Some(DEFAULT_VIEW), warn)?;
+    let mut scene = model.scene;
+    let Some((lo, hi)) = scene.objects[0].mesh.bounds() else {
+        return Err(Error::field("mesh", "has no vertices").in_file(&object.path));
+    };
+    let (centre, radius) = bounding_sphere(lo, hi);
+    let normalization = Normalization { centre, radius };
+    scene.objects[0].world_from_object = normalization.matrix();
+    let rig_view = framing_camera(Vec3::splat(-1.0), Vec3::splat(1.0), DEFAULT_VIEW);
+    scene.lights = three_light_rig((rig_view.target - rig_view.eye).normalize(), rig_view.up);
+    scene.image.width = config.width;
+    scene.image.height = config.height;
+    scene.image.samples = config.samples;
+    scene.image.transparent = true;
+    report.triangles = scene.triangle_count();
+    let prepared = PreparedScene::with_budget(&scene, budget).map_err(|e| e.in_file(&object.path))?;
+
+    let passes = &config.passes;
+    let mut aovs = AovSet::NONE;
+    for pass in passes {
+        match pass {
+            Pass::Depth => aovs = aovs.with(Aov::Depth),
+            Pass::Normal => aovs = aovs.with(Aov::Normal),
+            Pass::Mask => aovs = aovs.with(Aov::Alpha),
+            Pass::Rgb => {}
+        }
+    }
+    let options = RenderOptions { aovs, budget: *budget };
+    for pass in passes {
+        create_dir(&dir.join(pass.file(0)).parent().expect("a pass file is in a folder"))?;
+    }
+
+    let mut frame = Frame::empty();
+    let mut files = Vec::with_capacity(views.len());
+    for (index, view) in views.iter().enumerate() {
+        let mut record = ViewFiles::default();
+        let mut missing = Vec::new();
+        for &pass in passes {
+            let relative = pass.file(index);
+            if !dir.join(&relative).is_file() {
+                missing.push(pass);
+            }
+            match pass {
+                Pass::Rgb => record.color = Some(relative),
+                Pass::Depth => record.depth = Some(relative),
+                Pass::Normal => record.normal = Some(relative),
+                Pass::Mask => record.mask = Some(relative),
+            }
+        }
+        files.push(record);
+        if missing.is_empty() {
+            report.skipped += 1;
+            continue;
+        }
+        let camera = cameras::view_camera(view);
+        camera.validate().map_err(|e| e.under("camera"))?;
+        let matrices = CameraMatrices::new(&camera, config.width, config.height);
+        prepared.render_into(&matrices, &scene.image, &scene.shading, &options, &mut frame)?;
+        for pass in missing {
+            let path = dir.join(pass.file(index));
+            match pass {
+                Pass::Rgb => write_color(&path, &frame)?,
+                Pass::Depth => write_aov(&path, &frame, Aov::Depth)?,
+                Pass::Normal => write_aov(&path, &frame, Aov::Normal)?,
+                Pass::Mask => write_aov(&path, &frame, Aov::Alpha)?,
+            }
+        }
+        report.rendered += 1;
+    }
+
+    write_camera_files(&dir, config, &views, &files, &normalization)?;
+    let done = json!({
+        "id": object.id,
+        "source": object.path.display().to_string(),
+        "views": views.len(),
+        "triangles": report.triangles,
+        "config_fingerprint": fingerprint,
+    });
+    write_json(&dir.join("done.json"), &done)?;
+    report.seconds = start.elapsed().as_secs_f64();
+    Ok(report)
+}
+
+fn write_camera_files(
+    dir: &Path,
+    config: &DatasetConfig,
+    views: &[ViewPoint],
+    files: &[ViewFiles],
+    normalization: &Normalization,
+) -> Result<()> {
+    let (w, h) = (config.width, config.height);
+    for format in &config.cameras {
+        match format {
+            CameraFormat::Nerf => {
+                write_json(&dir.join("transforms.json"), &cameras::transforms_json(views, files, w, h, normalization))?
+            }
+            CameraFormat::Opencv => write_json(&dir.join("cameras_opencv.json"), &cameras::opencv_json(views, files, w, h))?,
+            CameraFormat::Colmap => {
+                let sparse = dir.join("sparse").join("0");
+                create_dir(&sparse)?;
+                let names: Vec<String> = (0..views.len())
+                    .map(|i| Pass::Rgb.file(i).trim_start_matches("images/").to_string())
+                    .collect();
+                let (cams, images, points) = cameras::colmap_text(views, &names, w, h);
+                write_text(&sparse.join("cameras.txt"), &cams)?;
+                write_text(&sparse.join("images.txt"), &images)?;
+                write_text(&sparse.join("points3D.txt"), &points)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// What a whole run did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Summary {
+    /// Objects rendered (now or before).
+    pub done: usize,
+    /// Objects already complete, not read.
+    pub skipped: usize,
+    /// Objects that failed, with their errors.
+    pub failed: Vec<(SourceObject, String)>,
+    /// Views rendered now.
+    pub views_rendered: usize,
+    /// Views whose files were already there.
+    pub views_skipped: usize,
+    /// Wall time in seconds.
+    pub seconds: f64,
+}
+
+/// One object's outcome, as [`run`] reports it.
+#[derive(Debug)]
+pub enum Outcome<'a> {
+    /// It was rendered (or found complete).
+    Done(&'a ObjectReport),
+    /// It failed; the error names the file.
+    Failed(&'a SourceObject, &'a Error),
+}
+
+/// Render every object, in order, into `out` ([`prepare_output`] first).
+/// A failing object is reported and skipped; each outcome also goes to
+/// `out/log.jsonl` (one JSON line, appended). `config` must be resolved.
+pub fn run(
+    objects: &[SourceObject],
+    config: &DatasetConfig,
+    out: &Path,
+    budget: &MemoryBudget,
+    warn: &mut dyn FnMut(String),
+    report: &mut dyn FnMut(Outcome),
+) -> Result<Summary> {
+    let start = Instant::now();
+    prepare_output(out, config)?;
+    let log_path: PathBuf = out.join("log.jsonl");
+    let mut log = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&log_path)
+        .map_err(|err| Error::io(&log_path, &err))?;
+    let mut summary = Summary::default();
+    for object in objects {
+        let line = match render_object(object, config, out, budget, warn) {
+            Ok(r) => {
+                summary.done += 1;
+                summary.skipped += usize::from(r.already_done);
+                summary.views_rendered += r.rendered;
+                summary.views_skipped += r.skipped;
+                report(Outcome::Done(&r));
+                let status = if r.already_done { "skipped" } else { "done" };
+                json!({"object": r.id, "views": r.rendered + r.skipped, "rendered": r.rendered,
+                       "status": status, "seconds": r.seconds, "error": null})
+            }
+            Err(err) => {
+                report(Outcome::Failed(object, &err));
+                let text = err.to_string();
+                summary.failed.push((object.clone(), text.clone()));
+                json!({"object": object.id, "views": 0, "rendered": 0, "status": "failed",
+                       "seconds": null, "error": text})
+            }
+        };
+        writeln!(log, "{line}").map_err(|err| Error::io(&log_path, &err))?;
+    }
+    summary.seconds = start.elapsed().as_secs_f64();
+    Ok(summary)
+}
