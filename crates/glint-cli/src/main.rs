@@ -9,6 +9,7 @@
 mod bench;
 mod brdf;
 mod common;
+mod dataset;
 mod diagnose;
 mod info;
 mod materials;
@@ -32,7 +33,8 @@ Examples:
   glint bench scene.toml --frames 20 --threads 4
   glint info scene.toml --json
   glint materials
-  glint mesh teapot --subdivisions 16 -o teapot.obj";
+  glint mesh teapot --subdivisions 16 -o teapot.obj
+  glint dataset models/ -o dataset --views 24 --size 512 --passes rgb,depth,normal,mask";
 
 /// A headless CPU renderer of the classic shading pipeline: Blinn-Phong,
 /// OpenGL's lights and materials, z-buffer rasterization.
@@ -86,21 +88,35 @@ enum Command {
     /// of incidence (0 to 90 degrees across, grid lines at quarters of 1).
     /// --json and --npy give the numbers.
     Brdf(brdf::BrdfArgs),
+    /// Render many objects from many views into a dataset, resumably.
+    ///
+    /// Each object (normalised to the unit sphere by its bounds) gets OUT/ID/
+    /// with images/, depth/, normals/, masks/ (one file per view) and the
+    /// camera files (transforms.json, cameras_opencv.json, sparse/0/*.txt).
+    /// A rerun skips what is complete; a bad object is reported in one line
+    /// and the run goes on (exit 2 at the end). See docs/dataset.md.
+    Dataset(dataset::DatasetArgs),
 }
 
-fn run(command: &Command) -> glint::Result<()> {
+/// Run the command: its exit status, or the error to print.
+fn run(command: &Command) -> glint::Result<ExitCode> {
+    let ok = |result: glint::Result<()>| result.map(|()| ExitCode::SUCCESS);
     match command {
-        Command::Render(args) => render::run(args),
-        Command::Bench(args) => bench::run(args),
-        Command::Info(args) => info::run(args),
-        Command::Materials(args) => materials::run(args),
-        Command::Mesh(args) => mesh::run(args),
-        Command::Brdf(args) => brdf::run(args),
+        Command::Render(args) => ok(render::run(args)),
+        Command::Bench(args) => ok(bench::run(args)),
+        Command::Info(args) => ok(info::run(args)),
+        Command::Materials(args) => ok(materials::run(args)),
+        Command::Mesh(args) => ok(mesh::run(args)),
+        Command::Brdf(args) => ok(brdf::run(args)),
+        // Failed objects were reported one line each; the status says so.
+        Command::Dataset(args) => {
+            dataset::run(args).map(|all_done| if all_done { ExitCode::SUCCESS } else { ExitCode::from(ERROR_STATUS) })
+        }
     }
 }
 
 /// The error as exactly one line, whatever a library's message contains.
-fn one_line(error: &glint::Error) -> String {
+pub(crate) fn one_line(error: &glint::Error) -> String {
     let text = error.to_string();
     let parts: Vec<&str> = text.lines().map(str::trim).filter(|l| !l.is_empty()).collect();
     parts.join(" ")
@@ -115,7 +131,7 @@ fn main() -> ExitCode {
     // Help and version exit 0 here, usage errors 2.
     let cli = Cli::try_parse().unwrap_or_else(|err| err.exit());
     match run(&cli.command) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(error) => {
             print_stderr(&format!("glint: error: {}", one_line(&error)));
             ExitCode::from(ERROR_STATUS)

@@ -88,14 +88,10 @@ pub fn world_to_camera_cv(camera: &Camera) -> ([[f64; 3]; 3], [f64; 3]) {
     let flip = [1.0, -1.0, -1.0];
     let mut r = [[0.0; 3]; 3];
     let mut t = [0.0; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            // R_gl = c2w rotation transposed; R_cv = diag(1, -1, -1) R_gl.
-            r[i][j] = flip[i] * c2w[j][i];
-        }
-    }
-    for i in 0..3 {
-        t[i] = -(0..3).map(|j| r[i][j] * c2w[j][3]).sum::<f64>();
+    for (i, (row, t_i)) in r.iter_mut().zip(t.iter_mut()).enumerate() {
+        // R_gl = c2w rotation transposed; R_cv = diag(1, -1, -1) R_gl.
+        *row = [0, 1, 2].map(|j| flip[i] * c2w[j][i]);
+        *t_i = -(0..3).map(|j| row[j] * c2w[j][3]).sum::<f64>();
     }
     (r, t)
 }
@@ -224,9 +220,12 @@ pub fn transforms_json(
         .zip(files)
         .map(|(v, f)| {
             let mut frame = serde_json::Map::new();
-            for (key, path) in
-                [("file_path", &f.color), ("depth_file_path", &f.depth), ("normal_file_path", &f.normal), ("mask_path", &f.mask)]
-            {
+            for (key, path) in [
+                ("file_path", &f.color),
+                ("depth_file_path", &f.depth),
+                ("normal_file_path", &f.normal),
+                ("mask_path", &f.mask),
+            ] {
                 if let Some(p) = path {
                     frame.insert(key.into(), json!(p));
                 }
@@ -276,7 +275,9 @@ pub fn opencv_json(views: &[ViewPoint], files: &[ViewFiles], width: u32, height:
 /// no 2D points) and `points3D.txt` (empty). `names[i]` is view i's image.
 pub fn colmap_text(views: &[ViewPoint], names: &[String], width: u32, height: u32) -> (String, String, String) {
     let mut fovs: Vec<f32> = Vec::new();
-    let mut cameras = String::from("# Camera list with one line of data per camera:\n#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n");
+    let mut cameras = String::from(
+        "# Camera list with one line of data per camera:\n#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n",
+    );
     let mut images = String::from(
         "# Image list with two lines of data per image:\n#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n#   POINTS2D[] as (X, Y, POINT3D_ID)\n",
     );
@@ -311,7 +312,8 @@ pub fn colmap_text(views: &[ViewPoint], names: &[String], width: u32, height: u3
             t[2]
         ));
     }
-    let points = "# 3D point list with one line of data per point:\n#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[]\n".to_string();
+    let points = "# 3D point list with one line of data per point:\n#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[]\n"
+        .to_string();
     (cameras, images, points)
 }
 
@@ -360,7 +362,11 @@ mod tests {
 
     #[test]
     fn quaternions_give_back_the_rotation() {
-        for v in [view(), ViewPoint { azimuth: 180.0, elevation: -89.0, ..view() }, ViewPoint { azimuth: 270.0, elevation: 90.0, ..view() }] {
+        for v in [
+            view(),
+            ViewPoint { azimuth: 180.0, elevation: -89.0, ..view() },
+            ViewPoint { azimuth: 270.0, elevation: 90.0, ..view() },
+        ] {
             let (r, _) = world_to_camera_cv(&view_camera(&v));
             let [w, x, y, z] = quaternion_of(&r);
             // The Hamilton quaternion's matrix.

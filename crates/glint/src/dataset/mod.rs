@@ -406,13 +406,14 @@ fn write_camera_files(
             CameraFormat::Nerf => {
                 write_json(&dir.join("transforms.json"), &cameras::transforms_json(views, files, w, h, normalization))?
             }
-            CameraFormat::Opencv => write_json(&dir.join("cameras_opencv.json"), &cameras::opencv_json(views, files, w, h))?,
+            CameraFormat::Opencv => {
+                write_json(&dir.join("cameras_opencv.json"), &cameras::opencv_json(views, files, w, h))?
+            }
             CameraFormat::Colmap => {
                 let sparse = dir.join("sparse").join("0");
                 create_dir(&sparse)?;
-                let names: Vec<String> = (0..views.len())
-                    .map(|i| Pass::Rgb.file(i).trim_start_matches("images/").to_string())
-                    .collect();
+                let names: Vec<String> =
+                    (0..views.len()).map(|i| Pass::Rgb.file(i).trim_start_matches("images/").to_string()).collect();
                 let (cams, images, points) = cameras::colmap_text(views, &names, w, h);
                 write_text(&sparse.join("cameras.txt"), &cams)?;
                 write_text(&sparse.join("images.txt"), &images)?;

@@ -77,9 +77,7 @@ pub fn collect(source: &str) -> Result<Vec<SourceObject>> {
 /// a dot, at most 200 bytes.
 pub fn validate_id(id: &str) -> std::result::Result<(), String> {
     if id.is_empty() || id.len() > 200 || id.starts_with('.') || id.contains(['/', '\\', '\0']) {
-        return Err(format!(
-            "id '{id}' must be 1 to 200 bytes, not start with '.', and have no '/' or '\\'"
-        ));
+        return Err(format!("id '{id}' must be 1 to 200 bytes, not start with '.', and have no '/' or '\\'"));
     }
     Ok(())
 }
@@ -128,7 +126,8 @@ fn path_matches(pattern: &[String], path: &[String]) -> bool {
         Some((p, rest)) if p == "**" => (0..=path.len()).any(|i| path_matches(rest, &path[i..])),
         Some((p, rest)) => {
             let p: Vec<char> = p.chars().collect();
-            path.first().is_some_and(|n| name_matches(&p, &n.chars().collect::<Vec<_>>())) && path_matches(rest, &path[1..])
+            path.first().is_some_and(|n| name_matches(&p, &n.chars().collect::<Vec<_>>()))
+                && path_matches(rest, &path[1..])
         }
     }
 }

@@ -1,0 +1,237 @@
+//! `glint dataset SOURCE -o OUT`: many objects, many views each, every pass
+//! and camera file; resumable. The work is `glint::dataset`'s; this file
+//! only reads flags and a config file into a `DatasetConfig` and prints.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use glint::dataset::{self, CameraFormat, DatasetConfig, Outcome, Pass, Pattern};
+use glint::{Error, Result};
+
+use crate::common::{print_stderr, run_in, thread_pool, MemoryLimit};
+
+/// The arguments of `glint dataset`.
+#[derive(Debug, Args)]
+pub struct DatasetArgs {
+    /// A folder (every .obj .ply .stl .gltf .glb under it), a glob (`*`, `?`, `**`; quote it), a manifest (.csv with a header `path[,id]`, or .jsonl lines {"path": ..., "id": ...}) or one mesh file
+    #[arg(value_name = "SOURCE")]
+    pub source: String,
+    /// Output folder: OUT/config.toml, OUT/log.jsonl, one folder per object
+    #[arg(short = 'o', long = "out", value_name = "OUT")]
+    pub out: PathBuf,
+    /// A TOML file with any of the options below (flags override it)
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Views per object [default: 24; orbit: azimuths x elevations]
+    #[arg(long, value_name = "N")]
+    pub views: Option<u32>,
+    /// View layout: fibonacci, orbit, random (sphere), hemisphere (upper, y >= 0) [default: fibonacci]
+    #[arg(long, value_name = "PATTERN")]
+    pub pattern: Option<String>,
+    /// Orbit: azimuths per ring [default: 8]
+    #[arg(long, value_name = "N")]
+    pub azimuths: Option<u32>,
+    /// Orbit: ring elevations in degrees [default: 0,30]
+    #[arg(long, value_name = "DEG,...", value_delimiter = ',', allow_hyphen_values = true)]
+    pub elevations: Option<Vec<f32>>,
+    /// Camera distance from the centre in object radii, fixed or a range MIN,MAX (> 1) [default: the unit sphere fills the view]
+    #[arg(long, value_name = "R[,MAX]", value_delimiter = ',')]
+    pub radius: Option<Vec<f32>>,
+    /// Vertical field of view in degrees, fixed or a range MIN,MAX [default: 40]
+    #[arg(long, value_name = "DEG[,MAX]", value_delimiter = ',')]
+    pub fov: Option<Vec<f32>>,
+    /// Seed of the random views [default: 0]
+    #[arg(long, value_name = "K")]
+    pub seed: Option<u32>,
+    /// Image size WIDTHxHEIGHT, or W for a square [default: 512]
+    #[arg(long, value_name = "W[xH]")]
+    pub size: Option<String>,
+    /// Supersamples per axis: 1, 2 or 4 [default: 2]
+    #[arg(long, value_name = "S")]
+    pub samples: Option<u32>,
+    /// Per-view files: rgb, depth, normal, mask, comma-separated [default: all]
+    #[arg(long, value_name = "PASS,...", value_delimiter = ',')]
+    pub passes: Option<Vec<String>>,
+    /// Camera files: nerf, opencv, colmap, comma-separated [default: all]
+    #[arg(long, value_name = "FORMAT,...", value_delimiter = ',')]
+    pub cameras: Option<Vec<String>>,
+    /// Render only shard I of N (0-based): objects whose index in the sorted list is I modulo N
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// Print only errors and the summary
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+    /// Worker threads, 1..=1024 [default: one per core]
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// The memory budget.
+    #[command(flatten)]
+    pub memory: MemoryLimit,
+}
+
+fn parse_names<T: Copy>(flag: &str, names: &[String], all: &[(&str, T)]) -> Result<Vec<T>> {
+    names
+        .iter()
+        .map(|name| {
+            all.iter().find(|(n, _)| n == name).map(|(_, v)| *v).ok_or_else(|| {
+                let known: Vec<&str> = all.iter().map(|(n, _)| *n).collect();
+                Error::field(flag, format!("unknown value '{name}'; use {}", known.join(", ")))
+            })
+        })
+        .collect()
+}
+
+fn range(flag: &str, values: &[f32]) -> Result<[f32; 2]> {
+    match values {
+        [v] => Ok([*v, *v]),
+        [a, b] => Ok([*a, *b]),
+        _ => Err(Error::field(flag, format!("takes one value or MIN,MAX, got {} values", values.len()))),
+    }
+}
+
+fn parse_size(text: &str) -> Result<(u32, u32)> {
+    let bad = || Error::field("--size", format!("must be WIDTHxHEIGHT or W, got '{text}'"));
+    let parse = |s: &str| s.trim().parse::<u32>().map_err(|_| bad());
+    match text.split_once(['x', 'X']) {
+        Some((w, h)) => Ok((parse(w)?, parse(h)?)),
+        None => parse(text).map(|w| (w, w)),
+    }
+}
+
+fn parse_shard(text: &str) -> Result<(usize, usize)> {
+    let bad = || Error::field("--shard", format!("must be I/N with 0 <= I < N, got '{text}'"));
+    let (i, n) = text.split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+    if i >= n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
+impl DatasetArgs {
+    /// The config file's config (or the defaults) with the flags applied,
+    /// resolved.
+    fn config(&self) -> Result<DatasetConfig> {
+        let mut c = match &self.config {
+            Some(path) => {
+                let text = std::fs::read_to_string(path).map_err(|err| Error::io(path, &err))?;
+                DatasetConfig::from_toml(&text, path)?
+            }
+            None => DatasetConfig::default(),
+        };
+        if let Some(v) = self.views {
+            c.views = Some(v);
+        }
+        if let Some(p) = &self.pattern {
+            let all = [
+                ("fibonacci", Pattern::Fibonacci),
+                ("orbit", Pattern::Orbit),
+                ("random", Pattern::Random),
+                ("hemisphere", Pattern::Hemisphere),
+            ];
+            c.pattern = parse_names("--pattern", std::slice::from_ref(p), &all)?[0];
+        }
+        if let Some(a) = self.azimuths {
+            c.azimuths = a;
+        }
+        if let Some(e) = &self.elevations {
+            c.elevations = e.clone();
+        }
+        if let Some(r) = &self.radius {
+            c.radius = Some(range("--radius", r)?);
+        }
+        if let Some(f) = &self.fov {
+            c.fov = range("--fov", f)?;
+        }
+        if let Some(s) = self.seed {
+            c.seed = s;
+        }
+        if let Some(size) = &self.size {
+            (c.width, c.height) = parse_size(size)?;
+        }
+        if let Some(s) = self.samples {
+            c.samples = s;
+        }
+        if let Some(p) = &self.passes {
+            let all: Vec<(&str, Pass)> = Pass::ALL.iter().map(|p| (p.name(), *p)).collect();
+            c.passes = parse_names("--passes", p, &all)?;
+        }
+        if let Some(f) = &self.cameras {
+            let all =
+                [("nerf", CameraFormat::Nerf), ("opencv", CameraFormat::Opencv), ("colmap", CameraFormat::Colmap)];
+            c.cameras = parse_names("--cameras", f, &all)?;
+        }
+        c.resolved()
+    }
+}
+
+/// Run `glint dataset`: whether every object is done (each failure was
+/// printed as one `glint: error:` line naming its file).
+pub fn run(args: &DatasetArgs) -> Result<bool> {
+    let config = args.config()?;
+    let budget = args.memory.budget()?;
+    let pool = thread_pool(args.threads)?;
+    let shard = args.shard.as_deref().map(parse_shard).transpose()?;
+    let mut objects = dataset::source::collect(&args.source)?;
+    if let Some((i, n)) = shard {
+        objects = objects.into_iter().enumerate().filter(|(k, _)| k % n == i).map(|(_, o)| o).collect();
+    }
+    let quiet = args.quiet;
+    let summary = run_in(pool.as_ref(), || {
+        dataset::run(
+            &objects,
+            &config,
+            &args.out,
+            &budget,
+            &mut |w| {
+                if !quiet {
+                    print_stderr(&format!("glint: warning: {w}"));
+                }
+            },
+            &mut |outcome| match outcome {
+                Outcome::Done(r) if !quiet => {
+                    let what = if r.already_done {
+                        "already complete".to_string()
+                    } else {
+                        format!("{} rendered, {} already there", r.rendered, r.skipped)
+                    };
+                    print_stderr(&format!(
+                        "glint: {}: {} views ({what}), {} triangles, {:.2} s",
+                        r.id,
+                        r.rendered + r.skipped,
+                        r.triangles,
+                        r.seconds
+                    ));
+                }
+                Outcome::Done(_) => {}
+                Outcome::Failed(_, err) => print_stderr(&format!("glint: error: {}", crate::one_line(err))),
+            },
+        )
+    })?;
+    let rate = if summary.seconds > 0.0 { summary.views_rendered as f64 / summary.seconds } else { 0.0 };
+    print_stderr(&format!(
+        "glint: {} objects: {} done ({} already complete), {} failed; {} views rendered, {} already there; {:.2} s ({rate:.1} views/s)",
+        objects.len(),
+        summary.done,
+        summary.skipped,
+        summary.failed.len(),
+        summary.views_rendered,
+        summary.views_skipped,
+        summary.seconds
+    ));
+    Ok(summary.failed.is_empty())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_and_shards_parse() {
+        assert_eq!(parse_size("640x480").unwrap(), (640, 480));
+        assert_eq!(parse_size("256").unwrap(), (256, 256));
+        assert!(parse_size("64y").is_err());
+        assert_eq!(parse_shard("1/4").unwrap(), (1, 4));
+        assert!(parse_shard("4/4").is_err());
+    }
+}

@@ -1,0 +1,312 @@
+//! End-to-end tests of `glint dataset`: the written cameras put a known
+//! world point where glint draws it (projected here by hand from the
+//! written matrices, the object's normalisation computed here from the
+//! vertices written), transforms.json's intrinsics agree with each other and
+//! with the field of view, a rerun renders nothing, a deleted file is
+//! rendered again to the same bytes, and a corrupt mesh among good ones is
+//! one error line while the others complete.
+
+use std::fs::File;
+use std::path::Path;
+use std::process::Command;
+
+struct Run {
+    status: Option<i32>,
+    stderr: String,
+}
+
+fn glint(dir: &Path, args: &[&str]) -> Run {
+    let output = Command::new(env!("CARGO_BIN_EXE_glint")).args(args).current_dir(dir).output().expect("run glint");
+    Run { status: output.status.code(), stderr: String::from_utf8_lossy(&output.stderr).into_owned() }
+}
+
+/// The vertices and triangles of a UV sphere (`segments` around, `rings`
+/// pole to pole), counter-clockwise from outside.
+fn sphere(centre: [f64; 3], r: f64, segments: usize, rings: usize) -> (Vec<[f64; 3]>, Vec<[usize; 3]>) {
+    let mut v = Vec::new();
+    for i in 0..=rings {
+        let theta = std::f64::consts::PI * i as f64 / rings as f64;
+        for j in 0..segments {
+            let phi = 2.0 * std::f64::consts::PI * j as f64 / segments as f64;
+            v.push([
+                centre[0] + r * theta.sin() * phi.cos(),
+                centre[1] + r * theta.cos(),
+                centre[2] + r * theta.sin() * phi.sin(),
+            ]);
+        }
+    }
+    let mut t = Vec::new();
+    for i in 0..rings {
+        for j in 0..segments {
+            let a = i * segments + j;
+            let b = i * segments + (j + 1) % segments;
+            let (c, d) = (a + segments, b + segments);
+            t.push([a, b, c]);
+            t.push([b, d, c]);
+        }
+    }
+    (v, t)
+}
+
+fn write_obj(path: &Path, parts: &[(Vec<[f64; 3]>, Vec<[usize; 3]>)]) -> Vec<[f64; 3]> {
+    let mut text = String::new();
+    let mut all = Vec::new();
+    for (v, t) in parts {
+        let base = all.len();
+        for p in v {
+            text.push_str(&format!("v {} {} {}\n", p[0], p[1], p[2]));
+        }
+        for f in t {
+            text.push_str(&format!("f {} {} {}\n", base + f[0] + 1, base + f[1] + 1, base + f[2] + 1));
+        }
+        all.extend_from_slice(v);
+    }
+    std::fs::write(path, text).unwrap();
+    // What the OBJ reader will read back: the printed numbers.
+    all.iter().map(|p| p.map(|c| format!("{c}").parse::<f32>().unwrap() as f64)).collect()
+}
+
+fn read_png(path: &Path) -> (u32, u32, png::ColorType, Vec<u8>) {
+    let decoder = png::Decoder::new(File::open(path).expect("open png"));
+    let mut reader = decoder.read_info().expect("png header");
+    let mut buffer = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buffer).expect("png data");
+    buffer.truncate(info.buffer_size());
+    (info.width, info.height, info.color_type, buffer)
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).expect("read json")).expect("parse json")
+}
+
+#[test]
+fn written_cameras_project_sphere_centres_onto_the_rendered_mask() {
+    let dir = tempfile::tempdir().unwrap();
+    let centres = [[1.0, 0.0, 0.0], [-1.0, 0.5, 0.3]];
+    let r = 0.1;
+    let vertices =
+        write_obj(&dir.path().join("two.obj"), &[sphere(centres[0], r, 48, 24), sphere(centres[1], r, 48, 24)]);
+    let run = glint(
+        dir.path(),
+        &[
+            "dataset",
+            "two.obj",
+            "-o",
+            "out",
+            "--views",
+            "8",
+            "--pattern",
+            "random",
+            "--seed",
+            "5",
+            "--size",
+            "200x150",
+            "--samples",
+            "2",
+            "--passes",
+            "rgb,mask",
+            "--cameras",
+            "nerf",
+            "-q",
+        ],
+    );
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+
+    // The normalisation by hand: the box centre to the origin, half the
+    // diagonal to 1.
+    let lo = (0..3).map(|k| vertices.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min)).collect::<Vec<_>>();
+    let hi = (0..3).map(|k| vertices.iter().map(|p| p[k]).fold(f64::NEG_INFINITY, f64::max)).collect::<Vec<_>>();
+    let centre: Vec<f64> = (0..3).map(|k| 0.5 * (lo[k] + hi[k])).collect();
+    let radius = 0.5 * (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt();
+    let world: Vec<[f64; 3]> = centres.iter().map(|c| [0, 1, 2].map(|k| (c[k] - centre[k]) / radius)).collect();
+
+    let t = json(&dir.path().join("out/two/transforms.json"));
+    let (fx, fy, cx, cy) = (
+        t["fl_x"].as_f64().unwrap(),
+        t["fl_y"].as_f64().unwrap(),
+        t["cx"].as_f64().unwrap(),
+        t["cy"].as_f64().unwrap(),
+    );
+    let mut checked = 0;
+    for frame in t["frames"].as_array().unwrap() {
+        let m: Vec<Vec<f64>> = serde_json::from_value(frame["transform_matrix"].clone()).unwrap();
+        // OpenGL camera-to-world: camera coordinates are the dot products
+        // of (p - eye) with the columns; the camera looks down -z, +y up.
+        let project = |p: &[f64; 3]| {
+            let d = [p[0] - m[0][3], p[1] - m[1][3], p[2] - m[2][3]];
+            let c: Vec<f64> = (0..3).map(|j| (0..3).map(|i| m[i][j] * d[i]).sum()).collect();
+            (cx + fx * c[0] / -c[2], cy - fy * c[1] / -c[2])
+        };
+        let projected: Vec<(f64, f64)> = world.iter().map(project).collect();
+        let apart = (projected[0].0 - projected[1].0).hypot(projected[0].1 - projected[1].1);
+        if apart < 40.0 {
+            continue; // the spheres overlap in the picture
+        }
+        let mask = dir.path().join("out/two").join(frame["mask_path"].as_str().unwrap());
+        let (w, h, kind, bytes) = read_png(&mask);
+        assert_eq!((w, h, kind), (200, 150, png::ColorType::Grayscale));
+        // Each covered pixel goes to the nearer projected centre; the
+        // coverage-weighted centroid of pixel centres (x + 0.5, y + 0.5).
+        let mut sums = [[0.0f64; 3]; 2];
+        for y in 0..h as usize {
+            for x in 0..w as usize {
+                let a = f64::from(bytes[y * w as usize + x]) / 255.0;
+                if a == 0.0 {
+                    continue;
+                }
+                let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
+                let k = usize::from(
+                    (px - projected[1].0).hypot(py - projected[1].1) < (px - projected[0].0).hypot(py - projected[0].1),
+                );
+                sums[k][0] += a * px;
+                sums[k][1] += a * py;
+                sums[k][2] += a;
+            }
+        }
+        for k in 0..2 {
+            assert!(sums[k][2] > 20.0, "sphere {k} barely visible: {frame}");
+            let (mx, my) = (sums[k][0] / sums[k][2], sums[k][1] / sums[k][2]);
+            let off = (mx - projected[k].0).hypot(my - projected[k].1);
+            assert!(off < 0.3, "sphere {k}: mask centroid ({mx}, {my}), projected {:?}, {off} px", projected[k]);
+        }
+        checked += 1;
+    }
+    assert!(checked >= 4, "only {checked} views had the spheres apart");
+    // The colour picture is RGBA 8-bit of the same size.
+    let (w, h, kind, _) = read_png(&dir.path().join("out/two/images/0000.png"));
+    assert_eq!((w, h, kind), (200, 150, png::ColorType::Rgba));
+}
+
+#[test]
+fn transforms_json_intrinsics_agree_with_the_field_of_view() {
+    let dir = tempfile::tempdir().unwrap();
+    write_obj(&dir.path().join("ball.obj"), &[sphere([0.0, 0.0, 0.0], 1.0, 12, 6)]);
+    let run = glint(
+        dir.path(),
+        &[
+            "dataset",
+            "ball.obj",
+            "-o",
+            "out",
+            "--views",
+            "3",
+            "--size",
+            "160x120",
+            "--samples",
+            "1",
+            "--fov",
+            "50",
+            "-q",
+        ],
+    );
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let t = json(&dir.path().join("out/ball/transforms.json"));
+    let fl_x = t["fl_x"].as_f64().unwrap();
+    // fl = (h / 2) / tan(fov_y / 2) = 60 / tan(25 degrees).
+    assert!((fl_x - 60.0 / 25f64.to_radians().tan()).abs() < 1e-9, "{fl_x}");
+    assert_eq!(t["fl_y"].as_f64().unwrap(), fl_x);
+    assert_eq!((t["w"].as_u64(), t["h"].as_u64()), (Some(160), Some(120)));
+    assert_eq!((t["cx"].as_f64(), t["cy"].as_f64()), (Some(80.0), Some(60.0)));
+    let angle_x = t["camera_angle_x"].as_f64().unwrap();
+    assert!((angle_x - 2.0 * (160.0 / (2.0 * fl_x)).atan()).abs() < 1e-12);
+    let frames = t["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), 3);
+    // nerfstudio's paths, with extensions, relative to the object folder.
+    assert_eq!(frames[1]["file_path"], "images/0001.png");
+    assert_eq!(frames[1]["depth_file_path"], "depth/0001.exr");
+    assert_eq!(frames[1]["normal_file_path"], "normals/0001.exr");
+    assert_eq!(frames[1]["mask_path"], "masks/0001.png");
+    for f in frames {
+        for key in ["file_path", "depth_file_path", "normal_file_path", "mask_path"] {
+            assert!(dir.path().join("out/ball").join(f[key].as_str().unwrap()).is_file(), "{key}");
+        }
+        // The rotation part is orthonormal; the eye is outside the sphere.
+        let m: Vec<Vec<f64>> = serde_json::from_value(f["transform_matrix"].clone()).unwrap();
+        for a in 0..3 {
+            for b in 0..3 {
+                let dot: f64 = (0..3).map(|i| m[i][a] * m[i][b]).sum();
+                assert!((dot - f64::from(u8::from(a == b))).abs() < 1e-5);
+            }
+        }
+        assert!((m[0][3].powi(2) + m[1][3].powi(2) + m[2][3].powi(2)).sqrt() > 1.0);
+    }
+    // COLMAP: one shared camera, two lines per image, no points.
+    let cameras = std::fs::read_to_string(dir.path().join("out/ball/sparse/0/cameras.txt")).unwrap();
+    let data: Vec<&str> = cameras.lines().filter(|l| !l.starts_with('#')).collect();
+    assert_eq!(data.len(), 1);
+    assert!(data[0].starts_with("1 PINHOLE 160 120 "), "{}", data[0]);
+    let points = std::fs::read_to_string(dir.path().join("out/ball/sparse/0/points3D.txt")).unwrap();
+    assert!(points.lines().all(|l| l.starts_with('#')));
+    // The resolved config is in OUT and reads back.
+    let config = std::fs::read_to_string(dir.path().join("out/config.toml")).unwrap();
+    assert!(config.contains("views = 3") && config.contains("width = 160"), "{config}");
+}
+
+#[test]
+fn a_rerun_renders_nothing_and_a_lost_file_comes_back_the_same() {
+    let dir = tempfile::tempdir().unwrap();
+    write_obj(&dir.path().join("ball.obj"), &[sphere([0.0, 0.0, 0.0], 1.0, 12, 6)]);
+    let args = ["dataset", "ball.obj", "-o", "out", "--views", "4", "--size", "48", "--samples", "1", "-q"];
+    let first = glint(dir.path(), &args);
+    assert_eq!(first.status, Some(0), "{}", first.stderr);
+    assert!(first.stderr.contains("4 views rendered, 0 already there"), "{}", first.stderr);
+    let again = glint(dir.path(), &args);
+    assert_eq!(again.status, Some(0));
+    assert!(again.stderr.contains("1 done (1 already complete)"), "{}", again.stderr);
+    assert!(again.stderr.contains("0 views rendered"), "{}", again.stderr);
+
+    // Lose two files and the done record: only that view is rendered again,
+    // to the same bytes.
+    let object = dir.path().join("out/ball");
+    let png = std::fs::read(object.join("images/0002.png")).unwrap();
+    let exr = std::fs::read(object.join("depth/0002.exr")).unwrap();
+    std::fs::remove_file(object.join("images/0002.png")).unwrap();
+    std::fs::remove_file(object.join("depth/0002.exr")).unwrap();
+    std::fs::remove_file(object.join("done.json")).unwrap();
+    let third = glint(dir.path(), &args);
+    assert_eq!(third.status, Some(0));
+    assert!(third.stderr.contains("1 views rendered, 3 already there"), "{}", third.stderr);
+    assert_eq!(std::fs::read(object.join("images/0002.png")).unwrap(), png);
+    assert_eq!(std::fs::read(object.join("depth/0002.exr")).unwrap(), exr);
+
+    // Another config into the same OUT is refused, naming the file.
+    let other = glint(dir.path(), &["dataset", "ball.obj", "-o", "out", "--views", "5", "-q"]);
+    assert_eq!(other.status, Some(2));
+    assert!(other.stderr.contains("config.toml") && other.stderr.contains("another config"), "{}", other.stderr);
+    // The run log has one line per object and run.
+    let log = std::fs::read_to_string(dir.path().join("out/log.jsonl")).unwrap();
+    assert_eq!(log.lines().count(), 3);
+}
+
+#[test]
+fn a_corrupt_mesh_is_one_line_and_the_others_complete() {
+    let dir = tempfile::tempdir().unwrap();
+    let models = dir.path().join("models");
+    std::fs::create_dir_all(models.join("sub")).unwrap();
+    write_obj(&models.join("a.obj"), &[sphere([0.0, 0.0, 0.0], 1.0, 8, 4)]);
+    write_obj(&models.join("sub/c.obj"), &[sphere([2.0, 0.0, 0.0], 0.5, 8, 4)]);
+    std::fs::write(models.join("b.obj"), "v 0 0 0\nv 1 0\nf 1 2 3\n").unwrap();
+    std::fs::write(models.join("notes.txt"), "not a mesh").unwrap();
+    let run =
+        glint(dir.path(), &["dataset", "models", "-o", "out", "--views", "2", "--size", "32", "--samples", "1", "-q"]);
+    assert_eq!(run.status, Some(2), "{}", run.stderr);
+    let errors: Vec<&str> = run.stderr.lines().filter(|l| l.starts_with("glint: error:")).collect();
+    assert_eq!(errors.len(), 1, "{}", run.stderr);
+    assert!(errors[0].contains("b.obj:2"), "{}", errors[0]);
+    assert!(run.stderr.contains("3 objects: 2 done (0 already complete), 1 failed"), "{}", run.stderr);
+    for id in ["a", "sub_c"] {
+        assert!(dir.path().join("out").join(id).join("done.json").is_file(), "{id}");
+        assert!(dir.path().join("out").join(id).join("images/0001.png").is_file(), "{id}");
+    }
+    assert!(!dir.path().join("out/b/done.json").exists());
+    // The glob and a manifest name the same objects.
+    let glob = glint(
+        dir.path(),
+        &["dataset", "models/**/*.obj", "-o", "out", "--views", "2", "--size", "32", "--samples", "1", "-q"],
+    );
+    assert!(glob.stderr.contains("3 objects: 2 done (2 already complete), 1 failed"), "{}", glob.stderr);
+    std::fs::write(dir.path().join("list.csv"), "path,id\nmodels/a.obj,first\n").unwrap();
+    let csv = glint(dir.path(), &["dataset", "list.csv", "-o", "out2", "--size", "32", "--views", "1", "-q"]);
+    assert_eq!(csv.status, Some(0), "{}", csv.stderr);
+    assert!(dir.path().join("out2/first/done.json").is_file());
+}
