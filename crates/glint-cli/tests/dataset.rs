@@ -22,7 +22,10 @@ fn glint(dir: &Path, args: &[&str]) -> Run {
 
 /// The vertices and triangles of a UV sphere (`segments` around, `rings`
 /// pole to pole), counter-clockwise from outside.
-fn sphere(centre: [f64; 3], r: f64, segments: usize, rings: usize) -> (Vec<[f64; 3]>, Vec<[usize; 3]>) {
+/// Vertices and triangles (0-based corner indices).
+type Part = (Vec<[f64; 3]>, Vec<[usize; 3]>);
+
+fn sphere(centre: [f64; 3], r: f64, segments: usize, rings: usize) -> Part {
     let mut v = Vec::new();
     for i in 0..=rings {
         let theta = std::f64::consts::PI * i as f64 / rings as f64;
@@ -48,7 +51,7 @@ fn sphere(centre: [f64; 3], r: f64, segments: usize, rings: usize) -> (Vec<[f64;
     (v, t)
 }
 
-fn write_obj(path: &Path, parts: &[(Vec<[f64; 3]>, Vec<[usize; 3]>)]) -> Vec<[f64; 3]> {
+fn write_obj(path: &Path, parts: &[Part]) -> Vec<[f64; 3]> {
     let mut text = String::new();
     let mut all = Vec::new();
     for (v, t) in parts {

@@ -339,7 +339,7 @@ pub fn render_object(
     }
     let options = RenderOptions { aovs, budget: *budget };
     for pass in passes {
-        create_dir(&dir.join(pass.file(0)).parent().expect("a pass file is in a folder"))?;
+        create_dir(dir.join(pass.file(0)).parent().expect("a pass file is in a folder"))?;
     }
 
     let mut frame = Frame::empty();
