@@ -343,7 +343,7 @@ mod tests {
             positions: vec![Vec3::ZERO, Vec3::ONE, Vec3::new(0.5, 0.2, 0.9)],
             normals: vec![Vec3::Z; 3],
             triangles: vec![[0, 1, 2]],
-            materials: vec![NamedMaterial { name: "shiny".to_string(), material: Material::default() }],
+            materials: vec![NamedMaterial::new("shiny", Material::default())],
             ..Mesh::default()
         }
     }

@@ -394,7 +394,7 @@ pub fn _mesh_from_state(
     let materials = materials
         .into_iter()
         .map(|(name, (values, brdf))| {
-            Ok(NamedMaterial { name, material: state::material_from_state(values.as_bytes(), brdf.as_deref())? })
+            Ok(NamedMaterial::new(name, state::material_from_state(values.as_bytes(), brdf.as_deref())?))
         })
         .collect::<PyResult<_>>()?;
     let texcoords = state::read_f32s(texcoords, "mesh texcoords")?;

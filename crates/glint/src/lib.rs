@@ -71,6 +71,7 @@ pub mod scene;
 // user. The API is what this file re-exports, and the modules above.
 #[doc(hidden)]
 pub mod shade;
+pub mod texture;
 #[doc(hidden)]
 pub mod wide;
 

@@ -8,6 +8,7 @@
 use glam::Vec3;
 
 use crate::error::{Error, Result};
+use crate::texture::MaterialMaps;
 
 /// The coefficients of the illumination equation for one surface.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,6 +32,9 @@ pub struct Material {
     /// The parameters of the models beyond the Blinn-Phong family (each
     /// model reads its own; the others ignore them).
     pub params: BrdfParams,
+    /// Texture maps, each multiplying its coefficient: ids into the scene's
+    /// [`TextureTable`](crate::texture::TextureTable) (none by default).
+    pub maps: MaterialMaps,
 }
 
 impl Default for Material {
@@ -45,6 +49,7 @@ impl Default for Material {
             opacity: 1.0,
             brdf: None,
             params: BrdfParams::DEFAULT,
+            maps: MaterialMaps::NONE,
         }
     }
 }
@@ -357,6 +362,7 @@ const fn mat(a: [f32; 3], d: [f32; 3], s: [f32; 3], n: f32) -> Material {
         opacity: 1.0,
         brdf: None,
         params: BrdfParams::DEFAULT,
+        maps: MaterialMaps::NONE,
     }
 }
 

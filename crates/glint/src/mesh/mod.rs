@@ -26,8 +26,19 @@ use crate::material::Material;
 pub struct NamedMaterial {
     /// The MTL name.
     pub name: String,
-    /// The material, already mapped to glint's coefficients.
+    /// The material, already mapped to glint's coefficients (its texture
+    /// slots empty: the maps below are not read yet).
     pub material: Material,
+    /// The texture maps the material file names, read when the material
+    /// joins a scene ([`crate::texture::TextureTable::resolve`]).
+    pub maps: Vec<crate::texture::MapFile>,
+}
+
+impl NamedMaterial {
+    /// A material without texture maps.
+    pub fn new(name: impl Into<String>, material: Material) -> Self {
+        NamedMaterial { name: name.into(), material, maps: Vec::new() }
+    }
 }
 
 /// An indexed triangle mesh in object space.
@@ -206,8 +217,8 @@ mod tests {
         let with_materials = Mesh {
             triangle_materials: vec![1],
             materials: vec![
-                NamedMaterial { name: "a".into(), material: Material::default() },
-                NamedMaterial { name: "b".into(), material: Material::default() },
+                NamedMaterial::new("a", Material::default()),
+                NamedMaterial::new("b", Material::default()),
             ],
             ..triangle()
         };

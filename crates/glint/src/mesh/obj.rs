@@ -59,6 +59,7 @@ use super::normals::{vertex_normals, NormalWeighting};
 use super::{Mesh, NamedMaterial};
 use crate::error::{Error, Result};
 use crate::material::{BrdfParams, Material};
+use crate::texture::{MapFile, MapSlot, MaterialMaps, Sampler, UvTransform, Wrap};
 
 /// Load an OBJ file and the MTL files it names (relative to the OBJ's
 /// folder) into one triangle mesh. See the module documentation for what is
@@ -220,6 +221,8 @@ struct ObjReader<'a> {
     material_slots: HashMap<String, usize>,
     /// Every `newmtl` name of those libraries.
     material_names: HashSet<String>,
+    /// The texture maps of each material, by name.
+    material_maps: HashMap<String, Vec<MapFile>>,
     /// A `usemtl` before any `mtllib`: an error if the file names a library
     /// later, else ignored (the mesh then has no materials).
     unknown_before_library: Option<Error>,
@@ -241,6 +244,7 @@ impl<'a> ObjReader<'a> {
             materials: Vec::new(),
             material_slots: HashMap::new(),
             material_names: HashSet::new(),
+            material_maps: HashMap::new(),
             unknown_before_library: None,
         }
     }
@@ -354,7 +358,7 @@ impl<'a> ObjReader<'a> {
                             ))
                         }
                     };
-                    combined += &scan_mtl(&file, &library, &mut self.material_names)?;
+                    combined += &scan_mtl(&file, &library, &mut self.material_names, &mut self.material_maps)?;
                     combined.push('\n');
                 }
                 let (materials, slots) = tobj::load_mtl_buf(&mut combined.as_bytes()).map_err(|err| Error::Field {
@@ -493,7 +497,7 @@ impl<'a> ObjReader<'a> {
             let why = if self.faces == 0 { "the file has no faces" } else { "every face is degenerate" };
             return Err(Error::field("mesh", format!("no triangles ({why})")));
         }
-        let ObjReader { materials, .. } = self;
+        let ObjReader { materials, mut material_maps, .. } = self;
 
         let needs_generated = !given_normals || file_normals.contains(&Vec3::ZERO);
         let generated =
@@ -510,13 +514,20 @@ impl<'a> ObjReader<'a> {
         };
 
         let mut named: Vec<NamedMaterial> =
-            materials.iter().map(|m| NamedMaterial { name: m.name.clone(), material: to_material(m) }).collect();
+            materials
+                .iter()
+                .map(|m| NamedMaterial {
+                    name: m.name.clone(),
+                    material: to_material(m),
+                    maps: material_maps.remove(&m.name).unwrap_or_default(),
+                })
+                .collect();
         let triangle_materials = if named.is_empty() {
             Vec::new()
         } else {
             let default_slot = named.len() as u32;
             if slots.iter().any(Option::is_none) {
-                named.push(NamedMaterial { name: "default".into(), material: Material::default() });
+                named.push(NamedMaterial::new("default", Material::default()));
             }
             slots.iter().map(|slot| slot.map_or(default_slot, |s| s as u32)).collect()
         };
@@ -572,8 +583,15 @@ fn library_files(folder: &Path, spec: &str) -> Vec<PathBuf> {
 /// Check every statement of an MTL file that glint uses; returns the text
 /// for tobj (the used statements, normalized) and adds the material names to
 /// `names`.
-fn scan_mtl(path: &Path, text: &str, names: &mut HashSet<String>) -> Result<String> {
+fn scan_mtl(
+    path: &Path,
+    text: &str,
+    names: &mut HashSet<String>,
+    maps: &mut HashMap<String, Vec<MapFile>>,
+) -> Result<String> {
     let mut kept_text = String::with_capacity(text.len());
+    let folder = path.parent().unwrap_or(Path::new(""));
+    let mut current: Option<String> = None;
     for (index, raw) in text.lines().enumerate() {
         let line = raw.trim();
         let fail = |message: String| Err(syntax(path, index + 1, format!("{}: {message}", quote(line))));
@@ -592,7 +610,33 @@ fn scan_mtl(path: &Path, text: &str, names: &mut HashSet<String>) -> Result<Stri
                     return fail("no material name".into());
                 }
                 names.insert(name.to_owned());
+                current = Some(name.to_owned());
                 format!("newmtl {name}")
+            }
+            "map_Kd" | "map_Ka" | "map_Ks" | "map_Ke" | "map_Ns" | "map_d" | "norm" | "map_Bump" | "map_bump"
+            | "bump" => {
+                let slot = match keyword {
+                    "map_Kd" => MapSlot::Diffuse,
+                    "map_Ka" => MapSlot::Ambient,
+                    "map_Ks" => MapSlot::Specular,
+                    "map_Ke" => MapSlot::Emission,
+                    "map_Ns" => MapSlot::Shininess,
+                    "map_d" => MapSlot::Opacity,
+                    "norm" => MapSlot::Normal,
+                    _ => MapSlot::Bump,
+                };
+                let Some(material) = &current else { return fail("a texture map before any newmtl".into()) };
+                let mut map = match map_statement(folder, argument(line, keyword)) {
+                    Ok(map) => map,
+                    Err(message) => return fail(message),
+                };
+                map.slot = slot;
+                map.source = (path.to_path_buf(), index + 1);
+                let list = maps.entry(material.clone()).or_default();
+                // A later statement for the same slot replaces the earlier.
+                list.retain(|m| m.slot != slot);
+                list.push(map);
+                String::new()
             }
             "Ka" | "Kd" | "Ks" | "Ke" => {
                 if let Some(form @ ("spectral" | "xyz")) = tokens.clone().next() {
@@ -639,6 +683,67 @@ fn scan_mtl(path: &Path, text: &str, names: &mut HashSet<String>) -> Result<Stri
     Ok(kept_text)
 }
 
+/// The options and file of a texture map statement (the text after its
+/// keyword); the slot and source are the caller's to set.
+fn map_statement(folder: &Path, text: &str) -> Result<MapFile, String> {
+    let mut map = MapFile {
+        slot: MapSlot::Diffuse,
+        path: PathBuf::new(),
+        sampler: Sampler::default(),
+        transform: UvTransform::default(),
+        bump_multiplier: 1.0,
+        source: (PathBuf::new(), 0),
+    };
+    let mut rest = text.trim_start();
+    // Each option: its name and how many values it takes (at least, at most).
+    while rest.starts_with('-') {
+        let (option, after) = rest.split_once(char::is_whitespace).unwrap_or((rest, ""));
+        let (least, most) = match option {
+            "-blendu" | "-blendv" | "-cc" | "-clamp" | "-bm" | "-boost" | "-texres" | "-imfchan" | "-type" => (1, 1),
+            "-mm" => (2, 2),
+            "-o" | "-s" | "-t" => (1, 3),
+            _ => return Err(format!("unknown option `{option}`")),
+        };
+        rest = after.trim_start();
+        let mut values = Vec::new();
+        while values.len() < most {
+            let (token, after) = rest.split_once(char::is_whitespace).unwrap_or((rest, ""));
+            let numeric = token.parse::<f32>().is_ok_and(f32::is_finite);
+            let word = matches!(option, "-blendu" | "-blendv" | "-cc" | "-clamp" | "-imfchan" | "-type");
+            if token.is_empty() || !(word || numeric) {
+                break;
+            }
+            values.push(token);
+            rest = after.trim_start();
+        }
+        if values.len() < least {
+            return Err(format!("`{option}` needs {least} value{}", if least == 1 { "" } else { "s" }));
+        }
+        let number = |k: usize, absent: f32| values.get(k).map_or(absent, |v| v.parse::<f32>().unwrap_or(absent));
+        match option {
+            "-clamp" => match values[0] {
+                "on" => (map.sampler.wrap_s, map.sampler.wrap_t) = (Wrap::ClampToEdge, Wrap::ClampToEdge),
+                "off" => (map.sampler.wrap_s, map.sampler.wrap_t) = (Wrap::Repeat, Wrap::Repeat),
+                other => return Err(format!("`-clamp {other}`: must be on or off")),
+            },
+            "-s" => map.transform.scale = Vec2::new(number(0, 1.0), number(1, 1.0)),
+            "-o" => map.transform.offset = Vec2::new(number(0, 0.0), number(1, 0.0)),
+            "-bm" => map.bump_multiplier = number(0, 1.0),
+            // Blending, colour correction, boost, range, resolution, channel
+            // and turbulence are read and ignored.
+            _ => {}
+        }
+    }
+    let name = rest.trim();
+    if name.is_empty() {
+        return Err("no texture file name".into());
+    }
+    // Windows separators, as exporters on Windows write them.
+    let name = name.replace('\\', "/");
+    map.path = folder.join(name);
+    Ok(map)
+}
+
 /// Map an MTL material to glint's coefficients (see the module
 /// documentation for the rules).
 fn to_material(mtl: &tobj::Material) -> Material {
@@ -660,6 +765,7 @@ fn to_material(mtl: &tobj::Material) -> Material {
             opacity,
             brdf: None,
             params: BrdfParams::DEFAULT,
+            maps: MaterialMaps::NONE,
         },
         1 => Material {
             emission,
@@ -670,6 +776,7 @@ fn to_material(mtl: &tobj::Material) -> Material {
             opacity,
             brdf: None,
             params: BrdfParams::DEFAULT,
+            maps: MaterialMaps::NONE,
         },
         _ => Material {
             emission,
@@ -680,6 +787,7 @@ fn to_material(mtl: &tobj::Material) -> Material {
             opacity,
             brdf: None,
             params: BrdfParams::DEFAULT,
+            maps: MaterialMaps::NONE,
         },
     }
 }
@@ -810,6 +918,7 @@ mod tests {
                 opacity: 1.0,
                 brdf: None,
                 params: BrdfParams::DEFAULT,
+                maps: crate::texture::MaterialMaps::NONE,
             }
         );
         // illum 1: Ks dropped; Ka absent, so OpenGL's 0.2.
@@ -824,6 +933,7 @@ mod tests {
                 opacity: 1.0,
                 brdf: None,
                 params: BrdfParams::DEFAULT,
+                maps: crate::texture::MaterialMaps::NONE,
             }
         );
         // illum 2: everything; `Kd 0.5` is grey.
@@ -838,6 +948,7 @@ mod tests {
                 opacity: 0.75,
                 brdf: None,
                 params: BrdfParams::DEFAULT,
+                maps: crate::texture::MaterialMaps::NONE,
             }
         );
         // No illum, only `Tr 0.25`: full model, OpenGL defaults, opacity 0.75.

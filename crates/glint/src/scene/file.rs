@@ -48,6 +48,7 @@ use crate::material::{self as material, Brdf, Distribution, Fresnel, Material, M
 use crate::mesh::builtin::{check_parameter, ParameterRange, ParameterValue, Shape, ShapeKind, ShapeParameter};
 use crate::mesh::{self, Mesh};
 use crate::names::{EnumNames, UnknownName};
+use crate::texture::MaterialMaps;
 use crate::scene::{
     compose_transform, validate_transform, Cull, ImageSettings, Interpolation, MeshSource, Object, Outline,
     OutputEncoding, Scene, ShadingSettings,
@@ -1112,6 +1113,7 @@ impl MaterialFile {
             opacity: self.opacity.map_or(base.opacity, |x| x.0),
             brdf,
             params: keys.apply(base.params, brdf, self.specular.is_some())?,
+            maps: MaterialMaps::NONE,
         })
     }
 }

@@ -323,6 +323,7 @@ mod tests {
             opacity: 1.0,
             brdf: None,
             params: crate::material::BrdfParams::DEFAULT,
+            maps: crate::texture::MaterialMaps::NONE,
         }
     }
 

@@ -642,7 +642,15 @@ const ROUNDER: f32 = 12_582_912.0;
 #[inline(always)]
 pub fn pow<T: Lanes>(x: T, n: T) -> T {
     let positive = x.gt(T::splat(0.0));
-    let x = T::select(positive, x, T::splat(1.0));
+    let log2x = log2(T::select(positive, x, T::splat(1.0)));
+    let at_zero = T::select(n.gt(T::splat(0.0)), T::splat(0.0), T::splat(1.0));
+    T::select(positive, exp2(n * log2x), at_zero)
+}
+
+/// `log2 x` for positive normal `x` (within 1e-7 absolute for `x` near 1,
+/// the series' truncation; the f32 rounding of the exponent's sum elsewhere).
+#[inline(always)]
+pub fn log2<T: Lanes>(x: T) -> T {
     let (mut e, mut m) = x.split_exponent();
     // Centre the mantissa on 1 so the series converges fast (|t| < 0.172).
     let big = m.gt(T::splat(SQRT_2));
@@ -655,9 +663,7 @@ pub fn pow<T: Lanes>(x: T, n: T) -> T {
     let s = LOG2_SERIES;
     let c = [T::splat(s[0]), T::splat(s[1]), T::splat(s[2]), T::splat(s[3]), T::splat(s[4])];
     let series = t2.mul_add(t2.mul_add(t2.mul_add(t2.mul_add(c[4], c[3]), c[2]), c[1]), c[0]);
-    let log2x = t.mul_add(series, e);
-    let at_zero = T::select(n.gt(T::splat(0.0)), T::splat(0.0), T::splat(1.0));
-    T::select(positive, exp2(n * log2x), at_zero)
+    t.mul_add(series, e)
 }
 
 /// `2^y` for `y <= 127` (within 1e-7 relative of the exact power for `y`

@@ -1,0 +1,322 @@
+//! Texture tests: every expected value is computed by hand from OpenGL's
+//! definitions (or the sRGB formula), never taken from glint.
+
+use std::sync::Arc;
+
+use super::sample::{sample, wrap, Derivatives};
+use super::*;
+use crate::wide::{f32x8, Lanes};
+
+/// A texture whose red channel is `red` (row by row from the bottom), green
+/// `1 - red`, blue 0, alpha 1.
+fn grey(width: u32, height: u32, red: &[f32]) -> Texture {
+    let texels = red.iter().map(|&r| [r, 1.0 - r, 0.0, 1.0]).collect();
+    Texture::from_linear(width, height, texels, false).unwrap()
+}
+
+fn sampler(filter: Filter, wrap: Wrap) -> Sampler {
+    Sampler { filter, wrap_s: wrap, wrap_t: wrap, anisotropy: 1 }
+}
+
+const STILL: Derivatives<f32> = Derivatives { s_dx: 0.0, t_dx: 0.0, s_dy: 0.0, t_dy: 0.0 };
+
+fn red(texture: &Texture, sampler: &Sampler, s: f32, t: f32, d: &Derivatives<f32>) -> f32 {
+    sample(texture, sampler, s, t, d)[0]
+}
+
+/// The 2x2 texture of the tests: bottom row 0, 1; top row 0.5, 0.25.
+fn two_by_two() -> Texture {
+    grey(2, 2, &[0.0, 1.0, 0.5, 0.25])
+}
+
+#[test]
+fn srgb_table_is_the_formula() {
+    let table = decode::srgb_to_linear_table();
+    assert_eq!(table[0], 0.0);
+    assert_eq!(table[255], 1.0);
+    // Linear segment: 10 / 255 / 12.92.
+    assert_eq!(table[10], (10.0f64 / 255.0 / 12.92) as f32);
+    // ((128/255 + 0.055) / 1.055)^2.4 = 0.21586050011389926 (the published value).
+    assert_eq!(table[128], 0.215_860_5_f32);
+    // 0.04045 * 255 = 10.31: entry 11 is on the power segment.
+    let c = 11.0f64 / 255.0;
+    assert_eq!(table[11], ((c + 0.055) / 1.055).powf(2.4) as f32);
+}
+
+#[test]
+fn nearest_reads_the_texel_containing_the_point() {
+    let t = two_by_two();
+    let s = sampler(Filter::Nearest, Wrap::Repeat);
+    assert_eq!(red(&t, &s, 0.25, 0.25, &STILL), 0.0);
+    assert_eq!(red(&t, &s, 0.75, 0.25, &STILL), 1.0);
+    assert_eq!(red(&t, &s, 0.25, 0.75, &STILL), 0.5);
+    assert_eq!(red(&t, &s, 0.75, 0.75, &STILL), 0.25);
+    // s = 0.5 is u = 1: the second column (floor).
+    assert_eq!(red(&t, &s, 0.5, 0.0, &STILL), 1.0);
+    // Repeat: s = 1.25 is s = 0.25; clamp: column 1.
+    assert_eq!(red(&t, &s, 1.25, 0.25, &STILL), 0.0);
+    assert_eq!(red(&t, &sampler(Filter::Nearest, Wrap::ClampToEdge), 1.25, 0.25, &STILL), 1.0);
+}
+
+#[test]
+fn bilinear_weights_are_gl_s() {
+    let t = two_by_two();
+    let s = sampler(Filter::Bilinear, Wrap::Repeat);
+    // Centre: u - 1/2 = 0.5 on both axes, the mean of the four.
+    assert_eq!(red(&t, &s, 0.5, 0.5, &STILL), (0.0 + 1.0 + 0.5 + 0.25) / 4.0);
+    // s = 0.375: alpha = 0.25; t = 0.5: beta = 0.5.
+    // (1-a)(1-b) 0 + a(1-b) 1 + (1-a) b 0.5 + a b 0.25 = 0.125 + 0.1875 + 0.03125.
+    assert_eq!(red(&t, &s, 0.375, 0.5, &STILL), 0.34375);
+    // Green is 1 - red, blended with the same weights.
+    assert_eq!(sample(&t, &s, 0.375, 0.5, &STILL)[1], 1.0 - 0.34375);
+    // At a texel centre the texel itself.
+    assert_eq!(red(&t, &s, 0.75, 0.75, &STILL), 0.25);
+}
+
+#[test]
+fn wrap_modes_at_the_edge() {
+    let t = two_by_two();
+    // s = 0, t = 0.25: u - 1/2 = -0.5 -> i0 = -1, i1 = 0, alpha = 0.5; row 0.
+    let at = |mode| red(&t, &sampler(Filter::Bilinear, mode), 0.0, 0.25, &STILL);
+    assert_eq!(at(Wrap::Repeat), 0.5); // i0 -> 1: (1 + 0) / 2
+    assert_eq!(at(Wrap::ClampToEdge), 0.0); // i0 -> 0
+    assert_eq!(at(Wrap::MirroredRepeat), 0.0); // i0 = -1 mirrors to 0
+    // Per axis: t wraps by its own mode.
+    let mixed = Sampler { wrap_s: Wrap::ClampToEdge, wrap_t: Wrap::Repeat, ..sampler(Filter::Bilinear, Wrap::Repeat) };
+    // s = 0.25 (column 0 exactly), t = 0: rows -1 -> 1 and 0, beta = 0.5: (0.5 + 0) / 2.
+    assert_eq!(red(&t, &mixed, 0.25, 0.0, &STILL), 0.25);
+}
+
+#[test]
+fn wrap_indices_are_gl_s_table() {
+    // OpenGL 4.6 table 8.20 for size 4.
+    let cases: [(i64, u32, u32, u32); 9] = [
+        // (i, repeat, clamp, mirrored)
+        (0, 0, 0, 0),
+        (3, 3, 3, 3),
+        (4, 0, 3, 3),
+        (5, 1, 3, 2),
+        (7, 3, 3, 0),
+        (8, 0, 3, 0),
+        (-1, 3, 0, 0),
+        (-2, 2, 0, 1),
+        (-5, 3, 0, 3),
+    ];
+    for (i, repeat, clamp, mirrored) in cases {
+        assert_eq!(wrap(i, 4, Wrap::Repeat), repeat, "repeat {i}");
+        assert_eq!(wrap(i, 4, Wrap::ClampToEdge), clamp, "clamp {i}");
+        assert_eq!(wrap(i, 4, Wrap::MirroredRepeat), mirrored, "mirrored {i}");
+    }
+}
+
+#[test]
+fn mip_sizes_and_odd_box_weights() {
+    // 5 x 3, each texel's red its column: 0 1 2 3 4.
+    let texels: Vec<f32> = (0..15).map(|k| (k % 5) as f32).collect();
+    let t = grey(5, 3, &texels);
+    let sizes: Vec<(u32, u32)> = t.levels.iter().map(|l| (l.width, l.height)).collect();
+    assert_eq!(sizes, [(5, 3), (2, 1), (1, 1)]);
+    // Texel 0 of level 1 covers columns [0, 2.5): (2*0 + 2*1 + 1*2) / 5.
+    assert!((t.levels[1].texel(0, 0)[0] - 0.8).abs() < 1e-6);
+    // Texel 1 covers [2.5, 5): (1*2 + 2*3 + 2*4) / 5.
+    assert!((t.levels[1].texel(1, 0)[0] - 3.2).abs() < 1e-6);
+    // The last level is the mean of level 0.
+    assert!((t.levels[2].texel(0, 0)[0] - 2.0).abs() < 1e-6);
+    let t = grey(8, 2, &[0.0; 16]);
+    let sizes: Vec<(u32, u32)> = t.levels.iter().map(|l| (l.width, l.height)).collect();
+    assert_eq!(sizes, [(8, 2), (4, 1), (2, 1), (1, 1)]);
+}
+
+/// 4x4, red = texel index 0..15 / 16 (row by row from the bottom).
+fn four_by_four() -> Texture {
+    let texels: Vec<f32> = (0..16).map(|k| k as f32 / 16.0).collect();
+    grey(4, 4, &texels)
+}
+
+#[test]
+fn trilinear_level_from_the_larger_derivative_length() {
+    let t = four_by_four();
+    let s = sampler(Filter::Trilinear, Wrap::Repeat);
+    // Level 1 texel (0, 0) is the mean of texels 0, 1, 4, 5: 10 / 64.
+    let level1 = (0.0 + 1.0 + 4.0 + 5.0) / 64.0;
+    assert_eq!(t.levels[1].texel(0, 0)[0], level1);
+    // Level 2 is the mean of all: 120 / 256.
+    let level2 = 120.0 / 256.0;
+    assert_eq!(t.levels[2].texel(0, 0)[0], level2);
+    // s = t = 0.25 is level 1's texel (0, 0) centre (u - 1/2 = 0).
+    // Two texels per sample along x: rho = 2, lambda = 1: level 1 alone.
+    let d = Derivatives { s_dx: 0.5, t_dx: 0.0, s_dy: 0.0, t_dy: 0.0 };
+    assert_eq!(red(&t, &s, 0.25, 0.25, &d), level1);
+    // The larger of the two vectors decides: y's is 4 texels, lambda = 2.
+    let d = Derivatives { s_dx: 0.5, t_dx: 0.0, s_dy: 0.0, t_dy: 1.0 };
+    assert_eq!(red(&t, &s, 0.25, 0.25, &d), level2);
+    // The vector (2, 2) texels has length sqrt 8: lambda = 1.5 (the
+    // per-component shortcut would say 1): halfway between levels 1 and 2.
+    let d = Derivatives { s_dx: 0.5, t_dx: 0.5, s_dy: 0.0, t_dy: 0.0 };
+    assert_eq!(red(&t, &s, 0.25, 0.25, &d), (level1 + level2) / 2.0);
+    // Magnification (rho <= 1) is bilinear in level 0.
+    let d = Derivatives { s_dx: 0.125, t_dx: 0.0, s_dy: 0.0, t_dy: 0.125 };
+    let bilinear = red(&t, &sampler(Filter::Bilinear, Wrap::Repeat), 0.3, 0.6, &STILL);
+    assert_eq!(red(&t, &s, 0.3, 0.6, &d), bilinear);
+    // Beyond the last level: the last level.
+    let d = Derivatives { s_dx: 100.0, t_dx: 0.0, s_dy: 0.0, t_dy: 0.0 };
+    assert_eq!(red(&t, &s, 0.3, 0.6, &d), level2);
+    // lambda = log2 3 between levels 1 and 2.
+    let d = Derivatives { s_dx: 0.75, t_dx: 0.0, s_dy: 0.0, t_dy: 0.0 };
+    let f = 3f64.log2() - 1.0;
+    let expected = level1 as f64 + f * (level2 as f64 - level1 as f64);
+    assert!((red(&t, &s, 0.25, 0.25, &d) as f64 - expected).abs() < 1e-6);
+}
+
+#[test]
+fn anisotropic_averages_samples_along_the_major_axis() {
+    // 8 x 1, red 0 in columns 0-3, 1 in 4-7; clamp.
+    let t = grey(8, 1, &[0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0]);
+    let s = Sampler { anisotropy: 4, ..sampler(Filter::Trilinear, Wrap::ClampToEdge) };
+    // x: 4 texels, y: 1 texel: N = 4, lambda = log2(4 / 4) = 0, level 0.
+    let d = Derivatives { s_dx: 0.5, t_dx: 0.0, s_dy: 0.0, t_dy: 1.0 };
+    // u = 3.6; offsets (i/5 - 1/2) 4 = -1.2, -0.4, 0.4, 1.2 texels; u - 1/2 =
+    // 1.9, 2.7, 3.5, 4.3: bilinear 0, 0, 0.5, 1; mean 0.375.
+    let got = red(&t, &s, 0.45, 0.5, &d);
+    assert!((got - 0.375).abs() < 1e-5, "{got}");
+    // Without anisotropy: lambda = 2, level 2 (2 x 1: 0, 1), u - 1/2 = 0.4: 0.4.
+    let iso = Sampler { anisotropy: 1, ..s };
+    let got = red(&t, &iso, 0.45, 0.5, &d);
+    assert!((got - 0.4).abs() < 1e-6, "{got}");
+    // A round footprint takes one sample: the isotropic value.
+    let round = Derivatives { s_dx: 0.5, t_dx: 0.0, s_dy: 0.0, t_dy: 4.0 };
+    assert_eq!(red(&t, &s, 0.45, 0.5, &round), red(&t, &iso, 0.45, 0.5, &round));
+}
+
+/// A deterministic stream of awkward numbers.
+struct Numbers(u64);
+
+impl Numbers {
+    fn next(&mut self) -> f32 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        let k = (self.0 >> 33) as u32;
+        match k % 23 {
+            0 => f32::NAN,
+            1 => 1e12,
+            2 => -3e9,
+            3 => 0.0,
+            _ => ((k >> 5) as f32 / (1u32 << 27) as f32) * 6.0 - 3.0,
+        }
+    }
+}
+
+#[test]
+fn eight_lanes_give_the_scalar_bits() {
+    let mut numbers = Numbers(7);
+    let texels: Vec<[f32; 4]> = (0..(7 * 5)).map(|_| [0.0; 4].map(|_: f32| numbers.next().abs().min(1.0))).collect();
+    let odd = Texture::from_linear(7, 5, texels, true).unwrap();
+    let textures = [four_by_four(), odd];
+    let filters = [Filter::Nearest, Filter::Bilinear, Filter::Trilinear];
+    let wraps = [Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat];
+    let mut checked = 0;
+    for texture in &textures {
+        for filter in filters {
+            for (k, wrap_s) in wraps.into_iter().enumerate() {
+                for anisotropy in [1, 3, 16] {
+                    let s = Sampler { filter, wrap_s, wrap_t: wraps[(k + 1) % 3], anisotropy };
+                    for _ in 0..40 {
+                        let mut lanes = || f32x8::from(std::array::from_fn::<f32, 8, _>(|_| numbers.next()));
+                        let (u, v) = (lanes(), lanes());
+                        let scale = f32x8::splat(0.1);
+                        let d = Derivatives { s_dx: lanes() * scale, t_dx: lanes() * scale, s_dy: lanes(), t_dy: lanes() * scale };
+                        let wide = sample(texture, &s, u, v, &d).map(|c| c.to_array());
+                        let (u, v) = (u.to_array(), v.to_array());
+                        let ds = [d.s_dx, d.t_dx, d.s_dy, d.t_dy].map(|c| c.to_array());
+                        for lane in 0..8 {
+                            let d1 = Derivatives { s_dx: ds[0][lane], t_dx: ds[1][lane], s_dy: ds[2][lane], t_dy: ds[3][lane] };
+                            let one = sample(texture, &s, u[lane], v[lane], &d1);
+                            for c in 0..4 {
+                                assert_eq!(one[c].to_bits(), wide[c][lane].to_bits(), "{s:?} lane {lane} channel {c}");
+                                assert!(one[c].is_finite());
+                            }
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(checked, 2 * 3 * 3 * 3 * 40 * 8);
+    // Lanes' select is the trait's, so the f32x8 type is only a carrier here.
+    let _ = <f32x8 as Lanes>::splat(0.0);
+}
+
+/// Write an 8-bit RGBA PNG (rows top first) with the `png` crate.
+fn write_png(path: &std::path::Path, width: u32, height: u32, rgba: &[u8]) {
+    let file = std::fs::File::create(path).unwrap();
+    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), width, height);
+    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.write_header().unwrap().write_image_data(rgba).unwrap();
+}
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("glint-texture-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn png_decodes_bottom_row_first_in_linear_light() {
+    let dir = scratch("png");
+    let path = dir.join("a.png");
+    // Top row: (128, 0, 255, 64) (0, 0, 0, 255); bottom row: (255, 10, 0, 255) (0, 0, 0, 0).
+    write_png(&path, 2, 2, &[128, 0, 255, 64, 0, 0, 0, 255, 255, 10, 0, 255, 0, 0, 0, 0]);
+    let t = decode::read(&path, ColorSpace::Srgb).unwrap();
+    assert!(t.has_alpha);
+    let table = decode::srgb_to_linear_table();
+    assert_eq!(t.levels[0].texel(0, 0), [1.0, table[10], 0.0, 1.0]);
+    assert_eq!(t.levels[0].texel(0, 1), [table[128], 0.0, 1.0, 64.0 / 255.0]);
+    let linear = decode::read(&path, ColorSpace::Linear).unwrap();
+    assert_eq!(linear.levels[0].texel(0, 1), [128.0 / 255.0, 0.0, 1.0, 64.0 / 255.0]);
+    // The mip filter works in linear light: level 1 red is the mean of the linear values.
+    let mean = (1.0f64 + table[128] as f64) / 4.0;
+    assert!((t.levels[1].texel(0, 0)[0] as f64 - mean).abs() < 1e-7);
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn a_shared_file_is_decoded_once() {
+    let dir = scratch("cache");
+    write_png(&dir.join("a.png"), 1, 1, &[1, 2, 3, 4]);
+    std::fs::create_dir_all(dir.join("sub")).unwrap();
+    let mut table = TextureTable::default();
+    let a = table.load(&dir.join("a.png"), ColorSpace::Srgb, Sampler::default(), UvTransform::default()).unwrap();
+    let b = table
+        .load(&dir.join("sub/../a.png"), ColorSpace::Srgb, Sampler::default(), UvTransform::default())
+        .unwrap();
+    assert_ne!(a, b);
+    assert!(Arc::ptr_eq(&table.get(a).texture, &table.get(b).texture));
+    assert_eq!(table.cache.reads(), 1);
+    // Another colour space is another decode.
+    table.load(&dir.join("a.png"), ColorSpace::Linear, Sampler::default(), UvTransform::default()).unwrap();
+    assert_eq!(table.cache.reads(), 2);
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn bad_files_are_one_line_naming_them() {
+    let dir = scratch("bad");
+    let missing = dir.join("missing.png");
+    let err = decode::read(&missing, ColorSpace::Srgb).unwrap_err();
+    assert_eq!(err.to_string(), format!("{}: no such file", missing.display()));
+    assert_eq!(err.kind(), crate::ErrorKind::NotFound);
+    let junk = dir.join("junk.png");
+    std::fs::write(&junk, b"not an image at all").unwrap();
+    let err = decode::read(&junk, ColorSpace::Srgb).unwrap_err();
+    assert_eq!(err.to_string(), format!("{}: not a PNG or JPEG image", junk.display()));
+    // A truncated PNG: the header only.
+    let truncated = dir.join("truncated.png");
+    write_png(&dir.join("whole.png"), 4, 4, &[7; 64]);
+    let bytes = std::fs::read(dir.join("whole.png")).unwrap();
+    std::fs::write(&truncated, &bytes[..40]).unwrap();
+    let err = decode::read(&truncated, ColorSpace::Srgb).unwrap_err().to_string();
+    assert!(err.starts_with(&format!("{}: cannot decode image: ", truncated.display())), "{err}");
+    assert!(!err.contains('\n'));
+    std::fs::remove_dir_all(dir).unwrap();
+}
