@@ -364,6 +364,7 @@ fn render_lobe(m: &Material, brdf: Brdf, l: Vec3, panel: u32) -> Result<Vec<f32>
             key_light(Vec3::new(0.3, -1.0, 0.2).normalize(), 0.3),
         ],
         objects,
+        textures: Default::default(),
     };
     Ok(render(&scene, &RenderOptions::default())?.color)
 }
@@ -395,6 +396,7 @@ fn render_sphere(m: &Material, brdf: Brdf, theta: f32, phi: f32, panel: u32) -> 
         },
         lights: vec![key_light(-towards_light, 1.0)],
         objects: vec![Object::new("sphere", Arc::new(sphere), material, Mat4::IDENTITY)],
+        textures: Default::default(),
     };
     Ok(render(&scene, &RenderOptions::default())?.color)
 }

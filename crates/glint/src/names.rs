@@ -7,6 +7,7 @@ use std::fmt;
 use crate::frame::Aov;
 use crate::material::{Brdf, Distribution, Geometry, WardForm};
 use crate::scene::{Cull, Interpolation, OutputEncoding};
+use crate::texture::{Filter, Wrap};
 
 /// An enum whose values have one spelling each in every front end.
 pub trait EnumNames: Copy + PartialEq + 'static {
@@ -110,6 +111,12 @@ enum_names!(OutputEncoding {
     "none" => OutputEncoding::None; "Clamped linear values, as OpenGL writes them",
     "srgb" => OutputEncoding::Srgb; "Clamped, then the sRGB transfer function",
 });
+enum_names!(Filter { "nearest" => Filter::Nearest, "bilinear" => Filter::Bilinear, "trilinear" => Filter::Trilinear });
+enum_names!(Wrap {
+    "repeat" => Wrap::Repeat,
+    "clamp-to-edge" => Wrap::ClampToEdge,
+    "mirrored-repeat" => Wrap::MirroredRepeat,
+});
 enum_names!(Aov {
     "depth" => Aov::Depth,
     "normal" => Aov::Normal,
@@ -143,6 +150,8 @@ mod tests {
         round_trips::<Cull>();
         round_trips::<OutputEncoding>();
         round_trips::<Aov>();
+        round_trips::<Filter>();
+        round_trips::<Wrap>();
     }
 
     #[test]

@@ -1159,6 +1159,12 @@ mod tests {
             ("newmtl a\nillum 2.5\n", 2, "illum 2.5: the illumination model must be one integer from 0 to 10"),
             ("newmtl a\nillum 11\n", 2, "illum 11: the illumination model must be one integer from 0 to 10"),
             ("newmtl\n", 1, "newmtl: no material name"),
+            ("newmtl a\nmap_Kd\n", 2, "map_Kd: no texture file name"),
+            ("newmtl a\nmap_Kd -s x.png\n", 2, "map_Kd -s x.png: `-s` needs 1 value"),
+            ("newmtl a\nmap_Kd -mm 1 x.png\n", 2, "map_Kd -mm 1 x.png: `-mm` needs 2 values"),
+            ("newmtl a\nmap_Ks -zap 1 x.png\n", 2, "map_Ks -zap 1 x.png: unknown option `-zap`"),
+            ("newmtl a\nmap_d -clamp yes x.png\n", 2, "map_d -clamp yes x.png: `-clamp yes`: must be on or off"),
+            ("map_Kd x.png\nnewmtl a\n", 1, "map_Kd x.png: a texture map before any newmtl"),
         ];
         for (k, (mtl, line, message)) in cases.iter().enumerate() {
             let file =
@@ -1166,6 +1172,40 @@ mod tests {
             let library = file.path().with_extension("mtl");
             assert_eq!(syntax_error(load(file.path()), &library), (*line, message.to_string()), "case {k}");
         }
+    }
+
+    #[test]
+    fn mtl_texture_maps_with_options_spaces_and_backslashes() {
+        let obj = "mtllib maps.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\nusemtl b\nf 1 3 2\n";
+        let mtl = "newmtl a\nKd 1 1 1\nmap_Kd -s 2 3 -o 0.5 0.25 -clamp on -blendu off my tex.png\n\
+                   map_Bump -bm 0.5 sub\\bump.png\nnorm n.png\nmap_Kd later.png\nnewmtl b\nmap_d -imfchan m -mm 0 1 a.png\n";
+        let file = Temporary::new("maps", obj, Some(mtl));
+        let mesh = load(file.path()).unwrap();
+        let folder = file.path().parent().unwrap();
+        let library = file.path().with_extension("mtl");
+        let a = &mesh.materials[0];
+        assert_eq!(a.name, "a");
+        assert_eq!(a.material.maps, MaterialMaps::NONE);
+        let slots: Vec<MapSlot> = a.maps.iter().map(|m| m.slot).collect();
+        // The later map_Kd replaces the first.
+        assert_eq!(slots, [MapSlot::Bump, MapSlot::Normal, MapSlot::Diffuse]);
+        let bump = &a.maps[0];
+        assert_eq!(bump.path, folder.join("sub/bump.png"));
+        assert_eq!(bump.bump_multiplier, 0.5);
+        assert_eq!(bump.source, (library.clone(), 4));
+        assert_eq!(a.maps[2].path, folder.join("later.png"));
+        assert_eq!(a.maps[2].sampler, Sampler::default());
+        // The first map_Kd, parsed on its own.
+        let first = map_statement(folder, "-s 2 3 -o 0.5 0.25 -clamp on -blendu off my tex.png").unwrap();
+        assert_eq!(first.path, folder.join("my tex.png"));
+        assert_eq!(first.transform, UvTransform { scale: Vec2::new(2.0, 3.0), offset: Vec2::new(0.5, 0.25) });
+        assert_eq!((first.sampler.wrap_s, first.sampler.wrap_t), (Wrap::ClampToEdge, Wrap::ClampToEdge));
+        let b = &mesh.materials[1];
+        assert_eq!(b.maps.len(), 1);
+        assert_eq!((b.maps[0].slot, b.maps[0].path.clone()), (MapSlot::Opacity, folder.join("a.png")));
+        // -s with one value scales u only.
+        let one = map_statement(folder, "-s 2 t.png").unwrap();
+        assert_eq!(one.transform.scale, Vec2::new(2.0, 1.0));
     }
 
     #[test]

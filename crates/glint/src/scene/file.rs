@@ -48,7 +48,7 @@ use crate::material::{self as material, Brdf, Distribution, Fresnel, Material, M
 use crate::mesh::builtin::{check_parameter, ParameterRange, ParameterValue, Shape, ShapeKind, ShapeParameter};
 use crate::mesh::{self, Mesh};
 use crate::names::{EnumNames, UnknownName};
-use crate::texture::MaterialMaps;
+use crate::texture::{Filter, MapSlot, MaterialMaps, Sampler, TextureTable, UvTransform, Wrap};
 use crate::scene::{
     compose_transform, validate_transform, Cull, ImageSettings, Interpolation, MeshSource, Object, Outline,
     OutputEncoding, Scene, ShadingSettings,
@@ -499,6 +499,50 @@ impl<T: EnumNames> Serialize for Named<T> {
     }
 }
 
+/// A wrap mode for both axes, or `[s, t]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Wraps([Wrap; 2]);
+
+struct WrapsVisitor;
+
+impl<'de> Visitor<'de> for WrapsVisitor {
+    type Value = Wraps;
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} or an array of two of them ([s, t])", Wrap::expected())
+    }
+    fn visit_str<E: de::Error>(self, v: &str) -> std::result::Result<Wraps, E> {
+        let wrap: Wrap = v.parse().map_err(E::custom)?;
+        Ok(Wraps([wrap; 2]))
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> std::result::Result<Wraps, A::Error> {
+        let mut out = [Wrap::Repeat; 2];
+        for (i, x) in out.iter_mut().enumerate() {
+            *x = seq.next_element::<Named<Wrap>>()?.ok_or_else(|| de::Error::invalid_length(i, &self))?.0;
+        }
+        if seq.next_element::<IgnoredAny>()?.is_some() {
+            return Err(de::Error::invalid_length(3, &self));
+        }
+        Ok(Wraps(out))
+    }
+}
+
+impl<'de> Deserialize<'de> for Wraps {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Wraps, D::Error> {
+        deserializer.deserialize_any(WrapsVisitor)
+    }
+}
+
+impl Serialize for Wraps {
+    /// One name when both axes agree.
+    fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        if self.0[0] == self.0[1] {
+            Named(self.0[0]).serialize(serializer)
+        } else {
+            self.0.map(Named).serialize(serializer)
+        }
+    }
+}
+
 /// `deserialize_with` functions: each reads a value of its type and holds it
 /// to a rule of the core (or of the format, for the mesh path), so the value
 /// is refused at its line. The field is an `Option`, given or not.
@@ -528,6 +572,12 @@ checked! {
     cutoff: Real => |x| light::validate_cutoff(x.0);
     exponent: Real => |x| light::validate_exponent(x.0);
     shininess: Real => |x| Material::validate_shininess(x.0);
+    anisotropy: u32 => |n| Sampler::validate_anisotropy(*n);
+    texture_path: String => |path| if path.trim().is_empty() {
+        Err(Error::field("map", "must not be empty"))
+    } else {
+        Ok(())
+    };
     opacity: Real => |x| Material::validate_opacity(x.0);
     preset: String => |name| match Material::preset(name) {
         Some(_) => Ok(()),
@@ -1071,6 +1121,30 @@ struct MaterialFile {
     base_color: Option<Triple>,
     #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     metallic: Option<Real>,
+    // Texture maps (image files relative to the scene file) and how they
+    // are read ([`MaterialFile::maps`]).
+    #[serde(deserialize_with = "texture_path", skip_serializing_if = "Option::is_none")]
+    map_diffuse: Option<String>,
+    #[serde(deserialize_with = "texture_path", skip_serializing_if = "Option::is_none")]
+    map_ambient: Option<String>,
+    #[serde(deserialize_with = "texture_path", skip_serializing_if = "Option::is_none")]
+    map_specular: Option<String>,
+    #[serde(deserialize_with = "texture_path", skip_serializing_if = "Option::is_none")]
+    map_emission: Option<String>,
+    #[serde(deserialize_with = "texture_path", skip_serializing_if = "Option::is_none")]
+    map_shininess: Option<String>,
+    #[serde(deserialize_with = "texture_path", skip_serializing_if = "Option::is_none")]
+    map_opacity: Option<String>,
+    #[serde(deserialize_with = "texture_path", skip_serializing_if = "Option::is_none")]
+    map_normal: Option<String>,
+    #[serde(deserialize_with = "texture_path", skip_serializing_if = "Option::is_none")]
+    map_bump: Option<String>,
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    texture_filter: Option<Named<Filter>>,
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    texture_wrap: Option<Wraps>,
+    #[serde(deserialize_with = "anisotropy", skip_serializing_if = "Option::is_none")]
+    anisotropy: Option<u32>,
 }
 
 impl Section for MaterialFile {
@@ -1165,6 +1239,44 @@ impl MaterialFile {
         m.emission = self.emission.map_or(m.emission, vec3);
         m.opacity = self.opacity.map_or(m.opacity, |x| x.0);
         Ok(m)
+    }
+
+    /// The map file given for `slot`.
+    fn map_file(&self, slot: MapSlot) -> Option<&String> {
+        match slot {
+            MapSlot::Diffuse => self.map_diffuse.as_ref(),
+            MapSlot::Ambient => self.map_ambient.as_ref(),
+            MapSlot::Specular => self.map_specular.as_ref(),
+            MapSlot::Emission => self.map_emission.as_ref(),
+            MapSlot::Shininess => self.map_shininess.as_ref(),
+            MapSlot::Opacity => self.map_opacity.as_ref(),
+            MapSlot::Normal => self.map_normal.as_ref(),
+            MapSlot::Bump => self.map_bump.as_ref(),
+        }
+    }
+
+    /// Read the table's texture maps (relative to `base_dir`) into
+    /// `textures`: the material's slots. Errors name the key
+    /// (`map_diffuse`) and the image file.
+    fn maps(&self, base_dir: &Path, textures: &mut TextureTable) -> Result<MaterialMaps> {
+        let default = Sampler::default();
+        let [wrap_s, wrap_t] = self.texture_wrap.map_or([default.wrap_s, default.wrap_t], |w| w.0);
+        let sampler = Sampler {
+            filter: self.texture_filter.map_or(default.filter, |f| f.0),
+            wrap_s,
+            wrap_t,
+            anisotropy: self.anisotropy.unwrap_or(default.anisotropy),
+        };
+        let mut maps = MaterialMaps::NONE;
+        for slot in MapSlot::ALL {
+            let Some(file) = self.map_file(slot) else { continue };
+            let path = base_dir.join(file);
+            let id = textures
+                .load(&path, slot.color_space(), sampler, UvTransform::default())
+                .map_err(|err| Error::field(slot.key(), err.to_string()))?;
+            maps.set(slot, Some(id));
+        }
+        Ok(maps)
     }
 }
 
@@ -1593,11 +1705,16 @@ fn build(file: SceneFile, source: &Source<'_>, base_dir: &Path, budget: &MemoryB
         light.validate().map_err(in_file(index("lights", i)))?;
         lights.push(light);
     }
+    let mut textures = TextureTable::default();
     let materials: Vec<(String, Material)> = file
         .materials
         .0
         .iter()
-        .map(|(name, m)| Ok((name.clone(), m.material().map_err(in_file(join("materials", name)))?)))
+        .map(|(name, m)| {
+            let mut material = m.material().map_err(in_file(join("materials", name)))?;
+            material.maps = m.maps(base_dir, &mut textures).map_err(in_file(join("materials", name)))?;
+            Ok((name.clone(), material))
+        })
         .collect::<Result<_>>()?;
     for (name, material) in &materials {
         material.validate().map_err(in_file(join("materials", name)))?;
@@ -1611,10 +1728,13 @@ fn build(file: SceneFile, source: &Source<'_>, base_dir: &Path, budget: &MemoryB
         if let Some(kind) = object.shape.map(|n| n.0) {
             check_shape_parameters(source, i, kind, &mut object)?;
         }
-        let plan = plan_object(&mut object, &materials).map_err(|(field, message)| {
+        let mut plan = plan_object(&mut object, &materials).map_err(|(field, message)| {
             let field = if field.is_empty() { path.clone() } else { join(&path, field) };
             field_error(field, message)
         })?;
+        if let (Some(MaterialRef::Inline(inline)), Some(material)) = (&object.material, &mut plan.material) {
+            material.maps = inline.maps(base_dir, &mut textures).map_err(in_file(join(&path, "material")))?;
+        }
         if let Some(material) = &plan.material {
             material.validate().map_err(in_file(join(&path, "material")))?;
         }
@@ -1673,7 +1793,9 @@ fn build(file: SceneFile, source: &Source<'_>, base_dir: &Path, budget: &MemoryB
         };
         let materials = match plan.material {
             Some(material) => vec![material; mesh.materials.len().max(1)],
-            None if !mesh.materials.is_empty() => mesh.materials.iter().map(|m| m.material).collect(),
+            None if !mesh.materials.is_empty() => {
+                mesh.materials.iter().map(|m| textures.resolve(m)).collect::<Result<Vec<_>>>()?
+            }
             None => vec![Material::default()],
         };
         let source = match plan.geometry {
@@ -1694,7 +1816,7 @@ fn build(file: SceneFile, source: &Source<'_>, base_dir: &Path, budget: &MemoryB
         });
     }
 
-    Ok(Scene { image, shading, camera, lights, objects })
+    Ok(Scene { image, shading, camera, lights, objects, textures })
 }
 
 /// The keys a table gives: those its file type writes back (every `None` is

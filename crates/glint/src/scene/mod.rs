@@ -311,6 +311,9 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// The objects.
     pub objects: Vec<Object>,
+    /// The texture maps the objects' materials refer to
+    /// ([`Material::maps`]).
+    pub textures: crate::texture::TextureTable,
 }
 
 impl Scene {

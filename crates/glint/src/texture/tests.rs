@@ -320,3 +320,77 @@ fn bad_files_are_one_line_naming_them() {
     assert!(!err.contains('\n'));
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn scene_file_maps_load_once_and_name_their_key() {
+    let dir = scratch("scene");
+    write_png(&dir.join("wood.png"), 2, 1, &[255, 255, 255, 255, 0, 0, 0, 255]);
+    let text = r#"
+[materials.a]
+map_diffuse = "wood.png"
+texture_filter = "nearest"
+texture_wrap = ["clamp-to-edge", "mirrored-repeat"]
+anisotropy = 4
+[materials.b]
+map_diffuse = "wood.png"
+map_ambient = "wood.png"
+map_bump = "wood.png"
+[[objects]]
+shape = "sphere"
+material = "a"
+[[objects]]
+shape = "cube"
+material = "b"
+"#;
+    let source = dir.join("s.toml");
+    let scene = crate::scene::parse_toml(text, &source, &dir).unwrap();
+    // One decode per colour space: the bump map is linear data.
+    assert_eq!(scene.textures.cache.reads(), 2);
+    let a = scene.objects[0].materials[0].maps;
+    let map = scene.textures.get(a.diffuse.unwrap());
+    assert_eq!(map.sampler, Sampler { filter: Filter::Nearest, wrap_s: Wrap::ClampToEdge, wrap_t: Wrap::MirroredRepeat, anisotropy: 4 });
+    assert_eq!(map.texture.size(), (2, 1));
+    let b = scene.objects[1].materials[0].maps;
+    assert!(Arc::ptr_eq(&scene.textures.get(b.diffuse.unwrap()).texture, &map.texture));
+    assert!(b.ambient.is_some() && b.bump.is_some() && b.specular.is_none());
+    assert_eq!(scene.textures.get(b.diffuse.unwrap()).sampler, Sampler::default());
+
+    let missing = text.replace("map_ambient = \"wood.png\"", "map_ambient = \"gone.png\"");
+    let err = crate::scene::parse_toml(&missing, &source, &dir).unwrap_err().to_string();
+    assert_eq!(
+        err,
+        format!("{}: materials.b.map_ambient: {}: no such file", source.display(), dir.join("gone.png").display())
+    );
+    let bad = text.replace("anisotropy = 4", "anisotropy = 17");
+    let err = crate::scene::parse_toml(&bad, &source, &dir).unwrap_err().to_string();
+    assert!(err.contains("anisotropy") && err.contains("1..=16"), "{err}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn obj_maps_resolve_through_the_scene_and_missing_ones_name_the_material() {
+    let dir = scratch("objmaps");
+    write_png(&dir.join("t.png"), 1, 1, &[10, 20, 30, 255]);
+    std::fs::write(
+        dir.join("m.obj"),
+        "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\nusemtl b\nf 1 3 2\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("m.mtl"), "newmtl a\nmap_Kd t.png\nnewmtl b\nmap_Kd t.png\nmap_Ks t.png\n").unwrap();
+    let text = "[[objects]]\nmesh = \"m.obj\"\n";
+    let source = dir.join("s.toml");
+    let scene = crate::scene::parse_toml(text, &source, &dir).unwrap();
+    assert_eq!(scene.textures.cache.reads(), 1);
+    let m = &scene.objects[0].materials;
+    assert!(m[0].maps.diffuse.is_some() && m[1].maps.diffuse.is_some() && m[1].maps.specular.is_some());
+    let texel = scene.textures.get(m[0].maps.diffuse.unwrap()).texture.levels[0].texel(0, 0);
+    let table = decode::srgb_to_linear_table();
+    assert_eq!(texel, [table[10], table[20], table[30], 1.0]);
+    std::fs::write(dir.join("m.mtl"), "newmtl a\nmap_Kd t.png\nnewmtl b\nKd 1 1 1\nmap_Ks -clamp on gone 1.png\n").unwrap();
+    let err = crate::scene::parse_toml(text, &source, &dir).unwrap_err().to_string();
+    assert_eq!(
+        err,
+        format!("{}:5: material `b`: map_Ks {}: no such file", dir.join("m.mtl").display(), dir.join("gone 1.png").display())
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
