@@ -41,9 +41,13 @@
 //!   diffuse or specular); 1 has no specular term; 2 and above, or no
 //!   `illum`, use every term. Absent values are OpenGL's defaults: `Ka` 0.2,
 //!   `Kd` 0.8, `Ks` 0, `Ke` 0, `Ns` 0, opacity 1.
+//! - MTL texture maps `map_Kd map_Ka map_Ks map_Ke map_Ns map_d norm bump
+//!   map_Bump` with the options `-s`, `-o`, `-clamp`, `-bm` (others read and
+//!   ignored, see docs/scene-format.md), file names with spaces and `\`
+//!   separators, resolved against the MTL file's folder: kept as
+//!   [`NamedMaterial::maps`] and read when the mesh joins a scene.
 //!
-//! What is ignored: texture maps (`map_Kd`, `bump` and the like; textures
-//! are not supported yet), vertex
+//! What is ignored: vertex
 //! colours, smoothing groups, polylines (`l`), points, free-form geometry and
 //! MTL statements not listed above (`Ni`, `Tf`, physically based extensions).
 //! Text that is not UTF-8 is read with replacement characters; a leading
