@@ -811,7 +811,8 @@ pub fn _scene_from_state<'py>(
             })
         })
         .collect::<PyResult<_>>()?;
-    let mut scene = PyScene::wrap(Scene { image, shading, camera: core_camera, lights, objects });
+    let mut scene =
+        PyScene::wrap(Scene { image, shading, camera: core_camera, lights, objects, textures: Default::default() });
     scene.camera = *camera.get();
     Ok(scene)
 }

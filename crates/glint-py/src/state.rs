@@ -80,7 +80,8 @@ const MATERIAL_NUMBERS: usize = 41;
 
 /// The state of a material.
 pub fn material_state<'py>(py: Python<'py>, m: &Material) -> MaterialState<'py> {
-    let Material { emission, ambient, diffuse, specular, shininess, opacity, brdf, params: q } = *m;
+    // Python materials carry no texture maps (`maps` is always empty here).
+    let Material { emission, ambient, diffuse, specular, shininess, opacity, brdf, params: q, maps: _ } = *m;
     let mut values = Vec::with_capacity(MATERIAL_NUMBERS);
     for v in [emission, ambient, diffuse, specular] {
         values.extend(v.to_array());
@@ -146,6 +147,7 @@ pub fn material_from_state(values: &[u8], brdf: Option<&str>) -> PyResult<Materi
         opacity: v[13],
         brdf,
         params,
+        maps: glint::texture::MaterialMaps::NONE,
     };
     material::check(&m)?;
     Ok(m)

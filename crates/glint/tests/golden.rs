@@ -38,6 +38,7 @@ fn sphere_material() -> Material {
         opacity: 1.0,
         brdf: None,
         params: glint::BrdfParams::DEFAULT,
+        maps: glint::texture::MaterialMaps::NONE,
     }
 }
 
@@ -248,6 +249,7 @@ fn faceted_cube_shows_three_exact_face_colours() {
         opacity: 1.0,
         brdf: None,
         params: glint::BrdfParams::DEFAULT,
+        maps: glint::texture::MaterialMaps::NONE,
     };
     let mut s: Scene = scene(
         CUBE_SIZE,

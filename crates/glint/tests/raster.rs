@@ -807,6 +807,7 @@ fn gouraud_colours_are_interpolated_perspective_correctly() {
         opacity: 1.0,
         brdf: None,
         params: glint::BrdfParams::DEFAULT,
+        maps: glint::texture::MaterialMaps::NONE,
     };
     // A point light just above the first corner: the three vertex colours
     // differ a lot.

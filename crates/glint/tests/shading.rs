@@ -100,6 +100,7 @@ fn term_aovs_add_up_to_the_colour() {
         opacity: 1.0,
         brdf: None,
         params: glint::BrdfParams::DEFAULT,
+        maps: glint::texture::MaterialMaps::NONE,
     };
     let lights = vec![
         Light::Ambient { color: Vec3::splat(0.3) },

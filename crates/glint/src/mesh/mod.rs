@@ -216,10 +216,7 @@ mod tests {
         triangle().validate().unwrap();
         let with_materials = Mesh {
             triangle_materials: vec![1],
-            materials: vec![
-                NamedMaterial::new("a", Material::default()),
-                NamedMaterial::new("b", Material::default()),
-            ],
+            materials: vec![NamedMaterial::new("a", Material::default()), NamedMaterial::new("b", Material::default())],
             ..triangle()
         };
         with_materials.validate().unwrap();

@@ -517,15 +517,14 @@ impl<'a> ObjReader<'a> {
             (positions, normals, Vec::new(), triangles)
         };
 
-        let mut named: Vec<NamedMaterial> =
-            materials
-                .iter()
-                .map(|m| NamedMaterial {
-                    name: m.name.clone(),
-                    material: to_material(m),
-                    maps: material_maps.remove(&m.name).unwrap_or_default(),
-                })
-                .collect();
+        let mut named: Vec<NamedMaterial> = materials
+            .iter()
+            .map(|m| NamedMaterial {
+                name: m.name.clone(),
+                material: to_material(m),
+                maps: material_maps.remove(&m.name).unwrap_or_default(),
+            })
+            .collect();
         let triangle_materials = if named.is_empty() {
             Vec::new()
         } else {

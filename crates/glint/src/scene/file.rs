@@ -48,11 +48,11 @@ use crate::material::{self as material, Brdf, Distribution, Fresnel, Material, M
 use crate::mesh::builtin::{check_parameter, ParameterRange, ParameterValue, Shape, ShapeKind, ShapeParameter};
 use crate::mesh::{self, Mesh};
 use crate::names::{EnumNames, UnknownName};
-use crate::texture::{Filter, MapSlot, MaterialMaps, Sampler, TextureTable, UvTransform, Wrap};
 use crate::scene::{
     compose_transform, validate_transform, Cull, ImageSettings, Interpolation, MeshSource, Object, Outline,
     OutputEncoding, Scene, ShadingSettings,
 };
+use crate::texture::{Filter, MapSlot, MaterialMaps, Sampler, TextureTable, UvTransform, Wrap};
 
 /// The text of the built-in demo scene (`glint`'s example scene file).
 pub const DEMO_TOML: &str = include_str!("demo.toml");

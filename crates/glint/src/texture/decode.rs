@@ -44,7 +44,8 @@ pub fn decode(bytes: &[u8], space: ColorSpace) -> std::result::Result<Texture, S
     if !matches!(format, image::ImageFormat::Png | image::ImageFormat::Jpeg) {
         return Err(format!("{format:?} images are not supported (PNG and JPEG are)"));
     }
-    let image = image::load_from_memory_with_format(bytes, format).map_err(|err| format!("cannot decode image: {err}"))?;
+    let image =
+        image::load_from_memory_with_format(bytes, format).map_err(|err| format!("cannot decode image: {err}"))?;
     let (width, height) = (image.width(), image.height());
     let has_alpha = image.color().has_alpha();
     let texels = match image {
@@ -58,10 +59,14 @@ pub fn decode(bytes: &[u8], space: ColorSpace) -> std::result::Result<Texture, S
                 ColorSpace::Srgb => table[v as usize],
                 ColorSpace::Linear => v as f32 / 255.0,
             };
-            to_bottom_up(width, height, rgba.pixels().map(|p| {
-                let [r, g, b, a] = p.0;
-                [color(r), color(g), color(b), a as f32 / 255.0]
-            }))
+            to_bottom_up(
+                width,
+                height,
+                rgba.pixels().map(|p| {
+                    let [r, g, b, a] = p.0;
+                    [color(r), color(g), color(b), a as f32 / 255.0]
+                }),
+            )
         }
         _ => {
             let rgba = image.into_rgba16();
@@ -69,10 +74,14 @@ pub fn decode(bytes: &[u8], space: ColorSpace) -> std::result::Result<Texture, S
                 ColorSpace::Srgb => srgb_to_linear(v as f64 / 65535.0) as f32,
                 ColorSpace::Linear => (v as f64 / 65535.0) as f32,
             };
-            to_bottom_up(width, height, rgba.pixels().map(|p| {
-                let [r, g, b, a] = p.0;
-                [color(r), color(g), color(b), (a as f64 / 65535.0) as f32]
-            }))
+            to_bottom_up(
+                width,
+                height,
+                rgba.pixels().map(|p| {
+                    let [r, g, b, a] = p.0;
+                    [color(r), color(g), color(b), (a as f64 / 65535.0) as f32]
+                }),
+            )
         }
     };
     Texture::from_linear(width, height, texels, has_alpha).map_err(|err| err.to_string())

@@ -81,7 +81,7 @@ fn wrap_modes_at_the_edge() {
     assert_eq!(at(Wrap::Repeat), 0.5); // i0 -> 1: (1 + 0) / 2
     assert_eq!(at(Wrap::ClampToEdge), 0.0); // i0 -> 0
     assert_eq!(at(Wrap::MirroredRepeat), 0.0); // i0 = -1 mirrors to 0
-    // Per axis: t wraps by its own mode.
+                                               // Per axis: t wraps by its own mode.
     let mixed = Sampler { wrap_s: Wrap::ClampToEdge, wrap_t: Wrap::Repeat, ..sampler(Filter::Bilinear, Wrap::Repeat) };
     // s = 0.25 (column 0 exactly), t = 0: rows -1 -> 1 and 0, beta = 0.5: (0.5 + 0) / 2.
     assert_eq!(red(&t, &mixed, 0.25, 0.0, &STILL), 0.25);
@@ -223,12 +223,22 @@ fn eight_lanes_give_the_scalar_bits() {
                         let mut lanes = || f32x8::from(std::array::from_fn::<f32, 8, _>(|_| numbers.next()));
                         let (u, v) = (lanes(), lanes());
                         let scale = f32x8::splat(0.1);
-                        let d = Derivatives { s_dx: lanes() * scale, t_dx: lanes() * scale, s_dy: lanes(), t_dy: lanes() * scale };
+                        let d = Derivatives {
+                            s_dx: lanes() * scale,
+                            t_dx: lanes() * scale,
+                            s_dy: lanes(),
+                            t_dy: lanes() * scale,
+                        };
                         let wide = sample(texture, &s, u, v, &d).map(|c| c.to_array());
                         let (u, v) = (u.to_array(), v.to_array());
                         let ds = [d.s_dx, d.t_dx, d.s_dy, d.t_dy].map(|c| c.to_array());
                         for lane in 0..8 {
-                            let d1 = Derivatives { s_dx: ds[0][lane], t_dx: ds[1][lane], s_dy: ds[2][lane], t_dy: ds[3][lane] };
+                            let d1 = Derivatives {
+                                s_dx: ds[0][lane],
+                                t_dx: ds[1][lane],
+                                s_dy: ds[2][lane],
+                                t_dy: ds[3][lane],
+                            };
                             let one = sample(texture, &s, u[lane], v[lane], &d1);
                             for c in 0..4 {
                                 assert_eq!(one[c].to_bits(), wide[c][lane].to_bits(), "{s:?} lane {lane} channel {c}");
@@ -287,9 +297,8 @@ fn a_shared_file_is_decoded_once() {
     std::fs::create_dir_all(dir.join("sub")).unwrap();
     let mut table = TextureTable::default();
     let a = table.load(&dir.join("a.png"), ColorSpace::Srgb, Sampler::default(), UvTransform::default()).unwrap();
-    let b = table
-        .load(&dir.join("sub/../a.png"), ColorSpace::Srgb, Sampler::default(), UvTransform::default())
-        .unwrap();
+    let b =
+        table.load(&dir.join("sub/../a.png"), ColorSpace::Srgb, Sampler::default(), UvTransform::default()).unwrap();
     assert_ne!(a, b);
     assert!(Arc::ptr_eq(&table.get(a).texture, &table.get(b).texture));
     assert_eq!(table.cache.reads(), 1);
@@ -348,7 +357,10 @@ material = "b"
     assert_eq!(scene.textures.cache.reads(), 2);
     let a = scene.objects[0].materials[0].maps;
     let map = scene.textures.get(a.diffuse.unwrap());
-    assert_eq!(map.sampler, Sampler { filter: Filter::Nearest, wrap_s: Wrap::ClampToEdge, wrap_t: Wrap::MirroredRepeat, anisotropy: 4 });
+    assert_eq!(
+        map.sampler,
+        Sampler { filter: Filter::Nearest, wrap_s: Wrap::ClampToEdge, wrap_t: Wrap::MirroredRepeat, anisotropy: 4 }
+    );
     assert_eq!(map.texture.size(), (2, 1));
     let b = scene.objects[1].materials[0].maps;
     assert!(Arc::ptr_eq(&scene.textures.get(b.diffuse.unwrap()).texture, &map.texture));
@@ -386,11 +398,16 @@ fn obj_maps_resolve_through_the_scene_and_missing_ones_name_the_material() {
     let texel = scene.textures.get(m[0].maps.diffuse.unwrap()).texture.levels[0].texel(0, 0);
     let table = decode::srgb_to_linear_table();
     assert_eq!(texel, [table[10], table[20], table[30], 1.0]);
-    std::fs::write(dir.join("m.mtl"), "newmtl a\nmap_Kd t.png\nnewmtl b\nKd 1 1 1\nmap_Ks -clamp on gone 1.png\n").unwrap();
+    std::fs::write(dir.join("m.mtl"), "newmtl a\nmap_Kd t.png\nnewmtl b\nKd 1 1 1\nmap_Ks -clamp on gone 1.png\n")
+        .unwrap();
     let err = crate::scene::parse_toml(text, &source, &dir).unwrap_err().to_string();
     assert_eq!(
         err,
-        format!("{}:5: material `b`: map_Ks {}: no such file", dir.join("m.mtl").display(), dir.join("gone 1.png").display())
+        format!(
+            "{}:5: material `b`: map_Ks {}: no such file",
+            dir.join("m.mtl").display(),
+            dir.join("gone 1.png").display()
+        )
     );
     std::fs::remove_dir_all(dir).unwrap();
 }
