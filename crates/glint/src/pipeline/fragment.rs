@@ -364,7 +364,59 @@ impl ShadeContext<'_> {
                 LaneMaterials::PerLane(ids, colors)
             }
         };
-        LitMaterial::new(&world.materials, self.shading.model, which)
+        let mut lit = LitMaterial::new(&world.materials, self.shading.model, which);
+        if world.textured {
+            self.apply_textures::<I>(triangles, block, &mut lit);
+        }
+        lit
+    }
+
+    /// Multiply the lanes' coefficients by their materials' texture maps,
+    /// sampled once per sample at its texture coordinates (each distinct
+    /// triangle of the block in turn; a map multiplies its coefficient).
+    #[inline(never)]
+    fn apply_textures<I: Isa>(&self, triangles: &SetupList, block: &Block, lit: &mut LitMaterial<I::F8>) {
+        use crate::texture::sample::{sample_map, Derivatives};
+        let world = self.world;
+        let mut changed = false;
+        for (t, lanes) in block.triangles::<I>() {
+            let setup = triangles.get(t);
+            let tri = setup.triangle as usize;
+            let maps = world.materials[world.triangle_material[tri] as usize].maps;
+            if !maps.any() {
+                continue;
+            }
+            let st = if world.texcoords.is_empty() {
+                [glam::Vec2::ZERO; 3]
+            } else {
+                world.triangles[tri].map(|i| world.texcoords[i as usize])
+            };
+            let ([s, tc], d) = setup.weight_planes().texcoords_lanes::<I>(block.sx, block.sy, st);
+            let d = Derivatives { s_dx: d[0], t_dx: d[1], s_dy: d[2], t_dy: d[3] };
+            let m = &mut lit.lanes;
+            let rgb = |id: crate::texture::TextureId| {
+                let c = sample_map(&world.textures[id.index()], s, tc, &d);
+                V3 { x: c[0], y: c[1], z: c[2] }
+            };
+            let apply = |c: &mut V3<I::F8>, id: Option<crate::texture::TextureId>| {
+                if let Some(id) = id {
+                    *c = V3::select(lanes, *c * rgb(id), *c);
+                }
+            };
+            apply(&mut m.diffuse, maps.diffuse);
+            apply(&mut m.ambient, maps.ambient);
+            apply(&mut m.specular, maps.specular);
+            apply(&mut m.emission, maps.emission);
+            if let Some(id) = maps.shininess {
+                let r = sample_map(&world.textures[id.index()], s, tc, &d)[0];
+                m.shininess = I::F8::select(lanes, m.shininess * r, m.shininess);
+            }
+            changed = true;
+        }
+        if changed {
+            // Per-sample coefficients: the per-material light table no longer applies.
+            lit.one = None;
+        }
     }
 
     /// The surface at the lanes of `block`, interpolated, and whether its
@@ -418,7 +470,10 @@ impl ShadeContext<'_> {
             }
             n = V3 { x: I::F8::from(normal[0]), y: I::F8::from(normal[1]), z: I::F8::from(normal[2]) };
         }
-        let one_material = (world.colors.is_empty() && !mixed).then(|| first_material.unwrap_or(0));
+        // A textured material's lanes are built per block (its coefficients
+        // vary per sample), never taken from the light table.
+        let textured = world.textured && first_material.is_some_and(|m| world.materials[m as usize].maps.any());
+        let one_material = (world.colors.is_empty() && !mixed && !textured).then(|| first_material.unwrap_or(0));
         PhongInputs { position: p, normal: n.normalize_or_zero(), one_material, vertex_color }
     }
 }

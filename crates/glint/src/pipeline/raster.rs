@@ -457,6 +457,32 @@ impl WeightPlanes {
         self.weights(dx, I::F8::splat((sy - self.origin[1]) as f32))
     }
 
+    /// Texture coordinates `st` of the corners at the eight samples `(sx +
+    /// i, sy)`, perspective-correct through the same weights as every
+    /// attribute, with their exact screen-space derivatives per sample: with
+    /// `q_i` the planes and `S = sum q_i`, `s = sum s_i q_i / S` and
+    /// `ds/dx = sum (s_i - s) a_i / S` (`a_i = dq_i/dx`; likewise `y`).
+    /// Returns `[s, t]` and `[ds/dx, dt/dx, ds/dy, dt/dy]`.
+    #[inline(always)]
+    pub fn texcoords_lanes<I: Isa>(&self, sx: i32, sy: i32, st: [glam::Vec2; 3]) -> ([I::F8; 2], [I::F8; 4]) {
+        let dx = I::F8::from_i32x8(I::I8::splat(sx - self.origin[0]) + I::lane_index());
+        let dy = I::F8::splat((sy - self.origin[1]) as f32);
+        let q = self.persp.map(|[a, b, c]| I::F8::splat(a).mul_add(dx, I::F8::splat(b).mul_add(dy, I::F8::splat(c))));
+        let inv = I::F8::splat(1.0) / (q[0] + q[1] + q[2]);
+        let w = [q[0] * inv, q[1] * inv, q[2] * inv];
+        let value = |k: usize| {
+            let v = st.map(|c| I::F8::splat(c[k]));
+            v[2].mul_add(w[2], v[1].mul_add(w[1], v[0] * w[0]))
+        };
+        let (s, t) = (value(0), value(1));
+        let slope = |k: usize, at: I::F8, axis: usize| {
+            let d = |i: usize| I::F8::splat(st[i][k]) - at;
+            let p = |i: usize| I::F8::splat(self.persp[i][axis]);
+            d(2).mul_add(p(2), d(1).mul_add(p(1), d(0) * p(0))) * inv
+        };
+        ([s, t], [slope(0, s, 0), slope(1, t, 0), slope(0, s, 1), slope(1, t, 1)])
+    }
+
     #[inline(always)]
     fn weights<T: Lanes>(&self, dx: T, dy: T) -> [T; 3] {
         let plane = kernel(

@@ -38,6 +38,14 @@ pub struct WorldGeometry {
     /// the material's ambient and diffuse) and `w = 0` where it has not;
     /// empty when no object has vertex colours.
     pub colors: Vec<Vec4>,
+    /// Per-vertex texture coordinates (zero where an object has none);
+    /// empty when no object has them.
+    pub texcoords: Vec<glam::Vec2>,
+    /// The scene's texture maps ([`Material::maps`] index them).
+    pub textures: Vec<crate::texture::TextureMap>,
+    /// Whether any of `materials` has a texture map: shading then builds the
+    /// lanes of such a material per block (a per-block choice).
+    pub textured: bool,
     /// The material of each vertex (a vertex shared by triangles of several
     /// materials is split, so Gouraud lighting has one material per vertex).
     pub vertex_material: Vec<u32>,
@@ -77,6 +85,10 @@ fn material_key(m: &Material, t: Vec3) -> Vec<u32> {
     };
     floats.extend(ior.to_array().into_iter().chain(extinction.to_array()));
     let mut key: Vec<u32> = floats.into_iter().map(f32::to_bits).collect();
+    let map = |id: Option<crate::texture::TextureId>| id.map_or(0, |id| id.index() as u32 + 1);
+    let maps = &m.maps;
+    key.extend([maps.diffuse, maps.ambient, maps.specular, maps.emission, maps.shininess, maps.opacity].map(map));
+    key.extend([maps.normal, maps.bump].map(map));
     key.extend([
         m.brdf.map_or(0, |b| b as u32 + 1),
         q.distribution as u32,
@@ -105,7 +117,9 @@ impl WorldGeometry {
         let mut world = WorldGeometry::default();
         let mut distinct = DistinctMaterials::default();
         let any_colors = scene.objects.iter().any(|o| !o.mesh.colors.is_empty());
+        let any_texcoords = scene.objects.iter().any(|o| !o.mesh.texcoords.is_empty());
         world.reserve(scene, any_colors)?;
+        world.textures = scene.textures.maps().to_vec();
         for (object_index, object) in scene.objects.iter().enumerate() {
             let field = format!("objects[{object_index}]");
             let mesh = &*object.mesh;
@@ -117,6 +131,16 @@ impl WorldGeometry {
             })?;
             // The object's own rules (materials, transform), in one place.
             object.validate().map_err(|e| e.under(&field))?;
+            for (i, material) in object.materials.iter().enumerate() {
+                let maps = &material.maps;
+                let all = crate::texture::MapSlot::ALL.map(|slot| maps.get(slot));
+                if all.iter().flatten().any(|&id| !scene.textures.contains(id)) {
+                    return Err(Error::field(
+                        format!("{field}.materials[{i}].maps"),
+                        "refers to a texture not in the scene's texture table",
+                    ));
+                }
+            }
             let m = object.world_from_object;
             let linear = Mat3::from_mat4(m);
             let det = linear.determinant();
@@ -145,6 +169,13 @@ impl WorldGeometry {
                 world.normals.push((normal_from_object * *n).normalize_or_zero());
             }
             world.vertex_material.extend(std::iter::repeat_n(u32::MAX, mesh.positions.len()));
+            if any_texcoords {
+                if mesh.texcoords.is_empty() {
+                    world.texcoords.extend(std::iter::repeat_n(glam::Vec2::ZERO, mesh.positions.len()));
+                } else {
+                    world.texcoords.extend_from_slice(&mesh.texcoords);
+                }
+            }
             if any_colors {
                 if mesh.colors.is_empty() {
                     world.colors.extend(std::iter::repeat_n(Vec4::ZERO, mesh.positions.len()));
@@ -170,6 +201,9 @@ impl WorldGeometry {
                             if any_colors {
                                 world.colors.push(world.colors[(base + v) as usize]);
                             }
+                            if any_texcoords {
+                                world.texcoords.push(world.texcoords[(base + v) as usize]);
+                            }
                             world.vertex_material.push(material);
                             idx
                         });
@@ -189,6 +223,7 @@ impl WorldGeometry {
                 }
             }
         }
+        world.textured = world.materials.iter().any(|m| m.maps.any());
         if world.positions.len() > u32::MAX as usize / 2 {
             return Err(Error::field("objects", "too many vertices (at most 2^31)"));
         }

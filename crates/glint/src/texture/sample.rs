@@ -26,7 +26,8 @@
 //! Texel coordinates are clamped to `+-2^22` before `floor` (f32 has no
 //! fraction left beyond it), so every input, NaN included, reads some texel.
 
-use crate::wide::{f32x8, log2, Lanes};
+use crate::wide::isa::F8Ops;
+use crate::wide::{log2, Lanes};
 
 use super::{Level, Sampler, Texture, TextureMap, Wrap};
 
@@ -44,10 +45,10 @@ impl Gather for f32 {
     }
 }
 
-impl Gather for f32x8 {
+impl<T: F8Ops> Gather for T {
     #[inline(always)]
     fn to_lanes(self) -> [f32; 8] {
-        self.to_array()
+        F8Ops::to_array(self)
     }
 }
 

@@ -411,3 +411,79 @@ fn obj_maps_resolve_through_the_scene_and_missing_ones_name_the_material() {
     );
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// A unit-square quad of side 2 facing +z with texture coordinates 0..1,
+/// seen head-on by an orthographic camera that it fills, at `size x size`
+/// pixels, lit by an ambient light of 1 with `k_a = 1` and no diffuse: each
+/// pixel is `k_a` times the sampled texel.
+fn textured_quad(texture: Texture, sampler: Sampler, size: u32, perspective: bool) -> Vec<f32> {
+    use crate::{Camera, Light, Material, Mesh, Object, Projection, RenderOptions, Scene};
+    use glam::{Mat4, Vec2, Vec3};
+    let mesh = Mesh {
+        positions: vec![Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 0.0), Vec3::new(-1.0, 1.0, 0.0)],
+        normals: vec![Vec3::Z; 4],
+        texcoords: vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0), Vec2::new(0.0, 1.0)],
+        triangles: vec![[0, 1, 2], [0, 2, 3]],
+        ..Default::default()
+    };
+    let mut scene = Scene::default();
+    let id = scene.textures.add(TextureMap { sampler, ..TextureMap::new(Arc::new(texture)) }).unwrap();
+    let mut material = Material { ambient: Vec3::ONE, diffuse: Vec3::ZERO, ..Material::default() };
+    material.maps.ambient = Some(id);
+    scene.objects.push(Object::new("quad", Arc::new(mesh), material, Mat4::IDENTITY));
+    scene.lights = vec![Light::Ambient { color: Vec3::ONE }];
+    scene.image.width = size;
+    scene.image.height = size;
+    scene.camera = Camera {
+        eye: Vec3::new(0.0, 0.0, 5.0),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        projection: if perspective {
+            Projection::Perspective { fov_y_deg: 2.0 * (1.0f32 / 5.0).atan().to_degrees() }
+        } else {
+            Projection::Orthographic { height: 2.0 }
+        },
+        near: 1.0,
+        far: 10.0,
+    };
+    crate::render(&scene, &RenderOptions::default()).unwrap().color
+}
+
+#[test]
+fn a_textured_quad_shows_its_texels() {
+    // 2x2: bottom row 0.1 0.2, top row 0.3 0.4 (red; green 1 - red).
+    let t = grey(2, 2, &[0.1, 0.2, 0.3, 0.4]);
+    let color = textured_quad(t, sampler(Filter::Nearest, Wrap::Repeat), 4, false);
+    let red = |x: usize, y: usize| color[(y * 4 + x) * 4];
+    // Image row 0 is the top: t = 0.875, the texture's top row.
+    let expected = [[0.3, 0.3, 0.4, 0.4], [0.3, 0.3, 0.4, 0.4], [0.1, 0.1, 0.2, 0.2], [0.1, 0.1, 0.2, 0.2]];
+    for (y, row) in expected.iter().enumerate() {
+        for (x, &e) in row.iter().enumerate() {
+            assert_eq!(red(x, y), e, "pixel {x}, {y}");
+            assert_eq!(color[(y * 4 + x) * 4 + 1], 1.0 - e);
+        }
+    }
+    // Bilinear at pixel centres u = 0.125.. of a 2x2: u - 1/2 = -0.25, 0.25, 0.75, 1.25 (repeat).
+    let t = grey(2, 2, &[0.1, 0.2, 0.3, 0.4]);
+    let color = textured_quad(t, sampler(Filter::Bilinear, Wrap::ClampToEdge), 4, false);
+    // Bottom image row: v - 1/2 = 0.25 - 0.5 < 0 -> clamped to row 0 on both taps? v = 0.125*2 - 0.5 = -0.25:
+    // rows -1 -> 0 and 0, so row 0 only; columns: u - 1/2 = -0.25 -> 0.1; 0.25 -> 0.1 + 0.25 * 0.1.
+    let got = color[(3 * 4 + 1) * 4];
+    assert!((got - 0.125).abs() < 1e-6, "{got}");
+    assert!((color[(3 * 4) * 4] - 0.1).abs() < 1e-6);
+}
+
+#[test]
+fn perspective_texture_coordinates_and_exact_derivatives() {
+    // Head-on perspective view of the same quad: the plane is parallel to the
+    // image, so s is affine in x and ds/dx is exactly 1/size per pixel:
+    // with a 64-texel-wide texture at 16 pixels, rho = 4, lambda = 2: level 2
+    // (16 texels) read at texel centres, so each pixel is one level-2 texel.
+    let texels: Vec<f32> = (0..64 * 64).map(|k| ((k % 64) / 4) as f32 / 16.0).collect();
+    let t = grey(64, 64, &texels);
+    let color = textured_quad(t, sampler(Filter::Trilinear, Wrap::Repeat), 16, true);
+    for x in 0..16 {
+        let got = color[(8 * 16 + x) * 4];
+        assert!((got - x as f32 / 16.0).abs() < 1e-5, "pixel {x}: {got}");
+    }
+}
