@@ -20,6 +20,13 @@ const BLACK: f32 = 0.5 / 255.0;
 /// counts cannot tell which pixels are covered (see
 /// [`covered_pixels_are_black`]), and `None` from it means "no warning".
 pub fn diagnose(scene: &Scene, frame: &Frame, alpha: impl FnOnce() -> Option<Vec<f32>>) -> Vec<String> {
+    let mut warnings: Vec<String> = scene.untextured_reason().into_iter().collect();
+    warnings.extend(diagnose_picture(scene, frame, alpha));
+    warnings
+}
+
+/// The warnings of [`diagnose`] about the picture itself.
+fn diagnose_picture(scene: &Scene, frame: &Frame, alpha: impl FnOnce() -> Option<Vec<f32>>) -> Vec<String> {
     let stats = frame.stats;
     let triangles = stats.triangles.max(scene.triangle_count());
     if triangles == 0 {

@@ -47,6 +47,7 @@ use crate::camera::{Camera, Projection};
 use crate::error::{Error, Result};
 use crate::light::{Attenuation, DirectionalLight, Light, LightColor, PointLight, SpotLight};
 use crate::material::Material;
+use crate::texture::{Filter, MapFile, MapSlot, Sampler, UvTransform, Wrap};
 
 /// The extensions glint reads; any other in `extensionsRequired` is an error.
 pub const SUPPORTED_EXTENSIONS: [&str; 3] =
@@ -174,7 +175,9 @@ pub fn load_scene(path: &Path, warn: &mut dyn FnMut(String)) -> Result<GltfScene
     let base = path.parent().unwrap_or(Path::new("."));
     let buffers = load_buffers(&document, blob, base).map_err(|(field, m)| fail(&field, m))?;
     let (scene, warnings) =
-        Flattener { buffers: &buffers, ..Flattener::default() }.run(&document).map_err(|(field, m)| fail(&field, m))?;
+        Flattener { buffers: &buffers, file: path.to_path_buf(), base: base.to_path_buf(), ..Flattener::default() }
+            .run(&document)
+            .map_err(|(field, m)| fail(&field, m))?;
     for w in warnings {
         warn(w);
     }
@@ -507,6 +510,9 @@ fn read_indices(accessor: &gltf::Accessor, buffers: &[Vec<u8>]) -> std::result::
 #[derive(Default)]
 struct Flattener<'a> {
     buffers: &'a [Vec<u8>],
+    /// The glTF file and its folder (image URIs are relative to it).
+    file: PathBuf,
+    base: PathBuf,
     warnings: Vec<String>,
     mesh: Mesh,
     lights: Vec<Light>,
@@ -649,7 +655,31 @@ impl Flattener<'_> {
             tex_coord: i.tex_coord(),
         });
         let slot = self.mesh.materials.len() as u32;
-        self.mesh.materials.push(NamedMaterial { name: name.clone(), material: m });
+        let mut maps = Vec::new();
+        if !unlit {
+            if let Some(info) = pbr.base_color_texture() {
+                if let Some(map) = self.map_file(&info.texture(), info.tex_coord(), &field, "baseColorTexture") {
+                    // k_d = k_a = base (1 - metallic): the texel multiplies
+                    // both exactly; F0 = mix(0.04, base, metallic) is a
+                    // product of base only at metallic 0 (untextured) or 1.
+                    let mut slots = vec![MapSlot::Diffuse, MapSlot::Ambient];
+                    if metallic >= 1.0 {
+                        slots.push(MapSlot::Specular);
+                    } else if metallic > 0.0 {
+                        self.warnings.push(format!(
+                            "{field}: baseColorTexture multiplies the diffuse colour only (metallic {metallic} is neither 0 nor 1, so F0 stays untextured)"
+                        ));
+                    }
+                    maps.extend(slots.into_iter().map(|slot| MapFile { slot, ..map.clone() }));
+                }
+            }
+            if let Some(info) = material.emissive_texture() {
+                if let Some(map) = self.map_file(&info.texture(), info.tex_coord(), &field, "emissiveTexture") {
+                    maps.push(MapFile { slot: MapSlot::Emission, ..map });
+                }
+            }
+        }
+        self.mesh.materials.push(NamedMaterial { name: name.clone(), material: m, maps });
         self.materials.push(GltfMaterialInfo {
             name,
             base_color: base,
@@ -667,6 +697,54 @@ impl Flattener<'_> {
         self.slot_flags.push((material.double_sided(), visible));
         self.slots.push((material.index(), slot));
         Ok(slot)
+    }
+
+    /// The image file and sampler of a texture, for the scene to read
+    /// ([`crate::texture::TextureTable::resolve`]); `None`, with a warning,
+    /// for what glint does not texture yet (a `TEXCOORD_n` other than 0, an
+    /// image embedded in a buffer view or data URI).
+    fn map_file(&mut self, texture: &gltf::Texture, tex_coord: u32, field: &str, what: &str) -> Option<MapFile> {
+        if tex_coord != 0 {
+            self.warnings.push(format!(
+                "{field}: {what} reads TEXCOORD_{tex_coord}; glint textures from TEXCOORD_0 only, so it is not applied"
+            ));
+            return None;
+        }
+        let uri = match texture.source().source() {
+            gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => uri,
+            _ => {
+                self.warnings.push(format!(
+                    "{field}: {what} is embedded (buffer view or data URI); glint reads image files only so far, so it is not applied"
+                ));
+                return None;
+            }
+        };
+        // As buffers: the percent-decoded name, else the name as written.
+        let path = match percent_decode(uri) {
+            Some(d) if d != uri && self.base.join(&d).exists() => self.base.join(d),
+            _ => self.base.join(uri),
+        };
+        let sampler = texture.sampler();
+        // glTF leaves the filter undefined: trilinear; the mipmapped
+        // minifying filters are read as trilinear.
+        let filter = match sampler.min_filter() {
+            Some(gltf::texture::MinFilter::Nearest) => Filter::Nearest,
+            Some(gltf::texture::MinFilter::Linear) => Filter::Bilinear,
+            _ => Filter::Trilinear,
+        };
+        let wrap = |w: gltf::texture::WrappingMode| match w {
+            gltf::texture::WrappingMode::ClampToEdge => Wrap::ClampToEdge,
+            gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
+            gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
+        };
+        Some(MapFile {
+            slot: MapSlot::Diffuse,
+            path,
+            sampler: Sampler { filter, wrap_s: wrap(sampler.wrap_s()), wrap_t: wrap(sampler.wrap_t()), anisotropy: 1 },
+            transform: UvTransform::default(),
+            bump_multiplier: 1.0,
+            source: (self.file.clone(), 0),
+        })
     }
 
     fn add_mesh(&mut self, mesh: &gltf::Mesh, world: Mat4) -> std::result::Result<(), Problem> {

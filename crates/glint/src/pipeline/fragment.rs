@@ -314,7 +314,7 @@ impl ShadeContext<'_> {
     ) -> TermsLanes<I::F8> {
         isa.run(
             #[inline(always)]
-            || self.lit(isa, self.lane_materials(triangles, block, inputs), inputs.position, inputs.normal),
+            || self.lit(isa, self.lane_materials(isa, triangles, block, inputs), inputs.position, inputs.normal),
         )
     }
 
@@ -333,7 +333,7 @@ impl ShadeContext<'_> {
             || {
                 let [a, b] = [0, 1].map(
                     #[inline(always)]
-                    |k| self.lane_materials(triangles, blocks[k], &inputs[k]),
+                    |k| self.lane_materials(isa, triangles, blocks[k], &inputs[k]),
                 );
                 let [position, normal] = halves(inputs);
                 self.lit(isa, LitMaterial::from_halves(&a, &b), position, normal)
@@ -345,6 +345,7 @@ impl ShadeContext<'_> {
     #[inline(always)]
     fn lane_materials<I: Isa>(
         &self,
+        isa: I,
         triangles: &SetupList,
         block: &Block,
         inputs: &PhongInputs<I>,
@@ -366,7 +367,7 @@ impl ShadeContext<'_> {
         };
         let mut lit = LitMaterial::new(&world.materials, self.shading.model, which);
         if world.textured {
-            self.apply_textures::<I>(triangles, block, &mut lit);
+            self.apply_textures(isa, triangles, block, &mut lit);
         }
         lit
     }
@@ -374,8 +375,18 @@ impl ShadeContext<'_> {
     /// Multiply the lanes' coefficients by their materials' texture maps,
     /// sampled once per sample at its texture coordinates (each distinct
     /// triangle of the block in turn; a map multiplies its coefficient).
+    /// Out of line (only textured blocks come here) and in `isa`'s
+    /// instructions.
     #[inline(never)]
-    fn apply_textures<I: Isa>(&self, triangles: &SetupList, block: &Block, lit: &mut LitMaterial<I::F8>) {
+    fn apply_textures<I: Isa>(&self, isa: I, triangles: &SetupList, block: &Block, lit: &mut LitMaterial<I::F8>) {
+        isa.run(
+            #[inline(always)]
+            || self.apply_textures_in::<I>(triangles, block, lit),
+        )
+    }
+
+    #[inline(always)]
+    fn apply_textures_in<I: Isa>(&self, triangles: &SetupList, block: &Block, lit: &mut LitMaterial<I::F8>) {
         use crate::texture::sample::{sample_map, Derivatives};
         let world = self.world;
         let mut changed = false;

@@ -321,6 +321,24 @@ impl Scene {
     pub fn triangle_count(&self) -> usize {
         self.objects.iter().map(|o| o.mesh.triangle_count()).sum()
     }
+
+    /// Why the scene's texture maps are not applied, if they are not: maps
+    /// apply in Phong interpolation only, Gouraud and flat scenes render
+    /// their materials untextured (the one rule; front ends print it as a
+    /// warning).
+    pub fn untextured_reason(&self) -> Option<String> {
+        let mode = match self.shading.interpolation {
+            Interpolation::Phong => return None,
+            Interpolation::Gouraud => "gouraud",
+            Interpolation::Flat => "flat",
+        };
+        let textured = self.objects.iter().flat_map(|o| o.materials.iter()).any(|m| m.maps.any());
+        textured.then(|| {
+            format!(
+                "texture maps apply in phong interpolation only: this {mode} scene renders its materials untextured (set interpolation = \"phong\" in [shading])"
+            )
+        })
+    }
 }
 
 /// The built-in demo scene ([`DEMO_TOML`]): the brass teapot beside a red

@@ -185,7 +185,8 @@ pub fn load_model(path: &Path, view: Option<(f32, f32)>, warn: &mut dyn FnMut(St
         vec![neutral_material()]
     } else {
         said.push(format!("the file's {} material(s)", mesh.materials.len()));
-        mesh.materials.iter().map(|m| m.material).collect()
+        // Their texture maps read as a scene file's mesh reads them.
+        mesh.materials.iter().map(|m| scene.textures.resolve(m)).collect::<Result<Vec<_>>>()?
     };
     if is_gltf {
         scene.image.output = OutputEncoding::Srgb;

@@ -480,15 +480,12 @@ impl TextureTable {
                     Error::Io { message, .. } => message,
                     other => other.to_string(),
                 };
-                Error::Syntax {
-                    path: file.clone(),
-                    line: *line,
-                    message: format!(
-                        "material `{}`: {} {}: {reason}",
-                        named.name,
-                        map.slot.mtl_name(),
-                        map.path.display()
-                    ),
+                let message =
+                    format!("material `{}`: {} {}: {reason}", named.name, map.slot.mtl_name(), map.path.display());
+                // Line 0: a file without lines to name (glTF's JSON).
+                match *line {
+                    0 => Error::Io { path: file.clone(), message },
+                    line => Error::Syntax { path: file.clone(), line, message },
                 }
             })?;
             let id = self.add(TextureMap {

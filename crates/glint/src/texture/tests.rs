@@ -417,10 +417,34 @@ fn obj_maps_resolve_through_the_scene_and_missing_ones_name_the_material() {
 /// pixels, lit by an ambient light of 1 with `k_a = 1` and no diffuse: each
 /// pixel is `k_a` times the sampled texel.
 fn textured_quad(texture: Texture, sampler: Sampler, size: u32, perspective: bool) -> Vec<f32> {
-    use crate::{Camera, Light, Material, Mesh, Object, Projection, RenderOptions, Scene};
+    use crate::{Light, Material};
+    use glam::Vec3;
+    lit_quad(texture, sampler, size, perspective, vec![Light::Ambient { color: Vec3::ONE }], |id| {
+        let mut material = Material { ambient: Vec3::ONE, diffuse: Vec3::ZERO, ..Material::default() };
+        material.maps.ambient = Some(id);
+        material
+    })
+}
+
+/// The quad of [`textured_quad`] with `lights` and the material that
+/// `material` makes of the texture's id.
+fn lit_quad(
+    texture: Texture,
+    sampler: Sampler,
+    size: u32,
+    perspective: bool,
+    lights: Vec<crate::Light>,
+    material: impl FnOnce(super::TextureId) -> crate::Material,
+) -> Vec<f32> {
+    use crate::{Camera, Mesh, Object, Projection, RenderOptions, Scene};
     use glam::{Mat4, Vec2, Vec3};
     let mesh = Mesh {
-        positions: vec![Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 0.0), Vec3::new(-1.0, 1.0, 0.0)],
+        positions: vec![
+            Vec3::new(-1.0, -1.0, 0.0),
+            Vec3::new(1.0, -1.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(-1.0, 1.0, 0.0),
+        ],
         normals: vec![Vec3::Z; 4],
         texcoords: vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0), Vec2::new(0.0, 1.0)],
         triangles: vec![[0, 1, 2], [0, 2, 3]],
@@ -428,10 +452,8 @@ fn textured_quad(texture: Texture, sampler: Sampler, size: u32, perspective: boo
     };
     let mut scene = Scene::default();
     let id = scene.textures.add(TextureMap { sampler, ..TextureMap::new(Arc::new(texture)) }).unwrap();
-    let mut material = Material { ambient: Vec3::ONE, diffuse: Vec3::ZERO, ..Material::default() };
-    material.maps.ambient = Some(id);
-    scene.objects.push(Object::new("quad", Arc::new(mesh), material, Mat4::IDENTITY));
-    scene.lights = vec![Light::Ambient { color: Vec3::ONE }];
+    scene.objects.push(Object::new("quad", Arc::new(mesh), material(id), Mat4::IDENTITY));
+    scene.lights = lights;
     scene.image.width = size;
     scene.image.height = size;
     scene.camera = Camera {
@@ -447,6 +469,49 @@ fn textured_quad(texture: Texture, sampler: Sampler, size: u32, perspective: boo
         far: 10.0,
     };
     crate::render(&scene, &RenderOptions::default()).unwrap().color
+}
+
+#[test]
+fn a_lit_checker_is_the_texels_times_the_lighting() {
+    use crate::light::{DirectionalLight, LightColor};
+    use crate::{Light, Material};
+    use glam::Vec3;
+    // 2x2 RGB checker, bottom row first.
+    let texels = [[1.0, 0.5, 0.25, 1.0], [0.25, 1.0, 0.5, 1.0], [0.5, 0.25, 1.0, 1.0], [1.0, 1.0, 1.0, 1.0]];
+    let t = Texture::from_linear(2, 2, texels.to_vec(), false).unwrap();
+    let lights = vec![
+        Light::Ambient { color: Vec3::splat(0.25) },
+        Light::Directional(DirectionalLight {
+            direction: Vec3::NEG_Z,
+            color: LightColor { ambient: Vec3::ZERO, diffuse: Vec3::splat(0.8), specular: Vec3::splat(0.5) },
+        }),
+    ];
+    // map_Kd = map_Ka (GL_MODULATE), k_s untextured, shininess 0 so that
+    // the specular factor (N.H)^0 is 1 wherever N.L > 0.
+    let color = lit_quad(t, sampler(Filter::Nearest, Wrap::Repeat), 4, false, lights, |id| {
+        let mut m = Material {
+            ambient: Vec3::ONE,
+            diffuse: Vec3::splat(0.5),
+            specular: Vec3::splat(0.2),
+            shininess: 0.0,
+            ..Material::default()
+        };
+        m.maps.ambient = Some(id);
+        m.maps.diffuse = Some(id);
+        m
+    });
+    // By hand: texel * (k_a I_a + k_d D N.L) + k_s S = texel * (0.25 + 0.5 * 0.8) + 0.2 * 0.5.
+    for y in 0..4 {
+        for x in 0..4 {
+            // Image row 0 is the top: texture row 1.
+            let texel = texels[(1 - y / 2) * 2 + x / 2];
+            for c in 0..3 {
+                let expected = texel[c] * 0.65 + 0.1;
+                let got = color[(y * 4 + x) * 4 + c];
+                assert!((got - expected).abs() < 1e-6, "pixel {x}, {y}, channel {c}: {got} vs {expected}");
+            }
+        }
+    }
 }
 
 #[test]
