@@ -41,9 +41,13 @@
 //!   diffuse or specular); 1 has no specular term; 2 and above, or no
 //!   `illum`, use every term. Absent values are OpenGL's defaults: `Ka` 0.2,
 //!   `Kd` 0.8, `Ks` 0, `Ke` 0, `Ns` 0, opacity 1.
+//! - MTL texture maps `map_Kd map_Ka map_Ks map_Ke map_Ns map_d norm bump
+//!   map_Bump` with the options `-s`, `-o`, `-clamp`, `-bm` (others read and
+//!   ignored, see docs/scene-format.md), file names with spaces and `\`
+//!   separators, resolved against the MTL file's folder: kept as
+//!   [`NamedMaterial::maps`] and read when the mesh joins a scene.
 //!
-//! What is ignored: texture maps (`map_Kd`, `bump` and the like; textures
-//! are not supported yet), vertex
+//! What is ignored: vertex
 //! colours, smoothing groups, polylines (`l`), points, free-form geometry and
 //! MTL statements not listed above (`Ni`, `Tf`, physically based extensions).
 //! Text that is not UTF-8 is read with replacement characters; a leading
@@ -59,6 +63,7 @@ use super::normals::{vertex_normals, NormalWeighting};
 use super::{Mesh, NamedMaterial};
 use crate::error::{Error, Result};
 use crate::material::{BrdfParams, Material};
+use crate::texture::{MapFile, MapSlot, MaterialMaps, Sampler, UvTransform, Wrap};
 
 /// Load an OBJ file and the MTL files it names (relative to the OBJ's
 /// folder) into one triangle mesh. See the module documentation for what is
@@ -220,6 +225,8 @@ struct ObjReader<'a> {
     material_slots: HashMap<String, usize>,
     /// Every `newmtl` name of those libraries.
     material_names: HashSet<String>,
+    /// The texture maps of each material, by name.
+    material_maps: HashMap<String, Vec<MapFile>>,
     /// A `usemtl` before any `mtllib`: an error if the file names a library
     /// later, else ignored (the mesh then has no materials).
     unknown_before_library: Option<Error>,
@@ -241,6 +248,7 @@ impl<'a> ObjReader<'a> {
             materials: Vec::new(),
             material_slots: HashMap::new(),
             material_names: HashSet::new(),
+            material_maps: HashMap::new(),
             unknown_before_library: None,
         }
     }
@@ -354,7 +362,7 @@ impl<'a> ObjReader<'a> {
                             ))
                         }
                     };
-                    combined += &scan_mtl(&file, &library, &mut self.material_names)?;
+                    combined += &scan_mtl(&file, &library, &mut self.material_names, &mut self.material_maps)?;
                     combined.push('\n');
                 }
                 let (materials, slots) = tobj::load_mtl_buf(&mut combined.as_bytes()).map_err(|err| Error::Field {
@@ -493,7 +501,7 @@ impl<'a> ObjReader<'a> {
             let why = if self.faces == 0 { "the file has no faces" } else { "every face is degenerate" };
             return Err(Error::field("mesh", format!("no triangles ({why})")));
         }
-        let ObjReader { materials, .. } = self;
+        let ObjReader { materials, mut material_maps, .. } = self;
 
         let needs_generated = !given_normals || file_normals.contains(&Vec3::ZERO);
         let generated =
@@ -509,14 +517,20 @@ impl<'a> ObjReader<'a> {
             (positions, normals, Vec::new(), triangles)
         };
 
-        let mut named: Vec<NamedMaterial> =
-            materials.iter().map(|m| NamedMaterial { name: m.name.clone(), material: to_material(m) }).collect();
+        let mut named: Vec<NamedMaterial> = materials
+            .iter()
+            .map(|m| NamedMaterial {
+                name: m.name.clone(),
+                material: to_material(m),
+                maps: material_maps.remove(&m.name).unwrap_or_default(),
+            })
+            .collect();
         let triangle_materials = if named.is_empty() {
             Vec::new()
         } else {
             let default_slot = named.len() as u32;
             if slots.iter().any(Option::is_none) {
-                named.push(NamedMaterial { name: "default".into(), material: Material::default() });
+                named.push(NamedMaterial::new("default", Material::default()));
             }
             slots.iter().map(|slot| slot.map_or(default_slot, |s| s as u32)).collect()
         };
@@ -572,8 +586,15 @@ fn library_files(folder: &Path, spec: &str) -> Vec<PathBuf> {
 /// Check every statement of an MTL file that glint uses; returns the text
 /// for tobj (the used statements, normalized) and adds the material names to
 /// `names`.
-fn scan_mtl(path: &Path, text: &str, names: &mut HashSet<String>) -> Result<String> {
+fn scan_mtl(
+    path: &Path,
+    text: &str,
+    names: &mut HashSet<String>,
+    maps: &mut HashMap<String, Vec<MapFile>>,
+) -> Result<String> {
     let mut kept_text = String::with_capacity(text.len());
+    let folder = path.parent().unwrap_or(Path::new(""));
+    let mut current: Option<String> = None;
     for (index, raw) in text.lines().enumerate() {
         let line = raw.trim();
         let fail = |message: String| Err(syntax(path, index + 1, format!("{}: {message}", quote(line))));
@@ -592,7 +613,33 @@ fn scan_mtl(path: &Path, text: &str, names: &mut HashSet<String>) -> Result<Stri
                     return fail("no material name".into());
                 }
                 names.insert(name.to_owned());
+                current = Some(name.to_owned());
                 format!("newmtl {name}")
+            }
+            "map_Kd" | "map_Ka" | "map_Ks" | "map_Ke" | "map_Ns" | "map_d" | "norm" | "map_Bump" | "map_bump"
+            | "bump" => {
+                let slot = match keyword {
+                    "map_Kd" => MapSlot::Diffuse,
+                    "map_Ka" => MapSlot::Ambient,
+                    "map_Ks" => MapSlot::Specular,
+                    "map_Ke" => MapSlot::Emission,
+                    "map_Ns" => MapSlot::Shininess,
+                    "map_d" => MapSlot::Opacity,
+                    "norm" => MapSlot::Normal,
+                    _ => MapSlot::Bump,
+                };
+                let Some(material) = &current else { return fail("a texture map before any newmtl".into()) };
+                let mut map = match map_statement(folder, argument(line, keyword)) {
+                    Ok(map) => map,
+                    Err(message) => return fail(message),
+                };
+                map.slot = slot;
+                map.source = (path.to_path_buf(), index + 1);
+                let list = maps.entry(material.clone()).or_default();
+                // A later statement for the same slot replaces the earlier.
+                list.retain(|m| m.slot != slot);
+                list.push(map);
+                String::new()
             }
             "Ka" | "Kd" | "Ks" | "Ke" => {
                 if let Some(form @ ("spectral" | "xyz")) = tokens.clone().next() {
@@ -639,6 +686,67 @@ fn scan_mtl(path: &Path, text: &str, names: &mut HashSet<String>) -> Result<Stri
     Ok(kept_text)
 }
 
+/// The options and file of a texture map statement (the text after its
+/// keyword); the slot and source are the caller's to set.
+fn map_statement(folder: &Path, text: &str) -> Result<MapFile, String> {
+    let mut map = MapFile {
+        slot: MapSlot::Diffuse,
+        path: PathBuf::new(),
+        sampler: Sampler::default(),
+        transform: UvTransform::default(),
+        bump_multiplier: 1.0,
+        source: (PathBuf::new(), 0),
+    };
+    let mut rest = text.trim_start();
+    // Each option: its name and how many values it takes (at least, at most).
+    while rest.starts_with('-') {
+        let (option, after) = rest.split_once(char::is_whitespace).unwrap_or((rest, ""));
+        let (least, most) = match option {
+            "-blendu" | "-blendv" | "-cc" | "-clamp" | "-bm" | "-boost" | "-texres" | "-imfchan" | "-type" => (1, 1),
+            "-mm" => (2, 2),
+            "-o" | "-s" | "-t" => (1, 3),
+            _ => return Err(format!("unknown option `{option}`")),
+        };
+        rest = after.trim_start();
+        let mut values = Vec::new();
+        while values.len() < most {
+            let (token, after) = rest.split_once(char::is_whitespace).unwrap_or((rest, ""));
+            let numeric = token.parse::<f32>().is_ok_and(f32::is_finite);
+            let word = matches!(option, "-blendu" | "-blendv" | "-cc" | "-clamp" | "-imfchan" | "-type");
+            if token.is_empty() || !(word || numeric) {
+                break;
+            }
+            values.push(token);
+            rest = after.trim_start();
+        }
+        if values.len() < least {
+            return Err(format!("`{option}` needs {least} value{}", if least == 1 { "" } else { "s" }));
+        }
+        let number = |k: usize, absent: f32| values.get(k).map_or(absent, |v| v.parse::<f32>().unwrap_or(absent));
+        match option {
+            "-clamp" => match values[0] {
+                "on" => (map.sampler.wrap_s, map.sampler.wrap_t) = (Wrap::ClampToEdge, Wrap::ClampToEdge),
+                "off" => (map.sampler.wrap_s, map.sampler.wrap_t) = (Wrap::Repeat, Wrap::Repeat),
+                other => return Err(format!("`-clamp {other}`: must be on or off")),
+            },
+            "-s" => map.transform.scale = Vec2::new(number(0, 1.0), number(1, 1.0)),
+            "-o" => map.transform.offset = Vec2::new(number(0, 0.0), number(1, 0.0)),
+            "-bm" => map.bump_multiplier = number(0, 1.0),
+            // Blending, colour correction, boost, range, resolution, channel
+            // and turbulence are read and ignored.
+            _ => {}
+        }
+    }
+    let name = rest.trim();
+    if name.is_empty() {
+        return Err("no texture file name".into());
+    }
+    // Windows separators, as exporters on Windows write them.
+    let name = name.replace('\\', "/");
+    map.path = folder.join(name);
+    Ok(map)
+}
+
 /// Map an MTL material to glint's coefficients (see the module
 /// documentation for the rules).
 fn to_material(mtl: &tobj::Material) -> Material {
@@ -660,6 +768,7 @@ fn to_material(mtl: &tobj::Material) -> Material {
             opacity,
             brdf: None,
             params: BrdfParams::DEFAULT,
+            maps: MaterialMaps::NONE,
         },
         1 => Material {
             emission,
@@ -670,6 +779,7 @@ fn to_material(mtl: &tobj::Material) -> Material {
             opacity,
             brdf: None,
             params: BrdfParams::DEFAULT,
+            maps: MaterialMaps::NONE,
         },
         _ => Material {
             emission,
@@ -680,6 +790,7 @@ fn to_material(mtl: &tobj::Material) -> Material {
             opacity,
             brdf: None,
             params: BrdfParams::DEFAULT,
+            maps: MaterialMaps::NONE,
         },
     }
 }
@@ -810,6 +921,7 @@ mod tests {
                 opacity: 1.0,
                 brdf: None,
                 params: BrdfParams::DEFAULT,
+                maps: crate::texture::MaterialMaps::NONE,
             }
         );
         // illum 1: Ks dropped; Ka absent, so OpenGL's 0.2.
@@ -824,6 +936,7 @@ mod tests {
                 opacity: 1.0,
                 brdf: None,
                 params: BrdfParams::DEFAULT,
+                maps: crate::texture::MaterialMaps::NONE,
             }
         );
         // illum 2: everything; `Kd 0.5` is grey.
@@ -838,6 +951,7 @@ mod tests {
                 opacity: 0.75,
                 brdf: None,
                 params: BrdfParams::DEFAULT,
+                maps: crate::texture::MaterialMaps::NONE,
             }
         );
         // No illum, only `Tr 0.25`: full model, OpenGL defaults, opacity 0.75.
@@ -1048,6 +1162,12 @@ mod tests {
             ("newmtl a\nillum 2.5\n", 2, "illum 2.5: the illumination model must be one integer from 0 to 10"),
             ("newmtl a\nillum 11\n", 2, "illum 11: the illumination model must be one integer from 0 to 10"),
             ("newmtl\n", 1, "newmtl: no material name"),
+            ("newmtl a\nmap_Kd\n", 2, "map_Kd: no texture file name"),
+            ("newmtl a\nmap_Kd -s x.png\n", 2, "map_Kd -s x.png: `-s` needs 1 value"),
+            ("newmtl a\nmap_Kd -mm 1 x.png\n", 2, "map_Kd -mm 1 x.png: `-mm` needs 2 values"),
+            ("newmtl a\nmap_Ks -zap 1 x.png\n", 2, "map_Ks -zap 1 x.png: unknown option `-zap`"),
+            ("newmtl a\nmap_d -clamp yes x.png\n", 2, "map_d -clamp yes x.png: `-clamp yes`: must be on or off"),
+            ("map_Kd x.png\nnewmtl a\n", 1, "map_Kd x.png: a texture map before any newmtl"),
         ];
         for (k, (mtl, line, message)) in cases.iter().enumerate() {
             let file =
@@ -1055,6 +1175,40 @@ mod tests {
             let library = file.path().with_extension("mtl");
             assert_eq!(syntax_error(load(file.path()), &library), (*line, message.to_string()), "case {k}");
         }
+    }
+
+    #[test]
+    fn mtl_texture_maps_with_options_spaces_and_backslashes() {
+        let obj = "mtllib maps.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\nusemtl b\nf 1 3 2\n";
+        let mtl = "newmtl a\nKd 1 1 1\nmap_Kd -s 2 3 -o 0.5 0.25 -clamp on -blendu off my tex.png\n\
+                   map_Bump -bm 0.5 sub\\bump.png\nnorm n.png\nmap_Kd later.png\nnewmtl b\nmap_d -imfchan m -mm 0 1 a.png\n";
+        let file = Temporary::new("maps", obj, Some(mtl));
+        let mesh = load(file.path()).unwrap();
+        let folder = file.path().parent().unwrap();
+        let library = file.path().with_extension("mtl");
+        let a = &mesh.materials[0];
+        assert_eq!(a.name, "a");
+        assert_eq!(a.material.maps, MaterialMaps::NONE);
+        let slots: Vec<MapSlot> = a.maps.iter().map(|m| m.slot).collect();
+        // The later map_Kd replaces the first.
+        assert_eq!(slots, [MapSlot::Bump, MapSlot::Normal, MapSlot::Diffuse]);
+        let bump = &a.maps[0];
+        assert_eq!(bump.path, folder.join("sub/bump.png"));
+        assert_eq!(bump.bump_multiplier, 0.5);
+        assert_eq!(bump.source, (library.clone(), 4));
+        assert_eq!(a.maps[2].path, folder.join("later.png"));
+        assert_eq!(a.maps[2].sampler, Sampler::default());
+        // The first map_Kd, parsed on its own.
+        let first = map_statement(folder, "-s 2 3 -o 0.5 0.25 -clamp on -blendu off my tex.png").unwrap();
+        assert_eq!(first.path, folder.join("my tex.png"));
+        assert_eq!(first.transform, UvTransform { scale: Vec2::new(2.0, 3.0), offset: Vec2::new(0.5, 0.25) });
+        assert_eq!((first.sampler.wrap_s, first.sampler.wrap_t), (Wrap::ClampToEdge, Wrap::ClampToEdge));
+        let b = &mesh.materials[1];
+        assert_eq!(b.maps.len(), 1);
+        assert_eq!((b.maps[0].slot, b.maps[0].path.clone()), (MapSlot::Opacity, folder.join("a.png")));
+        // -s with one value scales u only.
+        let one = map_statement(folder, "-s 2 t.png").unwrap();
+        assert_eq!(one.transform.scale, Vec2::new(2.0, 1.0));
     }
 
     #[test]
