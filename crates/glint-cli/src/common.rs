@@ -352,4 +352,3 @@ mod tests {
         assert_eq!(json_vec3(Vec3::new(1.0, -0.5, 0.0)).to_string(), "[1.0,-0.5,0.0]");
     }
 }
-
