@@ -151,7 +151,8 @@ def test_header_defects_warn_and_lies_raise(tmp_path):
         glint.Mesh.load(empty)
     other = tmp_path / "model.glb"
     other.write_bytes(b"glTF")
-    with pytest.raises(glint.SceneError, match=r"model\.glb: mesh: glint cannot read `\.glb` files"):
+    # A truncated GLB: the header alone is 12 bytes.
+    with pytest.raises(glint.SceneError, match=r"model\.glb: GLB: the file has 4 bytes, fewer than the 12 of a GLB header"):
         glint.Mesh.load(other)
     with pytest.raises(ValueError, match="crease angle"):
         glint.Mesh.load(BUNNY, smooth=200)
