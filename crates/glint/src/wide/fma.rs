@@ -92,15 +92,9 @@ pub fn mul_add_x4(a: __m128, b: __m128, c: __m128) -> __m128 {
 mod tests {
     use super::*;
 
-    /// A small deterministic generator (xorshift64*), so failures repeat.
-    struct Rng(u64);
+    /// The lane tests' generator, with this module's draws.
+    use crate::wide::TestRng as Rng;
     impl Rng {
-        fn next(&mut self) -> u64 {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-        }
         fn bits(&mut self) -> f32 {
             f32::from_bits(self.next() as u32)
         }

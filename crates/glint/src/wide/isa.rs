@@ -890,15 +890,9 @@ mod tests {
     use super::*;
     use crate::wide::{pow, F32x16};
 
-    /// A small deterministic generator (xorshift64*), so failures repeat.
-    struct Rng(u64);
+    /// The lane tests' generator, with this module's draws.
+    use crate::wide::TestRng as Rng;
     impl Rng {
-        fn next(&mut self) -> u64 {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-        }
         /// Random bits half the time, else a value of the shading range
         /// (and its edges: zeros, ones, infinities, NaN).
         fn value(&mut self) -> f32 {

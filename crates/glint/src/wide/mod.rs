@@ -750,39 +750,12 @@ pub mod stream {
     }
 
     /// Write the first `count` (at most 8) of eight pixels given channel by
-    /// channel, `[r, g, b, a]` lanes: pixel `i` to `dst[4 i..4 i + 4]`.
+    /// channel, `[r, g, b, a]` lanes: pixel `i` to `dst[4 i..4 i + 4]`,
+    /// one SSE streaming store each (the baseline lanes'; the AVX2 lanes
+    /// transpose in registers first, in `isa::avx2`).
     #[inline(always)]
     pub fn store_lanes(dst: &mut [f32], rgba: [super::f32x8; 4], count: usize) {
         let dst = &mut dst[..4 * count];
-        #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
-        if aligned(dst) {
-            use std::arch::x86_64::*;
-            let [r, g, b, a] = rgba.map(bytemuck::cast::<super::f32x8, __m256>);
-            // SAFETY: AVX is enabled at compile time; every store is to
-            // pixel k < count of `dst`, which is 16-byte aligned.
-            unsafe {
-                // A 4 x 8 transpose: `pixels[k]` holds pixel k in its low half
-                // and pixel k + 4 in its high half.
-                let (rg_lo, rg_hi) = (_mm256_unpacklo_ps(r, g), _mm256_unpackhi_ps(r, g));
-                let (ba_lo, ba_hi) = (_mm256_unpacklo_ps(b, a), _mm256_unpackhi_ps(b, a));
-                let pixels = [
-                    _mm256_shuffle_ps::<0x44>(rg_lo, ba_lo),
-                    _mm256_shuffle_ps::<0xee>(rg_lo, ba_lo),
-                    _mm256_shuffle_ps::<0x44>(rg_hi, ba_hi),
-                    _mm256_shuffle_ps::<0xee>(rg_hi, ba_hi),
-                ];
-                let base = dst.as_mut_ptr();
-                for (k, &p) in pixels.iter().enumerate() {
-                    if k < count {
-                        _mm_stream_ps(base.add(4 * k), _mm256_castps256_ps128(p));
-                    }
-                    if k + 4 < count {
-                        _mm_stream_ps(base.add(4 * (k + 4)), _mm256_extractf128_ps::<1>(p));
-                    }
-                }
-            }
-            return;
-        }
         let [r, g, b, a] = rgba.map(|c| c.to_array());
         for (i, px) in dst.chunks_exact_mut(4).enumerate() {
             store(px, [r[i], g[i], b[i], a[i]]);
@@ -799,6 +772,22 @@ pub mod stream {
         unsafe {
             std::arch::x86_64::_mm_sfence()
         };
+    }
+}
+
+/// A small deterministic generator (xorshift64*) for the lane tests of
+/// this module and its children, so failures repeat; each test module adds
+/// its own draws in an `impl` of its own.
+#[cfg(test)]
+pub(crate) struct TestRng(pub u64);
+
+#[cfg(test)]
+impl TestRng {
+    pub(crate) fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
     }
 }
 
