@@ -114,8 +114,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
 
     let options = RenderOptions { budget, ..RenderOptions::default() };
     warn_depth(&scene);
-    let (times_ms, stages, threads, last) = run_in(pool.as_ref(), || -> Result<_> {
+    let (times_ms, stages, threads, last, prepare) = run_in(pool.as_ref(), || -> Result<_> {
+        let start = Instant::now();
         let prepared = PreparedScene::with_budget(&scene, &budget)?;
+        let prepare = start.elapsed().as_secs_f64();
         let view = CameraMatrices::new(&scene.camera, scene.image.width, scene.image.height);
         let mut last = prepared.render(&view, &scene.image, &scene.shading, &options)?;
         let mut times_ms = Vec::with_capacity(args.frames);
@@ -129,7 +131,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             timed += elapsed;
             times_ms.push(elapsed * 1e3);
         }
-        Ok((times_ms, stages, rayon::current_num_threads(), last))
+        Ok((times_ms, stages, rayon::current_num_threads(), last, prepare))
     })?;
 
     let timings = Timings::of(&times_ms);
@@ -151,6 +153,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         ms_mean: ms(timings.mean),
         ms_max: ms(timings.max),
         frames_ms: times_ms.iter().map(|&t| ms(t)).collect(),
+        prepare_ms: ms(prepare),
         stages_ms_median: StageMedians::of(&stages),
         covered_pixels: last.stats.covered_pixels,
         triangle_fates: TriangleFates {
@@ -193,6 +196,9 @@ struct Report {
     ms_max: f64,
     /// Every timed frame, in order (for statistics over several runs).
     frames_ms: Vec<f64>,
+    /// Preparing the scene once (`PreparedScene::new`: world space, cluster
+    /// bounds, light table, shadow hierarchy), not in the frames' times.
+    prepare_ms: f64,
     /// Median time of each pipeline stage.
     stages_ms_median: StageMedians,
     /// Pixels covered in the last frame: 0 means the benchmark drew nothing.

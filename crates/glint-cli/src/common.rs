@@ -74,6 +74,9 @@ pub struct SceneOverrides {
     /// Supersamples per axis, 1, 2 or 4, box filtered [default: the scene's]
     #[arg(long, value_name = "N")]
     pub samples: Option<u32>,
+    /// Every light casts shadows (as `[shading] shadows = true`; exact, per sample, in Phong interpolation)
+    #[arg(long)]
+    pub shadows: bool,
 }
 
 impl SceneOverrides {
@@ -108,6 +111,11 @@ impl SceneOverrides {
         }
         if let Some(model) = self.model {
             scene.shading.model = model.0;
+        }
+        if self.shadows {
+            for light in &mut scene.lights {
+                light.set_shadows(true);
+            }
         }
     }
 }
@@ -292,8 +300,14 @@ mod tests {
 
     #[test]
     fn flags_out_of_range_name_the_flag() {
-        let mut flags =
-            SceneOverrides { width: Some(0), height: None, interpolation: None, model: None, samples: None };
+        let mut flags = SceneOverrides {
+            width: Some(0),
+            height: None,
+            interpolation: None,
+            model: None,
+            samples: None,
+            shadows: false,
+        };
         assert_eq!(flags.check().unwrap_err().to_string(), "--width: must be in 1..=16384, found 0");
         flags.width = Some(16384);
         flags.height = Some(16385);
@@ -314,11 +328,19 @@ mod tests {
             interpolation: Some(InterpolationArg(Interpolation::Gouraud)),
             model: Some(ModelArg(Brdf::Lambert)),
             samples: Some(2),
+            shadows: false,
         };
+        scene.lights = glint::scene::demo().lights;
         flags.apply(&mut scene);
         assert_eq!((scene.image.width, scene.image.height, scene.image.samples), (64, 600, 2));
         assert_eq!(scene.shading.interpolation, Interpolation::Gouraud);
         assert_eq!(scene.shading.model, Brdf::Lambert);
+        assert!(scene.lights.iter().all(|l| !l.shadows()));
+        // --shadows: every light but the ambient ones casts shadows.
+        SceneOverrides { shadows: true, ..flags }.apply(&mut scene);
+        let kinds: Vec<(&str, bool)> = scene.lights.iter().map(|l| (l.kind_name(), l.shadows())).collect();
+        assert!(kinds.iter().all(|&(kind, shadows)| shadows == (kind != "ambient")), "{kinds:?}");
+        assert!(kinds.iter().any(|&(kind, _)| kind == "ambient"));
     }
 
     #[test]

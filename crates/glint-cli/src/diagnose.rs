@@ -20,7 +20,7 @@ const BLACK: f32 = 0.5 / 255.0;
 /// counts cannot tell which pixels are covered (see
 /// [`covered_pixels_are_black`]), and `None` from it means "no warning".
 pub fn diagnose(scene: &Scene, frame: &Frame, alpha: impl FnOnce() -> Option<Vec<f32>>) -> Vec<String> {
-    let mut warnings: Vec<String> = scene.untextured_reason().into_iter().collect();
+    let mut warnings: Vec<String> = scene.untextured_reason().into_iter().chain(scene.unshadowed_reason()).collect();
     warnings.extend(diagnose_picture(scene, frame, alpha));
     warnings
 }
@@ -216,7 +216,11 @@ mod tests {
     #[test]
     fn black_with_lights_suggests_lights_behind() {
         let mut scene = one_triangle_scene();
-        scene.lights.push(Light::Directional(DirectionalLight { direction: Vec3::Z, color: LightColor::default() }));
+        scene.lights.push(Light::Directional(DirectionalLight {
+            shadows: false,
+            direction: Vec3::Z,
+            color: LightColor::default(),
+        }));
         // The covered pixel is black; the background (not covered) is grey.
         let warnings = diagnose(&scene, &frame([0.0; 3], [0.5; 3], stats(0, 0, 0, 1)), has_alpha);
         assert!(warnings[0].contains("behind the surfaces") && warnings[0].contains("[directional]"), "{warnings:?}");
@@ -233,7 +237,11 @@ mod tests {
     #[test]
     fn without_alpha_the_black_pixels_are_counted() {
         let mut scene = one_triangle_scene();
-        scene.lights.push(Light::Directional(DirectionalLight { direction: Vec3::Z, color: LightColor::default() }));
+        scene.lights.push(Light::Directional(DirectionalLight {
+            shadows: false,
+            direction: Vec3::Z,
+            color: LightColor::default(),
+        }));
         let covered_one = stats(0, 0, 0, 1);
         // Every pixel black: the covered ones are, whatever the background.
         let warnings = diagnose(&scene, &without_alpha(frame([0.0; 3], [0.0; 3], covered_one)), has_alpha);
@@ -248,7 +256,11 @@ mod tests {
     #[test]
     fn without_alpha_as_many_black_pixels_as_covered_ones_asks_for_alpha() {
         let mut scene = one_triangle_scene();
-        scene.lights.push(Light::Directional(DirectionalLight { direction: Vec3::Z, color: LightColor::default() }));
+        scene.lights.push(Light::Directional(DirectionalLight {
+            shadows: false,
+            direction: Vec3::Z,
+            color: LightColor::default(),
+        }));
         let covered_one = stats(0, 0, 0, 1);
         // One black pixel, one covered: black surface on a grey background,
         // or a lit one on a black background; alpha tells which.

@@ -146,6 +146,9 @@ fn light_json(light: &Light) -> Value {
             color_json(&mut fields, &s.color);
         }
     }
+    if !matches!(light, Light::Ambient { .. }) {
+        fields.insert("shadows".into(), light.shadows().into());
+    }
     Value::Object(fields)
 }
 
@@ -387,6 +390,7 @@ mod tests {
         scene.objects.push(object);
         scene.lights.push(Light::Ambient { color: Vec3::splat(0.2) });
         scene.lights.push(Light::Point(PointLight {
+            shadows: false,
             position: Vec3::new(1.0, 2.0, 3.0),
             attenuation: Attenuation { constant: 1.0, linear: 0.5, quadratic: 0.25 },
             color: LightColor::default(),

@@ -61,6 +61,7 @@ enum Command {
     /// frame, then times FRAMES renders of the prepared scene. The JSON line
     /// has the scene, its size and settings, the thread count and
     /// ms_median, ms_min, ms_mean, ms_max, every frame's time (frames_ms),
+    /// the time preparing the scene took (prepare_ms, not in the frames),
     /// the median of each stage, and what became of the triangles.
     Bench(bench::BenchArgs),
     /// Describe a scene: image, shading, camera, objects, lights.

@@ -36,6 +36,8 @@ pub enum AovArg {
     Diffuse,
     /// The specular terms.
     Specular,
+    /// The mean visibility of the lights that cast shadows (1 lit, 0 shadowed).
+    Shadow,
     /// All of the above.
     All,
 }
@@ -51,6 +53,7 @@ impl AovArg {
             AovArg::Ambient => AovSet::NONE.with(Aov::Ambient),
             AovArg::Diffuse => AovSet::NONE.with(Aov::Diffuse),
             AovArg::Specular => AovSet::NONE.with(Aov::Specular),
+            AovArg::Shadow => AovSet::NONE.with(Aov::Shadow),
             AovArg::All => AovSet::ALL,
         }
     }

@@ -184,6 +184,13 @@ impl PyFrame {
         self.aov_array(py, Aov::Specular)
     }
 
+    /// The mean visibility of the lights that cast shadows, (H, W)
+    /// float32: 1 in light (and where empty), 0 in every one's shadow.
+    #[getter]
+    fn shadow<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.aov_array(py, Aov::Shadow)
+    }
+
     /// The colour quantized to 8 bits, (H, W, 4) uint8, rounded to nearest
     /// (the pixels of the PNG that `save` writes).
     fn rgba8<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {

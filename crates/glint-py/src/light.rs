@@ -107,6 +107,15 @@ impl PyAmbientLight {
     }
 }
 
+/// `repr` of a light, its closing parenthesis after `shadows=True` when it
+/// casts shadows (the keyword is left out at its default).
+fn with_shadows(repr: String, shadows: bool) -> String {
+    match repr.strip_suffix(')') {
+        Some(head) if shadows => format!("{head}, shadows=True)"),
+        _ => repr,
+    }
+}
+
 /// A light at infinity shining along `direction` (the way the light travels).
 #[pyclass(name = "DirectionalLight", module = "glint", frozen, eq)]
 #[derive(Clone, Copy, PartialEq)]
@@ -116,22 +125,23 @@ pub struct PyDirectionalLight {
 
 #[pymethods]
 impl PyDirectionalLight {
-    /// `DirectionalLight(direction=(0, 0, -1), color=1, ambient=0, diffuse=color, specular=color)`.
+    /// `DirectionalLight(direction=(0, 0, -1), color=1, ambient=0, diffuse=color, specular=color, shadows=False)`.
     #[new]
-    #[pyo3(signature = (direction=None, color=None, *, ambient=None, diffuse=None, specular=None))]
+    #[pyo3(signature = (direction=None, color=None, *, ambient=None, diffuse=None, specular=None, shadows=false))]
     fn new(
         direction: Option<&Bound<'_, PyAny>>,
         color: Option<&Bound<'_, PyAny>>,
         ambient: Option<&Bound<'_, PyAny>>,
         diffuse: Option<&Bound<'_, PyAny>>,
         specular: Option<&Bound<'_, PyAny>>,
+        shadows: bool,
     ) -> PyResult<Self> {
         let dir = match direction {
             Some(d) => self::direction(d, "direction")?,
             None => Vec3::NEG_Z,
         };
         Ok(PyDirectionalLight {
-            inner: DirectionalLight { direction: dir, color: light_color(color, ambient, diffuse, specular)? },
+            inner: DirectionalLight { shadows, direction: dir, color: light_color(color, ambient, diffuse, specular)? },
         })
     }
 
@@ -139,6 +149,12 @@ impl PyDirectionalLight {
     #[getter]
     fn direction(&self) -> (f64, f64, f64) {
         tuple3(self.inner.direction)
+    }
+
+    /// Whether occluders shadow the light's diffuse and specular terms.
+    #[getter]
+    fn shadows(&self) -> bool {
+        self.inner.shadows
     }
 
     /// `A_j`.
@@ -161,12 +177,15 @@ impl PyDirectionalLight {
 
     fn __repr__(&self) -> String {
         let c = &self.inner.color;
-        format!(
-            "glint.DirectionalLight(direction={}, ambient={}, diffuse={}, specular={})",
-            fmt(self.inner.direction),
-            fmt(c.ambient),
-            fmt(c.diffuse),
-            fmt(c.specular)
+        with_shadows(
+            format!(
+                "glint.DirectionalLight(direction={}, ambient={}, diffuse={}, specular={})",
+                fmt(self.inner.direction),
+                fmt(c.ambient),
+                fmt(c.diffuse),
+                fmt(c.specular)
+            ),
+            self.inner.shadows,
         )
     }
 
@@ -175,6 +194,9 @@ impl PyDirectionalLight {
         let l = slf.get().inner;
         kwargs.set_item("direction", tuple3(l.direction))?;
         color_kwargs(slf.py(), &l.color, &kwargs)?;
+        if l.shadows {
+            kwargs.set_item("shadows", true)?;
+        }
         reduce(slf.as_any(), kwargs)
     }
 }
@@ -191,7 +213,8 @@ impl PyPointLight {
     /// `PointLight(position=(0, 0, 0), color=1, ambient=0, diffuse=color, specular=color,
     /// attenuation=(1, 0, 0))`; the factor is `1 / (a + b r + c r^2)`.
     #[new]
-    #[pyo3(signature = (position=None, color=None, *, ambient=None, diffuse=None, specular=None, attenuation=None))]
+    #[pyo3(signature = (position=None, color=None, *, ambient=None, diffuse=None, specular=None, attenuation=None, shadows=false))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         position: Option<&Bound<'_, PyAny>>,
         color: Option<&Bound<'_, PyAny>>,
@@ -199,9 +222,11 @@ impl PyPointLight {
         diffuse: Option<&Bound<'_, PyAny>>,
         specular: Option<&Bound<'_, PyAny>>,
         attenuation: Option<&Bound<'_, PyAny>>,
+        shadows: bool,
     ) -> PyResult<Self> {
         Ok(PyPointLight {
             inner: PointLight {
+                shadows,
                 position: position.map_or(Ok(Vec3::ZERO), |p| vec3(p, "position"))?,
                 attenuation: self::attenuation(attenuation)?,
                 color: light_color(color, ambient, diffuse, specular)?,
@@ -220,6 +245,12 @@ impl PyPointLight {
     fn attenuation(&self) -> (f64, f64, f64) {
         let a = self.inner.attenuation;
         (decimal(a.constant), decimal(a.linear), decimal(a.quadratic))
+    }
+
+    /// Whether occluders shadow the light's diffuse and specular terms.
+    #[getter]
+    fn shadows(&self) -> bool {
+        self.inner.shadows
     }
 
     /// `A_j`.
@@ -242,15 +273,18 @@ impl PyPointLight {
 
     fn __repr__(&self) -> String {
         let (l, c) = (&self.inner, &self.inner.color);
-        format!(
-            "glint.PointLight(position={}, ambient={}, diffuse={}, specular={}, attenuation=({}, {}, {}))",
-            fmt(l.position),
-            fmt(c.ambient),
-            fmt(c.diffuse),
-            fmt(c.specular),
-            l.attenuation.constant,
-            l.attenuation.linear,
-            l.attenuation.quadratic
+        with_shadows(
+            format!(
+                "glint.PointLight(position={}, ambient={}, diffuse={}, specular={}, attenuation=({}, {}, {}))",
+                fmt(l.position),
+                fmt(c.ambient),
+                fmt(c.diffuse),
+                fmt(c.specular),
+                l.attenuation.constant,
+                l.attenuation.linear,
+                l.attenuation.quadratic
+            ),
+            self.inner.shadows,
         )
     }
 
@@ -260,6 +294,9 @@ impl PyPointLight {
         kwargs.set_item("position", tuple3(l.position))?;
         kwargs.set_item("attenuation", slf.get().attenuation())?;
         color_kwargs(slf.py(), &l.color, &kwargs)?;
+        if l.shadows {
+            kwargs.set_item("shadows", true)?;
+        }
         reduce(slf.as_any(), kwargs)
     }
 }
@@ -277,7 +314,7 @@ impl PySpotLight {
     /// `SpotLight(position=(0, 0, 0), direction=(0, 0, -1), cutoff=90, exponent=0, color=1,
     /// ambient=0, diffuse=color, specular=color, attenuation=(1, 0, 0))`.
     #[new]
-    #[pyo3(signature = (position=None, direction=None, cutoff=90.0, exponent=0.0, color=None, *, ambient=None, diffuse=None, specular=None, attenuation=None))]
+    #[pyo3(signature = (position=None, direction=None, cutoff=90.0, exponent=0.0, color=None, *, ambient=None, diffuse=None, specular=None, attenuation=None, shadows=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         position: Option<&Bound<'_, PyAny>>,
@@ -289,6 +326,7 @@ impl PySpotLight {
         diffuse: Option<&Bound<'_, PyAny>>,
         specular: Option<&Bound<'_, PyAny>>,
         attenuation: Option<&Bound<'_, PyAny>>,
+        shadows: bool,
     ) -> PyResult<Self> {
         if !(cutoff > 0.0 && cutoff <= 90.0) {
             return Err(PyValueError::new_err(format!("cutoff: must be in (0, 90] degrees, got {cutoff}")));
@@ -298,6 +336,7 @@ impl PySpotLight {
         }
         Ok(PySpotLight {
             inner: SpotLight {
+                shadows,
                 position: position.map_or(Ok(Vec3::ZERO), |p| vec3(p, "position"))?,
                 direction: direction.map_or(Ok(Vec3::NEG_Z), |d| self::direction(d, "direction"))?,
                 cutoff_deg: cutoff as f32,
@@ -339,6 +378,12 @@ impl PySpotLight {
         (decimal(a.constant), decimal(a.linear), decimal(a.quadratic))
     }
 
+    /// Whether occluders shadow the light's diffuse and specular terms.
+    #[getter]
+    fn shadows(&self) -> bool {
+        self.inner.shadows
+    }
+
     /// `A_j`.
     #[getter]
     fn ambient(&self) -> (f64, f64, f64) {
@@ -359,7 +404,7 @@ impl PySpotLight {
 
     fn __repr__(&self) -> String {
         let (l, c) = (&self.inner, &self.inner.color);
-        format!(
+        with_shadows(format!(
             "glint.SpotLight(position={}, direction={}, cutoff={}, exponent={}, ambient={}, diffuse={}, specular={}, attenuation=({}, {}, {}))",
             fmt(l.position),
             fmt(l.direction),
@@ -371,7 +416,7 @@ impl PySpotLight {
             l.attenuation.constant,
             l.attenuation.linear,
             l.attenuation.quadratic
-        )
+        ), self.inner.shadows)
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
@@ -383,6 +428,9 @@ impl PySpotLight {
         kwargs.set_item("exponent", decimal(l.exponent))?;
         kwargs.set_item("attenuation", slf.get().attenuation())?;
         color_kwargs(slf.py(), &l.color, &kwargs)?;
+        if l.shadows {
+            kwargs.set_item("shadows", true)?;
+        }
         reduce(slf.as_any(), kwargs)
     }
 }
@@ -421,7 +469,7 @@ pub fn to_python<'py>(py: Python<'py>, light: &Light) -> PyResult<Bound<'py, PyA
 pub fn state<'py>(py: Python<'py>, light: &Light) -> (&'static str, Bound<'py, pyo3::types::PyBytes>) {
     let colors = |c: &LightColor| [c.ambient, c.diffuse, c.specular].into_iter().flat_map(|v| v.to_array());
     let attenuation = |a: &Attenuation| [a.constant, a.linear, a.quadratic];
-    let values: Vec<f32> = match light {
+    let mut values: Vec<f32> = match light {
         Light::Ambient { color } => color.to_array().to_vec(),
         Light::Directional(d) => d.direction.to_array().into_iter().chain(colors(&d.color)).collect(),
         Light::Point(p) => {
@@ -437,6 +485,11 @@ pub fn state<'py>(py: Python<'py>, light: &Light) -> (&'static str, Bound<'py, p
             .chain(colors(&s.color))
             .collect(),
     };
+    // A light that casts shadows has one more number, 1 (a state without it
+    // is a light without shadows).
+    if light.shadows() {
+        values.push(1.0);
+    }
     (light.kind_name(), crate::state::f32_bytes(py, values))
 }
 
@@ -451,17 +504,21 @@ pub fn from_state(kind: &str, values: &[u8]) -> PyResult<Light> {
         "spot" => 20,
         _ => 0,
     };
-    if wanted == 0 || v.len() != wanted {
+    if wanted == 0 || (v.len() != wanted && !(kind != "ambient" && v.len() == wanted + 1 && v[wanted] == 1.0)) {
         return Err(crate::state::damaged("light"));
     }
+    let shadows = v.len() > wanted;
     let vec3 = |i: usize| Vec3::new(v[i], v[i + 1], v[i + 2]);
     let color = |i: usize| LightColor { ambient: vec3(i), diffuse: vec3(i + 3), specular: vec3(i + 6) };
     let attenuation = |i: usize| Attenuation { constant: v[i], linear: v[i + 1], quadratic: v[i + 2] };
     Ok(match kind {
         "ambient" => Light::Ambient { color: vec3(0) },
-        "directional" => Light::Directional(DirectionalLight { direction: vec3(0), color: color(3) }),
-        "point" => Light::Point(PointLight { position: vec3(0), attenuation: attenuation(3), color: color(6) }),
+        "directional" => Light::Directional(DirectionalLight { shadows, direction: vec3(0), color: color(3) }),
+        "point" => {
+            Light::Point(PointLight { shadows, position: vec3(0), attenuation: attenuation(3), color: color(6) })
+        }
         _ => Light::Spot(SpotLight {
+            shadows,
             position: vec3(0),
             direction: vec3(3),
             cutoff_deg: v[6],

@@ -22,15 +22,21 @@ fn eight_lights() -> LightSet {
     let c = LightColor::default();
     let mut lights = vec![Light::Ambient { color: Vec3::splat(0.1) }];
     for d in [Vec3::new(-1.0, -1.0, -1.0), Vec3::new(1.0, -0.5, -1.0), Vec3::new(0.0, 1.0, -1.0)] {
-        lights.push(Light::Directional(DirectionalLight { direction: d, color: c }));
+        lights.push(Light::Directional(DirectionalLight { shadows: false, direction: d, color: c }));
     }
     for p in [Vec3::new(2.0, 2.0, 3.0), Vec3::new(-2.0, 1.0, 3.0), Vec3::new(0.0, -3.0, 2.0)] {
-        lights.push(Light::Point(PointLight { position: p, attenuation: Attenuation::default(), color: c }));
+        lights.push(Light::Point(PointLight {
+            shadows: false,
+            position: p,
+            attenuation: Attenuation::default(),
+            color: c,
+        }));
     }
     for (p, d) in
         [(Vec3::new(0.0, 3.0, 3.0), Vec3::new(0.0, -1.0, -1.0)), (Vec3::new(3.0, 0.0, 3.0), Vec3::new(-1.0, 0.0, -1.0))]
     {
         lights.push(Light::Spot(SpotLight {
+            shadows: false,
             position: p,
             direction: d,
             cutoff_deg: 30.0,

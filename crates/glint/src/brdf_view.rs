@@ -266,6 +266,7 @@ fn srgb_to_linear(c: Vec3) -> Vec3 {
 
 fn key_light(direction: Vec3, strength: f32) -> Light {
     Light::Directional(DirectionalLight {
+        shadows: false,
         direction,
         color: LightColor { ambient: Vec3::ZERO, diffuse: Vec3::splat(strength), specular: Vec3::splat(strength) },
     })

@@ -210,6 +210,9 @@ pub struct SceneNeeds {
     pub light_table_lights: u64,
     /// The light table ([`crate::shade::MaterialLightTable`]).
     pub light_table: u64,
+    /// The shadow rays' hierarchy ([`crate::shade::shadow::Occluders`]),
+    /// when a light casts shadows.
+    pub occluders: u64,
 }
 
 /// The memory of one mesh's arrays.
@@ -289,6 +292,9 @@ impl SceneNeeds {
         );
         needs.light_table_lights =
             scene.lights.iter().filter(|l| !matches!(l, crate::light::Light::Ambient { .. })).count() as u64;
+        if scene.lights.iter().any(|l| l.shadows()) {
+            needs.occluders = crate::shade::shadow::Occluders::bytes_for(needs.triangles as usize);
+        }
         needs
     }
 
@@ -305,7 +311,11 @@ impl SceneNeeds {
 
     /// The total, in bytes.
     pub fn total(&self) -> u64 {
-        self.meshes.saturating_add(self.world).saturating_add(self.clusters).saturating_add(self.light_table)
+        self.meshes
+            .saturating_add(self.world)
+            .saturating_add(self.clusters)
+            .saturating_add(self.light_table)
+            .saturating_add(self.occluders)
     }
 
     /// Refuse a scene that does not fit in `budget`.
@@ -331,6 +341,7 @@ impl SceneNeeds {
         part(&mut parts, "light table", self.light_table, || {
             format!("{} materials x {} lights", self.light_table_rows, self.light_table_lights)
         });
+        part(&mut parts, "shadow rays' hierarchy", self.occluders, || format!("{} triangles", self.triangles));
         parts
     }
 }
@@ -615,6 +626,7 @@ mod tests {
         for i in 0..1000 {
             let position = glam::Vec3::new(i as f32, 3.0, 0.0);
             scene.lights.push(Light::Point(PointLight {
+                shadows: false,
                 position,
                 attenuation: Default::default(),
                 color: Default::default(),

@@ -21,12 +21,25 @@ pub enum Aov {
     Diffuse,
     /// The specular terms.
     Specular,
+    /// The mean visibility of the lights that cast shadows, in [0, 1]: 1 in
+    /// light (and where empty, or where no light casts shadows), 0 in every
+    /// one's shadow.
+    Shadow,
 }
 
 impl Aov {
     /// Every AOV, in a fixed order.
-    pub const ALL: [Aov; 8] =
-        [Aov::Depth, Aov::Normal, Aov::Alpha, Aov::ObjectId, Aov::Emission, Aov::Ambient, Aov::Diffuse, Aov::Specular];
+    pub const ALL: [Aov; 9] = [
+        Aov::Depth,
+        Aov::Normal,
+        Aov::Alpha,
+        Aov::ObjectId,
+        Aov::Emission,
+        Aov::Ambient,
+        Aov::Diffuse,
+        Aov::Specular,
+        Aov::Shadow,
+    ];
 
     /// The name used on the command line and in file names
     /// ([`crate::EnumNames`]).
@@ -42,25 +55,25 @@ impl Aov {
     /// Channels per pixel: 1 or 3.
     pub fn channels(self) -> usize {
         match self {
-            Aov::Depth | Aov::Alpha | Aov::ObjectId => 1,
+            Aov::Depth | Aov::Alpha | Aov::ObjectId | Aov::Shadow => 1,
             _ => 3,
         }
     }
 
-    fn bit(self) -> u8 {
+    fn bit(self) -> u16 {
         1 << (self as u8)
     }
 }
 
 /// A set of AOVs to compute. Buffers not asked for are never allocated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct AovSet(u8);
+pub struct AovSet(u16);
 
 impl AovSet {
     /// No AOVs: colour only.
     pub const NONE: AovSet = AovSet(0);
     /// All AOVs.
-    pub const ALL: AovSet = AovSet(0xff);
+    pub const ALL: AovSet = AovSet((1 << Aov::ALL.len()) - 1);
 
     /// Whether `aov` is in the set.
     pub fn contains(self, aov: Aov) -> bool {

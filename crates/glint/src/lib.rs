@@ -44,7 +44,7 @@
 //! scene.image.height = 48;
 //! let sphere = Arc::new(glint::mesh::shapes::uv_sphere(1.0, 32, 16));
 //! scene.objects.push(Object::new("sphere", sphere, Material::preset("brass").unwrap(), Mat4::IDENTITY));
-//! scene.lights.push(Light::Directional(DirectionalLight {
+//! scene.lights.push(Light::Directional(DirectionalLight { shadows: false,
 //!     direction: Vec3::new(-1.0, -1.0, -1.0).normalize(),
 //!     color: LightColor::default(),
 //! }));

@@ -63,6 +63,10 @@ impl Attenuation {
 /// A light at infinity: the same direction at every point (w = 0).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DirectionalLight {
+    /// Whether occluders between a point and the light shadow it: the
+    /// light's diffuse and specular terms there are multiplied by its
+    /// visibility (`shade::shadow`); its ambient term never is.
+    pub shadows: bool,
     /// Unit vector: the way the light travels (from the light into the scene).
     pub direction: Vec3,
     /// Its intensities.
@@ -72,6 +76,10 @@ pub struct DirectionalLight {
 /// A point light (w = 1), radiating equally in all directions.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PointLight {
+    /// Whether occluders between a point and the light shadow it: the
+    /// light's diffuse and specular terms there are multiplied by its
+    /// visibility (`shade::shadow`); its ambient term never is.
+    pub shadows: bool,
     /// World-space position.
     pub position: Vec3,
     /// Distance attenuation.
@@ -83,6 +91,10 @@ pub struct PointLight {
 /// A point light restricted to a cone around `direction`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpotLight {
+    /// Whether occluders between a point and the light shadow it: the
+    /// light's diffuse and specular terms there are multiplied by its
+    /// visibility (`shade::shadow`); its ambient term never is.
+    pub shadows: bool,
     /// World-space position.
     pub position: Vec3,
     /// Unit vector: the axis of the cone, the way the light points (`S`).
@@ -122,6 +134,28 @@ pub enum Light {
 }
 
 impl Light {
+    /// Whether the light casts shadows (`shadows = true`; an ambient light
+    /// has no direction and casts none).
+    pub fn shadows(&self) -> bool {
+        match self {
+            Light::Ambient { .. } => false,
+            Light::Directional(d) => d.shadows,
+            Light::Point(p) => p.shadows,
+            Light::Spot(s) => s.shadows,
+        }
+    }
+
+    /// Make the light cast shadows or not (an ambient light casts none:
+    /// unchanged).
+    pub fn set_shadows(&mut self, shadows: bool) {
+        match self {
+            Light::Ambient { .. } => {}
+            Light::Directional(d) => d.shadows = shadows,
+            Light::Point(p) => p.shadows = shadows,
+            Light::Spot(s) => s.shadows = shadows,
+        }
+    }
+
     /// A short name of the kind: `ambient`, `directional`, `point`, `spot`.
     pub fn kind_name(&self) -> &'static str {
         match self {

@@ -126,6 +126,7 @@ enum_names!(Aov {
     "ambient" => Aov::Ambient,
     "diffuse" => Aov::Diffuse,
     "specular" => Aov::Specular,
+    "shadow" => Aov::Shadow,
 });
 
 #[cfg(test)]

@@ -62,10 +62,45 @@ fn box_textured_in_every_packaging_is_the_same_mesh() {
         "BoxWithSpaces/Box With Spaces raw.gltf",
     ] {
         let (s, _) = scene(&data(other));
-        assert_eq!(s.mesh, embedded.mesh, "{other}");
+        assert_eq!(without_maps(&s.mesh), without_maps(&embedded.mesh), "{other}");
+        // The same base colour map, from a file, a buffer view or a data
+        // URI: as the diffuse and ambient maps, the same texels.
+        if other.starts_with("BoxTextured") {
+            assert_eq!(texels(&s.mesh), texels(&embedded.mesh), "{other}");
+        }
     }
+    // The embedded image is the file's 256 x 256 PNG, decoded.
+    let embedded_texels = texels(&embedded.mesh);
+    assert_eq!(embedded_texels.len(), 2);
+    assert_eq!((embedded_texels[0].0, embedded_texels[0].1), (256, 256));
     // And through mesh::load, by extension.
-    assert_eq!(glint::mesh::load(&data("BoxTextured/glTF-Binary/BoxTextured.glb")).unwrap(), embedded.mesh);
+    let glb = glint::mesh::load(&data("BoxTextured/glTF-Binary/BoxTextured.glb")).unwrap();
+    assert_eq!(without_maps(&glb), without_maps(&embedded.mesh));
+}
+
+/// The mesh with its materials' maps left out (they name where the image
+/// is, which differs between packagings).
+fn without_maps(mesh: &glint::Mesh) -> glint::Mesh {
+    let mut mesh = mesh.clone();
+    for m in &mut mesh.materials {
+        m.maps.clear();
+    }
+    mesh
+}
+
+/// Each map of the mesh's first material resolved: width, height and the
+/// base level's texels.
+fn texels(mesh: &glint::Mesh) -> Vec<(u32, u32, Vec<[f32; 4]>)> {
+    let mut table = glint::texture::TextureTable::default();
+    let material = table.resolve(&mesh.materials[0]).unwrap();
+    let mut out = Vec::new();
+    for slot in glint::texture::MapSlot::ALL {
+        if let Some(id) = material.maps.get(slot) {
+            let level = &table.get(id).texture.levels[0];
+            out.push((level.width, level.height, level.texels.clone()));
+        }
+    }
+    out
 }
 
 #[test]

@@ -144,6 +144,7 @@ fn sphere_under_a_directional_light_matches_the_equation() {
     let lights = [
         global_ambient(),
         Light::Directional(DirectionalLight {
+            shadows: false,
             direction: Vec3::new(-1.0, -1.0, -2.0).normalize(),
             color: LightColor { ambient: Vec3::splat(0.05), diffuse: Vec3::new(1.0, 0.95, 0.9), specular: Vec3::ONE },
         }),
@@ -164,6 +165,7 @@ fn sphere_under_a_point_light_matches_the_equation() {
     let lights = [
         global_ambient(),
         Light::Point(PointLight {
+            shadows: false,
             position: Vec3::new(2.0, 1.5, 3.0),
             attenuation: Attenuation { constant: 1.0, linear: 0.1, quadratic: 0.02 },
             color: LightColor { ambient: Vec3::splat(0.1), diffuse: Vec3::new(1.2, 1.1, 1.0), specular: Vec3::ONE },
@@ -177,6 +179,7 @@ fn sphere_under_a_point_light_matches_the_equation() {
 #[test]
 fn sphere_under_a_spot_light_matches_the_equation_inside_and_outside_the_cone() {
     let spot = SpotLight {
+        shadows: false,
         position: Vec3::new(0.3, 0.4, 4.0),
         direction: (Vec3::new(-0.1, 0.0, 0.9) - Vec3::new(0.3, 0.4, 4.0)).normalize(),
         cutoff_deg: 12.0,
@@ -239,7 +242,10 @@ const CUBE_VIEW: f64 = 4.0;
 fn faceted_cube_shows_three_exact_face_colours() {
     let rotation = Mat4::from_rotation_x(30f32.to_radians()) * Mat4::from_rotation_y(-40f32.to_radians());
     let direction = Vec3::new(-0.4, -0.7, -0.6).normalize();
-    let lights = [global_ambient(), Light::Directional(DirectionalLight { direction, color: LightColor::default() })];
+    let lights = [
+        global_ambient(),
+        Light::Directional(DirectionalLight { shadows: false, direction, color: LightColor::default() }),
+    ];
     let material = Material {
         emission: Vec3::ZERO,
         ambient: Vec3::new(0.1, 0.1, 0.1),

@@ -30,13 +30,19 @@ fn two_spheres(first: Option<Brdf>, second: Option<Brdf>, default: Brdf) -> Scen
     s.objects.push(object("right", icosphere(0.8, 3), material(second), right));
     s.lights = vec![
         Light::Ambient { color: Vec3::splat(0.1) },
-        Light::Directional(DirectionalLight { direction: Vec3::new(-1.0, -1.0, -1.0), color: LightColor::default() }),
+        Light::Directional(DirectionalLight {
+            shadows: false,
+            direction: Vec3::new(-1.0, -1.0, -1.0),
+            color: LightColor::default(),
+        }),
         Light::Point(PointLight {
+            shadows: false,
             position: Vec3::new(2.0, 2.0, 3.0),
             attenuation: Attenuation { constant: 1.0, linear: 0.1, quadratic: 0.0 },
             color: LightColor::default(),
         }),
         Light::Spot(SpotLight {
+            shadows: false,
             position: Vec3::new(0.0, 3.0, 2.0),
             direction: Vec3::new(0.0, -1.0, -0.6),
             cutoff_deg: 40.0,
@@ -118,6 +124,7 @@ fn identical_materials_of_many_objects_share_one_row_of_the_light_table() {
     s.lights = (0..100)
         .map(|i| {
             Light::Directional(DirectionalLight {
+                shadows: false,
                 direction: Vec3::new(i as f32, -1.0, -1.0),
                 color: LightColor::default(),
             })

@@ -742,6 +742,7 @@ fn depth_and_normal_on_a_tilted_plane_match_ray_casting() {
     s.objects.push(object("plane", mesh, Material::default(), Mat4::IDENTITY));
     s.lights.push(ambient_white());
     s.lights.push(Light::Directional(DirectionalLight {
+        shadows: false,
         direction: Vec3::new(0.0, -1.0, -1.0).normalize(),
         color: LightColor::default(),
     }));
@@ -815,6 +816,7 @@ fn gouraud_colours_are_interpolated_perspective_correctly() {
     let lights = vec![
         Light::Ambient { color: Vec3::splat(0.2) },
         Light::Point(PointLight {
+            shadows: false,
             position: light_pos.as_vec3(),
             attenuation: glint::Attenuation { constant: 1.0, linear: 0.3, quadratic: 0.0 },
             color: LightColor { ambient: Vec3::splat(0.05), diffuse: Vec3::new(1.0, 0.9, 0.8), specular: Vec3::ONE },
@@ -1097,15 +1099,18 @@ fn busy_scene(interpolation: Interpolation) -> Scene {
     s.lights = vec![
         Light::Ambient { color: Vec3::splat(0.2) },
         Light::Directional(DirectionalLight {
+            shadows: false,
             direction: Vec3::new(-1.0, -2.0, -1.0).normalize(),
             color: LightColor::default(),
         }),
         Light::Point(PointLight {
+            shadows: false,
             position: Vec3::new(2.0, 1.0, 2.0),
             attenuation: glint::Attenuation { constant: 1.0, linear: 0.2, quadratic: 0.05 },
             color: LightColor::default(),
         }),
         Light::Spot(SpotLight {
+            shadows: false,
             position: Vec3::new(0.0, 3.0, 1.0),
             direction: Vec3::new(0.0, -1.0, -0.3).normalize(),
             cutoff_deg: 25.0,

@@ -40,7 +40,7 @@ fn shiny() -> Material {
 }
 
 fn headlight() -> Light {
-    Light::Directional(DirectionalLight { direction: -Vec3::Z, color: LightColor::default() })
+    Light::Directional(DirectionalLight { shadows: false, direction: -Vec3::Z, color: LightColor::default() })
 }
 
 #[test]
@@ -71,7 +71,8 @@ fn infinite_viewer_gives_a_uniform_highlight_local_viewer_a_centred_one() {
 fn two_sided_lights_back_faces_with_the_reversed_normal() {
     // Seen from behind (eye at -z) with culling off, the light at the eye.
     let m = Material { ambient: Vec3::ZERO, diffuse: Vec3::splat(0.5), ..Material::default() };
-    let light = Light::Directional(DirectionalLight { direction: Vec3::Z, color: LightColor::default() });
+    let light =
+        Light::Directional(DirectionalLight { shadows: false, direction: Vec3::Z, color: LightColor::default() });
     let mut s = scene(m, vec![light], -2.0);
     s.shading.cull = Cull::None;
     let one_sided = render(&s, &RenderOptions::default()).unwrap();
@@ -105,6 +106,7 @@ fn term_aovs_add_up_to_the_colour() {
     let lights = vec![
         Light::Ambient { color: Vec3::splat(0.3) },
         Light::Point(PointLight {
+            shadows: false,
             position: Vec3::new(0.5, 0.5, 1.5),
             attenuation: Attenuation { constant: 1.0, linear: 0.2, quadratic: 0.0 },
             color: LightColor::default(),
@@ -144,6 +146,7 @@ fn gouraud_misses_a_highlight_between_vertices_that_phong_catches() {
     // Gouraud's classic artifact: a sharp highlight at the centre of a quad
     // whose vertices are all far from it is lost.
     let light = Light::Point(PointLight {
+        shadows: false,
         position: Vec3::new(0.0, 0.0, 1.0),
         attenuation: Attenuation::default(),
         color: LightColor::default(),

@@ -37,6 +37,7 @@
 //!   `MASK` at 0.5 with a warning, its alpha the material's opacity.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 use gltf::accessor::{DataType, Dimensions};
@@ -658,7 +659,7 @@ impl Flattener<'_> {
         let mut maps = Vec::new();
         if !unlit {
             if let Some(info) = pbr.base_color_texture() {
-                if let Some(map) = self.map_file(&info.texture(), info.tex_coord(), &field, "baseColorTexture") {
+                if let Some(map) = self.map_file(&info.texture(), info.tex_coord(), &field, "baseColorTexture")? {
                     // k_d = k_a = base (1 - metallic): the texel multiplies
                     // both exactly; F0 = mix(0.04, base, metallic) is a
                     // product of base only at metallic 0 (untextured) or 1.
@@ -674,7 +675,7 @@ impl Flattener<'_> {
                 }
             }
             if let Some(info) = material.emissive_texture() {
-                if let Some(map) = self.map_file(&info.texture(), info.tex_coord(), &field, "emissiveTexture") {
+                if let Some(map) = self.map_file(&info.texture(), info.tex_coord(), &field, "emissiveTexture")? {
                     maps.push(MapFile { slot: MapSlot::Emission, ..map });
                 }
             }
@@ -699,30 +700,42 @@ impl Flattener<'_> {
         Ok(slot)
     }
 
-    /// The image file and sampler of a texture, for the scene to read
+    /// The image (a file, or the bytes of one held in a buffer view or
+    /// data URI) and sampler of a texture, for the scene to read
     /// ([`crate::texture::TextureTable::resolve`]); `None`, with a warning,
-    /// for what glint does not texture yet (a `TEXCOORD_n` other than 0, an
-    /// image embedded in a buffer view or data URI).
-    fn map_file(&mut self, texture: &gltf::Texture, tex_coord: u32, field: &str, what: &str) -> Option<MapFile> {
+    /// for what glint does not texture yet (a `TEXCOORD_n` other than 0).
+    fn map_file(
+        &mut self,
+        texture: &gltf::Texture,
+        tex_coord: u32,
+        field: &str,
+        what: &str,
+    ) -> std::result::Result<Option<MapFile>, Problem> {
         if tex_coord != 0 {
             self.warnings.push(format!(
                 "{field}: {what} reads TEXCOORD_{tex_coord}; glint textures from TEXCOORD_0 only, so it is not applied"
             ));
-            return None;
+            return Ok(None);
         }
-        let uri = match texture.source().source() {
-            gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => uri,
-            _ => {
-                self.warnings.push(format!(
-                    "{field}: {what} is embedded (buffer view or data URI); glint reads image files only so far, so it is not applied"
-                ));
-                return None;
+        let image = texture.source();
+        let inside = || PathBuf::from(format!("{}#images[{}]", self.file.display(), image.index()));
+        let (path, embedded) = match image.source() {
+            gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
+                // As buffers: the percent-decoded name, else the name as written.
+                let path = match percent_decode(uri) {
+                    Some(d) if d != uri && self.base.join(&d).exists() => self.base.join(d),
+                    _ => self.base.join(uri),
+                };
+                (path, None)
             }
-        };
-        // As buffers: the percent-decoded name, else the name as written.
-        let path = match percent_decode(uri) {
-            Some(d) if d != uri && self.base.join(&d).exists() => self.base.join(d),
-            _ => self.base.join(uri),
+            gltf::image::Source::Uri { uri, .. } => {
+                let bytes = read_uri(uri, &self.base).map_err(|m| (format!("images[{}].uri", image.index()), m))?;
+                (inside(), Some(Arc::new(bytes)))
+            }
+            gltf::image::Source::View { view, .. } => {
+                let (bytes, _) = view_bytes(&view, self.buffers, 1, "an image")?;
+                (inside(), Some(Arc::new(bytes.to_vec())))
+            }
         };
         let sampler = texture.sampler();
         // glTF leaves the filter undefined: trilinear; the mipmapped
@@ -737,14 +750,15 @@ impl Flattener<'_> {
             gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
             gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
         };
-        Some(MapFile {
+        Ok(Some(MapFile {
             slot: MapSlot::Diffuse,
             path,
+            embedded,
             sampler: Sampler { filter, wrap_s: wrap(sampler.wrap_s()), wrap_t: wrap(sampler.wrap_t()), anisotropy: 1 },
             transform: UvTransform::default(),
             bump_multiplier: 1.0,
             source: (self.file.clone(), 0),
-        })
+        }))
     }
 
     fn add_mesh(&mut self, mesh: &gltf::Mesh, world: Mat4) -> std::result::Result<(), Problem> {
@@ -927,13 +941,14 @@ impl Flattener<'_> {
             self.ignored_ranges += 1;
         }
         let l = match light.kind() {
-            Kind::Directional => Light::Directional(DirectionalLight { direction, color }),
-            Kind::Point => Light::Point(PointLight { position, attenuation: inverse_square, color }),
+            Kind::Directional => Light::Directional(DirectionalLight { shadows: false, direction, color }),
+            Kind::Point => Light::Point(PointLight { shadows: false, position, attenuation: inverse_square, color }),
             Kind::Spot { inner_cone_angle, outer_cone_angle } => {
                 if inner_cone_angle < outer_cone_angle {
                     self.approximated_spots += 1;
                 }
                 Light::Spot(SpotLight {
+                    shadows: false,
                     position,
                     direction,
                     cutoff_deg: outer_cone_angle.to_degrees().clamp(1e-3, 90.0),

@@ -692,6 +692,7 @@ fn map_statement(folder: &Path, text: &str) -> Result<MapFile, String> {
     let mut map = MapFile {
         slot: MapSlot::Diffuse,
         path: PathBuf::new(),
+        embedded: None,
         sampler: Sampler::default(),
         transform: UvTransform::default(),
         bump_multiplier: 1.0,

@@ -162,6 +162,7 @@ pub fn write_aov(path: &Path, frame: &Frame, aov: Aov) -> Result<()> {
         Aov::Depth => &["Z"],
         Aov::Alpha => &["A"],
         Aov::ObjectId => &["id"],
+        Aov::Shadow => &["V"],
         Aov::Normal | Aov::Emission | Aov::Ambient | Aov::Diffuse | Aov::Specular => &["R", "G", "B"],
     };
     let pixels = Pixels { width, height, names, data: &buffer.data };

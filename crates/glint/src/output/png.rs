@@ -44,7 +44,7 @@ impl Image {
                 let gray: Vec<u16> = pixels.data.iter().map(|&id| object_id_to_gray16(id)).collect();
                 Image::gray16(width, height, &gray)
             }
-            Aov::Alpha => Image {
+            Aov::Alpha | Aov::Shadow => Image {
                 width,
                 height,
                 color: ColorType::Grayscale,

@@ -54,6 +54,8 @@ fn blend_terms(side: &LitSide, idx: [usize; 3], w: Vec3) -> Terms {
 /// The geometric quantities of a visible sample, for the AOVs.
 #[derive(Debug, Clone, Copy)]
 pub struct SurfaceSample {
+    /// World-space position.
+    pub position: Vec3,
     /// World-space unit shading normal (after the two-sided flip).
     pub normal: Vec3,
     /// Eye-space distance along the view axis.
@@ -531,7 +533,13 @@ impl ShadeContext<'_> {
             Interpolation::Flat => face(),
             _ => finish_normal(n, face),
         };
-        SurfaceSample { normal, depth: self.depth_row.dot(p.to_vec3().extend(1.0)), object: world.triangle_object[tri] }
+        let position = p.to_vec3();
+        SurfaceSample {
+            position,
+            normal,
+            depth: self.depth_row.dot(position.extend(1.0)),
+            object: world.triangle_object[tri],
+        }
     }
 
     /// The opacity of the material of triangle `t`.

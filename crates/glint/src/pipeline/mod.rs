@@ -122,6 +122,10 @@ impl RenderOptions {
 pub struct PreparedScene {
     world: WorldGeometry,
     lights: LightSet,
+    /// `lights` without their occluders, for Gouraud and flat renders
+    /// (which are unshadowed, see [`crate::Scene::unshadowed_reason`]);
+    /// `None` when no light casts shadows.
+    unshadowed: Option<LightSet>,
     products: MaterialLightTable,
     clusters: ClusterBounds,
     /// What the scene takes (see [`crate::budget`]); every render adds
@@ -368,13 +372,16 @@ impl PreparedScene {
         let needs = SceneNeeds::of(scene);
         needs.check(budget)?;
         let world = WorldGeometry::new(scene)?;
-        let lights = LightSet::new(&scene.lights)?;
+        let mut lights = LightSet::new(&scene.lights)?;
+        // Within the budget checked above (`SceneNeeds::occluders`).
+        lights.cast_shadows_on(&world.positions, &world.triangles);
         // The light table's rows are the distinct materials the world uses.
         let needs = needs.with_light_table(world.materials.len());
         needs.check(budget)?;
         let products = MaterialLightTable::new(&world.materials, &lights);
         let clusters = ClusterBounds::new(&world.positions, &world.triangles);
-        Ok(PreparedScene { world, lights, products, clusters, needs, scratch: Scratch::default() })
+        let unshadowed = lights.occluders.is_some().then(|| LightSet { occluders: None, ..lights.clone() });
+        Ok(PreparedScene { world, lights, unshadowed, products, clusters, needs, scratch: Scratch::default() })
     }
 
     /// What the scene takes in memory.
@@ -550,11 +557,16 @@ impl PreparedScene {
         let triangles = SetupList::new(runs);
         times.setup = lap();
 
+        // Shadows are per sample: Phong only.
+        let lights = match (shading.interpolation, &self.unshadowed) {
+            (Interpolation::Phong, _) | (_, None) => &self.lights,
+            (_, Some(unshadowed)) => unshadowed,
+        };
         // Light the vertices (Gouraud) or faces (flat).
         vertex.light(
             isa,
             world,
-            &self.lights,
+            lights,
             &self.products,
             shading.interpolation,
             shading.model,
@@ -609,7 +621,7 @@ impl PreparedScene {
         let ctx = ShadeContext {
             world,
             vertex: &vertex,
-            lights: &self.lights,
+            lights,
             products: &self.products,
             shading: *shading,
             viewer,

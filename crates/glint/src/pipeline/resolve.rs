@@ -525,7 +525,8 @@ fn resolve_tile_in(
     let vis = &scratch.vis;
     let width_px = image.width as i32;
     let samples_per_pixel = (s * s) as f32;
-    let want_surface = band.aovs.iter().any(|(a, _)| matches!(a, Aov::Depth | Aov::Normal | Aov::ObjectId));
+    let want_surface =
+        band.aovs.iter().any(|(a, _)| matches!(a, Aov::Depth | Aov::Normal | Aov::ObjectId | Aov::Shadow));
     let want_opacity = image.transparent || band.aovs.iter().any(|(a, _)| *a == Aov::Alpha);
     let mut covered_pixels = 0;
     for py in py0..py1 {
@@ -585,6 +586,7 @@ fn resolve_tile_in(
                     Aov::Ambient => put3(data, pixel, terms.ambient),
                     Aov::Diffuse => put3(data, pixel, terms.diffuse),
                     Aov::Specular => put3(data, pixel, terms.specular),
+                    Aov::Shadow => data[pixel] = surface.map_or(1.0, |f| ctx.lights.mean_visibility(f.position)),
                 }
             }
         }

@@ -786,6 +786,10 @@ struct ShadingFile {
     two_sided: Option<bool>,
     #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     cull: Option<Named<Cull>>,
+    /// Shadows for every light (`shadows = true` on each): applied to the
+    /// lights as they are read, not a setting of the renderer.
+    #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    shadows: Option<bool>,
 }
 
 impl Section for ShadingFile {
@@ -813,6 +817,7 @@ impl From<&ShadingSettings> for ShadingFile {
             local_viewer: Some(s.local_viewer),
             two_sided: Some(s.two_sided),
             cull: Some(Named(s.cull)),
+            shadows: None,
         }
     }
 }
@@ -923,8 +928,10 @@ impl LightKind {
     fn fields(self) -> &'static [&'static str] {
         match self {
             LightKind::Ambient => &["type", "color"],
-            LightKind::Directional => &["type", "color", "ambient", "diffuse", "specular", "direction"],
-            LightKind::Point => &["type", "color", "ambient", "diffuse", "specular", "position", "attenuation"],
+            LightKind::Directional => &["type", "color", "ambient", "diffuse", "specular", "direction", "shadows"],
+            LightKind::Point => {
+                &["type", "color", "ambient", "diffuse", "specular", "position", "attenuation", "shadows"]
+            }
             LightKind::Spot => &[
                 "type",
                 "color",
@@ -936,6 +943,7 @@ impl LightKind {
                 "attenuation",
                 "cutoff",
                 "exponent",
+                "shadows",
             ],
         }
     }
@@ -979,6 +987,8 @@ struct LightFile {
     cutoff: Option<Real>,
     #[serde(default, deserialize_with = "exponent", skip_serializing_if = "Option::is_none")]
     exponent: Option<Real>,
+    #[serde(default, deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    shadows: Option<bool>,
 }
 
 impl Section for LightFile {
@@ -986,7 +996,10 @@ impl Section for LightFile {
 }
 
 impl LightFile {
-    fn light(&self) -> Light {
+    /// The light; `shadows` is `[shading] shadows`, for a light that does
+    /// not say.
+    fn light(&self, shadows: bool) -> Light {
+        let shadows = self.shadows.unwrap_or(shadows);
         let defaults = LightColor::default();
         let v = |t: Option<Triple>| t.map(vec3);
         let color = LightColor {
@@ -1002,9 +1015,10 @@ impl LightFile {
         let attenuation = self.attenuation.map(attenuation_of).unwrap_or_default();
         match self.kind.0 {
             LightKind::Ambient => Light::Ambient { color: v(self.color).unwrap_or(DEFAULT_AMBIENT_LIGHT) },
-            LightKind::Directional => Light::Directional(DirectionalLight { direction, color }),
-            LightKind::Point => Light::Point(PointLight { position, attenuation, color }),
+            LightKind::Directional => Light::Directional(DirectionalLight { shadows, direction, color }),
+            LightKind::Point => Light::Point(PointLight { shadows, position, attenuation, color }),
             LightKind::Spot => Light::Spot(SpotLight {
+                shadows,
                 position,
                 direction,
                 cutoff_deg: self.cutoff.map_or(DEFAULT_SPOT_CUTOFF_DEG, |x| x.0),
@@ -1029,6 +1043,7 @@ impl From<&Light> for LightFile {
             attenuation: None,
             cutoff: None,
             exponent: None,
+            shadows: l.shadows().then_some(true),
         };
         let attenuation = |a: &Attenuation| Some([a.constant, a.linear, a.quadratic].map(Real));
         let colors = |file: &mut LightFile, c: &LightColor| {
@@ -1701,7 +1716,7 @@ fn build(file: SceneFile, source: &Source<'_>, base_dir: &Path, budget: &MemoryB
                 return Err(at_the_later(source, &[Step::Key("lights"), Step::Index(i)], "type", &key, &message));
             }
         }
-        let light = light_file.light();
+        let light = light_file.light(file.shading.shadows.unwrap_or(false));
         light.validate().map_err(in_file(index("lights", i)))?;
         lights.push(light);
     }
@@ -1712,7 +1727,14 @@ fn build(file: SceneFile, source: &Source<'_>, base_dir: &Path, budget: &MemoryB
         .iter()
         .map(|(name, m)| {
             let mut material = m.material().map_err(in_file(join("materials", name)))?;
-            material.maps = m.maps(base_dir, &mut textures).map_err(in_file(join("materials", name)))?;
+            // A map's error names its key: at the key's line.
+            material.maps = m.maps(base_dir, &mut textures).map_err(|err| match err {
+                Error::Field { field, message, .. } => {
+                    let steps = [Step::Key("materials"), Step::Key(name), Step::Key(&field)];
+                    source.error(source.line_of(&steps), &steps_text(&steps), &message)
+                }
+                other => in_file(join("materials", name))(other),
+            })?;
             Ok((name.clone(), material))
         })
         .collect::<Result<_>>()?;

@@ -339,6 +339,21 @@ impl Scene {
             )
         })
     }
+
+    /// Why the scene's shadows are not drawn, when they are not: they are
+    /// computed per sample, in Phong interpolation only.
+    pub fn unshadowed_reason(&self) -> Option<String> {
+        let mode = match self.shading.interpolation {
+            Interpolation::Phong => return None,
+            Interpolation::Gouraud => "gouraud",
+            Interpolation::Flat => "flat",
+        };
+        self.lights.iter().any(|l| l.shadows()).then(|| {
+            format!(
+                "shadows are computed in phong interpolation only: this {mode} scene renders unshadowed (set interpolation = \"phong\" in [shading])"
+            )
+        })
+    }
 }
 
 /// The built-in demo scene ([`DEMO_TOML`]): the brass teapot beside a red

@@ -76,6 +76,7 @@ pub fn three_light_rig(forward: Vec3, up: Vec3) -> Vec<Light> {
     let up = right.cross(forward);
     let light = |travel: Vec3, intensity: f32| {
         Light::Directional(DirectionalLight {
+            shadows: false,
             direction: travel.normalize(),
             color: LightColor {
                 ambient: Vec3::ZERO,

@@ -12,6 +12,7 @@ use super::surface::{Surface, Viewer};
 
 use super::lights::LightSet;
 use super::products::{LightProducts, MaterialLanes, PackedParams, ParamLanes};
+use super::shadow::Occluders;
 use super::terms::{Terms, TermsLanes};
 
 /// The per-block quantities a model's lobes read besides the light: `N.V`
@@ -56,10 +57,22 @@ impl<T: Lanes> LobeSource<T> for Any<'_, T> {
     }
 }
 
+/// A shadowing light's ray from the lanes' points: the occluders, and the
+/// distance to the light (`None`: a directional light, no end).
+#[derive(Clone, Copy)]
+struct ShadowRay<'a, T> {
+    occluders: &'a Occluders,
+    p: V3<T>,
+    distance: Option<T>,
+}
+
 /// The bracket of the equation for one light, scaled by `factor = att * spot`
 /// (zero where the light does not reach), added into `terms`. The
 /// coefficient products `k_a A_j`, `k_d D_j`, `k_s S_j` come from
-/// `products` when the lanes share one material, else lane by lane.
+/// `products` when the lanes share one material, else lane by lane. With
+/// `shadow`, the diffuse and specular terms are scaled by the light's
+/// visibility too (traced only in lanes the light reaches); the ambient one
+/// never is.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn add_light<T: Lanes>(
@@ -73,6 +86,7 @@ fn add_light<T: Lanes>(
     l: V3<T>,
     color: &LightColor,
     factor: T,
+    shadow: Option<ShadowRay<'_, T>>,
 ) {
     let zero = T::splat(0.0);
     // The same f32 products either way, so the same bits.
@@ -95,6 +109,12 @@ fn add_light<T: Lanes>(
     if !T::any(lit) && model != Brdf::Gooch {
         return;
     }
+    // Multiplying by a visibility of 1 changes no bit: lanes in light keep
+    // the values of an unshadowed light.
+    let factor = match shadow {
+        Some(s) => factor * s.occluders.visibility(s.p, l, s.distance, T::and(lit, factor.gt(zero))),
+        None => factor,
+    };
     let g = LightGeometry { n, v, l, n_dot_l, n_dot_v: block.n_dot_v, t: block.t, b: block.b };
     let lobes = lobes.lobes(&g);
     let add = kernel(
@@ -228,13 +248,33 @@ fn light_loop<T: Lanes>(
         #[inline(always)]
         |j: usize| products.map(|row| &row[j]),
     );
+    let shadow = kernel(
+        #[inline(always)]
+        |shadows: bool, distance: Option<T>| match (shadows, lights.occluders.as_deref()) {
+            (true, Some(occluders)) => Some(ShadowRay { occluders, p, distance }),
+            _ => None,
+        },
+    );
     for (j, d) in lights.directional.iter().enumerate() {
-        add_light(&mut terms, m, lobes, of(j), model, [n, v], block, V3::splat(d.to_light), &d.color, T::splat(1.0));
+        let (l, one) = (V3::splat(d.to_light), T::splat(1.0));
+        add_light(&mut terms, m, lobes, of(j), model, [n, v], block, l, &d.color, one, shadow(d.shadows, None));
     }
     for (j, s) in lights.point.iter().enumerate() {
         let (l, r) = towards(s.position, p);
         let att = s.attenuation.at(r);
-        add_light(&mut terms, m, lobes, of(points + j), model, [n, v], block, l, &s.color, att);
+        add_light(
+            &mut terms,
+            m,
+            lobes,
+            of(points + j),
+            model,
+            [n, v],
+            block,
+            l,
+            &s.color,
+            att,
+            shadow(s.shadows, Some(r)),
+        );
     }
     for (j, s) in lights.spot.iter().enumerate() {
         let (l, r) = towards(s.position, p);
@@ -246,7 +286,20 @@ fn light_loop<T: Lanes>(
             continue;
         }
         let spot = s.falloff(spot_dot);
-        add_light(&mut terms, m, lobes, of(spots + j), model, [n, v], block, l, &s.color, T::keep(inside, att * spot));
+        let factor = T::keep(inside, att * spot);
+        add_light(
+            &mut terms,
+            m,
+            lobes,
+            of(spots + j),
+            model,
+            [n, v],
+            block,
+            l,
+            &s.color,
+            factor,
+            shadow(s.shadows, Some(r)),
+        );
     }
     terms
 }
@@ -328,7 +381,7 @@ mod tests {
     }
 
     fn directional(travel: Vec3, color: LightColor) -> Light {
-        Light::Directional(DirectionalLight { direction: travel, color })
+        Light::Directional(DirectionalLight { shadows: false, direction: travel, color })
     }
 
     fn shade(m: &Material, lights: &[Light], model: Brdf, p: Vec3, n: Vec3, v: Vec3) -> Terms {
@@ -483,6 +536,7 @@ mod tests {
         // r = 3, (a, b, c) = (1, 0.5, 0.25): 1 / (1 + 1.5 + 2.25) = 1 / 4.75.
         let m = only(0.0, 0.5, 0.8, 0.0, 0.0);
         let light = Light::Point(PointLight {
+            shadows: false,
             position: Vec3::new(0.0, 3.0, 0.0),
             attenuation: Attenuation { constant: 1.0, linear: 0.5, quadratic: 0.25 },
             color: LightColor { ambient: Vec3::splat(0.4), ..white() },
@@ -495,6 +549,7 @@ mod tests {
 
     fn spot(cutoff: f32, exponent: f32) -> Light {
         Light::Spot(SpotLight {
+            shadows: false,
             position: Vec3::new(0.0, 2.0, 0.0),
             direction: -Vec3::Y,
             cutoff_deg: cutoff,
@@ -565,6 +620,7 @@ mod tests {
             (spot(30.0, 200.0), "lights[0].exponent"),
             (
                 Light::Point(PointLight {
+                    shadows: false,
                     position: Vec3::ZERO,
                     attenuation: Attenuation { constant: 0.0, linear: 0.0, quadratic: 0.0 },
                     color: white(),
@@ -589,6 +645,7 @@ mod tests {
             Light::Ambient { color: Vec3::splat(0.1) },
             directional(Vec3::new(-1.0, -1.0, -1.0), white()),
             Light::Point(PointLight {
+                shadows: false,
                 position: Vec3::new(2.0, 2.0, 3.0),
                 attenuation: Attenuation { constant: 1.0, linear: 0.1, quadratic: 0.01 },
                 color: LightColor { ambient: Vec3::splat(0.2), ..white() },

@@ -3,11 +3,15 @@
 //! each kind in its own loop and no per-fragment code branches on the kind
 //! of a light.
 
+use std::sync::Arc;
+
 use glam::Vec3;
 
 use crate::error::Result;
 use crate::light::{Attenuation, Light, LightColor};
-use crate::wide::{self, Lanes};
+use crate::wide::{self, Lanes, V3};
+
+use super::shadow::Occluders;
 
 /// A directional light ready for shading: `to_light` is the unit `L`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -16,6 +20,8 @@ pub struct DirectionalSource {
     pub to_light: Vec3,
     /// Its intensities.
     pub color: LightColor,
+    /// Whether it casts shadows.
+    pub shadows: bool,
 }
 
 /// A point light ready for shading.
@@ -27,6 +33,8 @@ pub struct PointSource {
     pub attenuation: Attenuation,
     /// Its intensities.
     pub color: LightColor,
+    /// Whether it casts shadows.
+    pub shadows: bool,
 }
 
 /// A spot light ready for shading.
@@ -44,6 +52,8 @@ pub struct SpotSource {
     pub attenuation: Attenuation,
     /// Its intensities.
     pub color: LightColor,
+    /// Whether it casts shadows.
+    pub shadows: bool,
 }
 
 impl SpotSource {
@@ -87,6 +97,10 @@ pub struct LightSet {
     pub point: Vec<PointSource>,
     /// Spot lights, in scene order.
     pub spot: Vec<SpotSource>,
+    /// What shadow rays test, when some light casts shadows
+    /// ([`LightSet::cast_shadows_on`]); shared, as a scene's many views
+    /// share it.
+    pub occluders: Option<Arc<Occluders>>,
 }
 
 /// A direction already checked by [`Light::validate`], normalized.
@@ -103,12 +117,17 @@ impl LightSet {
             light.validate().map_err(|e| e.under(&format!("lights[{i}]")))?;
             match light {
                 Light::Ambient { color } => set.global_ambient += *color,
-                Light::Directional(d) => {
-                    set.directional.push(DirectionalSource { to_light: -unit(d.direction), color: d.color })
-                }
-                Light::Point(p) => {
-                    set.point.push(PointSource { position: p.position, attenuation: p.attenuation, color: p.color })
-                }
+                Light::Directional(d) => set.directional.push(DirectionalSource {
+                    to_light: -unit(d.direction),
+                    color: d.color,
+                    shadows: d.shadows,
+                }),
+                Light::Point(p) => set.point.push(PointSource {
+                    position: p.position,
+                    attenuation: p.attenuation,
+                    color: p.color,
+                    shadows: p.shadows,
+                }),
                 Light::Spot(s) => set.spot.push(SpotSource {
                     position: s.position,
                     axis: unit(s.direction),
@@ -116,10 +135,54 @@ impl LightSet {
                     exponent: s.exponent,
                     attenuation: s.attenuation,
                     color: s.color,
+                    shadows: s.shadows,
                 }),
             }
         }
         Ok(set)
+    }
+
+    /// Whether any light casts shadows.
+    pub fn any_shadows(&self) -> bool {
+        self.directional.iter().any(|d| d.shadows)
+            || self.point.iter().any(|p| p.shadows)
+            || self.spot.iter().any(|s| s.shadows)
+    }
+
+    /// The shadowing lights' occluders: the triangles `triangles` of
+    /// `positions` (the world's), in their hierarchy. Nothing when no light
+    /// casts shadows.
+    pub fn cast_shadows_on(&mut self, positions: &[Vec3], triangles: &[[u32; 3]]) {
+        self.occluders = self.any_shadows().then(|| Arc::new(Occluders::new(positions, triangles)));
+    }
+
+    /// The mean visibility over the lights that cast shadows at `p` (1 when
+    /// none does): the `shadow` AOV. Geometric, with no `N.L` test.
+    pub fn mean_visibility(&self, p: Vec3) -> f32 {
+        let Some(o) = self.occluders.as_deref() else { return 1.0 };
+        let mut sum = 0.0;
+        let mut count = 0;
+        let mut add = |blocked: bool| {
+            sum += if blocked { 0.0 } else { 1.0 };
+            count += 1;
+        };
+        for d in self.directional.iter().filter(|d| d.shadows) {
+            add(o.segment_blocked(p, d.to_light, f32::INFINITY));
+        }
+        for (position, shadows) in
+            self.point.iter().map(|s| (s.position, s.shadows)).chain(self.spot.iter().map(|s| (s.position, s.shadows)))
+        {
+            if shadows {
+                // As the light loop computes `L` and the distance.
+                let (l, r) = (V3::<f32>::splat(position) - V3::splat(p)).normalize_with_length();
+                add(o.segment_blocked(p, l.to_vec3(), r));
+            }
+        }
+        if count == 0 {
+            1.0
+        } else {
+            sum / count as f32
+        }
     }
 
     /// Number of non-ambient lights.

@@ -22,6 +22,7 @@
 //! | [`equation`] | the light loop: attenuation, spot, ambient, the `B_j` gate, the BRDF's lobes |
 //! | [`terms`] | the four terms, kept apart so that each one's contribution can be seen (the term AOVs) |
 //! | [`brdf`] | one file per reflectance model, under one interface |
+//! | [`shadow`] | the occluders and a shadow ray's visibility |
 //!
 //! Lights are sorted by kind once and each kind is summed in its own loop;
 //! the model is a closed enum matched once per light and block of lanes. No
@@ -32,6 +33,7 @@ pub mod brdf;
 pub mod equation;
 pub mod lights;
 pub mod products;
+pub mod shadow;
 pub mod surface;
 pub mod terms;
 

@@ -378,6 +378,20 @@ impl TextureCache {
         Ok(texture)
     }
 
+    /// The texture of an image held inside a file (a glTF buffer view or
+    /// data URI) decoded in `space`, from the cache or decoded now. `name`
+    /// says where it is (`model.glb#images[0]`) and keys the cache.
+    pub fn load_embedded(&mut self, name: &Path, bytes: &[u8], space: ColorSpace) -> Result<Arc<Texture>> {
+        if let Some(texture) = self.decoded.get(&(name.to_path_buf(), space)) {
+            return Ok(texture.clone());
+        }
+        let texture =
+            Arc::new(decode::decode(bytes, space).map_err(|message| Error::Io { path: name.to_path_buf(), message })?);
+        self.reads += 1;
+        self.decoded.insert((name.to_path_buf(), space), texture.clone());
+        Ok(texture)
+    }
+
     /// How many files were read and decoded so far.
     pub fn reads(&self) -> usize {
         self.reads
@@ -453,8 +467,12 @@ impl TextureTable {
 pub struct MapFile {
     /// Which coefficient it multiplies.
     pub slot: MapSlot,
-    /// The image file (resolved against the material file's folder).
+    /// The image file (resolved against the material file's folder), or
+    /// where in its file an embedded image is (`model.glb#images[0]`).
     pub path: PathBuf,
+    /// An image held in the mesh file itself (a glTF buffer view or data
+    /// URI): its encoded bytes, read instead of `path`.
+    pub embedded: Option<Arc<Vec<u8>>>,
     /// The sampler (MTL: trilinear; `-clamp on` clamps both axes).
     pub sampler: Sampler,
     /// The coordinate transform (MTL `-s`, `-o`).
@@ -473,7 +491,11 @@ impl TextureTable {
     pub fn resolve(&mut self, named: &crate::mesh::NamedMaterial) -> Result<crate::Material> {
         let mut material = named.material;
         for map in &named.maps {
-            let texture = self.cache.load(&map.path, map.slot.color_space()).map_err(|err| {
+            let texture = match &map.embedded {
+                Some(bytes) => self.cache.load_embedded(&map.path, bytes, map.slot.color_space()),
+                None => self.cache.load(&map.path, map.slot.color_space()),
+            };
+            let texture = texture.map_err(|err| {
                 let (file, line) = &map.source;
                 let reason = match err {
                     Error::NotFound { .. } => "no such file".to_owned(),

@@ -482,6 +482,7 @@ fn a_lit_checker_is_the_texels_times_the_lighting() {
     let lights = vec![
         Light::Ambient { color: Vec3::splat(0.25) },
         Light::Directional(DirectionalLight {
+            shadows: false,
             direction: Vec3::NEG_Z,
             color: LightColor { ambient: Vec3::ZERO, diffuse: Vec3::splat(0.8), specular: Vec3::splat(0.5) },
         }),

@@ -541,6 +541,14 @@ pub mod avx2 {
             F8(avx!(_mm256_castsi256_ps(_mm256_cmpeq_epi32(set, lane_bits))))
         }
         #[inline(always)]
+        fn mask_bits(m: F8) -> u32 {
+            avx!(_mm256_movemask_ps(m.0)) as u32
+        }
+        #[inline(always)]
+        fn lane(self, i: usize) -> f32 {
+            F8Ops::to_array(self)[i]
+        }
+        #[inline(always)]
         fn splat(v: f32) -> F8 {
             F8(avx!(_mm256_set1_ps(v)))
         }
@@ -739,6 +747,14 @@ pub mod avx2 {
         #[inline(always)]
         fn mask_from_bits(bits: u32) -> bool {
             bits & 1 != 0
+        }
+        #[inline(always)]
+        fn mask_bits(m: bool) -> u32 {
+            u32::from(m)
+        }
+        #[inline(always)]
+        fn lane(self, _: usize) -> f32 {
+            self.0
         }
         #[inline(always)]
         fn splat(v: f32) -> F1 {

@@ -70,6 +70,12 @@ pub trait Lanes:
     fn from_lanes(f: impl Fn(usize) -> f32) -> Self;
     /// Lane `i` set where bit `i` of `bits` is.
     fn mask_from_bits(bits: u32) -> Self::Mask;
+    /// Bit `i` set where lane `i` of `m` is: [`Lanes::mask_from_bits`]
+    /// inverted.
+    fn mask_bits(m: Self::Mask) -> u32;
+    /// The value of lane `i < LANES` (for work done lane by lane, such as
+    /// a shadow ray's traversal).
+    fn lane(self, i: usize) -> f32;
 
     /// `self` where `self > o`, else `o`.
     #[inline(always)]
@@ -101,6 +107,14 @@ impl Lanes for f32 {
     #[inline(always)]
     fn mask_from_bits(bits: u32) -> bool {
         bits & 1 != 0
+    }
+    #[inline(always)]
+    fn mask_bits(m: bool) -> u32 {
+        u32::from(m)
+    }
+    #[inline(always)]
+    fn lane(self, _: usize) -> f32 {
+        self
     }
     #[inline(always)]
     fn mul_add(self, m: Self, a: Self) -> Self {
@@ -171,6 +185,14 @@ impl Lanes for f32x8 {
     #[inline(always)]
     fn mask_from_bits(bits: u32) -> f32x8 {
         mask_from_bits(bits)
+    }
+    #[inline(always)]
+    fn mask_bits(m: f32x8) -> u32 {
+        m.move_mask() as u32
+    }
+    #[inline(always)]
+    fn lane(self, i: usize) -> f32 {
+        self.to_array()[i]
     }
     #[inline(always)]
     fn mul_add(self, m: Self, a: Self) -> Self {
@@ -328,6 +350,18 @@ impl<H: Lanes<Mask = H> + BitOr<Output = H>> Lanes for F32x16<H> {
     #[inline(always)]
     fn mask_from_bits(bits: u32) -> Self {
         F32x16::from_halves(H::mask_from_bits(bits & 0xff), H::mask_from_bits(bits >> 8))
+    }
+    #[inline(always)]
+    fn mask_bits(m: Self) -> u32 {
+        H::mask_bits(m.lo) | H::mask_bits(m.hi) << H::LANES
+    }
+    #[inline(always)]
+    fn lane(self, i: usize) -> f32 {
+        if i < H::LANES {
+            self.lo.lane(i)
+        } else {
+            self.hi.lane(i - H::LANES)
+        }
     }
     #[inline(always)]
     fn mul_add(self, m: Self, a: Self) -> Self {
