@@ -97,3 +97,49 @@ def test_bad_lights(make, message):
     with pytest.raises(ValueError) as info:
         make()
     assert message in str(info.value)
+
+
+def test_shadows_keyword_on_each_light_class_and_the_shadow_aov():
+    # A plane seen from above, lit straight down, with a small cube above
+    # its centre: the cube's top is lit, and the plane around it too; the
+    # plane under the cube is in its shadow (hidden by the cube itself), so
+    # light the plane at 45 degrees and look beside the cube instead.
+    for make in (
+        lambda s: glint.DirectionalLight((1, -1, 0), 1, shadows=s),
+        lambda s: glint.PointLight((-3, 3.5, 0), 1, shadows=s),
+        lambda s: glint.SpotLight((-3, 3.5, 0), (1, -1, 0), cutoff=60, shadows=s),
+    ):
+        assert make(True).shadows and not make(False).shadows
+        assert "shadows=True" in repr(make(True)) and "shadows" not in repr(make(False))
+        frames = []
+        for shadows in (False, True):
+            scene = glint.Scene(width=32, height=32)
+            scene.add_shape("plane", size=4, material=glint.Material(ambient=0, diffuse=1, specular=0))
+            scene.add_shape("cube", size=0.5, material=glint.Material(ambient=0, diffuse=1, specular=0),
+                            transform=glint.transform(translate=(0, 0.5, 0)))
+            scene.add_light(make(shadows))
+            scene.camera = glint.Camera.look_at((0, 6, 0.001), (0, 0, 0), fov_y=40)
+            frames.append(glint.render(scene, aovs=("shadow",)))
+        unshadowed, shadowed = frames
+        assert (unshadowed.shadow == 1).all()
+        dark = shadowed.shadow == 0
+        # The shadow falls to +x of the cube (the light comes from -x), on
+        # the plane, where the unshadowed picture is lit and this one black.
+        assert dark.any()
+        cols = np.nonzero(dark)[1]
+        assert cols.min() >= 16, cols.min()
+        assert (shadowed.color[dark][:, :3] == 0).all()
+        assert (unshadowed.color[dark][:, :3] > 0.1).all()
+        assert (shadowed.color[~dark] == unshadowed.color[~dark]).all()
+
+
+def test_shadows_survive_pickling():
+    import pickle
+
+    light = glint.SpotLight((0, 2, 0), (0, -1, 0), cutoff=30, shadows=True)
+    assert pickle.loads(pickle.dumps(light)).shadows
+    scene = glint.Scene()
+    scene.add_light(light)
+    scene.add_light(glint.PointLight((1, 1, 1)))
+    again = pickle.loads(pickle.dumps(scene))
+    assert [l.shadows for l in again.lights] == [True, False]

@@ -309,7 +309,7 @@ fn bad_bench_and_info_inputs() {
 #[test]
 fn usage_errors_exit_2() {
     let dir = tempfile::tempdir().expect("tempdir");
-    assert_eq!(glint(dir.path(), &["render", "-o", "x.png", "--aov", "shadow"]).status, Some(2));
+    assert_eq!(glint(dir.path(), &["render", "-o", "x.png", "--aov", "shade"]).status, Some(2));
     assert_eq!(glint(dir.path(), &["render"]).status, Some(2));
     assert_eq!(glint(dir.path(), &["paint"]).status, Some(2));
     assert!(entries(dir.path()).is_empty());
@@ -364,6 +364,49 @@ fn render_demo_makes_an_800x600_rgba_png() {
     assert!(image.bytes.chunks_exact(4).all(|p| p[3] == 255));
     assert!(image.bytes.chunks_exact(4).any(|p| p[..3] != image.bytes[..3]));
     assert_eq!(entries(dir.path()), vec!["x.png".to_string()]);
+}
+
+#[test]
+fn shadows_from_the_flag_with_their_aov_and_the_gouraud_warning() {
+    // BASE's sphere (radius 1, seen from z = 4) before a wall at z = -2
+    // that fills the view, lit along (1, 0, -1): the sphere's shadow on the
+    // wall is an ellipse centred at (2, 0, -2), 1.41 wide each side in x and
+    // 1 in y. Column 28, row 12 sees the wall at about (2.59, -0.1, -2):
+    // inside it, and beside the sphere's image.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let wall = [
+        "",
+        "[[objects]]",
+        "shape = \"plane\"",
+        "size = 20.0",
+        "rotate = [90.0, 0.0, 0.0]",
+        "translate = [0.0, 0.0, -2.0]",
+    ];
+    let scene = base_plus(&wall).replace("direction = [0.0, 0.0, -1.0]", "direction = [1.0, 0.0, -1.0]");
+    std::fs::write(dir.path().join("scene.toml"), scene).unwrap();
+    let run = glint(dir.path(), &["render", "scene.toml", "-o", "out.npy", "--aov", "shadow", "--shadows"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let shadow = std::fs::read(dir.path().join("shadow.aov.npy")).unwrap();
+    // float32 values after the header: 1 in light, 0 in shadow.
+    let header = 10 + u16::from_le_bytes([shadow[8], shadow[9]]) as usize;
+    let values: Vec<f32> =
+        shadow[header..].chunks_exact(4).map(|b| f32::from_le_bytes(b.try_into().unwrap())).collect();
+    assert_eq!(values.len(), 32 * 24);
+    // The corners see the wall in light; the centre sees the sphere, lit
+    // head on (its own surface does not shadow it).
+    assert_eq!([values[0], values[31], values[12 * 32 + 16]], [1.0, 1.0, 1.0]);
+    assert_eq!(values[12 * 32 + 28], 0.0);
+    // Left of the sphere nothing is shadowed.
+    assert!((0..24).all(|row| (0..8).all(|col| values[row * 32 + col] == 1.0)));
+    // Without --shadows, nothing casts any: 1 everywhere, no zero.
+    let run = glint(dir.path(), &["render", "scene.toml", "-o", "out.npy", "--aov", "shadow"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let unshadowed = std::fs::read(dir.path().join("shadow.aov.npy")).unwrap();
+    assert!(unshadowed[header..].chunks_exact(4).all(|b| f32::from_le_bytes(b.try_into().unwrap()) == 1.0));
+    // Gouraud: rendered unshadowed, with one warning that says so.
+    let run = glint(dir.path(), &["render", "scene.toml", "-o", "g.png", "--shadows", "--interpolation", "gouraud"]);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    assert!(run.stderr.contains("warning: shadows are computed in phong interpolation only"), "{}", run.stderr);
 }
 
 #[test]

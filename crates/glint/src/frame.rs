@@ -60,6 +60,17 @@ impl Aov {
         }
     }
 
+    /// The value of every channel where nothing is drawn: +inf depth, -1
+    /// object, visibility 1, else 0.
+    pub fn empty(self) -> f32 {
+        match self {
+            Aov::Depth => f32::INFINITY,
+            Aov::ObjectId => -1.0,
+            Aov::Shadow => 1.0,
+            _ => 0.0,
+        }
+    }
+
     fn bit(self) -> u16 {
         1 << (self as u8)
     }

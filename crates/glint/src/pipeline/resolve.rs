@@ -220,13 +220,8 @@ fn fill_background(image: &ImageSettings, band: &mut Band<'_>, [x0, y0, x1, y1]:
         let (a, b) = (start + k * stride, start + k * stride + len);
         stream::fill(&mut band.color[4 * a..4 * b], rgba);
         for (aov, data) in band.aovs.iter_mut() {
-            let (value, channels) = match aov {
-                Aov::Depth => (f32::INFINITY, 1),
-                Aov::ObjectId => (-1.0, 1),
-                Aov::Alpha => (0.0, 1),
-                _ => (0.0, 3),
-            };
-            data[channels * a..channels * b].fill(value);
+            let channels = aov.channels();
+            data[channels * a..channels * b].fill(aov.empty());
         }
     }
 }

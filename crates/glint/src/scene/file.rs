@@ -2283,6 +2283,27 @@ name = "bunny"                    # (glint addition) optional
     }
 
     #[test]
+    fn shadows_are_per_light_with_the_shading_table_as_default() {
+        let lights = "[[lights]]\ntype = \"directional\"\n[[lights]]\ntype = \"point\"\nshadows = true\n\
+                      [[lights]]\ntype = \"spot\"\nshadows = false\n[[lights]]\ntype = \"ambient\"\n";
+        let shadows = |scene: &Scene| scene.lights.iter().map(|l| l.shadows()).collect::<Vec<_>>();
+        // By default none; `shadows = true` on the point light only.
+        assert_eq!(shadows(&toml_scene(lights)), [false, true, false, false]);
+        // [shading] shadows = true: every light that does not say (the spot
+        // light says false; an ambient light casts none).
+        let all = format!("[shading]\nshadows = true\n{lights}");
+        assert_eq!(shadows(&toml_scene(&all)), [true, true, false, false]);
+        // Written back and read again, the same.
+        let written = crate::scene::to_toml(&toml_scene(&all)).unwrap();
+        assert_eq!(shadows(&toml_scene(&written)), [true, true, false, false]);
+        // An ambient light has no `shadows`; and it is a bool.
+        let message = assert_toml_error("[[lights]]\ntype = \"ambient\"\nshadows = true\n", 3, "lights[0].shadows");
+        assert!(message.contains("an ambient light has no `shadows`"), "{message}");
+        assert_toml_error("[[lights]]\ntype = \"point\"\nshadows = 1\n", 3, "lights[0].shadows");
+        assert_toml_error("[shading]\nshadows = \"yes\"\n", 2, "shading.shadows");
+    }
+
+    #[test]
     fn json_and_toml_give_the_same_scene() {
         let (a, b) = (toml_scene(FULL_EXAMPLE), json_scene(FULL_EXAMPLE_JSON));
         assert_eq!(a.image, b.image);
