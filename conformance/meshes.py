@@ -135,6 +135,15 @@ def plane(size: float = 2.0, subdivisions: int = 1) -> Mesh:
     return Mesh(pos, normals, _grid_triangles(subdivisions, subdivisions, wrap_cols=False))
 
 
+def ground(size: float = 6.0, height: float = -1.0) -> Mesh:
+    """A square of side `size` in the plane y = `height`, normal +y, two
+    triangles: the floor under the unit sphere (which touches it at its
+    south pole when `height` = -1)."""
+    mesh = plane(size, 1)
+    mesh.positions[:, 1] = height
+    return mesh
+
+
 def open_cap(radius: float = 1.0, segments: int = 64, rings: int = 24, theta_max_deg: float = 100.0) -> Mesh:
     """An open mesh: the part of a UV sphere from the north pole (+y) down to
     the polar angle `theta_max_deg`, without a bottom (a bowl upside down).
@@ -361,6 +370,7 @@ SUITE_MESHES = {
     "plane.obj": ("plane 4 x 4 in XZ, 32 x 32 cells, normal +y", lambda: plane(4.0, 32)),
     "plane_fine.obj": ("plane 4 x 4 in XZ, 96 x 96 cells, normal +y", lambda: plane(4.0, 96)),
     "plane_one.obj": ("plane 4 x 4 in XZ, 1 cell (2 triangles), normal +y", lambda: plane(4.0, 1)),
+    "ground.obj": ("plane 6 x 6 in XZ at y = -1, 1 cell (2 triangles), normal +y", lambda: ground(6.0, -1.0)),
     "floor.obj": ("plane 24 x 24 in XZ, 6 x 6 cells, normal +y", lambda: plane(24.0, 6)),
     "bowl.obj": (
         "open sphere cap r=1 from the pole to 110 degrees, 64 segments, 24 rings, smooth",

@@ -8,7 +8,9 @@ that run.py, the Mesa suite, never picks them up). For each scene, under
 OUT/NAME/ (default conformance/out/mitsuba/NAME/): mitsuba.npy (float32 RGBA,
 linear, alpha = coverage), glint.npy (from `glint render SCENE -o glint.npy
 --aov alpha`), alpha.aov.npy, mitsuba.png, glint.png, diff.png (the difference
-x32, as run.py draws it) and metrics.json. Exit status 0 only when every scene
+x32, as run.py draws it) and metrics.json (with `over_2`: where the pixels off
+by more than 2/255 are, per class: terminator band, outline, shadow edge,
+elsewhere, and the worst of them with Mitsuba's hit point). Exit status 0 only when every scene
 passes; a scene glint cannot read yet (it exits 2 naming a field or value) is
 reported as "SKIP" and counted as skipped, never as a pass (a skip does not
 fail the exit status unless --strict). The last line reads `N passed, N
@@ -42,6 +44,26 @@ Mitsuba 3", says why each holds):
   irradiance pi C (the BRDF convention of issue 14: a light contributes
   att pi f_r (N.L) C, and Mitsuba's radiance is f_r cos I / d^2 resp.
   f_r cos E). Other attenuations have no physical counterpart: refused.
+- A spot light (position, direction, cutoff, exponent 0, attenuation [0, 0,
+  c]) is a Mitsuba `spot` of the same intensity pi C / c, `cutoff_angle` =
+  `beam_width` = cutoff (Mitsuba's linear falloff between the two is then
+  empty: a hard edge, as OpenGL's cone with exponent 0), `to_world` =
+  look_at(position, position + direction): Mitsuba's spot points along +z of
+  its to_world. OpenGL's cos^e falloff (exponent > 0) has no counterpart:
+  refused.
+- Shadows (issue 17): Mitsuba's `direct` integrator traces an exact shadow
+  ray for every light, always. A glint light with `shadows = true` (or all of
+  them, `[shading] shadows = true`) needs nothing more; a scene of more than
+  one object whose lights are not all shadowed is refused (with occluders
+  the unshadowed glint light would differ), a one-object scene (convex: only
+  the terminator can shadow itself, see terminator_band) is fine either way.
+  For a scene with shadowed lights glint renders a second time, from a copy
+  of the file with every `shadows` line removed (OUT/NAME/unshadowed/), and
+  the shadowed region, the covered pixels with unshadowed luma > 4/255 and
+  the picture's luma < half of it, is found in glint's and in Mitsuba's
+  picture (both against glint's unshadowed one: Mitsuba cannot turn shadows
+  off); their IoU must be >= 0.99 on top of the usual rules
+  (shadow_masks.png: white in both, red glint's only, green Mitsuba's only).
 - The camera: `perspective` with `fov_axis = "y"` (glint's `fov_y` is the
   vertical field of view), `to_world` = look_at(eye, target, up), near and
   far clip from the scene.
@@ -57,8 +79,9 @@ Mitsuba 3", says why each holds):
   Mitsuba's `material` (its measured spectra, integrated to RGB by Mitsuba).
 
 Refused, with a message naming the field (a silent difference would read as a
-glint bug): ambient lights, emission, spot lights, attenuations other than
-[0, 0, c], lights whose diffuse and specular colours differ or that have an
+glint bug): ambient lights, emission, spot exponents other than 0,
+attenuations other than [0, 0, c], unshadowed lights in a scene of several
+objects, lights whose diffuse and specular colours differ or that have an
 ambient colour, the Blinn-Phong family (Mitsuba has no such BSDF), Schlick's
 `specular` F0, `geometry = "v-cavity"`, Gouraud and flat interpolation,
 supersampling, sRGB output, orthographic cameras, two-sided lighting, front
@@ -69,9 +92,11 @@ from __future__ import annotations
 
 import argparse
 import copy
+import dataclasses
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -88,7 +113,7 @@ HERE = Path(__file__).resolve().parent
 if str(HERE) not in sys.path:
     sys.path.insert(0, str(HERE))
 
-from compare import compare, difference_image, discontinuity_mask, write_png  # noqa: E402
+from compare import compare, difference_image, discontinuity_mask, label_edges, quantize, write_png  # noqa: E402
 from meshes import MESH_DIR, Mesh, _is_current, ensure_suite_meshes, face_normals, uv_sphere  # noqa: E402
 from scene import Scene, SceneError, parse_scene  # noqa: E402
 
@@ -101,6 +126,9 @@ VARIANT = "scalar_rgb"
 BRDF_FIELDS = {"model", "distribution", "alpha", "roughness", "geometry", "ior", "extinction", "conductor"}
 #: Object fields scene.py does not know.
 OBJECT_FIELDS = {"tangent"}
+#: Light and [shading] fields of the shadow issue (17) that scene.py does not
+#: know: read here, removed before scene.py sees the tables.
+SHADOW_FIELDS = {"shadows"}
 #: The conductors of the scene format (`conductor = "Au"`), by Mitsuba's names.
 CONDUCTORS = ("Au", "Ag", "Cu", "Al")
 MODELS = ("blinn-phong", "phong", "lambert", "cook-torrance")
@@ -142,6 +170,13 @@ class MitsubaScene:
     brdfs: list[Brdf]
     mesh_paths: list[Path]
     tangents: list[tuple[float, float, float] | None]
+    #: Per light of scene.lights: does glint shadow it (`shadows` on the
+    #: light or in [shading])? Mitsuba always does.
+    shadowed: list[bool] = dataclasses.field(default_factory=list)
+
+    @property
+    def has_shadows(self) -> bool:
+        return any(self.shadowed)
 
 
 def _rgb(value, where: str, lo: float = 0.0) -> tuple[float, float, float]:
@@ -243,13 +278,16 @@ def _refuse_unmatched(s: Scene, where: Path) -> None:
         problems.append('shading.cull = "front"')
     for j, light in enumerate(s.lights):
         at = f"lights[{j}]"
-        if light.kind == "spot":
-            problems.append(f"{at}: a spot light (OpenGL's cone has no Mitsuba counterpart)")
+        if light.kind == "spot" and light.spot_exponent != 0.0:
+            problems.append(
+                f"{at}.exponent = {light.spot_exponent:g}: only 0 (OpenGL's cos^e falloff in the cone has no "
+                "Mitsuba counterpart; Mitsuba's spot is flat inside beam_width)"
+            )
         if light.ambient != (0.0, 0.0, 0.0):
             problems.append(f"{at}.ambient")
         if light.diffuse != light.specular:
             problems.append(f"{at}: diffuse and specular colours differ (a Mitsuba light has one colour)")
-        if light.kind == "point" and (light.attenuation[0] != 0.0 or light.attenuation[1] != 0.0):
+        if light.kind in ("point", "spot") and (light.attenuation[0] != 0.0 or light.attenuation[1] != 0.0):
             problems.append(
                 f"{at}.attenuation = {list(light.attenuation)}: only [0, 0, c] (inverse square) is physical"
             )
@@ -280,6 +318,13 @@ def load_mitsuba_scene(path: str | Path, doc: Mapping[str, Any] | None = None) -
     for table in stripped.get("materials", {}).values():
         for key in BRDF_FIELDS:
             table.pop(key, None)
+    shadowed, shadow_problems = _shadow_flags(doc)
+    if isinstance(shading, dict):
+        shading.pop("shadows", None)
+    for table in stripped.get("lights", []):
+        if isinstance(table, dict):
+            for key in SHADOW_FIELDS:
+                table.pop(key, None)
     raw_objects = doc.get("objects", [])
     for table in stripped.get("objects", []):
         for key in OBJECT_FIELDS:
@@ -292,6 +337,15 @@ def load_mitsuba_scene(path: str | Path, doc: Mapping[str, Any] | None = None) -
     except (SceneError, ValueError, OSError) as err:
         raise MitsubaError(f"{path}: {err}") from None
     _refuse_unmatched(s, path)
+    if shadow_problems:
+        raise MitsubaError(f"{path}: {shadow_problems[0]}")
+    if len(s.objects) > 1 and not all(shadowed):
+        j = shadowed.index(False)
+        raise MitsubaError(
+            f"{path}: lights[{j}].shadows: must be true (or [shading] shadows = true) in a scene of "
+            f"{len(s.objects)} objects: Mitsuba always shadows, so an unshadowed glint light with occluders "
+            "would differ"
+        )
     brdfs, mesh_paths, tangents = [], [], []
     for i, (raw, obj) in enumerate(zip(raw_objects, s.objects, strict=True)):
         m = raw.get("material")
@@ -317,7 +371,34 @@ def load_mitsuba_scene(path: str | Path, doc: Mapping[str, Any] | None = None) -
         brdfs.append(brdf)
         mesh_paths.append((path.parent / raw["mesh"]).resolve())
         tangents.append(tangent)
-    return MitsubaScene(path, s, brdfs, mesh_paths, tangents)
+    return MitsubaScene(path, s, brdfs, mesh_paths, tangents, shadowed)
+
+
+def _shadow_flags(doc: Mapping[str, Any]) -> tuple[list[bool], list[str]]:
+    """Per non-ambient light of `doc` (in order, as scene.py's `lights`):
+    whether glint shadows it (its `shadows`, else [shading] `shadows`, else
+    false); and the problems found (a `shadows` that is not a boolean, or on
+    an ambient light), the first of which the caller raises."""
+    problems = []
+    shading = doc.get("shading", {})
+    every = shading.get("shadows", False) if isinstance(shading, dict) else False
+    if not isinstance(every, bool):
+        problems.append(f"shading.shadows: expected true or false, got {every!r}")
+        every = False
+    flags = []
+    for j, table in enumerate(doc.get("lights", [])):
+        if not isinstance(table, dict):
+            continue  # scene.py names it
+        own = table.get("shadows")
+        if table.get("type") == "ambient":
+            if own is not None:
+                problems.append(f"lights[{j}].shadows: an ambient light casts no shadow")
+            continue
+        if own is not None and not isinstance(own, bool):
+            problems.append(f"lights[{j}].shadows: expected true or false, got {own!r}")
+            own = None
+        flags.append(every or bool(own))
+    return flags, problems
 
 
 def _obj_has_texcoords(path: Path) -> bool:
@@ -459,12 +540,43 @@ def mitsuba_module():
 
 def light_dict(light) -> dict:
     """A glint light as a Mitsuba emitter (point: intensity pi C / c for
-    attenuation [0, 0, c]; directional: irradiance pi C)."""
+    attenuation [0, 0, c]; spot: the same intensity, `cutoff_angle` and
+    `beam_width` both glint's cutoff, pointing along +z of a to_world that
+    maps +z to glint's direction; directional: irradiance pi C).
+
+    Mitsuba's spot (src/emitters/spot.cpp, falloff_curve) is 1 for cos theta
+    >= cos(beam_width), ramps linearly in the angle down to 0 at
+    cutoff_angle, and is 0 unless cos theta > cos(cutoff_angle): with the
+    two angles equal the ramp is never taken, a hard edge as OpenGL's cone
+    with exponent 0 (which lights -L.S >= cos(cutoff); the two differ only on
+    the cone itself, a set of no area)."""
     c = [math.pi * x for x in light.diffuse]
     if light.kind == "directional":
         return {"type": "directional", "direction": [-x for x in light.position[:3]], "irradiance": _rgb_dict(c)}
     q = light.attenuation[2]
-    return {"type": "point", "position": list(light.position[:3]), "intensity": _rgb_dict([x / q for x in c])}
+    intensity = _rgb_dict([x / q for x in c])
+    if light.kind == "spot":
+        return {
+            "type": "spot",
+            "to_world": _spot_to_world(light.position[:3], light.spot_direction),
+            "cutoff_angle": float(light.spot_cutoff),
+            "beam_width": float(light.spot_cutoff),
+            "intensity": intensity,
+        }
+    return {"type": "point", "position": list(light.position[:3]), "intensity": intensity}
+
+
+def _spot_to_world(position, direction):
+    """look_at(position, position + direction, up): Mitsuba's look_at maps
+    local +z to the unit vector towards the target; up is the world axis
+    least parallel to the direction (the spot is symmetric about its axis,
+    so which one does not matter)."""
+    mi = mitsuba_module()
+    d = np.asarray(direction, dtype=np.float64)
+    up = np.zeros(3)
+    up[int(np.argmin(np.abs(d)))] = 1.0
+    p = np.asarray(position, dtype=np.float64)
+    return mi.ScalarTransform4f().look_at(origin=p.tolist(), target=(p + d).tolist(), up=up.tolist())
 
 
 def _rgb_dict(value) -> dict:
@@ -490,7 +602,9 @@ def bsdf_dicts(brdf: Brdf) -> tuple[dict, dict | None]:
 
 
 BLACK = {"type": "diffuse", "reflectance": _rgb_dict([0.0, 0.0, 0.0])}
-AOVS = "pp:position,ng:geo_normal,ns:sh_normal,du:dp_du"
+AOVS = "pp:position,ng:geo_normal,ns:sh_normal,du:dp_du,si:shape_index"
+#: Channels of the first pass: RGBA, then the AOVS (3 + 3 + 3 + 3 + 1).
+FIRST_PASS_CHANNELS = 17
 
 
 def mitsuba_mesh_files(ms: MitsubaScene, work_dir: Path) -> list[Path]:
@@ -543,8 +657,9 @@ def scene_dicts(ms: MitsubaScene, mesh_files: list[Path]) -> list[dict]:
         for lobe in passes:
             integrator = {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0}
             if not out:
-                # The first pass also writes the hit point, the two normals and
-                # dp/du (channels 4 to 15; its colour is the same bits as without).
+                # The first pass also writes the hit point, the two normals,
+                # dp/du and the shape's index (channels 4 to 16; its colour is
+                # the same bits as without).
                 integrator = {"type": "aov", "aovs": AOVS, "inner": integrator}
             d: dict = {
                 "type": "scene",
@@ -597,8 +712,8 @@ def render_mitsuba(ms: MitsubaScene, work_dir: Path) -> tuple[np.ndarray, np.nda
     """Mitsuba's picture of the scene: linear RGB (H x W x 3, float64, the
     sum of the passes, unclamped), its coverage (H x W bool) and facts about
     the render (passes, time, `terminator`: the terminator_band mask, `aovs`:
-    per pixel Mitsuba's hit point, geometric normal, shading normal and dp/du,
-    H x W x 12, for diagnosis and tests)."""
+    per pixel Mitsuba's hit point, geometric normal, shading normal, dp/du
+    and the index of the shape hit (one number per shape), H x W x 13, for diagnosis and tests)."""
     mi = mitsuba_module()
     t0 = time.perf_counter()
     files = mitsuba_mesh_files(ms, work_dir)
@@ -609,8 +724,10 @@ def render_mitsuba(ms: MitsubaScene, work_dir: Path) -> tuple[np.ndarray, np.nda
     for d in dicts:
         image = np.array(mi.render(mi.load_dict(d), spp=1), dtype=np.float64)
         if aovs is None:
-            if image.shape != (ms.scene.height, ms.scene.width, 16):
-                raise RuntimeError(f"Mitsuba's first pass is {image.shape}, expected RGBA + 12 AOV channels")
+            if image.shape != (ms.scene.height, ms.scene.width, FIRST_PASS_CHANNELS):
+                raise RuntimeError(
+                    f"Mitsuba's first pass is {image.shape}, expected RGBA + {FIRST_PASS_CHANNELS - 4} AOV channels"
+                )
             aovs, image = image[..., 4:], image[..., :4]
         if image.shape != (ms.scene.height, ms.scene.width, 4):
             raise RuntimeError(f"Mitsuba's picture is {image.shape}")
@@ -669,14 +786,158 @@ def render_glint(binary: Path, scene_path: Path, out_dir: Path) -> tuple[np.ndar
 
 
 # ---------------------------------------------------------------------------
+# Shadows: the shadowed region and its IoU
+
+#: The shadowed regions of glint's and Mitsuba's pictures must overlap with
+#: an intersection over union of at least this (issue 17).
+SHADOW_IOU_MIN = 0.99
+#: A pixel "would be lit" where the unshadowed picture's luma exceeds this...
+LIT_MIN = 4.0 / 255.0
+#: ...and is shadowed where the picture's luma is below this share of it.
+SHADOWED_BELOW = 0.5
+#: A shadow scene whose Mitsuba picture has fewer shadowed pixels tests nothing.
+SHADOW_PIXELS_MIN = 200
+#: Rec. 709 luma weights (of the linear colour).
+LUMA = np.array([0.2126, 0.7152, 0.0722])
+
+
+def luma(picture: np.ndarray) -> np.ndarray:
+    """Rec. 709 luma of a linear picture's colour (H x W x 3 or more), the
+    colour clamped to [0, 1] first, as both renderers clamp."""
+    return np.clip(np.asarray(picture, dtype=np.float64)[..., :3], 0.0, 1.0) @ LUMA
+
+
+def shadowed_region(picture: np.ndarray, unshadowed: np.ndarray, covered: np.ndarray) -> np.ndarray:
+    """The covered pixels where the light reaches geometrically (the
+    unshadowed picture's luma > LIT_MIN: N.L > 0 in the cone) but is
+    occluded (the picture's luma < SHADOWED_BELOW of the unshadowed one)."""
+    lit = luma(unshadowed)
+    return np.asarray(covered, dtype=bool) & (lit > LIT_MIN) & (luma(picture) < SHADOWED_BELOW * lit)
+
+
+def mask_iou(a: np.ndarray, b: np.ndarray) -> float:
+    """|a & b| / |a | b| of two boolean masks; 1 when both are empty."""
+    a, b = np.asarray(a, dtype=bool), np.asarray(b, dtype=bool)
+    if a.shape != b.shape:
+        raise ValueError(f"masks differ in size: {a.shape} vs {b.shape}")
+    union = int((a | b).sum())
+    return int((a & b).sum()) / union if union else 1.0
+
+
+def unshadowed_text(path: Path, doc: Mapping[str, Any] | None = None) -> str:
+    """The scene file's text with shadows off and its mesh paths absolute,
+    to be rendered from another folder: every line `shadows = ...` is
+    dropped (the default is false) and every `mesh = "..."` gets the path
+    resolved against the file's folder. The result is read back and checked
+    against the parsed file with exactly those changes, so a file written
+    otherwise (a `shadows` inside an inline table, a mesh path split over
+    lines) is refused rather than rendered wrong."""
+    text = path.read_text()
+    if doc is None:
+        doc = tomllib.loads(text)
+    lines = []
+    for line in text.splitlines():
+        if re.match(r"\s*shadows\s*=", line):
+            continue
+        m = re.match(r'(\s*mesh\s*=\s*)"([^"\\]*)"(\s*(#.*)?)$', line)
+        if m:
+            absolute = str((path.parent / m.group(2)).resolve())
+            line = f"{m.group(1)}{json.dumps(absolute)}{m.group(3)}"
+        lines.append(line)
+    out = "\n".join(lines) + "\n"
+    want = copy.deepcopy(dict(doc))
+    if isinstance(want.get("shading"), dict):
+        want["shading"].pop("shadows", None)
+    for table in want.get("lights", []):
+        if isinstance(table, dict):
+            table.pop("shadows", None)
+    for table in want.get("objects", []):
+        if isinstance(table, dict) and isinstance(table.get("mesh"), str):
+            table["mesh"] = str((path.parent / table["mesh"]).resolve())
+    if tomllib.loads(out) != want:
+        raise MitsubaError(
+            f'{path}: cannot write its unshadowed copy: give each `shadows = ...` and `mesh = "..."` a line of its own'
+        )
+    return out
+
+
+def shadow_rows(
+    ref: np.ndarray,
+    ref_covered: np.ndarray,
+    test: np.ndarray,
+    test_covered: np.ndarray,
+    unshadowed: np.ndarray,
+    unshadowed_covered: np.ndarray,
+) -> tuple[dict, np.ndarray, np.ndarray]:
+    """The shadow metric of one scene: the shadowed regions of glint's
+    (`test`) and Mitsuba's (`ref`) pictures, both against glint's unshadowed
+    picture (Mitsuba cannot turn shadows off), and their IoU. Returns the
+    metrics.json fields and the two masks (glint's, Mitsuba's)."""
+    glint_mask = shadowed_region(test, unshadowed, test_covered & unshadowed_covered)
+    mitsuba_mask = shadowed_region(ref, unshadowed, ref_covered & unshadowed_covered)
+    row = {
+        "shadow_iou": mask_iou(glint_mask, mitsuba_mask),
+        "shadow_pixels_glint": int(glint_mask.sum()),
+        "shadow_pixels_mitsuba": int(mitsuba_mask.sum()),
+        "shadow_pixels_both": int((glint_mask & mitsuba_mask).sum()),
+        "lit_pixels_unshadowed": int((unshadowed_covered & (luma(unshadowed) > LIT_MIN)).sum()),
+    }
+    return row, glint_mask, mitsuba_mask
+
+
+def shadow_failures(row: Mapping[str, Any]) -> list[str]:
+    """The shadow thresholds a scene's row misses, in words."""
+    out = []
+    if row["shadow_pixels_mitsuba"] < SHADOW_PIXELS_MIN:
+        out.append(
+            f"Mitsuba's picture has {row['shadow_pixels_mitsuba']} shadowed pixels < {SHADOW_PIXELS_MIN}: "
+            "the scene tests no shadow"
+        )
+    if row["shadow_iou"] < SHADOW_IOU_MIN:
+        out.append(f"shadowed-region IoU {row['shadow_iou']:.5f} < {SHADOW_IOU_MIN}")
+    return out
+
+
+def where_they_differ(
+    error: np.ndarray,
+    both: np.ndarray,
+    classes: Mapping[str, np.ndarray],
+    aovs: np.ndarray,
+    limit: int = 2,
+    top: int = 12,
+) -> dict:
+    """Diagnosis: the pixels off by more than `limit`/255 (`error`: the 8-bit
+    difference per pixel), counted per class (a pixel may be in several;
+    "elsewhere": in none), and the `top` worst with their place (x, y), the
+    error, Mitsuba's hit point and the classes they are in."""
+    off = both & (error > limit)
+    counts = {name: int((off & mask).sum()) for name, mask in classes.items()}
+    anywhere = np.zeros(off.shape, dtype=bool)
+    for mask in classes.values():
+        anywhere |= mask
+    counts["elsewhere"] = int((off & ~anywhere).sum())
+    ys, xs = np.nonzero(off)
+    order = np.argsort(-error[ys, xs], kind="stable")[:top]
+    worst = [
+        {
+            "x": int(xs[i]),
+            "y": int(ys[i]),
+            "error": int(error[ys[i], xs[i]]),
+            "hit": [round(float(v), 4) for v in aovs[ys[i], xs[i], 0:3]],
+            "in": [name for name, mask in classes.items() if mask[ys[i], xs[i]]],
+        }
+        for i in order
+    ]
+    return {"over": int(off.sum()), "by_class": counts, "worst": worst}
+
+
+# ---------------------------------------------------------------------------
 # The runner
 
 
 def side_by_side(glint: np.ndarray, mitsuba: np.ndarray, diff: np.ndarray, zoom: int = 2) -> np.ndarray:
     """glint | Mitsuba | difference (8-bit RGB, 4-pixel grey gaps), each
     enlarged `zoom` times (nearest)."""
-    from compare import quantize
-
     tiles = [quantize(glint[..., :3]).astype(np.uint8), quantize(mitsuba[..., :3]).astype(np.uint8), diff[..., :3]]
     tiles = [t.repeat(zoom, axis=0).repeat(zoom, axis=1) for t in tiles]
     gap = np.full((tiles[0].shape[0], 4, 3), 96, dtype=np.uint8)
@@ -695,7 +956,7 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: P
     ms = load_mitsuba_scene(scene_path)
     color, covered, facts = render_mitsuba(ms, out_dir)
     terminator = facts.pop("terminator")
-    facts.pop("aovs")
+    aovs = facts.pop("aovs")
     row.update(facts)
     row["terminator_pixels"] = int(terminator.sum())
     row["mitsuba_over_1"] = int((color[covered] > 1.0).any(axis=-1).sum())
@@ -716,9 +977,11 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: P
     if test.shape != ref.shape:
         return {**row, "status": "error", "error": f"glint's picture is {test.shape}, Mitsuba's {ref.shape}"}
     write_png(out_dir / "glint.png", test[..., :3])
-    # Only coverage edges are exempt from the 8/255 rule: these scenes have
-    # one convex object each, no other discontinuity.
-    exempt = discontinuity_mask(covered, other_covered=test_covered)
+    # Coverage edges and object outlines (from Mitsuba's shape index) are
+    # exempt from the 8/255 rule; a shadow's edge is not (both trace exact
+    # shadow rays against the same triangles).
+    shape = np.where(covered, aovs[..., 12], -1.0)
+    exempt = discontinuity_mask(covered, other_covered=test_covered, object_id=shape)
     # Colour only: glint's alpha channel is 1 everywhere (not transparent).
     ref4, test4 = ref.copy(), test.copy()
     ref4[..., 3] = test4[..., 3] = 1.0
@@ -730,15 +993,51 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: P
     both = covered & test_covered
     err = np.abs(ref4[..., :3].astype(np.float64) - test4[..., :3])[both].max(axis=-1)
     row.update(asdict(m))
+    failures = m.failures()
+    classes = {"terminator": terminator, "outline": exempt}
+    if ms.has_shadows:
+        try:
+            unshadowed, unshadowed_covered = render_unshadowed(binary, ms, out_dir)
+        except GlintCannotRead as err:
+            return {**row, "status": "error", "error": f"glint cannot read the unshadowed copy: {err}"}
+        shadows, glint_mask, mitsuba_mask = shadow_rows(
+            ref, covered, test, test_covered, unshadowed, unshadowed_covered
+        )
+        row.update(shadows)
+        failures += shadow_failures(shadows)
+        classes["shadow_edge"] = label_edges(glint_mask) | label_edges(mitsuba_mask)
+        write_png(out_dir / "shadow_masks.png", _mask_picture(glint_mask, mitsuba_mask))
+    error8 = np.abs(quantize(ref4) - quantize(test4)).max(axis=-1)
+    row["over_2"] = where_they_differ(error8, both, classes, aovs)
     row["mean_error_float"] = float(err.mean() * 255.0) if err.size else 0.0
     # Diagnosis, not a threshold: the largest error away from the pixels
     # where Mitsuba's shadow ray drops a light at its terminator.
     off = (~terminator)[both]
     row["max_error_float_off_terminator"] = float(err[off].max() * 255.0) if off.any() else 0.0
-    row["status"] = "pass" if m.passed else "fail"
-    row["failures"] = m.failures()
+    row["status"] = "fail" if failures else "pass"
+    row["failures"] = failures
     (out_dir / "metrics.json").write_text(json.dumps(row, indent=2) + "\n")
     return row
+
+
+def render_unshadowed(binary: Path, ms: MitsubaScene, out_dir: Path) -> tuple[np.ndarray, np.ndarray]:
+    """glint's picture of the scene with every `shadows` removed (the
+    reference of where the light would reach): OUT/NAME/unshadowed/."""
+    folder = out_dir / "unshadowed"
+    folder.mkdir()
+    scene = folder / "unshadowed.toml"
+    scene.write_text(unshadowed_text(ms.path))
+    return render_glint(binary, scene, folder)
+
+
+def _mask_picture(glint_mask: np.ndarray, mitsuba_mask: np.ndarray) -> np.ndarray:
+    """The two shadowed regions as one picture: white in both, red in
+    glint's only, green in Mitsuba's only, black in neither."""
+    out = np.zeros((*glint_mask.shape, 3), dtype=np.uint8)
+    out[glint_mask & mitsuba_mask] = 255
+    out[glint_mask & ~mitsuba_mask] = [255, 0, 0]
+    out[mitsuba_mask & ~glint_mask] = [0, 255, 0]
+    return out
 
 
 def known_gap(path: Path) -> str | None:
@@ -792,6 +1091,7 @@ def main(argv: list[str]) -> int:
                 f"mean {row['mean_error_float']:.3f})"
                 f"  >8 off-edge: {row['over_8_outside']}"
                 f"  off-terminator max {row['max_error_float_off_terminator']:.2f} ({row['terminator_pixels']} px)"
+                + (f"  shadow IoU {row['shadow_iou']:.5f}" if "shadow_iou" in row else "")
                 + ("" if status == "pass" else "  -- " + "; ".join(row["failures"]))
             )
         elif status == "skip":

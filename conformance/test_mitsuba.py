@@ -6,9 +6,12 @@ conversions (a point light of colour C = intensity pi C, a directional one =
 irradiance pi C), the camera (vertical fov, pixel centres, orientation), the
 sum over lights and lobes, and the roughconductor parameters (alpha, eta, k,
 the tangent written as texture coordinates) against the microfacet formulas
-written out from Walter et al. 2007 and the exact conductor Fresnel. Then
-the refusals. Skipped where the `mitsuba` package is missing (install.sh
-installs it).
+written out from Walter et al. 2007 and the exact conductor Fresnel; a spot
+light's cone and orientation, and the hard shadow of a square over a plane,
+against the geometry worked out here. Then the refusals. Skipped where the
+`mitsuba` package is missing (install.sh installs it). The shadow metric
+(the shadowed region, its IoU, the unshadowed copy of a scene file) is pure
+NumPy and tested without Mitsuba.
 
     python -m unittest discover -s conformance -p 'test_mitsuba.py'
 """
@@ -27,11 +30,10 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
+import mitsuba_suite as ms  # noqa: E402  (imports `mitsuba` only when it renders)
 from meshes import plane, uv_sphere, write_obj  # noqa: E402
 
 HAVE_MITSUBA = importlib.util.find_spec("mitsuba") is not None
-if HAVE_MITSUBA:
-    import mitsuba_suite as ms  # noqa: E402
 
 W, H = 48, 32
 EYE = np.array([0.3, 2.5, 3.0])
@@ -39,14 +41,14 @@ TARGET = np.array([0.0, 0.0, 0.0])
 FOV_Y = 50.0
 
 
-def _doc(lights, material, obj_extra=None, mesh="plane.obj", width=W, height=H):
+def _doc(lights, material, obj_extra=None, mesh="plane.obj", width=W, height=H, more_objects=()):
     return {
         "image": {"width": width, "height": height},
         "shading": {"interpolation": "phong"},
         "camera": {"eye": list(EYE), "target": list(TARGET), "fov_y": FOV_Y, "near": 0.5, "far": 20.0},
         "lights": lights,
         "materials": {"m": material},
-        "objects": [{"mesh": mesh, "material": "m", **(obj_extra or {})}],
+        "objects": [{"mesh": mesh, "material": "m", **(obj_extra or {})}, *more_objects],
     }
 
 
@@ -357,7 +359,15 @@ class MitsubaTests(unittest.TestCase):
             (_doc([{**point, "attenuation": [1, 0, 0]}], lambert), "attenuation"),
             (_doc([point], {"diffuse": [0.5, 0.5, 0.5]}), "blinn-phong"),
             (_doc([point, {"type": "ambient", "color": [0.1, 0.1, 0.1]}], lambert), "ambient"),
-            (_doc([{**point, "type": "spot"}], lambert), "spot"),
+            (_doc([{**point, "type": "spot", "exponent": 2.0}], lambert), "lights[0].exponent"),
+            (_doc([{**point, "shadows": 1}], lambert), "lights[0].shadows"),
+            (_doc([point], lambert, more_objects=[{"mesh": "plane.obj", "material": "m"}]), "lights[0].shadows"),
+            (
+                _doc(
+                    [{**point, "shadows": True}, point], lambert, more_objects=[{"mesh": "plane.obj", "material": "m"}]
+                ),
+                "lights[1].shadows",
+            ),
             (_doc([point], {"model": "cook-torrance", "alpha": 0.2, "specular": [0.04] * 3}), "Schlick"),
             (_doc([point], {"model": "cook-torrance", "alpha": 0.2, "ior": 1.5, "geometry": "v-cavity"}), "geometry"),
             (_doc([point], {"model": "cook-torrance", "alpha": 0.2, "roughness": 0.3, "ior": 1.5}), "exactly one"),
@@ -368,6 +378,182 @@ class MitsubaTests(unittest.TestCase):
             with self.subTest(word=word), self.assertRaises(ms.MitsubaError) as caught:
                 ms.load_mitsuba_scene(self.dir / "scene.toml", doc)
             self.assertIn(word, str(caught.exception))
+
+    def test_shadow_switches_are_read(self):
+        """`shadows` per light, or for every light in [shading]; with every
+        light shadowed a scene of two objects is accepted, and a one-object
+        scene is accepted either way."""
+        point = {"type": "point", "position": [0, 2, 0], "color": [1, 1, 1], "attenuation": [0, 0, 1]}
+        lambert = {"model": "lambert", "diffuse": [0.5, 0.5, 0.5]}
+        second = [{"mesh": "plane.obj", "material": "m", "translate": [0, -1, 0]}]
+        scene = ms.load_mitsuba_scene(self.dir / "s.toml", _doc([point, {**point, "shadows": True}], lambert))
+        self.assertEqual(scene.shadowed, [False, True])
+        doc = _doc([point, point], lambert, more_objects=second)
+        doc["shading"]["shadows"] = True
+        scene = ms.load_mitsuba_scene(self.dir / "s.toml", doc)
+        self.assertEqual(scene.shadowed, [True, True])
+        self.assertTrue(scene.has_shadows)
+        self.assertFalse(ms.load_mitsuba_scene(self.dir / "s.toml", _doc([point], lambert)).has_shadows)
+
+    def test_spot_light_cone_and_orientation_by_hand(self):
+        """A spot (cutoff 35 degrees, exponent 0, attenuation [0, 0, 2])
+        tilted off the vertical on a Lambert plane: k_d / pi * (pi C / c) /
+        d^2 * cos inside the cone around its direction, 0 outside, the edge
+        hard (no falloff band); pixels within 1e-4 of the cone in cos are
+        left out. A light turned the wrong way (to_world's +z not the
+        direction) would light another disk."""
+        kd, c = np.array([0.8, 0.7, 0.6]), np.array([3.0, 2.0, 1.0])
+        position, direction = np.array([-0.4, 1.6, 0.2]), np.array([0.5, -1.0, -0.4])
+        light = {
+            "type": "spot",
+            "position": list(position),
+            "direction": list(direction),
+            "cutoff": 35.0,
+            "exponent": 0.0,
+            "color": list(c),
+            "attenuation": [0, 0, 2],
+        }
+        color, covered, facts = self.render(_doc([light], {"model": "lambert", "diffuse": list(kd)}))
+        self.assertTrue(covered.all())
+        self.assertEqual(facts["mitsuba_passes"], 1)
+        p = _plane_hits()
+        to_p = p - position
+        r = np.linalg.norm(to_p, axis=-1)
+        cos_axis = to_p @ (direction / np.linalg.norm(direction)) / r
+        inside = cos_axis >= math.cos(math.radians(35.0))
+        want = np.where(
+            inside[..., None], kd * (math.pi * c / 2.0) / math.pi * (position[1] / r / r**2)[..., None], 0.0
+        )
+        clear = np.abs(cos_axis - math.cos(math.radians(35.0))) > 1e-4
+        self.assertGreater((inside & clear).sum(), 100)
+        self.assertGreater((~inside & clear).sum(), 100)
+        np.testing.assert_allclose(color[clear], want[clear], rtol=2e-5, atol=1e-7)
+
+    def test_hard_shadow_of_a_square_by_hand(self):
+        """A unit square at y = 1 over the plane y = 0, a point light above:
+        on the ground, 0 where the segment to the light crosses the square
+        (its shadow, the square projected from the light), the unshadowed
+        radiance elsewhere; pixels within 1e-3 of the shadow's edge, and
+        those where the camera sees the square, are left out."""
+        write_obj(self.dir / "square.obj", plane(1.0, 1))
+        kd, c = np.array([0.6, 0.6, 0.6]), np.array([4.0, 4.0, 4.0])
+        light = np.array([0.3, 3.0, -0.2])
+        occluder = {"mesh": "square.obj", "material": "m", "translate": [0.0, 1.0, 0.0]}
+        doc = _doc(
+            [{"type": "point", "position": list(light), "color": list(c), "attenuation": [0, 0, 1], "shadows": True}],
+            {"model": "lambert", "diffuse": list(kd)},
+            more_objects=[occluder],
+        )
+        color, covered, _ = self.render(doc)
+        d = _pixel_rays()
+        t_square = (1.0 - EYE[1]) / d[..., 1]
+        q = EYE + t_square[..., None] * d
+        sees_square = (np.abs(q[..., 0]) <= 0.5 + 1e-3) & (np.abs(q[..., 2]) <= 0.5 + 1e-3)
+        p = _plane_hits()
+        s = (1.0 - p[..., 1]) / (light[1] - p[..., 1])  # where the segment to the light is at y = 1
+        x = p + s[..., None] * (light - p)
+        margin = np.maximum(np.abs(x[..., 0]), np.abs(x[..., 2])) - 0.5
+        shadow, clear = margin < 0.0, (np.abs(margin) > 1e-3) & ~sees_square
+        to_light = light - p
+        r = np.linalg.norm(to_light, axis=-1)
+        lit = kd * c * (to_light[..., 1] / r / r**2)[..., None]
+        want = np.where(shadow[..., None], 0.0, lit)
+        self.assertGreater((shadow & clear).sum(), 50)
+        self.assertGreater((~shadow & clear).sum(), 500)
+        np.testing.assert_allclose(color[clear], want[clear], rtol=2e-5, atol=1e-7)
+
+
+class ShadowMetricTests(unittest.TestCase):
+    """The shadowed region, its IoU and the unshadowed copy of a scene file
+    (mitsuba_suite.py's shadow metric, pure NumPy) on hand-made pictures."""
+
+    def test_mask_iou_of_known_overlap(self):
+        a = np.zeros((10, 10), dtype=bool)
+        b = np.zeros((10, 10), dtype=bool)
+        a[0:5] = True  # 50 pixels
+        b[2:7] = True  # 50 pixels, 30 shared: union 70
+        self.assertAlmostEqual(ms.mask_iou(a, b), 30 / 70)
+        self.assertEqual(ms.mask_iou(a, a), 1.0)
+        self.assertEqual(ms.mask_iou(a, ~a), 0.0)
+        self.assertEqual(ms.mask_iou(np.zeros((3, 3), bool), np.zeros((3, 3), bool)), 1.0)
+        with self.assertRaises(ValueError):
+            ms.mask_iou(a, b[:5])
+
+    def test_shadowed_region_rule(self):
+        """Shadowed: covered, the unshadowed luma > 4/255 and the picture's
+        below half of it; luma by Rec. 709 weights of the colour clamped to
+        [0, 1]."""
+        cases = [  # (unshadowed RGB, picture RGB, covered, shadowed?)
+            ((0.5, 0.5, 0.5), (0.2, 0.2, 0.2), True, True),
+            ((0.5, 0.5, 0.5), (0.26, 0.26, 0.26), True, False),  # above half
+            ((0.5, 0.5, 0.5), (0.0, 0.0, 0.0), False, False),  # not covered
+            ((3.5 / 255,) * 3, (0.0, 0.0, 0.0), True, False),  # not lit: unshadowed luma 3.5/255
+            ((4.5 / 255,) * 3, (0.0, 0.0, 0.0), True, True),
+            ((0.0, 0.5, 0.0), (0.5, 0.0, 0.0), True, True),  # luma 0.1063 < 0.5 * 0.3576
+            ((0.0, 0.5, 0.0), (0.0, 0.0, 1.0), True, True),  # 0.0722 < 0.1788
+            ((0.5, 0.0, 0.0), (0.0, 0.0, 0.75), True, False),  # 0.0542 >= 0.5 * 0.1063
+            ((2.0, 2.0, 2.0), (0.6, 0.6, 0.6), True, False),  # clamped: 0.6 >= 0.5 * 1 (unclamped it would be)
+        ]
+        unshadowed = np.array([[list(u) + [1.0] for u, _, _, _ in cases]])
+        picture = np.array([[list(p) + [1.0] for _, p, _, _ in cases]])
+        covered = np.array([[cov for _, _, cov, _ in cases]])
+        got = ms.shadowed_region(picture, unshadowed, covered)
+        self.assertEqual(got[0].tolist(), [want for _, _, _, want in cases])
+
+    def test_shadow_rows_and_threshold(self):
+        """Two pictures whose shadows are squares offset by one column: the
+        IoU of the regions, and the 0.99 rule on it."""
+        h, w = 40, 40
+        unshadowed = np.full((h, w, 3), 0.6)
+        glint, mitsuba = unshadowed.copy(), unshadowed.copy()
+        glint[10:30, 10:30] = 0.05  # 400 pixels
+        mitsuba[10:30, 11:31] = 0.05  # 400 pixels, 380 shared
+        covered = np.ones((h, w), dtype=bool)
+        row, gm, mm = ms.shadow_rows(mitsuba, covered, glint, covered, unshadowed, covered)
+        self.assertEqual(
+            (row["shadow_pixels_glint"], row["shadow_pixels_mitsuba"], row["shadow_pixels_both"]), (400, 400, 380)
+        )
+        self.assertAlmostEqual(row["shadow_iou"], 380 / 420)
+        self.assertEqual(len(ms.shadow_failures(row)), 1)
+        self.assertIn("IoU", ms.shadow_failures(row)[0])
+        self.assertEqual(ms.shadow_failures({**row, "shadow_iou": 0.99}), [])
+        self.assertEqual(len(ms.shadow_failures({**row, "shadow_iou": 0.98999})), 1)
+        self.assertEqual(len(ms.shadow_failures({**row, "shadow_iou": 1.0, "shadow_pixels_mitsuba": 10})), 1)
+
+    def test_where_they_differ_counts_per_class(self):
+        error = np.zeros((4, 4), dtype=np.int16)
+        error[0, 0], error[1, 1], error[3, 3] = 9, 3, 2  # 2 is not over 2
+        both = np.ones((4, 4), dtype=bool)
+        edge = np.zeros((4, 4), dtype=bool)
+        edge[0, 0] = True
+        aovs = np.zeros((4, 4, 13))
+        out = ms.where_they_differ(error, both, {"shadow_edge": edge}, aovs)
+        self.assertEqual(out["over"], 2)
+        self.assertEqual(out["by_class"], {"shadow_edge": 1, "elsewhere": 1})
+        self.assertEqual(
+            [(p["x"], p["y"], p["error"], p["in"]) for p in out["worst"]], [(0, 0, 9, ["shadow_edge"]), (1, 1, 3, [])]
+        )
+
+    def test_unshadowed_copy_of_a_scene_file(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            folder = Path(tmp) / "scenes"
+            folder.mkdir()
+            scene = folder / "s.toml"
+            scene.write_text(
+                '[shading]\nshadows = true\ninterpolation = "phong"\n\n'
+                '[[lights]]\ntype = "point"\nshadows = true  # on\n\n'
+                '[[objects]]\nmesh = "../meshes/a.obj"  # the mesh\n'
+            )
+            text = ms.unshadowed_text(scene)
+            self.assertNotIn("shadows", text)
+            doc = ms.tomllib.loads(text)
+            self.assertEqual(doc["objects"][0]["mesh"], str((Path(tmp) / "meshes" / "a.obj").resolve()))
+            self.assertEqual(doc["shading"], {"interpolation": "phong"})
+            self.assertEqual(doc["lights"], [{"type": "point"}])
+            scene.write_text('lights = [{ type = "point", shadows = true }]\n')
+            with self.assertRaises(ms.MitsubaError) as caught:
+                ms.unshadowed_text(scene)
+            self.assertIn("line of its own", str(caught.exception))
 
 
 if __name__ == "__main__":
