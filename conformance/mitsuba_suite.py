@@ -977,11 +977,36 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: P
     if test.shape != ref.shape:
         return {**row, "status": "error", "error": f"glint's picture is {test.shape}, Mitsuba's {ref.shape}"}
     write_png(out_dir / "glint.png", test[..., :3])
-    # Coverage edges and object outlines (from Mitsuba's shape index) are
-    # exempt from the 8/255 rule; a shadow's edge is not (both trace exact
-    # shadow rays against the same triangles).
+    shadow_failed: list[str] = []
+    classes: dict[str, np.ndarray] = {"terminator": terminator}
+    if ms.has_shadows:
+        try:
+            unshadowed, unshadowed_covered = render_unshadowed(binary, ms, out_dir)
+        except GlintCannotRead as err:
+            return {**row, "status": "error", "error": f"glint cannot read the unshadowed copy: {err}"}
+        if unshadowed.shape != ref.shape:
+            return {**row, "status": "error", "error": f"glint's unshadowed picture is {unshadowed.shape}"}
+        shadows, glint_mask, mitsuba_mask = shadow_rows(
+            ref, covered, test, test_covered, unshadowed, unshadowed_covered
+        )
+        row.update(shadows)
+        shadow_failed = shadow_failures(shadows)
+        classes["shadow_edge"] = label_edges(glint_mask) | label_edges(mitsuba_mask)
+        # The edge of the light's reach: a spot's cone (and N.L = 0, where it is smooth).
+        classes["lit_edge"] = label_edges(unshadowed_covered & (luma(unshadowed) > LIT_MIN))
+        write_png(out_dir / "shadow_masks.png", _mask_picture(glint_mask, mitsuba_mask))
+    # Exempt from the 8/255 rule, the pixels next to a colour discontinuity:
+    # coverage edges, object outlines (Mitsuba's shape index), and in a shadow
+    # scene the shadow's edge and the light's (a pixel centre within float
+    # rounding of a hard edge lands on either side of it in the two; where
+    # the shadow lies is checked by its IoU, and these pixels still count in
+    # the 2/255 share).
     shape = np.where(covered, aovs[..., 12], -1.0)
-    exempt = discontinuity_mask(covered, other_covered=test_covered, object_id=shape)
+    classes["outline"] = discontinuity_mask(covered, other_covered=test_covered, object_id=shape)
+    exempt = classes["outline"].copy()
+    for name in ("shadow_edge", "lit_edge"):
+        if name in classes:
+            exempt |= classes[name]
     # Colour only: glint's alpha channel is 1 everywhere (not transparent).
     ref4, test4 = ref.copy(), test.copy()
     ref4[..., 3] = test4[..., 3] = 1.0
@@ -993,22 +1018,10 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: P
     both = covered & test_covered
     err = np.abs(ref4[..., :3].astype(np.float64) - test4[..., :3])[both].max(axis=-1)
     row.update(asdict(m))
-    failures = m.failures()
-    classes = {"terminator": terminator, "outline": exempt}
-    if ms.has_shadows:
-        try:
-            unshadowed, unshadowed_covered = render_unshadowed(binary, ms, out_dir)
-        except GlintCannotRead as err:
-            return {**row, "status": "error", "error": f"glint cannot read the unshadowed copy: {err}"}
-        shadows, glint_mask, mitsuba_mask = shadow_rows(
-            ref, covered, test, test_covered, unshadowed, unshadowed_covered
-        )
-        row.update(shadows)
-        failures += shadow_failures(shadows)
-        classes["shadow_edge"] = label_edges(glint_mask) | label_edges(mitsuba_mask)
-        write_png(out_dir / "shadow_masks.png", _mask_picture(glint_mask, mitsuba_mask))
+    failures = m.failures() + shadow_failed
     error8 = np.abs(quantize(ref4) - quantize(test4)).max(axis=-1)
     row["over_2"] = where_they_differ(error8, both, classes, aovs)
+    row["over_8_by_class"] = where_they_differ(error8, both, classes, aovs, limit=8, top=0)["by_class"]
     row["mean_error_float"] = float(err.mean() * 255.0) if err.size else 0.0
     # Diagnosis, not a threshold: the largest error away from the pixels
     # where Mitsuba's shadow ray drops a light at its terminator.
