@@ -463,6 +463,96 @@ class MitsubaTests(unittest.TestCase):
         np.testing.assert_allclose(color[clear], want[clear], rtol=2e-5, atol=1e-7)
 
 
+#: A stand-in for glint in run_scene's shadow path: it "renders" a scene
+#: file with Mitsuba, the shadowed scene with its occluder (object 1) moved
+#: by SHIFT along x, the unshadowed copy without the occluder at all.
+FAKE_GLINT = """#!{python}
+import sys, tomllib
+from pathlib import Path
+import numpy as np
+sys.path.insert(0, {here!r})
+import mitsuba_suite as ms
+args = sys.argv[1:]
+scene, out = Path(args[1]), Path(args[args.index("-o") + 1])
+doc = tomllib.loads(scene.read_text())
+if any(light.get("shadows") for light in doc["lights"]):
+    doc["objects"][1]["translate"][0] += {shift!r}
+else:
+    doc["objects"] = doc["objects"][:1]
+s = ms.load_mitsuba_scene(scene, doc)
+color, covered, _ = ms.render_mitsuba(s, out.parent)
+rgba = np.concatenate([np.clip(color, 0, 1), np.ones(covered.shape + (1,))], axis=-1)
+np.save(out, rgba.astype(np.float32))
+np.save(out.parent / "alpha.aov.npy", covered.astype(np.float32))
+"""
+
+SQUARE_SCENE = """
+[image]
+width = 96
+height = 64
+
+[shading]
+interpolation = "phong"
+
+[camera]
+eye = [0.3, 2.5, 3.0]
+target = [0.0, 0.0, 0.0]
+fov_y = 50.0
+
+[[lights]]
+type = "point"
+position = [0.6, 3.0, -0.4]
+color = [4.0, 4.0, 4.0]
+attenuation = [0.0, 0.0, 1.0]
+shadows = true
+
+[materials.m]
+model = "lambert"
+diffuse = [0.6, 0.6, 0.6]
+
+[[objects]]
+mesh = "plane.obj"
+material = "m"
+
+[[objects]]
+mesh = "square.obj"
+material = "m"
+translate = [0.0, 1.0, 0.0]
+"""
+
+
+@unittest.skipUnless(HAVE_MITSUBA, "the mitsuba package is not installed (conformance/install.sh)")
+class ShadowPathTests(unittest.TestCase):
+    """run_scene on a shadow scene (a square over a plane) with a stand-in
+    glint: the unshadowed copy is rendered and the shadowed regions compared;
+    a shadow in the right place passes, one moved by 0.15 fails on its IoU."""
+
+    def run_with(self, shift):
+        with tempfile.TemporaryDirectory() as tmp:
+            folder = Path(tmp)
+            write_obj(folder / "plane.obj", plane(40.0, 4))
+            write_obj(folder / "square.obj", plane(1.0, 1))
+            (folder / "scene.toml").write_text(SQUARE_SCENE)
+            fake = folder / "glint"
+            fake.write_text(FAKE_GLINT.format(python=sys.executable, here=str(HERE), shift=shift))
+            fake.chmod(0o755)
+            row = ms.run_scene(folder / "scene.toml", folder / "out", fake)
+            self.assertTrue((folder / "out" / "scene" / "unshadowed" / "glint.npy").exists())
+            return row
+
+    def test_the_same_shadow_passes(self):
+        row = self.run_with(0.0)
+        self.assertEqual(row["status"], "pass", row.get("failures") or row.get("error"))
+        self.assertEqual(row["shadow_iou"], 1.0)
+        self.assertGreater(row["shadow_pixels_mitsuba"], ms.SHADOW_PIXELS_MIN)
+
+    def test_a_moved_shadow_fails_on_its_iou(self):
+        row = self.run_with(0.15)
+        self.assertEqual(row["status"], "fail")
+        self.assertLess(row["shadow_iou"], 0.9)
+        self.assertTrue(any("shadowed-region IoU" in f for f in row["failures"]), row["failures"])
+
+
 class ShadowMetricTests(unittest.TestCase):
     """The shadowed region, its IoU and the unshadowed copy of a scene file
     (mitsuba_suite.py's shadow metric, pure NumPy) on hand-made pictures."""
