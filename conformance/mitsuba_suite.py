@@ -995,6 +995,9 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: P
         # The edge of the light's reach: a spot's cone (and N.L = 0, where it is smooth).
         classes["lit_edge"] = label_edges(unshadowed_covered & (luma(unshadowed) > LIT_MIN))
         write_png(out_dir / "shadow_masks.png", _mask_picture(glint_mask, mitsuba_mask))
+        row["shadow_aov"] = shadow_aov_check(
+            binary, scene_path.resolve(), out_dir, glint_mask, unshadowed, test_covered
+        )
     # Exempt from the 8/255 rule, the pixels next to a colour discontinuity:
     # coverage edges, object outlines (Mitsuba's shape index), and in a shadow
     # scene the shadow's edge and the light's (a pixel centre within float
@@ -1031,6 +1034,36 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: P
     row["failures"] = failures
     (out_dir / "metrics.json").write_text(json.dumps(row, indent=2) + "\n")
     return row
+
+
+def shadow_aov_check(
+    binary: Path, scene_path: Path, out_dir: Path, glint_mask: np.ndarray, unshadowed: np.ndarray, covered: np.ndarray
+) -> dict:
+    """Diagnosis, not a threshold: glint's `shadow` AOV (`--aov shadow`, mean
+    visibility of the shadowed lights, 1 where nothing is drawn) against
+    glint's own shadowed region: over the pixels the light would reach,
+    the IoU of {visibility < 0.5} with the region; and the pixels not drawn
+    whose visibility is not 1. {"error": ...} when glint cannot write it."""
+    folder = out_dir / "shadow_aov"
+    folder.mkdir()
+    done = subprocess.run(
+        [str(binary), "render", str(scene_path), "-o", str(folder / "glint.npy"), "--aov", "shadow"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    if done.returncode != 0:
+        return {"error": (done.stderr.strip().splitlines() or [f"exit status {done.returncode}"])[-1]}
+    try:
+        visibility = np.load(folder / "shadow.aov.npy").astype(np.float64).reshape(covered.shape)
+    except (OSError, ValueError) as err:
+        return {"error": f"shadow.aov.npy: {err}"}
+    lit = covered & (luma(unshadowed) > LIT_MIN)
+    return {
+        "iou_with_shadowed_region": mask_iou(lit & (visibility < 0.5), glint_mask),
+        "range": [float(visibility.min()), float(visibility.max())],
+        "not_drawn_and_not_1": int((~covered & (visibility != 1.0)).sum()),
+    }
 
 
 def render_unshadowed(binary: Path, ms: MitsubaScene, out_dir: Path) -> tuple[np.ndarray, np.ndarray]:
