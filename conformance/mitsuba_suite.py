@@ -1007,9 +1007,9 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: P
     shape = np.where(covered, aovs[..., 12], -1.0)
     classes["outline"] = discontinuity_mask(covered, other_covered=test_covered, object_id=shape)
     exempt = classes["outline"].copy()
-    for name in ("shadow_edge", "lit_edge"):
-        if name in classes:
-            exempt |= classes[name]
+    for edge in ("shadow_edge", "lit_edge"):
+        if edge in classes:
+            exempt |= classes[edge]
     # Colour only: glint's alpha channel is 1 everywhere (not transparent).
     ref4, test4 = ref.copy(), test.copy()
     ref4[..., 3] = test4[..., 3] = 1.0
@@ -1053,7 +1053,9 @@ def shadow_aov_check(
         timeout=600,
     )
     if done.returncode != 0:
-        return {"error": (done.stderr.strip().splitlines() or [f"exit status {done.returncode}"])[-1]}
+        lines = done.stderr.strip().splitlines()
+        said = next((line for line in lines if "panicked" in line), lines[-1] if lines else "")
+        return {"error": f"exit status {done.returncode}: {said}"}
     try:
         visibility = np.load(folder / "shadow.aov.npy").astype(np.float64).reshape(covered.shape)
     except (OSError, ValueError) as err:
