@@ -1711,8 +1711,12 @@ fn build(file: SceneFile, source: &Source<'_>, base_dir: &Path, budget: &MemoryB
         let kind = light_file.kind.0;
         for key in keys_given(light_file) {
             if !kind.fields().contains(&key.as_str()) {
-                let message =
-                    format!("a {} light has no `{key}` (its fields: {})", kind.name(), kind.fields().join(", "));
+                let article = if kind == LightKind::Ambient { "an" } else { "a" };
+                let message = format!(
+                    "{article} {} light has no `{key}` (its fields: {})",
+                    kind.name(),
+                    kind.fields().join(", ")
+                );
                 return Err(at_the_later(source, &[Step::Key("lights"), Step::Index(i)], "type", &key, &message));
             }
         }
