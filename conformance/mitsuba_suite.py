@@ -998,6 +998,7 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: P
         row["shadow_aov"] = shadow_aov_check(
             binary, scene_path.resolve(), out_dir, glint_mask, unshadowed, test_covered
         )
+        shadow_failed += shadow_aov_failures(row["shadow_aov"])
     # Exempt from the 8/255 rule, the pixels next to a colour discontinuity:
     # coverage edges, object outlines (Mitsuba's shape index), and in a shadow
     # scene the shadow's edge and the light's (a pixel centre within float
@@ -1036,10 +1037,28 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: P
     return row
 
 
+def shadow_aov_failures(check: dict) -> list[str]:
+    """The AOV must mark glint's own shadowed region (IoU >= SHADOW_IOU_MIN),
+    stay in [0, 1] and be 1 wherever nothing is drawn."""
+    if "error" in check:
+        return [f"--aov shadow: {check['error']}"]
+    failures = []
+    if check["iou_with_shadowed_region"] < SHADOW_IOU_MIN:
+        failures.append(
+            f"shadow AOV IoU with the shadowed region {check['iou_with_shadowed_region']:.5f} < {SHADOW_IOU_MIN}"
+        )
+    lo, hi = check["range"]
+    if lo < 0.0 or hi > 1.0:
+        failures.append(f"shadow AOV outside [0, 1]: {lo} .. {hi}")
+    if check["not_drawn_and_not_1"]:
+        failures.append(f"shadow AOV not 1 at {check['not_drawn_and_not_1']} pixels where nothing is drawn")
+    return failures
+
+
 def shadow_aov_check(
     binary: Path, scene_path: Path, out_dir: Path, glint_mask: np.ndarray, unshadowed: np.ndarray, covered: np.ndarray
 ) -> dict:
-    """Diagnosis, not a threshold: glint's `shadow` AOV (`--aov shadow`, mean
+    """glint's `shadow` AOV (`--aov shadow`, mean
     visibility of the shadowed lights, 1 where nothing is drawn) against
     glint's own shadowed region: over the pixels the light would reach,
     the IoU of {visibility < 0.5} with the region; and the pixels not drawn

@@ -70,8 +70,9 @@ def test_every_light_type_lights_the_plane():
 
 
 def test_light_attributes():
-    spot = glint.SpotLight((1, 2, 3), (0, -2, 0), cutoff=30, exponent=5, color=(1, 0.5, 0.25), specular=0,
-                           attenuation=(1, 0.1, 0.01))
+    spot = glint.SpotLight(
+        (1, 2, 3), (0, -2, 0), cutoff=30, exponent=5, color=(1, 0.5, 0.25), specular=0, attenuation=(1, 0.1, 0.01)
+    )
     assert spot.position == (1, 2, 3) and spot.direction == (0, -1, 0)
     assert (spot.cutoff, spot.exponent) == (30, 5)
     assert spot.diffuse == (1, 0.5, 0.25) and spot.specular == (0, 0, 0) and spot.ambient == (0, 0, 0)
@@ -115,8 +116,12 @@ def test_shadows_keyword_on_each_light_class_and_the_shadow_aov():
         for shadows in (False, True):
             scene = glint.Scene(width=32, height=32)
             scene.add_shape("plane", size=4, material=glint.Material(ambient=0, diffuse=1, specular=0))
-            scene.add_shape("cube", size=0.5, material=glint.Material(ambient=0, diffuse=1, specular=0),
-                            transform=glint.transform(translate=(0, 0.5, 0)))
+            scene.add_shape(
+                "cube",
+                size=0.5,
+                material=glint.Material(ambient=0, diffuse=1, specular=0),
+                transform=glint.transform(translate=(0, 0.5, 0)),
+            )
             scene.add_light(make(shadows))
             scene.camera = glint.Camera.look_at((0, 6, 0.001), (0, 0, 0), fov_y=40)
             frames.append(glint.render(scene, aovs=("shadow",)))
