@@ -1082,9 +1082,10 @@ fn any_mesh_file_renders_with_one_command() {
 
 #[test]
 fn missing_texture_files() {
-    // In the scene file: the line of the key, the key and the image.
+    // In the scene file: the line of the key (line 20: `more` starts at
+    // line 18), the key and the image.
     let scene = base_plus(&["", "[materials.checker]", "map_diffuse = \"nowhere.png\""]);
-    assert_render_error(&[("scene.toml", &scene)], &["scene.toml:19", "map_diffuse", "nowhere.png"]);
+    assert_render_error(&[("scene.toml", &scene)], &["scene.toml:20", "map_diffuse", "nowhere.png"]);
     // In an MTL file: the MTL line, the material and the image.
     let scene = base_plus(&["", "[[objects]]", "mesh = \"quad.obj\""]);
     let obj = "mtllib quad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl skin\nf 1/1 2/2 3/3\n";

@@ -216,10 +216,17 @@ impl Occluders {
 
     /// Whether a triangle meets the ray `origin + t dir` for `t` in
     /// `(t_min, t_max)`: the first hit found ends the search.
-    #[inline(never)]
     pub fn occluded(&self, origin: Vec3, dir: Vec3, t_min: f32, t_max: f32) -> bool {
+        self.any_hit(origin, dir, t_min, t_max).is_some()
+    }
+
+    /// A triangle (its index in leaf order) that meets the ray `origin + t
+    /// dir` for `t` in `(t_min, t_max)`, the first one found; `None` when
+    /// none does.
+    #[inline(never)]
+    fn any_hit(&self, origin: Vec3, dir: Vec3, t_min: f32, t_max: f32) -> Option<u32> {
         if self.triangles.is_empty() {
-            return false;
+            return None;
         }
         let inv = dir.recip();
         let mut stack = [0u32; MAX_DEPTH + 2];
@@ -243,22 +250,26 @@ impl Occluders {
                 continue;
             }
             let first = node.first as usize;
-            for tri in &self.triangles[first..first + node.count as usize] {
+            for (k, tri) in self.triangles[first..first + node.count as usize].iter().enumerate() {
                 if hits(tri, origin, dir, t_min, t_max) {
-                    return true;
+                    return Some((first + k) as u32);
                 }
             }
         }
-        false
+        None
     }
 
     /// Per lane, 1 where the segment from `p` towards unit `l` (up to
     /// `distance`, or without end) is free and 0 where a triangle lies on
-    /// it; lanes not in `lit` are 1 without a ray.
+    /// it; lanes not in `lit` are 1 without a ray. Neighbouring lanes in
+    /// shadow are mostly shadowed by the same triangle: the one that
+    /// blocked the last blocked lane is tried first (which triangle blocks
+    /// does not change the answer, so the result is the same as without).
     #[inline(always)]
     pub fn visibility<T: Lanes>(&self, p: V3<T>, l: V3<T>, distance: Option<T>, lit: T::Mask) -> T {
         let bits = T::mask_bits(lit);
         let mut v = [1.0f32; 16];
+        let mut last = None;
         for (i, v) in v.iter_mut().enumerate().take(T::LANES) {
             if bits >> i & 1 == 0 {
                 continue;
@@ -266,8 +277,14 @@ impl Occluders {
             let origin = Vec3::new(p.x.lane(i), p.y.lane(i), p.z.lane(i));
             let dir = Vec3::new(l.x.lane(i), l.y.lane(i), l.z.lane(i));
             let t_max = distance.map_or(f32::INFINITY, |d| d.lane(i));
-            if self.segment_blocked(origin, dir, t_max) {
+            let (t_min, t_max) = segment(origin, t_max);
+            let blocked = match last {
+                Some(k) if hits(&self.triangles[k as usize], origin, dir, t_min, t_max) => Some(k),
+                _ => self.any_hit(origin, dir, t_min, t_max),
+            };
+            if blocked.is_some() {
                 *v = 0.0;
+                last = blocked;
             }
         }
         T::from_lanes(|i| v[i])
@@ -277,9 +294,17 @@ impl Occluders {
     /// is blocked, leaving `origin` at [`ray_offset`] and stopping as much
     /// short of `t_max` (a light's position is no surface).
     pub fn segment_blocked(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
-        let eps = ray_offset(origin);
-        self.occluded(origin, dir, eps, t_max - eps)
+        let (t_min, t_max) = segment(origin, t_max);
+        self.occluded(origin, dir, t_min, t_max)
     }
+}
+
+/// The part `(t_min, t_max)` of a shadow ray from `origin` to a light at
+/// `distance` that is tested: [`ray_offset`] off both ends.
+#[inline]
+fn segment(origin: Vec3, distance: f32) -> (f32, f32) {
+    let eps = ray_offset(origin);
+    (eps, distance - eps)
 }
 
 /// How far along its ray a shadow ray starts: `2^-13` of the larger of 1 and
@@ -401,6 +426,27 @@ mod tests {
         }
         // Both answers are common, so both were tested.
         assert!(blocked > 300 && blocked < 2700, "{blocked} of 3000 blocked");
+    }
+
+    /// Eight lanes (with the cache of the last blocking triangle) answer
+    /// as eight single rays do, lane by lane.
+    #[test]
+    fn eight_lanes_agree_with_single_rays() {
+        use crate::wide::f32x8;
+        let o = scene();
+        for row in 0..16 {
+            let y = row as f32 / 16.0;
+            let xs: [f32; 8] = std::array::from_fn(|i| 0.1 + i as f32 * 0.05);
+            let p = V3 { x: f32x8::from(xs), y: f32x8::splat(y), z: f32x8::splat(0.0) };
+            let l = V3 { x: f32x8::splat(0.0), y: f32x8::splat(0.0), z: f32x8::splat(1.0) };
+            let lit = <f32x8 as Lanes>::mask_from_bits(0b1011_1111);
+            let v = o.visibility(p, l, None, lit).to_array();
+            for (i, &x) in xs.iter().enumerate() {
+                let want =
+                    if i == 6 || !o.segment_blocked(Vec3::new(x, y, 0.0), Vec3::Z, f32::INFINITY) { 1.0 } else { 0.0 };
+                assert_eq!(v[i], want, "lane {i} at ({x}, {y})");
+            }
+        }
     }
 
     #[test]
