@@ -22,7 +22,7 @@ done
 
 python=${PYTHON:-python3}
 venv=target/python-venv
-stamp="$venv/.glint-deps-2"
+stamp="$venv/.glint-deps-3"
 if [ ! -x "$venv/bin/python" ]; then
   echo "== creating $venv"
   "$python" -m venv "$venv"
@@ -30,7 +30,7 @@ fi
 if [ ! -f "$stamp" ]; then
   echo "== installing build and test dependencies into $venv"
   "$venv/bin/python" -m pip install --quiet --upgrade pip
-  "$venv/bin/python" -m pip install --quiet "maturin>=1.9.4,<2" "numpy>=1.21" pytest trimesh plyfile numpy-stl
+  "$venv/bin/python" -m pip install --quiet "maturin>=1.9.4,<2" "numpy>=1.21" pytest trimesh plyfile numpy-stl pygltflib
   touch "$stamp"
 fi
 

@@ -7,7 +7,7 @@ import pytest
 
 import glint
 
-ALL = ("depth", "normal", "alpha", "object_id", "emission", "ambient", "diffuse", "specular")
+ALL = ("depth", "normal", "alpha", "object_id", "emission", "ambient", "diffuse", "specular", "shadow")
 
 
 def test_frame_arrays_are_views_of_the_render(scene):
@@ -31,6 +31,8 @@ def test_every_aov(scene):
     assert frame.depth.shape == (36, 48) and frame.depth.dtype == np.float32
     assert frame.alpha.shape == (36, 48)
     assert frame.object_id.shape == (36, 48) and frame.object_id.dtype == np.int32
+    # No light casts shadows: visibility 1 everywhere.
+    assert frame.shadow.shape == (36, 48) and (frame.shadow == 1).all()
     for name in ("normal", "emission", "ambient", "diffuse", "specular"):
         assert frame.aov(name).shape == (36, 48, 3)
         assert np.shares_memory(frame.aov(name), getattr(frame, name))
