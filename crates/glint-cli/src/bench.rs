@@ -153,7 +153,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         ms_mean: ms(timings.mean),
         ms_max: ms(timings.max),
         frames_ms: times_ms.iter().map(|&t| ms(t)).collect(),
-        prepare_ms: ms(prepare),
+        prepare_ms: ms(prepare * 1e3),
         stages_ms_median: StageMedians::of(&stages),
         covered_pixels: last.stats.covered_pixels,
         triangle_fates: TriangleFates {
