@@ -371,7 +371,8 @@ material = "b"
     let err = crate::scene::parse_toml(&missing, &source, &dir).unwrap_err().to_string();
     assert_eq!(
         err,
-        format!("{}: materials.b.map_ambient: {}: no such file", source.display(), dir.join("gone.png").display())
+        // Line 9: the text's first line is empty.
+        format!("{}:9: materials.b.map_ambient: {}: no such file", source.display(), dir.join("gone.png").display())
     );
     let bad = text.replace("anisotropy = 4", "anisotropy = 17");
     let err = crate::scene::parse_toml(&bad, &source, &dir).unwrap_err().to_string();
