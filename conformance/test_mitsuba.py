@@ -465,7 +465,8 @@ class MitsubaTests(unittest.TestCase):
 
 #: A stand-in for glint in run_scene's shadow path: it "renders" a scene
 #: file with Mitsuba, the shadowed scene with its occluder (object 1) moved
-#: by SHIFT along x, the unshadowed copy without the occluder at all.
+#: by SHIFT along x, the unshadowed copy without the occluder at all; its
+#: shadow AOV marks where the (moved) occluder darkens the picture.
 FAKE_GLINT = """#!{python}
 import sys, tomllib
 from pathlib import Path
@@ -484,6 +485,14 @@ color, covered, _ = ms.render_mitsuba(s, out.parent)
 rgba = np.concatenate([np.clip(color, 0, 1), np.ones(covered.shape + (1,))], axis=-1)
 np.save(out, rgba.astype(np.float32))
 np.save(out.parent / "alpha.aov.npy", covered.astype(np.float32))
+if "shadow" in args:
+    # --aov shadow: 0 where the occluder takes the light (against a render
+    # without it), 1 elsewhere and where nothing is drawn.
+    clear = dict(doc, objects=doc["objects"][:1])
+    free, _, _ = ms.render_mitsuba(ms.load_mitsuba_scene(scene, clear), out.parent)
+    lum = lambda c: np.clip(c, 0, 1) @ np.array([0.2126, 0.7152, 0.0722])
+    dark = covered & (lum(free) > 4 / 255) & (lum(color) < 0.5 * lum(free))
+    np.save(out.parent / "shadow.aov.npy", np.where(dark, 0.0, 1.0).astype(np.float32))
 """
 
 SQUARE_SCENE = """
