@@ -130,9 +130,10 @@ fn add_light<T: Lanes>(
     terms.specular = add(terms.specular, lobes.specular, 2, m.specular, color.specular);
 }
 
-/// Unit vector and distance from `p` to `position`.
+/// Unit vector and distance from `p` to `position` (also the shadow AOV's
+/// ray, [`LightSet::mean_visibility`]).
 #[inline(always)]
-fn towards<T: Lanes>(position: Vec3, p: V3<T>) -> (V3<T>, T) {
+pub(super) fn towards<T: Lanes>(position: Vec3, p: V3<T>) -> (V3<T>, T) {
     (V3::splat(position) - p).normalize_with_length()
 }
 

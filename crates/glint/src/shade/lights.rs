@@ -173,8 +173,8 @@ impl LightSet {
             self.point.iter().map(|s| (s.position, s.shadows)).chain(self.spot.iter().map(|s| (s.position, s.shadows)))
         {
             if shadows {
-                // As the light loop computes `L` and the distance.
-                let (l, r) = (V3::<f32>::splat(position) - V3::splat(p)).normalize_with_length();
+                // The light loop's `L` and distance.
+                let (l, r) = super::equation::towards(position, V3::<f32>::from_vec3(p));
                 add(o.segment_blocked(p, l.to_vec3(), r));
             }
         }

@@ -369,12 +369,22 @@ impl TextureCache {
     /// A missing or undecodable file is one line naming it.
     pub fn load(&mut self, path: &Path, space: ColorSpace) -> Result<Arc<Texture>> {
         let canonical = std::fs::canonicalize(path).map_err(|err| Error::io(path, &err))?;
-        if let Some(texture) = self.decoded.get(&(canonical.clone(), space)) {
+        self.cached(canonical, space, || decode::read(path, space))
+    }
+
+    /// The texture under `key` in `space`, or `decode`d now and kept.
+    fn cached(
+        &mut self,
+        key: PathBuf,
+        space: ColorSpace,
+        decode: impl FnOnce() -> Result<Texture>,
+    ) -> Result<Arc<Texture>> {
+        if let Some(texture) = self.decoded.get(&(key.clone(), space)) {
             return Ok(texture.clone());
         }
-        let texture = Arc::new(decode::read(path, space)?);
+        let texture = Arc::new(decode()?);
         self.reads += 1;
-        self.decoded.insert((canonical, space), texture.clone());
+        self.decoded.insert((key, space), texture.clone());
         Ok(texture)
     }
 
@@ -382,14 +392,9 @@ impl TextureCache {
     /// data URI) decoded in `space`, from the cache or decoded now. `name`
     /// says where it is (`model.glb#images[0]`) and keys the cache.
     pub fn load_embedded(&mut self, name: &Path, bytes: &[u8], space: ColorSpace) -> Result<Arc<Texture>> {
-        if let Some(texture) = self.decoded.get(&(name.to_path_buf(), space)) {
-            return Ok(texture.clone());
-        }
-        let texture =
-            Arc::new(decode::decode(bytes, space).map_err(|message| Error::Io { path: name.to_path_buf(), message })?);
-        self.reads += 1;
-        self.decoded.insert((name.to_path_buf(), space), texture.clone());
-        Ok(texture)
+        self.cached(name.to_path_buf(), space, || {
+            decode::decode(bytes, space).map_err(|message| Error::Io { path: name.to_path_buf(), message })
+        })
     }
 
     /// How many files were read and decoded so far.
