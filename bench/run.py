@@ -108,16 +108,47 @@ def sphere_mesh(glint: Path, size: str) -> Path:
     return path
 
 
+# The model cells' materials: Blinn-Phong is the `brass` preset; Cook-Torrance
+# (issue 14's cells: GGX, Smith, Schlick, measured against glint's own
+# Blinn-Phong of the same scene) is brass-coloured metal of about the same
+# highlight.
+MATERIALS = {
+    "blinn-phong": "brass",
+    "cook-torrance": {
+        "model": "cook-torrance",
+        "diffuse": [0.1, 0.07, 0.03],
+        "specular": [0.78, 0.57, 0.11],
+        "distribution": "ggx",
+        "geometry": "smith",
+        "alpha": 0.25,
+    },
+}
+
+
 def scene_doc(
-    mesh: Path, lights: list, interpolation: str, width: int, height: int
+    mesh: Path,
+    lights: list,
+    interpolation: str,
+    width: int,
+    height: int,
+    model: str = "blinn-phong",
 ) -> dict:
-    return {
+    material = MATERIALS[model]
+    doc = {
         "image": {"width": width, "height": height},
         "shading": {"interpolation": interpolation, "local_viewer": True},
         "camera": CAMERA,
         "lights": lights,
-        "objects": [{"mesh": str(mesh), "material": "brass"}],
+        "objects": [
+            {
+                "mesh": str(mesh),
+                "material": "metal" if isinstance(material, dict) else material,
+            }
+        ],
     }
+    if isinstance(material, dict):
+        doc["materials"] = {"metal": material}
+    return doc
 
 
 def bench_glint(
@@ -170,15 +201,19 @@ class Mesa:
         return time_frames(parse_scene(doc, self.meshes), frames, min_time)["times_ms"]
 
 
-def matrix(quick: bool) -> list[tuple[str, int, str, int, int]]:
-    """(sphere, lights, interpolation, width, height) cells."""
+def matrix(quick: bool) -> list[tuple[str, int, str, int, int, str]]:
+    """(sphere, lights, interpolation, width, height, model) cells: Mesa
+    renders the Blinn-Phong ones; the Cook-Torrance ones (glint only) follow
+    the Blinn-Phong cell of the same scene they are measured against."""
     cells = []
     sizes = ["10k", "100k"] if quick else ["10k", "100k", "1M"]
     for size in sizes:
         for lights in (1, 8):
             for interpolation in ("gouraud", "phong"):
-                cells.append((size, lights, interpolation, 1920, 1080))
-    cells.append(("100k", 8, "phong", 640, 480))
+                cells.append((size, lights, interpolation, 1920, 1080, "blinn-phong"))
+        if size != "10k":
+            cells.append((size, 8, "phong", 1920, 1080, "cook-torrance"))
+    cells.append(("100k", 8, "phong", 640, 480, "blinn-phong"))
     return cells
 
 
@@ -221,34 +256,53 @@ def run_matrix(
     quick: bool,
 ) -> list[dict]:
     rows = []
-    for k, (size, nlights, interpolation, width, height) in enumerate(matrix(quick)):
+    for k, (size, nlights, interpolation, width, height, model) in enumerate(
+        matrix(quick)
+    ):
         doc = scene_doc(
             sphere_mesh(glint, size),
             ONE_LIGHT if nlights == 1 else EIGHT_LIGHTS,
             interpolation,
             width,
             height,
+            model,
         )
+        # Mesa has no Cook-Torrance: those cells are glint's alone.
+        cell_mesa = mesa if model == "blinn-phong" else None
         if k == 0:
             # Untimed: the first runs of a session pay for what later ones
             # find ready (page cache, Mesa's threads, clock speed).
-            measure_cell(glint, mesa, doc, frames, 1, min_time)
-        cell = measure_cell(glint, mesa, doc, frames, rounds, min_time)
+            measure_cell(glint, cell_mesa, doc, frames, 1, min_time)
+        cell = measure_cell(glint, cell_mesa, doc, frames, rounds, min_time)
         g, m = cell["glint_ms"], cell["mesa_ms"]
+        # Against glint's own Blinn-Phong of the same scene (the row before).
+        same = [
+            r["glint_ms"]
+            for r in rows
+            if (r["triangles"], r["lights"], r["interpolation"], r["size"], r["model"])
+            == (size, nlights, interpolation, f"{width}x{height}", "blinn-phong")
+        ]
         row = {
             "triangles": size,
             "lights": nlights,
             "interpolation": interpolation,
             "size": f"{width}x{height}",
+            "model": model,
             **cell,
             "ratio": g / m if m else None,
+            "vs_blinn_phong": g / same[0] if model != "blinn-phong" and same else None,
         }
         rows.append(row)
         ratio = f"{row['ratio']:.3f}" if row["ratio"] else "-"
         mesa_ms = f"{m:8.1f}" if m else "       -"
+        own = (
+            f"   glint/own blinn-phong {row['vs_blinn_phong']:.2f}"
+            if row["vs_blinn_phong"]
+            else ""
+        )
         print(
-            f"{size:>5} {nlights} lights {interpolation:<8} {width}x{height}: "
-            f"glint {g:7.1f} ms   mesa {mesa_ms} ms   glint/mesa {ratio}",
+            f"{size:>5} {nlights} lights {interpolation:<8} {model:<13} {width}x{height}: "
+            f"glint {g:7.1f} ms   mesa {mesa_ms} ms   glint/mesa {ratio}{own}",
             flush=True,
         )
     return rows
@@ -351,8 +405,8 @@ def machine() -> str:
 
 def table(rows: list[dict]) -> str:
     lines = [
-        "| triangles | lights | interpolation | size | glint ms | Mesa ms | glint / Mesa | glint stages: vertex / setup / binning / tiles ms | glint peak RSS |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| triangles | lights | interpolation | model | size | glint ms | Mesa ms | glint / Mesa | glint / own Blinn-Phong | glint stages: vertex / setup / binning / tiles ms | glint peak RSS |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in rows:
         mesa = f"{r['mesa_ms']:.1f}" if r["mesa_ms"] else "-"
@@ -364,9 +418,10 @@ def table(rows: list[dict]) -> str:
             if st
             else "-"
         )
+        own = f"{r['vs_blinn_phong']:.2f}" if r.get("vs_blinn_phong") else "-"
         lines.append(
-            f"| {r['triangles']} | {r['lights']} | {r['interpolation']} | {r['size']} | {r['glint_ms']:.1f} | {mesa} "
-            f"| {ratio} | {stages} | {rss} |"
+            f"| {r['triangles']} | {r['lights']} | {r['interpolation']} | {r.get('model', 'blinn-phong')} | {r['size']} "
+            f"| {r['glint_ms']:.1f} | {mesa} | {ratio} | {own} | {stages} | {rss} |"
         )
     return "\n".join(lines)
 
@@ -412,10 +467,15 @@ def main(argv: list[str]) -> int:
     if len(binaries) > 1:
         # Side by side: the same cells, each binary in turn, in one run.
         for cell in matrix(args.quick):
-            size, nlights, interpolation, width, height = cell
+            size, nlights, interpolation, width, height, model = cell
             lights = ONE_LIGHT if nlights == 1 else EIGHT_LIGHTS
             doc = scene_doc(
-                sphere_mesh(binaries[0], size), lights, interpolation, width, height
+                sphere_mesh(binaries[0], size),
+                lights,
+                interpolation,
+                width,
+                height,
+                model,
             )
             per_binary: list[list[float]] = [[] for _ in binaries]
             for _ in range(args.rounds):
@@ -429,7 +489,7 @@ def main(argv: list[str]) -> int:
                 for b, t in zip(binaries, times)
             )
             print(
-                f"{size:>5} {nlights} lights {interpolation:<8} {width}x{height}: {cols}",
+                f"{size:>5} {nlights} lights {interpolation:<8} {model:<13} {width}x{height}: {cols}",
                 flush=True,
             )
         return 0

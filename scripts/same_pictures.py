@@ -130,7 +130,7 @@ def bench_scenes(binaries: dict[str, Path], tmp: Path, quick: bool) -> tuple[lis
     bench = load_module("glint_bench_run", ROOT / "bench" / "run.py")
     scenes, differences = [], []
     meshes: dict[tuple[str, str], Path] = {}
-    for size, nlights, interpolation, width, height in bench.matrix(quick):
+    for size, nlights, interpolation, width, height, model in bench.matrix(quick):
         segments, rings = bench.SPHERES[size]
         per_binary = {}
         for which, glint in binaries.items():
@@ -146,12 +146,12 @@ def bench_scenes(binaries: dict[str, Path], tmp: Path, quick: bool) -> tuple[lis
                     sys.exit(f"same_pictures.py: {glint} mesh sphere failed: {done.stderr.strip()}")
                 meshes[(which, size)] = mesh
             lights = bench.ONE_LIGHT if nlights == 1 else bench.EIGHT_LIGHTS
-            doc = bench.scene_doc(mesh, lights, interpolation, width, height)
-            path = tmp / "bench" / which / f"{size}_{nlights}_{interpolation}_{width}x{height}.json"
+            doc = bench.scene_doc(mesh, lights, interpolation, width, height, model)
+            path = tmp / "bench" / which / f"{size}_{nlights}_{interpolation}_{model}_{width}x{height}.json"
             path.write_text(json.dumps(doc))
             per_binary[which] = path
         scenes.append(
-            Scene(f"bench {size} {nlights} lights {interpolation} {width}x{height}", None, per_binary)
+            Scene(f"bench {size} {nlights} lights {interpolation} {model} {width}x{height}", None, per_binary)
         )
     for size in sorted({size for _, size in meshes}):
         old, new = meshes[("old", size)], meshes[("new", size)]

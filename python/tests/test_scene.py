@@ -347,3 +347,27 @@ def test_tangent_keyword_is_held_to_the_scene_files_rule(tmp_path):
     # Pickled, the tangent stays (the objects' states end with it).
     again = pickle.loads(pickle.dumps(scene))
     assert again.__reduce__()[1][6][0][4] == np.float32([0, 1, 0]).tobytes()
+
+
+def test_without_a_tangent_the_texture_coordinates_give_it(tmp_path):
+    # A built-in sphere has texture coordinates, u around its pole axis:
+    # its dp/du turns with the azimuth, so no single tangent gives the
+    # same anisotropic highlight; saving and pickling keep "none given".
+    metal = glint.Material(diffuse=(0.1, 0.1, 0.1), model="cook-torrance", alpha=[0.05, 0.4], conductor="Ag")
+
+    def scene_with(**tangent):
+        scene = glint.Scene(width=48, height=48)
+        scene.add_light(glint.PointLight(position=(1.5, 1.0, 3.0)))
+        scene.add_shape("sphere", segments=48, rings=24, material=metal, **tangent)
+        return scene
+
+    scene = scene_with()
+    from_uv = glint.render(scene).rgba
+    for tangent in [(1, 0, 0), (0, 1, 0), (0, 0, 1)]:
+        assert not np.array_equal(glint.render(scene_with(tangent=tangent)).rgba, from_uv)
+    again = pickle.loads(pickle.dumps(scene))
+    assert np.array_equal(glint.render(again).rgba, from_uv)
+    path = tmp_path / "s.toml"
+    scene.save(path)
+    assert "tangent" not in path.read_text()
+    assert np.array_equal(glint.render(glint.Scene.load(path)).rgba, from_uv)

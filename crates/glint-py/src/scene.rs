@@ -210,9 +210,9 @@ impl PyScene {
             Some(t) => {
                 let t = arrays::vec3(t, "tangent")?;
                 Object::validate_tangent(t).map_err(|e| PyValueError::new_err(e.to_string()))?;
-                t
+                Some(t)
             }
-            None => Vec3::X,
+            None => None,
         };
         self.inner.objects.push(Object { name, mesh, materials, world_from_object, source, tangent });
         self.changed();
@@ -355,7 +355,8 @@ impl PyScene {
     /// None (the mesh file's own materials, else OpenGL's default).
     /// `transform` is the 4 x 4 object-to-world matrix (see `glint.transform`).
     /// `tangent` is the scene file's `tangent`: the direction of `alpha[0]`
-    /// for the anisotropic models (default +x; finite, not zero).
+    /// for the anisotropic models (finite, not zero; by default each
+    /// triangle's dp/du where the mesh has texture coordinates, else +x).
     #[pyo3(signature = (mesh, faces=None, normals=None, colors=None, *, material=None, transform=None, name=None,
         tangent=None))]
     #[allow(clippy::too_many_arguments)]
@@ -719,7 +720,13 @@ impl PyScene {
             };
             let materials: Vec<_> = object.materials.iter().map(|m| state::material_state(py, m)).collect();
             let transform = state::f32_bytes(py, object.world_from_object.to_cols_array());
-            objects.push((object.name.clone(), index, materials, transform, state::vec3_bytes(py, &[object.tangent])));
+            objects.push((
+                object.name.clone(),
+                index,
+                materials,
+                transform,
+                state::vec3_bytes(py, &[object.tangent.unwrap_or(Vec3::ZERO)]),
+            ));
         }
         let args = (image_state, shading_state, this.camera, core_camera, lights, meshes, objects);
         let rebuild = py.import("glint._glint")?.getattr("_scene_from_state")?;
@@ -798,8 +805,12 @@ pub fn _scene_from_state<'py>(
                 return Err(state::damaged("object materials"));
             }
             let world_from_object = Mat4::from_cols_array(&state::read_array::<16>(transform.as_bytes(), "transform")?);
+            // Zero stands for no tangent given (texture coordinates' dp/du).
             let tangent = Vec3::from_array(state::read_array::<3>(tangent.as_bytes(), "tangent")?);
-            Object::validate_tangent(tangent).map_err(|_| state::damaged("tangent"))?;
+            let tangent = (tangent != Vec3::ZERO).then_some(tangent);
+            if let Some(t) = tangent {
+                Object::validate_tangent(t).map_err(|_| state::damaged("tangent"))?;
+            }
             let mesh = mesh.get();
             Ok(Object {
                 name,

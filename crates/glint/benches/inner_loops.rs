@@ -13,7 +13,7 @@ use glam::{Vec3, Vec4};
 use glint::pipeline::clip::ClipVertex;
 use glint::pipeline::cluster::{ClusterBounds, ClusterCull};
 use glint::pipeline::raster::{Viewport, VisibilityBuffer};
-use glint::shade::{shade_fragment, shade_lanes, LightSet, MaterialLanes, MaterialLightTable, PackedParams};
+use glint::shade::{shade_fragment, shade_lanes, LightSet, MaterialLanes, MaterialLightTable, PackedParams, Surface};
 use glint::wide::isa::{F8Ops, Isa};
 use glint::wide::{pow, Lanes, V3};
 use glint::{Attenuation, Brdf, DirectionalLight, Light, LightColor, Material, PointLight, SpotLight};
@@ -120,15 +120,15 @@ fn bench_shade_lanes<I: Isa>(
                         .chunks_exact(8)
                         .map(|c| {
                             let n = black_box(normal_lanes(c));
+                            let surface =
+                                Surface { position: V3::splat(Vec3::ZERO), normal: n, material: lanes, tangent: None };
                             let t = shade_lanes(
                                 isa,
-                                &lanes,
+                                &surface,
                                 Some(table.of(0)),
                                 &params,
                                 lights,
                                 Brdf::BlinnPhong,
-                                V3::splat(Vec3::ZERO),
-                                n,
                                 V3::splat(Vec3::Z),
                             );
                             t.diffuse.x + t.specular.x
@@ -149,15 +149,15 @@ fn bench_shade_lanes<I: Isa>(
                         .chunks_exact(16)
                         .map(|c| {
                             let n = black_box(V3::from_halves(normal_lanes(&c[..8]), normal_lanes(&c[8..])));
+                            let surface =
+                                Surface { position: V3::splat(Vec3::ZERO), normal: n, material: pair, tangent: None };
                             let t = shade_lanes(
                                 isa,
-                                &pair,
+                                &surface,
                                 Some(table.of(0)),
                                 &params,
                                 lights,
                                 Brdf::BlinnPhong,
-                                V3::splat(Vec3::ZERO),
-                                n,
                                 V3::splat(Vec3::Z),
                             );
                             let sum = t.diffuse.x + t.specular.x;

@@ -229,7 +229,7 @@ pub fn mesh_bytes(mesh: &Mesh) -> u64 {
 pub fn shape_bytes(vertices: u64, triangles: u64) -> u64 {
     // Position, normal and texture coordinate a vertex; three corners a triangle.
     let mesh = vertices.saturating_mul(32).saturating_add(triangles.saturating_mul(12));
-    mesh.saturating_add(world_bytes(vertices, triangles, false))
+    mesh.saturating_add(world_bytes(vertices, triangles, WorldExtras { texcoords: true, ..WorldExtras::default() }))
 }
 
 /// Refuse the built-in shapes of scene file `source` (triangles, as the
@@ -259,13 +259,25 @@ pub fn check_shapes(
     )))
 }
 
-fn world_bytes(vertices: u64, triangles: u64, colors: bool) -> u64 {
-    // Positions, normals, the vertex's material (and its colour); a
-    // triangle's corners, material and object; the scratch map of the
-    // largest mesh's first materials while converting (at most one u32 a
-    // vertex).
-    let per_vertex = 12 + 12 + 4 + if colors { 16 } else { 0 } + 4;
-    vertices.saturating_mul(per_vertex).saturating_add(triangles.saturating_mul(12 + 4 + 4))
+/// What the world-space copy holds besides positions and normals.
+#[derive(Debug, Clone, Copy, Default)]
+struct WorldExtras {
+    colors: bool,
+    texcoords: bool,
+    /// Per-triangle and per-vertex tangents (with a flag a vertex while
+    /// they are summed).
+    tangents: bool,
+}
+
+fn world_bytes(vertices: u64, triangles: u64, extras: WorldExtras) -> u64 {
+    // Positions, normals, the vertex's material (and its colour, its texture
+    // coordinates, its tangent); a triangle's corners, material and object
+    // (and its tangent); the scratch map of the largest mesh's first
+    // materials while converting (at most one u32 a vertex).
+    let if_ = |on: bool, bytes: u64| if on { bytes } else { 0 };
+    let per_vertex = 12 + 12 + 4 + if_(extras.colors, 16) + if_(extras.texcoords, 8) + if_(extras.tangents, 12 + 1) + 4;
+    let per_triangle = 12 + 4 + 4 + if_(extras.tangents, 12);
+    vertices.saturating_mul(per_vertex).saturating_add(triangles.saturating_mul(per_triangle))
 }
 
 impl SceneNeeds {
@@ -285,8 +297,13 @@ impl SceneNeeds {
                 needs.meshes += mesh_bytes(mesh);
             }
         }
-        let colors = scene.objects.iter().any(|o| !o.mesh.colors.is_empty());
-        needs.world = world_bytes(needs.vertices, needs.triangles, colors);
+        let extras = WorldExtras {
+            colors: scene.objects.iter().any(|o| !o.mesh.colors.is_empty()),
+            texcoords: scene.objects.iter().any(|o| !o.mesh.texcoords.is_empty()),
+            // An upper bound: tangents are kept only for anisotropic materials.
+            tangents: scene.objects.iter().any(|o| o.tangent.is_none() && !o.mesh.texcoords.is_empty()),
+        };
+        needs.world = world_bytes(needs.vertices, needs.triangles, extras);
         needs.clusters = bytes_of::<Option<crate::pipeline::cluster::TriangleCluster>>(
             needs.triangles.div_ceil(crate::pipeline::cluster::CLUSTER_TRIANGLES as u64) as usize,
         );

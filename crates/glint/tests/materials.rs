@@ -133,3 +133,77 @@ fn identical_materials_of_many_objects_share_one_row_of_the_light_table() {
     let prepared = PreparedScene::new(&s).unwrap();
     assert_eq!(prepared.world().materials.len(), 2);
 }
+
+/// A 2 x 2 square facing +z whose texture coordinates run `u` up the square
+/// (`u = (y + 1) / 2`, `v = (1 - x) / 2`): by hand, `dp/du = (0, 2, 0)`, so
+/// its tangent is `+y` in object space.
+fn square_with_u_along_y() -> Mesh {
+    let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
+    Mesh {
+        positions: corners.iter().map(|&(x, y)| Vec3::new(x, y, 0.0)).collect(),
+        normals: vec![Vec3::Z; 4],
+        texcoords: corners.iter().map(|&(x, y)| glam::Vec2::new((y + 1.0) / 2.0, (1.0 - x) / 2.0)).collect(),
+        triangles: vec![[0, 1, 2], [0, 2, 3]],
+        ..Default::default()
+    }
+}
+
+/// An anisotropic highlight (GGX, alpha 0.08 along the tangent, 0.4
+/// across) on the square, under a point light, the square placed by
+/// `world_from_object` and given `tangent`.
+fn anisotropic_square(world_from_object: Mat4, tangent: Option<Vec3>, interpolation: Interpolation) -> Frame {
+    let mut s =
+        scene(48, 48, camera(Vec3::new(0.3, -0.4, 3.0), Vec3::ZERO, Projection::Perspective { fov_y_deg: 50.0 }));
+    let material = Material {
+        diffuse: Vec3::splat(0.1),
+        specular: Vec3::splat(0.9),
+        brdf: Some(Brdf::CookTorrance),
+        params: BrdfParams { alpha: [0.08, 0.4], ..BrdfParams::DEFAULT },
+        ..Material::default()
+    };
+    let mut o = object("square", square_with_u_along_y(), material, world_from_object);
+    o.tangent = tangent;
+    s.objects.push(o);
+    s.lights = vec![Light::Point(PointLight {
+        shadows: false,
+        position: Vec3::new(-0.6, 0.5, 1.5),
+        attenuation: Attenuation::default(),
+        color: LightColor::default(),
+    })];
+    s.shading.interpolation = interpolation;
+    render(&s, &RenderOptions::default()).unwrap()
+}
+
+/// The largest difference between two pictures' colour values.
+fn max_difference(a: &Frame, b: &Frame) -> f32 {
+    a.color.iter().zip(&b.color).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max)
+}
+
+/// Without a `tangent`, a mesh with texture coordinates turns its
+/// anisotropic lobes along each triangle's `dp/du` (Mitsuba's and pbrt's
+/// rule): the same picture as the hand-derived `dp/du` given as the
+/// tangent (to float rounding: one is solved from world-space corners, the
+/// other transformed), through rotating and mirroring transforms (the
+/// derivative is a tangent vector: the transform's linear part carries it),
+/// for every interpolation. The tangent across it gives another picture.
+#[test]
+fn texture_coordinates_give_the_tangent_as_dp_du() {
+    let placements = [
+        Mat4::IDENTITY,
+        Mat4::from_rotation_z(0.7),
+        Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0)) * Mat4::from_rotation_z(-0.4),
+    ];
+    for world_from_object in placements {
+        let dp_du = world_from_object.transform_vector3(Vec3::Y).normalize();
+        for interpolation in [Interpolation::Phong, Interpolation::Gouraud, Interpolation::Flat] {
+            let from_uv = anisotropic_square(world_from_object, None, interpolation);
+            let given = anisotropic_square(world_from_object, Some(dp_du), interpolation);
+            let off = max_difference(&from_uv, &given);
+            assert!(off < 1e-5, "{world_from_object:?} {interpolation:?}: {off}");
+        }
+        let across = world_from_object.transform_vector3(Vec3::X);
+        let phong = |t| anisotropic_square(world_from_object, t, Interpolation::Phong);
+        let off = max_difference(&phong(None), &phong(Some(across)));
+        assert!(off > 0.05, "the tangent must matter here: {off}");
+    }
+}

@@ -270,7 +270,7 @@ impl ShadeContext<'_> {
     pub fn phong_block<I: Isa>(&self, isa: I, triangles: &SetupList, block: &Block) -> TermsLanes<I::F8> {
         let inputs = self.phong_inputs::<I>(triangles, block);
         match inputs.one_material {
-            Some(id) => self.lit(isa, self.one_material(id), inputs.position, inputs.normal),
+            Some(id) => self.lit(isa, self.one_material(id), [inputs.position, inputs.normal], None),
             None => self.phong_block_per_lane(isa, triangles, block, &inputs),
         }
     }
@@ -281,10 +281,7 @@ impl ShadeContext<'_> {
     pub fn phong_pair<I: Isa>(&self, isa: I, triangles: &SetupList, a: &Block, b: &Block) -> TermsLanes<F32x16<I::F8>> {
         let inputs = [self.phong_inputs::<I>(triangles, a), self.phong_inputs::<I>(triangles, b)];
         match (inputs[0].one_material, inputs[1].one_material) {
-            (Some(x), Some(y)) if x == y => {
-                let [position, normal] = halves(&inputs);
-                self.lit(isa, self.one_material(x), position, normal)
-            }
+            (Some(x), Some(y)) if x == y => self.lit(isa, self.one_material(x), halves(&inputs), None),
             _ => self.phong_pair_per_lane(isa, triangles, [a, b], &inputs),
         }
     }
@@ -297,9 +294,15 @@ impl ShadeContext<'_> {
 
     /// The lighting of lanes at `position` with unit normal `normal`.
     #[inline(always)]
-    fn lit<I: Isa, T: Lanes>(&self, isa: I, material: LitMaterial<T>, position: V3<T>, normal: V3<T>) -> TermsLanes<T> {
+    fn lit<I: Isa, T: Lanes>(
+        &self,
+        isa: I,
+        material: LitMaterial<T>,
+        [position, normal]: [V3<T>; 2],
+        tangent: Option<V3<T>>,
+    ) -> TermsLanes<T> {
         let products = material.one.map(|m| self.products.of(m));
-        let surface = Surface { position, normal, material: material.lanes };
+        let surface = Surface { position, normal, material: material.lanes, tangent };
         light(isa, &surface, &material.brdf, products, &self.world.params, self.lights, self.viewer)
     }
 
@@ -316,7 +319,10 @@ impl ShadeContext<'_> {
     ) -> TermsLanes<I::F8> {
         isa.run(
             #[inline(always)]
-            || self.lit(isa, self.lane_materials(isa, triangles, block, inputs), inputs.position, inputs.normal),
+            || {
+                let material = self.lane_materials(isa, triangles, block, inputs);
+                self.lit(isa, material, [inputs.position, inputs.normal], self.lane_tangents::<I>(triangles, block))
+            },
         )
     }
 
@@ -337,10 +343,33 @@ impl ShadeContext<'_> {
                     #[inline(always)]
                     |k| self.lane_materials(isa, triangles, blocks[k], &inputs[k]),
                 );
-                let [position, normal] = halves(inputs);
-                self.lit(isa, LitMaterial::from_halves(&a, &b), position, normal)
+                let tangent = match blocks.map(|block| self.lane_tangents::<I>(triangles, block)) {
+                    [Some(a), Some(b)] => Some(V3::from_halves(a, b)),
+                    _ => None,
+                };
+                self.lit(isa, LitMaterial::from_halves(&a, &b), halves(inputs), tangent)
             },
         )
+    }
+
+    /// The tangent of every lane of `block`, its triangle's
+    /// ([`WorldGeometry::tangents`]; empty lanes take the first covered
+    /// lane's, and a block with none `+x`), or `None` where the scene has
+    /// no per-triangle tangents.
+    #[inline(always)]
+    fn lane_tangents<I: Isa>(&self, triangles: &SetupList, block: &Block) -> Option<V3<I::F8>> {
+        let tangents = &self.world.tangents;
+        if tangents.is_empty() {
+            return None;
+        }
+        let first = block.ids.iter().copied().find(|&id| id != NO_TRIANGLE);
+        let of = |i: usize| match (block.ids[i], first) {
+            (_, None) => Vec3::X,
+            (NO_TRIANGLE, Some(id)) | (id, _) => tangents[triangles.get(id).triangle as usize],
+        };
+        let lanes: [Vec3; 8] = std::array::from_fn(of);
+        let channel = |k: usize| I::F8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i][k]));
+        Some(V3 { x: channel(0), y: channel(1), z: channel(2) })
     }
 
     /// The material of every lane of `block`, vertex colours applied.
@@ -486,7 +515,10 @@ impl ShadeContext<'_> {
         // A textured material's lanes are built per block (its coefficients
         // vary per sample), never taken from the light table.
         let textured = world.textured && first_material.is_some_and(|m| world.materials[m as usize].maps.any());
-        let one_material = (world.colors.is_empty() && !mixed && !textured).then(|| first_material.unwrap_or(0));
+        // Per-triangle tangents are gathered per lane too (rare: only
+        // anisotropic materials on meshes with texture coordinates have them).
+        let one_material = (world.colors.is_empty() && !mixed && !textured && world.tangents.is_empty())
+            .then(|| first_material.unwrap_or(0));
         PhongInputs { position: p, normal: n.normalize_or_zero(), one_material, vertex_color }
     }
 }

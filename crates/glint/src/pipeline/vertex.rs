@@ -55,6 +55,19 @@ pub struct WorldGeometry {
     pub triangle_material: Vec<u32>,
     /// The scene object each triangle comes from.
     pub triangle_object: Vec<u32>,
+    /// The tangent of each triangle, before its projection onto the surface
+    /// (the anisotropic models' `alpha[0]` direction): the object's
+    /// `tangent` where given, else the triangle's unit `dp/du` from its texture
+    /// coordinates (the world-space derivative of position along `u`, as
+    /// Mitsuba and pbrt take it), else `+x`. Empty, and the object's tangent
+    /// read from [`Self::params`] instead, unless some object whose mesh has
+    /// texture coordinates and no `tangent` uses a model that reads one.
+    pub tangents: Vec<Vec3>,
+    /// Per vertex, for Gouraud lighting: the normalized sum of the unit
+    /// `dp/du` of the triangles that use it (`+x` where they cancel), or its
+    /// object's tangent as [`Self::tangents`] has it. Empty when `tangents`
+    /// is.
+    pub vertex_tangents: Vec<Vec3>,
     /// The distinct materials the triangles use (identical slots of
     /// different objects share one entry, and so one row of the scene's
     /// light table).
@@ -155,7 +168,8 @@ impl WorldGeometry {
             let mut slot_index: Vec<Option<u32>> = vec![None; object.materials.len()];
             let mut slot_material = |slot: u32, materials: &mut Vec<Material>, params: &mut Vec<PackedParams>| -> u32 {
                 *slot_index[slot as usize].get_or_insert_with(|| {
-                    distinct.intern(materials, params, object.materials[slot as usize], object.tangent)
+                    let tangent = object.tangent.unwrap_or(Vec3::X);
+                    distinct.intern(materials, params, object.materials[slot as usize], tangent)
                 })
             };
 
@@ -224,6 +238,7 @@ impl WorldGeometry {
             }
         }
         world.textured = world.materials.iter().any(|m| m.maps.any());
+        world.tangents_from_texcoords(scene)?;
         if world.positions.len() > u32::MAX as usize / 2 {
             return Err(Error::field("objects", "too many vertices (at most 2^31)"));
         }
@@ -231,6 +246,60 @@ impl WorldGeometry {
             return Err(Error::field("objects", format!("too many triangles (at most {MAX_TRIANGLES})")));
         }
         Ok(world)
+    }
+
+    /// Fill [`Self::tangents`] and [`Self::vertex_tangents`] where some
+    /// object takes its tangents from its texture coordinates.
+    fn tangents_from_texcoords(&mut self, scene: &Scene) -> Result<()> {
+        use crate::budget::try_reserve;
+        let default = scene.shading.model;
+        // Only the anisotropic lobes turn with the tangent.
+        let reads_tangent = |o: &crate::scene::Object| {
+            o.materials.iter().any(|m| {
+                crate::shade::brdf::needs_tangent(m.brdf.unwrap_or(default)) && m.params.alpha[0] != m.params.alpha[1]
+            })
+        };
+        let from_texcoords = |o: &crate::scene::Object| o.tangent.is_none() && !o.mesh.texcoords.is_empty();
+        if !scene.objects.iter().any(|o| from_texcoords(o) && reads_tangent(o)) {
+            return Ok(());
+        }
+        try_reserve(&mut self.tangents, self.triangles.len(), "triangle tangents")?;
+        try_reserve(&mut self.vertex_tangents, self.positions.len(), "vertex tangents")?;
+        for (t, &object) in self.triangles.iter().zip(&self.triangle_object) {
+            let object = &scene.objects[object as usize];
+            let tangent = match object.tangent {
+                Some(given) => given,
+                None if object.mesh.texcoords.is_empty() => Vec3::X,
+                None => {
+                    let p = t.map(|i| self.positions[i as usize]);
+                    let uv = t.map(|i| self.texcoords[i as usize]);
+                    dp_du(p, uv).unwrap_or(Vec3::X)
+                }
+            };
+            self.tangents.push(tangent);
+        }
+        // A vertex belongs to one object: it sums its triangles' unit dp/du,
+        // or takes its object's one tangent as the triangles do.
+        self.vertex_tangents.resize(self.positions.len(), Vec3::ZERO);
+        let mut summed = vec![false; self.positions.len()];
+        for ((t, tangent), &object) in self.triangles.iter().zip(&self.tangents).zip(&self.triangle_object) {
+            let by_texcoords = from_texcoords(&scene.objects[object as usize]);
+            for &i in t {
+                let v = &mut self.vertex_tangents[i as usize];
+                if by_texcoords {
+                    *v += tangent.normalize_or_zero();
+                    summed[i as usize] = true;
+                } else {
+                    *v = *tangent;
+                }
+            }
+        }
+        for (v, summed) in self.vertex_tangents.iter_mut().zip(summed) {
+            if summed {
+                *v = v.try_normalize().unwrap_or(Vec3::X);
+            }
+        }
+        Ok(())
     }
 
     /// Room for every object's vertices and triangles, reserved fallibly
@@ -275,6 +344,20 @@ impl WorldGeometry {
     }
 }
 
+/// The unit `dp/du` of a triangle with corners `p` and texture coordinates
+/// `uv`: the solution of `p1 - p0 = dp/du du1 + dp/dv dv1`, `p2 - p0 = dp/du
+/// du2 + dp/dv dv2` (Mitsuba's and pbrt's triangle derivatives). `None` where
+/// the texture coordinates are degenerate (collinear) or the derivative is.
+pub fn dp_du(p: [Vec3; 3], uv: [glam::Vec2; 3]) -> Option<Vec3> {
+    let (d1, d2) = (uv[1] - uv[0], uv[2] - uv[0]);
+    let det = d1.x * d2.y - d1.y * d2.x;
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let (e1, e2) = (p[1] - p[0], p[2] - p[0]);
+    ((e1 * d2.y - e2 * d1.y) / det).try_normalize()
+}
+
 /// Lit colours (and, when asked for, their terms) of one side of a surface.
 #[derive(Debug, Clone, Default)]
 pub struct LitSide {
@@ -289,8 +372,9 @@ pub struct LitSide {
 const LIGHT_CHUNK: usize = 1024;
 
 /// One item to light: index into the materials, the colour that replaces
-/// the material's (see [`with_color`]) if any, position and unit normal.
-type Item = (u32, Option<Vec4>, Vec3, Vec3);
+/// the material's (see [`with_color`]) if any, position, unit normal, and
+/// the tangent where the scene has per-triangle ones.
+type Item = (u32, Option<Vec4>, Vec3, Vec3, Option<Vec3>);
 
 /// Which vertices' lit colours the set-up triangles read, per side: a flag
 /// per run of eight vertices (the lanes lit together), set by the setup of
@@ -383,7 +467,12 @@ fn light_items<I: Isa, F>(
                     let colors = lanes[0].1.is_some().then(|| lanes.map(|l| l.1.unwrap_or(Vec4::ZERO)));
                     let material =
                         LitMaterial::new(materials, model, LaneMaterials::PerLane(lanes.map(|l| l.0), colors));
-                    let surface = Surface { position: p, normal: n, material: material.lanes };
+                    let tangent = lanes[0].4.is_some().then(|| V3 {
+                        x: I::F8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].4.unwrap_or(Vec3::X).x)),
+                        y: I::F8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].4.unwrap_or(Vec3::X).y)),
+                        z: I::F8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].4.unwrap_or(Vec3::X).z)),
+                    });
+                    let surface = Surface { position: p, normal: n, material: material.lanes, tangent };
                     let products = material.one.map(|m| products.of(m));
                     let shaded = light(isa, &surface, &material.brdf, products, params, lights, viewer);
                     let total = shaded.clamped_total();
@@ -465,6 +554,7 @@ impl VertexOutputs {
                             world.colors.get(i).copied(),
                             world.positions[i],
                             sign * world.normals[i],
+                            world.vertex_tangents.get(i).copied(),
                         )
                     }
                 };
@@ -500,7 +590,8 @@ impl VertexOutputs {
                             let c = world.triangles[t].map(|i| world.colors[i as usize]);
                             (c[0] + c[1] + c[2]) / 3.0
                         });
-                        (world.triangle_material[t], color, world.centroid(t), sign * world.face_normal(t))
+                        let tangent = world.tangents.get(t).copied();
+                        (world.triangle_material[t], color, world.centroid(t), sign * world.face_normal(t), tangent)
                     }
                 };
                 let n = world.triangles.len();
@@ -513,5 +604,26 @@ impl VertexOutputs {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec2;
+
+    /// `p(u, v) = p0 + a u + b v` solved by hand at the corners.
+    #[test]
+    fn dp_du_solves_the_corners() {
+        let p = [Vec3::ZERO, Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.0, 3.0, 0.0)];
+        // u along the first edge: a = (2, 0, 0).
+        assert_eq!(dp_du(p, [Vec2::ZERO, Vec2::X, Vec2::Y]), Some(Vec3::X));
+        // (u, v) = (0, 1) at p1 and (-1, 0) at p2: b = p1 = (2, 0, 0), a = -p2.
+        assert_eq!(dp_du(p, [Vec2::ZERO, Vec2::Y, -Vec2::X]), Some(Vec3::NEG_Y));
+        // Sheared: (u, v) = (1, 1) at p1, (0, 1) at p2: b = p2, a = p1 - p2.
+        let sheared = dp_du(p, [Vec2::ZERO, Vec2::ONE, Vec2::Y]).unwrap();
+        assert!((sheared - Vec3::new(2.0, -3.0, 0.0).normalize()).length() < 1e-6);
+        // Collinear texture coordinates have no derivative.
+        assert_eq!(dp_du(p, [Vec2::ZERO, Vec2::X, 2.0 * Vec2::X]), None);
     }
 }

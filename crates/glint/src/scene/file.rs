@@ -1608,7 +1608,7 @@ struct ObjectFile {
     scale: Option<Scale>,
     #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     matrix: Option<Matrix>,
-    /// The tangent of anisotropic models, in object space ([`Object::tangent`]).
+    /// The world-space tangent of anisotropic models ([`Object::tangent`]).
     #[serde(deserialize_with = "tangent", skip_serializing_if = "Option::is_none")]
     tangent: Option<Triple>,
     // The built-in shapes' parameters ([`crate::mesh::builtin`]).
@@ -1897,7 +1897,7 @@ struct ObjectPlan {
     /// The material that overrides the mesh's own, if any.
     material: Option<Material>,
     world_from_object: Mat4,
-    tangent: Vec3,
+    tangent: Option<Vec3>,
 }
 
 fn plan_object(
@@ -1993,7 +1993,7 @@ fn plan_object(
         (None, None, Some(kind)) => kind.0.name().to_string(),
         (None, None, None) => String::new(),
     };
-    Ok(ObjectPlan { name, geometry, material, world_from_object, tangent: object.tangent.map_or(Vec3::X, vec3) })
+    Ok(ObjectPlan { name, geometry, material, world_from_object, tangent: object.tangent.map(vec3) })
 }
 
 // ---------------------------------------------------------------------------
@@ -2019,11 +2019,7 @@ impl SceneFile {
 
 fn object_file(i: usize, o: &Object) -> Result<ObjectFile> {
     let field = |name: &str| format!("objects[{i}].{name}");
-    let mut file = ObjectFile {
-        name: Some(o.name.clone()),
-        tangent: (o.tangent != Vec3::X).then_some(triple(o.tangent)),
-        ..ObjectFile::default()
-    };
+    let mut file = ObjectFile { name: Some(o.name.clone()), tangent: o.tangent.map(triple), ..ObjectFile::default() };
     match &o.source {
         MeshSource::Code => {
             return Err(Error::field(

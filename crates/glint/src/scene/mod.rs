@@ -226,8 +226,10 @@ pub struct Object {
     pub source: MeshSource,
     /// The world-space tangent of the anisotropic models (Cook-Torrance and
     /// Ward with `ax != ay`), projected onto the surface at every sample:
-    /// `t' = normalize(t - (t.n) n)`. `+x` unless given.
-    pub tangent: Vec3,
+    /// `t' = normalize(t - (t.n) n)`. `None`: each triangle's `dp/du` where
+    /// the mesh has texture coordinates (as Mitsuba and pbrt take it), else
+    /// `+x` ([`crate::pipeline::vertex::WorldGeometry::tangents`]).
+    pub tangent: Option<Vec3>,
 }
 
 impl Object {
@@ -239,7 +241,7 @@ impl Object {
             materials: vec![material],
             world_from_object,
             source: MeshSource::Code,
-            tangent: Vec3::X,
+            tangent: None,
         }
     }
 
@@ -253,7 +255,9 @@ impl Object {
         for (i, m) in self.materials.iter().enumerate() {
             m.validate().map_err(|e| e.under(&format!("materials[{i}]")))?;
         }
-        Object::validate_tangent(self.tangent)?;
+        if let Some(t) = self.tangent {
+            Object::validate_tangent(t)?;
+        }
         validate_transform(&self.world_from_object)
     }
 

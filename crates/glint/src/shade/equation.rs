@@ -139,31 +139,31 @@ pub(super) fn towards<T: Lanes>(position: Vec3, p: V3<T>) -> (V3<T>, T) {
 
 /// The illumination equation for any number of lanes at once.
 ///
-/// `p` is the world position, `n` the unit normal, `v` the unit vector
-/// towards the viewer, per lane. `products` is the material's row of a
-/// [`MaterialLightTable`] when every lane has that material (its products
-/// are then loaded instead of multiplied), or `None`. OpenGL's models are
-/// lit inline; the others out of line, one instance of the loop each.
+/// At `surface` (world position, unit normal, material, tangent), with `v`
+/// the unit vector towards the viewer, per lane. `products` is the
+/// material's row of a [`MaterialLightTable`] when every lane has that
+/// material (its products are then loaded instead of multiplied), or `None`.
+/// OpenGL's models are lit inline; the others out of line, one instance of
+/// the loop each.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn shade_lanes<I: Isa, T: Lanes>(
     isa: I,
-    m: &MaterialLanes<T>,
+    surface: &Surface<T>,
     products: Option<&[LightProducts]>,
     params: &[PackedParams],
     lights: &LightSet,
     model: Brdf,
-    p: V3<T>,
-    n: V3<T>,
     v: V3<T>,
 ) -> TermsLanes<T> {
+    let (m, p, n) = (&surface.material, surface.position, surface.normal);
     if model.is_classic() {
         // OpenGL's models read no parameters: the lanes of nothing.
         let zero = V3::splat(Vec3::ZERO);
         let block = BlockGeometry { n_dot_v: T::splat(0.0), t: zero, b: zero };
         light_loop(m, &Classic { model, m }, products, lights, model, p, n, v, &block)
     } else {
-        shade_other(isa, m, products, params, lights, model, p, n, v)
+        shade_other(isa, surface, products, params, lights, model, v)
     }
 }
 
@@ -172,40 +172,39 @@ pub fn shade_lanes<I: Isa, T: Lanes>(
 /// the loop, one instance per model (the model is matched once here, not
 /// per light). Out of line, in `isa`'s instructions.
 #[inline(never)]
-#[allow(clippy::too_many_arguments)]
 fn shade_other<I: Isa, T: Lanes>(
     isa: I,
-    m: &MaterialLanes<T>,
+    surface: &Surface<T>,
     products: Option<&[LightProducts]>,
     params: &[PackedParams],
     lights: &LightSet,
     model: Brdf,
-    p: V3<T>,
-    n: V3<T>,
     v: V3<T>,
 ) -> TermsLanes<T> {
     isa.run(
         #[inline(always)]
-        || shade_other_in(m, products, params, lights, model, p, n, v),
+        || shade_other_in(surface, products, params, lights, model, v),
     )
 }
 
 /// The body of [`shade_other`], inlined into its ISA's instructions.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn shade_other_in<T: Lanes>(
-    m: &MaterialLanes<T>,
+    surface: &Surface<T>,
     products: Option<&[LightProducts]>,
     params: &[PackedParams],
     lights: &LightSet,
     model: Brdf,
-    p: V3<T>,
-    n: V3<T>,
     v: V3<T>,
 ) -> TermsLanes<T> {
+    let (m, p, n) = (&surface.material, surface.position, surface.normal);
     let q = ParamLanes::gather(params, &m.ids);
     let zero = V3::splat(Vec3::ZERO);
-    let (t, b) = if brdf::needs_tangent(model) { brdf::tangent_frame(n, q.tangent) } else { (zero, zero) };
+    let (t, b) = if brdf::needs_tangent(model) {
+        brdf::tangent_frame(n, surface.tangent.unwrap_or(q.tangent))
+    } else {
+        (zero, zero)
+    };
     let block = BlockGeometry { n_dot_v: n.dot(v), t, b };
     let run = kernel(
         #[inline(always)]
@@ -330,8 +329,12 @@ pub fn shade_fragment_with_tangent(
     v: Vec3,
 ) -> Terms {
     let params = [PackedParams::new(m, tangent)];
-    let surface =
-        Surface { position: V3::from_vec3(p), normal: V3::from_vec3(n), material: MaterialLanes::splat(m, 0) };
+    let surface = Surface {
+        position: V3::from_vec3(p),
+        normal: V3::from_vec3(n),
+        material: MaterialLanes::splat(m, 0),
+        tangent: None,
+    };
     // An infinite viewer along `v` is `v` itself at every point.
     super::light(
         crate::wide::isa::Baseline::new(),
@@ -709,20 +712,33 @@ mod tests {
             let params = [PackedParams::new(&only(0.0, 1.0, 1.0, 1.0, 1.0), Vec3::Y), PackedParams::new(&m, tangent)];
             let table = MaterialLightTable::new(&[only(0.0, 1.0, 1.0, 1.0, 1.0), m], &lights);
             let material = MaterialLanes::from_halves(&MaterialLanes::splat(&m, 1), &MaterialLanes::splat(&m, 1));
-            let t = shade_lanes(crate::wide::isa::Baseline::new(), &material, None, &params, &lights, model, p, n, v);
+            let surface = Surface { position: p, normal: n, material, tangent: None };
+            let t = shade_lanes(crate::wide::isa::Baseline::new(), &surface, None, &params, &lights, model, v);
             // The scene's table of light products gives the same bits as
             // multiplying them out.
-            let from_table = shade_lanes(
-                crate::wide::isa::Baseline::new(),
-                &material,
-                Some(table.of(1)),
-                &params,
-                &lights,
-                model,
-                p,
-                n,
-                v,
-            );
+            let from_table =
+                shade_lanes(crate::wide::isa::Baseline::new(), &surface, Some(table.of(1)), &params, &lights, model, v);
+            // A surface's own tangent replaces the material row's: the same
+            // tangent given per lane gives the same bits, another one (where
+            // the model reads it) does not.
+            let own = |tangent: Vec3| {
+                let surface = Surface { tangent: Some(V3::splat(tangent)), ..surface };
+                let params = [params[0], PackedParams::new(&m, Vec3::NEG_Z)];
+                shade_lanes(crate::wide::isa::Baseline::new(), &surface, None, &params, &lights, model, v)
+            };
+            let bits = |t: &TermsLanes<F32x16<f32x8>>| -> Vec<u32> {
+                [t.diffuse, t.specular]
+                    .iter()
+                    .flat_map(|c| [c.x, c.y, c.z])
+                    .flat_map(|x| [x.lo.to_array(), x.hi.to_array()])
+                    .flatten()
+                    .map(f32::to_bits)
+                    .collect()
+            };
+            assert_eq!(bits(&own(tangent)), bits(&t), "{model:?}: the surface's tangent");
+            if brdf::needs_tangent(model) && m.params.alpha[0] != m.params.alpha[1] {
+                assert_ne!(bits(&own(Vec3::Y)), bits(&t), "{model:?}: another tangent");
+            }
             for (a, b) in [
                 (&t.emission, &from_table.emission),
                 (&t.ambient, &from_table.ambient),

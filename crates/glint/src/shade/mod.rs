@@ -70,9 +70,7 @@ pub fn light<I: Isa, T: Lanes>(
 ) -> TermsLanes<T> {
     let v = viewer.at(surface.position);
     match brdf {
-        BrdfLanes::One(b) => {
-            shade_lanes(isa, &surface.material, products, params, lights, *b, surface.position, surface.normal, v)
-        }
+        BrdfLanes::One(b) => shade_lanes(isa, surface, products, params, lights, *b, v),
         BrdfLanes::Mixed(bits) => light_mixed(isa, *surface, *bits, products, params, lights, v),
     }
 }
@@ -107,18 +105,17 @@ fn light_mixed_in<I: Isa, T: Lanes>(
     lights: &LightSet,
     v: crate::wide::V3<T>,
 ) -> TermsLanes<T> {
-    let (m, p, n) = (&surface.material, surface.position, surface.normal);
     let mut out: Option<TermsLanes<T>> = None;
     for (b, bits) in Brdf::ALL.into_iter().zip(bits) {
         if bits == 0 {
             continue;
         }
-        let t = shade_lanes(isa, m, products, params, lights, b, p, n, v);
+        let t = shade_lanes(isa, &surface, products, params, lights, b, v);
         out = Some(match out {
             None => t,
             Some(o) => TermsLanes::select(T::mask_from_bits(bits), t, o),
         });
     }
     // A mixed block has lanes of at least two models.
-    out.unwrap_or_else(|| shade_lanes(isa, m, products, params, lights, Brdf::ALL[0], p, n, v))
+    out.unwrap_or_else(|| shade_lanes(isa, &surface, products, params, lights, Brdf::ALL[0], v))
 }

@@ -25,6 +25,10 @@ pub struct Surface<T> {
     pub normal: V3<T>,
     /// The material's coefficients at the lanes.
     pub material: MaterialLanes<T>,
+    /// The tangent the anisotropic models project onto the surface, per
+    /// lane ([`crate::pipeline::vertex::WorldGeometry::tangents`]), or `None`:
+    /// each lane's material row's object tangent ([`super::PackedParams`]).
+    pub tangent: Option<V3<T>>,
 }
 
 /// How the viewer direction `V` is found.
