@@ -2,7 +2,7 @@
 # CI for the conformance suite, from a clean machine: installs Mesa's
 # software OpenGL and the pinned Python packages (install.sh), tests the
 # suite's own machinery, validates the reference against float64 NumPy
-# (check_shader.py), builds the release CLI, compares glint with Mesa on
+# (check_shader.py), builds the CLI, compares glint with Mesa on
 # the CI third of the scenes (those marked `# ci`: every interpolation and
 # every light type), then with Mitsuba 3 on every scene of mitsuba_scenes/
 # (mitsuba_suite.py; a scene glint cannot read yet is printed as SKIP and
@@ -11,8 +11,13 @@
 #   bash conformance/ci.sh            # the CI subset
 #   bash conformance/ci.sh --all      # every scene (python conformance/run.py)
 #
-# GLINT=PATH uses that binary instead of building target/release/glint;
-# PYTHON selects the interpreter (default python3, >= 3.11).
+# The CLI is the dev build (target/debug/glint, the one the test suite has
+# just built: a second, release build would double CI's compile time). Its
+# pictures are the release build's bit for bit: every operation is an IEEE
+# one that no optimization level changes (Rust contracts no multiply-add
+# and has no fast-math), and scripts/same_pictures.py compares builds.
+# GLINT=PATH uses that binary instead (a release build, say); PYTHON
+# selects the interpreter (default python3, >= 3.11).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -36,9 +41,9 @@ echo "== conformance: the reference against float64 (check_shader.py)"
 
 glint="${GLINT:-}"
 if [[ -z "$glint" ]]; then
-    echo "== conformance: cargo build --release -p glint-cli"
-    cargo build --release --quiet -p glint-cli
-    glint="target/release/glint"
+    echo "== conformance: cargo build -p glint-cli"
+    cargo build --quiet -p glint-cli
+    glint="target/debug/glint"
 fi
 
 echo "== conformance: glint against Mesa (run.py ${subset[*]:-all scenes})"

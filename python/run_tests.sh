@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# Build the glint Python package into a virtual environment under target/
-# and run its pytest suite. Fast when nothing changed: the venv and its
-# packages are kept, cargo rebuilds only what changed, and the pure-Python
-# files are installed in place (editable), so edits need no reinstall.
+# Build the glint Python module and run its pytest suite in a virtual
+# environment under target/. Fast when nothing changed: the venv and its
+# packages are kept, cargo rebuilds only what changed, and the package is
+# imported from python/ in place (the compiled module copied beside its
+# pure-Python files, as an editable install puts it), so edits need no
+# reinstall. Wheels are maturin's (pyproject.toml); the tests need none.
 #
 #   bash python/run_tests.sh            # dev build (what CI runs)
 #   bash python/run_tests.sh --release  # optimized build
@@ -22,42 +24,38 @@ done
 
 python=${PYTHON:-python3}
 venv=target/python-venv
-stamp="$venv/.glint-deps-3"
+stamp="$venv/.glint-deps-4"
 if [ ! -x "$venv/bin/python" ]; then
   echo "== creating $venv"
   "$python" -m venv "$venv"
 fi
 if [ ! -f "$stamp" ]; then
-  echo "== installing build and test dependencies into $venv"
+  echo "== installing test dependencies into $venv"
   "$venv/bin/python" -m pip install --quiet --upgrade pip
-  "$venv/bin/python" -m pip install --quiet "maturin>=1.9.4,<2" "numpy>=1.21" pytest trimesh plyfile numpy-stl pygltflib
+  "$venv/bin/python" -m pip install --quiet "numpy>=1.21" pytest trimesh plyfile numpy-stl pygltflib
   touch "$stamp"
 fi
 
-echo "== maturin develop ($profile)"
+# The dev build is the one scripts/test.sh has made for the Rust tests,
+# with their feature set (--workspace with the tests: building the module
+# alone would compile glint again with other dependency features); the
+# CLI-equivalence tests compare against the glint binary of the same build.
 if [ "$profile" = release ]; then
-  flags=(--release)
-  cli=target/release/glint
+  echo "== cargo build --release (the Python module and the CLI)"
+  cargo build --release --workspace --lib --bins --quiet
+  out=target/release
 else
-  flags=()
-  cli=target/debug/glint
+  echo "== cargo build (the Python module and the CLI, with the tests' features)"
+  cargo build --workspace --lib --bins --tests --quiet
+  out=target/debug
 fi
-log="$venv/maturin-develop.log"
-if ! VIRTUAL_ENV="$PWD/$venv" PATH="$PWD/$venv/bin:$PATH" \
-  "$venv/bin/maturin" develop ${flags[@]+"${flags[@]}"} > "$log" 2>&1; then
-  cat "$log" >&2
-  echo "maturin develop failed (log: $log)" >&2
-  exit 1
-fi
-
-# The CLI-equivalence tests compare against the glint binary of the same
-# profile.
-if [ "$profile" = release ]; then
-  cargo build --quiet --release -p glint-cli
-else
-  cargo build --quiet -p glint-cli
-fi
+# Replace the module in one step (never a half-copied file), dropping any
+# other build's (maturin's would be named for one CPython version).
+rm -f python/glint/_glint.*.so
+cp "$out/lib_glint.so" python/glint/.tmp_glint.abi3.so
+mv python/glint/.tmp_glint.abi3.so python/glint/_glint.abi3.so
 
 echo "== pytest python/tests"
 # -rs: a skipped test prints its reason.
-GLINT_CLI="$PWD/$cli" "$venv/bin/python" -m pytest -q -rs python/tests ${pytest_args[@]+"${pytest_args[@]}"}
+PYTHONPATH="$PWD/python${PYTHONPATH:+:$PYTHONPATH}" GLINT_CLI="$PWD/$out/glint" \
+  "$venv/bin/python" -m pytest -q -rs python/tests ${pytest_args[@]+"${pytest_args[@]}"}

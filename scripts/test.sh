@@ -13,6 +13,15 @@ cargo fmt --all -- --check
 echo "== cargo clippy --all-targets -- -D warnings"
 cargo clippy --workspace --all-targets --quiet -- -D warnings
 
+# One build of everything the checks below run, with one feature set: the
+# test binaries, the CLI and the Python module. Building a single package
+# (`cargo build -p glint-cli`, maturin's `-p glint-py`) resolves the
+# dependencies' features without the dev-dependencies' (serde's `alloc`,
+# for one), and so compiles glint once more for each: keep to --workspace
+# with the tests.
+echo "== cargo build --workspace --lib --bins --tests"
+cargo build --workspace --lib --bins --tests --quiet
+
 echo "== cargo test"
 cargo test --workspace --quiet
 
@@ -23,9 +32,10 @@ if [ "$(uname -m)" = x86_64 ]; then
   # (ARCHITECTURE.md, "One binary for every x86-64 CPU"). The tests above
   # ran the path this machine picks; the library's and the CLI's tests once
   # more with the baseline forced (the same build, no second target
-  # directory), where the pictures must not change.
-  echo "== cargo test -p glint -p glint-cli, the baseline path forced (GLINT_CPU=baseline)"
-  GLINT_CPU=baseline cargo test -p glint -p glint-cli --quiet
+  # directory; --workspace, so the same feature set; not the doc tests,
+  # which rustdoc would compile again), where the pictures must not change.
+  echo "== cargo test --lib --bins --tests, the baseline path forced (GLINT_CPU=baseline)"
+  GLINT_CPU=baseline cargo test --workspace --lib --bins --tests --quiet
 fi
 
 echo "== python package (pytest)"
@@ -33,7 +43,9 @@ bash python/run_tests.sh
 
 echo "== conformance: glint against Mesa llvmpipe (the CI subset; --all: bash conformance/ci.sh --all) and Mitsuba 3"
 if [ "$(id -u)" = 0 ] || python3 -c "import OpenGL, numpy, mitsuba" 2>/dev/null; then
-  bash conformance/ci.sh
+  # The CLI the tests ran (the dev build; conformance/ci.sh says why it
+  # renders the release build's bits).
+  GLINT=target/debug/glint bash conformance/ci.sh
 else
   # Everything else passed, but glint was not compared with OpenGL: that is
   # not "all checks passed", so say so and fail.
