@@ -36,6 +36,7 @@ from ._glint import (
     transform,
 )
 from ._cameras import fit_camera, orbit_cameras
+from . import dataset
 
 
 def brdf(material, l, v, n=(0.0, 0.0, 1.0), t=(1.0, 0.0, 0.0)):
@@ -73,6 +74,7 @@ __all__ = [
     "__version__",
     "cpu",
     "brdf",
+    "dataset",
     "fit_camera",
     "orbit_cameras",
     "render",

@@ -525,3 +525,26 @@ def transform(
 def thread_count() -> int: ...
 def set_threads(threads: Optional[int]) -> None: ...
 def cpu() -> Literal["avx2", "baseline"]: ...
+
+# glint.dataset's Rust half (see python/glint/dataset.py for the options).
+def _dataset_plan(
+    source: str,
+    out: str,
+    config: Optional[str] = None,
+    views: Optional[int] = None,
+    pattern: Optional[str] = None,
+    azimuths: Optional[int] = None,
+    elevations: Any = None,
+    radius: Any = None,
+    fov: Any = None,
+    seed: Optional[int] = None,
+    size: Any = None,
+    samples: Optional[int] = None,
+    passes: Any = None,
+    cameras: Any = None,
+    shard: Any = None,
+) -> Tuple[str, List[Tuple[str, str]]]: ...
+def _dataset_object(
+    id: str, path: str, config: str, out: str, max_memory: Union[str, int, None] = None, threads: Optional[int] = None
+) -> Dict[str, Any]: ...
+def _dataset_append_log(out: str, lines: List[str]) -> None: ...

@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use glint::dataset::{self, CameraFormat, DatasetConfig, Outcome, Pass, Pattern};
+use glint::dataset::{self, options, DatasetConfig, DatasetOptions, Outcome};
 use glint::{Error, Result};
 
 use crate::common::{print_stderr, run_in, thread_pool, MemoryLimit};
@@ -69,99 +69,32 @@ pub struct DatasetArgs {
     pub memory: MemoryLimit,
 }
 
-fn parse_names<T: Copy>(flag: &str, names: &[String], all: &[(&str, T)]) -> Result<Vec<T>> {
-    names
-        .iter()
-        .map(|name| {
-            all.iter().find(|(n, _)| n == name).map(|(_, v)| *v).ok_or_else(|| {
-                let known: Vec<&str> = all.iter().map(|(n, _)| *n).collect();
-                Error::field(flag, format!("unknown value '{name}'; use {}", known.join(", ")))
-            })
-        })
-        .collect()
-}
-
-fn range(flag: &str, values: &[f32]) -> Result<[f32; 2]> {
-    match values {
-        [v] => Ok([*v, *v]),
-        [a, b] => Ok([*a, *b]),
-        _ => Err(Error::field(flag, format!("takes one value or MIN,MAX, got {} values", values.len()))),
-    }
-}
-
-fn parse_size(text: &str) -> Result<(u32, u32)> {
-    let bad = || Error::field("--size", format!("must be WIDTHxHEIGHT or W, got '{text}'"));
-    let parse = |s: &str| s.trim().parse::<u32>().map_err(|_| bad());
-    match text.split_once(['x', 'X']) {
-        Some((w, h)) => Ok((parse(w)?, parse(h)?)),
-        None => parse(text).map(|w| (w, w)),
-    }
-}
-
-fn parse_shard(text: &str) -> Result<(usize, usize)> {
-    let bad = || Error::field("--shard", format!("must be I/N with 0 <= I < N, got '{text}'"));
-    let (i, n) = text.split_once('/').ok_or_else(bad)?;
-    let (i, n): (usize, usize) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
-    if i >= n {
-        return Err(bad());
-    }
-    Ok((i, n))
-}
-
 impl DatasetArgs {
     /// The config file's config (or the defaults) with the flags applied,
-    /// resolved.
+    /// resolved: the flags are `glint::dataset::DatasetOptions`, read by its
+    /// rules (Python's keywords are the same options).
     fn config(&self) -> Result<DatasetConfig> {
-        let mut c = match &self.config {
+        let c = match &self.config {
             Some(path) => {
                 let text = std::fs::read_to_string(path).map_err(|err| Error::io(path, &err))?;
                 DatasetConfig::from_toml(&text, path)?
             }
             None => DatasetConfig::default(),
         };
-        if let Some(v) = self.views {
-            c.views = Some(v);
-        }
-        if let Some(p) = &self.pattern {
-            let all = [
-                ("fibonacci", Pattern::Fibonacci),
-                ("orbit", Pattern::Orbit),
-                ("random", Pattern::Random),
-                ("hemisphere", Pattern::Hemisphere),
-            ];
-            c.pattern = parse_names("--pattern", std::slice::from_ref(p), &all)?[0];
-        }
-        if let Some(a) = self.azimuths {
-            c.azimuths = a;
-        }
-        if let Some(e) = &self.elevations {
-            c.elevations = e.clone();
-        }
-        if let Some(r) = &self.radius {
-            c.radius = Some(range("--radius", r)?);
-        }
-        if let Some(f) = &self.fov {
-            c.fov = range("--fov", f)?;
-        }
-        if let Some(s) = self.seed {
-            c.seed = s;
-        }
-        if let Some(size) = &self.size {
-            (c.width, c.height) = parse_size(size)?;
-        }
-        if let Some(s) = self.samples {
-            c.samples = s;
-        }
-        if let Some(p) = &self.passes {
-            let all: Vec<(&str, Pass)> = Pass::ALL.iter().map(|p| (p.name(), *p)).collect();
-            c.passes = parse_names("--passes", p, &all)?;
-        }
-        if let Some(f) = &self.cameras {
-            let all =
-                [("nerf", CameraFormat::Nerf), ("opencv", CameraFormat::Opencv), ("colmap", CameraFormat::Colmap)];
-            c.cameras = parse_names("--cameras", f, &all)?;
-        }
-        c.resolved()
+        let options = DatasetOptions {
+            views: self.views,
+            pattern: self.pattern.clone(),
+            azimuths: self.azimuths,
+            elevations: self.elevations.clone(),
+            radius: self.radius.clone(),
+            fov: self.fov.clone(),
+            seed: self.seed,
+            size: self.size.as_deref().map(|s| options::parse_size("--size", s)).transpose()?,
+            samples: self.samples,
+            passes: self.passes.clone(),
+            cameras: self.cameras.clone(),
+        };
+        options.apply(c, &|name| format!("--{name}"))
     }
 }
 
@@ -171,10 +104,10 @@ pub fn run(args: &DatasetArgs) -> Result<bool> {
     let config = args.config()?;
     let budget = args.memory.budget()?;
     let pool = thread_pool(args.threads)?;
-    let shard = args.shard.as_deref().map(parse_shard).transpose()?;
+    let shard = args.shard.as_deref().map(|s| options::parse_shard("--shard", s)).transpose()?;
     let mut objects = dataset::source::collect(&args.source)?;
-    if let Some((i, n)) = shard {
-        objects = objects.into_iter().enumerate().filter(|(k, _)| k % n == i).map(|(_, o)| o).collect();
+    if let Some(shard) = shard {
+        objects = options::shard(objects, shard);
     }
     let quiet = args.quiet;
     let summary = run_in(pool.as_ref(), || {
@@ -220,18 +153,4 @@ pub fn run(args: &DatasetArgs) -> Result<bool> {
         summary.seconds
     ));
     Ok(summary.failed.is_empty())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn sizes_and_shards_parse() {
-        assert_eq!(parse_size("640x480").unwrap(), (640, 480));
-        assert_eq!(parse_size("256").unwrap(), (256, 256));
-        assert!(parse_size("64y").is_err());
-        assert_eq!(parse_shard("1/4").unwrap(), (1, 4));
-        assert!(parse_shard("4/4").is_err());
-    }
 }

@@ -20,6 +20,7 @@
 mod arrays;
 mod brdf;
 mod camera;
+mod dataset;
 mod error;
 mod frame;
 mod light;
@@ -370,5 +371,8 @@ fn _glint(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(frame::_frame_from_state, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(cpu, m)?)?;
+    m.add_function(wrap_pyfunction!(dataset::_dataset_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(dataset::_dataset_object, m)?)?;
+    m.add_function(wrap_pyfunction!(dataset::_dataset_append_log, m)?)?;
     Ok(())
 }

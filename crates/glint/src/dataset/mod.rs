@@ -23,6 +23,7 @@
 //! even read. [`prepare_output`] refuses an OUT written with another config.
 
 pub mod cameras;
+pub mod options;
 pub mod source;
 pub mod views;
 
@@ -35,6 +36,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 pub use cameras::{Intrinsics, Normalization, ViewFiles};
+pub use options::DatasetOptions;
 pub use source::SourceObject;
 pub use views::{Pattern, SplitMix64, ViewPoint, ViewSpec};
 
@@ -242,7 +244,7 @@ pub struct ObjectReport {
 /// same config (a rerun resumes only what the same config wrote).
 pub fn prepare_output(out: &Path, config: &DatasetConfig) -> Result<()> {
     std::fs::create_dir_all(out).map_err(|err| Error::io(out, &err))?;
-    let path = out.join("config.toml");
+    let path = config_path(out);
     let text = config.to_toml()?;
     match std::fs::read_to_string(&path) {
         Ok(old) if old == text => Ok(()),
@@ -441,6 +443,26 @@ pub struct Summary {
     pub seconds: f64,
 }
 
+/// The resolved config a run writes into `out` ([`prepare_output`]).
+pub fn config_path(out: &Path) -> PathBuf {
+    out.join("config.toml")
+}
+
+/// The run's log, one JSON line an object ([`options::log_line`]).
+pub fn log_path(out: &Path) -> PathBuf {
+    out.join("log.jsonl")
+}
+
+/// Append `lines` to `out`'s log (for a front end that renders objects
+/// elsewhere, a Dask cluster's workers, and logs them as they come back).
+pub fn append_log(out: &Path, lines: &[String]) -> Result<()> {
+    let path = log_path(out);
+    let mut log =
+        std::fs::OpenOptions::new().create(true).append(true).open(&path).map_err(|err| Error::io(&path, &err))?;
+    let text: String = lines.iter().map(|l| format!("{l}\n")).collect();
+    log.write_all(text.as_bytes()).map_err(|err| Error::io(&path, &err))
+}
+
 /// One object's outcome, as [`run`] reports it.
 #[derive(Debug)]
 pub enum Outcome<'a> {
@@ -463,7 +485,7 @@ pub fn run(
 ) -> Result<Summary> {
     let start = Instant::now();
     prepare_output(out, config)?;
-    let log_path: PathBuf = out.join("log.jsonl");
+    let log_path = log_path(out);
     let mut log = std::fs::OpenOptions::new()
         .create(true)
         .append(true)
@@ -471,25 +493,21 @@ pub fn run(
         .map_err(|err| Error::io(&log_path, &err))?;
     let mut summary = Summary::default();
     for object in objects {
-        let line = match render_object(object, config, out, budget, warn) {
+        let outcome = render_object(object, config, out, budget, warn);
+        let line = options::log_line(object, outcome.as_ref());
+        match &outcome {
             Ok(r) => {
                 summary.done += 1;
                 summary.skipped += usize::from(r.already_done);
                 summary.views_rendered += r.rendered;
                 summary.views_skipped += r.skipped;
-                report(Outcome::Done(&r));
-                let status = if r.already_done { "skipped" } else { "done" };
-                json!({"object": r.id, "views": r.rendered + r.skipped, "rendered": r.rendered,
-                       "status": status, "seconds": r.seconds, "error": null})
+                report(Outcome::Done(r));
             }
             Err(err) => {
-                report(Outcome::Failed(object, &err));
-                let text = err.to_string();
-                summary.failed.push((object.clone(), text.clone()));
-                json!({"object": object.id, "views": 0, "rendered": 0, "status": "failed",
-                       "seconds": null, "error": text})
+                report(Outcome::Failed(object, err));
+                summary.failed.push((object.clone(), err.to_string()));
             }
-        };
+        }
         writeln!(log, "{line}").map_err(|err| Error::io(&log_path, &err))?;
     }
     summary.seconds = start.elapsed().as_secs_f64();

@@ -1,0 +1,133 @@
+"""glint.dataset.render: the CLI's `glint dataset` from Python, the same
+options, the same files; resumable; on a Dask cluster the same files again."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+
+import pytest
+
+import glint
+
+TETRAHEDRON = """v 0 0 0
+v 1 0 0
+v 0 1 0
+v 0 0 1
+f 1 3 2
+f 1 2 4
+f 1 4 3
+f 2 3 4
+"""
+
+# A square pyramid.
+PYRAMID = """v -1 0 -1
+v 1 0 -1
+v 1 0 1
+v -1 0 1
+v 0 1.5 0
+f 1 2 3 4
+f 1 5 2
+f 2 5 3
+f 3 5 4
+f 4 5 1
+"""
+
+OPTIONS = {"views": 3, "size": "40x32", "samples": 1, "passes": ["rgb", "depth", "mask"], "cameras": "nerf,colmap"}
+FLAGS = ["--views", "3", "--size", "40x32", "--samples", "1", "--passes", "rgb,depth,mask", "--cameras", "nerf,colmap"]
+
+
+def models(tmp_path):
+    folder = tmp_path / "models"
+    (folder / "sub").mkdir(parents=True)
+    (folder / "tetrahedron.obj").write_text(TETRAHEDRON)
+    (folder / "sub" / "pyramid.obj").write_text(PYRAMID)
+    return folder
+
+
+def files(root):
+    """Every file under `root` but the logs (their times differ), by relative path."""
+    return {
+        p.relative_to(root).as_posix(): p.read_bytes()
+        for p in sorted(root.rglob("*"))
+        if p.is_file() and p.name != "log.jsonl"
+    }
+
+
+def test_the_same_files_as_the_cli_with_the_same_options(tmp_path, cli):
+    source = models(tmp_path)
+    summary = glint.dataset.render(source, tmp_path / "py", quiet=True, **OPTIONS)
+    subprocess.run([str(cli), "dataset", str(source), "-o", str(tmp_path / "cli"), "-q", *FLAGS], check=True)
+    made = files(tmp_path / "py")
+    assert made == files(tmp_path / "cli")
+    assert {"tetrahedron/images/0002.png", "sub_pyramid/depth/0000.exr", "tetrahedron/transforms.json"} <= set(made)
+    assert (summary.done, summary.skipped, summary.failed, summary.views_rendered) == (2, 0, [], 6)
+    log = [json.loads(line) for line in (tmp_path / "py" / "log.jsonl").read_text().splitlines()]
+    assert [(e["object"], e["status"], e["rendered"]) for e in log] == [("sub_pyramid", "done", 3), ("tetrahedron", "done", 3)]
+
+
+def test_a_second_run_resumes_and_a_changed_config_is_refused(tmp_path):
+    source, out = models(tmp_path), tmp_path / "out"
+    glint.dataset.render(source, out, quiet=True, **OPTIONS)
+    seen = []
+    again = glint.dataset.render(source, out, quiet=True, on_object=seen.append, **OPTIONS)
+    assert (again.done, again.skipped, again.views_rendered, again.views_skipped) == (2, 2, 0, 6)
+    assert [r["status"] for r in seen] == ["skipped", "skipped"]
+    # One view's file gone: only that view is rendered again.
+    (out / "tetrahedron" / "images" / "0001.png").unlink()
+    third = glint.dataset.render(source, out, quiet=True, **OPTIONS)
+    assert third.views_rendered == 0  # done.json still matches: the object is not read
+    (out / "tetrahedron" / "done.json").unlink()
+    fourth = glint.dataset.render(source, out, quiet=True, **OPTIONS)
+    assert (fourth.views_rendered, fourth.views_skipped) == (1, 5)
+    with pytest.raises(glint.SceneError, match="another config"):
+        glint.dataset.render(source, out, quiet=True, **{**OPTIONS, "views": 4})
+
+
+@pytest.mark.parametrize(
+    "options, words",
+    [
+        ({"pattern": "spiral"}, "pattern: unknown value 'spiral'; use fibonacci, orbit, random, hemisphere"),
+        ({"size": "64y"}, "size: must be WIDTHxHEIGHT or W, got '64y'"),
+        ({"passes": ["rgb", "albedo"]}, "passes: unknown value 'albedo'"),
+        ({"fov": [10, 20, 30]}, "fov: takes one value or MIN,MAX, got 3 values"),
+        ({"shard": "2/2"}, "shard: must be I/N with 0 <= I < N, got '2/2'"),
+        ({"views": -1}, "views: must be from 0"),
+    ],
+)
+def test_bad_options_name_themselves_before_anything_renders(tmp_path, options, words):
+    out = tmp_path / "out"
+    with pytest.raises(ValueError, match=words.replace("(", r"\(").replace(")", r"\)")):
+        glint.dataset.render(models(tmp_path), out, quiet=True, **options)
+    assert not (out / "log.jsonl").exists()
+
+
+def test_a_bad_file_fails_alone_and_the_run_goes_on(tmp_path):
+    source = models(tmp_path)
+    (source / "broken.obj").write_text("v 0 0 0\nf 1 2 3\n")
+    summary = glint.dataset.render(source, tmp_path / "out", quiet=True, **OPTIONS)
+    assert summary.done == 2
+    [(path, message)] = summary.failed
+    assert path.endswith("broken.obj") and "broken.obj" in message
+    with pytest.raises(FileNotFoundError):
+        glint.dataset.render(tmp_path / "nowhere", tmp_path / "out2", quiet=True)
+
+
+def test_shards_split_the_objects(tmp_path):
+    source = models(tmp_path)
+    first = glint.dataset.render(source, tmp_path / "a", quiet=True, shard="0/2", **OPTIONS)
+    second = glint.dataset.render(source, tmp_path / "b", quiet=True, shard=(1, 2), **OPTIONS)
+    assert [r["id"] for r in first.objects] == ["sub_pyramid"]
+    assert [r["id"] for r in second.objects] == ["tetrahedron"]
+
+
+def test_a_dask_cluster_writes_the_same_files(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    source = models(tmp_path)
+    local = glint.dataset.render(source, tmp_path / "local", quiet=True, **OPTIONS)
+    with distributed.Client(processes=False, n_workers=2, threads_per_worker=1, dashboard_address=None) as client:
+        remote = glint.dataset.render(source, tmp_path / "dask", quiet=True, client=client, **OPTIONS)
+    assert files(tmp_path / "dask") == files(tmp_path / "local")
+    assert [r["id"] for r in remote.objects] == [r["id"] for r in local.objects]
+    assert (remote.done, remote.views_rendered) == (2, 6)
+    assert len((tmp_path / "dask" / "log.jsonl").read_text().splitlines()) == 2
