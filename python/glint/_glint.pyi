@@ -541,6 +541,7 @@ def _dataset_plan(
     size: Any = None,
     samples: Optional[int] = None,
     passes: Any = None,
+    bit_depth: Optional[int] = None,
     cameras: Any = None,
     shard: Any = None,
 ) -> Tuple[str, List[Tuple[str, str]]]: ...

@@ -85,6 +85,7 @@ def render(
     size: Union[int, str, Sequence[int], None] = None,
     samples: Optional[int] = None,
     passes: Union[str, Sequence[str], None] = None,
+    bit_depth: Optional[int] = None,
     cameras: Union[str, Sequence[str], None] = None,
     shard: Union[str, Sequence[int], None] = None,
     threads: Optional[int] = None,
@@ -103,7 +104,8 @@ def render(
     "orbit", "random", "hemisphere"); ``azimuths`` and ``elevations`` (orbit);
     ``radius`` and ``fov`` (a number or ``(min, max)``); ``seed``; ``size``
     (``"WxH"``, an int, or ``(w, h)``); ``samples``; ``passes`` ("rgb",
-    "depth", "normal", "mask"; a list or a comma-separated string);
+    "depth", "normal", "mask", "distance", "camera_normal"; a list or a
+    comma-separated string); ``bit_depth`` (8 or 16: the colour PNG's);
     ``cameras`` ("nerf", "opencv", "colmap"); ``shard`` (``"i/n"`` or ``(i,
     n)``: the objects whose index in the sorted list is i modulo n);
     ``threads`` and ``max_memory`` (each render's, as ``glint.render``'s).
@@ -131,6 +133,7 @@ def render(
         size=size,
         samples=samples,
         passes=passes,
+        bit_depth=bit_depth,
         cameras=cameras,
         shard=shard,
     )

@@ -131,3 +131,21 @@ def test_a_dask_cluster_writes_the_same_files(tmp_path):
     assert [r["id"] for r in remote.objects] == [r["id"] for r in local.objects]
     assert (remote.done, remote.views_rendered) == (2, 6)
     assert len((tmp_path / "dask" / "log.jsonl").read_text().splitlines()) == 2
+
+
+def test_ray_distance_camera_normals_and_16_bit_colour_as_the_cli_writes_them(tmp_path, cli):
+    source = models(tmp_path)
+    extra = {"views": 2, "size": 24, "samples": 1, "passes": "rgb,distance,camera_normal", "bit_depth": 16}
+    glint.dataset.render(source, tmp_path / "py", quiet=True, **extra)
+    flags = ["--views", "2", "--size", "24", "--samples", "1", "--passes", "rgb,distance,camera_normal"]
+    subprocess.run(
+        [str(cli), "dataset", str(source), "-o", str(tmp_path / "cli"), "-q", *flags, "--bit-depth", "16"], check=True
+    )
+    made = files(tmp_path / "py")
+    assert made == files(tmp_path / "cli")
+    assert {"tetrahedron/distance/0001.exr", "tetrahedron/camera_normals/0000.exr"} <= set(made)
+    png = made["tetrahedron/images/0000.png"]
+    # IHDR: bit depth 16, colour type 6 (RGBA).
+    assert png[24:26] == bytes([16, 6])
+    with pytest.raises(glint.SceneError, match="bit_depth: must be 8 or 16, got 12"):
+        glint.dataset.render(source, tmp_path / "bad", quiet=True, bit_depth=12)

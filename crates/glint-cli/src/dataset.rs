@@ -49,9 +49,12 @@ pub struct DatasetArgs {
     /// Supersamples per axis: 1, 2 or 4 [default: 2]
     #[arg(long, value_name = "S")]
     pub samples: Option<u32>,
-    /// Per-view files: rgb, depth, normal, mask, comma-separated [default: all]
+    /// Per-view files: rgb, depth, normal, mask, distance (ray distance), camera_normal (OpenCV camera space), comma-separated [default: rgb,depth,normal,mask]
     #[arg(long, value_name = "PASS,...", value_delimiter = ',')]
     pub passes: Option<Vec<String>>,
+    /// Bits per channel of the colour PNG: 8 or 16 [default: 8]
+    #[arg(long, value_name = "BITS")]
+    pub bit_depth: Option<u32>,
     /// Camera files: nerf, opencv, colmap, comma-separated [default: all]
     #[arg(long, value_name = "FORMAT,...", value_delimiter = ',')]
     pub cameras: Option<Vec<String>>,
@@ -92,6 +95,7 @@ impl DatasetArgs {
             size: self.size.as_deref().map(|s| options::parse_size("--size", s)).transpose()?,
             samples: self.samples,
             passes: self.passes.clone(),
+            bit_depth: self.bit_depth,
             cameras: self.cameras.clone(),
         };
         options.apply(c, &|name| format!("--{name}"))

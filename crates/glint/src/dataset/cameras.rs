@@ -18,6 +18,7 @@ use serde_json::{json, Value};
 
 use super::views::ViewPoint;
 use crate::camera::Camera;
+use crate::frame::{Aov, Frame};
 use crate::scene::model::orbit_camera;
 
 /// The camera of view `v` of an object normalised to the unit sphere:
@@ -61,6 +62,42 @@ impl Intrinsics {
     pub fn camera_angle_y(&self) -> f64 {
         2.0 * (f64::from(self.height) / (2.0 * self.fl_y)).atan()
     }
+}
+
+/// The ray distance of every pixel of `frame` (which holds the depth AOV):
+/// its planar depth times the length of its centre's ray per unit of depth,
+/// `sqrt(1 + ((u - cx) / f)^2 + ((v - cy) / f)^2)` with `u = i + 0.5`, `v =
+/// j + 0.5` and the [`Intrinsics`] of the vertical field of view
+/// `fov_y_deg` (in f64, rounded once). Empty pixels (infinite depth) stay
+/// infinite.
+pub fn ray_distance(frame: &Frame, fov_y_deg: f32) -> Vec<f32> {
+    let k = Intrinsics::new(fov_y_deg, frame.width, frame.height);
+    let depth = frame.aov(Aov::Depth).map_or(&[][..], |b| &b.data[..]);
+    let width = frame.width as usize;
+    depth
+        .iter()
+        .enumerate()
+        .map(|(p, &z)| {
+            let (i, j) = ((p % width) as f64, (p / width) as f64);
+            let (x, y) = ((i + 0.5 - k.cx) / k.fl_x, (j + 0.5 - k.cy) / k.fl_y);
+            (f64::from(z) * (1.0 + x * x + y * y).sqrt()) as f32
+        })
+        .collect()
+}
+
+/// The normals of `frame` (its world-space normal AOV) in `camera`'s OpenCV
+/// axes: `R n` with [`world_to_camera_cv`]'s R (in f64, rounded once).
+/// Empty pixels (zero normals) stay zero.
+pub fn camera_normals(frame: &Frame, camera: &Camera) -> Vec<f32> {
+    let (r, _) = world_to_camera_cv(camera);
+    let normals = frame.aov(Aov::Normal).map_or(&[][..], |b| &b.data[..]);
+    normals
+        .chunks_exact(3)
+        .flat_map(|n| {
+            let n = [n[0], n[1], n[2]].map(f64::from);
+            r.map(|row| (row[0] * n[0] + row[1] * n[1] + row[2] * n[2]) as f32)
+        })
+        .collect()
 }
 
 /// Camera-to-world of `camera`, OpenGL axes, as rows: the columns are the
@@ -320,6 +357,40 @@ pub fn colmap_text(views: &[ViewPoint], names: &[String], width: u32, height: u3
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::frame::AovBuffer;
+
+    /// A frame of `width` x `height` holding only `aov`'s `data`.
+    fn frame_with(width: u32, height: u32, aov: Aov, data: Vec<f32>) -> Frame {
+        Frame { width, height, color: Vec::new(), aovs: vec![AovBuffer { aov, data }], stats: Default::default() }
+    }
+
+    /// By hand: 4 x 2 pixels at 90 degrees vertically, so f = (2 / 2) /
+    /// tan 45 = 1 pixel and the principal point is (2, 1); pixel (0, 0)'s
+    /// centre is (-1.5, -0.5) from it, its ray sqrt(1 + 2.25 + 0.25) long
+    /// per unit of depth; pixel (2, 1)'s is (0.5, 0.5) off, sqrt(1.5).
+    #[test]
+    fn ray_distance_is_depth_along_each_pixel_centres_ray() {
+        let mut depth = vec![2.0; 8];
+        depth[1] = f32::INFINITY;
+        let d = ray_distance(&frame_with(4, 2, Aov::Depth, depth), 90.0);
+        assert!((d[0] - 2.0 * 3.5f32.sqrt()).abs() < 1e-5, "{}", d[0]);
+        assert!(d[1].is_infinite());
+        assert!((d[6] - 2.0 * 1.5f32.sqrt()).abs() < 1e-5, "{}", d[6]);
+    }
+
+    /// By hand: a camera on +z looking at the origin, up +y: OpenCV's +x is
+    /// world +x, +y is world -y (down), +z is world -z (forward). A normal
+    /// facing the camera is -z in camera space; zero (empty) stays zero.
+    #[test]
+    fn camera_normals_are_in_opencv_axes() {
+        let camera = Camera { eye: Vec3::new(0.0, 0.0, 5.0), ..Camera::default() };
+        let normals = vec![0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let n = camera_normals(&frame_with(2, 2, Aov::Normal, normals), &camera);
+        let want = [0.0, 0.0, -1.0, 0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        for (a, b) in n.iter().zip(want) {
+            assert!((a - b).abs() < 1e-6, "{n:?}");
+        }
+    }
 
     fn view() -> ViewPoint {
         ViewPoint { azimuth: 37.0, elevation: 21.0, distance: 3.0, fov_y_deg: 50.0 }

@@ -44,7 +44,7 @@ use crate::budget::MemoryBudget;
 use crate::camera::CameraMatrices;
 use crate::error::{Error, Result};
 use crate::frame::{Aov, AovSet, Frame};
-use crate::output::{write_aov, write_color, write_file_atomically};
+use crate::output::{write_aov, write_color, write_color16, write_file_atomically, write_floats};
 use crate::pipeline::{PreparedScene, RenderOptions};
 use crate::scene::model::{bounding_sphere, framing_camera, load_model, three_light_rig, DEFAULT_VIEW};
 use crate::scene::ImageSettings;
@@ -63,11 +63,24 @@ pub enum Pass {
     Normal,
     /// Coverage: `masks/NNNN.png`, 8-bit grey (255 covered, 0 empty).
     Mask,
+    /// Ray distance: the distance from the eye to the surface along each
+    /// pixel centre's ray (planar depth times the ray's length per unit of
+    /// depth, `sqrt(1 + ((u - cx) / f)^2 + ((v - cy) / f)^2)`; +inf where
+    /// empty): `distance/NNNN.exr`, one float32 channel `Z`.
+    Distance,
+    /// Camera-space unit normals, OpenCV's axes (+x right, +y down, +z
+    /// forward; `n_cam = R n_world` with `cameras_opencv.json`'s R):
+    /// `camera_normals/NNNN.exr`, float32 `R G B` (zero where empty).
+    #[serde(rename = "camera_normal")]
+    CameraNormal,
 }
 
 impl Pass {
     /// Every pass, in the order files are listed.
-    pub const ALL: [Pass; 4] = [Pass::Rgb, Pass::Depth, Pass::Normal, Pass::Mask];
+    pub const ALL: [Pass; 6] = [Pass::Rgb, Pass::Depth, Pass::Normal, Pass::Mask, Pass::Distance, Pass::CameraNormal];
+
+    /// The passes a run writes unless told.
+    pub const DEFAULT: [Pass; 4] = [Pass::Rgb, Pass::Depth, Pass::Normal, Pass::Mask];
 
     /// The pass's name in flags and config files.
     pub fn name(self) -> &'static str {
@@ -76,6 +89,8 @@ impl Pass {
             Pass::Depth => "depth",
             Pass::Normal => "normal",
             Pass::Mask => "mask",
+            Pass::Distance => "distance",
+            Pass::CameraNormal => "camera_normal",
         }
     }
 
@@ -86,6 +101,8 @@ impl Pass {
             Pass::Depth => format!("depth/{index:04}.exr"),
             Pass::Normal => format!("normals/{index:04}.exr"),
             Pass::Mask => format!("masks/{index:04}.png"),
+            Pass::Distance => format!("distance/{index:04}.exr"),
+            Pass::CameraNormal => format!("camera_normals/{index:04}.exr"),
         }
     }
 }
@@ -134,8 +151,12 @@ pub struct DatasetConfig {
     pub height: u32,
     /// Supersamples per axis: 1, 2 or 4 [2].
     pub samples: u32,
-    /// The per-view files [rgb, depth, normal, mask].
+    /// The per-view files [rgb, depth, normal, mask; also distance,
+    /// camera_normal].
     pub passes: Vec<Pass>,
+    /// Bits per channel of the colour PNG: 8 or 16 [8].
+    #[serde(skip_serializing_if = "is_eight")]
+    pub bit_depth: u32,
     /// The camera files [nerf, opencv, colmap].
     pub cameras: Vec<CameraFormat>,
 }
@@ -153,7 +174,8 @@ impl Default for DatasetConfig {
             width: 512,
             height: 512,
             samples: 2,
-            passes: Pass::ALL.to_vec(),
+            passes: Pass::DEFAULT.to_vec(),
+            bit_depth: 8,
             cameras: CameraFormat::ALL.to_vec(),
         }
     }
@@ -161,6 +183,12 @@ impl Default for DatasetConfig {
 
 /// Default views per object.
 pub const DEFAULT_VIEWS: u32 = 24;
+
+/// The default `bit_depth`, left out of the config file (so that a folder
+/// written before there was a choice resumes).
+fn is_eight(bits: &u32) -> bool {
+    *bits == 8
+}
 
 impl DatasetConfig {
     /// The config with `views` filled in (orbit: azimuths x elevations,
@@ -175,7 +203,11 @@ impl DatasetConfig {
         c.cameras.sort();
         c.cameras.dedup();
         if c.passes.is_empty() {
-            return Err(Error::field("passes", "must name at least one of rgb, depth, normal, mask"));
+            let names: Vec<&str> = Pass::ALL.iter().map(|p| p.name()).collect();
+            return Err(Error::field("passes", format!("must name at least one of {}", names.join(", "))));
+        }
+        if c.bit_depth != 8 && c.bit_depth != 16 {
+            return Err(Error::field("bit_depth", format!("must be 8 or 16, got {}", c.bit_depth)));
         }
         ImageSettings::validate_size("width", c.width)?;
         ImageSettings::validate_size("height", c.height)?;
@@ -333,8 +365,8 @@ pub fn render_object(
     let mut aovs = AovSet::NONE;
     for pass in passes {
         match pass {
-            Pass::Depth => aovs = aovs.with(Aov::Depth),
-            Pass::Normal => aovs = aovs.with(Aov::Normal),
+            Pass::Depth | Pass::Distance => aovs = aovs.with(Aov::Depth),
+            Pass::Normal | Pass::CameraNormal => aovs = aovs.with(Aov::Normal),
             Pass::Mask => aovs = aovs.with(Aov::Alpha),
             Pass::Rgb => {}
         }
@@ -359,6 +391,7 @@ pub fn render_object(
                 Pass::Depth => record.depth = Some(relative),
                 Pass::Normal => record.normal = Some(relative),
                 Pass::Mask => record.mask = Some(relative),
+                Pass::Distance | Pass::CameraNormal => {}
             }
         }
         files.push(record);
@@ -373,10 +406,19 @@ pub fn render_object(
         for pass in missing {
             let path = dir.join(pass.file(index));
             match pass {
+                Pass::Rgb if config.bit_depth == 16 => write_color16(&path, &frame)?,
                 Pass::Rgb => write_color(&path, &frame)?,
                 Pass::Depth => write_aov(&path, &frame, Aov::Depth)?,
                 Pass::Normal => write_aov(&path, &frame, Aov::Normal)?,
                 Pass::Mask => write_aov(&path, &frame, Aov::Alpha)?,
+                Pass::Distance => {
+                    let distance = cameras::ray_distance(&frame, view.fov_y_deg);
+                    write_floats(&path, &frame, &["Z"], &distance)?
+                }
+                Pass::CameraNormal => {
+                    let normals = cameras::camera_normals(&frame, &camera);
+                    write_floats(&path, &frame, &["R", "G", "B"], &normals)?
+                }
             }
         }
         report.rendered += 1;

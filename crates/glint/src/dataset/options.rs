@@ -29,8 +29,11 @@ pub struct DatasetOptions {
     pub size: Option<(u32, u32)>,
     /// Supersamples per axis.
     pub samples: Option<u32>,
-    /// Pass names (`rgb`, `depth`, `normal`, `mask`).
+    /// Pass names (`rgb`, `depth`, `normal`, `mask`, `distance`,
+    /// `camera_normal`).
     pub passes: Option<Vec<String>>,
+    /// Bits per channel of the colour PNG (8 or 16).
+    pub bit_depth: Option<u32>,
     /// Camera format names (`nerf`, `opencv`, `colmap`).
     pub cameras: Option<Vec<String>>,
 }
@@ -137,7 +140,16 @@ impl DatasetOptions {
         if let Some(f) = &self.cameras {
             c.cameras = parse_names(&name("cameras"), f, &CAMERA_FORMATS)?;
         }
-        c.resolved()
+        if let Some(b) = self.bit_depth {
+            c.bit_depth = b;
+        }
+        c.resolved().map_err(|e| match e {
+            // The config's own rule names the config key; say the option.
+            Error::Field { path, field, message } if field == "bit_depth" => {
+                Error::Field { path, field: name("bit_depth"), message }
+            }
+            other => other,
+        })
     }
 }
 

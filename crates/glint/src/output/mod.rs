@@ -114,6 +114,50 @@ pub fn write_color(path: &Path, frame: &Frame) -> Result<()> {
     }
 }
 
+/// Write the colour of `frame` to `path` as a 16-bit RGBA PNG: each value
+/// clamped to [0, 1] and rounded to nearest of 65535 steps (as `.png` does
+/// to 255). The file is replaced atomically.
+pub fn write_color16(path: &Path, frame: &Frame) -> Result<()> {
+    if Format::of(path)? != Format::Png {
+        return Err(Error::field("bit_depth", "16-bit colour is a PNG's; give the file a .png name").in_file(path));
+    }
+    let (width, height) = frame_size(path, frame)?;
+    let expected = width * height * 4;
+    if frame.color.len() != expected {
+        return Err(Error::Field {
+            path: Some(path.to_path_buf()),
+            field: "frame.color".to_string(),
+            message: format!("has {} values, expected {width} x {height} x 4 = {expected}", frame.color.len()),
+        });
+    }
+    let image = png::Image::rgba16(width, height, &frame.color);
+    write_atomically(path, |out| png::write(out, &image))
+}
+
+/// Write `data` (the frame's size, `names.len()` channels interleaved, top
+/// row first) to `path` as `.exr` (channels `names`) or `.npy` (float32,
+/// `(height, width, channels)`): for values derived from a frame's AOVs.
+pub fn write_floats(path: &Path, frame: &Frame, names: &[&str], data: &[f32]) -> Result<()> {
+    let format = Format::of(path)?;
+    let (width, height) = frame_size(path, frame)?;
+    let expected = width * height * names.len();
+    if data.len() != expected {
+        return Err(Error::Field {
+            path: Some(path.to_path_buf()),
+            field: "data".to_string(),
+            message: format!("has {} values, expected {width} x {height} x {} = {expected}", data.len(), names.len()),
+        });
+    }
+    let pixels = Pixels { width, height, names, data };
+    match format {
+        Format::Exr => write_atomically(path, |out| exr::write(out, &pixels)),
+        Format::Npy => write_atomically(path, |out| npy::write(out, &pixels)),
+        Format::Png => {
+            Err(Error::field("format", "derived floats are written as .exr or .npy, not .png").in_file(path))
+        }
+    }
+}
+
 /// Write a table of numbers (`rows` x `columns` values, row by row) to
 /// `path` as a NumPy array of shape `(rows, columns)`; the name must end
 /// in `.npy`.

@@ -31,6 +31,13 @@ impl Image {
         Image { width, height, color: ColorType::Rgba, depth: BitDepth::Eight, bytes }
     }
 
+    /// 16-bit RGBA samples of `values` in [0, 1] (clamped), rounded to
+    /// nearest of 65535 steps.
+    pub(super) fn rgba16(width: usize, height: usize, values: &[f32]) -> Image {
+        let bytes = values.iter().flat_map(|&v| ((v.clamp(0.0, 1.0) * 65535.0 + 0.5) as u16).to_be_bytes()).collect();
+        Image { width, height, color: ColorType::Rgba, depth: BitDepth::Sixteen, bytes }
+    }
+
     /// The viewing picture of one AOV; `pixels` holds `aov.channels()`
     /// channels.
     pub(super) fn of_aov(aov: Aov, pixels: &Pixels) -> Image {
