@@ -542,6 +542,7 @@ def _dataset_plan(
     samples: Optional[int] = None,
     passes: Any = None,
     bit_depth: Optional[int] = None,
+    depth_scale: Optional[float] = None,
     cameras: Any = None,
     shard: Any = None,
 ) -> Tuple[str, List[Tuple[str, str]]]: ...

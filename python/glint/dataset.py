@@ -86,6 +86,7 @@ def render(
     samples: Optional[int] = None,
     passes: Union[str, Sequence[str], None] = None,
     bit_depth: Optional[int] = None,
+    depth_scale: Optional[float] = None,
     cameras: Union[str, Sequence[str], None] = None,
     shard: Union[str, Sequence[int], None] = None,
     threads: Optional[int] = None,
@@ -104,8 +105,9 @@ def render(
     "orbit", "random", "hemisphere"); ``azimuths`` and ``elevations`` (orbit);
     ``radius`` and ``fov`` (a number or ``(min, max)``); ``seed``; ``size``
     (``"WxH"``, an int, or ``(w, h)``); ``samples``; ``passes`` ("rgb",
-    "depth", "normal", "mask", "distance", "camera_normal"; a list or a
-    comma-separated string); ``bit_depth`` (8 or 16: the colour PNG's);
+    "depth", "normal", "mask", "distance", "camera_normal", "depth16"; a
+    list or a comma-separated string); ``bit_depth`` (8 or 16: the colour
+    PNG's); ``depth_scale`` (object radii per step of "depth16");
     ``cameras`` ("nerf", "opencv", "colmap"); ``shard`` (``"i/n"`` or ``(i,
     n)``: the objects whose index in the sorted list is i modulo n);
     ``threads`` and ``max_memory`` (each render's, as ``glint.render``'s).
@@ -134,6 +136,7 @@ def render(
         samples=samples,
         passes=passes,
         bit_depth=bit_depth,
+        depth_scale=depth_scale,
         cameras=cameras,
         shard=shard,
     )

@@ -135,17 +135,21 @@ def test_a_dask_cluster_writes_the_same_files(tmp_path):
 
 def test_ray_distance_camera_normals_and_16_bit_colour_as_the_cli_writes_them(tmp_path, cli):
     source = models(tmp_path)
-    extra = {"views": 2, "size": 24, "samples": 1, "passes": "rgb,distance,camera_normal", "bit_depth": 16}
+    passes = "rgb,distance,camera_normal,depth16"
+    extra = {"views": 2, "size": 24, "samples": 1, "passes": passes, "bit_depth": 16}
     glint.dataset.render(source, tmp_path / "py", quiet=True, **extra)
-    flags = ["--views", "2", "--size", "24", "--samples", "1", "--passes", "rgb,distance,camera_normal"]
+    flags = ["--views", "2", "--size", "24", "--samples", "1", "--passes", passes]
     subprocess.run(
         [str(cli), "dataset", str(source), "-o", str(tmp_path / "cli"), "-q", *flags, "--bit-depth", "16"], check=True
     )
     made = files(tmp_path / "py")
     assert made == files(tmp_path / "cli")
     assert {"tetrahedron/distance/0001.exr", "tetrahedron/camera_normals/0000.exr"} <= set(made)
-    png = made["tetrahedron/images/0000.png"]
-    # IHDR: bit depth 16, colour type 6 (RGBA).
-    assert png[24:26] == bytes([16, 6])
+    # IHDR: bit depth 16, colour type 6 (RGBA) for colour, 0 (grey) for depth16.
+    assert made["tetrahedron/images/0000.png"][24:26] == bytes([16, 6])
+    assert made["tetrahedron/depth16/0001.png"][24:26] == bytes([16, 0])
     with pytest.raises(glint.SceneError, match="bit_depth: must be 8 or 16, got 12"):
         glint.dataset.render(source, tmp_path / "bad", quiet=True, bit_depth=12)
+    # Views at distance 10 see depths up to 11 radii: more than 65535 steps of 1e-4.
+    with pytest.raises(glint.SceneError, match="depth_scale: .* up to 11 radii"):
+        glint.dataset.render(source, tmp_path / "bad", quiet=True, passes="depth16", radius=10)

@@ -49,12 +49,15 @@ pub struct DatasetArgs {
     /// Supersamples per axis: 1, 2 or 4 [default: 2]
     #[arg(long, value_name = "S")]
     pub samples: Option<u32>,
-    /// Per-view files: rgb, depth, normal, mask, distance (ray distance), camera_normal (OpenCV camera space), comma-separated [default: rgb,depth,normal,mask]
+    /// Per-view files: rgb, depth, normal, mask, distance (ray distance), camera_normal (OpenCV camera space), depth16 (uint16 PNG depth), comma-separated [default: rgb,depth,normal,mask]
     #[arg(long, value_name = "PASS,...", value_delimiter = ',')]
     pub passes: Option<Vec<String>>,
     /// Bits per channel of the colour PNG: 8 or 16 [default: 8]
     #[arg(long, value_name = "BITS")]
     pub bit_depth: Option<u32>,
+    /// Object radii per step of the depth16 pass (uint16 PNG depth) [default: 0.0001]
+    #[arg(long, value_name = "RADII")]
+    pub depth_scale: Option<f32>,
     /// Camera files: nerf, opencv, colmap, comma-separated [default: all]
     #[arg(long, value_name = "FORMAT,...", value_delimiter = ',')]
     pub cameras: Option<Vec<String>>,
@@ -96,9 +99,10 @@ impl DatasetArgs {
             samples: self.samples,
             passes: self.passes.clone(),
             bit_depth: self.bit_depth,
+            depth_scale: self.depth_scale,
             cameras: self.cameras.clone(),
         };
-        options.apply(c, &|name| format!("--{name}"))
+        options.apply(c, &|name| format!("--{}", name.replace('_', "-")))
     }
 }
 

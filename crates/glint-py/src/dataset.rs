@@ -79,7 +79,7 @@ fn shard(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<(usize, usize)>> {
 /// `glint.dataset.render` for the arguments.
 #[pyfunction]
 #[pyo3(signature = (source, out, config=None, views=None, pattern=None, azimuths=None, elevations=None,
-    radius=None, fov=None, seed=None, size=None, samples=None, passes=None, bit_depth=None, cameras=None, shard=None))]
+    radius=None, fov=None, seed=None, size=None, samples=None, passes=None, bit_depth=None, depth_scale=None, cameras=None, shard=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn _dataset_plan(
     source: String,
@@ -96,6 +96,7 @@ pub fn _dataset_plan(
     samples: Option<i64>,
     passes: Option<&Bound<'_, PyAny>>,
     bit_depth: Option<i64>,
+    depth_scale: Option<f32>,
     cameras: Option<&Bound<'_, PyAny>>,
     shard: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<(String, Vec<(String, String)>)> {
@@ -118,6 +119,7 @@ pub fn _dataset_plan(
         samples: count(samples, "samples")?,
         passes: names(passes, "passes")?,
         bit_depth: count(bit_depth, "bit_depth")?,
+        depth_scale,
         cameras: names(cameras, "cameras")?,
     };
     let resolved = options.apply(base, &|name| name.to_string()).map_err(to_py_err)?;

@@ -44,7 +44,7 @@ use crate::budget::MemoryBudget;
 use crate::camera::CameraMatrices;
 use crate::error::{Error, Result};
 use crate::frame::{Aov, AovSet, Frame};
-use crate::output::{write_aov, write_color, write_color16, write_file_atomically, write_floats};
+use crate::output::{write_aov, write_color, write_color16, write_depth16, write_file_atomically, write_floats};
 use crate::pipeline::{PreparedScene, RenderOptions};
 use crate::scene::model::{bounding_sphere, framing_camera, load_model, three_light_rig, DEFAULT_VIEW};
 use crate::scene::ImageSettings;
@@ -73,11 +73,17 @@ pub enum Pass {
     /// `camera_normals/NNNN.exr`, float32 `R G B` (zero where empty).
     #[serde(rename = "camera_normal")]
     CameraNormal,
+    /// Planar depth as 16-bit grey PNG: `depth16/NNNN.png`, each value the
+    /// depth divided by `depth_scale` (object radii per step), rounded to
+    /// nearest; 0 where empty (BOP's convention). The config is refused when
+    /// its farthest view could see a depth past 65535 steps.
+    Depth16,
 }
 
 impl Pass {
     /// Every pass, in the order files are listed.
-    pub const ALL: [Pass; 6] = [Pass::Rgb, Pass::Depth, Pass::Normal, Pass::Mask, Pass::Distance, Pass::CameraNormal];
+    pub const ALL: [Pass; 7] =
+        [Pass::Rgb, Pass::Depth, Pass::Normal, Pass::Mask, Pass::Distance, Pass::CameraNormal, Pass::Depth16];
 
     /// The passes a run writes unless told.
     pub const DEFAULT: [Pass; 4] = [Pass::Rgb, Pass::Depth, Pass::Normal, Pass::Mask];
@@ -91,6 +97,7 @@ impl Pass {
             Pass::Mask => "mask",
             Pass::Distance => "distance",
             Pass::CameraNormal => "camera_normal",
+            Pass::Depth16 => "depth16",
         }
     }
 
@@ -103,6 +110,7 @@ impl Pass {
             Pass::Mask => format!("masks/{index:04}.png"),
             Pass::Distance => format!("distance/{index:04}.exr"),
             Pass::CameraNormal => format!("camera_normals/{index:04}.exr"),
+            Pass::Depth16 => format!("depth16/{index:04}.png"),
         }
     }
 }
@@ -157,6 +165,10 @@ pub struct DatasetConfig {
     /// Bits per channel of the colour PNG: 8 or 16 [8].
     #[serde(skip_serializing_if = "is_eight")]
     pub bit_depth: u32,
+    /// Object radii per step of the `depth16` pass [0.0001: depths up to
+    /// 6.5535 radii].
+    #[serde(skip_serializing_if = "is_default_depth_scale")]
+    pub depth_scale: f32,
     /// The camera files [nerf, opencv, colmap].
     pub cameras: Vec<CameraFormat>,
 }
@@ -176,6 +188,7 @@ impl Default for DatasetConfig {
             samples: 2,
             passes: Pass::DEFAULT.to_vec(),
             bit_depth: 8,
+            depth_scale: DEFAULT_DEPTH_SCALE,
             cameras: CameraFormat::ALL.to_vec(),
         }
     }
@@ -188,6 +201,14 @@ pub const DEFAULT_VIEWS: u32 = 24;
 /// written before there was a choice resumes).
 fn is_eight(bits: &u32) -> bool {
     *bits == 8
+}
+
+/// The default `depth_scale`: object radii per step of a `depth16` value.
+pub const DEFAULT_DEPTH_SCALE: f32 = 1e-4;
+
+/// The default `depth_scale`, left out of the config file as `bit_depth` is.
+fn is_default_depth_scale(scale: &f32) -> bool {
+    *scale == DEFAULT_DEPTH_SCALE
 }
 
 impl DatasetConfig {
@@ -208,6 +229,25 @@ impl DatasetConfig {
         }
         if c.bit_depth != 8 && c.bit_depth != 16 {
             return Err(Error::field("bit_depth", format!("must be 8 or 16, got {}", c.bit_depth)));
+        }
+        if !(c.depth_scale.is_finite() && c.depth_scale > 0.0) {
+            return Err(Error::field("depth_scale", format!("must be finite and > 0, got {}", c.depth_scale)));
+        }
+        if c.passes.contains(&Pass::Depth16) {
+            // The unit sphere's farthest point is at most a view's distance
+            // plus 1 from its eye, and planar depth is at most that.
+            let farthest = c.view_spec().generate()?.iter().map(|v| v.distance + 1.0).fold(0.0, f32::max);
+            let needed = farthest / 65535.0;
+            if needed > c.depth_scale {
+                return Err(Error::field(
+                    "depth_scale",
+                    format!(
+                        "{} object radii per step cannot hold the depth16 pass's depths up to {farthest} radii \
+                         in 65535 steps; give at least {needed:e}",
+                        c.depth_scale
+                    ),
+                ));
+            }
         }
         ImageSettings::validate_size("width", c.width)?;
         ImageSettings::validate_size("height", c.height)?;
@@ -365,7 +405,7 @@ pub fn render_object(
     let mut aovs = AovSet::NONE;
     for pass in passes {
         match pass {
-            Pass::Depth | Pass::Distance => aovs = aovs.with(Aov::Depth),
+            Pass::Depth | Pass::Distance | Pass::Depth16 => aovs = aovs.with(Aov::Depth),
             Pass::Normal | Pass::CameraNormal => aovs = aovs.with(Aov::Normal),
             Pass::Mask => aovs = aovs.with(Aov::Alpha),
             Pass::Rgb => {}
@@ -391,7 +431,7 @@ pub fn render_object(
                 Pass::Depth => record.depth = Some(relative),
                 Pass::Normal => record.normal = Some(relative),
                 Pass::Mask => record.mask = Some(relative),
-                Pass::Distance | Pass::CameraNormal => {}
+                Pass::Distance | Pass::CameraNormal | Pass::Depth16 => {}
             }
         }
         files.push(record);
@@ -419,6 +459,7 @@ pub fn render_object(
                     let normals = cameras::camera_normals(&frame, &camera);
                     write_floats(&path, &frame, &["R", "G", "B"], &normals)?
                 }
+                Pass::Depth16 => write_depth16(&path, &frame, config.depth_scale)?,
             }
         }
         report.rendered += 1;

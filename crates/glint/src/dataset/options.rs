@@ -34,6 +34,8 @@ pub struct DatasetOptions {
     pub passes: Option<Vec<String>>,
     /// Bits per channel of the colour PNG (8 or 16).
     pub bit_depth: Option<u32>,
+    /// Object radii per step of the `depth16` pass.
+    pub depth_scale: Option<f32>,
     /// Camera format names (`nerf`, `opencv`, `colmap`).
     pub cameras: Option<Vec<String>>,
 }
@@ -143,10 +145,14 @@ impl DatasetOptions {
         if let Some(b) = self.bit_depth {
             c.bit_depth = b;
         }
+        if let Some(s) = self.depth_scale {
+            c.depth_scale = s;
+        }
         c.resolved().map_err(|e| match e {
-            // The config's own rule names the config key; say the option.
-            Error::Field { path, field, message } if field == "bit_depth" => {
-                Error::Field { path, field: name("bit_depth"), message }
+            // The config's own rules name the config key; say the option.
+            Error::Field { path, field, message } if field == "bit_depth" || field == "depth_scale" => {
+                let field = name(&field);
+                Error::Field { path, field, message }
             }
             other => other,
         })
@@ -200,6 +206,23 @@ mod tests {
         let bad = DatasetOptions { cameras: Some(vec!["blender".into()]), ..DatasetOptions::default() };
         let err = bad.apply(DatasetConfig::default(), &|o| o.to_string()).unwrap_err().to_string();
         assert!(err.contains("cameras") && err.contains("unknown value 'blender'; use nerf, opencv, colmap"), "{err}");
+    }
+
+    /// Views at distance 10 see depths up to 11 radii: 11 / 65535 =
+    /// 1.68e-4 radii per step at least.
+    #[test]
+    fn depth16_needs_a_scale_that_holds_the_farthest_depth() {
+        let far = |scale: f32| DatasetOptions {
+            passes: Some(vec!["depth16".into()]),
+            radius: Some(vec![10.0]),
+            depth_scale: Some(scale),
+            ..DatasetOptions::default()
+        };
+        let err = far(1e-4).apply(DatasetConfig::default(), &|o| format!("--{o}")).unwrap_err().to_string();
+        assert!(err.contains("--depth-scale") || err.contains("--depth_scale"), "{err}");
+        assert!(err.contains("up to 11 radii"), "{err}");
+        assert!(far(2e-4).apply(DatasetConfig::default(), &|o| o.to_string()).is_ok());
+        assert!(far(-1.0).apply(DatasetConfig::default(), &|o| o.to_string()).is_err());
     }
 
     #[test]

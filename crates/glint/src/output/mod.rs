@@ -134,6 +134,27 @@ pub fn write_color16(path: &Path, frame: &Frame) -> Result<()> {
     write_atomically(path, |out| png::write(out, &image))
 }
 
+/// Write `frame`'s depth AOV to `path` (a `.png`) as 16-bit grey, each
+/// value `round(depth / scale)` (saturating at 65535) and 0 where the depth
+/// is not finite (empty): the uint16 depth of BOP and most RGB-D datasets,
+/// with its scale stated by the caller.
+pub fn write_depth16(path: &Path, frame: &Frame, scale: f32) -> Result<()> {
+    if Format::of(path)? != Format::Png {
+        return Err(Error::field("depth16", "16-bit depth is a PNG's; give the file a .png name").in_file(path));
+    }
+    let (width, height) = frame_size(path, frame)?;
+    let depth = frame.aov(Aov::Depth).map(|b| &b.data[..]).unwrap_or(&[]);
+    if depth.len() != width * height {
+        return Err(Error::Field {
+            path: Some(path.to_path_buf()),
+            field: "frame.aovs.depth".to_string(),
+            message: format!("has {} values, expected {width} x {height}", depth.len()),
+        });
+    }
+    let image = png::Image::depth16(width, height, depth, scale);
+    write_atomically(path, |out| png::write(out, &image))
+}
+
 /// Write `data` (the frame's size, `names.len()` channels interleaved, top
 /// row first) to `path` as `.exr` (channels `names`) or `.npy` (float32,
 /// `(height, width, channels)`): for values derived from a frame's AOVs.

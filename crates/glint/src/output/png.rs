@@ -38,6 +38,12 @@ impl Image {
         Image { width, height, color: ColorType::Rgba, depth: BitDepth::Sixteen, bytes }
     }
 
+    /// Depths as 16-bit grey steps of `scale` ([`depth16_step`]).
+    pub(super) fn depth16(width: usize, height: usize, depths: &[f32], scale: f32) -> Image {
+        let steps: Vec<u16> = depths.iter().map(|&d| depth16_step(d, scale)).collect();
+        Image::gray16(width, height, &steps)
+    }
+
     /// The viewing picture of one AOV; `pixels` holds `aov.channels()`
     /// channels.
     pub(super) fn of_aov(aov: Aov, pixels: &Pixels) -> Image {
@@ -107,6 +113,16 @@ fn depth_to_gray16(depths: &[f32]) -> Vec<u16> {
         .collect()
 }
 
+/// A depth as a 16-bit step of `scale`: `round(depth / scale)` in f64,
+/// saturating at 65535; 0 where the depth is not finite (empty).
+pub(crate) fn depth16_step(depth: f32, scale: f32) -> u16 {
+    if depth.is_finite() {
+        (f64::from(depth) / f64::from(scale)).round().clamp(0.0, 65535.0) as u16
+    } else {
+        0
+    }
+}
+
 /// Object id to 16-bit grey: `id + 1`, saturating at 65535; empty (negative
 /// or non-finite) is 0.
 fn object_id_to_gray16(id: f32) -> u16 {
@@ -127,4 +143,18 @@ pub(super) fn write(out: &mut impl Write, image: &Image) -> EncodeResult {
     let mut writer = encoder.write_header().map_err(|err| err.to_string())?;
     writer.write_image_data(&image.bytes).map_err(|err| err.to_string())?;
     writer.finish().map_err(|err| err.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn depth16_steps_round_saturate_and_leave_empty_at_zero() {
+        assert_eq!(depth16_step(2.5, 1e-4), 25000);
+        assert_eq!(depth16_step(0.00016, 1e-4), 2);
+        assert_eq!(depth16_step(10.0, 1e-4), 65535);
+        assert_eq!(depth16_step(f32::INFINITY, 1e-4), 0);
+        assert_eq!(depth16_step(f32::NAN, 1e-4), 0);
+    }
 }
