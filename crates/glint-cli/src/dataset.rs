@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use glint::dataset::{self, options, DatasetConfig, DatasetOptions, Outcome};
-use glint::{Error, Result};
+use glint::Result;
 
 use crate::common::{print_stderr, run_in, thread_pool, MemoryLimit};
 
@@ -81,10 +81,7 @@ impl DatasetArgs {
     /// rules (Python's keywords are the same options).
     fn config(&self) -> Result<DatasetConfig> {
         let c = match &self.config {
-            Some(path) => {
-                let text = std::fs::read_to_string(path).map_err(|err| Error::io(path, &err))?;
-                DatasetConfig::from_toml(&text, path)?
-            }
+            Some(path) => DatasetConfig::from_file(path)?,
             None => DatasetConfig::default(),
         };
         let options = DatasetOptions {

@@ -101,10 +101,7 @@ pub fn _dataset_plan(
     shard: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<(String, Vec<(String, String)>)> {
     let base = match &config {
-        Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|err| to_py_err(glint::Error::io(path, &err)))?;
-            DatasetConfig::from_toml(&text, path).map_err(to_py_err)?
-        }
+        Some(path) => DatasetConfig::from_file(path).map_err(to_py_err)?,
         None => DatasetConfig::default(),
     };
     let options = DatasetOptions {

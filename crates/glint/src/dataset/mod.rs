@@ -160,7 +160,7 @@ pub struct DatasetConfig {
     /// Supersamples per axis: 1, 2 or 4 [2].
     pub samples: u32,
     /// The per-view files [rgb, depth, normal, mask; also distance,
-    /// camera_normal].
+    /// camera_normal, depth16].
     pub passes: Vec<Pass>,
     /// Bits per channel of the colour PNG: 8 or 16 [8].
     #[serde(skip_serializing_if = "is_eight")]
@@ -272,6 +272,12 @@ impl DatasetConfig {
     /// The config file text (TOML), as written to `OUT/config.toml`.
     pub fn to_toml(&self) -> Result<String> {
         toml::to_string(self).map_err(|err| Error::field("config", err.to_string()))
+    }
+
+    /// The config file at `path` (a `--config` file, Python's `config=`).
+    pub fn from_file(path: &Path) -> Result<DatasetConfig> {
+        let text = std::fs::read_to_string(path).map_err(|err| Error::io(path, &err))?;
+        DatasetConfig::from_toml(&text, path)
     }
 
     /// The config of TOML `text` read from `path`; an unknown key or a bad
@@ -536,12 +542,18 @@ pub fn log_path(out: &Path) -> PathBuf {
     out.join("log.jsonl")
 }
 
+/// `out`'s log opened for appending (created if missing), with its path.
+fn open_log(out: &Path) -> Result<(PathBuf, std::fs::File)> {
+    let path = log_path(out);
+    let file =
+        std::fs::OpenOptions::new().create(true).append(true).open(&path).map_err(|err| Error::io(&path, &err))?;
+    Ok((path, file))
+}
+
 /// Append `lines` to `out`'s log (for a front end that renders objects
 /// elsewhere, a Dask cluster's workers, and logs them as they come back).
 pub fn append_log(out: &Path, lines: &[String]) -> Result<()> {
-    let path = log_path(out);
-    let mut log =
-        std::fs::OpenOptions::new().create(true).append(true).open(&path).map_err(|err| Error::io(&path, &err))?;
+    let (path, mut log) = open_log(out)?;
     let text: String = lines.iter().map(|l| format!("{l}\n")).collect();
     log.write_all(text.as_bytes()).map_err(|err| Error::io(&path, &err))
 }
@@ -568,12 +580,7 @@ pub fn run(
 ) -> Result<Summary> {
     let start = Instant::now();
     prepare_output(out, config)?;
-    let log_path = log_path(out);
-    let mut log = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&log_path)
-        .map_err(|err| Error::io(&log_path, &err))?;
+    let (log_path, mut log) = open_log(out)?;
     let mut summary = Summary::default();
     for object in objects {
         let outcome = render_object(object, config, out, budget, warn);

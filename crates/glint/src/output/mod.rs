@@ -95,14 +95,7 @@ pub fn aov_path(out: &Path, aov: Aov) -> PathBuf {
 pub fn write_color(path: &Path, frame: &Frame) -> Result<()> {
     let format = Format::of(path)?;
     let (width, height) = frame_size(path, frame)?;
-    let expected = width * height * 4;
-    if frame.color.len() != expected {
-        return Err(Error::Field {
-            path: Some(path.to_path_buf()),
-            field: "frame.color".to_string(),
-            message: format!("has {} values, expected {width} x {height} x 4 = {expected}", frame.color.len()),
-        });
-    }
+    check_values(path, "frame.color", frame.color.len(), (width, height, 4))?;
     let pixels = Pixels { width, height, names: &["R", "G", "B", "A"], data: &frame.color };
     match format {
         Format::Png => {
@@ -122,14 +115,7 @@ pub fn write_color16(path: &Path, frame: &Frame) -> Result<()> {
         return Err(Error::field("bit_depth", "16-bit colour is a PNG's; give the file a .png name").in_file(path));
     }
     let (width, height) = frame_size(path, frame)?;
-    let expected = width * height * 4;
-    if frame.color.len() != expected {
-        return Err(Error::Field {
-            path: Some(path.to_path_buf()),
-            field: "frame.color".to_string(),
-            message: format!("has {} values, expected {width} x {height} x 4 = {expected}", frame.color.len()),
-        });
-    }
+    check_values(path, "frame.color", frame.color.len(), (width, height, 4))?;
     let image = png::Image::rgba16(width, height, &frame.color);
     write_atomically(path, |out| png::write(out, &image))
 }
@@ -144,13 +130,7 @@ pub fn write_depth16(path: &Path, frame: &Frame, scale: f32) -> Result<()> {
     }
     let (width, height) = frame_size(path, frame)?;
     let depth = frame.aov(Aov::Depth).map(|b| &b.data[..]).unwrap_or(&[]);
-    if depth.len() != width * height {
-        return Err(Error::Field {
-            path: Some(path.to_path_buf()),
-            field: "frame.aovs.depth".to_string(),
-            message: format!("has {} values, expected {width} x {height}", depth.len()),
-        });
-    }
+    check_values(path, "frame.aovs.depth", depth.len(), (width, height, 1))?;
     let image = png::Image::depth16(width, height, depth, scale);
     write_atomically(path, |out| png::write(out, &image))
 }
@@ -161,14 +141,7 @@ pub fn write_depth16(path: &Path, frame: &Frame, scale: f32) -> Result<()> {
 pub fn write_floats(path: &Path, frame: &Frame, names: &[&str], data: &[f32]) -> Result<()> {
     let format = Format::of(path)?;
     let (width, height) = frame_size(path, frame)?;
-    let expected = width * height * names.len();
-    if data.len() != expected {
-        return Err(Error::Field {
-            path: Some(path.to_path_buf()),
-            field: "data".to_string(),
-            message: format!("has {} values, expected {width} x {height} x {} = {expected}", data.len(), names.len()),
-        });
-    }
+    check_values(path, "data", data.len(), (width, height, names.len()))?;
     let pixels = Pixels { width, height, names, data };
     match format {
         Format::Exr => write_atomically(path, |out| exr::write(out, &pixels)),
@@ -214,15 +187,7 @@ pub fn write_aov(path: &Path, frame: &Frame, aov: Aov) -> Result<()> {
         field: field.clone(),
         message: "not in the frame (it was not asked for in RenderOptions::aovs)".to_string(),
     })?;
-    let channels = aov.channels();
-    let expected = width * height * channels;
-    if buffer.data.len() != expected {
-        return Err(Error::Field {
-            path: Some(path.to_path_buf()),
-            field,
-            message: format!("has {} values, expected {width} x {height} x {channels} = {expected}", buffer.data.len()),
-        });
-    }
+    check_values(path, &field, buffer.data.len(), (width, height, aov.channels()))?;
     let names: &[&str] = match aov {
         Aov::Depth => &["Z"],
         Aov::Alpha => &["A"],
@@ -259,6 +224,20 @@ impl Pixels<'_> {
 
 /// A failure inside an encoder, to be reported against the target path.
 type EncodeResult = std::result::Result<(), String>;
+
+/// That a buffer `field` of `len` values holds `width x height` pixels of
+/// `channels` values: the one check of every writer.
+fn check_values(path: &Path, field: &str, len: usize, (width, height, channels): (usize, usize, usize)) -> Result<()> {
+    let expected = width * height * channels;
+    if len == expected {
+        return Ok(());
+    }
+    Err(Error::Field {
+        path: Some(path.to_path_buf()),
+        field: field.to_string(),
+        message: format!("has {len} values, expected {width} x {height} x {channels} = {expected}"),
+    })
+}
 
 fn frame_size(path: &Path, frame: &Frame) -> Result<(usize, usize)> {
     if frame.width == 0 || frame.height == 0 {
