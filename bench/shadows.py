@@ -1,6 +1,6 @@
 """What shadows cost: the same frame with and without them, side by side.
 
-    python bench/shadows.py [--glint PATH] [--rounds N] [--min-time S] [--quick]
+    python bench/shadows.py [--glint PATH] [--rounds N] [--min-time S] [--quick] [--area]
 
 The scene of issue 17's budget: bench/run.py's 100k-triangle UV sphere (radius
 1, brass) over a ground plane at y = -1 (10 x 10, two triangles), at
@@ -11,6 +11,11 @@ time is the median of all frames (`glint bench`: per-frame work only, the
 scene prepared once, so the shadow hierarchy's construction is not in it; it
 is reported apart, from `glint bench`'s `prepare_ms`). Prints one line per
 cell and the ratio on / off.
+
+--area times issue 17's area-light cells instead: the same scene under one
+point light without shadows (the reference), one rect light of the same
+placement without shadows, and with soft shadows at 16 and at 64
+`shadow_samples`; each time over the point light's.
 """
 
 from __future__ import annotations
@@ -48,6 +53,46 @@ def scene(mesh: Path, lights: list, shadows: bool, width: int, height: int) -> d
     }
 
 
+#: The point light of the area cells, over the sphere and to its left.
+POINT = {"type": "point", "position": [-1.5, 3.0, 1.5], "color": [1.0, 1.0, 1.0]}
+
+
+def rect(shadows: bool, samples: int) -> dict:
+    """A 1.5 x 1 rect light where POINT is, facing down (u x v = -y)."""
+    return {
+        "type": "rect",
+        "position": POINT["position"],
+        "u": [1.5, 0.0, 0.0],
+        "v": [0.0, 0.0, 1.0],
+        "color": [6.0, 6.0, 6.0],
+        "shadows": shadows,
+        "shadow_samples": samples,
+    }
+
+
+def area_cells(args, mesh: Path, width: int, height: int, rounds: int) -> None:
+    cells = [
+        ("point light, no shadows", [POINT]),
+        ("rect light, no shadows, 16 samples", [rect(False, 16)]),
+        ("rect light, no shadows, 64 samples", [rect(False, 64)]),
+        ("rect light, soft shadows, 16 samples", [rect(True, 16)]),
+        ("rect light, soft shadows, 64 samples", [rect(True, 64)]),
+    ]
+    print(f"{width}x{height}, 100k-triangle sphere over the ground plane")
+    print("| light | threads | ms | / point light |")
+    print("| --- | --- | --- | --- |")
+    for threads in (1, 2):
+        times: dict[str, list[float]] = {name: [] for name, _ in cells}
+        for _ in range(rounds):
+            for name, lights in cells:
+                doc = scene(mesh, lights, False, width, height)
+                times[name] += bench_glint(args.glint, doc, args.frames, threads, args.min_time)["frames_ms"]
+        base = statistics.median(times[cells[0][0]])
+        for name, _ in cells:
+            t = statistics.median(times[name])
+            print(f"| {name} | {threads} | {t:.1f} | {t / base:.2f} |", flush=True)
+
+
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--glint", type=Path, default=ROOT / "target" / "release" / "glint")
@@ -55,12 +100,16 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--min-time", type=float, default=1.0)
     parser.add_argument("--quick", action="store_true", help="640x360, one round")
+    parser.add_argument("--area", action="store_true", help="the area-light cells")
     args = parser.parse_args(argv)
     if not args.glint.exists():
         subprocess.run(["cargo", "build", "--release", "-q", "-p", "glint-cli"], cwd=ROOT, check=True)
     width, height = (640, 360) if args.quick else (1920, 1080)
     rounds = 1 if args.quick else args.rounds
     mesh = sphere_mesh(args.glint, "100k")
+    if args.area:
+        area_cells(args, mesh, width, height, rounds)
+        return 0
     print(f"| lights | threads | off (ms) | on (ms) | on / off | prepare off / on (ms) |")
     print("| --- | --- | --- | --- | --- | --- |")
     for name, lights in (("1", ONE_LIGHT), ("8", EIGHT_LIGHTS)):

@@ -471,6 +471,8 @@ class MesaRenderer:
         self.scene = scene
         self.geometry_outputs = geometry_outputs
         self.fixed_function = scene.interpolation in ("flat", "gouraud")
+        if any(lt.is_area for lt in scene.lights):
+            raise SceneError("an area light: OpenGL has none (the Mitsuba suite compares them)")
         if self.fixed_function:
             if scene.model == "phong":
                 raise SceneError(

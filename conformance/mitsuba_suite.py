@@ -51,6 +51,13 @@ Mitsuba 3", says why each holds):
   look_at(position, position + direction): Mitsuba's spot points along +z of
   its to_world. OpenGL's cos^e falloff (exponent > 0) has no counterpart:
   refused.
+- Area lights (issue 17): a rect light is a `rectangle` and a disk light a
+  `disk` with an `area` emitter of radiance C (area_light_dict). Mitsuba
+  samples them at random: a first pass of one centred sample a pixel gives
+  the coverage and the AOVs, the colour passes take AREA_SPP stratified
+  samples (the pixel's mean), outline pixels are left out of the comparison,
+  and with shadows (soft) the bound is SOFT_WITHIN_4_MIN of the pixels
+  within 4/255 instead of the 2/255 share and the shadowed region's IoU.
 - Shadows (issue 17): Mitsuba's `direct` integrator traces an exact shadow
   ray for every light, always. A glint light with `shadows = true` (or all of
   them, `[shading] shadows = true`) needs nothing more; a scene of more than
@@ -128,7 +135,7 @@ BRDF_FIELDS = {"model", "distribution", "alpha", "roughness", "geometry", "ior",
 OBJECT_FIELDS = {"tangent"}
 #: Light and [shading] fields of the shadow issue (17) that scene.py does not
 #: know: read here, removed before scene.py sees the tables.
-SHADOW_FIELDS = {"shadows"}
+SHADOW_FIELDS = {"shadows", "shadow_samples"}
 #: The conductors of the scene format (`conductor = "Au"`), by Mitsuba's names.
 CONDUCTORS = ("Au", "Ag", "Cu", "Al")
 MODELS = ("blinn-phong", "phong", "lambert", "cook-torrance")
@@ -283,6 +290,8 @@ def _refuse_unmatched(s: Scene, where: Path) -> None:
                 f"{at}.exponent = {light.spot_exponent:g}: only 0 (OpenGL's cos^e falloff in the cone has no "
                 "Mitsuba counterpart; Mitsuba's spot is flat inside beam_width)"
             )
+        if light.is_area and light.two_sided:
+            problems.append(f"{at}.two_sided (Mitsuba's area emitter is one-sided)")
         if light.ambient != (0.0, 0.0, 0.0):
             problems.append(f"{at}.ambient")
         if light.diffuse != light.specular:
@@ -550,6 +559,8 @@ def light_dict(light) -> dict:
     two angles equal the ramp is never taken, a hard edge as OpenGL's cone
     with exponent 0 (which lights -L.S >= cos(cutoff); the two differ only on
     the cone itself, a set of no area)."""
+    if light.is_area:
+        return area_light_dict(light)
     c = [math.pi * x for x in light.diffuse]
     if light.kind == "directional":
         return {"type": "directional", "direction": [-x for x in light.position[:3]], "irradiance": _rgb_dict(c)}
@@ -564,6 +575,37 @@ def light_dict(light) -> dict:
             "intensity": intensity,
         }
     return {"type": "point", "position": list(light.position[:3]), "intensity": intensity}
+
+
+#: Soft shadows (issue 17): this share of pixels within 4/255.
+SOFT_WITHIN_4_MIN = 0.99
+
+#: Samples per pixel of the colour passes of a scene with an area light
+#: (Mitsuba samples the light's area at random: stratified in 64 x 64 cells,
+#: jittered, the pixel's area with them).
+AREA_SPP = 4096
+
+
+def area_light_dict(light) -> dict:
+    """A rect or disk light as a Mitsuba `rectangle` or `disk` shape with an
+    `area` emitter of radiance C (glint's `color` is the radiance). Mitsuba's
+    rectangle spans [-1, 1]^2 of its to_world's xy plane and its disk is the
+    unit disk there, both facing +z: the columns are u/2, v/2 (the radius
+    times an orthonormal pair, for a disk), the unit normal and the centre.
+    Mitsuba's area emitter is one-sided, on its normal's side, as glint's."""
+    c = np.asarray(light.position[:3], dtype=np.float64)
+    n = np.asarray(light.normal, dtype=np.float64)
+    if light.kind == "rect":
+        a, b, kind = 0.5 * np.asarray(light.u), 0.5 * np.asarray(light.v), "rectangle"
+    else:
+        helper = np.zeros(3)
+        helper[int(np.argmin(np.abs(n)))] = 1.0
+        e1 = np.cross(n, helper)
+        e1 /= np.linalg.norm(e1)
+        a, b, kind = light.radius * e1, light.radius * np.cross(n, e1), "disk"
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = a, b, n, c
+    return {"type": kind, "to_world": _transform(m), "emitter": {"type": "area", "radiance": _rgb_dict(light.diffuse)}}
 
 
 def _spot_to_world(position, direction):
@@ -653,9 +695,19 @@ def scene_dicts(ms: MitsubaScene, mesh_files: list[Path]) -> list[dict]:
     }
     passes = [0] + ([1] if any(b.model == "cook-torrance" for b in ms.brdfs) else [])
     out = []
-    for light in s.lights:
-        for lobe in passes:
+    area = any(light.is_area for light in s.lights)
+    # A sampled light: an AOV pass first, at the pixel centres (its colour, of
+    # one light sample, is dropped), then the colour passes of AREA_SPP
+    # stratified samples (a sampler of one unjittered sample would give every
+    # sample of the light the same numbers); their pixel is the mean over
+    # the pixel's area, the centre's value to second order where the shading
+    # is smooth (outline pixels are left out of the comparison).
+    lights = ([None] if area else []) + list(s.lights)
+    for light in lights:
+        for lobe in passes if light is not None else [0]:
             integrator = {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0}
+            if area and light is not None:
+                sensor = {**sensor, "sampler": {"type": "stratified", "sample_count": AREA_SPP, "jitter": True}}
             if not out:
                 # The first pass also writes the hit point, the two normals,
                 # dp/du and the shape's index (channels 4 to 16; its colour is
@@ -665,7 +717,7 @@ def scene_dicts(ms: MitsubaScene, mesh_files: list[Path]) -> list[dict]:
                 "type": "scene",
                 "integrator": integrator,
                 "sensor": sensor,
-                "light": light_dict(light),
+                "light": light_dict(light if light is not None else s.lights[0]),
             }
             for i, (obj, brdf, mesh_file) in enumerate(zip(s.objects, ms.brdfs, mesh_files, strict=True)):
                 bsdf = bsdf_dicts(brdf)[lobe]
@@ -702,6 +754,8 @@ def terminator_band(ms: MitsubaScene, aovs: np.ndarray, covered: np.ndarray) -> 
     for light in ms.scene.lights:
         if light.kind == "directional":
             to_light = np.broadcast_to(np.asarray(light.position[:3]), p.shape)
+        elif light.is_area:
+            continue  # no single direction: an area light's terminator is spread out
         else:
             to_light = np.asarray(light.position[:3]) - p
         band |= (np.sum(ns * to_light, axis=-1) > 0.0) & (np.sum(ng * to_light, axis=-1) <= 0.0)
@@ -721,22 +775,26 @@ def render_mitsuba(ms: MitsubaScene, work_dir: Path) -> tuple[np.ndarray, np.nda
     coverage = None
     aovs = None
     dicts = scene_dicts(ms, files)
-    for d in dicts:
-        image = np.array(mi.render(mi.load_dict(d), spp=1), dtype=np.float64)
+    area = any(light.is_area for light in ms.scene.lights)
+    for k, d in enumerate(dicts):
+        spp = AREA_SPP if area and k > 0 else 1
+        image = np.array(mi.render(mi.load_dict(d), spp=spp), dtype=np.float64)
         if aovs is None:
             if image.shape != (ms.scene.height, ms.scene.width, FIRST_PASS_CHANNELS):
                 raise RuntimeError(
                     f"Mitsuba's first pass is {image.shape}, expected RGBA + {FIRST_PASS_CHANNELS - 4} AOV channels"
                 )
             aovs, image = image[..., 4:], image[..., :4]
+            # Alpha is 1 where the ray through the pixel's centre hit a surface.
+            coverage = image[..., 3] > 0.0
+            if area:
+                continue  # the AOV pass: its colour is of one light sample
         if image.shape != (ms.scene.height, ms.scene.width, 4):
             raise RuntimeError(f"Mitsuba's picture is {image.shape}")
         total = image[..., :3] if total is None else total + image[..., :3]
-        # Alpha is 1 where the ray hit a surface, 0 elsewhere (one sample per pixel).
         covered = image[..., 3] > 0.0
-        if coverage is not None and not np.array_equal(coverage, covered):
+        if not area and not np.array_equal(coverage, covered):
             raise RuntimeError("Mitsuba's passes cover different pixels")
-        coverage = covered
     facts = {
         "mitsuba_passes": len(dicts),
         "mitsuba_ms": (time.perf_counter() - t0) * 1e3,
@@ -1007,6 +1065,20 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: P
     # the 2/255 share).
     shape = np.where(covered, aovs[..., 12], -1.0)
     classes["outline"] = discontinuity_mask(covered, other_covered=test_covered, object_id=shape)
+    # A sampled (area) light: Mitsuba's pixel is the mean over the pixel's
+    # area, so an outline pixel mixes in what lies beside it; those pixels
+    # are left out (the coverage itself is the centre-sampled AOV pass's).
+    # Soft shadows have no hard region: the issue's bound, 4/255 on 99 % of
+    # pixels, replaces the 2/255 share and the region's IoU (still reported).
+    area = any(light.is_area for light in ms.scene.lights)
+    soft = area and ms.has_shadows
+    if area:
+        row["outline_left_out"] = int((classes["outline"] & (covered | test_covered)).sum())
+        covered_cmp, test_covered_cmp = covered & ~classes["outline"], test_covered & ~classes["outline"]
+    else:
+        covered_cmp, test_covered_cmp = covered, test_covered
+    if soft:
+        shadow_failed = []
     exempt = classes["outline"].copy()
     for edge in ("shadow_edge", "lit_edge"):
         if edge in classes:
@@ -1014,7 +1086,7 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: P
     # Colour only: glint's alpha channel is 1 everywhere (not transparent).
     ref4, test4 = ref.copy(), test.copy()
     ref4[..., 3] = test4[..., 3] = 1.0
-    m = compare(ref4, covered, test4, test_covered, exempt)
+    m = compare(ref4, covered_cmp, test4, test_covered_cmp, exempt)
     diff = difference_image(ref4, covered, test4, test_covered, exempt)
     write_png(out_dir / "diff.png", diff)
     if pictures is not None:
@@ -1024,6 +1096,12 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: P
     row.update(asdict(m))
     failures = m.failures() + shadow_failed
     error8 = np.abs(quantize(ref4) - quantize(test4)).max(axis=-1)
+    if soft:
+        inside = covered_cmp & test_covered_cmp
+        row["within_4"] = float(np.mean(error8[inside] <= 4)) if inside.any() else 1.0
+        failures = [f for f in failures if "within 2/255" not in f]
+        if row["within_4"] < SOFT_WITHIN_4_MIN:
+            failures.append(f"{100 * row['within_4']:.3f} % of pixels within 4/255 < {100 * SOFT_WITHIN_4_MIN:.0f} %")
     row["over_2"] = where_they_differ(error8, both, classes, aovs)
     row["over_8_by_class"] = where_they_differ(error8, both, classes, aovs, limit=8, top=0)["by_class"]
     row["mean_error_float"] = float(err.mean() * 255.0) if err.size else 0.0

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from scene import Material, Scene
+from scene import Material, Scene, SceneError
 
 
 @dataclass(frozen=True)
@@ -47,6 +47,8 @@ def eye_lights(scene: Scene) -> list[EyeLight]:
     view = scene.view_from_world()
     out = []
     for light in scene.lights:
+        if light.is_area:
+            raise SceneError(f"a {light.kind} light: OpenGL has no area lights (the Mitsuba suite compares them)")
         axis = view[:3, :3] @ np.asarray(light.spot_direction, dtype=np.float64)
         out.append(
             EyeLight(

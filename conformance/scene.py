@@ -99,6 +99,11 @@ class Light:
     vector towards the light, i.e. minus the direction it travels), w = 1 for
     point and spot lights. `spot_cutoff` is 180 (OpenGL's "not a spot") for
     directional and point lights.
+
+    An area light (`kind` "rect" or "disk", issue 17; only the Mitsuba suite
+    renders them, OpenGL has none) has its centre in `position` (w = 1), its
+    radiance in `diffuse` and `specular`, the edges `u`, `v` of a rect, the
+    unit `normal` and `radius` of a disk, and `two_sided`.
     """
 
     kind: str
@@ -110,6 +115,15 @@ class Light:
     spot_cutoff: float = 180.0
     spot_exponent: float = 0.0
     attenuation: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    u: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    v: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    normal: tuple[float, float, float] = (0.0, 0.0, -1.0)
+    radius: float = 0.0
+    two_sided: bool = False
+
+    @property
+    def is_area(self) -> bool:
+        return self.kind in ("rect", "disk")
 
 
 # ---------------------------------------------------------------------------
@@ -303,10 +317,12 @@ def _material(table: Mapping[str, Any], where: str) -> Material:
 
 
 def _light(table: Mapping[str, Any], where: str) -> Light | tuple[float, float, float]:
-    kind = _choice(table, "type", None, ("ambient", "directional", "point", "spot"), where)
+    kind = _choice(table, "type", None, ("ambient", "directional", "point", "spot", "rect", "disk"), where)
     if kind == "ambient":
         _check_keys(table, {"type", "color"}, where)
         return _vec(table, "color", (0.0, 0.0, 0.0), where)
+    if kind in ("rect", "disk"):
+        return _area_light(table, kind, where)
     allowed = {"type", "color", "ambient", "diffuse", "specular"}
     allowed |= {"direction"} if kind == "directional" else {"position", "attenuation"}
     if kind == "spot":
@@ -335,6 +351,33 @@ def _light(table: Mapping[str, Any], where: str) -> Light | tuple[float, float, 
             raise SceneError(f"{where}.cutoff: must be in (0, 90], got 0")
         params["spot_cutoff"] = cutoff
         params["spot_exponent"] = _num(table, "exponent", 0.0, where, 0.0, 128.0)
+    return Light(**params)
+
+
+def _area_light(table: Mapping[str, Any], kind: str, where: str) -> Light:
+    """A rect (`position` its centre, edges `u`, `v`) or disk (`position`,
+    `direction` its normal, `radius`) light of radiance `color`."""
+    shape = {"u", "v"} if kind == "rect" else {"direction", "radius"}
+    _check_keys(table, {"type", "color", "position", "two_sided"} | shape, where)
+    for key in ("u", "v") if kind == "rect" else ("radius",):
+        if key not in table:
+            raise SceneError(f"{where}: a {kind} light needs `{key}`")
+    color = _vec(table, "color", (1.0, 1.0, 1.0), where)
+    params: dict[str, Any] = dict(
+        kind=kind,
+        position=(*_vec(table, "position", (0.0, 0.0, 0.0), where), 1.0),
+        diffuse=color,
+        specular=color,
+        two_sided=bool(table.get("two_sided", False)),
+    )
+    if kind == "rect":
+        params["u"], params["v"] = _vec(table, "u", None, where), _vec(table, "v", None, where)
+        params["normal"] = tuple(_unit(np.cross(params["u"], params["v"]), f"{where}: u x v"))
+    else:
+        params["normal"] = tuple(_unit(_vec(table, "direction", (0.0, 0.0, -1.0), where), f"{where}.direction"))
+        params["radius"] = _num(table, "radius", None, where, 0.0)
+        if params["radius"] <= 0.0:
+            raise SceneError(f"{where}.radius: must be > 0")
     return Light(**params)
 
 

@@ -230,7 +230,70 @@ class SpotLight:
     @property
     def shadows(self) -> bool: ...
 
-Light = Union[AmbientLight, DirectionalLight, PointLight, SpotLight]
+class RectLight:
+    """A rectangle ``position + s u + t v`` (``s``, ``t`` in [-1/2, 1/2]) of radiance ``color``.
+
+    It emits on the side ``u x v`` points to (both with ``two_sided``) and is
+    not drawn. Its Lambert term is exact; its specular lobe and, with
+    ``shadows``, its soft shadows are summed over ``shadow_samples`` points.
+    """
+
+    def __init__(
+        self,
+        position: Vector,
+        u: Vector,
+        v: Vector,
+        color: Optional[Color] = None,
+        *,
+        two_sided: bool = False,
+        shadows: bool = False,
+        shadow_samples: int = 64,
+    ) -> None: ...
+    @property
+    def position(self) -> Tuple3: ...
+    @property
+    def u(self) -> Tuple3: ...
+    @property
+    def v(self) -> Tuple3: ...
+    @property
+    def color(self) -> Tuple3: ...
+    @property
+    def two_sided(self) -> bool: ...
+    @property
+    def shadows(self) -> bool: ...
+    @property
+    def shadow_samples(self) -> int: ...
+
+class DiskLight:
+    """A disk of centre ``position``, normal ``direction`` and ``radius`` that emits radiance ``color``."""
+
+    def __init__(
+        self,
+        position: Vector,
+        direction: Vector,
+        radius: float,
+        color: Optional[Color] = None,
+        *,
+        two_sided: bool = False,
+        shadows: bool = False,
+        shadow_samples: int = 64,
+    ) -> None: ...
+    @property
+    def position(self) -> Tuple3: ...
+    @property
+    def direction(self) -> Tuple3: ...
+    @property
+    def radius(self) -> float: ...
+    @property
+    def color(self) -> Tuple3: ...
+    @property
+    def two_sided(self) -> bool: ...
+    @property
+    def shadows(self) -> bool: ...
+    @property
+    def shadow_samples(self) -> int: ...
+
+Light = Union[AmbientLight, DirectionalLight, PointLight, SpotLight, RectLight, DiskLight]
 
 class Mesh:
     """An immutable indexed triangle mesh in object space."""

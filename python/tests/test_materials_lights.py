@@ -1,4 +1,4 @@
-"""Materials and the four kinds of light."""
+"""Materials and the six kinds of light."""
 
 from __future__ import annotations
 
@@ -148,3 +148,60 @@ def test_shadows_survive_pickling():
     scene.add_light(glint.PointLight((1, 1, 1)))
     again = pickle.loads(pickle.dumps(scene))
     assert [l.shadows for l in again.lights] == [True, False]
+
+
+def test_rect_and_disk_lights_light_the_plane_by_their_form_factor():
+    # A 1 x 1 rect light 1 above the plane's centre, facing down (u x v =
+    # x x z = -y): the centre's form factor is 4 times the corner rectangle's
+    # (Howell B-3, a = b = 0.5, c = 1): F = 0.2395; the plane's k_d is 1.
+    x = 0.5 / (1 + 0.25) ** 0.5
+    corner = 2 * x * np.arctan(x) / (2 * np.pi)
+    rect = glint.RectLight((0, 1, 0), (1, 0, 0), (0, 0, 1), 1.0)
+    assert rect.u == (1, 0, 0) and rect.shadow_samples == 64 and not rect.two_sided
+    color = lit(rect)
+    assert color[12, 12, 0] == pytest.approx(4 * corner, abs=0.01)
+    assert color[0, 0, 0] < color[12, 12, 0]
+    # A disk of radius 0.5 at height 1 on its axis: F = 0.25 / 1.25.
+    disk = glint.DiskLight((0, 1, 0), (0, -1, 0), 0.5, 1.0, shadow_samples=16)
+    assert disk.radius == 0.5 and disk.direction == (0, -1, 0)
+    assert lit(disk)[12, 12, 0] == pytest.approx(0.2, abs=0.01)
+    # Facing away: nothing; two-sided: lit again.
+    assert lit(glint.RectLight((0, 1, 0), (1, 0, 0), (0, 0, -1)))[..., 0].max() == 0
+    assert lit(glint.RectLight((0, 1, 0), (1, 0, 0), (0, 0, -1), two_sided=True))[12, 12, 0] > 0.2
+
+
+def test_area_light_values_are_checked_and_survive_pickling():
+    import pickle
+
+    with pytest.raises(ValueError, match="v: must not be parallel to u"):
+        glint.RectLight((0, 1, 0), (1, 0, 0), (2, 0, 0))
+    with pytest.raises(ValueError, match="shadow_samples: must be in \\[1, 4096\\]"):
+        glint.RectLight((0, 1, 0), (1, 0, 0), (0, 0, 1), shadow_samples=0)
+    with pytest.raises(ValueError, match="radius: must be finite and > 0"):
+        glint.DiskLight((0, 1, 0), (0, -1, 0), 0.0)
+    rect = glint.RectLight((0, 1, 0), (1, 0, 0), (0, 0, 1), (2, 3, 4), two_sided=True, shadows=True, shadow_samples=9)
+    disk = glint.DiskLight((0, 1, 0), (0, -1, 0), 0.5, shadows=True)
+    for light in (rect, disk):
+        assert pickle.loads(pickle.dumps(light)) == light
+    scene = glint.Scene()
+    scene.add_light(rect)
+    scene.add_light(disk)
+    assert pickle.loads(pickle.dumps(scene)).lights == [rect, disk]
+    assert "glint.RectLight(position=(0, 1, 0)" in repr(rect) and "shadows=True" in repr(rect)
+
+
+def test_a_rect_light_casts_a_soft_shadow():
+    scene = glint.Scene(width=32, height=32)
+    scene.add_shape("plane", size=4, material=glint.Material(ambient=0, diffuse=1, specular=0))
+    scene.add_shape(
+        "cube",
+        size=0.5,
+        material=glint.Material(ambient=0, diffuse=1, specular=0),
+        transform=glint.transform(translate=(0, 0.5, 0)),
+    )
+    scene.add_light(glint.RectLight((-1.5, 2, 0), (1, 0, 0), (0, 0, 1), 3.0, shadows=True, shadow_samples=16))
+    scene.camera = glint.Camera.look_at((0, 6, 0.001), (0, 0, 0), fov_y=40)
+    shadow = glint.render(scene, aovs=("shadow",)).shadow
+    # Dark, partly lit and lit ground: the penumbra's values lie between.
+    assert shadow.min() == 0 and shadow.max() == 1
+    assert ((shadow > 0.05) & (shadow < 0.95)).sum() > 10

@@ -145,6 +145,22 @@ fn light_json(light: &Light) -> Value {
             fields.insert("attenuation".into(), attenuation_json(&s.attenuation));
             color_json(&mut fields, &s.color);
         }
+        Light::Rect(r) => {
+            fields.insert("position".into(), json_vec3(r.position));
+            fields.insert("u".into(), json_vec3(r.u));
+            fields.insert("v".into(), json_vec3(r.v));
+            fields.insert("color".into(), json_vec3(r.color));
+            fields.insert("two_sided".into(), r.two_sided.into());
+            fields.insert("shadow_samples".into(), r.shadow_samples.into());
+        }
+        Light::Disk(d) => {
+            fields.insert("position".into(), json_vec3(d.position));
+            fields.insert("direction".into(), json_vec3(d.direction));
+            fields.insert("radius".into(), json_number(d.radius));
+            fields.insert("color".into(), json_vec3(d.color));
+            fields.insert("two_sided".into(), d.two_sided.into());
+            fields.insert("shadow_samples".into(), d.shadow_samples.into());
+        }
     }
     if !matches!(light, Light::Ambient { .. }) {
         fields.insert("shadows".into(), light.shadows().into());

@@ -355,6 +355,8 @@ fn _glint(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<light::PyDirectionalLight>()?;
     m.add_class::<light::PyPointLight>()?;
     m.add_class::<light::PySpotLight>()?;
+    m.add_class::<light::PyRectLight>()?;
+    m.add_class::<light::PyDiskLight>()?;
     m.add_class::<PyCamera>()?;
     m.add_class::<PyFrame>()?;
     m.add_function(wrap_pyfunction!(render, m)?)?;

@@ -1,7 +1,9 @@
-//! The four kinds of light: `AmbientLight`, `DirectionalLight`, `PointLight`
-//! and `SpotLight`, checked as the scene format checks them.
+//! The six kinds of light: `AmbientLight`, `DirectionalLight`, `PointLight`,
+//! `SpotLight`, and the area lights `RectLight` and `DiskLight`, checked as
+//! the scene format checks them.
 
 use glam::{DVec3, Vec3};
+use glint::light::{DiskLight, RectLight, DEFAULT_SHADOW_SAMPLES};
 use glint::{Attenuation, DirectionalLight, Light, LightColor, PointLight, SpotLight};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -435,7 +437,230 @@ impl PySpotLight {
     }
 }
 
-/// A core light from any of the four classes.
+/// A new area light, held to the core's rules (`Light::validate`).
+fn checked(light: Light) -> PyResult<Light> {
+    light.validate().map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(light)
+}
+
+/// A rectangle that emits light: the points `position + s u + t v`, `s`
+/// and `t` in [-1/2, 1/2], of radiance `color`, on the side `u x v` points
+/// to (both with `two_sided`). Not drawn.
+#[pyclass(name = "RectLight", module = "glint", frozen, eq)]
+#[derive(Clone, Copy, PartialEq)]
+pub struct PyRectLight {
+    inner: RectLight,
+}
+
+#[pymethods]
+impl PyRectLight {
+    /// `RectLight(position, u, v, color=1, *, two_sided=False, shadows=False, shadow_samples=64)`.
+    #[new]
+    #[pyo3(signature = (position, u, v, color=None, *, two_sided=false, shadows=false, shadow_samples=DEFAULT_SHADOW_SAMPLES))]
+    fn new(
+        position: &Bound<'_, PyAny>,
+        u: &Bound<'_, PyAny>,
+        v: &Bound<'_, PyAny>,
+        color: Option<&Bound<'_, PyAny>>,
+        two_sided: bool,
+        shadows: bool,
+        shadow_samples: u32,
+    ) -> PyResult<Self> {
+        let light = checked(Light::Rect(RectLight {
+            shadows,
+            position: vec3(position, "position")?,
+            u: vec3(u, "u")?,
+            v: vec3(v, "v")?,
+            color: color.map_or(Ok(Vec3::ONE), |c| read_color(c, "color"))?,
+            two_sided,
+            shadow_samples,
+        }))?;
+        let Light::Rect(inner) = light else { unreachable!("a rect light stays one") };
+        Ok(PyRectLight { inner })
+    }
+
+    /// World-space centre.
+    #[getter]
+    fn position(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.position)
+    }
+
+    /// The first edge (a whole side).
+    #[getter]
+    fn u(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.u)
+    }
+
+    /// The second edge.
+    #[getter]
+    fn v(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.v)
+    }
+
+    /// Emitted radiance.
+    #[getter]
+    fn color(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.color)
+    }
+
+    /// Whether it emits on both sides.
+    #[getter]
+    fn two_sided(&self) -> bool {
+        self.inner.two_sided
+    }
+
+    /// Whether occluders shadow it (soft shadows).
+    #[getter]
+    fn shadows(&self) -> bool {
+        self.inner.shadows
+    }
+
+    /// Samples over the light, for its shadows and its specular lobe.
+    #[getter]
+    fn shadow_samples(&self) -> u32 {
+        self.inner.shadow_samples
+    }
+
+    fn __repr__(&self) -> String {
+        let l = &self.inner;
+        with_shadows(
+            format!(
+                "glint.RectLight(position={}, u={}, v={}, color={}, two_sided={}, shadow_samples={})",
+                fmt(l.position),
+                fmt(l.u),
+                fmt(l.v),
+                fmt(l.color),
+                if l.two_sided { "True" } else { "False" },
+                l.shadow_samples
+            ),
+            l.shadows,
+        )
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let kwargs = PyDict::new(slf.py());
+        let l = slf.get().inner;
+        kwargs.set_item("position", tuple3(l.position))?;
+        kwargs.set_item("u", tuple3(l.u))?;
+        kwargs.set_item("v", tuple3(l.v))?;
+        kwargs.set_item("color", tuple3(l.color))?;
+        kwargs.set_item("two_sided", l.two_sided)?;
+        kwargs.set_item("shadows", l.shadows)?;
+        kwargs.set_item("shadow_samples", l.shadow_samples)?;
+        reduce(slf.as_any(), kwargs)
+    }
+}
+
+/// A disk that emits light: centre `position`, unit normal `direction`
+/// (the side it emits to; both with `two_sided`), `radius`, radiance
+/// `color`. Not drawn.
+#[pyclass(name = "DiskLight", module = "glint", frozen, eq)]
+#[derive(Clone, Copy, PartialEq)]
+pub struct PyDiskLight {
+    inner: DiskLight,
+}
+
+#[pymethods]
+impl PyDiskLight {
+    /// `DiskLight(position, direction, radius, color=1, *, two_sided=False, shadows=False, shadow_samples=64)`.
+    #[new]
+    #[pyo3(signature = (position, direction, radius, color=None, *, two_sided=false, shadows=false, shadow_samples=DEFAULT_SHADOW_SAMPLES))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        position: &Bound<'_, PyAny>,
+        direction: &Bound<'_, PyAny>,
+        radius: f64,
+        color: Option<&Bound<'_, PyAny>>,
+        two_sided: bool,
+        shadows: bool,
+        shadow_samples: u32,
+    ) -> PyResult<Self> {
+        let light = checked(Light::Disk(DiskLight {
+            shadows,
+            position: vec3(position, "position")?,
+            direction: self::direction(direction, "direction")?,
+            radius: radius as f32,
+            color: color.map_or(Ok(Vec3::ONE), |c| read_color(c, "color"))?,
+            two_sided,
+            shadow_samples,
+        }))?;
+        let Light::Disk(inner) = light else { unreachable!("a disk light stays one") };
+        Ok(PyDiskLight { inner })
+    }
+
+    /// World-space centre.
+    #[getter]
+    fn position(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.position)
+    }
+
+    /// Unit normal, the side it emits to.
+    #[getter]
+    fn direction(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.direction)
+    }
+
+    /// Its radius.
+    #[getter]
+    fn radius(&self) -> f64 {
+        decimal(self.inner.radius)
+    }
+
+    /// Emitted radiance.
+    #[getter]
+    fn color(&self) -> (f64, f64, f64) {
+        tuple3(self.inner.color)
+    }
+
+    /// Whether it emits on both sides.
+    #[getter]
+    fn two_sided(&self) -> bool {
+        self.inner.two_sided
+    }
+
+    /// Whether occluders shadow it (soft shadows).
+    #[getter]
+    fn shadows(&self) -> bool {
+        self.inner.shadows
+    }
+
+    /// Samples over the light, for its shadows and its specular lobe.
+    #[getter]
+    fn shadow_samples(&self) -> u32 {
+        self.inner.shadow_samples
+    }
+
+    fn __repr__(&self) -> String {
+        let l = &self.inner;
+        with_shadows(
+            format!(
+                "glint.DiskLight(position={}, direction={}, radius={}, color={}, two_sided={}, shadow_samples={})",
+                fmt(l.position),
+                fmt(l.direction),
+                l.radius,
+                fmt(l.color),
+                if l.two_sided { "True" } else { "False" },
+                l.shadow_samples
+            ),
+            l.shadows,
+        )
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let kwargs = PyDict::new(slf.py());
+        let l = slf.get().inner;
+        kwargs.set_item("position", tuple3(l.position))?;
+        kwargs.set_item("direction", tuple3(l.direction))?;
+        kwargs.set_item("radius", decimal(l.radius))?;
+        kwargs.set_item("color", tuple3(l.color))?;
+        kwargs.set_item("two_sided", l.two_sided)?;
+        kwargs.set_item("shadows", l.shadows)?;
+        kwargs.set_item("shadow_samples", l.shadow_samples)?;
+        reduce(slf.as_any(), kwargs)
+    }
+}
+
+/// A core light from any of the six classes.
 pub fn from_python(obj: &Bound<'_, PyAny>) -> PyResult<Light> {
     if let Ok(l) = obj.cast::<PyAmbientLight>() {
         return Ok(Light::Ambient { color: l.get().color });
@@ -449,9 +674,15 @@ pub fn from_python(obj: &Bound<'_, PyAny>) -> PyResult<Light> {
     if let Ok(l) = obj.cast::<PySpotLight>() {
         return Ok(Light::Spot(l.get().inner));
     }
+    if let Ok(l) = obj.cast::<PyRectLight>() {
+        return Ok(Light::Rect(l.get().inner));
+    }
+    if let Ok(l) = obj.cast::<PyDiskLight>() {
+        return Ok(Light::Disk(l.get().inner));
+    }
     let type_name = obj.get_type().name()?;
     Err(PyValueError::new_err(format!(
-        "light: must be a glint.AmbientLight, DirectionalLight, PointLight or SpotLight, got {type_name}"
+        "light: must be a glint.AmbientLight, DirectionalLight, PointLight, SpotLight, RectLight or DiskLight, got {type_name}"
     )))
 }
 
@@ -462,6 +693,8 @@ pub fn to_python<'py>(py: Python<'py>, light: &Light) -> PyResult<Bound<'py, PyA
         Light::Directional(inner) => Bound::new(py, PyDirectionalLight { inner })?.into_any(),
         Light::Point(inner) => Bound::new(py, PyPointLight { inner })?.into_any(),
         Light::Spot(inner) => Bound::new(py, PySpotLight { inner })?.into_any(),
+        Light::Rect(inner) => Bound::new(py, PyRectLight { inner })?.into_any(),
+        Light::Disk(inner) => Bound::new(py, PyDiskLight { inner })?.into_any(),
     })
 }
 
@@ -484,6 +717,18 @@ pub fn state<'py>(py: Python<'py>, light: &Light) -> (&'static str, Bound<'py, p
             .chain(attenuation(&s.attenuation))
             .chain(colors(&s.color))
             .collect(),
+        Light::Rect(r) => [r.position, r.u, r.v, r.color]
+            .into_iter()
+            .flat_map(|v| v.to_array())
+            .chain([f32::from(u8::from(r.two_sided)), r.shadow_samples as f32])
+            .collect(),
+        Light::Disk(d) => [d.position, d.direction]
+            .into_iter()
+            .flat_map(|v| v.to_array())
+            .chain([d.radius])
+            .chain(d.color.to_array())
+            .chain([f32::from(u8::from(d.two_sided)), d.shadow_samples as f32])
+            .collect(),
     };
     // A light that casts shadows has one more number, 1 (a state without it
     // is a light without shadows).
@@ -502,6 +747,8 @@ pub fn from_state(kind: &str, values: &[u8]) -> PyResult<Light> {
         "directional" => 12,
         "point" => 15,
         "spot" => 20,
+        "rect" => 14,
+        "disk" => 12,
         _ => 0,
     };
     if wanted == 0 || (v.len() != wanted && !(kind != "ambient" && v.len() == wanted + 1 && v[wanted] == 1.0)) {
@@ -517,6 +764,24 @@ pub fn from_state(kind: &str, values: &[u8]) -> PyResult<Light> {
         "point" => {
             Light::Point(PointLight { shadows, position: vec3(0), attenuation: attenuation(3), color: color(6) })
         }
+        "rect" => Light::Rect(RectLight {
+            shadows,
+            position: vec3(0),
+            u: vec3(3),
+            v: vec3(6),
+            color: vec3(9),
+            two_sided: v[12] == 1.0,
+            shadow_samples: v[13] as u32,
+        }),
+        "disk" => Light::Disk(DiskLight {
+            shadows,
+            position: vec3(0),
+            direction: vec3(3),
+            radius: v[6],
+            color: vec3(7),
+            two_sided: v[10] == 1.0,
+            shadow_samples: v[11] as u32,
+        }),
         _ => Light::Spot(SpotLight {
             shadows,
             position: vec3(0),

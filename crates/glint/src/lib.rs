@@ -84,7 +84,7 @@ pub use budget::MemoryBudget;
 pub use camera::{Camera, CameraMatrices, Projection};
 pub use error::{Error, ErrorKind, Result};
 pub use frame::{Aov, AovBuffer, AovSet, Frame, RenderStats, StageTimes};
-pub use light::{Attenuation, DirectionalLight, Light, LightColor, PointLight, SpotLight};
+pub use light::{Attenuation, DirectionalLight, DiskLight, Light, LightColor, PointLight, RectLight, SpotLight};
 pub use material::{Brdf, BrdfParams, Distribution, Fresnel, Geometry, Material, WardForm};
 pub use mesh::Mesh;
 pub use names::{EnumNames, UnknownName};

@@ -117,6 +117,59 @@ impl SpotLight {
     }
 }
 
+/// The number of shadow samples an area light takes when it gives none.
+pub const DEFAULT_SHADOW_SAMPLES: u32 = 64;
+
+/// The allowed number of samples over an area light: `[1, 4096]`.
+pub const SHADOW_SAMPLES_RANGE: (u32, u32) = (1, 4096);
+
+/// A parallelogram that emits light (`type = "rect"`): the points
+/// `position + s u + t v` for `s`, `t` in `[-1/2, 1/2]`. It is not drawn.
+///
+/// `color` is its radiance: a Lambertian surface under a whole hemisphere
+/// of radiance `C` reflects `k_d C`, as OpenGL's diffuse term does under a
+/// light of colour `C` at normal incidence. No attenuation is given: the
+/// falloff is the solid angle the light subtends.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RectLight {
+    /// Whether occluders between a point and the light shadow it (soft
+    /// shadows: the visible fraction of the light, by `shadow_samples`).
+    pub shadows: bool,
+    /// World-space centre.
+    pub position: Vec3,
+    /// The first edge, a full side's length.
+    pub u: Vec3,
+    /// The second edge.
+    pub v: Vec3,
+    /// Emitted radiance.
+    pub color: Vec3,
+    /// Whether it emits on both sides; else only on the side `u x v`
+    /// points to.
+    pub two_sided: bool,
+    /// Samples over the light for its shadows and its specular lobe.
+    pub shadow_samples: u32,
+}
+
+/// A disk that emits light (`type = "disk"`). It is not drawn; `color` is
+/// its radiance, as for [`RectLight`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DiskLight {
+    /// Whether occluders between a point and the light shadow it.
+    pub shadows: bool,
+    /// World-space centre.
+    pub position: Vec3,
+    /// Unit normal: the side it emits to (both, with `two_sided`).
+    pub direction: Vec3,
+    /// Its radius, > 0.
+    pub radius: f32,
+    /// Emitted radiance.
+    pub color: Vec3,
+    /// Whether it emits on both sides.
+    pub two_sided: bool,
+    /// Samples over the light for its shadows and its specular lobe.
+    pub shadow_samples: u32,
+}
+
 /// One light of a scene.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Light {
@@ -131,6 +184,10 @@ pub enum Light {
     Point(PointLight),
     /// See [`SpotLight`].
     Spot(SpotLight),
+    /// See [`RectLight`].
+    Rect(RectLight),
+    /// See [`DiskLight`].
+    Disk(DiskLight),
 }
 
 impl Light {
@@ -142,6 +199,8 @@ impl Light {
             Light::Directional(d) => d.shadows,
             Light::Point(p) => p.shadows,
             Light::Spot(s) => s.shadows,
+            Light::Rect(r) => r.shadows,
+            Light::Disk(d) => d.shadows,
         }
     }
 
@@ -153,16 +212,21 @@ impl Light {
             Light::Directional(d) => d.shadows = shadows,
             Light::Point(p) => p.shadows = shadows,
             Light::Spot(s) => s.shadows = shadows,
+            Light::Rect(r) => r.shadows = shadows,
+            Light::Disk(d) => d.shadows = shadows,
         }
     }
 
-    /// A short name of the kind: `ambient`, `directional`, `point`, `spot`.
+    /// A short name of the kind: `ambient`, `directional`, `point`, `spot`,
+    /// `rect`, `disk`.
     pub fn kind_name(&self) -> &'static str {
         match self {
             Light::Ambient { .. } => "ambient",
             Light::Directional(_) => "directional",
             Light::Point(_) => "point",
             Light::Spot(_) => "spot",
+            Light::Rect(_) => "rect",
+            Light::Disk(_) => "disk",
         }
     }
 }
@@ -235,6 +299,47 @@ pub fn validate_exponent(exponent: f32) -> Result<()> {
     }
 }
 
+/// The rule for an area light's sample count: [`SHADOW_SAMPLES_RANGE`].
+pub fn validate_shadow_samples(n: u32) -> Result<()> {
+    let (low, high) = SHADOW_SAMPLES_RANGE;
+    if (low..=high).contains(&n) {
+        Ok(())
+    } else {
+        Err(Error::field("shadow_samples", format!("must be in [{low}, {high}], got {n}")))
+    }
+}
+
+/// The rule for a disk light's radius: finite and > 0.
+pub fn validate_radius(radius: f32) -> Result<()> {
+    if radius.is_finite() && radius > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::field("radius", format!("must be finite and > 0, got {radius}")))
+    }
+}
+
+/// The rule for one edge of a rect light, field `name`: finite, not zero.
+pub fn validate_edge(name: &str, e: Vec3) -> Result<()> {
+    if e.is_finite() && e.length_squared() > 0.0 && e.length_squared().is_finite() {
+        Ok(())
+    } else {
+        Err(Error::field(name, "must be a finite, non-zero vector"))
+    }
+}
+
+/// The rule for a rect light's edges: finite, and spanning an area (not
+/// zero, not parallel). The field is `u`, `v`, or `v` for the pair.
+pub fn validate_edges(u: Vec3, v: Vec3) -> Result<()> {
+    validate_edge("u", u)?;
+    validate_edge("v", v)?;
+    let area = u.cross(v).length();
+    let parallel = area.partial_cmp(&(1e-12 * u.length() * v.length())) != Some(std::cmp::Ordering::Greater);
+    if parallel || !area.is_finite() {
+        return Err(Error::field("v", "must not be parallel to u (the rectangle has no area)"));
+    }
+    Ok(())
+}
+
 /// The rule for a light's direction: [`unit_direction`] finds one.
 pub fn validate_direction(direction: Vec3) -> Result<()> {
     match unit_direction(direction) {
@@ -249,12 +354,9 @@ impl Light {
     /// [`Error::under`] and attach a file where there is one.
     pub fn validate(&self) -> Result<()> {
         let position = |p: Vec3| if p.is_finite() { Ok(()) } else { Err(Error::field("position", "must be finite")) };
+        let color = |c: Vec3| if c.is_finite() { Ok(()) } else { Err(Error::field("color", "must be finite")) };
         match self {
-            Light::Ambient { color } => {
-                if !color.is_finite() {
-                    return Err(Error::field("color", "must be finite"));
-                }
-            }
+            Light::Ambient { color: c } => color(*c)?,
             Light::Directional(d) => {
                 d.color.validate()?;
                 validate_direction(d.direction)?;
@@ -271,6 +373,19 @@ impl Light {
                 validate_cutoff(s.cutoff_deg)?;
                 validate_exponent(s.exponent)?;
                 validate_direction(s.direction)?;
+            }
+            Light::Rect(r) => {
+                color(r.color)?;
+                position(r.position)?;
+                validate_edges(r.u, r.v)?;
+                validate_shadow_samples(r.shadow_samples)?;
+            }
+            Light::Disk(d) => {
+                color(d.color)?;
+                position(d.position)?;
+                validate_direction(d.direction)?;
+                validate_radius(d.radius)?;
+                validate_shadow_samples(d.shadow_samples)?;
             }
         }
         Ok(())

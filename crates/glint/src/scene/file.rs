@@ -43,7 +43,10 @@ use serde::{Deserialize, Serialize};
 use crate::budget::MemoryBudget;
 use crate::camera::{Camera, Projection};
 use crate::error::{Error, Result};
-use crate::light::{self, Attenuation, DirectionalLight, Light, LightColor, PointLight, SpotLight};
+use crate::light::{
+    self, Attenuation, DirectionalLight, DiskLight, Light, LightColor, PointLight, RectLight, SpotLight,
+    DEFAULT_SHADOW_SAMPLES,
+};
 use crate::material::{self as material, Brdf, Distribution, Fresnel, Material, ModelKeys, WardForm, PRESETS};
 use crate::mesh::builtin::{check_parameter, ParameterRange, ParameterValue, Shape, ShapeKind, ShapeParameter};
 use crate::mesh::{self, Mesh};
@@ -571,6 +574,9 @@ checked! {
     attenuation: Triple => |v| attenuation_of(*v).validate();
     cutoff: Real => |x| light::validate_cutoff(x.0);
     exponent: Real => |x| light::validate_exponent(x.0);
+    radius: Real => |x| light::validate_radius(x.0);
+    shadow_samples: u32 => |n| light::validate_shadow_samples(*n);
+    edge: Triple => |e| light::validate_edge("u", vec3(*e));
     shininess: Real => |x| Material::validate_shininess(x.0);
     anisotropy: u32 => |n| Sampler::validate_anisotropy(*n);
     texture_path: String => |path| if path.trim().is_empty() {
@@ -914,6 +920,8 @@ enum LightKind {
     Directional,
     Point,
     Spot,
+    Rect,
+    Disk,
 }
 
 crate::names::enum_names!(LightKind {
@@ -921,6 +929,8 @@ crate::names::enum_names!(LightKind {
     "directional" => LightKind::Directional,
     "point" => LightKind::Point,
     "spot" => LightKind::Spot,
+    "rect" => LightKind::Rect,
+    "disk" => LightKind::Disk,
 });
 
 impl LightKind {
@@ -945,6 +955,19 @@ impl LightKind {
                 "exponent",
                 "shadows",
             ],
+            LightKind::Rect => &["type", "color", "position", "u", "v", "two_sided", "shadows", "shadow_samples"],
+            LightKind::Disk => {
+                &["type", "color", "position", "direction", "radius", "two_sided", "shadows", "shadow_samples"]
+            }
+        }
+    }
+
+    /// The keys a light of this kind must give.
+    fn required(self) -> &'static [&'static str] {
+        match self {
+            LightKind::Rect => &["u", "v"],
+            LightKind::Disk => &["radius"],
+            _ => &[],
         }
     }
 }
@@ -989,6 +1012,16 @@ struct LightFile {
     exponent: Option<Real>,
     #[serde(default, deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     shadows: Option<bool>,
+    #[serde(default, deserialize_with = "edge", skip_serializing_if = "Option::is_none")]
+    u: Option<Triple>,
+    #[serde(default, deserialize_with = "edge", skip_serializing_if = "Option::is_none")]
+    v: Option<Triple>,
+    #[serde(default, deserialize_with = "radius", skip_serializing_if = "Option::is_none")]
+    radius: Option<Real>,
+    #[serde(default, deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    two_sided: Option<bool>,
+    #[serde(default, deserialize_with = "shadow_samples", skip_serializing_if = "Option::is_none")]
+    shadow_samples: Option<u32>,
 }
 
 impl Section for LightFile {
@@ -1026,6 +1059,25 @@ impl LightFile {
                 attenuation,
                 color,
             }),
+            // `u`, `v` and `radius` are required ([`LightKind::required`]).
+            LightKind::Rect => Light::Rect(RectLight {
+                shadows,
+                position,
+                u: v(self.u).unwrap_or(Vec3::X),
+                v: v(self.v).unwrap_or(Vec3::Y),
+                color: v(self.color).unwrap_or(Vec3::ONE),
+                two_sided: self.two_sided.unwrap_or(false),
+                shadow_samples: self.shadow_samples.unwrap_or(DEFAULT_SHADOW_SAMPLES),
+            }),
+            LightKind::Disk => Light::Disk(DiskLight {
+                shadows,
+                position,
+                direction,
+                radius: self.radius.map_or(1.0, |x| x.0),
+                color: v(self.color).unwrap_or(Vec3::ONE),
+                two_sided: self.two_sided.unwrap_or(false),
+                shadow_samples: self.shadow_samples.unwrap_or(DEFAULT_SHADOW_SAMPLES),
+            }),
         }
     }
 }
@@ -1044,6 +1096,11 @@ impl From<&Light> for LightFile {
             cutoff: None,
             exponent: None,
             shadows: l.shadows().then_some(true),
+            u: None,
+            v: None,
+            radius: None,
+            two_sided: None,
+            shadow_samples: None,
         };
         let attenuation = |a: &Attenuation| Some([a.constant, a.linear, a.quadratic].map(Real));
         let colors = |file: &mut LightFile, c: &LightColor| {
@@ -1072,6 +1129,24 @@ impl From<&Light> for LightFile {
                 file.attenuation = attenuation(&s.attenuation);
                 file.cutoff = Some(Real(s.cutoff_deg));
                 file.exponent = Some(Real(s.exponent));
+            }
+            Light::Rect(r) => {
+                file.kind = Named(LightKind::Rect);
+                file.color = Some(triple(r.color));
+                file.position = Some(triple(r.position));
+                file.u = Some(triple(r.u));
+                file.v = Some(triple(r.v));
+                file.two_sided = r.two_sided.then_some(true);
+                file.shadow_samples = (r.shadow_samples != DEFAULT_SHADOW_SAMPLES).then_some(r.shadow_samples);
+            }
+            Light::Disk(d) => {
+                file.kind = Named(LightKind::Disk);
+                file.color = Some(triple(d.color));
+                file.position = Some(triple(d.position));
+                file.direction = Some(triple(d.direction));
+                file.radius = Some(Real(d.radius));
+                file.two_sided = d.two_sided.then_some(true);
+                file.shadow_samples = (d.shadow_samples != DEFAULT_SHADOW_SAMPLES).then_some(d.shadow_samples);
             }
         }
         file
@@ -1720,8 +1795,26 @@ fn build(file: SceneFile, source: &Source<'_>, base_dir: &Path, budget: &MemoryB
                 return Err(at_the_later(source, &[Step::Key("lights"), Step::Index(i)], "type", &key, &message));
             }
         }
+        let given = keys_given(light_file);
+        if let Some(missing) = kind.required().iter().find(|key| !given.iter().any(|g| g == *key)) {
+            let steps = [Step::Key("lights"), Step::Index(i)];
+            let message = format!("a {} light needs `{missing}`", kind.name());
+            return Err(source.error(
+                source.line_of(&[Step::Key("lights"), Step::Index(i), Step::Key("type")]),
+                &steps_text(&steps),
+                &message,
+            ));
+        }
         let light = light_file.light(file.shading.shadows.unwrap_or(false));
-        light.validate().map_err(in_file(index("lights", i)))?;
+        // What only a combination breaks (a rect's parallel edges): at the
+        // field's line.
+        light.validate().map_err(|err| match err {
+            Error::Field { field, message, .. } => {
+                let steps = [Step::Key("lights"), Step::Index(i), Step::Key(&field)];
+                source.error(source.line_of(&steps), &steps_text(&steps), &message)
+            }
+            other => in_file(index("lights", i))(other),
+        })?;
         lights.push(light);
     }
     let mut textures = TextureTable::default();
@@ -2301,6 +2394,57 @@ name = "bunny"                    # (glint addition) optional
         assert!(message.contains("an ambient light has no `shadows`"), "{message}");
         assert_toml_error("[[lights]]\ntype = \"point\"\nshadows = 1\n", 3, "lights[0].shadows");
         assert_toml_error("[shading]\nshadows = \"yes\"\n", 2, "shading.shadows");
+    }
+
+    #[test]
+    fn rect_and_disk_lights_read_write_and_refuse_at_their_lines() {
+        let text = lines(&[
+            "[[lights]]",
+            "type = \"rect\"",
+            "position = [0.0, 3.0, 0.0]",
+            "u = [2.0, 0.0, 0.0]",
+            "v = [0.0, 0.0, 1.0]",
+            "color = [4.0, 4.0, 4.0]",
+            "shadows = true",
+            "shadow_samples = 16",
+            "[[lights]]",
+            "type = \"disk\"",
+            "position = [1.0, 2.0, 0.0]",
+            "direction = [0.0, -2.0, 0.0]",
+            "radius = 0.5",
+            "two_sided = true",
+        ]);
+        let scene = toml_scene(&text);
+        let Light::Rect(rect) = scene.lights[0] else { panic!("{:?}", scene.lights[0]) };
+        assert_eq!((rect.u, rect.v, rect.color), (Vec3::new(2.0, 0.0, 0.0), Vec3::Z, Vec3::splat(4.0)));
+        assert_eq!((rect.shadows, rect.shadow_samples, rect.two_sided), (true, 16, false));
+        let Light::Disk(disk) = scene.lights[1] else { panic!("{:?}", scene.lights[1]) };
+        assert_eq!((disk.direction, disk.radius, disk.two_sided), (Vec3::NEG_Y, 0.5, true));
+        assert_eq!((disk.color, disk.shadow_samples), (Vec3::ONE, crate::light::DEFAULT_SHADOW_SAMPLES));
+        let written = crate::scene::to_toml(&scene).unwrap();
+        assert_eq!(toml_scene(&written).lights, scene.lights);
+
+        let rect = |extra: &[&str]| {
+            let mut l = vec!["[[lights]]", "type = \"rect\"", "u = [1.0, 0.0, 0.0]"];
+            l.extend_from_slice(extra);
+            lines(&l)
+        };
+        // Required, and at the table's `type`.
+        let message =
+            assert_toml_error(&lines(&["[[lights]]", "type = \"rect\"", "u = [1.0, 0.0, 0.0]"]), 2, "lights[0]");
+        assert!(message.contains("a rect light needs `v`"), "{message}");
+        let message = assert_toml_error("[[lights]]\ntype = \"disk\"\n", 2, "lights[0]");
+        assert!(message.contains("a disk light needs `radius`"), "{message}");
+        // Each value at its line; parallel edges at `v`'s.
+        assert_toml_error(&rect(&["v = [0.0, 0.0, 0.0]"]), 4, "lights[0].v");
+        let message = assert_toml_error(&rect(&["v = [-2.0, 0.0, 0.0]"]), 4, "lights[0].v");
+        assert!(message.contains("parallel"), "{message}");
+        assert_toml_error(&rect(&["v = [0.0, 1.0, 0.0]", "shadow_samples = 0"]), 5, "lights[0].shadow_samples");
+        assert_toml_error(&rect(&["v = [0.0, 1.0, 0.0]", "shadow_samples = 5000"]), 5, "lights[0].shadow_samples");
+        assert_toml_error("[[lights]]\ntype = \"disk\"\nradius = -1.0\n", 3, "lights[0].radius");
+        // OpenGL's colour split belongs to the other lights.
+        let message = assert_toml_error(&rect(&["v = [0.0, 1.0, 0.0]", "diffuse = [1.0, 1.0, 1.0]"]), 5, "diffuse");
+        assert!(message.contains("a rect light has no `diffuse`"), "{message}");
     }
 
     #[test]

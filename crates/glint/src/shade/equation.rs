@@ -7,6 +7,7 @@ use crate::material::{Brdf, Material};
 use crate::wide::isa::{kernel, Isa};
 use crate::wide::{Lanes, V3};
 
+use super::area::AreaSource;
 use super::brdf::{self, BrdfLanes, LightGeometry, Lobe, Lobes};
 use super::surface::{Surface, Viewer};
 
@@ -89,13 +90,9 @@ fn add_light<T: Lanes>(
     shadow: Option<ShadowRay<'_, T>>,
 ) {
     let zero = T::splat(0.0);
-    // The same f32 products either way, so the same bits.
     let product = kernel(
         #[inline(always)]
-        |k: usize, coefficient: V3<T>, light: Vec3| match products {
-            Some(p) => V3::splat(p[k]),
-            None => coefficient * V3::splat(light),
-        },
+        |k: usize, coefficient: V3<T>, light: Vec3| product_of(products, k, coefficient, light),
     );
     // Most lights have no ambient part: adding its zero would change nothing.
     if color.ambient != Vec3::ZERO {
@@ -117,17 +114,137 @@ fn add_light<T: Lanes>(
     };
     let g = LightGeometry { n, v, l, n_dot_l, n_dot_v: block.n_dot_v, t: block.t, b: block.b };
     let lobes = lobes.lobes(&g);
-    let add = kernel(
-        #[inline(always)]
-        |sum: V3<T>, lobe: Lobe<T>, k: usize, coefficient: V3<T>, light: Vec3| match lobe {
-            Lobe::Off => sum,
-            Lobe::Weight(w) => product(k, coefficient, light).mul_add(T::keep(lit, factor * w), sum),
-            Lobe::Color(c) => (c * V3::splat(light)).mul_add(T::keep(lit, factor), sum),
-            Lobe::Everywhere(c) => (c * V3::splat(light)).mul_add(factor, sum),
-        },
+    terms.diffuse =
+        add_lobe(terms.diffuse, lobes.diffuse, || product(1, m.diffuse, color.diffuse), color.diffuse, lit, factor);
+    terms.specular = add_lobe(
+        terms.specular,
+        lobes.specular,
+        || product(2, m.specular, color.specular),
+        color.specular,
+        lit,
+        factor,
     );
-    terms.diffuse = add(terms.diffuse, lobes.diffuse, 1, m.diffuse, color.diffuse);
-    terms.specular = add(terms.specular, lobes.specular, 2, m.specular, color.specular);
+}
+
+/// The coefficient product `k_a A_j`, `k_d D_j` or `k_s S_j` (`k` = 0, 1,
+/// 2): loaded from `products` when the lanes share one material, else
+/// multiplied lane by lane; the same f32 products either way, so the same
+/// bits.
+#[inline(always)]
+fn product_of<T: Lanes>(products: Option<&LightProducts>, k: usize, coefficient: V3<T>, light: Vec3) -> V3<T> {
+    match products {
+        Some(p) => V3::splat(p[k]),
+        None => coefficient * V3::splat(light),
+    }
+}
+
+/// `sum` plus one lobe of one light, scaled by `factor`: a
+/// [`Lobe::Weight`] on the coefficient's `product` with the light's colour
+/// (`k_d D_j`), a colour on the light's colour alone; both only where
+/// `lit`, except [`Lobe::Everywhere`].
+#[inline(always)]
+fn add_lobe<T: Lanes>(
+    sum: V3<T>,
+    lobe: Lobe<T>,
+    product: impl FnOnce() -> V3<T>,
+    light: Vec3,
+    lit: T::Mask,
+    factor: T,
+) -> V3<T> {
+    match lobe {
+        Lobe::Off => sum,
+        Lobe::Weight(w) => product().mul_add(T::keep(lit, factor * w), sum),
+        Lobe::Color(c) => (c * V3::splat(light)).mul_add(T::keep(lit, factor), sum),
+        Lobe::Everywhere(c) => (c * V3::splat(light)).mul_add(factor, sum),
+    }
+}
+
+/// The bracket of the equation for one area light, added into `terms`
+/// (the design of [`super::area`]). A Lambertian diffuse lobe is `k_d C F`,
+/// `F` the light's exact form factor, times the light's visible fraction
+/// when it casts shadows (the samples' visibility weighted by their
+/// Lambert terms). Every other lobe is the sum over the light's samples,
+/// each a point light of factor `cos(theta_light) dA / (pi r^2)` and its
+/// own visibility.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn add_area_light<T: Lanes>(
+    terms: &mut TermsLanes<T>,
+    m: &MaterialLanes<T>,
+    lobes: &impl LobeSource<T>,
+    products: Option<&LightProducts>,
+    model: Brdf,
+    [n, v]: [V3<T>; 2],
+    block: &BlockGeometry<T>,
+    p: V3<T>,
+    light: &AreaSource,
+    occluders: Option<&Occluders>,
+) {
+    let (zero, one) = (T::splat(0.0), T::splat(1.0));
+    let faces = light.faces(p);
+    if !T::any(faces) {
+        return;
+    }
+    let color = &light.color;
+    let product = kernel(
+        #[inline(always)]
+        |k: usize, coefficient: V3<T>, light: Vec3| product_of(products, k, coefficient, light),
+    );
+    let lambert = brdf::lambert_diffuse(model);
+    let sampled = occluders.is_some() || !lambert || brdf::has_specular(model);
+    // The Lambert weights of the samples, all of them and those in sight.
+    let (mut weights, mut visible) = (zero, zero);
+    for &s in light.samples.iter().filter(|_| sampled) {
+        let (l, r) = towards(s, p);
+        let cos_light = light.cos_at_light(l);
+        let factor = T::keep(cos_light.gt(zero), cos_light * T::splat(light.sample_weight) / (r * r));
+        let n_dot_l = n.dot(l);
+        let lit = n_dot_l.gt(zero);
+        let reaches = T::and(lit, factor.gt(zero));
+        if !T::any(reaches) && model != Brdf::Gooch {
+            continue;
+        }
+        let seen = match occluders {
+            Some(o) => o.visibility(p, l, Some(r), reaches),
+            None => one,
+        };
+        if lambert && occluders.is_some() {
+            let w = T::keep(reaches, factor * n_dot_l);
+            weights = weights + w;
+            visible = w.mul_add(seen, visible);
+        }
+        let g = LightGeometry { n, v, l, n_dot_l, n_dot_v: block.n_dot_v, t: block.t, b: block.b };
+        let lobes = lobes.lobes(&g);
+        let factor = factor * seen;
+        terms.specular = add_lobe(
+            terms.specular,
+            lobes.specular,
+            || product(2, m.specular, color.specular),
+            color.specular,
+            lit,
+            factor,
+        );
+        if !lambert {
+            terms.diffuse = add_lobe(
+                terms.diffuse,
+                lobes.diffuse,
+                || product(1, m.diffuse, color.diffuse),
+                color.diffuse,
+                lit,
+                factor,
+            );
+        }
+    }
+    if lambert {
+        let f = light.form_factor(p, n);
+        let f = if occluders.is_some() {
+            let some = weights.gt(zero);
+            f * T::select(some, visible / T::select(some, weights, one), one)
+        } else {
+            f
+        };
+        terms.diffuse = product(1, m.diffuse, color.diffuse).mul_add(f, terms.diffuse);
+    }
 }
 
 /// Unit vector and distance from `p` to `position` (also the shadow AOV's
@@ -161,7 +278,7 @@ pub fn shade_lanes<I: Isa, T: Lanes>(
         // OpenGL's models read no parameters: the lanes of nothing.
         let zero = V3::splat(Vec3::ZERO);
         let block = BlockGeometry { n_dot_v: T::splat(0.0), t: zero, b: zero };
-        light_loop(m, &Classic { model, m }, products, lights, model, p, n, v, &block)
+        light_loop(isa, m, &Classic { model, m }, products, lights, model, p, n, v, &block)
     } else {
         shade_other(isa, surface, products, params, lights, model, v)
     }
@@ -183,13 +300,14 @@ fn shade_other<I: Isa, T: Lanes>(
 ) -> TermsLanes<T> {
     isa.run(
         #[inline(always)]
-        || shade_other_in(surface, products, params, lights, model, v),
+        || shade_other_in(isa, surface, products, params, lights, model, v),
     )
 }
 
 /// The body of [`shade_other`], inlined into its ISA's instructions.
 #[inline(always)]
-fn shade_other_in<T: Lanes>(
+fn shade_other_in<I: Isa, T: Lanes>(
+    isa: I,
     surface: &Surface<T>,
     products: Option<&[LightProducts]>,
     params: &[PackedParams],
@@ -208,7 +326,7 @@ fn shade_other_in<T: Lanes>(
     let block = BlockGeometry { n_dot_v: n.dot(v), t, b };
     let run = kernel(
         #[inline(always)]
-        |model: Brdf| light_loop(m, &Any { model, m, q: &q }, products, lights, model, p, n, v, &block),
+        |model: Brdf| light_loop(isa, m, &Any { model, m, q: &q }, products, lights, model, p, n, v, &block),
     );
     match model {
         Brdf::BlinnPhongNormalized => run(Brdf::BlinnPhongNormalized),
@@ -224,7 +342,8 @@ fn shade_other_in<T: Lanes>(
 /// Every light's bracket, kinds summed apart.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn light_loop<T: Lanes>(
+fn light_loop<I: Isa, T: Lanes>(
+    isa: I,
     m: &MaterialLanes<T>,
     lobes: &impl LobeSource<T>,
     products: Option<&[LightProducts]>,
@@ -244,6 +363,7 @@ fn light_loop<T: Lanes>(
     };
     // Light j's products, j counting the lights in the order visited.
     let (points, spots) = (lights.directional.len(), lights.directional.len() + lights.point.len());
+    let areas = spots + lights.spot.len();
     let of = kernel(
         #[inline(always)]
         |j: usize| products.map(|row| &row[j]),
@@ -301,7 +421,41 @@ fn light_loop<T: Lanes>(
             shadow(s.shadows, Some(r)),
         );
     }
+    if !lights.area.is_empty() {
+        terms = area_lights(isa, terms, m, lobes, products.map(|row| &row[areas..]), lights, model, p, [n, v], block);
+    }
     terms
+}
+
+/// The area lights' brackets ([`add_area_light`]) added into `terms`. Out
+/// of line, in `isa`'s instructions: the loop over a light's samples would
+/// otherwise grow every caller of the common case.
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn area_lights<I: Isa, T: Lanes>(
+    isa: I,
+    terms: TermsLanes<T>,
+    m: &MaterialLanes<T>,
+    lobes: &impl LobeSource<T>,
+    products: Option<&[LightProducts]>,
+    lights: &LightSet,
+    model: Brdf,
+    p: V3<T>,
+    [n, v]: [V3<T>; 2],
+    block: &BlockGeometry<T>,
+) -> TermsLanes<T> {
+    isa.run(
+        #[inline(always)]
+        || {
+            let mut terms = terms;
+            for (j, a) in lights.area.iter().enumerate() {
+                let occluders = lights.occluders.as_deref().filter(|_| a.shadows);
+                let row = products.map(|row| &row[j]);
+                add_area_light(&mut terms, m, lobes, row, model, [n, v], block, p, a, occluders);
+            }
+            terms
+        },
+    )
 }
 
 /// Evaluate the illumination equation at one surface point: the scalar

@@ -11,6 +11,7 @@ use crate::error::Result;
 use crate::light::{Attenuation, Light, LightColor};
 use crate::wide::{self, Lanes, V3};
 
+use super::area::AreaSource;
 use super::shadow::Occluders;
 
 /// A directional light ready for shading: `to_light` is the unit `L`.
@@ -97,6 +98,8 @@ pub struct LightSet {
     pub point: Vec<PointSource>,
     /// Spot lights, in scene order.
     pub spot: Vec<SpotSource>,
+    /// Area lights (rect and disk), in scene order.
+    pub area: Vec<AreaSource>,
     /// What shadow rays test, when some light casts shadows
     /// ([`LightSet::cast_shadows_on`]); shared, as a scene's many views
     /// share it.
@@ -137,6 +140,8 @@ impl LightSet {
                     color: s.color,
                     shadows: s.shadows,
                 }),
+                Light::Rect(r) => set.area.push(AreaSource::rect(r)),
+                Light::Disk(d) => set.area.push(AreaSource::disk(d)),
             }
         }
         Ok(set)
@@ -147,6 +152,7 @@ impl LightSet {
         self.directional.iter().any(|d| d.shadows)
             || self.point.iter().any(|p| p.shadows)
             || self.spot.iter().any(|s| s.shadows)
+            || self.area.iter().any(|a| a.shadows)
     }
 
     /// The shadowing lights' occluders: the triangles `triangles` of
@@ -157,7 +163,8 @@ impl LightSet {
     }
 
     /// The mean visibility over the lights that cast shadows at `p` (1 when
-    /// none does): the `shadow` AOV. Geometric, with no `N.L` test.
+    /// none does): the `shadow` AOV. Geometric, with no `N.L` test; an area
+    /// light's is the fraction of its samples in sight.
     pub fn mean_visibility(&self, p: Vec3) -> f32 {
         let Some(o) = self.occluders.as_deref() else { return 1.0 };
         let mut sum = 0.0;
@@ -178,6 +185,19 @@ impl LightSet {
                 add(o.segment_blocked(p, l.to_vec3(), r));
             }
         }
+        // An area light: the fraction of its samples in sight.
+        for a in self.area.iter().filter(|a| a.shadows) {
+            let visible = a
+                .samples
+                .iter()
+                .filter(|s| {
+                    let (l, r) = super::equation::towards(**s, V3::<f32>::from_vec3(p));
+                    !o.segment_blocked(p, l.to_vec3(), r)
+                })
+                .count();
+            sum += visible as f32 / a.samples.len() as f32;
+            count += 1;
+        }
         if count == 0 {
             1.0
         } else {
@@ -187,7 +207,7 @@ impl LightSet {
 
     /// Number of non-ambient lights.
     pub fn len(&self) -> usize {
-        self.directional.len() + self.point.len() + self.spot.len()
+        self.directional.len() + self.point.len() + self.spot.len() + self.area.len()
     }
 
     /// True when there are no lights at all, ambient included.

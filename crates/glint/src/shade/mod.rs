@@ -17,6 +17,7 @@
 //! | file | what |
 //! | --- | --- |
 //! | [`lights`] | the scene's lights validated and sorted by kind ([`LightSet`]) |
+//! | [`area`] | area lights: the exact Lambert term of a polygon, the samples over a light |
 //! | [`products`] | a material in lanes, and each material's products with each light, once per scene |
 //! | [`surface`] | the [`Surface`] lighting sees, the viewer, the interpolation of a triangle's corners |
 //! | [`equation`] | the light loop: attenuation, spot, ambient, the `B_j` gate, the BRDF's lobes |
@@ -29,6 +30,7 @@
 //! per-fragment code branches on the kind of a light or calls through a
 //! trait object.
 
+pub mod area;
 pub mod brdf;
 pub mod equation;
 pub mod lights;

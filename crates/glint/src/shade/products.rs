@@ -27,11 +27,12 @@ pub struct MaterialLightTable {
 
 impl MaterialLightTable {
     /// The table of `materials` under `lights`, lights in the order
-    /// [`super::shade_lanes`] visits them (directional, point, spot).
+    /// [`super::shade_lanes`] visits them (directional, point, spot, area).
     pub fn new(materials: &[Material], lights: &LightSet) -> MaterialLightTable {
         let colors: Vec<&LightColor> = (lights.directional.iter().map(|d| &d.color))
             .chain(lights.point.iter().map(|p| &p.color))
             .chain(lights.spot.iter().map(|s| &s.color))
+            .chain(lights.area.iter().map(|a| &a.color))
             .collect();
         let products = materials
             .iter()

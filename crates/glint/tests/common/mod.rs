@@ -284,6 +284,7 @@ pub fn gl_lighting(m: &Material, lights: &[Light], model: Brdf, p: DVec3, n: DVe
                     color += att * spot * bracket(l, s.color.ambient, s.color.diffuse, s.color.specular);
                 }
             }
+            other => unimplemented!("no OpenGL reference for {other:?}"),
         }
     }
     color

@@ -125,6 +125,20 @@ pub fn pack(m: &Material, tangent: Vec3) -> PackedParams {
     q
 }
 
+/// Whether model `brdf`'s diffuse lobe is Lambert's, `Weight(N.L)`: under
+/// an area light it is then the polygon's exact form factor
+/// ([`super::area`]) instead of a sum over the light's samples.
+#[inline(always)]
+pub fn lambert_diffuse(brdf: Brdf) -> bool {
+    !matches!(brdf, Brdf::OrenNayar | Brdf::Gooch | Brdf::Toon)
+}
+
+/// Whether model `brdf` has a specular lobe.
+#[inline(always)]
+pub fn has_specular(brdf: Brdf) -> bool {
+    !matches!(brdf, Brdf::Lambert | Brdf::OrenNayar)
+}
+
 /// Whether model `brdf` reads the tangent frame.
 #[inline(always)]
 pub fn needs_tangent(brdf: Brdf) -> bool {
