@@ -191,7 +191,13 @@ fn add_area_light<T: Lanes>(
         |k: usize, coefficient: V3<T>, light: Vec3| product_of(products, k, coefficient, light),
     );
     let lambert = brdf::lambert_diffuse(model);
-    let sampled = occluders.is_some() || !lambert || brdf::has_specular(model);
+    // The samples are needed for shadows, a diffuse lobe not Lambert's, or
+    // a specular lobe that is not zero in every lane (OpenGL's default
+    // material has k_s = 0).
+    let ks = m.specular;
+    let no_specular = !brdf::has_specular(model)
+        || (brdf::specular_scales_with_ks(model) && !T::any((ks.x * ks.x + ks.y * ks.y + ks.z * ks.z).gt(zero)));
+    let sampled = occluders.is_some() || !lambert || !no_specular;
     // The Lambert weights of the samples, all of them and those in sight.
     let (mut weights, mut visible) = (zero, zero);
     for &s in light.samples.iter().filter(|_| sampled) {

@@ -16,9 +16,12 @@
 //! magnitude, as rounding does. A ray is traced only where the light
 //! reaches the surface at all (`N.L > 0`), and stops at its first hit.
 //!
-//! The traversal is scalar code, one lane at a time, out of line: its
-//! branches depend on the data, and its result is a boolean, so every ISA
-//! and the scalar path get the same visibility by construction.
+//! The traversal is scalar code, out of line: its branches depend on the
+//! data, and its result is a boolean, so every ISA and the scalar path get
+//! the same visibility by construction. The lanes of a block (neighbouring
+//! points, one light: coherent rays) walk the hierarchy together, each
+//! node's box tested for every lane at once, each lane keeping to the nodes
+//! its own ray meets ([`Occluders::blocked_lanes`]).
 
 use glam::Vec3;
 
@@ -261,13 +264,26 @@ impl Occluders {
 
     /// Per lane, 1 where the segment from `p` towards unit `l` (up to
     /// `distance`, or without end) is free and 0 where a triangle lies on
-    /// it; lanes not in `lit` are 1 without a ray. Neighbouring lanes in
-    /// shadow are mostly shadowed by the same triangle: the one that
-    /// blocked the last blocked lane is tried first (which triangle blocks
-    /// does not change the answer, so the result is the same as without).
+    /// it; lanes not in `lit` are 1 without a ray. The lanes of a block are
+    /// neighbouring points and one light: their rays walk the hierarchy
+    /// together ([`Packet`]), each lane testing only the boxes and
+    /// triangles its own walk would reach, so each lane's answer is the
+    /// single ray's.
     #[inline(always)]
     pub fn visibility<T: Lanes>(&self, p: V3<T>, l: V3<T>, distance: Option<T>, lit: T::Mask) -> T {
         let bits = T::mask_bits(lit);
+        if T::LANES > 1 && bits != 0 {
+            let packet = Packet::new(
+                |i| {
+                    let origin = Vec3::new(p.x.lane(i), p.y.lane(i), p.z.lane(i));
+                    let dir = Vec3::new(l.x.lane(i), l.y.lane(i), l.z.lane(i));
+                    (origin, dir, distance.map_or(f32::INFINITY, |d| d.lane(i)))
+                },
+                T::LANES,
+            );
+            let blocked = self.blocked_lanes(&packet, bits);
+            return T::from_lanes(|i| if blocked >> i & 1 == 1 { 0.0 } else { 1.0 });
+        }
         let mut v = [1.0f32; 16];
         let mut last = None;
         for (i, v) in v.iter_mut().enumerate().take(T::LANES) {
@@ -290,12 +306,129 @@ impl Occluders {
         T::from_lanes(|i| v[i])
     }
 
+    /// The lanes of `active` (bit `i`: lane `i`) whose ray in `rays` is
+    /// blocked: one walk of the hierarchy for all of them. A node is
+    /// visited for the lanes whose rays meet its box and that of every node
+    /// above it (the masks travel with the stack), a leaf's triangles are
+    /// tested for those lanes not yet blocked, and the walk ends when every
+    /// lane is.
+    #[inline(never)]
+    fn blocked_lanes(&self, rays: &Packet, active: u32) -> u32 {
+        if self.triangles.is_empty() {
+            return 0;
+        }
+        let mut blocked = 0u32;
+        let mut stack = [(0u32, 0u32); MAX_DEPTH + 2];
+        stack[0] = (0, active);
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let (index, mask) = stack[top];
+            let mask = mask & !blocked;
+            if mask == 0 {
+                continue;
+            }
+            let node = &self.nodes[index as usize];
+            let mask = rays.meet_box(node) & mask;
+            if mask == 0 {
+                continue;
+            }
+            if node.count == 0 {
+                stack[top] = (node.first, mask);
+                stack[top + 1] = (node.first + 1, mask);
+                top += 2;
+                continue;
+            }
+            let first = node.first as usize;
+            for tri in &self.triangles[first..first + node.count as usize] {
+                let mut open = mask & !blocked;
+                while open != 0 {
+                    let i = open.trailing_zeros() as usize;
+                    open &= open - 1;
+                    if hits(tri, rays.origin(i), rays.dir(i), rays.t_min[i], rays.t_max[i]) {
+                        blocked |= 1 << i;
+                    }
+                }
+                if mask & !blocked == 0 {
+                    break;
+                }
+            }
+            if active & !blocked == 0 {
+                break;
+            }
+        }
+        blocked
+    }
+
     /// Whether the segment from `origin` towards unit `dir` up to `t_max`
     /// is blocked, leaving `origin` at [`ray_offset`] and stopping as much
     /// short of `t_max` (a light's position is no surface).
     pub fn segment_blocked(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
         let (t_min, t_max) = segment(origin, t_max);
         self.occluded(origin, dir, t_min, t_max)
+    }
+}
+
+/// Up to 16 shadow rays, one per lane, in columns: what [`Occluders::blocked_lanes`]
+/// walks the hierarchy with.
+struct Packet {
+    o: [[f32; 16]; 3],
+    d: [[f32; 16]; 3],
+    inv: [[f32; 16]; 3],
+    t_min: [f32; 16],
+    t_max: [f32; 16],
+}
+
+impl Packet {
+    /// The rays of lanes `0..lanes`: `ray(i)` is lane `i`'s origin, unit
+    /// direction and distance to the light; the rest never meet a box.
+    #[inline(always)]
+    fn new(ray: impl Fn(usize) -> (Vec3, Vec3, f32), lanes: usize) -> Packet {
+        let mut p =
+            Packet { o: [[0.0; 16]; 3], d: [[0.0; 16]; 3], inv: [[0.0; 16]; 3], t_min: [1.0; 16], t_max: [0.0; 16] };
+        for i in 0..lanes.min(16) {
+            let (origin, dir, distance) = ray(i);
+            let (t_min, t_max) = segment(origin, distance);
+            let inv = dir.recip();
+            for axis in 0..3 {
+                p.o[axis][i] = origin[axis];
+                p.d[axis][i] = dir[axis];
+                p.inv[axis][i] = inv[axis];
+            }
+            (p.t_min[i], p.t_max[i]) = (t_min, t_max);
+        }
+        p
+    }
+
+    #[inline(always)]
+    fn origin(&self, i: usize) -> Vec3 {
+        Vec3::new(self.o[0][i], self.o[1][i], self.o[2][i])
+    }
+
+    #[inline(always)]
+    fn dir(&self, i: usize) -> Vec3 {
+        Vec3::new(self.d[0][i], self.d[1][i], self.d[2][i])
+    }
+
+    /// The lanes whose ray meets `node`'s box within its segment: the
+    /// single ray's slab test of [`Occluders::any_hit`], the same
+    /// operations in the same order (so the same answer, NaN included),
+    /// for every lane at once.
+    #[inline(always)]
+    fn meet_box(&self, node: &Node) -> u32 {
+        let mut bits = 0u32;
+        for i in 0..16 {
+            let slab = |axis: usize| {
+                let t0 = (node.min[axis] - self.o[axis][i]) * self.inv[axis][i];
+                let t1 = (node.max[axis] - self.o[axis][i]) * self.inv[axis][i];
+                (t0.min(t1), t0.max(t1))
+            };
+            let ((n0, f0), (n1, f1), (n2, f2)) = (slab(0), slab(1), slab(2));
+            let near = n0.max(n1.max(n2)).max(self.t_min[i]);
+            let far = f0.min(f1.min(f2)).min(self.t_max[i]);
+            bits |= u32::from(!(near > far)) << i;
+        }
+        bits
     }
 }
 
@@ -426,6 +559,53 @@ mod tests {
         }
         // Both answers are common, so both were tested.
         assert!(blocked > 300 && blocked < 2700, "{blocked} of 3000 blocked");
+
+        // Packets of 8 and 16 lanes, coherent (neighbouring points, one
+        // light) and not (random points and lights), some lanes not lit:
+        // each lane answers as its single ray does.
+        use crate::wide::{f32x8, F32x16};
+        let mut blocked = 0;
+        for round in 0..400 {
+            let light = Vec3::new(next(), next(), next()) * 12.0 - 1.0;
+            let base = Vec3::new(next(), next(), next()) * 12.0 - 1.0;
+            let points: [Vec3; 16] = std::array::from_fn(|i| {
+                if round % 2 == 0 {
+                    base + Vec3::new(i as f32 * 0.05, (i / 4) as f32 * 0.05, 0.0)
+                } else {
+                    Vec3::new(next(), next(), next()) * 12.0 - 1.0
+                }
+            });
+            let rays: [(Vec3, f32); 16] = std::array::from_fn(|i| {
+                let d = light - points[i];
+                (d.normalize(), d.length())
+            });
+            let lit_bits = (next() * 65536.0) as u32 | 1;
+            let want: [f32; 16] = std::array::from_fn(|i| {
+                let (l, r) = rays[i];
+                if lit_bits >> i & 1 == 0 || !o.segment_blocked(points[i], l, r) {
+                    1.0
+                } else {
+                    0.0
+                }
+            });
+            blocked += want.iter().filter(|v| **v == 0.0).count();
+            let lanes16 = |f: &dyn Fn(usize) -> f32| F32x16::<f32x8>::from_lanes(f);
+            let p = V3 { x: lanes16(&|i| points[i].x), y: lanes16(&|i| points[i].y), z: lanes16(&|i| points[i].z) };
+            let l = V3 { x: lanes16(&|i| rays[i].0.x), y: lanes16(&|i| rays[i].0.y), z: lanes16(&|i| rays[i].0.z) };
+            let d = lanes16(&|i| rays[i].1);
+            let v = o.visibility(p, l, Some(d), <F32x16<f32x8> as Lanes>::mask_from_bits(lit_bits));
+            for (i, w) in want.iter().enumerate() {
+                assert_eq!(v.lane(i), *w, "round {round} lane {i}");
+            }
+            let lanes8 = |f: &dyn Fn(usize) -> f32| <f32x8 as Lanes>::from_lanes(f);
+            let p = V3 { x: lanes8(&|i| points[i].x), y: lanes8(&|i| points[i].y), z: lanes8(&|i| points[i].z) };
+            let l = V3 { x: lanes8(&|i| rays[i].0.x), y: lanes8(&|i| rays[i].0.y), z: lanes8(&|i| rays[i].0.z) };
+            let v = o.visibility(p, l, Some(lanes8(&|i| rays[i].1)), <f32x8 as Lanes>::mask_from_bits(lit_bits & 0xff));
+            for (i, w) in want.iter().enumerate().take(8) {
+                assert_eq!(v.lane(i), *w, "round {round} lane {i} of 8");
+            }
+        }
+        assert!(blocked > 500, "{blocked}");
     }
 
     /// Eight lanes (with the cache of the last blocking triangle) answer

@@ -139,6 +139,13 @@ pub fn has_specular(brdf: Brdf) -> bool {
     !matches!(brdf, Brdf::Lambert | Brdf::OrenNayar)
 }
 
+/// Whether model `brdf`'s specular lobe is a [`Lobe::Weight`] on the
+/// material's `k_s` (zero with it); Cook-Torrance's is a Fresnel colour.
+#[inline(always)]
+pub fn specular_scales_with_ks(brdf: Brdf) -> bool {
+    brdf != Brdf::CookTorrance
+}
+
 /// Whether model `brdf` reads the tangent frame.
 #[inline(always)]
 pub fn needs_tangent(brdf: Brdf) -> bool {
