@@ -90,9 +90,13 @@ fn add_light<T: Lanes>(
     shadow: Option<ShadowRay<'_, T>>,
 ) {
     let zero = T::splat(0.0);
+    // The same f32 products either way, so the same bits.
     let product = kernel(
         #[inline(always)]
-        |k: usize, coefficient: V3<T>, light: Vec3| product_of(products, k, coefficient, light),
+        |k: usize, coefficient: V3<T>, light: Vec3| match products {
+            Some(p) => V3::splat(p[k]),
+            None => coefficient * V3::splat(light),
+        },
     );
     // Most lights have no ambient part: adding its zero would change nothing.
     if color.ambient != Vec3::ZERO {
@@ -114,16 +118,17 @@ fn add_light<T: Lanes>(
     };
     let g = LightGeometry { n, v, l, n_dot_l, n_dot_v: block.n_dot_v, t: block.t, b: block.b };
     let lobes = lobes.lobes(&g);
-    terms.diffuse =
-        add_lobe(terms.diffuse, lobes.diffuse, || product(1, m.diffuse, color.diffuse), color.diffuse, lit, factor);
-    terms.specular = add_lobe(
-        terms.specular,
-        lobes.specular,
-        || product(2, m.specular, color.specular),
-        color.specular,
-        lit,
-        factor,
+    let add = kernel(
+        #[inline(always)]
+        |sum: V3<T>, lobe: Lobe<T>, k: usize, coefficient: V3<T>, light: Vec3| match lobe {
+            Lobe::Off => sum,
+            Lobe::Weight(w) => product(k, coefficient, light).mul_add(T::keep(lit, factor * w), sum),
+            Lobe::Color(c) => (c * V3::splat(light)).mul_add(T::keep(lit, factor), sum),
+            Lobe::Everywhere(c) => (c * V3::splat(light)).mul_add(factor, sum),
+        },
     );
+    terms.diffuse = add(terms.diffuse, lobes.diffuse, 1, m.diffuse, color.diffuse);
+    terms.specular = add(terms.specular, lobes.specular, 2, m.specular, color.specular);
 }
 
 /// The coefficient product `k_a A_j`, `k_d D_j` or `k_s S_j` (`k` = 0, 1,
@@ -284,7 +289,9 @@ pub fn shade_lanes<I: Isa, T: Lanes>(
         // OpenGL's models read no parameters: the lanes of nothing.
         let zero = V3::splat(Vec3::ZERO);
         let block = BlockGeometry { n_dot_v: T::splat(0.0), t: zero, b: zero };
-        light_loop(isa, m, &Classic { model, m }, products, lights, model, p, n, v, &block)
+        let lobes = Classic { model, m };
+        let terms = light_loop(m, &lobes, products, lights, model, p, n, v, &block);
+        with_area_lights(isa, terms, m, &lobes, products, lights, model, p, [n, v], &block)
     } else {
         shade_other(isa, surface, products, params, lights, model, v)
     }
@@ -332,7 +339,11 @@ fn shade_other_in<I: Isa, T: Lanes>(
     let block = BlockGeometry { n_dot_v: n.dot(v), t, b };
     let run = kernel(
         #[inline(always)]
-        |model: Brdf| light_loop(isa, m, &Any { model, m, q: &q }, products, lights, model, p, n, v, &block),
+        |model: Brdf| {
+            let lobes = Any { model, m, q: &q };
+            let terms = light_loop(m, &lobes, products, lights, model, p, n, v, &block);
+            with_area_lights(isa, terms, m, &lobes, products, lights, model, p, [n, v], &block)
+        },
     );
     match model {
         Brdf::BlinnPhongNormalized => run(Brdf::BlinnPhongNormalized),
@@ -348,8 +359,7 @@ fn shade_other_in<I: Isa, T: Lanes>(
 /// Every light's bracket, kinds summed apart.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn light_loop<I: Isa, T: Lanes>(
-    isa: I,
+fn light_loop<T: Lanes>(
     m: &MaterialLanes<T>,
     lobes: &impl LobeSource<T>,
     products: Option<&[LightProducts]>,
@@ -369,7 +379,6 @@ fn light_loop<I: Isa, T: Lanes>(
     };
     // Light j's products, j counting the lights in the order visited.
     let (points, spots) = (lights.directional.len(), lights.directional.len() + lights.point.len());
-    let areas = spots + lights.spot.len();
     let of = kernel(
         #[inline(always)]
         |j: usize| products.map(|row| &row[j]),
@@ -427,10 +436,31 @@ fn light_loop<I: Isa, T: Lanes>(
             shadow(s.shadows, Some(r)),
         );
     }
-    if !lights.area.is_empty() {
-        terms = area_lights(isa, terms, m, lobes, products.map(|row| &row[areas..]), lights, model, p, [n, v], block);
-    }
     terms
+}
+
+/// `terms` of [`light_loop`] with the area lights' brackets added, after
+/// every other light's (their rows of `products` follow the others'),
+/// when there are any.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn with_area_lights<I: Isa, T: Lanes>(
+    isa: I,
+    terms: TermsLanes<T>,
+    m: &MaterialLanes<T>,
+    lobes: &impl LobeSource<T>,
+    products: Option<&[LightProducts]>,
+    lights: &LightSet,
+    model: Brdf,
+    p: V3<T>,
+    [n, v]: [V3<T>; 2],
+    block: &BlockGeometry<T>,
+) -> TermsLanes<T> {
+    if lights.area.is_empty() {
+        return terms;
+    }
+    let others = lights.directional.len() + lights.point.len() + lights.spot.len();
+    area_lights(isa, terms, m, lobes, products.map(|row| &row[others..]), lights, model, p, [n, v], block)
 }
 
 /// The area lights' brackets ([`add_area_light`]) added into `terms`. Out

@@ -426,7 +426,9 @@ impl Packet {
             let ((n0, f0), (n1, f1), (n2, f2)) = (slab(0), slab(1), slab(2));
             let near = n0.max(n1.max(n2)).max(self.t_min[i]);
             let far = f0.min(f1.min(f2)).min(self.t_max[i]);
-            bits |= u32::from(!(near > far)) << i;
+            // Visited unless near > far (a NaN visits, as in any_hit).
+            let visited = near.partial_cmp(&far) != Some(std::cmp::Ordering::Greater);
+            bits |= u32::from(visited) << i;
         }
         bits
     }
