@@ -185,6 +185,11 @@ class MitsubaScene:
     def has_shadows(self) -> bool:
         return any(self.shadowed)
 
+    @property
+    def has_area_lights(self) -> bool:
+        """Some light is a rect or disk: Mitsuba samples it at random."""
+        return any(light.is_area for light in self.scene.lights)
+
 
 def _rgb(value, where: str, lo: float = 0.0) -> tuple[float, float, float]:
     """A number or an RGB triple of finite numbers >= lo."""
@@ -695,7 +700,7 @@ def scene_dicts(ms: MitsubaScene, mesh_files: list[Path]) -> list[dict]:
     }
     passes = [0] + ([1] if any(b.model == "cook-torrance" for b in ms.brdfs) else [])
     out = []
-    area = any(light.is_area for light in s.lights)
+    area = ms.has_area_lights
     # A sampled light: an AOV pass first, at the pixel centres (its colour, of
     # one light sample, is dropped), then the colour passes of AREA_SPP
     # stratified samples (a sampler of one unjittered sample would give every
@@ -775,7 +780,7 @@ def render_mitsuba(ms: MitsubaScene, work_dir: Path) -> tuple[np.ndarray, np.nda
     coverage = None
     aovs = None
     dicts = scene_dicts(ms, files)
-    area = any(light.is_area for light in ms.scene.lights)
+    area = ms.has_area_lights
     for k, d in enumerate(dicts):
         spp = AREA_SPP if area and k > 0 else 1
         image = np.array(mi.render(mi.load_dict(d), spp=spp), dtype=np.float64)
@@ -1070,7 +1075,7 @@ def run_scene(scene_path: Path, out_root: Path, binary: Path | None, pictures: P
     # are left out (the coverage itself is the centre-sampled AOV pass's).
     # Soft shadows have no hard region: the issue's bound, 4/255 on 99 % of
     # pixels, replaces the 2/255 share and the region's IoU (still reported).
-    area = any(light.is_area for light in ms.scene.lights)
+    area = ms.has_area_lights
     soft = area and ms.has_shadows
     if area:
         row["outline_left_out"] = int((classes["outline"] & (covered | test_covered)).sum())

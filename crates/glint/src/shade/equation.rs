@@ -191,18 +191,14 @@ fn add_area_light<T: Lanes>(
         return;
     }
     let color = &light.color;
-    let product = kernel(
-        #[inline(always)]
-        |k: usize, coefficient: V3<T>, light: Vec3| product_of(products, k, coefficient, light),
-    );
     let lambert = brdf::lambert_diffuse(model);
     // The samples are needed for shadows, a diffuse lobe not Lambert's, or
     // a specular lobe that is not zero in every lane (OpenGL's default
     // material has k_s = 0).
     let ks = m.specular;
-    let no_specular = !brdf::has_specular(model)
-        || (brdf::specular_scales_with_ks(model) && !T::any((ks.x * ks.x + ks.y * ks.y + ks.z * ks.z).gt(zero)));
-    let sampled = occluders.is_some() || !lambert || !no_specular;
+    let specular = brdf::has_specular(model)
+        && (!brdf::specular_scales_with_ks(model) || T::any((ks.x * ks.x + ks.y * ks.y + ks.z * ks.z).gt(zero)));
+    let sampled = occluders.is_some() || !lambert || specular;
     // The Lambert weights of the samples, all of them and those in sight.
     let (mut weights, mut visible) = (zero, zero);
     for &s in light.samples.iter().filter(|_| sampled) {
@@ -230,7 +226,7 @@ fn add_area_light<T: Lanes>(
         terms.specular = add_lobe(
             terms.specular,
             lobes.specular,
-            || product(2, m.specular, color.specular),
+            || product_of(products, 2, m.specular, color.specular),
             color.specular,
             lit,
             factor,
@@ -239,7 +235,7 @@ fn add_area_light<T: Lanes>(
             terms.diffuse = add_lobe(
                 terms.diffuse,
                 lobes.diffuse,
-                || product(1, m.diffuse, color.diffuse),
+                || product_of(products, 1, m.diffuse, color.diffuse),
                 color.diffuse,
                 lit,
                 factor,
@@ -254,7 +250,7 @@ fn add_area_light<T: Lanes>(
         } else {
             f
         };
-        terms.diffuse = product(1, m.diffuse, color.diffuse).mul_add(f, terms.diffuse);
+        terms.diffuse = product_of(products, 1, m.diffuse, color.diffuse).mul_add(f, terms.diffuse);
     }
 }
 

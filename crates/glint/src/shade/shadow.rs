@@ -220,16 +220,16 @@ impl Occluders {
     /// Whether a triangle meets the ray `origin + t dir` for `t` in
     /// `(t_min, t_max)`: the first hit found ends the search.
     pub fn occluded(&self, origin: Vec3, dir: Vec3, t_min: f32, t_max: f32) -> bool {
-        self.any_hit(origin, dir, t_min, t_max).is_some()
+        self.any_hit(origin, dir, t_min, t_max)
     }
 
-    /// A triangle (its index in leaf order) that meets the ray `origin + t
-    /// dir` for `t` in `(t_min, t_max)`, the first one found; `None` when
-    /// none does.
+    /// Whether a triangle meets the ray `origin + t dir` for `t` in
+    /// `(t_min, t_max)`: the walk of the hierarchy, stopped at the first
+    /// hit.
     #[inline(never)]
-    fn any_hit(&self, origin: Vec3, dir: Vec3, t_min: f32, t_max: f32) -> Option<u32> {
+    fn any_hit(&self, origin: Vec3, dir: Vec3, t_min: f32, t_max: f32) -> bool {
         if self.triangles.is_empty() {
-            return None;
+            return false;
         }
         let inv = dir.recip();
         let mut stack = [0u32; MAX_DEPTH + 2];
@@ -253,13 +253,12 @@ impl Occluders {
                 continue;
             }
             let first = node.first as usize;
-            for (k, tri) in self.triangles[first..first + node.count as usize].iter().enumerate() {
-                if hits(tri, origin, dir, t_min, t_max) {
-                    return Some((first + k) as u32);
-                }
+            if self.triangles[first..first + node.count as usize].iter().any(|tri| hits(tri, origin, dir, t_min, t_max))
+            {
+                return true;
             }
         }
-        None
+        false
     }
 
     /// Per lane, 1 where the segment from `p` towards unit `l` (up to
@@ -272,38 +271,26 @@ impl Occluders {
     #[inline(always)]
     pub fn visibility<T: Lanes>(&self, p: V3<T>, l: V3<T>, distance: Option<T>, lit: T::Mask) -> T {
         let bits = T::mask_bits(lit);
-        if T::LANES > 1 && bits != 0 {
-            let packet = Packet::new(
-                |i| {
-                    let origin = Vec3::new(p.x.lane(i), p.y.lane(i), p.z.lane(i));
-                    let dir = Vec3::new(l.x.lane(i), l.y.lane(i), l.z.lane(i));
-                    (origin, dir, distance.map_or(f32::INFINITY, |d| d.lane(i)))
-                },
-                T::LANES,
-            );
-            let blocked = self.blocked_lanes(&packet, bits);
-            return T::from_lanes(|i| if blocked >> i & 1 == 1 { 0.0 } else { 1.0 });
+        if bits == 0 {
+            return T::splat(1.0);
         }
-        let mut v = [1.0f32; 16];
-        let mut last = None;
-        for (i, v) in v.iter_mut().enumerate().take(T::LANES) {
-            if bits >> i & 1 == 0 {
-                continue;
-            }
-            let origin = Vec3::new(p.x.lane(i), p.y.lane(i), p.z.lane(i));
-            let dir = Vec3::new(l.x.lane(i), l.y.lane(i), l.z.lane(i));
-            let t_max = distance.map_or(f32::INFINITY, |d| d.lane(i));
-            let (t_min, t_max) = segment(origin, t_max);
-            let blocked = match last {
-                Some(k) if hits(&self.triangles[k as usize], origin, dir, t_min, t_max) => Some(k),
-                _ => self.any_hit(origin, dir, t_min, t_max),
-            };
-            if blocked.is_some() {
-                *v = 0.0;
-                last = blocked;
-            }
+        if T::LANES == 1 {
+            // The scalar twin: its one ray.
+            let (origin, dir) =
+                (Vec3::new(p.x.lane(0), p.y.lane(0), p.z.lane(0)), Vec3::new(l.x.lane(0), l.y.lane(0), l.z.lane(0)));
+            let blocked = self.segment_blocked(origin, dir, distance.map_or(f32::INFINITY, |d| d.lane(0)));
+            return T::splat(if blocked { 0.0 } else { 1.0 });
         }
-        T::from_lanes(|i| v[i])
+        let packet = Packet::new(
+            |i| {
+                let origin = Vec3::new(p.x.lane(i), p.y.lane(i), p.z.lane(i));
+                let dir = Vec3::new(l.x.lane(i), l.y.lane(i), l.z.lane(i));
+                (origin, dir, distance.map_or(f32::INFINITY, |d| d.lane(i)))
+            },
+            T::LANES,
+        );
+        let blocked = self.blocked_lanes(&packet, bits);
+        T::from_lanes(|i| if blocked >> i & 1 == 1 { 0.0 } else { 1.0 })
     }
 
     /// The lanes of `active` (bit `i`: lane `i`) whose ray in `rays` is
@@ -610,8 +597,7 @@ mod tests {
         assert!(blocked > 500, "{blocked}");
     }
 
-    /// Eight lanes (with the cache of the last blocking triangle) answer
-    /// as eight single rays do, lane by lane.
+    /// Eight lanes answer as eight single rays do, lane by lane.
     #[test]
     fn eight_lanes_agree_with_single_rays() {
         use crate::wide::f32x8;
