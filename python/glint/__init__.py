@@ -31,6 +31,7 @@ from ._glint import (
     __version__,
     cpu,
     _brdf,
+    _light_response,
     render,
     render_views,
     set_threads,
@@ -52,6 +53,23 @@ def brdf(material, l, v, n=(0.0, 0.0, 1.0), t=(1.0, 0.0, 0.0)):
     ``pi f_r (N.L) C``, so Lambert's ``k_d / pi`` is OpenGL's diffuse term.
     Gooch and toon are not reflectance functions: ``ValueError``.
     """
+    return _rows(_brdf, material, l, v, n, t)
+
+
+def light_response(material, l, v, n=(0.0, 0.0, 1.0), t=(1.0, 0.0, 0.0)):
+    """What one white light of colour 1, unattenuated, adds at a surface of
+    ``material``: its diffuse plus specular terms, per RGB channel, exactly
+    as the renderer's light loop adds them, for every model.
+
+    The same arrays as :func:`brdf`. For the reflectance functions it is
+    ``pi f_r(l, v) (n . l)``; it is also defined for Gooch and toon, which
+    have no ``f_r`` (Gooch's cool tone reaches the side turned away from
+    the light: the one model with a response where ``n . l <= 0``).
+    """
+    return _rows(_light_response, material, l, v, n, t)
+
+
+def _rows(evaluate, material, l, v, n, t):
     import numpy as np
 
     arrays = np.broadcast_arrays(*(np.asarray(a, dtype=np.float64) for a in (l, v, n, t)))
@@ -59,7 +77,7 @@ def brdf(material, l, v, n=(0.0, 0.0, 1.0), t=(1.0, 0.0, 0.0)):
     if len(shape) == 0 or shape[-1] != 3:
         raise ValueError(f"l, v, n, t: must have shape (..., 3), got {shape}")
     rows = [np.ascontiguousarray(a.reshape(-1, 3)) for a in arrays]
-    return _brdf(material, *rows).reshape(shape)
+    return evaluate(material, *rows).reshape(shape)
 
 
 __all__ = [
@@ -80,6 +98,7 @@ __all__ = [
     "brdf",
     "dataset",
     "fit_camera",
+    "light_response",
     "orbit_cameras",
     "render",
     "render_views",

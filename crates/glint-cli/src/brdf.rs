@@ -1,6 +1,8 @@
 //! `glint brdf`: the BRDF view of one material (`glint::brdf_view`): a sheet
 //! with the polar plot of f_r in the plane of incidence, the lobe in 3D, a
-//! lit sphere and the directional albedo, and the numbers behind them.
+//! lit sphere and the directional albedo, and the numbers behind them (for
+//! Gooch and toon, which have no f_r: the light loop's response and its
+//! transfer curve).
 
 use std::path::PathBuf;
 
@@ -34,11 +36,13 @@ pub struct BrdfArgs {
     /// Side of one of the four panels in pixels, 64..=4096
     #[arg(long, default_value_t = 512)]
     pub size: u32,
-    /// Print the numbers (polar plot and albedo curve) as one JSON object
+    /// Print the numbers (polar plot and albedo curve; for gooch and toon
+    /// the response and its transfer curve) as one JSON object
     #[arg(long)]
     pub json: bool,
     /// Write the numbers as PREFIX.polar.npy (angle, r, g, b rows) and
-    /// PREFIX.albedo.npy (angle of incidence, r, g, b rows)
+    /// PREFIX.albedo.npy (angle of incidence, r, g, b rows; for gooch and
+    /// toon PREFIX.transfer.npy, the light's angle from the normal)
     #[arg(long, value_name = "PREFIX")]
     pub npy: Option<PathBuf>,
 }
@@ -94,13 +98,15 @@ fn numbers(s: &BrdfSheet, what: &str) -> Value {
     let rows = |rows: &[(f32, glam::Vec3)]| -> Vec<Value> {
         rows.iter().map(|&(a, f)| json!({"angle_deg": json_number(a), "value": json_vec3(f)})).collect()
     };
-    json!({
+    let mut numbers = json!({
         "material": what,
         "model": s.model.to_string(),
+        "quantity": s.quantity.name(),
         "light": json_vec3(s.light),
         "polar": rows(&s.polar),
-        "albedo": rows(&s.albedo),
-    })
+    });
+    numbers[s.quantity.curve_name()] = Value::Array(rows(&s.curve));
+    numbers
 }
 
 /// Run `glint brdf`.
@@ -136,7 +142,8 @@ pub fn run(args: &BrdfArgs) -> Result<()> {
             PathBuf::from(name)
         };
         glint::output::write_npy_table(&with(".polar.npy"), s.polar.len(), 4, &table(&s.polar))?;
-        glint::output::write_npy_table(&with(".albedo.npy"), s.albedo.len(), 4, &table(&s.albedo))?;
+        let curve = with(&format!(".{}.npy", s.quantity.curve_name()));
+        glint::output::write_npy_table(&curve, s.curve.len(), 4, &table(&s.curve))?;
     }
     if args.json {
         print_stdout(&format!("{}\n", numbers(&s, &what)))?;

@@ -67,6 +67,39 @@ fn npy_tables_have_four_columns() {
 }
 
 #[test]
+fn toon_sheets_carry_the_response_and_its_transfer_curve() {
+    // Toon has no f_r: the numbers are what one white light adds. Brass
+    // under the default toon (one threshold at 0.5): seen along the normal,
+    // k_d below 60 degrees of incidence, 0 from there on, plus the banded
+    // highlight (N.H)^27.8974 >= 0.5 only within 15.2 degrees of the
+    // normal (N.H = cos(a / 2) >= 0.5^(1 / 27.8974)), k_s there. The lit
+    // test is the renderer's f32 one: cos 60 degrees rounds either side of 0.5.
+    let prefix = temp("toon");
+    let out = glint(&["brdf", "brass", "--model", "toon", "--size", "64", "--json", "--npy", prefix.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["quantity"], "response");
+    assert!(v.get("albedo").is_none());
+    let (kd, ks) = ([0.780392f64, 0.568627, 0.113725], [0.992157f64, 0.941176, 0.807843]);
+    let transfer = v["transfer"].as_array().unwrap();
+    assert_eq!(transfer.len(), 181);
+    for row in transfer {
+        let a = row["angle_deg"].as_f64().unwrap();
+        let lit = (a as f32).to_radians().cos() >= 0.5;
+        let highlight = (a / 2.0).to_radians().cos().powf(27.8974) >= 0.5;
+        for k in 0..3 {
+            let want = if lit { kd[k] } else { 0.0 } + if highlight { ks[k] } else { 0.0 };
+            let got = row["value"][k].as_f64().unwrap();
+            assert!((got - want).abs() < 1e-5, "{row}");
+        }
+    }
+    let curve = std::fs::read(prefix.with_extension("transfer.npy")).unwrap();
+    assert!(String::from_utf8_lossy(&curve[10..80]).contains("'shape': (181, 4)"));
+    let out = glint(&["brdf", "brass", "--model", "gooch", "--size", "64", "-o", temp("gooch.png").to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+}
+
+#[test]
 fn bad_requests_are_one_line_and_exit_2() {
     let out_png = temp("never.png");
     let out_png = out_png.to_str().unwrap();
@@ -74,7 +107,6 @@ fn bad_requests_are_one_line_and_exit_2() {
         (vec!["brdf", "brass", "--light", "95", "-o", out_png], "[0, 90)"),
         (vec!["brdf", "brass", "--light", "a,b", "-o", out_png], "--light"),
         (vec!["brdf", "no such thing", "-o", out_png], "neither a preset"),
-        (vec!["brdf", "brass", "--model", "gooch", "-o", out_png], "not a reflectance function"),
         (vec!["brdf", "brass"], "nothing to write"),
     ] {
         let out = glint(&args);

@@ -361,6 +361,7 @@ fn _glint(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyFrame>()?;
     m.add_function(wrap_pyfunction!(render, m)?)?;
     m.add_function(wrap_pyfunction!(brdf::brdf, m)?)?;
+    m.add_function(wrap_pyfunction!(brdf::light_response, m)?)?;
     m.add_function(wrap_pyfunction!(material::_material_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(render_views, m)?)?;
     m.add_function(wrap_pyfunction!(transform, m)?)?;

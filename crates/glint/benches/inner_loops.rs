@@ -121,7 +121,7 @@ fn bench_shade_lanes<I: Isa>(
                         .map(|c| {
                             let n = black_box(normal_lanes(c));
                             let surface =
-                                Surface { position: V3::splat(Vec3::ZERO), normal: n, material: lanes, tangent: None };
+                                Surface { position: V3::splat(Vec3::ZERO), normal: n, material: &lanes, tangent: None };
                             let t = shade_lanes(
                                 isa,
                                 &surface,
@@ -150,7 +150,7 @@ fn bench_shade_lanes<I: Isa>(
                         .map(|c| {
                             let n = black_box(V3::from_halves(normal_lanes(&c[..8]), normal_lanes(&c[8..])));
                             let surface =
-                                Surface { position: V3::splat(Vec3::ZERO), normal: n, material: pair, tangent: None };
+                                Surface { position: V3::splat(Vec3::ZERO), normal: n, material: &pair, tangent: None };
                             let t = shade_lanes(
                                 isa,
                                 &surface,

@@ -26,6 +26,13 @@
 //! (64 x 128 cells; 1/400 of the value or better for the presets, finer
 //! lobes than shininess 128 are under-resolved).
 //!
+//! Gooch and toon shading are not reflectance functions: their sheets plot
+//! the light loop's [`response`] instead (what one white light adds, no
+//! division by `pi N.L`), and in place of the albedo the transfer curve,
+//! the response of a surface seen along its normal as the light turns from
+//! the normal (0 degrees) to behind it (180): Gooch's cool-to-warm ramp,
+//! toon's bands. [`Quantity`] says which a sheet holds.
+//!
 //! Design rule: the sheet is data first ([`BrdfSheet`]: the polar samples
 //! and the albedo curve the panels draw, for `--json` and `--npy`), then a
 //! picture; the two 3D panels are glint renders of ordinary scenes, so the
@@ -45,12 +52,14 @@ use crate::mesh::normals::{vertex_normals, NormalWeighting};
 use crate::mesh::Mesh;
 use crate::pipeline::{render, RenderOptions};
 use crate::scene::{ImageSettings, Object, OutputEncoding, Scene, ShadingSettings};
-use crate::shade::brdf::reflectance;
+use crate::shade::brdf::{reflectance, response};
 
 /// Samples of the polar plot, -90 to 90 degrees.
 pub const POLAR_SAMPLES: usize = 361;
 /// Angles of incidence of the albedo curve: 0, 1, ..., 89 degrees.
 pub const ALBEDO_ANGLES: usize = 90;
+/// Angles of the light of the transfer curve: 0, 1, ..., 180 degrees.
+pub const TRANSFER_ANGLES: usize = 181;
 const ALBEDO_CELLS: (usize, usize) = (64, 128);
 
 /// What to draw.
@@ -70,17 +79,69 @@ impl Default for SheetOptions {
     }
 }
 
+/// What a sheet plots: `f_r` for the reflectance functions, the light
+/// loop's response for Gooch and toon.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// `f_r(l, v)`; the curve is the directional albedo against the angle
+    /// of incidence, 0 to 89 degrees.
+    Reflectance,
+    /// What one white light adds, [`response`]; the curve is the response
+    /// at `v = n` against the light's angle from the normal, 0 to 180
+    /// degrees.
+    Response,
+}
+
+impl Quantity {
+    /// The quantity's name in `--json` (`"f_r"` or `"response"`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Quantity::Reflectance => "f_r",
+            Quantity::Response => "response",
+        }
+    }
+
+    /// The curve's name in `--json` and `--npy` (`"albedo"` or `"transfer"`).
+    pub const fn curve_name(self) -> &'static str {
+        match self {
+            Quantity::Reflectance => "albedo",
+            Quantity::Response => "transfer",
+        }
+    }
+
+    /// The quantity of model `brdf`.
+    pub const fn of(brdf: Brdf) -> Quantity {
+        if brdf.is_reflectance() {
+            Quantity::Reflectance
+        } else {
+            Quantity::Response
+        }
+    }
+
+    /// The largest angle of the curve, degrees.
+    const fn curve_end(self) -> f32 {
+        match self {
+            Quantity::Reflectance => 90.0,
+            Quantity::Response => 180.0,
+        }
+    }
+}
+
 /// The numbers of a sheet and its picture.
 #[derive(Debug, Clone)]
 pub struct BrdfSheet {
     /// The model drawn.
     pub model: Brdf,
+    /// What [`Self::polar`] and [`Self::curve`] hold.
+    pub quantity: Quantity,
     /// Unit vector towards the light in the local frame.
     pub light: Vec3,
-    /// `(signed outgoing angle in degrees, f_r)` in the plane of incidence.
+    /// `(signed outgoing angle in degrees, value)` in the plane of
+    /// incidence: `f_r`, or the response.
     pub polar: Vec<(f32, Vec3)>,
-    /// `(angle of incidence in degrees, directional albedo)`.
-    pub albedo: Vec<(f32, Vec3)>,
+    /// `(angle of incidence in degrees, directional albedo)`, or `(angle of
+    /// the light from the normal in degrees, response at v = n)`.
+    pub curve: Vec<(f32, Vec3)>,
     /// The sheet, `2 panel` square, RGBA in [0, 1], sRGB-encoded.
     pub width: u32,
     /// Height in pixels.
@@ -113,6 +174,14 @@ fn f_r(m: &Material, brdf: Brdf, l: Vec3, v: Vec3) -> Vec3 {
     reflectance(m, brdf, l, v, Vec3::Z, Vec3::X).unwrap_or(Vec3::ZERO)
 }
 
+/// The sheet's quantity for `m` in the local frame: `f_r`, or the response.
+fn value(m: &Material, brdf: Brdf, l: Vec3, v: Vec3) -> Vec3 {
+    match Quantity::of(brdf) {
+        Quantity::Reflectance => f_r(m, brdf, l, v),
+        Quantity::Response => response(m, brdf, l, v, Vec3::Z, Vec3::X),
+    }
+}
+
 /// The directional albedo of `m` for light from `l`.
 pub fn albedo(m: &Material, brdf: Brdf, l: Vec3) -> Vec3 {
     let (nu, nphi) = ALBEDO_CELLS;
@@ -133,13 +202,8 @@ pub fn albedo(m: &Material, brdf: Brdf, l: Vec3) -> Vec3 {
 /// material's own or the scene default) under `options`.
 pub fn sheet(material: &Material, brdf: Brdf, options: &SheetOptions) -> Result<BrdfSheet> {
     validate(options)?;
-    if !brdf.is_reflectance() {
-        return Err(Error::field(
-            "model",
-            format!("{brdf} is not a reflectance function (it has no f_r to plot); render a sphere with it instead"),
-        ));
-    }
     material.validate()?;
+    let quantity = Quantity::of(brdf);
     let (theta, phi) = (options.theta_deg.to_radians(), options.phi_deg.to_radians());
     let l = direction(theta, phi);
     let polar: Vec<(f32, Vec3)> = (0..POLAR_SAMPLES)
@@ -147,15 +211,23 @@ pub fn sheet(material: &Material, brdf: Brdf, options: &SheetOptions) -> Result<
             let s = -90.0 + 180.0 * i as f32 / (POLAR_SAMPLES - 1) as f32;
             // Positive angles on the light's side of the normal.
             let v = direction(s.abs().to_radians(), if s >= 0.0 { phi } else { phi + PI });
-            (s, f_r(material, brdf, l, v))
+            (s, value(material, brdf, l, v))
         })
         .collect();
-    let albedo_curve: Vec<(f32, Vec3)> = (0..ALBEDO_ANGLES)
-        .map(|i| {
-            let t = i as f32;
-            (t, albedo(material, brdf, direction(t.to_radians(), phi)))
-        })
-        .collect();
+    let curve: Vec<(f32, Vec3)> = match quantity {
+        Quantity::Reflectance => (0..ALBEDO_ANGLES)
+            .map(|i| {
+                let t = i as f32;
+                (t, albedo(material, brdf, direction(t.to_radians(), phi)))
+            })
+            .collect(),
+        Quantity::Response => (0..TRANSFER_ANGLES)
+            .map(|i| {
+                let t = i as f32;
+                (t, response(material, brdf, direction(t.to_radians(), phi), Vec3::Z, Vec3::Z, Vec3::X))
+            })
+            .collect(),
+    };
 
     let p = options.panel as usize;
     let mut canvas = Canvas::new(2 * p, 2 * p, BACKGROUND);
@@ -164,13 +236,14 @@ pub fn sheet(material: &Material, brdf: Brdf, options: &SheetOptions) -> Result<
     canvas.paste(p, 0, options.panel, &lobe);
     let sphere = render_sphere(material, brdf, theta, phi, options.panel)?;
     canvas.paste(0, p, options.panel, &sphere);
-    draw_albedo(&mut canvas, p, p, p, &albedo_curve, options.theta_deg);
+    draw_curve(&mut canvas, p, p, p, &curve, quantity.curve_end(), options.theta_deg);
     canvas.frame_panels(p);
     Ok(BrdfSheet {
         model: brdf,
+        quantity,
         light: l,
         polar,
-        albedo: albedo_curve,
+        curve,
         width: 2 * options.panel,
         height: 2 * options.panel,
         rgba: canvas.rgba(),
@@ -218,24 +291,24 @@ fn draw_polar(c: &mut Canvas, x0: usize, y0: usize, p: usize, polar: &[(f32, Vec
     }
 }
 
-/// Directional albedo against the angle of incidence: 0 to 90 degrees
-/// across, 0 to max(1, largest albedo) up, grid lines at quarters of 1
-/// and every 15 degrees, the sheet's angle marked.
-fn draw_albedo(c: &mut Canvas, x0: usize, y0: usize, p: usize, curve: &[(f32, Vec3)], theta_deg: f32) {
+/// The curve against its angle: 0 to `end` degrees across (the albedo to
+/// 90, the transfer curve to 180), 0 to max(1, largest value) up, grid
+/// lines at quarters of 1 and every 15 degrees, the sheet's angle marked.
+fn draw_curve(c: &mut Canvas, x0: usize, y0: usize, p: usize, curve: &[(f32, Vec3)], end: f32, theta_deg: f32) {
     let s = p as f32;
     let (left, right, top, bottom) =
         (x0 as f32 + 0.12 * s, x0 as f32 + 0.92 * s, y0 as f32 + 0.1 * s, y0 as f32 + 0.85 * s);
     let top_value = curve.iter().map(|(_, a)| a.max_element()).fold(1.0f32, f32::max);
-    let at = |deg: f32, value: f32| (left + (right - left) * deg / 90.0, bottom - (bottom - top) * value / top_value);
+    let at = |deg: f32, value: f32| (left + (right - left) * deg / end, bottom - (bottom - top) * value / top_value);
     let mut q = 0.25;
     while q <= top_value + 1e-6 {
-        c.line(at(0.0, q), at(90.0, q), if (q - 1.0).abs() < 1e-6 { AXIS } else { GRID }, 1.0);
+        c.line(at(0.0, q), at(end, q), if (q - 1.0).abs() < 1e-6 { AXIS } else { GRID }, 1.0);
         q += 0.25;
     }
-    for d in (15..90).step_by(15) {
-        c.line(at(d as f32, 0.0), at(d as f32, top_value), GRID, 1.0);
+    for d in (15..end as u32).step_by(15) {
+        c.line(at(d as f32, 0.0), at(d as f32, top_value), if d == 90 { AXIS } else { GRID }, 1.0);
     }
-    c.line(at(0.0, 0.0), at(90.0, 0.0), AXIS, 1.5);
+    c.line(at(0.0, 0.0), at(end, 0.0), AXIS, 1.5);
     c.line(at(0.0, 0.0), at(0.0, top_value), AXIS, 1.5);
     c.line(at(theta_deg, 0.0), at(theta_deg, top_value), LIGHT, 1.0);
     for (k, colour) in CHANNELS.iter().enumerate() {
@@ -284,7 +357,7 @@ fn plain(diffuse: Vec3, specular: f32) -> Material {
 }
 
 /// The lobe as a surface: every outgoing direction `v` of the upper
-/// hemisphere at radius `mean(f_r(l, v)) / max`, with the surface as a disc
+/// hemisphere at radius `mean(value(l, v)) / max`, with the surface as a disc
 /// and the light's direction as a rod, seen from above the surface at the
 /// light's side. The local frame's z (the normal) is world y.
 fn render_lobe(m: &Material, brdf: Brdf, l: Vec3, panel: u32) -> Result<Vec<f32>> {
@@ -296,7 +369,7 @@ fn render_lobe(m: &Material, brdf: Brdf, l: Vec3, panel: u32) -> Result<Vec<f32>
         for j in 0..segments {
             let phi = 2.0 * PI * j as f32 / segments as f32;
             let v = direction(theta, phi);
-            let f = f_r(m, brdf, l, v);
+            let f = value(m, brdf, l, v);
             radii.push(((f.x + f.y + f.z) / 3.0, v));
         }
     }
@@ -549,10 +622,53 @@ mod tests {
     }
 
     #[test]
-    fn models_without_f_r_and_bad_angles_are_refused() {
+    fn gooch_sheets_plot_the_ramp_from_cool_to_warm() {
+        // Seen along the normal (v = n), the light at angle a from it: the
+        // tones t k_warm + (1 - t) k_cool with t = (1 + cos a) / 2, plus the
+        // highlight (N.H)^n where the light is above (a hand calculation
+        // from the paper's definitions; H = normalize(l + n)).
+        let m = Material {
+            diffuse: Vec3::new(0.6, 0.2, 0.1),
+            specular: Vec3::splat(0.5),
+            shininess: 10.0,
+            brdf: Some(Brdf::Gooch),
+            ..Material::default()
+        };
+        let p = m.params;
+        let s = sheet(&m, Brdf::Gooch, &SheetOptions { panel: 64, ..SheetOptions::default() }).unwrap();
+        assert_eq!(s.quantity, Quantity::Response);
+        assert_eq!(s.curve.len(), TRANSFER_ANGLES);
+        for &(a, value) in &s.curve {
+            let c = a.to_radians().cos();
+            let t = (1.0 + c) / 2.0;
+            let tones = (p.warm + p.gooch_beta * m.diffuse) * t + (p.cool + p.gooch_alpha * m.diffuse) * (1.0 - t);
+            let highlight = if c > 0.0 { ((1.0 + c) / 2.0).sqrt().powf(10.0) * 0.5 } else { 0.0 };
+            let want = tones + Vec3::splat(highlight);
+            assert!((value - want).abs().max_element() < 2e-5, "{a}: {value} against {want}");
+        }
+    }
+
+    #[test]
+    fn toon_sheets_plot_the_bands() {
+        // Three uniform thresholds (bands = 4): N.L in bands of thirds, no
+        // specular; the curve steps at 75.5, 60 and 41.4 degrees
+        // (acos 0.25, 0.5, 0.75) and is 0 from 90 on.
+        let mut m =
+            Material { diffuse: Vec3::ONE, specular: Vec3::ZERO, brdf: Some(Brdf::Toon), ..Material::default() };
+        m.params.toon_thresholds = [0.25, 0.5, 0.75, 2.0];
+        m.params.toon_count = 3;
+        let s = sheet(&m, Brdf::Toon, &SheetOptions { panel: 64, ..SheetOptions::default() }).unwrap();
+        for &(a, value) in &s.curve {
+            let c = a.to_radians().cos();
+            let band = [0.25, 0.5, 0.75].iter().filter(|&&t| c >= t).count() as f32 / 3.0;
+            let want = if c > 0.0 { band } else { 0.0 };
+            assert_eq!(value, Vec3::splat(want), "{a}");
+        }
+    }
+
+    #[test]
+    fn bad_angles_are_refused() {
         let m = Material::default();
-        let err = sheet(&m, Brdf::Gooch, &SheetOptions::default()).unwrap_err().to_string();
-        assert!(err.contains("not a reflectance function"), "{err}");
         let err = sheet(&m, Brdf::Lambert, &SheetOptions { theta_deg: 90.0, ..SheetOptions::default() })
             .unwrap_err()
             .to_string();

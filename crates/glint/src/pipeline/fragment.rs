@@ -22,7 +22,7 @@ use crate::shade::surface::{blend, finish_normal};
 use crate::shade::{
     light, LaneMaterials, LightSet, LitMaterial, MaterialLightTable, Surface, SurfaceCorners, Terms, TermsLanes, Viewer,
 };
-use crate::wide::isa::{F8Ops, I8Ops, Isa};
+use crate::wide::isa::{kernel, F8Ops, I8Ops, Isa};
 use crate::wide::{F32x16, Lanes, V3};
 
 /// Everything shading needs for one view, shared read-only by all tiles.
@@ -302,7 +302,7 @@ impl ShadeContext<'_> {
         tangent: Option<V3<T>>,
     ) -> TermsLanes<T> {
         let products = material.one.map(|m| self.products.of(m));
-        let surface = Surface { position, normal, material: material.lanes, tangent };
+        let surface = Surface { position, normal, material: &material.lanes, tangent };
         light(isa, &surface, &material.brdf, products, &self.world.params, self.lights, self.viewer)
     }
 
@@ -339,12 +339,12 @@ impl ShadeContext<'_> {
         isa.run(
             #[inline(always)]
             || {
-                let [a, b] = [0, 1].map(
-                    #[inline(always)]
-                    |k| self.lane_materials(isa, triangles, blocks[k], &inputs[k]),
-                );
-                let tangent = match blocks.map(|block| self.lane_tangents::<I>(triangles, block)) {
-                    [Some(a), Some(b)] => Some(V3::from_halves(a, b)),
+                let a = self.lane_materials(isa, triangles, blocks[0], &inputs[0]);
+                let b = self.lane_materials(isa, triangles, blocks[1], &inputs[1]);
+                let tangents =
+                    (self.lane_tangents::<I>(triangles, blocks[0]), self.lane_tangents::<I>(triangles, blocks[1]));
+                let tangent = match tangents {
+                    (Some(a), Some(b)) => Some(V3::from_halves(a, b)),
                     _ => None,
                 };
                 self.lit(isa, LitMaterial::from_halves(&a, &b), halves(inputs), tangent)
@@ -436,15 +436,21 @@ impl ShadeContext<'_> {
             let ([s, tc], d) = setup.weight_planes().texcoords_lanes::<I>(block.sx, block.sy, st);
             let d = Derivatives { s_dx: d[0], t_dx: d[1], s_dy: d[2], t_dy: d[3] };
             let m = &mut lit.lanes;
-            let rgb = |id: crate::texture::TextureId| {
-                let c = sample_map(&world.textures[id.index()], s, tc, &d);
-                V3 { x: c[0], y: c[1], z: c[2] }
-            };
-            let apply = |c: &mut V3<I::F8>, id: Option<crate::texture::TextureId>| {
-                if let Some(id) = id {
-                    *c = V3::select(lanes, *c * rgb(id), *c);
-                }
-            };
+            let rgb = kernel(
+                #[inline(always)]
+                |id: crate::texture::TextureId| {
+                    let c = sample_map(&world.textures[id.index()], s, tc, &d);
+                    V3 { x: c[0], y: c[1], z: c[2] }
+                },
+            );
+            let apply = kernel(
+                #[inline(always)]
+                |c: &mut V3<I::F8>, id: Option<crate::texture::TextureId>| {
+                    if let Some(id) = id {
+                        *c = V3::select(lanes, *c * rgb(id), *c);
+                    }
+                },
+            );
             apply(&mut m.diffuse, maps.diffuse);
             apply(&mut m.ambient, maps.ambient);
             apply(&mut m.specular, maps.specular);

@@ -25,7 +25,7 @@ use glam::Vec3;
 
 use super::clip::{outcode, outcode_lanes, ClipVertex};
 use super::queue::for_each_claimed;
-use crate::wide::isa::{kernel, Baseline, D4Ops, F8Ops, I8Ops, Isa};
+use crate::wide::isa::{kernel, three, Baseline, D4Ops, F8Ops, I8Ops, Isa};
 use crate::wide::{f32x8, Lanes};
 
 /// Fractional bits of snapped screen coordinates.
@@ -467,19 +467,31 @@ impl WeightPlanes {
     pub fn texcoords_lanes<I: Isa>(&self, sx: i32, sy: i32, st: [glam::Vec2; 3]) -> ([I::F8; 2], [I::F8; 4]) {
         let dx = I::F8::from_i32x8(I::I8::splat(sx - self.origin[0]) + I::lane_index());
         let dy = I::F8::splat((sy - self.origin[1]) as f32);
-        let q = self.persp.map(|[a, b, c]| I::F8::splat(a).mul_add(dx, I::F8::splat(b).mul_add(dy, I::F8::splat(c))));
+        let q = three(
+            #[inline(always)]
+            |i| {
+                let [a, b, c] = self.persp[i];
+                I::F8::splat(a).mul_add(dx, I::F8::splat(b).mul_add(dy, I::F8::splat(c)))
+            },
+        );
         let inv = I::F8::splat(1.0) / (q[0] + q[1] + q[2]);
         let w = [q[0] * inv, q[1] * inv, q[2] * inv];
-        let value = |k: usize| {
-            let v = st.map(|c| I::F8::splat(c[k]));
-            v[2].mul_add(w[2], v[1].mul_add(w[1], v[0] * w[0]))
-        };
+        let value = kernel(
+            #[inline(always)]
+            |k: usize| {
+                let v = |i: usize| I::F8::splat(st[i][k]);
+                v(2).mul_add(w[2], v(1).mul_add(w[1], v(0) * w[0]))
+            },
+        );
         let (s, t) = (value(0), value(1));
-        let slope = |k: usize, at: I::F8, axis: usize| {
-            let d = |i: usize| I::F8::splat(st[i][k]) - at;
-            let p = |i: usize| I::F8::splat(self.persp[i][axis]);
-            d(2).mul_add(p(2), d(1).mul_add(p(1), d(0) * p(0))) * inv
-        };
+        let slope = kernel(
+            #[inline(always)]
+            |k: usize, at: I::F8, axis: usize| {
+                let d = |i: usize| I::F8::splat(st[i][k]) - at;
+                let p = |i: usize| I::F8::splat(self.persp[i][axis]);
+                d(2).mul_add(p(2), d(1).mul_add(p(1), d(0) * p(0))) * inv
+            },
+        );
         ([s, t], [slope(0, s, 0), slope(1, t, 0), slope(0, s, 1), slope(1, t, 1)])
     }
 
@@ -870,10 +882,18 @@ impl VisibilityBuffer {
             // The edge values of a row's first eight samples, stepped eight
             // samples right and one row down by integer adds (exact under
             // `fits`; the steps past the last vector wrap unused).
-            let mut row_lanes: [I::I8; 3] =
-                std::array::from_fn(|k| I::I8::splat(row[k] as i32) + I::lane_index() * I::I8::splat(step_x[k] as i32));
-            let right = step_x.map(|s| I::I8::splat((s * LANES as i64) as i32));
-            let down = step_y.map(|s| I::I8::splat(s as i32));
+            let mut row_lanes: [I::I8; 3] = three(
+                #[inline(always)]
+                |k| I::I8::splat(row[k] as i32) + I::lane_index() * I::I8::splat(step_x[k] as i32),
+            );
+            let right = three(
+                #[inline(always)]
+                |k| I::I8::splat((step_x[k] * LANES as i64) as i32),
+            );
+            let down = three(
+                #[inline(always)]
+                |k| I::I8::splat(step_y[k] as i32),
+            );
             // The last vector of a row: its lanes past the box are outside.
             let last_x = x0 + (x1 - x0) / LANES * LANES;
             let last_in_box = I::I8::splat(x1 - last_x).cmp_gt(I::lane_index() - I::I8::splat(1));

@@ -472,7 +472,7 @@ fn light_items<I: Isa, F>(
                         y: I::F8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].4.unwrap_or(Vec3::X).y)),
                         z: I::F8::from(std::array::from_fn::<f32, 8, _>(|i| lanes[i].4.unwrap_or(Vec3::X).z)),
                     });
-                    let surface = Surface { position: p, normal: n, material: material.lanes, tangent };
+                    let surface = Surface { position: p, normal: n, material: &material.lanes, tangent };
                     let products = material.one.map(|m| products.of(m));
                     let shaded = light(isa, &surface, &material.brdf, products, params, lights, viewer);
                     let total = shaded.clamped_total();

@@ -273,24 +273,24 @@ pub(super) fn towards<T: Lanes>(position: Vec3, p: V3<T>) -> (V3<T>, T) {
 #[allow(clippy::too_many_arguments)]
 pub fn shade_lanes<I: Isa, T: Lanes>(
     isa: I,
-    surface: &Surface<T>,
+    surface: &Surface<'_, T>,
     products: Option<&[LightProducts]>,
     params: &[PackedParams],
     lights: &LightSet,
     model: Brdf,
     v: V3<T>,
 ) -> TermsLanes<T> {
-    let (m, p, n) = (&surface.material, surface.position, surface.normal);
-    if model.is_classic() {
-        // OpenGL's models read no parameters: the lanes of nothing.
-        let zero = V3::splat(Vec3::ZERO);
-        let block = BlockGeometry { n_dot_v: T::splat(0.0), t: zero, b: zero };
-        let lobes = Classic { model, m };
-        let terms = light_loop(m, &lobes, products, lights, model, p, n, v, &block);
-        with_area_lights(isa, terms, m, &lobes, products, lights, model, p, [n, v], &block)
-    } else {
-        shade_other(isa, surface, products, params, lights, model, v)
+    if !model.is_classic() {
+        return shade_other(isa, surface, products, params, lights, model, v);
     }
+    // OpenGL's models read no parameters: the lanes of nothing.
+    let (m, p, n) = (surface.material, surface.position, surface.normal);
+    let zero = V3::splat(Vec3::ZERO);
+    let block = BlockGeometry { n_dot_v: T::splat(0.0), t: zero, b: zero };
+    let lobes = Classic { model, m };
+    let mut terms = light_loop(m, &lobes, products, lights, model, p, n, v, &block);
+    with_area_lights(isa, &mut terms, m, &lobes, products, lights, model, p, [n, v], &block);
+    terms
 }
 
 /// [`shade_lanes`] for the models beyond OpenGL's: the lanes' parameters
@@ -300,7 +300,7 @@ pub fn shade_lanes<I: Isa, T: Lanes>(
 #[inline(never)]
 fn shade_other<I: Isa, T: Lanes>(
     isa: I,
-    surface: &Surface<T>,
+    surface: &Surface<'_, T>,
     products: Option<&[LightProducts]>,
     params: &[PackedParams],
     lights: &LightSet,
@@ -317,14 +317,14 @@ fn shade_other<I: Isa, T: Lanes>(
 #[inline(always)]
 fn shade_other_in<I: Isa, T: Lanes>(
     isa: I,
-    surface: &Surface<T>,
+    surface: &Surface<'_, T>,
     products: Option<&[LightProducts]>,
     params: &[PackedParams],
     lights: &LightSet,
     model: Brdf,
     v: V3<T>,
 ) -> TermsLanes<T> {
-    let (m, p, n) = (&surface.material, surface.position, surface.normal);
+    let (m, p, n) = (surface.material, surface.position, surface.normal);
     let q = ParamLanes::gather(params, &m.ids);
     let zero = V3::splat(Vec3::ZERO);
     let (t, b) = if brdf::needs_tangent(model) {
@@ -337,8 +337,9 @@ fn shade_other_in<I: Isa, T: Lanes>(
         #[inline(always)]
         |model: Brdf| {
             let lobes = Any { model, m, q: &q };
-            let terms = light_loop(m, &lobes, products, lights, model, p, n, v, &block);
-            with_area_lights(isa, terms, m, &lobes, products, lights, model, p, [n, v], &block)
+            let mut terms = light_loop(m, &lobes, products, lights, model, p, n, v, &block);
+            with_area_lights(isa, &mut terms, m, &lobes, products, lights, model, p, [n, v], &block);
+            terms
         },
     );
     match model {
@@ -442,7 +443,7 @@ fn light_loop<T: Lanes>(
 #[allow(clippy::too_many_arguments)]
 fn with_area_lights<I: Isa, T: Lanes>(
     isa: I,
-    terms: TermsLanes<T>,
+    terms: &mut TermsLanes<T>,
     m: &MaterialLanes<T>,
     lobes: &impl LobeSource<T>,
     products: Option<&[LightProducts]>,
@@ -451,22 +452,27 @@ fn with_area_lights<I: Isa, T: Lanes>(
     p: V3<T>,
     [n, v]: [V3<T>; 2],
     block: &BlockGeometry<T>,
-) -> TermsLanes<T> {
+) {
     if lights.area.is_empty() {
-        return terms;
+        return;
     }
     let others = lights.directional.len() + lights.point.len() + lights.spot.len();
-    area_lights(isa, terms, m, lobes, products.map(|row| &row[others..]), lights, model, p, [n, v], block)
+    // The two sums go out and come back by value: `terms` itself never
+    // escapes into the call, or it would have to live in memory on the
+    // common path too (measured: a 768-byte memcpy per pair of blocks).
+    let sums = [terms.diffuse, terms.specular];
+    [terms.diffuse, terms.specular] =
+        area_lights(isa, sums, m, lobes, products.map(|row| &row[others..]), lights, model, p, [n, v], block);
 }
 
-/// The area lights' brackets ([`add_area_light`]) added into `terms`. Out
-/// of line, in `isa`'s instructions: the loop over a light's samples would
-/// otherwise grow every caller of the common case.
+/// The area lights' brackets ([`add_area_light`]) added into the sums of
+/// diffuse and specular terms. Out of line, in `isa`'s instructions: the
+/// loop over a light's samples would otherwise grow every caller of the common case.
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
 fn area_lights<I: Isa, T: Lanes>(
     isa: I,
-    terms: TermsLanes<T>,
+    [diffuse, specular]: [V3<T>; 2],
     m: &MaterialLanes<T>,
     lobes: &impl LobeSource<T>,
     products: Option<&[LightProducts]>,
@@ -475,17 +481,18 @@ fn area_lights<I: Isa, T: Lanes>(
     p: V3<T>,
     [n, v]: [V3<T>; 2],
     block: &BlockGeometry<T>,
-) -> TermsLanes<T> {
+) -> [V3<T>; 2] {
     isa.run(
         #[inline(always)]
         || {
-            let mut terms = terms;
+            let zero = V3::splat(Vec3::ZERO);
+            let mut terms = TermsLanes { emission: zero, ambient: zero, diffuse, specular };
             for (j, a) in lights.area.iter().enumerate() {
                 let occluders = lights.occluders.as_deref().filter(|_| a.shadows);
                 let row = products.map(|row| &row[j]);
                 add_area_light(&mut terms, m, lobes, row, model, [n, v], block, p, a, occluders);
             }
-            terms
+            [terms.diffuse, terms.specular]
         },
     )
 }
@@ -518,7 +525,7 @@ pub fn shade_fragment_with_tangent(
     let surface = Surface {
         position: V3::from_vec3(p),
         normal: V3::from_vec3(n),
-        material: MaterialLanes::splat(m, 0),
+        material: &MaterialLanes::splat(m, 0),
         tangent: None,
     };
     // An infinite viewer along `v` is `v` itself at every point.
@@ -898,7 +905,7 @@ mod tests {
             let params = [PackedParams::new(&only(0.0, 1.0, 1.0, 1.0, 1.0), Vec3::Y), PackedParams::new(&m, tangent)];
             let table = MaterialLightTable::new(&[only(0.0, 1.0, 1.0, 1.0, 1.0), m], &lights);
             let material = MaterialLanes::from_halves(&MaterialLanes::splat(&m, 1), &MaterialLanes::splat(&m, 1));
-            let surface = Surface { position: p, normal: n, material, tangent: None };
+            let surface = Surface { position: p, normal: n, material: &material, tangent: None };
             let t = shade_lanes(crate::wide::isa::Baseline::new(), &surface, None, &params, &lights, model, v);
             // The scene's table of light products gives the same bits as
             // multiplying them out.

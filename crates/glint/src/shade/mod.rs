@@ -63,7 +63,7 @@ use crate::wide::Lanes;
 #[inline(always)]
 pub fn light<I: Isa, T: Lanes>(
     isa: I,
-    surface: &Surface<T>,
+    surface: &Surface<'_, T>,
     brdf: &BrdfLanes,
     products: Option<&[LightProducts]>,
     params: &[PackedParams],
@@ -83,7 +83,7 @@ pub fn light<I: Isa, T: Lanes>(
 #[inline(never)]
 fn light_mixed<I: Isa, T: Lanes>(
     isa: I,
-    surface: Surface<T>,
+    surface: Surface<'_, T>,
     bits: [u32; Brdf::ALL.len()],
     products: Option<&[LightProducts]>,
     params: &[PackedParams],
@@ -100,7 +100,7 @@ fn light_mixed<I: Isa, T: Lanes>(
 #[inline(always)]
 fn light_mixed_in<I: Isa, T: Lanes>(
     isa: I,
-    surface: Surface<T>,
+    surface: Surface<'_, T>,
     bits: [u32; Brdf::ALL.len()],
     products: Option<&[LightProducts]>,
     params: &[PackedParams],

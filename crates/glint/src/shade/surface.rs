@@ -16,15 +16,18 @@ use crate::wide::{Lanes, V3};
 use super::products::MaterialLanes;
 
 /// A surface at some lanes: where it is, which way it faces, and what it
-/// is made of there (the material's coefficients after vertex colours).
+/// is made of there (the material's coefficients after vertex colours,
+/// borrowed: the lanes of a material are more registers than a CPU has,
+/// and a copy of them into each surface was a copy through the stack per
+/// block, measured in the Phong loop).
 #[derive(Debug, Clone, Copy)]
-pub struct Surface<T> {
+pub struct Surface<'a, T> {
     /// World position.
     pub position: V3<T>,
     /// Unit shading normal (two-sided lighting has already flipped it).
     pub normal: V3<T>,
     /// The material's coefficients at the lanes.
-    pub material: MaterialLanes<T>,
+    pub material: &'a MaterialLanes<T>,
     /// The tangent the anisotropic models project onto the surface, per
     /// lane ([`crate::pipeline::vertex::WorldGeometry::tangents`]), or `None`:
     /// each lane's material row's object tangent ([`super::PackedParams`]).

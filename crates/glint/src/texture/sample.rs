@@ -26,7 +26,7 @@
 //! Texel coordinates are clamped to `+-2^22` before `floor` (f32 has no
 //! fraction left beyond it), so every input, NaN included, reads some texel.
 
-use crate::wide::isa::F8Ops;
+use crate::wide::isa::{four, F8Ops};
 use crate::wide::{log2, Lanes};
 
 use super::{Level, Sampler, Texture, TextureMap, Wrap};
@@ -187,13 +187,16 @@ fn bilinear<T: Gather>(texture: &Texture, levels: [usize; 8], s: T, t: T, (ws, w
             }
         }
     }
-    std::array::from_fn(|c| {
-        let g = |k: usize| T::from_lanes(|lane| q[k][c][lane]);
-        let (c00, c10, c01, c11) = (g(0), g(1), g(2), g(3));
-        let row0 = a.mul_add(c10 - c00, c00);
-        let row1 = a.mul_add(c11 - c01, c01);
-        b.mul_add(row1 - row0, row0)
-    })
+    four(
+        #[inline(always)]
+        |c| {
+            let g = |k: usize| T::from_lanes(|lane| q[k][c][lane]);
+            let (c00, c10, c01, c11) = (g(0), g(1), g(2), g(3));
+            let row0 = a.mul_add(c10 - c00, c00);
+            let row1 = a.mul_add(c11 - c01, c01);
+            b.mul_add(row1 - row0, row0)
+        },
+    )
 }
 
 /// `GL_LINEAR_MIPMAP_LINEAR` at level of detail `lambda`.
@@ -212,7 +215,10 @@ fn trilinear<T: Gather>(texture: &Texture, lambda: T, s: T, t: T, wraps: (Wrap, 
     }
     let second: [usize; 8] = std::array::from_fn(|lane| (first[lane] + 1).min(last));
     let c2 = bilinear(texture, second, s, t, wraps);
-    std::array::from_fn(|c| f.mul_add(c2[c] - c1[c], c1[c]))
+    four(
+        #[inline(always)]
+        |c| f.mul_add(c2[c] - c1[c], c1[c]),
+    )
 }
 
 /// Anisotropic trilinear (see the module documentation).
@@ -245,5 +251,8 @@ fn anisotropic<T: Gather>(
             acc[ch] = acc[ch] + T::keep(inside, c[ch]);
         }
     }
-    acc.map(|a| a / n)
+    four(
+        #[inline(always)]
+        |c| acc[c] / n,
+    )
 }

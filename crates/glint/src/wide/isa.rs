@@ -165,6 +165,22 @@ pub fn kernel<F>(f: F) -> F {
     f
 }
 
+/// `[f(0), f(1), f(2)]`, for lane code. `std::array::from_fn` and `[T;
+/// N]::map` are generic functions the compiler may leave out of line, and
+/// the closure inside one is then compiled without the ISA's features and
+/// calls every intrinsic it touches (as [`kernel`] says). Measured: the
+/// rasterizer's edge lanes from `from_fn` cost 9 calls a triangle.
+#[inline(always)]
+pub fn three<T>(mut f: impl FnMut(usize) -> T) -> [T; 3] {
+    [f(0), f(1), f(2)]
+}
+
+/// `[f(0), f(1), f(2), f(3)]`, for lane code (see [`three`]).
+#[inline(always)]
+pub fn four<T>(mut f: impl FnMut(usize) -> T) -> [T; 4] {
+    [f(0), f(1), f(2), f(3)]
+}
+
 /// Which instruction set the pipeline runs on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Cpu {

@@ -158,32 +158,45 @@ pub(crate) fn flag<T: Lanes>(x: T) -> T::Mask {
     x.gt(T::splat(0.5))
 }
 
-/// `f_r(L, V)` of material `m` under model `brdf` (no cosine), at unit
-/// normal `n` and tangent `t` (projected onto the surface), for unit `l`
-/// towards the light and `v` towards the viewer: the scalar lanes of the
-/// light loop, divided by `pi (N.L)`. Zero where `N.L <= 0`. `None` for the
-/// models that are not reflectance functions (Gooch, toon).
-pub fn reflectance(m: &Material, brdf: Brdf, l: Vec3, v: Vec3, n: Vec3, t: Vec3) -> Option<Vec3> {
-    if !brdf.is_reflectance() {
-        return None;
-    }
+/// What one white light of colour 1, unattenuated, adds at a point of
+/// material `m` under model `brdf` (diffuse plus specular terms, as the
+/// light loop's bracket adds them): at unit normal `n` and tangent `t`
+/// (projected onto the surface), for unit `l` towards the light and `v`
+/// towards the viewer. The scalar lanes of the light loop, with its gate:
+/// nothing where `N.L <= 0`, except Gooch's tones ([`Lobe::Everywhere`]).
+/// For every model, the reflectance functions and Gooch and toon alike.
+pub fn response(m: &Material, brdf: Brdf, l: Vec3, v: Vec3, n: Vec3, t: Vec3) -> Vec3 {
     let lanes = MaterialLanes::<f32>::splat(m, 0);
     let q = ParamLanes::splat(&pack(m, t));
     let (nv, tv) = (V3::from_vec3(n), V3::from_vec3(t));
     let (t, b) = tangent_frame(nv, tv);
     let n_dot_l = n.dot(l);
-    if n_dot_l <= 0.0 {
-        return Some(Vec3::ZERO);
-    }
+    let lit = n_dot_l > 0.0;
     let g = LightGeometry { n: nv, v: V3::from_vec3(v), l: V3::from_vec3(l), n_dot_l, n_dot_v: n.dot(v), t, b };
     let lobes = lobes(brdf, &g, &lanes, &q);
     let part = |lobe: Lobe<f32>, k: Vec3| match lobe {
-        Lobe::Off => Vec3::ZERO,
-        Lobe::Weight(w) => k * w,
-        Lobe::Color(c) | Lobe::Everywhere(c) => c.to_vec3(),
+        Lobe::Weight(w) if lit => k * w,
+        Lobe::Color(c) if lit => c.to_vec3(),
+        Lobe::Everywhere(c) => c.to_vec3(),
+        Lobe::Off | Lobe::Weight(_) | Lobe::Color(_) => Vec3::ZERO,
     };
-    let total = part(lobes.diffuse, m.diffuse) + part(lobes.specular, m.specular);
-    Some(total / (std::f32::consts::PI * n_dot_l))
+    part(lobes.diffuse, m.diffuse) + part(lobes.specular, m.specular)
+}
+
+/// `f_r(L, V)` of material `m` under model `brdf` (no cosine), at unit
+/// normal `n` and tangent `t` (projected onto the surface), for unit `l`
+/// towards the light and `v` towards the viewer: the light loop's
+/// [`response`] divided by `pi (N.L)`. Zero where `N.L <= 0`. `None` for the
+/// models that are not reflectance functions (Gooch, toon).
+pub fn reflectance(m: &Material, brdf: Brdf, l: Vec3, v: Vec3, n: Vec3, t: Vec3) -> Option<Vec3> {
+    if !brdf.is_reflectance() {
+        return None;
+    }
+    let n_dot_l = n.dot(l);
+    if n_dot_l <= 0.0 {
+        return Some(Vec3::ZERO);
+    }
+    Some(response(m, brdf, l, v, n, t) / (std::f32::consts::PI * n_dot_l))
 }
 
 /// The unit tangent and bitangent at unit normal `n` from the object's
