@@ -1,7 +1,8 @@
 //! The objects of a dataset: a folder (recursively, every mesh file glint
 //! reads), a glob (`*` and `?` within a name, `**` for any number of
 //! folders), a manifest (`.csv` with a header naming `path` and optionally
-//! `id`; `.jsonl` with one `{"path": ..., "id": ...}` per line; paths
+//! `id`, fields quoted as RFC 4180 has them where they hold commas or
+//! quotes; `.jsonl` with one `{"path": ..., "id": ...}` per line; paths
 //! relative to the manifest's folder), or one mesh file.
 //!
 //! An object's id names its folder under OUT: the manifest's `id`, else its
@@ -186,7 +187,8 @@ fn manifest_csv(path: &Path) -> Result<Vec<SourceObject>> {
     let Some((_, header)) = lines.next() else {
         return Ok(Vec::new());
     };
-    let columns: Vec<&str> = header.split(',').map(str::trim).collect();
+    let columns = csv_fields(header).map_err(|message| manifest_error(path, 1, message))?;
+    let columns: Vec<&str> = columns.iter().map(String::as_str).collect();
     if let Some(unknown) = columns.iter().find(|c| !matches!(**c, "path" | "id")) {
         return Err(manifest_error(path, 1, format!("unknown column '{unknown}'; the columns are path and id")));
     }
@@ -196,10 +198,7 @@ fn manifest_csv(path: &Path) -> Result<Vec<SourceObject>> {
     let id_column = columns.iter().position(|c| *c == "id");
     let mut objects = Vec::new();
     for (index, line) in lines {
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if fields.iter().any(|f| f.starts_with('"')) {
-            return Err(manifest_error(path, index + 1, "quoted fields are not supported".into()));
-        }
+        let fields = csv_fields(line).map_err(|message| manifest_error(path, index + 1, message))?;
         if fields.len() != columns.len() {
             return Err(manifest_error(
                 path,
@@ -207,9 +206,51 @@ fn manifest_csv(path: &Path) -> Result<Vec<SourceObject>> {
                 format!("has {} fields, the header {}", fields.len(), columns.len()),
             ));
         }
-        objects.push(manifest_object(path, index + 1, fields[path_column], id_column.map(|c| fields[c]))?);
+        objects.push(manifest_object(path, index + 1, &fields[path_column], id_column.map(|c| fields[c].as_str()))?);
     }
     Ok(objects)
+}
+
+/// The fields of one CSV record on one line, as RFC 4180 writes them (and
+/// Python's `csv`, pandas and spreadsheets do): separated by commas; a
+/// field in double quotes may hold commas, and a doubled quote stands for
+/// one. Unquoted fields are trimmed of spaces around them, quoted ones keep
+/// theirs. A record cannot span lines here (no path has a line break).
+fn csv_fields(line: &str) -> std::result::Result<Vec<String>, String> {
+    let mut fields = Vec::new();
+    let mut chars = line.chars().peekable();
+    loop {
+        while chars.next_if(|c| *c == ' ' || *c == '\t').is_some() {}
+        let field = if chars.next_if_eq(&'"').is_some() {
+            let mut field = String::new();
+            loop {
+                match chars.next() {
+                    Some('"') if chars.next_if_eq(&'"').is_some() => field.push('"'),
+                    Some('"') => break,
+                    Some(c) => field.push(c),
+                    None => return Err(format!("field {} opens a quote it never closes", fields.len() + 1)),
+                }
+            }
+            while chars.next_if(|c| *c == ' ' || *c == '\t').is_some() {}
+            if !matches!(chars.peek(), None | Some(',')) {
+                return Err(format!("field {} has text after its closing quote", fields.len() + 1));
+            }
+            field
+        } else {
+            let mut field = String::new();
+            while let Some(c) = chars.next_if(|c| *c != ',') {
+                if c == '"' {
+                    return Err(format!("field {} has a quote inside an unquoted field", fields.len() + 1));
+                }
+                field.push(c);
+            }
+            field.trim_end().to_string()
+        };
+        fields.push(field);
+        if chars.next().is_none() {
+            return Ok(fields);
+        }
+    }
 }
 
 #[derive(Deserialize)]
@@ -251,6 +292,42 @@ mod tests {
         assert!(path_matches(&p("**/*.glb"), &p("a/b/x.glb")));
         assert!(!path_matches(&p("*/*.glb"), &p("a/b/x.glb")));
         assert!(path_matches(&p("a/*/x.glb"), &p("a/b/x.glb")));
+    }
+
+    #[test]
+    fn csv_fields_follow_rfc_4180() {
+        let f = |s: &str| csv_fields(s).unwrap();
+        assert_eq!(f("path,id"), ["path", "id"]);
+        assert_eq!(f(" a.obj , x "), ["a.obj", "x"]);
+        assert_eq!(f(r#""my chair, v2.obj",chair"#), ["my chair, v2.obj", "chair"]);
+        assert_eq!(f(r#""say ""hi"".obj", "b""#), [r#"say "hi".obj"#, "b"]);
+        assert_eq!(f(r#"" padded ",x"#), [" padded ", "x"]);
+        assert_eq!(f("a,,b"), ["a", "", "b"]);
+        assert_eq!(f("a,"), ["a", ""]);
+        assert_eq!(f(r#""""#), [""]);
+        for (bad, why) in [
+            (r#""open.obj,x"#, "field 1 opens a quote"),
+            (r#"a,"b"c"#, "field 2 has text after its closing quote"),
+            (r#"a"b,c"#, "field 1 has a quote inside"),
+        ] {
+            let err = csv_fields(bad).unwrap_err();
+            assert!(err.starts_with(why), "{bad}: {err}");
+        }
+    }
+
+    #[test]
+    fn quoted_manifest_paths_with_commas_resolve() {
+        let dir = std::env::temp_dir().join(format!("glint-csv-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("a, b.obj"), "v 0 0 0\n").unwrap();
+        let manifest = dir.join("m.csv");
+        std::fs::write(&manifest, "path,id\n\"a, b.obj\",ab\n").unwrap();
+        let objects = manifest_csv(&manifest).unwrap();
+        assert_eq!(objects, [SourceObject { id: "ab".into(), path: dir.join("a, b.obj") }]);
+        std::fs::write(&manifest, "path,id\n\"a, b.obj,ab\n").unwrap();
+        let err = manifest_csv(&manifest).unwrap_err().to_string();
+        assert!(err.contains("m.csv:2") && err.contains("never closes"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
