@@ -24,7 +24,7 @@ done
 
 python=${PYTHON:-python3}
 venv=target/python-venv
-stamp="$venv/.glint-deps-5"
+stamp="$venv/.glint-deps-6"
 if [ ! -x "$venv/bin/python" ]; then
   echo "== creating $venv"
   "$python" -m venv "$venv"
@@ -32,7 +32,7 @@ fi
 if [ ! -f "$stamp" ]; then
   echo "== installing test dependencies into $venv"
   "$venv/bin/python" -m pip install --quiet --upgrade pip
-  "$venv/bin/python" -m pip install --quiet "numpy>=1.21" pytest trimesh plyfile numpy-stl pygltflib "dask[distributed]"
+  "$venv/bin/python" -m pip install --quiet "numpy>=1.21" pytest trimesh plyfile numpy-stl pygltflib tqdm "dask[distributed]"
   touch "$stamp"
 fi
 

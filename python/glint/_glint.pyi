@@ -608,6 +608,12 @@ def _dataset_plan(
     bit_depth: Optional[int] = None,
     depth_scale: Optional[float] = None,
     cameras: Any = None,
+    png_compression: Optional[str] = None,
+    lights: Optional[str] = None,
+    light_count: Any = None,
+    light_intensity: Any = None,
+    light_spread: Optional[float] = None,
+    light_tint: Optional[float] = None,
     shard: Any = None,
 ) -> Tuple[str, List[Tuple[str, str]]]: ...
 def _dataset_object(

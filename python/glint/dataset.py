@@ -55,19 +55,32 @@ def _render_one(object_id: str, path: str, config: str, out: str, max_memory: An
     return _glint._dataset_object(object_id, path, config, out, max_memory=max_memory, threads=threads)
 
 
-def _print_outcome(result: dict) -> None:
+def _outcome_line(result: dict) -> str:
     if result["status"] == "failed":
-        print(f"glint: error: {result['error']}", file=sys.stderr)
-        return
+        return f"glint: error: {result['error']}"
     if result["status"] == "skipped":
         what = "already complete"
     else:
         what = f"{result['rendered']} rendered, {result['skipped']} already there"
-    print(
+    return (
         f"glint: {result['id']}: {result['views']} views ({what}), {result['triangles']} triangles, "
-        f"{result['seconds']:.2f} s",
-        file=sys.stderr,
+        f"{result['seconds']:.2f} s"
     )
+
+
+def _progress_bar(progress: Optional[bool], quiet: bool, total: int) -> Any:
+    """A tqdm bar over the objects, or None: ``progress=None`` shows one
+    where tqdm is installed and stderr is a terminal, ``True`` always
+    (tqdm required), ``False`` and ``quiet`` never."""
+    if quiet or progress is False:
+        return None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        if progress:
+            raise ImportError("progress=True needs tqdm (pip install tqdm, or glint[progress])") from None
+        return None
+    return tqdm(total=total, unit="object", file=sys.stderr, disable=None if progress is None else False)
 
 
 def render(
@@ -88,10 +101,17 @@ def render(
     bit_depth: Optional[int] = None,
     depth_scale: Optional[float] = None,
     cameras: Union[str, Sequence[str], None] = None,
+    png_compression: Optional[str] = None,
+    lights: Optional[str] = None,
+    light_count: Union[int, Sequence[int], None] = None,
+    light_intensity: Union[float, Sequence[float], None] = None,
+    light_spread: Optional[float] = None,
+    light_tint: Optional[float] = None,
     shard: Union[str, Sequence[int], None] = None,
     threads: Optional[int] = None,
     max_memory: Union[str, int, None] = None,
     quiet: bool = False,
+    progress: Optional[bool] = None,
     on_object: Optional[Callable[[dict], None]] = None,
     client: Any = None,
 ) -> Summary:
@@ -108,7 +128,12 @@ def render(
     "depth", "normal", "mask", "distance", "camera_normal", "depth16"; a
     list or a comma-separated string); ``bit_depth`` (8 or 16: the colour
     PNG's); ``depth_scale`` (object radii per step of "depth16");
-    ``cameras`` ("nerf", "opencv", "colmap"); ``shard`` (``"i/n"`` or ``(i,
+    ``cameras`` ("nerf", "opencv", "colmap"); ``png_compression`` ("fast",
+    the default, "default" or "best": zlib's levels; the same pixels at
+    each); ``lights`` ("rig" or "random") and the random lights' ranges
+    ``light_count`` (an int or ``(min, max)``), ``light_intensity`` (a
+    number or ``(min, max)``), ``light_spread`` (degrees) and
+    ``light_tint``; ``shard`` (``"i/n"`` or ``(i,
     n)``: the objects whose index in the sorted list is i modulo n);
     ``threads`` and ``max_memory`` (each render's, as ``glint.render``'s).
 
@@ -116,7 +141,9 @@ def render(
     "skipped" or "failed", ``views``, ``rendered``, ``skipped``,
     ``triangles``, ``seconds``, ``error``, ``warnings``); ``on_object`` gets
     each as it comes, and unless ``quiet`` a line goes to stderr as the CLI
-    prints it. A failing object does not stop the run: it is in
+    prints it, above a tqdm progress bar (objects, views/s, time left) when
+    tqdm is installed and stderr is a terminal (``progress=True``: always,
+    ``False``: never). A failing object does not stop the run: it is in
     ``Summary.failed``. A bad option or source raises (``glint.SceneError``,
     ``FileNotFoundError``) before anything renders.
     """
@@ -138,19 +165,36 @@ def render(
         bit_depth=bit_depth,
         depth_scale=depth_scale,
         cameras=cameras,
+        png_compression=png_compression,
+        lights=lights,
+        light_count=light_count,
+        light_intensity=light_intensity,
+        light_spread=light_spread,
+        light_tint=light_tint,
         shard=shard,
     )
     import time
 
     start = time.perf_counter()
     results: list = []
+    bar = _progress_bar(progress, quiet, len(objects))
+    rendered = 0
 
     def finished(result: dict) -> None:
+        nonlocal rendered
         _glint._dataset_append_log(out, [result["log"]])
         for w in result["warnings"]:
             warnings.warn(f"{result['path']}: {w}", stacklevel=3)
         if not quiet:
-            _print_outcome(result)
+            line = _outcome_line(result)
+            if bar is not None:
+                bar.write(line, file=sys.stderr)
+            else:
+                print(line, file=sys.stderr)
+        if bar is not None:
+            rendered += result["rendered"]
+            bar.set_postfix_str(f"{rendered / (time.perf_counter() - start):.1f} views/s", refresh=False)
+            bar.update(1)
         if on_object is not None:
             on_object(result)
         results.append(result)
@@ -170,6 +214,8 @@ def render(
         # The order objects were given in, whatever order they finished in.
         order = {object_id: k for k, (object_id, _) in enumerate(objects)}
         results.sort(key=lambda r: order[r["id"]])
+    if bar is not None:
+        bar.close()
 
     ok = [r for r in results if r["status"] != "failed"]
     summary = Summary(

@@ -153,3 +153,39 @@ def test_ray_distance_camera_normals_and_16_bit_colour_as_the_cli_writes_them(tm
     # Views at distance 10 see depths up to 11 radii: more than 65535 steps of 1e-4.
     with pytest.raises(glint.SceneError, match="depth_scale: .* up to 11 radii"):
         glint.dataset.render(source, tmp_path / "bad", quiet=True, passes="depth16", radius=10)
+
+
+def test_png_compression_random_lights_and_their_ranges_as_the_cli_writes_them(tmp_path, cli):
+    source = models(tmp_path)
+    extra = {"views": 3, "size": 24, "samples": 1, "passes": "rgb,mask", "png_compression": "best"}
+    lights = {"lights": "random", "light_count": (2, 4), "light_intensity": 0.7, "light_spread": 70, "light_tint": 0.3}
+    glint.dataset.render(source, tmp_path / "py", quiet=True, **extra, **lights)
+    flags = ["--views", "3", "--size", "24", "--samples", "1", "--passes", "rgb,mask", "--png-compression", "best"]
+    flags += ["--lights", "random", "--light-count", "2,4", "--light-intensity", "0.7", "--light-spread", "70"]
+    flags += ["--light-tint", "0.3"]
+    subprocess.run([str(cli), "dataset", str(source), "-o", str(tmp_path / "cli"), "-q", *flags], check=True)
+    made = files(tmp_path / "py")
+    assert made == files(tmp_path / "cli")
+    record = json.loads(made["tetrahedron/lights.json"])
+    # Each object draws its own lights (the seed mixes in the object's id).
+    assert record != json.loads(made["sub_pyramid/lights.json"])
+    for view in record["views"]:
+        assert 2 <= len(view["lights"]) - 1 <= 4
+        for light in view["lights"][1:]:
+            assert 0.7 * 0.7 - 1e-6 <= min(light["color"]) <= max(light["color"]) <= 0.7 + 1e-6
+    with pytest.raises(glint.SceneError, match="png_compression: unknown value"):
+        glint.dataset.render(source, tmp_path / "bad", quiet=True, png_compression="zopfli")
+    with pytest.raises(glint.SceneError, match="light_tint: must be in"):
+        glint.dataset.render(source, tmp_path / "bad", quiet=True, lights="random", light_tint=2)
+
+
+def test_a_progress_bar_with_tqdm(tmp_path, capsys):
+    pytest.importorskip("tqdm")
+    source = models(tmp_path)
+    glint.dataset.render(source, tmp_path / "out", views=2, size=16, samples=1, passes="mask", progress=True)
+    err = capsys.readouterr().err
+    # tqdm's bar: both objects done, the views per second, each object's line.
+    assert "2/2" in err and "views/s" in err, err
+    assert "glint: tetrahedron: 2 views (2 rendered, 0 already there)" in err, err
+    glint.dataset.render(source, tmp_path / "out2", views=1, size=16, samples=1, passes="mask", quiet=True)
+    assert capsys.readouterr().err == ""

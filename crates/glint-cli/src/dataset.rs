@@ -3,10 +3,12 @@
 //! only reads flags and a config file into a `DatasetConfig` and prints.
 
 use std::path::PathBuf;
+use std::time::Instant;
 
 use clap::Args;
 use glint::dataset::{self, options, DatasetConfig, DatasetOptions, Outcome};
 use glint::Result;
+use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::common::{print_stderr, run_in, thread_pool, MemoryLimit};
 
@@ -61,10 +63,28 @@ pub struct DatasetArgs {
     /// Camera files: nerf, opencv, colmap, comma-separated [default: all]
     #[arg(long, value_name = "FORMAT,...", value_delimiter = ',')]
     pub cameras: Option<Vec<String>>,
+    /// Lights: rig (three fixed lights, the same for every view) or random (directional lights drawn for each view from the ranges below) [default: rig]
+    #[arg(long, value_name = "SETUP")]
+    pub lights: Option<String>,
+    /// Random lights per view, fixed or a range MIN,MAX in 1..=8 [default: 1,3]
+    #[arg(long, value_name = "N[,MAX]", value_delimiter = ',')]
+    pub light_count: Option<Vec<u32>>,
+    /// Random lights' intensity, fixed or a range MIN,MAX [default: 0.4,1]
+    #[arg(long, value_name = "I[,MAX]", value_delimiter = ',')]
+    pub light_intensity: Option<Vec<f32>>,
+    /// Random lights: the most degrees between a light and the eye, seen from the object, in (0, 180] [default: 90]
+    #[arg(long, value_name = "DEG")]
+    pub light_spread: Option<f32>,
+    /// Random lights' colour variation in [0, 1]: each channel is the intensity times 1 - tint u [default: 0, white]
+    #[arg(long, value_name = "T")]
+    pub light_tint: Option<f32>,
+    /// PNG compression: fast (fdeflate), default or best (zlib's levels); the same pixels at each [default: fast]
+    #[arg(long, value_name = "LEVEL")]
+    pub png_compression: Option<String>,
     /// Render only shard I of N (0-based): objects whose index in the sorted list is I modulo N
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
-    /// Print only errors and the summary
+    /// Print only errors and the summary (no progress bar, no line per object)
     #[arg(long, short = 'q')]
     pub quiet: bool,
     /// Worker threads, 1..=1024 [default: one per core]
@@ -98,6 +118,12 @@ impl DatasetArgs {
             bit_depth: self.bit_depth,
             depth_scale: self.depth_scale,
             cameras: self.cameras.clone(),
+            png_compression: self.png_compression.clone(),
+            lights: self.lights.clone(),
+            light_count: self.light_count.clone(),
+            light_intensity: self.light_intensity.clone(),
+            light_spread: self.light_spread,
+            light_tint: self.light_tint,
         };
         options.apply(c, &|name| format!("--{}", name.replace('_', "-")))
     }
@@ -115,6 +141,17 @@ pub fn run(args: &DatasetArgs) -> Result<bool> {
         objects = options::shard(objects, shard);
     }
     let quiet = args.quiet;
+    // Objects done, views/s and the time left, on stderr where it is a
+    // terminal (indicatif draws nothing elsewhere); the lines per object
+    // are printed above it.
+    let bar = if quiet { ProgressBar::hidden() } else { ProgressBar::new(objects.len() as u64) };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} objects, {msg} [{elapsed_precise}, {eta} left]")
+            .expect("a valid template"),
+    );
+    let start = Instant::now();
+    let mut views = 0u64;
+    let say = |line: String| bar.suspend(|| print_stderr(&line));
     let summary = run_in(pool.as_ref(), || {
         dataset::run(
             &objects,
@@ -123,29 +160,41 @@ pub fn run(args: &DatasetArgs) -> Result<bool> {
             &budget,
             &mut |w| {
                 if !quiet {
-                    print_stderr(&format!("glint: warning: {w}"));
+                    say(format!("glint: warning: {w}"));
                 }
             },
             &mut |outcome| match outcome {
-                Outcome::Done(r) if !quiet => {
-                    let what = if r.already_done {
-                        "already complete".to_string()
-                    } else {
-                        format!("{} rendered, {} already there", r.rendered, r.skipped)
-                    };
-                    print_stderr(&format!(
-                        "glint: {}: {} views ({what}), {} triangles, {:.2} s",
-                        r.id,
-                        r.rendered + r.skipped,
-                        r.triangles,
-                        r.seconds
-                    ));
+                Outcome::View => {
+                    views += 1;
+                    bar.set_message(format!("{:.1} views/s", views as f64 / start.elapsed().as_secs_f64()));
                 }
-                Outcome::Done(_) => {}
-                Outcome::Failed(_, err) => print_stderr(&format!("glint: error: {}", crate::one_line(err))),
+                Outcome::Done(r) => {
+                    bar.inc(1);
+                    if !quiet {
+                        let what = if r.already_done {
+                            "already complete".to_string()
+                        } else {
+                            format!("{} rendered, {} already there", r.rendered, r.skipped)
+                        };
+                        bar.suspend(|| {
+                            print_stderr(&format!(
+                                "glint: {}: {} views ({what}), {} triangles, {:.2} s",
+                                r.id,
+                                r.rendered + r.skipped,
+                                r.triangles,
+                                r.seconds
+                            ))
+                        });
+                    }
+                }
+                Outcome::Failed(_, err) => {
+                    bar.inc(1);
+                    bar.suspend(|| print_stderr(&format!("glint: error: {}", crate::one_line(err))));
+                }
             },
         )
     })?;
+    bar.finish_and_clear();
     let rate = if summary.seconds > 0.0 { summary.views_rendered as f64 / summary.seconds } else { 0.0 };
     print_stderr(&format!(
         "glint: {} objects: {} done ({} already complete), {} failed; {} views rendered, {} already there; {:.2} s ({rate:.1} views/s)",

@@ -96,7 +96,7 @@ enum Command {
     /// camera files (transforms.json, cameras_opencv.json, sparse/0/*.txt).
     /// A rerun skips what is complete; a bad object is reported in one line
     /// and the run goes on (exit 2 at the end). See docs/dataset.md.
-    Dataset(dataset::DatasetArgs),
+    Dataset(Box<dataset::DatasetArgs>),
 }
 
 /// Run the command: its exit status, or the error to print.

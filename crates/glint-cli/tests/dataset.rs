@@ -313,3 +313,113 @@ fn a_corrupt_mesh_is_one_line_and_the_others_complete() {
     assert_eq!(csv.status, Some(0), "{}", csv.stderr);
     assert!(dir.path().join("out2/first/done.json").is_file());
 }
+
+#[test]
+fn every_png_compression_level_writes_the_same_pixels() {
+    let dir = tempfile::tempdir().unwrap();
+    write_obj(&dir.path().join("ball.obj"), &[sphere([0.0, 0.0, 0.0], 1.0, 16, 8)]);
+    let levels = ["fast", "default", "best"];
+    for level in levels {
+        let out = format!("out_{level}");
+        let mut args = vec!["dataset", "ball.obj", "-o", &out, "--views", "2", "--size", "64", "-q"];
+        args.extend(["--passes", "rgb,mask,depth16", "--png-compression", level]);
+        let run = glint(dir.path(), &args);
+        assert_eq!(run.status, Some(0), "{}", run.stderr);
+    }
+    for name in ["images/0001.png", "masks/0001.png", "depth16/0001.png"] {
+        let at = |level: &str| dir.path().join(format!("out_{level}/ball")).join(name);
+        let [fast, default, best] = levels.map(|l| read_png(&at(l)));
+        assert_eq!(fast, default, "{name}");
+        assert_eq!(fast, best, "{name}");
+        // The levels are not one encoder under three names.
+        let bytes = levels.map(|l| std::fs::read(at(l)).unwrap());
+        assert!(bytes[0] != bytes[1] && bytes[1].len() <= bytes[0].len(), "{name}");
+    }
+    // The default level is not written to the config (folders written
+    // before it existed resume), the others are.
+    assert!(!std::fs::read_to_string(dir.path().join("out_fast/config.toml")).unwrap().contains("png_compression"));
+    assert!(std::fs::read_to_string(dir.path().join("out_best/config.toml"))
+        .unwrap()
+        .contains("png_compression = \"best\""));
+    let bad = glint(dir.path(), &["dataset", "ball.obj", "-o", "x", "--png-compression", "fastest"]);
+    assert_eq!(bad.status, Some(2));
+    assert!(bad.stderr.contains("--png-compression") && bad.stderr.contains("\"fastest\""), "{}", bad.stderr);
+}
+
+#[test]
+fn a_file_that_cannot_be_written_fails_its_object_in_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    write_obj(&dir.path().join("ball.obj"), &[sphere([0.0, 0.0, 0.0], 1.0, 12, 6)]);
+    // A folder where view 2's mask goes: the writer thread cannot put the
+    // file there.
+    std::fs::create_dir_all(dir.path().join("out/ball/masks/0002.png")).unwrap();
+    let args = ["dataset", "ball.obj", "-o", "out", "--views", "5", "--size", "32", "--samples", "1", "-q"];
+    let run = glint(dir.path(), &args);
+    assert_eq!(run.status, Some(2), "{}", run.stderr);
+    let errors: Vec<&str> = run.stderr.lines().filter(|l| l.starts_with("glint: error:")).collect();
+    assert_eq!(errors.len(), 1, "{}", run.stderr);
+    assert!(errors[0].contains("0002.png"), "{}", errors[0]);
+    let object = dir.path().join("out/ball");
+    assert!(!object.join("done.json").exists());
+    assert!(object.join("images/0000.png").is_file() && object.join("masks/0001.png").is_file());
+    // Once the way is clear, a rerun completes the object.
+    std::fs::remove_dir(object.join("masks/0002.png")).unwrap();
+    let again = glint(dir.path(), &args);
+    assert_eq!(again.status, Some(0), "{}", again.stderr);
+    assert!(object.join("done.json").is_file() && object.join("masks/0002.png").is_file());
+}
+
+#[test]
+fn random_lights_are_drawn_per_view_within_their_ranges_and_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    write_obj(&dir.path().join("ball.obj"), &[sphere([0.0, 0.0, 0.0], 1.0, 16, 8)]);
+    let base = ["dataset", "ball.obj", "--views", "6", "--size", "48", "--samples", "1", "-q", "--passes", "rgb"];
+    let mut args = base.to_vec();
+    args.extend(["-o", "out", "--lights", "random", "--light-count", "2,3", "--light-spread", "50"]);
+    args.extend(["--light-intensity", "0.5,0.8", "--light-tint", "0.25"]);
+    let run = glint(dir.path(), &args);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let object = dir.path().join("out/ball");
+    let lights = json(&object.join("lights.json"));
+    let transforms = json(&object.join("transforms.json"));
+    let views = lights["views"].as_array().unwrap();
+    assert_eq!(views.len(), 6);
+    let mut counts = Vec::new();
+    for (k, view) in views.iter().enumerate() {
+        assert_eq!(view["file_path"], format!("images/{k:04}.png"));
+        let frame = &transforms["frames"][k]["transform_matrix"];
+        // The eye of camera-to-world's translation, seen from the centre.
+        let eye: Vec<f64> = (0..3).map(|r| frame[r][3].as_f64().unwrap()).collect();
+        let len = eye.iter().map(|e| e * e).sum::<f64>().sqrt();
+        let list = view["lights"].as_array().unwrap();
+        assert_eq!(list[0]["type"], "ambient");
+        counts.push(list.len() - 1);
+        for light in &list[1..] {
+            assert_eq!(light["type"], "directional");
+            let d: Vec<f64> = (0..3).map(|i| light["direction"][i].as_f64().unwrap()).collect();
+            let cos = -(0..3).map(|i| d[i] * eye[i]).sum::<f64>() / len;
+            assert!(cos >= 50f64.to_radians().cos() - 1e-5, "view {k}: {cos}");
+            let c: Vec<f64> = (0..3).map(|i| light["color"][i].as_f64().unwrap()).collect();
+            let (lo, hi) = (c.iter().cloned().fold(f64::MAX, f64::min), c.iter().cloned().fold(0.0, f64::max));
+            assert!(hi <= 0.8 + 1e-6 && lo >= 0.75 * 0.5 - 1e-6 && lo >= 0.75 * hi - 1e-6, "view {k}: {c:?}");
+        }
+    }
+    assert!(counts.iter().all(|n| (2..=3).contains(n)), "{counts:?}");
+    // A view rendered again after a loss is lit as before (the draw is the
+    // seed's, the object's and the view's, not the run's).
+    let png = std::fs::read(object.join("images/0004.png")).unwrap();
+    std::fs::remove_file(object.join("images/0004.png")).unwrap();
+    std::fs::remove_file(object.join("done.json")).unwrap();
+    let again = glint(dir.path(), &args);
+    assert_eq!(again.status, Some(0), "{}", again.stderr);
+    assert_eq!(std::fs::read(object.join("images/0004.png")).unwrap(), png);
+    // The rig lights the same views otherwise, and writes no lights.json.
+    let mut rig = base.to_vec();
+    rig.extend(["-o", "rig"]);
+    assert_eq!(glint(dir.path(), &rig).status, Some(0));
+    assert!(!dir.path().join("rig/ball/lights.json").exists());
+    assert_ne!(std::fs::read(dir.path().join("rig/ball/images/0004.png")).unwrap(), png);
+    let bad = glint(dir.path(), &["dataset", "ball.obj", "-o", "x", "--lights", "random", "--light-count", "0,2"]);
+    assert_eq!(bad.status, Some(2));
+    assert!(bad.stderr.contains("--light-count"), "{}", bad.stderr);
+}

@@ -22,6 +22,17 @@ fn count(obj: Option<i64>, name: &str) -> PyResult<Option<u32>> {
     .transpose()
 }
 
+/// One count or a sequence of counts.
+fn counts(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<Vec<u32>>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(None) };
+    let bad = || PyValueError::new_err(format!("{name}: must be an integer from 0 to 2^32 - 1 or a sequence of them"));
+    let values: Vec<i64> = match obj.extract::<i64>() {
+        Ok(v) => vec![v],
+        Err(_) => obj.extract::<Vec<i64>>().map_err(|_| bad())?,
+    };
+    values.into_iter().map(|v| u32::try_from(v).map_err(|_| bad())).collect::<PyResult<_>>().map(Some)
+}
+
 /// One number or a sequence of numbers.
 fn numbers(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<Vec<f32>>> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(None) };
@@ -79,7 +90,8 @@ fn shard(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<(usize, usize)>> {
 /// `glint.dataset.render` for the arguments.
 #[pyfunction]
 #[pyo3(signature = (source, out, config=None, views=None, pattern=None, azimuths=None, elevations=None,
-    radius=None, fov=None, seed=None, size=None, samples=None, passes=None, bit_depth=None, depth_scale=None, cameras=None, shard=None))]
+    radius=None, fov=None, seed=None, size=None, samples=None, passes=None, bit_depth=None, depth_scale=None, cameras=None, png_compression=None, lights=None, light_count=None,
+    light_intensity=None, light_spread=None, light_tint=None, shard=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn _dataset_plan(
     source: String,
@@ -98,6 +110,12 @@ pub fn _dataset_plan(
     bit_depth: Option<i64>,
     depth_scale: Option<f32>,
     cameras: Option<&Bound<'_, PyAny>>,
+    png_compression: Option<String>,
+    lights: Option<String>,
+    light_count: Option<&Bound<'_, PyAny>>,
+    light_intensity: Option<&Bound<'_, PyAny>>,
+    light_spread: Option<f32>,
+    light_tint: Option<f32>,
     shard: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<(String, Vec<(String, String)>)> {
     let base = match &config {
@@ -118,6 +136,12 @@ pub fn _dataset_plan(
         bit_depth: count(bit_depth, "bit_depth")?,
         depth_scale,
         cameras: names(cameras, "cameras")?,
+        png_compression,
+        lights,
+        light_count: counts(light_count, "light_count")?,
+        light_intensity: numbers(light_intensity, "light_intensity")?,
+        light_spread,
+        light_tint,
     };
     let resolved = options.apply(base, &|name| name.to_string()).map_err(to_py_err)?;
     let shard = self::shard(shard)?;
@@ -153,7 +177,7 @@ pub fn _dataset_object<'py>(
     let object = SourceObject { id, path };
     let (outcome, warnings) = pool::run(py, threads, || {
         let mut warnings = Vec::new();
-        let outcome = dataset::render_object(&object, &config, &out, &budget, &mut |w| warnings.push(w));
+        let outcome = dataset::render_object(&object, &config, &out, &budget, &mut |w| warnings.push(w), &mut || {});
         (outcome, warnings)
     })?;
     let d = PyDict::new(py);

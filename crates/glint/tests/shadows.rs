@@ -161,3 +161,34 @@ fn gouraud_and_flat_scenes_render_unshadowed_and_say_so() {
         }
     }
 }
+
+/// `PreparedScene::relight` renders what a scene prepared with the new
+/// lights renders, bit for bit: to shadows and back, and to a light whose
+/// pixels are worked out by hand.
+#[test]
+fn a_relit_scene_renders_as_one_prepared_with_its_lights() {
+    let unshadowed = scene(slanted(false));
+    let view = CameraMatrices::new(&unshadowed.camera, 32, 32);
+    let render =
+        |p: &PreparedScene| p.render(&view, &unshadowed.image, &unshadowed.shading, &RenderOptions::default()).unwrap();
+    let mut prepared = PreparedScene::new(&unshadowed).unwrap();
+    let budget = MemoryBudget::default();
+    for light in [slanted(true), slanted(false), slanted(true)] {
+        prepared.relight(&[light], &budget).unwrap();
+        let mut fresh = unshadowed.clone();
+        fresh.lights = vec![light];
+        assert_eq!(render(&prepared).color, render(&PreparedScene::new(&fresh).unwrap()).color);
+    }
+    // The last is the shadowed light: the hand values.
+    let f = render(&prepared);
+    for j in 0..32 {
+        for i in 0..32 {
+            let want = if in_shadow(i, j) { SHADOWED } else { LIT };
+            assert!((f.pixel(i as u32, j as u32)[0] - want).abs() < 1e-6, "pixel ({i}, {j})");
+        }
+    }
+    // A bad light is refused and named, as a scene's is.
+    let bad =
+        Light::Directional(DirectionalLight { shadows: false, direction: Vec3::ZERO, color: LightColor::default() });
+    assert!(prepared.relight(&[bad], &budget).is_err());
+}

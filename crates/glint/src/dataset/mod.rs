@@ -23,12 +23,14 @@
 //! even read. [`prepare_output`] refuses an OUT written with another config.
 
 pub mod cameras;
+pub mod lights;
 pub mod options;
 pub mod source;
 pub mod views;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard, PoisonError};
 use std::time::Instant;
 
 use glam::Vec3;
@@ -36,15 +38,19 @@ use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 pub use cameras::{Intrinsics, Normalization, ViewFiles};
+pub use lights::{DrawnLight, LightSetup, LightSpec};
 pub use options::DatasetOptions;
 pub use source::SourceObject;
 pub use views::{Pattern, SplitMix64, ViewPoint, ViewSpec};
 
 use crate::budget::MemoryBudget;
-use crate::camera::CameraMatrices;
+use crate::camera::{Camera, CameraMatrices};
 use crate::error::{Error, Result};
 use crate::frame::{Aov, AovSet, Frame};
-use crate::output::{write_aov, write_color, write_color16, write_depth16, write_file_atomically, write_floats};
+use crate::output::{
+    write_aov_with, write_color16_with, write_color_with, write_depth16_with, write_file_atomically, write_floats,
+    PngCompression,
+};
 use crate::pipeline::{PreparedScene, RenderOptions};
 use crate::scene::model::{bounding_sphere, framing_camera, load_model, three_light_rig, DEFAULT_VIEW};
 use crate::scene::ImageSettings;
@@ -171,6 +177,27 @@ pub struct DatasetConfig {
     pub depth_scale: f32,
     /// The camera files [nerf, opencv, colmap].
     pub cameras: Vec<CameraFormat>,
+    /// How hard the PNG passes are compressed [fast; default, best: zlib's
+    /// levels]. The same pixels at every level.
+    #[serde(skip_serializing_if = "is_fast")]
+    pub png_compression: PngCompression,
+    /// How each view is lit [rig; random: drawn per view from the ranges
+    /// below, see [`lights`]].
+    #[serde(skip_serializing_if = "is_rig")]
+    pub lights: LightSetup,
+    /// Random lights: lights per view, `[min, max]` in 1..=8 [1, 3].
+    #[serde(skip_serializing_if = "is_default_light_count")]
+    pub light_count: [u32; 2],
+    /// Random lights: intensity range [0.4, 1.0].
+    #[serde(skip_serializing_if = "is_default_light_intensity")]
+    pub light_intensity: [f32; 2],
+    /// Random lights: the most degrees between a light and the eye, seen
+    /// from the object [90: the eye's hemisphere].
+    #[serde(skip_serializing_if = "is_default_light_spread")]
+    pub light_spread: f32,
+    /// Random lights: colour variation in [0, 1] [0: white].
+    #[serde(skip_serializing_if = "is_default_light_tint")]
+    pub light_tint: f32,
 }
 
 impl Default for DatasetConfig {
@@ -190,6 +217,12 @@ impl Default for DatasetConfig {
             bit_depth: 8,
             depth_scale: DEFAULT_DEPTH_SCALE,
             cameras: CameraFormat::ALL.to_vec(),
+            png_compression: PngCompression::Fast,
+            lights: LightSetup::Rig,
+            light_count: DEFAULT_LIGHT_COUNT,
+            light_intensity: DEFAULT_LIGHT_INTENSITY,
+            light_spread: DEFAULT_LIGHT_SPREAD,
+            light_tint: 0.0,
         }
     }
 }
@@ -201,6 +234,33 @@ pub const DEFAULT_VIEWS: u32 = 24;
 /// written before there was a choice resumes).
 fn is_eight(bits: &u32) -> bool {
     *bits == 8
+}
+
+/// The default `png_compression`, left out of the config file as
+/// `bit_depth` is.
+fn is_fast(level: &PngCompression) -> bool {
+    *level == PngCompression::Fast
+}
+
+/// The default `lights` and its ranges, left out of the config file as
+/// `bit_depth` is.
+fn is_rig(setup: &LightSetup) -> bool {
+    *setup == LightSetup::Rig
+}
+const DEFAULT_LIGHT_COUNT: [u32; 2] = [1, 3];
+const DEFAULT_LIGHT_INTENSITY: [f32; 2] = [0.4, 1.0];
+const DEFAULT_LIGHT_SPREAD: f32 = 90.0;
+fn is_default_light_count(v: &[u32; 2]) -> bool {
+    *v == DEFAULT_LIGHT_COUNT
+}
+fn is_default_light_intensity(v: &[f32; 2]) -> bool {
+    *v == DEFAULT_LIGHT_INTENSITY
+}
+fn is_default_light_spread(v: &f32) -> bool {
+    *v == DEFAULT_LIGHT_SPREAD
+}
+fn is_default_light_tint(v: &f32) -> bool {
+    *v == 0.0
 }
 
 /// The default `depth_scale`: object radii per step of a `depth16` value.
@@ -253,7 +313,19 @@ impl DatasetConfig {
         ImageSettings::validate_size("height", c.height)?;
         ImageSettings::validate_samples(c.samples)?;
         c.view_spec().validate()?;
+        c.light_spec().validate()?;
         Ok(c)
+    }
+
+    /// The random lights' part of the config.
+    pub fn light_spec(&self) -> LightSpec {
+        LightSpec {
+            count: self.light_count,
+            intensity: self.light_intensity,
+            spread: self.light_spread,
+            tint: self.light_tint,
+            seed: self.seed,
+        }
     }
 
     /// The view generator's part of the config.
@@ -370,6 +442,7 @@ pub fn render_object(
     out: &Path,
     budget: &MemoryBudget,
     warn: &mut dyn FnMut(String),
+    view_done: &mut dyn FnMut(),
 ) -> Result<ObjectReport> {
     let start = Instant::now();
     let dir = out.join(&object.id);
@@ -405,7 +478,9 @@ pub fn render_object(
     scene.image.samples = config.samples;
     scene.image.transparent = true;
     report.triangles = scene.triangle_count();
-    let prepared = PreparedScene::with_budget(&scene, budget).map_err(|e| e.in_file(&object.path))?;
+    let mut prepared = PreparedScene::with_budget(&scene, budget).map_err(|e| e.in_file(&object.path))?;
+    let random_lights = (config.lights == LightSetup::Random).then(|| config.light_spec());
+    let mut drawn = Vec::new();
 
     let passes = &config.passes;
     let mut aovs = AovSet::NONE;
@@ -422,56 +497,93 @@ pub fn render_object(
         create_dir(dir.join(pass.file(0)).parent().expect("a pass file is in a folder"))?;
     }
 
-    let mut frame = Frame::empty();
+    // Rendering and writing overlap: each view's frame goes to a pool of
+    // writer threads (PNG deflate, EXR) while the next view renders, and
+    // comes back to be rendered into again. At most `2 * writers + 1`
+    // frames exist at once, whatever the number of views.
+    let writers = writer_threads();
+    let (jobs, queue) = std::sync::mpsc::sync_channel::<ViewJob>(writers);
+    let queue = Mutex::new(queue);
+    let (spare, spares) = std::sync::mpsc::channel::<Frame>();
+    // The error of the lowest view that failed to write.
+    let failed: Mutex<Option<(usize, Error)>> = Mutex::new(None);
     let mut files = Vec::with_capacity(views.len());
-    for (index, view) in views.iter().enumerate() {
-        let mut record = ViewFiles::default();
-        let mut missing = Vec::new();
-        for &pass in passes {
-            let relative = pass.file(index);
-            if !dir.join(&relative).is_file() {
-                missing.push(pass);
-            }
-            match pass {
-                Pass::Rgb => record.color = Some(relative),
-                Pass::Depth => record.depth = Some(relative),
-                Pass::Normal => record.normal = Some(relative),
-                Pass::Mask => record.mask = Some(relative),
-                Pass::Distance | Pass::CameraNormal | Pass::Depth16 => {}
-            }
-        }
-        files.push(record);
-        if missing.is_empty() {
-            report.skipped += 1;
-            continue;
-        }
-        let camera = cameras::view_camera(view);
-        camera.validate().map_err(|e| e.under("camera"))?;
-        let matrices = CameraMatrices::new(&camera, config.width, config.height);
-        prepared.render_into(&matrices, &scene.image, &scene.shading, &options, &mut frame)?;
-        for pass in missing {
-            let path = dir.join(pass.file(index));
-            match pass {
-                Pass::Rgb if config.bit_depth == 16 => write_color16(&path, &frame)?,
-                Pass::Rgb => write_color(&path, &frame)?,
-                Pass::Depth => write_aov(&path, &frame, Aov::Depth)?,
-                Pass::Normal => write_aov(&path, &frame, Aov::Normal)?,
-                Pass::Mask => write_aov(&path, &frame, Aov::Alpha)?,
-                Pass::Distance => {
-                    let distance = cameras::ray_distance(&frame, view.fov_y_deg);
-                    write_floats(&path, &frame, &["Z"], &distance)?
+    let rendered = std::thread::scope(|scope| -> Result<usize> {
+        for _ in 0..writers {
+            scope.spawn(|| loop {
+                let Ok(job) = lock(&queue).recv() else { break };
+                if let Err(err) = write_view(&dir, config, &job) {
+                    let mut first = lock(&failed);
+                    if first.as_ref().is_none_or(|(index, _)| job.index < *index) {
+                        *first = Some((job.index, err));
+                    }
                 }
-                Pass::CameraNormal => {
-                    let normals = cameras::camera_normals(&frame, &camera);
-                    write_floats(&path, &frame, &["R", "G", "B"], &normals)?
-                }
-                Pass::Depth16 => write_depth16(&path, &frame, config.depth_scale)?,
-            }
+                // The loop may be gone (it stopped at an error): then the
+                // frame is dropped here.
+                let _ = spare.send(job.frame);
+            });
         }
-        report.rendered += 1;
+        let mut rendered = 0;
+        for (index, view) in views.iter().enumerate() {
+            let mut record = ViewFiles::default();
+            let mut missing = Vec::new();
+            for &pass in passes {
+                let relative = pass.file(index);
+                if !dir.join(&relative).is_file() {
+                    missing.push(pass);
+                }
+                match pass {
+                    Pass::Rgb => record.color = Some(relative),
+                    Pass::Depth => record.depth = Some(relative),
+                    Pass::Normal => record.normal = Some(relative),
+                    Pass::Mask => record.mask = Some(relative),
+                    Pass::Distance | Pass::CameraNormal | Pass::Depth16 => {}
+                }
+            }
+            files.push(record);
+            let camera = cameras::view_camera(view);
+            if let Some(spec) = &random_lights {
+                drawn.push(spec.draw(&object.id, index, camera.eye.normalize()));
+            }
+            if missing.is_empty() {
+                continue;
+            }
+            if lock(&failed).is_some() {
+                break;
+            }
+            if let Some(lights) = drawn.last() {
+                prepared.relight(&lights::scene_lights(lights), budget).map_err(|e| e.in_file(&object.path))?;
+            }
+            camera.validate().map_err(|e| e.under("camera"))?;
+            let matrices = CameraMatrices::new(&camera, config.width, config.height);
+            let mut frame = spares.try_recv().unwrap_or_else(|_| Frame::empty());
+            prepared.render_into(&matrices, &scene.image, &scene.shading, &options, &mut frame)?;
+            let job = ViewJob { index, frame, camera, fov_y_deg: view.fov_y_deg, missing };
+            if jobs.send(job).is_err() {
+                return Err(Error::field("writers", "the writer threads stopped").in_file(&object.path));
+            }
+            rendered += 1;
+            view_done();
+        }
+        // The writers finish the queue and stop; the scope waits for them.
+        drop(jobs);
+        Ok(rendered)
+    })?;
+    if let Some((_, err)) = failed.into_inner().unwrap_or_else(PoisonError::into_inner) {
+        return Err(err);
     }
+    report.rendered = rendered;
+    report.skipped = views.len() - rendered;
 
     write_camera_files(&dir, config, &views, &files, &normalization)?;
+    if random_lights.is_some() {
+        let views: Vec<serde_json::Value> = drawn
+            .iter()
+            .zip(&files)
+            .map(|(lights, file)| json!({ "file_path": file.color, "lights": lights::lights_json(lights) }))
+            .collect();
+        write_json(&dir.join("lights.json"), &json!({ "lights": "random", "views": views }))?;
+    }
     let done = json!({
         "id": object.id,
         "source": object.path.display().to_string(),
@@ -482,6 +594,54 @@ pub fn render_object(
     write_json(&dir.join("done.json"), &done)?;
     report.seconds = start.elapsed().as_secs_f64();
     Ok(report)
+}
+
+/// One rendered view, to be written by a writer thread.
+struct ViewJob {
+    index: usize,
+    frame: Frame,
+    camera: Camera,
+    fov_y_deg: f32,
+    /// The passes whose files are not there yet.
+    missing: Vec<Pass>,
+}
+
+/// The writer threads of one object's views: half the cores (the renderer
+/// has them all, and a view's writing is shorter than its rendering), one
+/// to four.
+fn writer_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| (n.get() / 2).clamp(1, 4))
+}
+
+/// `mutex` locked, also when a thread panicked holding it (its value is a
+/// queue or an error, whole either way).
+fn lock<T>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {
+    mutex.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// Write `job`'s missing files into `dir`.
+fn write_view(dir: &Path, config: &DatasetConfig, job: &ViewJob) -> Result<()> {
+    let (frame, level) = (&job.frame, config.png_compression);
+    for &pass in &job.missing {
+        let path = dir.join(pass.file(job.index));
+        match pass {
+            Pass::Rgb if config.bit_depth == 16 => write_color16_with(&path, frame, level)?,
+            Pass::Rgb => write_color_with(&path, frame, level)?,
+            Pass::Depth => write_aov_with(&path, frame, Aov::Depth, level)?,
+            Pass::Normal => write_aov_with(&path, frame, Aov::Normal, level)?,
+            Pass::Mask => write_aov_with(&path, frame, Aov::Alpha, level)?,
+            Pass::Distance => {
+                let distance = cameras::ray_distance(frame, job.fov_y_deg);
+                write_floats(&path, frame, &["Z"], &distance)?
+            }
+            Pass::CameraNormal => {
+                let normals = cameras::camera_normals(frame, &job.camera);
+                write_floats(&path, frame, &["R", "G", "B"], &normals)?
+            }
+            Pass::Depth16 => write_depth16_with(&path, frame, config.depth_scale, level)?,
+        }
+    }
+    Ok(())
 }
 
 fn write_camera_files(
@@ -565,6 +725,9 @@ pub enum Outcome<'a> {
     Done(&'a ObjectReport),
     /// It failed; the error names the file.
     Failed(&'a SourceObject, &'a Error),
+    /// A view of the object being rendered was rendered (its files are
+    /// being written): for a progress bar.
+    View,
 }
 
 /// Render every object, in order, into `out` ([`prepare_output`] first).
@@ -583,7 +746,7 @@ pub fn run(
     let (log_path, mut log) = open_log(out)?;
     let mut summary = Summary::default();
     for object in objects {
-        let outcome = render_object(object, config, out, budget, warn);
+        let outcome = render_object(object, config, out, budget, warn, &mut || report(Outcome::View));
         let line = options::log_line(object, outcome.as_ref());
         match &outcome {
             Ok(r) => {

@@ -7,6 +7,7 @@ use serde_json::json;
 
 use super::{CameraFormat, DatasetConfig, ObjectReport, Pass, Pattern, SourceObject};
 use crate::error::{Error, Result};
+use crate::names::UnknownName;
 
 /// Every option, unset where the config file (or the default) stands.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -38,6 +39,18 @@ pub struct DatasetOptions {
     pub depth_scale: Option<f32>,
     /// Camera format names (`nerf`, `opencv`, `colmap`).
     pub cameras: Option<Vec<String>>,
+    /// PNG compression level name (`fast`, `default`, `best`).
+    pub png_compression: Option<String>,
+    /// `rig` or `random`.
+    pub lights: Option<String>,
+    /// Random lights per view: one value or MIN, MAX.
+    pub light_count: Option<Vec<u32>>,
+    /// Random lights' intensity: one value or MIN, MAX.
+    pub light_intensity: Option<Vec<f32>>,
+    /// Random lights: the most degrees from the eye.
+    pub light_spread: Option<f32>,
+    /// Random lights' colour variation.
+    pub light_tint: Option<f32>,
 }
 
 /// The view patterns by name.
@@ -148,9 +161,38 @@ impl DatasetOptions {
         if let Some(s) = self.depth_scale {
             c.depth_scale = s;
         }
+        if let Some(setup) = &self.lights {
+            c.lights = setup.parse().map_err(|e: UnknownName| Error::field(name("lights"), e.to_string()))?;
+        }
+        if let Some(count) = &self.light_count {
+            c.light_count = match count[..] {
+                [n] => [n, n],
+                [lo, hi] => [lo, hi],
+                _ => {
+                    let message = format!("takes one value or MIN,MAX, got {} values", count.len());
+                    return Err(Error::field(name("light_count"), message));
+                }
+            };
+        }
+        if let Some(i) = &self.light_intensity {
+            c.light_intensity = parse_range(&name("light_intensity"), i)?;
+        }
+        if let Some(s) = self.light_spread {
+            c.light_spread = s;
+        }
+        if let Some(t) = self.light_tint {
+            c.light_tint = t;
+        }
+        if let Some(level) = &self.png_compression {
+            c.png_compression =
+                level.parse().map_err(|e: UnknownName| Error::field(name("png_compression"), e.to_string()))?;
+        }
         c.resolved().map_err(|e| match e {
             // The config's own rules name the config key; say the option.
-            Error::Field { path, field, message } if field == "bit_depth" || field == "depth_scale" => {
+            Error::Field { path, field, message }
+                if ["bit_depth", "depth_scale", "light_count", "light_intensity", "light_spread", "light_tint"]
+                    .contains(&field.as_str()) =>
+            {
                 let field = name(&field);
                 Error::Field { path, field, message }
             }

@@ -21,8 +21,34 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
+use serde::{Deserialize, Serialize};
+
 use crate::error::{Error, Result};
 use crate::frame::{Aov, Frame};
+
+/// How hard a PNG is compressed (the `png` crate's levels). The pixels are
+/// the same at every level (PNG is lossless) and each level's bytes are the
+/// same from run to run; only the file size and the time to write it
+/// differ. [`PngCompression::Fast`] (the `fdeflate` encoder) writes a
+/// 512x512 RGBA picture several times faster than the zlib levels, for a
+/// somewhat larger file (docs/dataset.md measures both).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PngCompression {
+    /// Fast, lighter compression: what datasets write by default.
+    Fast,
+    /// zlib's default level: what `glint render` writes.
+    #[default]
+    Default,
+    /// zlib's best level: smallest files, slowest.
+    Best,
+}
+
+crate::names::enum_names!(PngCompression {
+    "fast" => PngCompression::Fast; "fdeflate: several times faster, larger files",
+    "default" => PngCompression::Default; "zlib's default level",
+    "best" => PngCompression::Best; "zlib's best level: smallest files, slowest",
+});
 
 /// The file formats glint writes, chosen by extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -93,6 +119,11 @@ pub fn aov_path(out: &Path, aov: Aov) -> PathBuf {
 /// 32-bit float channels `R G B A`. `.npy`: a little-endian `float32` array of
 /// shape `(height, width, 4)`. The file is replaced atomically.
 pub fn write_color(path: &Path, frame: &Frame) -> Result<()> {
+    write_color_with(path, frame, PngCompression::Default)
+}
+
+/// [`write_color`] with a PNG compressed at `level`.
+pub fn write_color_with(path: &Path, frame: &Frame, level: PngCompression) -> Result<()> {
     let format = Format::of(path)?;
     let (width, height) = frame_size(path, frame)?;
     check_values(path, "frame.color", frame.color.len(), (width, height, 4))?;
@@ -100,7 +131,7 @@ pub fn write_color(path: &Path, frame: &Frame) -> Result<()> {
     match format {
         Format::Png => {
             let image = png::Image::rgba8(width, height, frame.try_rgba8()?);
-            write_atomically(path, |out| png::write(out, &image))
+            write_atomically(path, |out| png::write(out, &image, level))
         }
         Format::Exr => write_atomically(path, |out| exr::write(out, &pixels)),
         Format::Npy => write_atomically(path, |out| npy::write(out, &pixels)),
@@ -111,13 +142,18 @@ pub fn write_color(path: &Path, frame: &Frame) -> Result<()> {
 /// clamped to [0, 1] and rounded to nearest of 65535 steps (as `.png` does
 /// to 255). The file is replaced atomically.
 pub fn write_color16(path: &Path, frame: &Frame) -> Result<()> {
+    write_color16_with(path, frame, PngCompression::Default)
+}
+
+/// [`write_color16`] compressed at `level`.
+pub fn write_color16_with(path: &Path, frame: &Frame, level: PngCompression) -> Result<()> {
     if Format::of(path)? != Format::Png {
         return Err(Error::field("bit_depth", "16-bit colour is a PNG's; give the file a .png name").in_file(path));
     }
     let (width, height) = frame_size(path, frame)?;
     check_values(path, "frame.color", frame.color.len(), (width, height, 4))?;
     let image = png::Image::rgba16(width, height, &frame.color);
-    write_atomically(path, |out| png::write(out, &image))
+    write_atomically(path, |out| png::write(out, &image, level))
 }
 
 /// Write `frame`'s depth AOV to `path` (a `.png`) as 16-bit grey, each
@@ -125,6 +161,11 @@ pub fn write_color16(path: &Path, frame: &Frame) -> Result<()> {
 /// is not finite (empty): the uint16 depth of BOP and most RGB-D datasets,
 /// with its scale stated by the caller.
 pub fn write_depth16(path: &Path, frame: &Frame, scale: f32) -> Result<()> {
+    write_depth16_with(path, frame, scale, PngCompression::Default)
+}
+
+/// [`write_depth16`] compressed at `level`.
+pub fn write_depth16_with(path: &Path, frame: &Frame, scale: f32, level: PngCompression) -> Result<()> {
     if Format::of(path)? != Format::Png {
         return Err(Error::field("depth16", "16-bit depth is a PNG's; give the file a .png name").in_file(path));
     }
@@ -132,7 +173,7 @@ pub fn write_depth16(path: &Path, frame: &Frame, scale: f32) -> Result<()> {
     let depth = frame.aov(Aov::Depth).map(|b| &b.data[..]).unwrap_or(&[]);
     check_values(path, "frame.aovs.depth", depth.len(), (width, height, 1))?;
     let image = png::Image::depth16(width, height, depth, scale);
-    write_atomically(path, |out| png::write(out, &image))
+    write_atomically(path, |out| png::write(out, &image, level))
 }
 
 /// Write `data` (the frame's size, `names.len()` channels interleaved, top
@@ -179,6 +220,11 @@ pub fn write_npy_table(path: &Path, rows: usize, columns: usize, data: &[f32]) -
 /// - object id: 16-bit grey of `id + 1` (at most 65535); empty pixels are 0;
 /// - emission, ambient, diffuse, specular: 8-bit RGB clamped to [0, 1].
 pub fn write_aov(path: &Path, frame: &Frame, aov: Aov) -> Result<()> {
+    write_aov_with(path, frame, aov, PngCompression::Default)
+}
+
+/// [`write_aov`] with a PNG compressed at `level`.
+pub fn write_aov_with(path: &Path, frame: &Frame, aov: Aov, level: PngCompression) -> Result<()> {
     let format = Format::of(path)?;
     let (width, height) = frame_size(path, frame)?;
     let field = format!("frame.aovs.{}", aov.name());
@@ -199,7 +245,7 @@ pub fn write_aov(path: &Path, frame: &Frame, aov: Aov) -> Result<()> {
     match format {
         Format::Png => {
             let image = png::Image::of_aov(aov, &pixels);
-            write_atomically(path, |out| png::write(out, &image))
+            write_atomically(path, |out| png::write(out, &image, level))
         }
         Format::Exr => write_atomically(path, |out| exr::write(out, &pixels)),
         Format::Npy => write_atomically(path, |out| npy::write(out, &pixels)),

@@ -5,9 +5,9 @@
 
 use std::io::Write;
 
-use ::png::{BitDepth, ColorType, Encoder};
+use ::png::{BitDepth, ColorType, Compression, Encoder};
 
-use super::{EncodeResult, Pixels};
+use super::{EncodeResult, Pixels, PngCompression};
 use crate::frame::Aov;
 
 /// Encoded samples and how to label them.
@@ -133,13 +133,18 @@ fn object_id_to_gray16(id: f32) -> u16 {
     }
 }
 
-/// Encode `image` (default compression).
-pub(super) fn write(out: &mut impl Write, image: &Image) -> EncodeResult {
+/// Encode `image`, compressed at `level`.
+pub(super) fn write(out: &mut impl Write, image: &Image, level: PngCompression) -> EncodeResult {
     let width = u32::try_from(image.width).map_err(|_| format!("width {} is too large for PNG", image.width))?;
     let height = u32::try_from(image.height).map_err(|_| format!("height {} is too large for PNG", image.height))?;
     let mut encoder = Encoder::new(out, width, height);
     encoder.set_color(image.color);
     encoder.set_depth(image.depth);
+    encoder.set_compression(match level {
+        PngCompression::Fast => Compression::Fast,
+        PngCompression::Default => Compression::Default,
+        PngCompression::Best => Compression::Best,
+    });
     let mut writer = encoder.write_header().map_err(|err| err.to_string())?;
     writer.write_image_data(&image.bytes).map_err(|err| err.to_string())?;
     writer.finish().map_err(|err| err.to_string())

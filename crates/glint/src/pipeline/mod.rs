@@ -46,6 +46,7 @@ use crate::budget::{try_resize, MemoryBudget, SceneNeeds, ViewNeeds};
 use crate::camera::CameraMatrices;
 use crate::error::{Error, Result};
 use crate::frame::{Aov, AovBuffer, AovSet, Frame, RenderStats, StageTimes};
+use crate::light::Light;
 use crate::scene::{Cull, ImageSettings, Interpolation, Scene, ShadingSettings};
 use crate::shade::{LightSet, MaterialLightTable};
 use crate::wide::isa::{kernel, Isa};
@@ -382,6 +383,29 @@ impl PreparedScene {
         let clusters = ClusterBounds::new(&world.positions, &world.triangles);
         let unshadowed = lights.occluders.is_some().then(|| LightSet { occluders: None, ..lights.clone() });
         Ok(PreparedScene { world, lights, unshadowed, products, clusters, needs, scratch: Scratch::default() })
+    }
+
+    /// The same geometry under `lights` instead (validated, and held to
+    /// `budget`, as [`PreparedScene::with_budget`] holds a scene's): many
+    /// views of one object, each lit its own way, prepare the geometry
+    /// once. Its light table and shadow hierarchy are built again.
+    pub fn relight(&mut self, lights: &[Light], budget: &MemoryBudget) -> Result<()> {
+        let mut needs = self.needs;
+        needs.light_table_lights = lights.iter().filter(|l| !matches!(l, Light::Ambient { .. })).count() as u64;
+        needs.occluders = if lights.iter().any(|l| l.shadows()) {
+            crate::shade::shadow::Occluders::bytes_for(needs.triangles as usize)
+        } else {
+            0
+        };
+        let needs = needs.with_light_table(self.world.materials.len());
+        needs.check(budget)?;
+        let mut set = LightSet::new(lights)?;
+        set.cast_shadows_on(&self.world.positions, &self.world.triangles);
+        self.products = MaterialLightTable::new(&self.world.materials, &set);
+        self.unshadowed = set.occluders.is_some().then(|| LightSet { occluders: None, ..set.clone() });
+        self.lights = set;
+        self.needs = needs;
+        Ok(())
     }
 
     /// What the scene takes in memory.

@@ -457,14 +457,22 @@ fn shade_and_resolve_plain_in<I: Isa>(
                         (true, false) => (V3::splat(Vec3::ZERO), shaded(&next)),
                         (true, true) => (V3::splat(Vec3::ZERO), V3::splat(Vec3::ZERO)),
                     };
-                    for (block, c) in [(block, a), (next, b)] {
-                        if block.sx >= px1 {
-                        } else if block.is_empty() {
-                            fill(band.color, &block);
-                        } else {
-                            store(band.color, &block, [c.x, c.y, c.z]);
-                        }
-                    }
+                    // Each block once, not through an array of the two
+                    // (whose copies on the stack were stored and reloaded
+                    // in overlapping pieces: a stalled load per block).
+                    let mut put = kernel(
+                        #[inline(always)]
+                        |block: &Block, c: &V3<I::F8>| {
+                            if block.sx >= px1 {
+                            } else if block.is_empty() {
+                                fill(band.color, block);
+                            } else {
+                                store(band.color, block, [c.x, c.y, c.z]);
+                            }
+                        },
+                    );
+                    put(&block, &a);
+                    put(&next, &b);
                 }
                 _ if block.is_empty() => fill(band.color, &block),
                 // Blended as the triangles were rasterized.

@@ -217,6 +217,25 @@ fn gooch_and_toon_have_no_reflectance() {
     }
 }
 
+/// Toon's rim: `rim = 0` adds no highlight anywhere, even where a smooth
+/// normal has turned away from the viewer (`N.V < 0`); `rim = 0.3` gives
+/// the full highlight `k_s` where `N.V < 0.3` and the light is above.
+#[test]
+fn toon_rim_zero_is_no_rim() {
+    let l = dir(0.3, 0.0);
+    // Away from the reflection of `l`: the highlight's band is 0 there.
+    let grazing = dir(1.4, std::f64::consts::PI);
+    let behind = Vec3::new(-0.2, 0.0, -0.1).normalize();
+    for (rim, want) in [(0.0, [0.0, 0.0]), (0.3, [0.5, 0.5])] {
+        let params = BrdfParams { rim, ..BrdfParams::DEFAULT };
+        let m = material(Brdf::Toon, params, 0.0, 0.5, 10.0);
+        for (v, w) in [grazing, behind].into_iter().zip(want) {
+            let got = super::response(&m, Brdf::Toon, l, v, Vec3::Z, Vec3::X);
+            assert_eq!(got, Vec3::splat(w), "rim {rim}, v {v}");
+        }
+    }
+}
+
 #[test]
 fn every_new_field_is_checked_by_name() {
     let d = BrdfParams::DEFAULT;

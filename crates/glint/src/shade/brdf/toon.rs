@@ -36,7 +36,10 @@ fn band<T: Lanes>(x: T, p: &[T]) -> T {
 #[inline(always)]
 pub fn lobes<T: Lanes>(g: &LightGeometry<T>, m: &MaterialLanes<T>, q: &ParamLanes<T>) -> Lobes<T> {
     let p = &q.p[11..17];
-    let rim = T::select(p[5].gt(g.n_dot_v), T::splat(1.0), T::splat(0.0));
+    let (zero, one) = (T::splat(0.0), T::splat(1.0));
+    // `rim = 0` (the default) is no rim, also where `N.V < 0` (smooth
+    // normals turned away at the silhouette).
+    let rim = T::select(T::and(p[5].gt(zero), p[5].gt(g.n_dot_v)), one, zero);
     let highlight = band(blinn_phong::highlight(g, m), p).max(rim);
     Lobes { diffuse: Lobe::Weight(band(g.n_dot_l, p)), specular: Lobe::Weight(highlight) }
 }
