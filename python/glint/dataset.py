@@ -128,9 +128,9 @@ def render(
     "depth", "normal", "mask", "distance", "camera_normal", "depth16"; a
     list or a comma-separated string); ``bit_depth`` (8 or 16: the colour
     PNG's); ``depth_scale`` (object radii per step of "depth16");
-    ``cameras`` ("nerf", "opencv", "colmap"); ``png_compression`` ("fast",
-    the default, "default" or "best": zlib's levels; the same pixels at
-    each); ``lights`` ("rig" or "random") and the random lights' ranges
+    ``cameras`` ("nerf", "opencv", "colmap", "bop"); ``png_compression`` ("fast",
+    the default, "balanced" or "best": zlib's default and best levels;
+    the same pixels at each); ``lights`` ("rig" or "random") and the random lights' ranges
     ``light_count`` (an int or ``(min, max)``), ``light_intensity`` (a
     number or ``(min, max)``), ``light_spread`` (degrees) and
     ``light_tint``; ``shard`` (``"i/n"`` or ``(i,

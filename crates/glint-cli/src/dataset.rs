@@ -60,7 +60,7 @@ pub struct DatasetArgs {
     /// Object radii per step of the depth16 pass (uint16 PNG depth) [default: 0.0001]
     #[arg(long, value_name = "RADII")]
     pub depth_scale: Option<f32>,
-    /// Camera files: nerf, opencv, colmap, comma-separated [default: all]
+    /// Camera files: nerf, opencv, colmap, bop (scene_camera.json and scene_gt.json, the mesh file's units as mm), comma-separated [default: nerf,opencv,colmap]
     #[arg(long, value_name = "FORMAT,...", value_delimiter = ',')]
     pub cameras: Option<Vec<String>>,
     /// Lights: rig (three fixed lights, the same for every view) or random (directional lights drawn for each view from the ranges below) [default: rig]
@@ -78,7 +78,7 @@ pub struct DatasetArgs {
     /// Random lights' colour variation in [0, 1]: each channel is the intensity times 1 - tint u [default: 0, white]
     #[arg(long, value_name = "T")]
     pub light_tint: Option<f32>,
-    /// PNG compression: fast (fdeflate), default or best (zlib's levels); the same pixels at each [default: fast]
+    /// PNG compression: fast (fdeflate), balanced or best (zlib's default and best levels); the same pixels at each [default: fast]
     #[arg(long, value_name = "LEVEL")]
     pub png_compression: Option<String>,
     /// Render only shard I of N (0-based): objects whose index in the sorted list is I modulo N

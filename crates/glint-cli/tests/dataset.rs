@@ -109,7 +109,7 @@ fn written_cameras_project_sphere_centres_onto_the_rendered_mask() {
             "--passes",
             "rgb,mask",
             "--cameras",
-            "nerf",
+            "nerf,bop",
             "-q",
         ],
     );
@@ -130,8 +130,10 @@ fn written_cameras_project_sphere_centres_onto_the_rendered_mask() {
         t["cx"].as_f64().unwrap(),
         t["cy"].as_f64().unwrap(),
     );
+    let bop_cameras = json(&dir.path().join("out/two/scene_camera.json"));
+    let bop_gt = json(&dir.path().join("out/two/scene_gt.json"));
     let mut checked = 0;
-    for frame in t["frames"].as_array().unwrap() {
+    for (index, frame) in t["frames"].as_array().unwrap().iter().enumerate() {
         let m: Vec<Vec<f64>> = serde_json::from_value(frame["transform_matrix"].clone()).unwrap();
         // OpenGL camera-to-world: camera coordinates are the dot products
         // of (p - eye) with the columns; the camera looks down -z, +y up.
@@ -141,6 +143,22 @@ fn written_cameras_project_sphere_centres_onto_the_rendered_mask() {
             (cx + fx * c[0] / -c[2], cy - fy * c[1] / -c[2])
         };
         let projected: Vec<(f64, f64)> = world.iter().map(project).collect();
+        // BOP: the file's frame and units (taken as mm), OpenCV's axes and
+        // pixel centres (at integers), x_cam = R p + t; camera and pose
+        // agree (one object, its frame the world's).
+        let (camera, pose) = (&bop_cameras[index.to_string()], &bop_gt[index.to_string()][0]);
+        let v = |value: &serde_json::Value| -> Vec<f64> { serde_json::from_value(value.clone()).unwrap() };
+        let (k, r, tr) = (v(&camera["cam_K"]), v(&camera["cam_R_w2c"]), v(&camera["cam_t_w2c"]));
+        assert_eq!(
+            (v(&pose["cam_R_m2c"]), v(&pose["cam_t_m2c"]), pose["obj_id"].as_u64()),
+            (r.clone(), tr.clone(), Some(1))
+        );
+        assert!((camera["depth_scale"].as_f64().unwrap() - radius * 1e-4).abs() < 1e-6 * radius);
+        for (c, p) in centres.iter().zip(&projected) {
+            let x: Vec<f64> = (0..3).map(|i| (0..3).map(|j| r[3 * i + j] * c[j]).sum::<f64>() + tr[i]).collect();
+            let (u, w) = (k[0] * x[0] / x[2] + k[2], k[4] * x[1] / x[2] + k[5]);
+            assert!((u + 0.5 - p.0).abs() < 1e-3 && (w + 0.5 - p.1).abs() < 1e-3, "BOP ({u}, {w}), NeRF {p:?}");
+        }
         let apart = (projected[0].0 - projected[1].0).hypot(projected[0].1 - projected[1].1);
         if apart < 40.0 {
             continue; // the spheres overlap in the picture
@@ -318,7 +336,7 @@ fn a_corrupt_mesh_is_one_line_and_the_others_complete() {
 fn every_png_compression_level_writes_the_same_pixels() {
     let dir = tempfile::tempdir().unwrap();
     write_obj(&dir.path().join("ball.obj"), &[sphere([0.0, 0.0, 0.0], 1.0, 16, 8)]);
-    let levels = ["fast", "default", "best"];
+    let levels = ["fast", "balanced", "best"];
     for level in levels {
         let out = format!("out_{level}");
         let mut args = vec!["dataset", "ball.obj", "-o", &out, "--views", "2", "--size", "64", "-q"];
@@ -328,8 +346,8 @@ fn every_png_compression_level_writes_the_same_pixels() {
     }
     for name in ["images/0001.png", "masks/0001.png", "depth16/0001.png"] {
         let at = |level: &str| dir.path().join(format!("out_{level}/ball")).join(name);
-        let [fast, default, best] = levels.map(|l| read_png(&at(l)));
-        assert_eq!(fast, default, "{name}");
+        let [fast, balanced, best] = levels.map(|l| read_png(&at(l)));
+        assert_eq!(fast, balanced, "{name}");
         assert_eq!(fast, best, "{name}");
         // The levels are not one encoder under three names.
         let bytes = levels.map(|l| std::fs::read(at(l)).unwrap());

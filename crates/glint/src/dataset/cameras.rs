@@ -305,6 +305,34 @@ pub fn opencv_json(views: &[ViewPoint], files: &[ViewFiles], width: u32, height:
     })
 }
 
+/// BOP's camera files, keyed by image id (`"0"`, `"1"`, ...: view `i` is
+/// image `i`): `scene_camera.json` (`cam_K` row-major, as OpenCV's K;
+/// `cam_R_w2c`, `cam_t_w2c`; `depth_scale`) and `scene_gt.json` (one
+/// object, `obj_id` 1, `cam_R_m2c`, `cam_t_m2c`). BOP's lengths are
+/// millimetres and its models are the mesh files, so the mesh file's
+/// frame is both BOP's world and model frame and its units are taken as
+/// millimetres: with `p_world = (p_file - c) / r` (the [`Normalization`])
+/// and glint's OpenCV camera `x_cam = R p_world + t` (object radii),
+/// `x_cam_mm = R p_file + (r t - R c)`. `depth_scale` is millimetres per
+/// step of the `depth16` pass: `r` times the config's `depth_scale`.
+pub fn bop_json(views: &[ViewPoint], width: u32, height: u32, n: &Normalization, depth_scale: f32) -> (Value, Value) {
+    let (mut cameras, mut gt) = (serde_json::Map::new(), serde_json::Map::new());
+    let (c, r) = (n.centre.to_array().map(f64::from), f64::from(n.radius));
+    for (i, v) in views.iter().enumerate() {
+        let k = Intrinsics::new(v.fov_y_deg, width, height);
+        let (rot, t) = world_to_camera_cv(&view_camera(v));
+        let t_mm: Vec<f64> = (0..3).map(|row| r * t[row] - (0..3).map(|j| rot[row][j] * c[j]).sum::<f64>()).collect();
+        let rot: Vec<f64> = rot.iter().flatten().copied().collect();
+        let cam_k = [k.fl_x, 0.0, k.cx - 0.5, 0.0, k.fl_y, k.cy - 0.5, 0.0, 0.0, 1.0];
+        cameras.insert(
+            i.to_string(),
+            json!({ "cam_K": cam_k, "cam_R_w2c": rot, "cam_t_w2c": t_mm, "depth_scale": r * f64::from(depth_scale) }),
+        );
+        gt.insert(i.to_string(), json!([{ "cam_R_m2c": rot, "cam_t_m2c": t_mm, "obj_id": 1 }]));
+    }
+    (Value::Object(cameras), Value::Object(gt))
+}
+
 /// COLMAP text: `cameras.txt` (one PINHOLE camera per distinct field of view,
 /// principal point at (w / 2, h / 2): COLMAP centres pixels at +0.5),
 /// `images.txt` (world-to-camera Hamilton quaternion QW QX QY QZ and

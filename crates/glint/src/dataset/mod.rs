@@ -131,11 +131,19 @@ pub enum CameraFormat {
     Opencv,
     /// COLMAP text: `sparse/0/cameras.txt`, `images.txt`, `points3D.txt`.
     Colmap,
+    /// BOP: `scene_camera.json` and `scene_gt.json` (millimetres, the mesh
+    /// file's frame; [`cameras::bop_json`]).
+    Bop,
 }
 
 impl CameraFormat {
-    /// Every format written today (BOP is not yet).
-    pub const ALL: [CameraFormat; 3] = [CameraFormat::Nerf, CameraFormat::Opencv, CameraFormat::Colmap];
+    /// Every format.
+    pub const ALL: [CameraFormat; 4] =
+        [CameraFormat::Nerf, CameraFormat::Opencv, CameraFormat::Colmap, CameraFormat::Bop];
+
+    /// The formats a run writes unless told (BOP only when asked: its
+    /// millimetres are the mesh file's units, which only the user knows).
+    pub const DEFAULT: [CameraFormat; 3] = [CameraFormat::Nerf, CameraFormat::Opencv, CameraFormat::Colmap];
 }
 
 /// Everything a dataset run is given; the TOML of `--config` and of
@@ -175,10 +183,10 @@ pub struct DatasetConfig {
     /// 6.5535 radii].
     #[serde(skip_serializing_if = "is_default_depth_scale")]
     pub depth_scale: f32,
-    /// The camera files [nerf, opencv, colmap].
+    /// The camera files [nerf, opencv, colmap; also bop].
     pub cameras: Vec<CameraFormat>,
-    /// How hard the PNG passes are compressed [fast; default, best: zlib's
-    /// levels]. The same pixels at every level.
+    /// How hard the PNG passes are compressed [fast; balanced, best: zlib's
+    /// default and best levels]. The same pixels at every level.
     #[serde(skip_serializing_if = "is_fast")]
     pub png_compression: PngCompression,
     /// How each view is lit [rig; random: drawn per view from the ranges
@@ -216,7 +224,7 @@ impl Default for DatasetConfig {
             passes: Pass::DEFAULT.to_vec(),
             bit_depth: 8,
             depth_scale: DEFAULT_DEPTH_SCALE,
-            cameras: CameraFormat::ALL.to_vec(),
+            cameras: CameraFormat::DEFAULT.to_vec(),
             png_compression: PngCompression::Fast,
             lights: LightSetup::Rig,
             light_count: DEFAULT_LIGHT_COUNT,
@@ -669,6 +677,11 @@ fn write_camera_files(
                 write_text(&sparse.join("cameras.txt"), &cams)?;
                 write_text(&sparse.join("images.txt"), &images)?;
                 write_text(&sparse.join("points3D.txt"), &points)?;
+            }
+            CameraFormat::Bop => {
+                let (cameras, gt) = cameras::bop_json(views, w, h, normalization, config.depth_scale);
+                write_json(&dir.join("scene_camera.json"), &cameras)?;
+                write_json(&dir.join("scene_gt.json"), &gt)?;
             }
         }
     }

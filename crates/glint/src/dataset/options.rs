@@ -37,7 +37,7 @@ pub struct DatasetOptions {
     pub bit_depth: Option<u32>,
     /// Object radii per step of the `depth16` pass.
     pub depth_scale: Option<f32>,
-    /// Camera format names (`nerf`, `opencv`, `colmap`).
+    /// Camera format names (`nerf`, `opencv`, `colmap`, `bop`).
     pub cameras: Option<Vec<String>>,
     /// PNG compression level name (`fast`, `default`, `best`).
     pub png_compression: Option<String>,
@@ -62,8 +62,12 @@ pub const PATTERNS: [(&str, Pattern); 4] = [
 ];
 
 /// The camera formats by name.
-pub const CAMERA_FORMATS: [(&str, CameraFormat); 3] =
-    [("nerf", CameraFormat::Nerf), ("opencv", CameraFormat::Opencv), ("colmap", CameraFormat::Colmap)];
+pub const CAMERA_FORMATS: [(&str, CameraFormat); 4] = [
+    ("nerf", CameraFormat::Nerf),
+    ("opencv", CameraFormat::Opencv),
+    ("colmap", CameraFormat::Colmap),
+    ("bop", CameraFormat::Bop),
+];
 
 /// Each of `names` looked up in `all`; an unknown one is an error of option
 /// `option` listing the known names.

@@ -29,24 +29,26 @@ use crate::frame::{Aov, Frame};
 /// How hard a PNG is compressed (the `png` crate's levels). The pixels are
 /// the same at every level (PNG is lossless) and each level's bytes are the
 /// same from run to run; only the file size and the time to write it
-/// differ. [`PngCompression::Fast`] (the `fdeflate` encoder) writes a
-/// 512x512 RGBA picture several times faster than the zlib levels, for a
-/// somewhat larger file (docs/dataset.md measures both).
+/// differ. [`PngCompression::Fast`] (the `fdeflate` encoder, the `png`
+/// crate's default) is what glint writes unless told; `balanced` and `best`
+/// are zlib's default and best levels, about 2.8 times smaller files for a
+/// 512x512 dataset view (docs/dataset.md measures them).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PngCompression {
-    /// Fast, lighter compression: what datasets write by default.
-    Fast,
-    /// zlib's default level: what `glint render` writes.
+    /// fdeflate: fast, lighter compression (what every writer here uses
+    /// unless told).
     #[default]
-    Default,
+    Fast,
+    /// zlib's default level.
+    Balanced,
     /// zlib's best level: smallest files, slowest.
     Best,
 }
 
 crate::names::enum_names!(PngCompression {
-    "fast" => PngCompression::Fast; "fdeflate: several times faster, larger files",
-    "default" => PngCompression::Default; "zlib's default level",
+    "fast" => PngCompression::Fast; "fdeflate: fast, larger files (the default)",
+    "balanced" => PngCompression::Balanced; "zlib's default level",
     "best" => PngCompression::Best; "zlib's best level: smallest files, slowest",
 });
 
@@ -119,7 +121,7 @@ pub fn aov_path(out: &Path, aov: Aov) -> PathBuf {
 /// 32-bit float channels `R G B A`. `.npy`: a little-endian `float32` array of
 /// shape `(height, width, 4)`. The file is replaced atomically.
 pub fn write_color(path: &Path, frame: &Frame) -> Result<()> {
-    write_color_with(path, frame, PngCompression::Default)
+    write_color_with(path, frame, PngCompression::Fast)
 }
 
 /// [`write_color`] with a PNG compressed at `level`.
@@ -142,7 +144,7 @@ pub fn write_color_with(path: &Path, frame: &Frame, level: PngCompression) -> Re
 /// clamped to [0, 1] and rounded to nearest of 65535 steps (as `.png` does
 /// to 255). The file is replaced atomically.
 pub fn write_color16(path: &Path, frame: &Frame) -> Result<()> {
-    write_color16_with(path, frame, PngCompression::Default)
+    write_color16_with(path, frame, PngCompression::Fast)
 }
 
 /// [`write_color16`] compressed at `level`.
@@ -161,7 +163,7 @@ pub fn write_color16_with(path: &Path, frame: &Frame, level: PngCompression) -> 
 /// is not finite (empty): the uint16 depth of BOP and most RGB-D datasets,
 /// with its scale stated by the caller.
 pub fn write_depth16(path: &Path, frame: &Frame, scale: f32) -> Result<()> {
-    write_depth16_with(path, frame, scale, PngCompression::Default)
+    write_depth16_with(path, frame, scale, PngCompression::Fast)
 }
 
 /// [`write_depth16`] compressed at `level`.
@@ -220,7 +222,7 @@ pub fn write_npy_table(path: &Path, rows: usize, columns: usize, data: &[f32]) -
 /// - object id: 16-bit grey of `id + 1` (at most 65535); empty pixels are 0;
 /// - emission, ambient, diffuse, specular: 8-bit RGB clamped to [0, 1].
 pub fn write_aov(path: &Path, frame: &Frame, aov: Aov) -> Result<()> {
-    write_aov_with(path, frame, aov, PngCompression::Default)
+    write_aov_with(path, frame, aov, PngCompression::Fast)
 }
 
 /// [`write_aov`] with a PNG compressed at `level`.

@@ -142,7 +142,7 @@ pub(super) fn write(out: &mut impl Write, image: &Image, level: PngCompression) 
     encoder.set_depth(image.depth);
     encoder.set_compression(match level {
         PngCompression::Fast => Compression::Fast,
-        PngCompression::Default => Compression::Default,
+        PngCompression::Balanced => Compression::Default,
         PngCompression::Best => Compression::Best,
     });
     let mut writer = encoder.write_header().map_err(|err| err.to_string())?;
