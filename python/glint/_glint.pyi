@@ -614,6 +614,7 @@ def _dataset_plan(
     light_intensity: Any = None,
     light_spread: Optional[float] = None,
     light_tint: Optional[float] = None,
+    materials: Any = None,
     shard: Any = None,
 ) -> Tuple[str, List[Tuple[str, str]]]: ...
 def _dataset_object(

@@ -107,6 +107,7 @@ def render(
     light_intensity: Union[float, Sequence[float], None] = None,
     light_spread: Optional[float] = None,
     light_tint: Optional[float] = None,
+    materials: Union[str, Sequence[str], None] = None,
     shard: Union[str, Sequence[int], None] = None,
     threads: Optional[int] = None,
     max_memory: Union[str, int, None] = None,
@@ -133,7 +134,8 @@ def render(
     the same pixels at each); ``lights`` ("rig" or "random") and the random lights' ranges
     ``light_count`` (an int or ``(min, max)``), ``light_intensity`` (a
     number or ``(min, max)``), ``light_spread`` (degrees) and
-    ``light_tint``; ``shard`` (``"i/n"`` or ``(i,
+    ``light_tint``; ``materials`` (preset names, ``glint.Material.presets()``: one
+    for every object, or several to draw each object's from); ``shard`` (``"i/n"`` or ``(i,
     n)``: the objects whose index in the sorted list is i modulo n);
     ``threads`` and ``max_memory`` (each render's, as ``glint.render``'s).
 
@@ -171,6 +173,7 @@ def render(
         light_intensity=light_intensity,
         light_spread=light_spread,
         light_tint=light_tint,
+        materials=materials,
         shard=shard,
     )
     import time

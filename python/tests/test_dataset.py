@@ -155,18 +155,21 @@ def test_ray_distance_camera_normals_and_16_bit_colour_as_the_cli_writes_them(tm
         glint.dataset.render(source, tmp_path / "bad", quiet=True, passes="depth16", radius=10)
 
 
-def test_png_compression_random_lights_and_their_ranges_as_the_cli_writes_them(tmp_path, cli):
+def test_png_compression_random_lights_materials_and_bop_as_the_cli_writes_them(tmp_path, cli):
     source = models(tmp_path)
     extra = {"views": 3, "size": 24, "samples": 1, "passes": "rgb,mask", "png_compression": "best"}
+    extra.update(materials=["brass", "chrome"], cameras="bop")
     lights = {"lights": "random", "light_count": (2, 4), "light_intensity": 0.7, "light_spread": 70, "light_tint": 0.3}
     glint.dataset.render(source, tmp_path / "py", quiet=True, **extra, **lights)
     flags = ["--views", "3", "--size", "24", "--samples", "1", "--passes", "rgb,mask", "--png-compression", "best"]
     flags += ["--lights", "random", "--light-count", "2,4", "--light-intensity", "0.7", "--light-spread", "70"]
-    flags += ["--light-tint", "0.3"]
+    flags += ["--light-tint", "0.3", "--materials", "brass,chrome", "--cameras", "bop"]
     subprocess.run([str(cli), "dataset", str(source), "-o", str(tmp_path / "cli"), "-q", *flags], check=True)
     made = files(tmp_path / "py")
     assert made == files(tmp_path / "cli")
     record = json.loads(made["tetrahedron/lights.json"])
+    assert json.loads(made["tetrahedron/done.json"])["material"] in ("brass", "chrome")
+    assert {"tetrahedron/scene_camera.json", "tetrahedron/scene_gt.json"} <= set(made)
     # Each object draws its own lights (the seed mixes in the object's id).
     assert record != json.loads(made["sub_pyramid/lights.json"])
     for view in record["views"]:

@@ -78,6 +78,9 @@ pub struct DatasetArgs {
     /// Random lights' colour variation in [0, 1]: each channel is the intensity times 1 - tint u [default: 0, white]
     #[arg(long, value_name = "T")]
     pub light_tint: Option<f32>,
+    /// Material presets (glint materials lists them): one for every object, or several to draw each object's from [default: the file's materials]
+    #[arg(long, value_name = "PRESET,...", value_delimiter = ',')]
+    pub materials: Option<Vec<String>>,
     /// PNG compression: fast (fdeflate), balanced or best (zlib's default and best levels); the same pixels at each [default: fast]
     #[arg(long, value_name = "LEVEL")]
     pub png_compression: Option<String>,
@@ -124,6 +127,7 @@ impl DatasetArgs {
             light_intensity: self.light_intensity.clone(),
             light_spread: self.light_spread,
             light_tint: self.light_tint,
+            materials: self.materials.clone(),
         };
         options.apply(c, &|name| format!("--{}", name.replace('_', "-")))
     }

@@ -441,3 +441,57 @@ fn random_lights_are_drawn_per_view_within_their_ranges_and_recorded() {
     assert_eq!(bad.status, Some(2));
     assert!(bad.stderr.contains("--light-count"), "{}", bad.stderr);
 }
+
+#[test]
+fn material_presets_replace_the_files_materials_one_or_drawn_per_object() {
+    let dir = tempfile::tempdir().unwrap();
+    let models = dir.path().join("models");
+    std::fs::create_dir_all(&models).unwrap();
+    for k in 0..10 {
+        write_obj(&models.join(format!("m{k}.obj")), &[sphere([0.0, 0.0, 0.0], 1.0, 12, 6)]);
+    }
+    let base = ["dataset", "models", "--views", "1", "--size", "24", "--samples", "1", "-q", "--passes", "rgb"];
+    let run = |out: &str, extra: &[&str]| {
+        let mut args = base.to_vec();
+        args.extend(["-o", out]);
+        args.extend(extra);
+        let r = glint(dir.path(), &args);
+        assert_eq!(r.status, Some(0), "{}", r.stderr);
+        (0..10)
+            .map(|k| {
+                let done = json(&dir.path().join(out).join(format!("m{k}/done.json")));
+                let png = std::fs::read(dir.path().join(out).join(format!("m{k}/images/0000.png"))).unwrap();
+                (done["material"].as_str().map(str::to_string), png)
+            })
+            .collect::<Vec<_>>()
+    };
+    let plain = run("plain", &[]);
+    let chrome = run("chrome", &["--materials", "chrome"]);
+    assert!(plain.iter().all(|(m, _)| m.is_none()));
+    assert!(chrome.iter().all(|(m, _)| m.as_deref() == Some("chrome")));
+    assert_ne!(plain[0].1, chrome[0].1);
+    // Drawn from three: each object one of them, the same objects in the
+    // same presets in another run, and identical spheres in the same
+    // preset identical pictures.
+    let list = ["--materials", "brass,chrome,gold"];
+    let drawn = run("drawn", &list);
+    assert_eq!(drawn, run("again", &list));
+    let names: Vec<&str> = drawn.iter().map(|(m, _)| m.as_deref().unwrap()).collect();
+    assert!(names.iter().all(|n| ["brass", "chrome", "gold"].contains(n)), "{names:?}");
+    let distinct: std::collections::BTreeSet<&str> = names.iter().copied().collect();
+    assert!(distinct.len() >= 2, "{names:?}");
+    for (k, (m, png)) in drawn.iter().enumerate() {
+        if m.as_deref() == Some("chrome") {
+            assert_eq!(*png, chrome[k].1, "m{k}");
+        }
+    }
+    let mut seeded = list.to_vec();
+    seeded.extend(["--seed", "9"]);
+    assert_ne!(
+        run("seeded", &seeded).iter().map(|(m, _)| m.clone()).collect::<Vec<_>>(),
+        drawn.iter().map(|(m, _)| m.clone()).collect::<Vec<_>>()
+    );
+    let bad = glint(dir.path(), &["dataset", "models", "-o", "bad", "--materials", "brass,unobtainium"]);
+    assert_eq!(bad.status, Some(2));
+    assert!(bad.stderr.contains("--materials") && bad.stderr.contains("unobtainium"), "{}", bad.stderr);
+}

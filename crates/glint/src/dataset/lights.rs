@@ -6,7 +6,8 @@
 //! object `id` draws from [`SplitMix64`] seeded with `fnv1a64(id) ^ (seed
 //! << 32) ^ i`: the same config gives every object and view the same lights
 //! on every machine and in every run (a resumed run relights a view exactly
-//! as before), and objects do not share one lighting sequence. For each
+//! as before), and objects do not share one lighting sequence
+//! ([`super::views::object_rng`] with salt `i`). For each
 //! light, in order:
 //!
 //! 1. the count (once per view, before the lights): `lo + floor(u (hi - lo +
@@ -26,7 +27,7 @@ use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
-use super::views::SplitMix64;
+use super::views::object_rng;
 use crate::error::{Error, Result};
 use crate::light::{DirectionalLight, Light, LightColor};
 
@@ -94,7 +95,7 @@ impl LightSpec {
     /// The directional lights of view `index` of object `id`, whose eye is
     /// towards the unit vector `to_eye` from the object's centre.
     pub fn draw(&self, id: &str, index: usize, to_eye: Vec3) -> Vec<DrawnLight> {
-        let mut rng = SplitMix64::new(fnv1a64(id) ^ (u64::from(self.seed) << 32) ^ index as u64);
+        let mut rng = object_rng(id, self.seed, index as u64);
         let [c0, c1] = self.count;
         let count = c0 + ((rng.next_unit() * f64::from(c1 - c0 + 1)) as u32).min(c1 - c0);
         let (t, b) = frame_about(to_eye);
@@ -148,11 +149,6 @@ fn frame_about(n: Vec3) -> (Vec3, Vec3) {
     let a = -1.0 / (sign + n.z);
     let b = n.x * n.y * a;
     (Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x), Vec3::new(b, sign + n.y * n.y * a, -n.y))
-}
-
-/// FNV-1a, 64-bit, of `text`'s bytes.
-fn fnv1a64(text: &str) -> u64 {
-    text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, byte| (h ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3))
 }
 
 /// [`scene_lights`] of `drawn` as the scene file writes lights (`type`,

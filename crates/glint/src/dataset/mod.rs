@@ -47,6 +47,7 @@ use crate::budget::MemoryBudget;
 use crate::camera::{Camera, CameraMatrices};
 use crate::error::{Error, Result};
 use crate::frame::{Aov, AovSet, Frame};
+use crate::material::Material;
 use crate::output::{
     write_aov_with, write_color16_with, write_color_with, write_depth16_with, write_file_atomically, write_floats,
     PngCompression,
@@ -206,6 +207,11 @@ pub struct DatasetConfig {
     /// Random lights: colour variation in [0, 1] [0: white].
     #[serde(skip_serializing_if = "is_default_light_tint")]
     pub light_tint: f32,
+    /// Material presets (`glint materials`) [none: the file's materials];
+    /// one: every object's; several: each object's drawn from them
+    /// ([`DatasetConfig::material_of`]).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub materials: Vec<String>,
 }
 
 impl Default for DatasetConfig {
@@ -231,9 +237,14 @@ impl Default for DatasetConfig {
             light_intensity: DEFAULT_LIGHT_INTENSITY,
             light_spread: DEFAULT_LIGHT_SPREAD,
             light_tint: 0.0,
+            materials: Vec::new(),
         }
     }
 }
+
+/// The salt of an object's material draw (the bytes of "material"), apart
+/// from its views' light draws (salts 0, 1, ...).
+pub const MATERIAL_SALT: u64 = 0x6d61_7465_7269_616c;
 
 /// Default views per object.
 pub const DEFAULT_VIEWS: u32 = 24;
@@ -322,7 +333,23 @@ impl DatasetConfig {
         ImageSettings::validate_samples(c.samples)?;
         c.view_spec().validate()?;
         c.light_spec().validate()?;
+        if let Some(name) = c.materials.iter().find(|name| Material::preset(name).is_none()) {
+            return Err(Error::field("materials", format!("unknown preset {name:?}; `glint materials` lists them")));
+        }
         Ok(c)
+    }
+
+    /// The preset object `id` is rendered in: none (the file's materials)
+    /// without `materials`, the one given, or one of several drawn with
+    /// [`views::object_rng`] (salt [`MATERIAL_SALT`]): the same object gets
+    /// the same preset on every machine and run, objects independently.
+    pub fn material_of(&self, id: &str) -> Option<&str> {
+        let n = self.materials.len();
+        if n < 2 {
+            return self.materials.first().map(String::as_str);
+        }
+        let u = views::object_rng(id, self.seed, MATERIAL_SALT).next_unit();
+        Some(&self.materials[((u * n as f64) as usize).min(n - 1)])
     }
 
     /// The random lights' part of the config.
@@ -372,11 +399,7 @@ impl DatasetConfig {
     /// FNV-1a (64-bit) of the resolved config's TOML: what `done.json`
     /// records to tell that an object was rendered with this config.
     pub fn fingerprint(&self) -> Result<String> {
-        let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
-        for byte in self.to_toml()?.bytes() {
-            hash = (hash ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
-        }
-        Ok(format!("{hash:016x}"))
+        Ok(format!("{:016x}", views::fnv1a64(self.to_toml()?.as_bytes())))
     }
 }
 
@@ -485,6 +508,12 @@ pub fn render_object(
     scene.image.height = config.height;
     scene.image.samples = config.samples;
     scene.image.transparent = true;
+    let preset = config.material_of(&object.id);
+    if let Some(name) = preset {
+        let material = Material::preset(name).expect("resolved configs name known presets");
+        // Every slot, so per-triangle material ids stay in range.
+        scene.objects[0].materials.iter_mut().for_each(|m| *m = material);
+    }
     report.triangles = scene.triangle_count();
     let mut prepared = PreparedScene::with_budget(&scene, budget).map_err(|e| e.in_file(&object.path))?;
     let random_lights = (config.lights == LightSetup::Random).then(|| config.light_spec());
@@ -599,6 +628,10 @@ pub fn render_object(
         "triangles": report.triangles,
         "config_fingerprint": fingerprint,
     });
+    let mut done = done;
+    if let Some(name) = preset {
+        done["material"] = json!(name);
+    }
     write_json(&dir.join("done.json"), &done)?;
     report.seconds = start.elapsed().as_secs_f64();
     Ok(report)

@@ -51,6 +51,8 @@ pub struct DatasetOptions {
     pub light_spread: Option<f32>,
     /// Random lights' colour variation.
     pub light_tint: Option<f32>,
+    /// Material preset names.
+    pub materials: Option<Vec<String>>,
 }
 
 /// The view patterns by name.
@@ -187,6 +189,9 @@ impl DatasetOptions {
         if let Some(t) = self.light_tint {
             c.light_tint = t;
         }
+        if let Some(m) = &self.materials {
+            c.materials = m.clone();
+        }
         if let Some(level) = &self.png_compression {
             c.png_compression =
                 level.parse().map_err(|e: UnknownName| Error::field(name("png_compression"), e.to_string()))?;
@@ -194,8 +199,16 @@ impl DatasetOptions {
         c.resolved().map_err(|e| match e {
             // The config's own rules name the config key; say the option.
             Error::Field { path, field, message }
-                if ["bit_depth", "depth_scale", "light_count", "light_intensity", "light_spread", "light_tint"]
-                    .contains(&field.as_str()) =>
+                if [
+                    "bit_depth",
+                    "depth_scale",
+                    "light_count",
+                    "light_intensity",
+                    "light_spread",
+                    "light_tint",
+                    "materials",
+                ]
+                .contains(&field.as_str()) =>
             {
                 let field = name(&field);
                 Error::Field { path, field, message }

@@ -42,6 +42,18 @@ impl SplitMix64 {
     }
 }
 
+/// FNV-1a, 64-bit, of `bytes`: the hash of an object's id in its seeds
+/// (random lights, materials) and of a config in its fingerprint.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &byte| (h ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// The generator of object `id`'s draws of one kind (`salt`) under the
+/// run's `seed`: seeded with `fnv1a64(id) ^ (seed << 32) ^ salt`.
+pub fn object_rng(id: &str, seed: u32, salt: u64) -> SplitMix64 {
+    SplitMix64::new(fnv1a64(id.as_bytes()) ^ (u64::from(seed) << 32) ^ salt)
+}
+
 /// How the view directions are laid out.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
