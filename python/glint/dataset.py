@@ -126,7 +126,8 @@ def render(
     "orbit", "random", "hemisphere"); ``azimuths`` and ``elevations`` (orbit);
     ``radius`` and ``fov`` (a number or ``(min, max)``); ``seed``; ``size``
     (``"WxH"``, an int, or ``(w, h)``); ``samples``; ``passes`` ("rgb",
-    "depth", "normal", "mask", "distance", "camera_normal", "depth16"; a
+    "depth", "normal", "mask", "distance", "camera_normal", "depth16",
+    "instance"; a
     list or a comma-separated string); ``bit_depth`` (8 or 16: the colour
     PNG's); ``depth_scale`` (object radii per step of "depth16");
     ``cameras`` ("nerf", "opencv", "colmap", "bop"); ``png_compression`` ("fast",

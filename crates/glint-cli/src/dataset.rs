@@ -51,7 +51,7 @@ pub struct DatasetArgs {
     /// Supersamples per axis: 1, 2 or 4 [default: 2]
     #[arg(long, value_name = "S")]
     pub samples: Option<u32>,
-    /// Per-view files: rgb, depth, normal, mask, distance (ray distance), camera_normal (OpenCV camera space), depth16 (uint16 PNG depth), comma-separated [default: rgb,depth,normal,mask]
+    /// Per-view files: rgb, depth, normal, mask, distance (ray distance), camera_normal (OpenCV camera space), depth16 (uint16 PNG depth), instance (uint16 PNG, 1 on the object), comma-separated [default: rgb,depth,normal,mask]
     #[arg(long, value_name = "PASS,...", value_delimiter = ',')]
     pub passes: Option<Vec<String>>,
     /// Bits per channel of the colour PNG: 8 or 16 [default: 8]

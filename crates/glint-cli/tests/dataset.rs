@@ -495,3 +495,33 @@ fn material_presets_replace_the_files_materials_one_or_drawn_per_object() {
     assert_eq!(bad.status, Some(2));
     assert!(bad.stderr.contains("--materials") && bad.stderr.contains("unobtainium"), "{}", bad.stderr);
 }
+
+#[test]
+fn the_instance_pass_is_one_on_the_object_and_zero_where_empty() {
+    let dir = tempfile::tempdir().unwrap();
+    write_obj(&dir.path().join("ball.obj"), &[sphere([0.0, 0.0, 0.0], 1.0, 24, 12)]);
+    let args = ["dataset", "ball.obj", "-o", "out", "--views", "2", "--size", "40", "-q", "--passes", "mask,instance"];
+    let run = glint(dir.path(), &args);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let object = dir.path().join("out/ball");
+    let (w, h, kind, mask) = read_png(&object.join("masks/0001.png"));
+    let (iw, ih, ikind, ids) = read_png(&object.join("instances/0001.png"));
+    assert_eq!((iw, ih, ikind), (w, h, png::ColorType::Grayscale));
+    assert_eq!((kind, ids.len()), (png::ColorType::Grayscale, 2 * mask.len()));
+    let (mut on, mut off) = (0, 0);
+    for (k, &m) in mask.iter().enumerate() {
+        let id = u16::from_be_bytes([ids[2 * k], ids[2 * k + 1]]);
+        // The nearest sample's object where covered at all; whole pixels
+        // are the object, empty ones nothing.
+        assert!(id <= 1, "pixel {k}: {id}");
+        assert!(id == 0 || m > 0, "pixel {k}: id {id}, mask {m}");
+        assert!(m < 255 || id == 1, "pixel {k}: id {id}, mask {m}");
+        assert!(m > 0 || id == 0, "pixel {k}: id {id}, mask {m}");
+        if id == 1 {
+            on += 1
+        } else {
+            off += 1
+        }
+    }
+    assert!(on > 100 && off > 100, "{on} on, {off} off");
+}

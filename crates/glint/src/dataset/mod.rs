@@ -85,12 +85,24 @@ pub enum Pass {
     /// nearest; 0 where empty (BOP's convention). The config is refused when
     /// its farthest view could see a depth past 65535 steps.
     Depth16,
+    /// Instance ids as 16-bit grey PNG: `instances/NNNN.png`, 1 on the
+    /// object and 0 where empty (one object a scene: BOP's `obj_id` 1),
+    /// from each pixel's nearest sample as depth and normals are.
+    Instance,
 }
 
 impl Pass {
     /// Every pass, in the order files are listed.
-    pub const ALL: [Pass; 7] =
-        [Pass::Rgb, Pass::Depth, Pass::Normal, Pass::Mask, Pass::Distance, Pass::CameraNormal, Pass::Depth16];
+    pub const ALL: [Pass; 8] = [
+        Pass::Rgb,
+        Pass::Depth,
+        Pass::Normal,
+        Pass::Mask,
+        Pass::Distance,
+        Pass::CameraNormal,
+        Pass::Depth16,
+        Pass::Instance,
+    ];
 
     /// The passes a run writes unless told.
     pub const DEFAULT: [Pass; 4] = [Pass::Rgb, Pass::Depth, Pass::Normal, Pass::Mask];
@@ -105,6 +117,7 @@ impl Pass {
             Pass::Distance => "distance",
             Pass::CameraNormal => "camera_normal",
             Pass::Depth16 => "depth16",
+            Pass::Instance => "instance",
         }
     }
 
@@ -118,6 +131,7 @@ impl Pass {
             Pass::Distance => format!("distance/{index:04}.exr"),
             Pass::CameraNormal => format!("camera_normals/{index:04}.exr"),
             Pass::Depth16 => format!("depth16/{index:04}.png"),
+            Pass::Instance => format!("instances/{index:04}.png"),
         }
     }
 }
@@ -524,6 +538,7 @@ pub fn render_object(
     for pass in passes {
         match pass {
             Pass::Depth | Pass::Distance | Pass::Depth16 => aovs = aovs.with(Aov::Depth),
+            Pass::Instance => aovs = aovs.with(Aov::ObjectId),
             Pass::Normal | Pass::CameraNormal => aovs = aovs.with(Aov::Normal),
             Pass::Mask => aovs = aovs.with(Aov::Alpha),
             Pass::Rgb => {}
@@ -574,7 +589,7 @@ pub fn render_object(
                     Pass::Depth => record.depth = Some(relative),
                     Pass::Normal => record.normal = Some(relative),
                     Pass::Mask => record.mask = Some(relative),
-                    Pass::Distance | Pass::CameraNormal | Pass::Depth16 => {}
+                    Pass::Distance | Pass::CameraNormal | Pass::Depth16 | Pass::Instance => {}
                 }
             }
             files.push(record);
@@ -680,6 +695,8 @@ fn write_view(dir: &Path, config: &DatasetConfig, job: &ViewJob) -> Result<()> {
                 write_floats(&path, frame, &["R", "G", "B"], &normals)?
             }
             Pass::Depth16 => write_depth16_with(&path, frame, config.depth_scale, level)?,
+            // The object id AOV's PNG is id + 1: 1 on the object, 0 empty.
+            Pass::Instance => write_aov_with(&path, frame, Aov::ObjectId, level)?,
         }
     }
     Ok(())
