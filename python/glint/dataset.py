@@ -132,7 +132,7 @@ def render(
     PNG's); ``depth_scale`` (object radii per step of "depth16");
     ``cameras`` ("nerf", "opencv", "colmap", "bop"); ``png_compression`` ("fast",
     the default, "balanced" or "best": zlib's default and best levels;
-    the same pixels at each); ``lights`` ("rig" or "random") and the random lights' ranges
+    the same pixels at each); ``lights`` ("rig", "random" or "file") and the random lights' ranges
     ``light_count`` (an int or ``(min, max)``), ``light_intensity`` (a
     number or ``(min, max)``), ``light_spread`` (degrees) and
     ``light_tint``; ``materials`` (preset names, ``glint.Material.presets()``: one

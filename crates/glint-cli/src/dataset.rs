@@ -63,7 +63,7 @@ pub struct DatasetArgs {
     /// Camera files: nerf, opencv, colmap, bop (scene_camera.json and scene_gt.json, the mesh file's units as mm), comma-separated [default: nerf,opencv,colmap]
     #[arg(long, value_name = "FORMAT,...", value_delimiter = ',')]
     pub cameras: Option<Vec<String>>,
-    /// Lights: rig (three fixed lights, the same for every view) or random (directional lights drawn for each view from the ranges below) [default: rig]
+    /// Lights: rig (three fixed lights, the same for every view), random (directional lights drawn for each view from the ranges below) or file (the file's own, moved with the object; the rig where it has none) [default: rig]
     #[arg(long, value_name = "SETUP")]
     pub lights: Option<String>,
     /// Random lights per view, fixed or a range MIN,MAX in 1..=8 [default: 1,3]

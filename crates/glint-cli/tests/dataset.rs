@@ -525,3 +525,57 @@ fn the_instance_pass_is_one_on_the_object_and_zero_where_empty() {
     }
     assert!(on > 100 && off > 100, "{on} on, {off} off");
 }
+
+#[test]
+fn file_lights_are_moved_with_the_object_and_a_file_without_lights_gets_the_rig() {
+    let dir = tempfile::tempdir().unwrap();
+    // A 2 x 2 quad at z = 0 facing +z and a point light 0.5 above its
+    // centre (glTF, its buffer beside it).
+    let positions: Vec<u8> = [-1.0f32, -1.0, 0.0, 1.0, -1.0, 0.0, -1.0, 1.0, 0.0, 1.0, 1.0, 0.0]
+        .iter()
+        .flat_map(|f| f.to_le_bytes())
+        .collect();
+    std::fs::write(dir.path().join("quad.bin"), &positions).unwrap();
+    let gltf = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "extensionsUsed": ["KHR_lights_punctual"],
+        "scene": 0,
+        "scenes": [{"nodes": [0, 1]}],
+        "nodes": [{"mesh": 0}, {"extensions": {"KHR_lights_punctual": {"light": 0}}, "translation": [0.0, 0.0, 0.5]}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "mode": 5, "material": 0}]}],
+        "materials": [{"pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.8, 0.8, 1.0], "metallicFactor": 0.0, "roughnessFactor": 1.0}}],
+        "extensions": {"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": 3.0}]}},
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1, -1, 0], "max": [1, 1, 0]}],
+        "bufferViews": [{"buffer": 0, "byteLength": 48}],
+        "buffers": [{"uri": "quad.bin", "byteLength": 48}]
+    });
+    std::fs::write(dir.path().join("quad.gltf"), gltf.to_string()).unwrap();
+    write_obj(&dir.path().join("ball.obj"), &[sphere([0.0, 0.0, 0.0], 1.0, 12, 6)]);
+    let base = ["--views", "1", "--size", "40", "--samples", "1", "--passes", "rgb"];
+    let render = |source: &str, out: &str, lights: &str| {
+        let mut args = vec!["dataset", source, "-o", out, "--lights", lights];
+        args.extend(base);
+        let r = glint(dir.path(), &args);
+        assert_eq!(r.status, Some(0), "{}", r.stderr);
+        let (_, _, _, rgba) = read_png(
+            &dir.path()
+                .join(out)
+                .join(source.trim_end_matches(".gltf").trim_end_matches(".obj"))
+                .join("images/0000.png"),
+        );
+        (rgba, r.stderr)
+    };
+    let (lit, said) = render("quad.gltf", "file", "file");
+    assert!(!said.contains("warning"), "{said}");
+    let (rig, _) = render("quad.gltf", "rig", "rig");
+    assert_ne!(lit, rig);
+    // The view looks at the quad face on: its centre pixel is 0.5 / sqrt 2
+    // radii below the light, a pixel 11 across and down 2.5 times farther
+    // and more slanted: far darker under the file's point light.
+    let red = |rgba: &[u8], x: usize, y: usize| rgba[4 * (40 * y + x)];
+    let (centre, corner) = (red(&lit, 20, 20), red(&lit, 31, 31));
+    assert!(f64::from(centre) > 1.5 * f64::from(corner) && corner > 0, "centre {centre}, corner {corner}");
+    // An OBJ has no lights: the rig, and a warning naming the file.
+    let (_, said) = render("ball.obj", "obj", "file");
+    assert!(said.contains("ball.obj") && said.contains("the rig lights it"), "{said}");
+}

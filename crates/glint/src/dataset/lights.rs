@@ -29,7 +29,7 @@ use serde_json::json;
 
 use super::views::object_rng;
 use crate::error::{Error, Result};
-use crate::light::{DirectionalLight, Light, LightColor};
+use crate::light::{Attenuation, DirectionalLight, DiskLight, Light, LightColor, PointLight, RectLight, SpotLight};
 
 /// How each view is lit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -41,12 +41,41 @@ pub enum LightSetup {
     Rig,
     /// Directional lights drawn for each view (the module docs).
     Random,
+    /// The file's own lights (glTF's `KHR_lights_punctual`), moved and
+    /// scaled with the object ([`normalized`]); the rig where it has none.
+    File,
 }
 
 crate::names::enum_names!(LightSetup {
     "rig" => LightSetup::Rig; "three fixed lights, the same for every view",
     "random" => LightSetup::Random; "directional lights drawn for each view from the light ranges",
+    "file" => LightSetup::File; "the file's own lights (glTF), moved with the object; the rig where it has none",
 });
+
+/// `light` of the file's frame in the normalised world `p_world = (p_file -
+/// centre) / radius`: positions moved and scaled, area lights' sizes scaled,
+/// directions kept, and distance attenuation `k_c + k_l d + k_q d^2`
+/// rewritten for distances `radius` times shorter (`[k_c, k_l r, k_q r^2]`),
+/// so that every point of the object receives what it received in the file.
+pub fn normalized(light: Light, centre: Vec3, radius: f32) -> Light {
+    let at = |p: Vec3| (p - centre) / radius;
+    let attenuation = |a: Attenuation| Attenuation {
+        constant: a.constant,
+        linear: a.linear * radius,
+        quadratic: a.quadratic * radius * radius,
+    };
+    match light {
+        Light::Ambient { .. } | Light::Directional(_) => light,
+        Light::Point(p) => {
+            Light::Point(PointLight { position: at(p.position), attenuation: attenuation(p.attenuation), ..p })
+        }
+        Light::Spot(s) => {
+            Light::Spot(SpotLight { position: at(s.position), attenuation: attenuation(s.attenuation), ..s })
+        }
+        Light::Rect(r) => Light::Rect(RectLight { position: at(r.position), u: r.u / radius, v: r.v / radius, ..r }),
+        Light::Disk(d) => Light::Disk(DiskLight { position: at(d.position), radius: d.radius / radius, ..d }),
+    }
+}
 
 /// The most random lights one view may have.
 pub const MAX_RANDOM_LIGHTS: u32 = 8;
@@ -224,6 +253,31 @@ mod tests {
             (0..100).flat_map(|i| s.draw("x", i, Vec3::Y)).filter(|l| (-l.direction).dot(Vec3::Y) < -0.5).count();
         // A quarter of the sphere's area lies beyond 120 degrees: 200 of 800.
         assert!((150..=250).contains(&behind), "{behind}");
+    }
+
+    /// A point of the object and a point light in the file's frame: the
+    /// normalised light's attenuation at the normalised distance is the
+    /// file's at the file's distance (worked in f64 by hand).
+    #[test]
+    fn normalized_lights_light_the_object_as_in_the_file() {
+        let (centre, radius) = (Vec3::new(3.0, -1.0, 2.0), 4.0);
+        let a = Attenuation { constant: 0.5, linear: 0.25, quadratic: 0.125 };
+        let color = LightColor::default();
+        let light =
+            Light::Point(PointLight { shadows: false, position: Vec3::new(9.0, 1.0, 2.0), attenuation: a, color });
+        let Light::Point(p) = normalized(light, centre, radius) else { panic!() };
+        assert_eq!(p.position, Vec3::new(1.5, 0.5, 0.0));
+        let point = Vec3::new(4.0, -1.0, 2.0);
+        let d_file = f64::from((Vec3::new(9.0, 1.0, 2.0) - point).length());
+        let d_world = f64::from((p.position - (point - centre) / radius).length());
+        let want = 0.5 + 0.25 * d_file + 0.125 * d_file * d_file;
+        let got = f64::from(p.attenuation.constant)
+            + f64::from(p.attenuation.linear) * d_world
+            + f64::from(p.attenuation.quadratic) * d_world * d_world;
+        assert!((got - want).abs() < 1e-5 * want, "{got} vs {want}");
+        // Directions and ambient lights stay.
+        let sun = Light::Directional(DirectionalLight { shadows: false, direction: Vec3::X, color });
+        assert_eq!(normalized(sun, centre, radius), sun);
     }
 
     #[test]

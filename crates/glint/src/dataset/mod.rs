@@ -517,7 +517,14 @@ pub fn render_object(
     let normalization = Normalization { centre, radius };
     scene.objects[0].world_from_object = normalization.matrix();
     let rig_view = framing_camera(Vec3::splat(-1.0), Vec3::splat(1.0), DEFAULT_VIEW);
-    scene.lights = three_light_rig((rig_view.target - rig_view.eye).normalize(), rig_view.up);
+    if config.lights == LightSetup::File && model.file_lights {
+        scene.lights = scene.lights.iter().map(|&l| lights::normalized(l, centre, radius)).collect();
+    } else {
+        if config.lights == LightSetup::File {
+            warn(format!("{}: has no lights of its own; the rig lights it", object.path.display()));
+        }
+        scene.lights = three_light_rig((rig_view.target - rig_view.eye).normalize(), rig_view.up);
+    }
     scene.image.width = config.width;
     scene.image.height = config.height;
     scene.image.samples = config.samples;

@@ -45,6 +45,8 @@ pub struct ModelScene {
     /// One line: what the scene's camera, lights and materials are and
     /// where each came from.
     pub summary: String,
+    /// Whether the scene's lights are the file's own (else the rig).
+    pub file_lights: bool,
 }
 
 /// Whether `path` names a mesh file (by extension, in any case) rather than
@@ -199,6 +201,7 @@ pub fn load_model(path: &Path, view: Option<(f32, f32)>, warn: &mut dyn FnMut(St
         scene.image.width = ((scene.image.height as f32 * a).round() as u32).clamp(1, super::MAX_IMAGE_SIZE);
     }
 
+    let file_lights = !lights.is_empty();
     if lights.is_empty() {
         said.push("a three-light rig".into());
         scene.lights = three_light_rig((camera.target - camera.eye).normalize(), camera.up);
@@ -229,7 +232,7 @@ pub fn load_model(path: &Path, view: Option<(f32, f32)>, warn: &mut dyn FnMut(St
     object.source = super::MeshSource::File(std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf()));
     scene.objects.push(object);
     let summary = format!("{name}: {}", said.join(", "));
-    Ok(ModelScene { scene, cameras, summary })
+    Ok(ModelScene { scene, cameras, summary, file_lights })
 }
 
 #[cfg(test)]
