@@ -4,6 +4,8 @@ options, the same files; resumable; on a Dask cluster the same files again."""
 from __future__ import annotations
 
 import json
+import os
+import signal
 import subprocess
 
 import pytest
@@ -131,6 +133,37 @@ def test_a_dask_cluster_writes_the_same_files(tmp_path):
     assert [r["id"] for r in remote.objects] == [r["id"] for r in local.objects]
     assert (remote.done, remote.views_rendered) == (2, 6)
     assert len((tmp_path / "dask" / "log.jsonl").read_text().splitlines()) == 2
+
+
+def test_a_dask_worker_killed_mid_run_loses_nothing(tmp_path):
+    """Two worker processes; one is killed (SIGKILL) as the first object
+    comes back. Dask gives its tasks to the other (and the nanny restarts
+    it); an object cut mid-write is rendered again, its temporary files
+    swept: the tree equals a single-process run's, byte for byte."""
+    distributed = pytest.importorskip("dask.distributed")
+    source = tmp_path / "models"
+    source.mkdir()
+    for k in range(8):
+        (source / f"m{k}.obj").write_text(PYRAMID if k % 2 else TETRAHEDRON)
+    options = {"views": 8, "size": 64, "samples": 2, "passes": ["rgb", "depth", "mask"]}
+    glint.dataset.render(source, tmp_path / "local", quiet=True, **options)
+    killed = []
+    with distributed.LocalCluster(
+        n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None
+    ) as cluster, distributed.Client(cluster) as client:
+        victim = sorted(client.run(os.getpid).values())[0]
+
+        def kill_one(result):
+            if not killed:
+                os.kill(victim, signal.SIGKILL)
+                killed.append(result["id"])
+
+        remote = glint.dataset.render(
+            source, tmp_path / "dask", quiet=True, client=client, on_object=kill_one, **options
+        )
+    assert killed
+    assert (remote.done, remote.failed) == (8, [])
+    assert files(tmp_path / "dask") == files(tmp_path / "local")
 
 
 def test_ray_distance_camera_normals_and_16_bit_colour_as_the_cli_writes_them(tmp_path, cli):

@@ -579,3 +579,55 @@ fn file_lights_are_moved_with_the_object_and_a_file_without_lights_gets_the_rig(
     let (_, said) = render("ball.obj", "obj", "file");
     assert!(said.contains("ball.obj") && said.contains("the rig lights it"), "{said}");
 }
+
+/// Every file under `root` but the log, by relative path.
+fn tree(root: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    let mut out = std::collections::BTreeMap::new();
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.file_name().unwrap() != "log.jsonl" {
+                let name = path.strip_prefix(root).unwrap().to_string_lossy().into_owned();
+                out.insert(name, std::fs::read(&path).unwrap());
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn a_run_killed_at_any_moment_and_rerun_writes_the_uninterrupted_tree() {
+    let dir = tempfile::tempdir().unwrap();
+    let models = dir.path().join("models");
+    std::fs::create_dir_all(&models).unwrap();
+    for k in 0..6 {
+        write_obj(&models.join(format!("m{k}.obj")), &[sphere([0.0, 0.0, 0.0], 1.0 + k as f64, 48, 24)]);
+    }
+    // About a second uninterrupted (the dev build); the cuts land early.
+    let options = ["--views", "16", "--size", "128", "-q", "--passes", "rgb,depth,normal,mask,depth16"];
+    let mut whole = vec!["dataset", "models", "-o", "whole"];
+    whole.extend(options);
+    assert_eq!(glint(dir.path(), &whole).status, Some(0));
+    let want = tree(&dir.path().join("whole"));
+    // Killed (SIGKILL) after a few delays, each rerun picks up where the
+    // last was cut; some cuts land mid-write and leave temporary files.
+    let mut args = vec!["dataset", "models", "-o", "cut"];
+    args.extend(options);
+    for delay_ms in [50, 120, 200, 300] {
+        let mut child =
+            Command::new(env!("CARGO_BIN_EXE_glint")).args(&args).current_dir(dir.path()).spawn().expect("run glint");
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let _ = child.kill();
+        child.wait().unwrap();
+    }
+    let last = glint(dir.path(), &args);
+    assert_eq!(last.status, Some(0), "{}", last.stderr);
+    let got = tree(&dir.path().join("cut"));
+    assert_eq!(got.keys().collect::<Vec<_>>(), want.keys().collect::<Vec<_>>());
+    for (name, bytes) in &want {
+        assert!(got[name] == *bytes, "{name} differs");
+    }
+}

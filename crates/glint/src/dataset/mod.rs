@@ -49,8 +49,8 @@ use crate::error::{Error, Result};
 use crate::frame::{Aov, AovSet, Frame};
 use crate::material::Material;
 use crate::output::{
-    write_aov_with, write_color16_with, write_color_with, write_depth16_with, write_file_atomically, write_floats,
-    PngCompression,
+    is_temporary_name, write_aov_with, write_color16_with, write_color_with, write_depth16_with, write_file_atomically,
+    write_floats, PngCompression,
 };
 use crate::pipeline::{PreparedScene, RenderOptions};
 use crate::scene::model::{bounding_sphere, framing_camera, load_model, three_light_rig, DEFAULT_VIEW};
@@ -439,6 +439,13 @@ pub struct ObjectReport {
 /// same config (a rerun resumes only what the same config wrote).
 pub fn prepare_output(out: &Path, config: &DatasetConfig) -> Result<()> {
     std::fs::create_dir_all(out).map_err(|err| Error::io(out, &err))?;
+    // A run killed while writing config.toml left its temporary file.
+    for entry in std::fs::read_dir(out).map_err(|err| Error::io(out, &err))? {
+        let entry = entry.map_err(|err| Error::io(out, &err))?;
+        if entry.file_name().to_str().is_some_and(is_temporary_name) && entry.path().is_file() {
+            std::fs::remove_file(entry.path()).map_err(|err| Error::io(entry.path(), &err))?;
+        }
+    }
     let path = config_path(out);
     let text = config.to_toml()?;
     match std::fs::read_to_string(&path) {
@@ -508,6 +515,10 @@ pub fn render_object(
         return Ok(report);
     }
 
+    // This task renders the object now: temporary files in its folder are
+    // an earlier attempt's, killed while writing (a kill -9, a lost Dask
+    // worker), and would make the tree differ from an uninterrupted run's.
+    remove_temporaries(&dir)?;
     let model = load_model(&object.path, Some(DEFAULT_VIEW), warn)?;
     let mut scene = model.scene;
     let Some((lo, hi)) = scene.objects[0].mesh.bounds() else {
@@ -657,6 +668,27 @@ pub fn render_object(
     write_json(&dir.join("done.json"), &done)?;
     report.seconds = start.elapsed().as_secs_f64();
     Ok(report)
+}
+
+/// Remove the atomic writer's temporary files ([`is_temporary_name`])
+/// anywhere under `dir` (nothing if it does not exist).
+fn remove_temporaries(dir: &Path) -> Result<()> {
+    let entries = match std::fs::read_dir(dir) {
+        Ok(entries) => entries,
+        Err(err) if err.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(err) => return Err(Error::io(dir, &err)),
+    };
+    for entry in entries {
+        let entry = entry.map_err(|err| Error::io(dir, &err))?;
+        let path = entry.path();
+        let kind = entry.file_type().map_err(|err| Error::io(&path, &err))?;
+        if kind.is_dir() {
+            remove_temporaries(&path)?;
+        } else if kind.is_file() && entry.file_name().to_str().is_some_and(is_temporary_name) {
+            std::fs::remove_file(&path).map_err(|err| Error::io(&path, &err))?;
+        }
+    }
+    Ok(())
 }
 
 /// One rendered view, to be written by a writer thread.

@@ -337,6 +337,16 @@ fn write_atomically(target: &Path, encode: impl FnOnce(&mut BufWriter<File>) -> 
     result
 }
 
+/// Whether `name` is one of [`write_file_atomically`]'s temporary files
+/// (`.x.png.tmp-PID-N`): what a process killed while writing leaves.
+pub fn is_temporary_name(name: &str) -> bool {
+    let Some(rest) = name.strip_prefix('.') else { return false };
+    let Some((_, tail)) = rest.rsplit_once(".tmp-") else { return false };
+    let mut parts = tail.split('-');
+    let numeric = |p: Option<&str>| p.is_some_and(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()));
+    numeric(parts.next()) && numeric(parts.next()) && parts.next().is_none()
+}
+
 /// Create a new, empty temporary file beside `target`, named after it, the
 /// process and a counter: `.x.png.tmp-PID-N`.
 fn create_temporary(target: &Path) -> Result<(PathBuf, File)> {
@@ -375,6 +385,20 @@ fn fill_and_sync(file: File, encode: impl FnOnce(&mut BufWriter<File>) -> Encode
 mod tests {
     use super::*;
     use crate::frame::{AovBuffer, RenderStats};
+
+    #[test]
+    fn the_writers_temporary_names_are_recognised_and_nothing_else() {
+        let dir = TestDir::new("temporary-names");
+        let (path, _file) = create_temporary(&dir.0.join("0001.png")).unwrap();
+        let name = path.file_name().unwrap().to_str().unwrap().to_string();
+        assert!(is_temporary_name(&name), "{name}");
+        for other in
+            ["0001.png", ".0001.png", ".0001.png.tmp-", ".0001.png.tmp-12", ".x.tmp-1-2-3", "x.tmp-1-2", ".x.tmp-a-2"]
+        {
+            assert!(!is_temporary_name(other), "{other}");
+        }
+        assert!(is_temporary_name(".a.tmp-b.png.tmp-7-0"));
+    }
 
     /// A fresh, empty directory under the system temporary directory,
     /// removed when dropped.
