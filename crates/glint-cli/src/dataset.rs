@@ -180,20 +180,18 @@ pub fn run(args: &DatasetArgs) -> Result<bool> {
                         } else {
                             format!("{} rendered, {} already there", r.rendered, r.skipped)
                         };
-                        bar.suspend(|| {
-                            print_stderr(&format!(
-                                "glint: {}: {} views ({what}), {} triangles, {:.2} s",
-                                r.id,
-                                r.rendered + r.skipped,
-                                r.triangles,
-                                r.seconds
-                            ))
-                        });
+                        say(format!(
+                            "glint: {}: {} views ({what}), {} triangles, {:.2} s",
+                            r.id,
+                            r.rendered + r.skipped,
+                            r.triangles,
+                            r.seconds
+                        ));
                     }
                 }
                 Outcome::Failed(_, err) => {
                     bar.inc(1);
-                    bar.suspend(|| print_stderr(&format!("glint: error: {}", crate::one_line(err))));
+                    say(format!("glint: error: {}", crate::one_line(err)));
                 }
             },
         )

@@ -307,12 +307,23 @@ impl SceneNeeds {
         needs.clusters = bytes_of::<Option<crate::pipeline::cluster::TriangleCluster>>(
             needs.triangles.div_ceil(crate::pipeline::cluster::CLUSTER_TRIANGLES as u64) as usize,
         );
-        needs.light_table_lights =
-            scene.lights.iter().filter(|l| !matches!(l, crate::light::Light::Ambient { .. })).count() as u64;
-        if scene.lights.iter().any(|l| l.shadows()) {
-            needs.occluders = crate::shade::shadow::Occluders::bytes_for(needs.triangles as usize);
-        }
-        needs
+        needs.with_lights(&scene.lights)
+    }
+
+    /// These needs under `lights` instead: a column of the light table per
+    /// light that is not ambient (the table itself not yet counted, as in
+    /// [`SceneNeeds::of`]) and the shadow rays' hierarchy where any light
+    /// casts shadows.
+    pub fn with_lights(mut self, lights: &[crate::light::Light]) -> SceneNeeds {
+        self.light_table_lights =
+            lights.iter().filter(|l| !matches!(l, crate::light::Light::Ambient { .. })).count() as u64;
+        (self.light_table_rows, self.light_table) = (0, 0);
+        self.occluders = if lights.iter().any(|l| l.shadows()) {
+            crate::shade::shadow::Occluders::bytes_for(self.triangles as usize)
+        } else {
+            0
+        };
+        self
     }
 
     /// These needs with the light table of `materials` distinct materials

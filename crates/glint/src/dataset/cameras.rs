@@ -62,6 +62,12 @@ impl Intrinsics {
     pub fn camera_angle_y(&self) -> f64 {
         2.0 * (f64::from(self.height) / (2.0 * self.fl_y)).atan()
     }
+    /// OpenCV's K (rows), whose pixel centres are at integers: the
+    /// principal point half a pixel before these intrinsics' (OpenCV's and
+    /// BOP's camera files).
+    pub fn opencv_k(&self) -> [[f64; 3]; 3] {
+        [[self.fl_x, 0.0, self.cx - 0.5], [0.0, self.fl_y, self.cy - 0.5], [0.0, 0.0, 1.0]]
+    }
 }
 
 /// The ray distance of every pixel of `frame` (which holds the depth AOV):
@@ -293,7 +299,7 @@ pub fn opencv_json(views: &[ViewPoint], files: &[ViewFiles], width: u32, height:
                 "file_path": f.color,
                 "width": width,
                 "height": height,
-                "K": [[k.fl_x, 0.0, k.cx - 0.5], [0.0, k.fl_y, k.cy - 0.5], [0.0, 0.0, 1.0]],
+                "K": k.opencv_k(),
                 "R": r,
                 "t": t,
             })
@@ -323,7 +329,7 @@ pub fn bop_json(views: &[ViewPoint], width: u32, height: u32, n: &Normalization,
         let (rot, t) = world_to_camera_cv(&view_camera(v));
         let t_mm: Vec<f64> = (0..3).map(|row| r * t[row] - (0..3).map(|j| rot[row][j] * c[j]).sum::<f64>()).collect();
         let rot: Vec<f64> = rot.iter().flatten().copied().collect();
-        let cam_k = [k.fl_x, 0.0, k.cx - 0.5, 0.0, k.fl_y, k.cy - 0.5, 0.0, 0.0, 1.0];
+        let cam_k: Vec<f64> = k.opencv_k().concat();
         cameras.insert(
             i.to_string(),
             json!({ "cam_K": cam_k, "cam_R_w2c": rot, "cam_t_w2c": t_mm, "depth_scale": r * f64::from(depth_scale) }),

@@ -30,6 +30,8 @@ use serde_json::json;
 use super::views::object_rng;
 use crate::error::{Error, Result};
 use crate::light::{Attenuation, DirectionalLight, DiskLight, Light, LightColor, PointLight, RectLight, SpotLight};
+use crate::shade::brdf::frame_about;
+use crate::wide::V3;
 
 /// How each view is lit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -127,7 +129,8 @@ impl LightSpec {
         let mut rng = object_rng(id, self.seed, index as u64);
         let [c0, c1] = self.count;
         let count = c0 + ((rng.next_unit() * f64::from(c1 - c0 + 1)) as u32).min(c1 - c0);
-        let (t, b) = frame_about(to_eye);
+        let (t, b) = frame_about(V3::from_vec3(to_eye));
+        let (t, b) = (t.to_vec3(), b.to_vec3());
         let cos_spread = f64::from(self.spread).to_radians().cos();
         let mut lights = Vec::with_capacity(count as usize);
         for _ in 0..count {
@@ -169,15 +172,6 @@ pub fn scene_lights(drawn: &[DrawnLight]) -> Vec<Light> {
         })
     }));
     lights
-}
-
-/// Two unit vectors completing unit `n` to an orthonormal frame (Duff et
-/// al. 2017).
-fn frame_about(n: Vec3) -> (Vec3, Vec3) {
-    let sign = 1f32.copysign(n.z);
-    let a = -1.0 / (sign + n.z);
-    let b = n.x * n.y * a;
-    (Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x), Vec3::new(b, sign + n.y * n.y * a, -n.y))
 }
 
 /// [`scene_lights`] of `drawn` as the scene file writes lights (`type`,

@@ -439,13 +439,9 @@ pub struct ObjectReport {
 /// same config (a rerun resumes only what the same config wrote).
 pub fn prepare_output(out: &Path, config: &DatasetConfig) -> Result<()> {
     std::fs::create_dir_all(out).map_err(|err| Error::io(out, &err))?;
-    // A run killed while writing config.toml left its temporary file.
-    for entry in std::fs::read_dir(out).map_err(|err| Error::io(out, &err))? {
-        let entry = entry.map_err(|err| Error::io(out, &err))?;
-        if entry.file_name().to_str().is_some_and(is_temporary_name) && entry.path().is_file() {
-            std::fs::remove_file(entry.path()).map_err(|err| Error::io(entry.path(), &err))?;
-        }
-    }
+    // A run killed while writing config.toml left its temporary file (the
+    // objects' folders are swept by the objects' own attempts).
+    remove_temporaries(out, false)?;
     let path = config_path(out);
     let text = config.to_toml()?;
     match std::fs::read_to_string(&path) {
@@ -518,7 +514,7 @@ pub fn render_object(
     // This task renders the object now: temporary files in its folder are
     // an earlier attempt's, killed while writing (a kill -9, a lost Dask
     // worker), and would make the tree differ from an uninterrupted run's.
-    remove_temporaries(&dir)?;
+    remove_temporaries(&dir, true)?;
     let model = load_model(&object.path, Some(DEFAULT_VIEW), warn)?;
     let mut scene = model.scene;
     let Some((lo, hi)) = scene.objects[0].mesh.bounds() else {
@@ -654,14 +650,13 @@ pub fn render_object(
             .collect();
         write_json(&dir.join("lights.json"), &json!({ "lights": "random", "views": views }))?;
     }
-    let done = json!({
+    let mut done = json!({
         "id": object.id,
         "source": object.path.display().to_string(),
         "views": views.len(),
         "triangles": report.triangles,
         "config_fingerprint": fingerprint,
     });
-    let mut done = done;
     if let Some(name) = preset {
         done["material"] = json!(name);
     }
@@ -670,9 +665,10 @@ pub fn render_object(
     Ok(report)
 }
 
-/// Remove the atomic writer's temporary files ([`is_temporary_name`])
-/// anywhere under `dir` (nothing if it does not exist).
-fn remove_temporaries(dir: &Path) -> Result<()> {
+/// Remove the atomic writer's temporary files ([`is_temporary_name`]) in
+/// `dir`, and in its subfolders when `recurse` (nothing if it does not
+/// exist).
+fn remove_temporaries(dir: &Path, recurse: bool) -> Result<()> {
     let entries = match std::fs::read_dir(dir) {
         Ok(entries) => entries,
         Err(err) if err.kind() == std::io::ErrorKind::NotFound => return Ok(()),
@@ -683,7 +679,9 @@ fn remove_temporaries(dir: &Path) -> Result<()> {
         let path = entry.path();
         let kind = entry.file_type().map_err(|err| Error::io(&path, &err))?;
         if kind.is_dir() {
-            remove_temporaries(&path)?;
+            if recurse {
+                remove_temporaries(&path, true)?;
+            }
         } else if kind.is_file() && entry.file_name().to_str().is_some_and(is_temporary_name) {
             std::fs::remove_file(&path).map_err(|err| Error::io(&path, &err))?;
         }

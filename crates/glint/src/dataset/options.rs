@@ -86,7 +86,7 @@ pub fn parse_names<T: Copy>(option: &str, names: &[String], all: &[(&str, T)]) -
 }
 
 /// One value `v` as the range `[v, v]`, or two as `[min, max]`.
-pub fn parse_range(option: &str, values: &[f32]) -> Result<[f32; 2]> {
+pub fn parse_range<T: Copy>(option: &str, values: &[T]) -> Result<[T; 2]> {
     match values {
         [v] => Ok([*v, *v]),
         [a, b] => Ok([*a, *b]),
@@ -171,14 +171,7 @@ impl DatasetOptions {
             c.lights = setup.parse().map_err(|e: UnknownName| Error::field(name("lights"), e.to_string()))?;
         }
         if let Some(count) = &self.light_count {
-            c.light_count = match count[..] {
-                [n] => [n, n],
-                [lo, hi] => [lo, hi],
-                _ => {
-                    let message = format!("takes one value or MIN,MAX, got {} values", count.len());
-                    return Err(Error::field(name("light_count"), message));
-                }
-            };
+            c.light_count = parse_range(&name("light_count"), count)?;
         }
         if let Some(i) = &self.light_intensity {
             c.light_intensity = parse_range(&name("light_intensity"), i)?;

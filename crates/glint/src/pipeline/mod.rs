@@ -357,6 +357,27 @@ fn setup_one(
     }
 }
 
+/// The parts of a prepared scene that its lights make, over `world`:
+/// `lights` validated, their shadow hierarchy (within `budget` already:
+/// `needs` counts it and was checked), the light table (held to `budget`
+/// here, its rows the distinct materials the world uses) and the copy
+/// without occluders for Gouraud and flat renders; and `needs` with the
+/// table counted.
+fn light_parts(
+    world: &WorldGeometry,
+    lights: &[Light],
+    needs: SceneNeeds,
+    budget: &MemoryBudget,
+) -> Result<(LightSet, Option<LightSet>, MaterialLightTable, SceneNeeds)> {
+    let mut set = LightSet::new(lights)?;
+    set.cast_shadows_on(&world.positions, &world.triangles);
+    let needs = needs.with_light_table(world.materials.len());
+    needs.check(budget)?;
+    let products = MaterialLightTable::new(&world.materials, &set);
+    let unshadowed = set.occluders.is_some().then(|| LightSet { occluders: None, ..set.clone() });
+    Ok((set, unshadowed, products, needs))
+}
+
 impl PreparedScene {
     /// Validate the scene's objects and lights and move the geometry to
     /// world space, within the default memory budget
@@ -373,15 +394,8 @@ impl PreparedScene {
         let needs = SceneNeeds::of(scene);
         needs.check(budget)?;
         let world = WorldGeometry::new(scene)?;
-        let mut lights = LightSet::new(&scene.lights)?;
-        // Within the budget checked above (`SceneNeeds::occluders`).
-        lights.cast_shadows_on(&world.positions, &world.triangles);
-        // The light table's rows are the distinct materials the world uses.
-        let needs = needs.with_light_table(world.materials.len());
-        needs.check(budget)?;
-        let products = MaterialLightTable::new(&world.materials, &lights);
+        let (lights, unshadowed, products, needs) = light_parts(&world, &scene.lights, needs, budget)?;
         let clusters = ClusterBounds::new(&world.positions, &world.triangles);
-        let unshadowed = lights.occluders.is_some().then(|| LightSet { occluders: None, ..lights.clone() });
         Ok(PreparedScene { world, lights, unshadowed, products, clusters, needs, scratch: Scratch::default() })
     }
 
@@ -390,21 +404,9 @@ impl PreparedScene {
     /// views of one object, each lit its own way, prepare the geometry
     /// once. Its light table and shadow hierarchy are built again.
     pub fn relight(&mut self, lights: &[Light], budget: &MemoryBudget) -> Result<()> {
-        let mut needs = self.needs;
-        needs.light_table_lights = lights.iter().filter(|l| !matches!(l, Light::Ambient { .. })).count() as u64;
-        needs.occluders = if lights.iter().any(|l| l.shadows()) {
-            crate::shade::shadow::Occluders::bytes_for(needs.triangles as usize)
-        } else {
-            0
-        };
-        let needs = needs.with_light_table(self.world.materials.len());
+        let needs = self.needs.with_lights(lights);
         needs.check(budget)?;
-        let mut set = LightSet::new(lights)?;
-        set.cast_shadows_on(&self.world.positions, &self.world.triangles);
-        self.products = MaterialLightTable::new(&self.world.materials, &set);
-        self.unshadowed = set.occluders.is_some().then(|| LightSet { occluders: None, ..set.clone() });
-        self.lights = set;
-        self.needs = needs;
+        (self.lights, self.unshadowed, self.products, self.needs) = light_parts(&self.world, lights, needs, budget)?;
         Ok(())
     }
 

@@ -209,13 +209,21 @@ pub fn tangent_frame<T: Lanes>(n: V3<T>, t: V3<T>) -> (V3<T>, V3<T>) {
     let projected = t - n.scale(t.dot(n));
     let len2 = projected.dot(projected);
     let fine = len2.gt(T::splat(1e-8));
+    let one = T::splat(1.0);
+    let t = V3::select(fine, projected.scale(one / T::select(fine, len2, one).sqrt()), frame_about(n).0);
+    (t, n.cross(t))
+}
+
+/// Two unit vectors completing unit `n` to a right-handed orthonormal
+/// frame `(t, b, n)` from `n` alone: Frisvad's basis as Duff et al. 2017
+/// revise it (no singularity; the sign of `n.z` picks the branch).
+#[inline(always)]
+pub fn frame_about<T: Lanes>(n: V3<T>) -> (V3<T>, V3<T>) {
     let (one, zero) = (T::splat(1.0), T::splat(0.0));
     let sign = T::select(n.z.ge(zero), one, -one);
     let a = -one / (sign + n.z);
     let c = n.x * n.y * a;
-    let fallback = V3 { x: one + sign * n.x * n.x * a, y: sign * c, z: -sign * n.x };
-    let t = V3::select(fine, projected.scale(one / T::select(fine, len2, one).sqrt()), fallback);
-    (t, n.cross(t))
+    (V3 { x: one + sign * n.x * n.x * a, y: sign * c, z: -sign * n.x }, V3 { x: c, y: sign + n.y * n.y * a, z: -n.y })
 }
 
 /// The model of every lane.
