@@ -205,3 +205,42 @@ def test_a_rect_light_casts_a_soft_shadow():
     # Dark, partly lit and lit ground: the penumbra's values lie between.
     assert shadow.min() == 0 and shadow.max() == 1
     assert ((shadow > 0.05) & (shadow < 0.95)).sum() > 10
+
+
+def test_gltf_spot_edge_and_range():
+    # glTF's smooth cone edge and range window (KHR_lights_punctual), checked
+    # against the extension's formulas at pixel centres, in float64.
+    size = 24
+    spot = glint.SpotLight(
+        (0, 2, 0), (0, -1, 0), cutoff=40, attenuation=(0, 0, 1), inner_cutoff=15, range=3.0, diffuse=4, specular=0
+    )
+    assert (spot.inner_cutoff, spot.range) == (15, 3)
+    assert "inner_cutoff=15, range=3" in repr(spot)
+    scene = glint.Scene(width=size, height=size)
+    scene.add_shape("plane", size=8, material=glint.Material(ambient=0, diffuse=1, specular=0))
+    scene.add_light(spot)
+    # Straight down, orthographic, image up = world -z: pixel (row i, column
+    # j) sees the floor point x = (j + 1/2 - 12) / 6, z = (i + 1/2 - 12) / 6.
+    scene.camera = glint.Camera.orthographic((0, 3, 0), (0, 0, 0), up=(0, 0, -1), view_height=4)
+    frame = glint.render(scene)
+    k = (np.arange(size) + 0.5 - size / 2) * 4 / size
+    p = np.stack(np.broadcast_arrays(k[None, :], 0.0, k[:, None]), axis=-1)
+    to_light = np.array([0.0, 2.0, 0.0]) - p
+    r = np.linalg.norm(to_light, axis=-1)
+    cd = to_light[..., 1] / r  # -L . S with S = -y
+    cos_in, cos_out = np.cos(np.radians(15)), np.cos(np.radians(40))
+    edge = np.clip((cd - cos_out) / (cos_in - cos_out), 0, 1) ** 2
+    window = np.clip(1 - (r / 3.0) ** 4, 0, 1)
+    want = np.clip(4.0 * cd / r**2 * edge * window * (cd >= cos_out), 0, 1)  # N.L = cd on the floor
+    assert np.abs(frame.color[..., 0] - want).max() < 2e-5
+    assert ((edge > 0) & (edge < 1)).any() and (window < 0.99).any()  # both the edge and the window show
+    for bad, match in [(dict(inner_cutoff=40), "inner_cutoff"), (dict(range=0), "range")]:
+        with pytest.raises(ValueError, match=match):
+            glint.SpotLight(cutoff=40, **bad)
+    with pytest.raises(ValueError, match="range"):
+        glint.PointLight(range=-1.0)
+    import pickle
+
+    assert pickle.loads(pickle.dumps(spot)) == spot
+    lamp = glint.PointLight((0, 1, 0), range=2.5)
+    assert pickle.loads(pickle.dumps(lamp)).range == 2.5 and glint.PointLight().range is None

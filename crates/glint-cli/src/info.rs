@@ -410,6 +410,7 @@ mod tests {
             position: Vec3::new(1.0, 2.0, 3.0),
             attenuation: Attenuation { constant: 1.0, linear: 0.5, quadratic: 0.25 },
             color: LightColor::default(),
+            range: None,
         }));
         let d = describe(&scene, "test.toml");
         assert_eq!(d["image"]["width"], 800);

@@ -213,9 +213,10 @@ pub struct PyPointLight {
 #[pymethods]
 impl PyPointLight {
     /// `PointLight(position=(0, 0, 0), color=1, ambient=0, diffuse=color, specular=color,
-    /// attenuation=(1, 0, 0))`; the factor is `1 / (a + b r + c r^2)`.
+    /// attenuation=(1, 0, 0), range=None)`; the factor is `1 / (a + b r + c r^2)`,
+    /// times glTF's window `clamp(1 - (r / range)^4, 0, 1)` where a range is given.
     #[new]
-    #[pyo3(signature = (position=None, color=None, *, ambient=None, diffuse=None, specular=None, attenuation=None, shadows=false))]
+    #[pyo3(signature = (position=None, color=None, *, ambient=None, diffuse=None, specular=None, attenuation=None, range=None, shadows=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         position: Option<&Bound<'_, PyAny>>,
@@ -224,16 +225,24 @@ impl PyPointLight {
         diffuse: Option<&Bound<'_, PyAny>>,
         specular: Option<&Bound<'_, PyAny>>,
         attenuation: Option<&Bound<'_, PyAny>>,
+        range: Option<f64>,
         shadows: bool,
     ) -> PyResult<Self> {
-        Ok(PyPointLight {
-            inner: PointLight {
-                shadows,
-                position: position.map_or(Ok(Vec3::ZERO), |p| vec3(p, "position"))?,
-                attenuation: self::attenuation(attenuation)?,
-                color: light_color(color, ambient, diffuse, specular)?,
-            },
-        })
+        let light = PointLight {
+            shadows,
+            position: position.map_or(Ok(Vec3::ZERO), |p| vec3(p, "position"))?,
+            attenuation: self::attenuation(attenuation)?,
+            range: range.map(|r| r as f32),
+            color: light_color(color, ambient, diffuse, specular)?,
+        };
+        rule(glint::light::validate_range(light.range))?;
+        Ok(PyPointLight { inner: light })
+    }
+
+    /// glTF's range (the light gives nothing beyond it), or `None`.
+    #[getter]
+    fn range(&self) -> Option<f64> {
+        self.inner.range.map(decimal)
     }
 
     /// World-space position.
@@ -275,19 +284,17 @@ impl PyPointLight {
 
     fn __repr__(&self) -> String {
         let (l, c) = (&self.inner, &self.inner.color);
-        with_shadows(
-            format!(
-                "glint.PointLight(position={}, ambient={}, diffuse={}, specular={}, attenuation=({}, {}, {}))",
-                fmt(l.position),
-                fmt(c.ambient),
-                fmt(c.diffuse),
-                fmt(c.specular),
-                l.attenuation.constant,
-                l.attenuation.linear,
-                l.attenuation.quadratic
-            ),
-            self.inner.shadows,
-        )
+        let repr = format!(
+            "glint.PointLight(position={}, ambient={}, diffuse={}, specular={}, attenuation=({}, {}, {}))",
+            fmt(l.position),
+            fmt(c.ambient),
+            fmt(c.diffuse),
+            fmt(c.specular),
+            l.attenuation.constant,
+            l.attenuation.linear,
+            l.attenuation.quadratic
+        );
+        with_shadows(optional(repr, "range", l.range), self.inner.shadows)
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
@@ -295,6 +302,7 @@ impl PyPointLight {
         let l = slf.get().inner;
         kwargs.set_item("position", tuple3(l.position))?;
         kwargs.set_item("attenuation", slf.get().attenuation())?;
+        kwargs.set_item("range", l.range.map(decimal))?;
         color_kwargs(slf.py(), &l.color, &kwargs)?;
         if l.shadows {
             kwargs.set_item("shadows", true)?;
@@ -314,9 +322,11 @@ pub struct PySpotLight {
 #[pymethods]
 impl PySpotLight {
     /// `SpotLight(position=(0, 0, 0), direction=(0, 0, -1), cutoff=90, exponent=0, color=1,
-    /// ambient=0, diffuse=color, specular=color, attenuation=(1, 0, 0))`.
+    /// ambient=0, diffuse=color, specular=color, attenuation=(1, 0, 0), inner_cutoff=None,
+    /// range=None)`; `inner_cutoff` (degrees) gives the cone glTF's smooth edge from
+    /// it to `cutoff`.
     #[new]
-    #[pyo3(signature = (position=None, direction=None, cutoff=90.0, exponent=0.0, color=None, *, ambient=None, diffuse=None, specular=None, attenuation=None, shadows=false))]
+    #[pyo3(signature = (position=None, direction=None, cutoff=90.0, exponent=0.0, color=None, *, ambient=None, diffuse=None, specular=None, attenuation=None, inner_cutoff=None, range=None, shadows=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         position: Option<&Bound<'_, PyAny>>,
@@ -328,6 +338,8 @@ impl PySpotLight {
         diffuse: Option<&Bound<'_, PyAny>>,
         specular: Option<&Bound<'_, PyAny>>,
         attenuation: Option<&Bound<'_, PyAny>>,
+        inner_cutoff: Option<f64>,
+        range: Option<f64>,
         shadows: bool,
     ) -> PyResult<Self> {
         if !(cutoff > 0.0 && cutoff <= 90.0) {
@@ -343,10 +355,29 @@ impl PySpotLight {
                 direction: direction.map_or(Ok(Vec3::NEG_Z), |d| self::direction(d, "direction"))?,
                 cutoff_deg: cutoff as f32,
                 exponent: exponent as f32,
+                inner_cutoff_deg: inner_cutoff.map(|d| d as f32),
                 attenuation: self::attenuation(attenuation)?,
+                range: range.map(|r| r as f32),
                 color: light_color(color, ambient, diffuse, specular)?,
             },
         })
+        .and_then(|light: PySpotLight| {
+            rule(glint::light::validate_inner_cutoff(light.inner.inner_cutoff_deg, light.inner.cutoff_deg))?;
+            rule(glint::light::validate_range(light.inner.range))?;
+            Ok(light)
+        })
+    }
+
+    /// glTF's inner cone angle in degrees, or `None` (OpenGL's hard edge).
+    #[getter]
+    fn inner_cutoff(&self) -> Option<f64> {
+        self.inner.inner_cutoff_deg.map(decimal)
+    }
+
+    /// glTF's range (the light gives nothing beyond it), or `None`.
+    #[getter]
+    fn range(&self) -> Option<f64> {
+        self.inner.range.map(decimal)
     }
 
     /// World-space position.
@@ -406,7 +437,7 @@ impl PySpotLight {
 
     fn __repr__(&self) -> String {
         let (l, c) = (&self.inner, &self.inner.color);
-        with_shadows(format!(
+        let repr = format!(
             "glint.SpotLight(position={}, direction={}, cutoff={}, exponent={}, ambient={}, diffuse={}, specular={}, attenuation=({}, {}, {}))",
             fmt(l.position),
             fmt(l.direction),
@@ -418,7 +449,8 @@ impl PySpotLight {
             l.attenuation.constant,
             l.attenuation.linear,
             l.attenuation.quadratic
-        ), self.inner.shadows)
+        );
+        with_shadows(optional(optional(repr, "inner_cutoff", l.inner_cutoff_deg), "range", l.range), self.inner.shadows)
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
@@ -429,12 +461,28 @@ impl PySpotLight {
         kwargs.set_item("cutoff", decimal(l.cutoff_deg))?;
         kwargs.set_item("exponent", decimal(l.exponent))?;
         kwargs.set_item("attenuation", slf.get().attenuation())?;
+        kwargs.set_item("inner_cutoff", l.inner_cutoff_deg.map(decimal))?;
+        kwargs.set_item("range", l.range.map(decimal))?;
         color_kwargs(slf.py(), &l.color, &kwargs)?;
         if l.shadows {
             kwargs.set_item("shadows", true)?;
         }
         reduce(slf.as_any(), kwargs)
     }
+}
+
+/// `repr` with `, NAME=VALUE` before its closing parenthesis where the
+/// optional field is given.
+fn optional(repr: String, name: &str, value: Option<f32>) -> String {
+    match (repr.strip_suffix(')'), value) {
+        (Some(head), Some(v)) => format!("{head}, {name}={v})"),
+        _ => repr,
+    }
+}
+
+/// A core rule's rejection as Python's `ValueError`.
+fn rule(result: glint::Result<()>) -> PyResult<()> {
+    result.map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
 /// A new area light, held to the core's rules (`Light::validate`).
@@ -705,9 +753,14 @@ pub fn state<'py>(py: Python<'py>, light: &Light) -> (&'static str, Bound<'py, p
     let mut values: Vec<f32> = match light {
         Light::Ambient { color } => color.to_array().to_vec(),
         Light::Directional(d) => d.direction.to_array().into_iter().chain(colors(&d.color)).collect(),
-        Light::Point(p) => {
-            p.position.to_array().into_iter().chain(attenuation(&p.attenuation)).chain(colors(&p.color)).collect()
-        }
+        Light::Point(p) => p
+            .position
+            .to_array()
+            .into_iter()
+            .chain(attenuation(&p.attenuation))
+            .chain(colors(&p.color))
+            .chain([p.range.unwrap_or(f32::NAN)])
+            .collect(),
         Light::Spot(s) => s
             .position
             .to_array()
@@ -716,6 +769,7 @@ pub fn state<'py>(py: Python<'py>, light: &Light) -> (&'static str, Bound<'py, p
             .chain([s.cutoff_deg, s.exponent])
             .chain(attenuation(&s.attenuation))
             .chain(colors(&s.color))
+            .chain([s.inner_cutoff_deg.unwrap_or(f32::NAN), s.range.unwrap_or(f32::NAN)])
             .collect(),
         Light::Rect(r) => [r.position, r.u, r.v, r.color]
             .into_iter()
@@ -745,8 +799,8 @@ pub fn from_state(kind: &str, values: &[u8]) -> PyResult<Light> {
     let wanted = match kind {
         "ambient" => 3,
         "directional" => 12,
-        "point" => 15,
-        "spot" => 20,
+        "point" => 16,
+        "spot" => 22,
         "rect" => 14,
         "disk" => 12,
         _ => 0,
@@ -758,12 +812,18 @@ pub fn from_state(kind: &str, values: &[u8]) -> PyResult<Light> {
     let vec3 = |i: usize| Vec3::new(v[i], v[i + 1], v[i + 2]);
     let color = |i: usize| LightColor { ambient: vec3(i), diffuse: vec3(i + 3), specular: vec3(i + 6) };
     let attenuation = |i: usize| Attenuation { constant: v[i], linear: v[i + 1], quadratic: v[i + 2] };
+    // NaN: not given.
+    let optional = |i: usize| (!v[i].is_nan()).then_some(v[i]);
     Ok(match kind {
         "ambient" => Light::Ambient { color: vec3(0) },
         "directional" => Light::Directional(DirectionalLight { shadows, direction: vec3(0), color: color(3) }),
-        "point" => {
-            Light::Point(PointLight { shadows, position: vec3(0), attenuation: attenuation(3), color: color(6) })
-        }
+        "point" => Light::Point(PointLight {
+            shadows,
+            position: vec3(0),
+            attenuation: attenuation(3),
+            range: optional(15),
+            color: color(6),
+        }),
         "rect" => Light::Rect(RectLight {
             shadows,
             position: vec3(0),
@@ -788,7 +848,9 @@ pub fn from_state(kind: &str, values: &[u8]) -> PyResult<Light> {
             direction: vec3(3),
             cutoff_deg: v[6],
             exponent: v[7],
+            inner_cutoff_deg: optional(20),
             attenuation: attenuation(8),
+            range: optional(21),
             color: color(11),
         }),
     })

@@ -30,6 +30,7 @@ fn eight_lights() -> LightSet {
             position: p,
             attenuation: Attenuation::default(),
             color: c,
+            range: None,
         }));
     }
     for (p, d) in
@@ -43,6 +44,8 @@ fn eight_lights() -> LightSet {
             exponent: 4.0,
             attenuation: Attenuation::default(),
             color: c,
+            inner_cutoff_deg: None,
+            range: None,
         }));
     }
     LightSet::new(&lights).unwrap()

@@ -658,6 +658,7 @@ mod tests {
                 position,
                 attenuation: Default::default(),
                 color: Default::default(),
+                range: None,
             }));
         }
         let geometry = SceneNeeds::of(&scene).total();

@@ -84,6 +84,9 @@ pub struct PointLight {
     pub position: Vec3,
     /// Distance attenuation.
     pub attenuation: Attenuation,
+    /// glTF's `range` ([`range_window`]): beyond this distance the light
+    /// gives nothing. `None` (OpenGL's lights): no cut-off.
+    pub range: Option<f32>,
     /// Its intensities.
     pub color: LightColor,
 }
@@ -103,8 +106,16 @@ pub struct SpotLight {
     pub cutoff_deg: f32,
     /// Angular falloff exponent `e`, in [0, 128].
     pub exponent: f32,
+    /// glTF's `innerConeAngle` in degrees, in [0, `cutoff_deg`): where given,
+    /// the cone's edge is glTF's smooth falloff ([`SpotLight::smooth_falloff`])
+    /// from full intensity inside it to none at `cutoff_deg` (glTF's
+    /// `outerConeAngle`), times OpenGL's `max(cos, 0)^exponent`. `None`:
+    /// OpenGL's hard edge.
+    pub inner_cutoff_deg: Option<f32>,
     /// Distance attenuation.
     pub attenuation: Attenuation,
+    /// glTF's `range` ([`range_window`]), or `None`: no cut-off.
+    pub range: Option<f32>,
     /// Its intensities.
     pub color: LightColor,
 }
@@ -115,6 +126,28 @@ impl SpotLight {
     pub fn cos_cutoff(&self) -> f32 {
         (self.cutoff_deg as f64).to_radians().cos() as f32
     }
+
+    /// The smooth edge of a glTF spot light (`KHR_lights_punctual`), as
+    /// `(scale, offset)`: at `cd = -L . S` the factor is
+    /// `clamp(cd scale + offset, 0, 1)^2`, with `scale = 1 / max(0.001,
+    /// cos(inner) - cos(outer))` and `offset = -cos(outer) scale` (the
+    /// extension's own formula). `None` without an inner angle.
+    pub fn smooth_falloff(&self) -> Option<(f32, f32)> {
+        let inner = self.inner_cutoff_deg?;
+        let cos = |deg: f32| (deg as f64).to_radians().cos();
+        let scale = 1.0 / (cos(inner) - cos(self.cutoff_deg)).max(0.001);
+        Some((scale as f32, (-cos(self.cutoff_deg) * scale) as f32))
+    }
+}
+
+/// glTF's recommended range window (`KHR_lights_punctual`): at distance `r`
+/// from a light of range `range`, `clamp(1 - (r / range)^4, 0, 1)`; it
+/// multiplies the light's distance attenuation.
+#[inline(always)]
+pub fn range_window<T: Lanes>(r: T, range: f32) -> T {
+    let q = r * T::splat(1.0 / range);
+    let q2 = q * q;
+    (T::splat(1.0) - q2 * q2).max(T::splat(0.0)).min(T::splat(1.0))
 }
 
 /// The number of shadow samples an area light takes when it gives none.
@@ -299,6 +332,26 @@ pub fn validate_exponent(exponent: f32) -> Result<()> {
     }
 }
 
+/// The rule for a light's `range`: finite and > 0.
+pub fn validate_range(range: Option<f32>) -> Result<()> {
+    match range {
+        Some(r) if !(r.is_finite() && r > 0.0) => {
+            Err(Error::field("range", format!("must be finite and > 0, got {r}")))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// The rule for a spot light's inner cone angle: in [0, `cutoff`).
+pub fn validate_inner_cutoff(inner: Option<f32>, cutoff: f32) -> Result<()> {
+    match inner {
+        Some(deg) if !(deg >= 0.0 && deg < cutoff) => {
+            Err(Error::field("inner_cutoff", format!("must be in [0, cutoff) = [0, {cutoff}) degrees, got {deg}")))
+        }
+        _ => Ok(()),
+    }
+}
+
 /// The rule for an area light's sample count: [`SHADOW_SAMPLES_RANGE`].
 pub fn validate_shadow_samples(n: u32) -> Result<()> {
     let (low, high) = SHADOW_SAMPLES_RANGE;
@@ -365,6 +418,7 @@ impl Light {
                 p.color.validate()?;
                 p.attenuation.validate()?;
                 position(p.position)?;
+                validate_range(p.range)?;
             }
             Light::Spot(s) => {
                 s.color.validate()?;
@@ -372,6 +426,8 @@ impl Light {
                 position(s.position)?;
                 validate_cutoff(s.cutoff_deg)?;
                 validate_exponent(s.exponent)?;
+                validate_inner_cutoff(s.inner_cutoff_deg, s.cutoff_deg)?;
+                validate_range(s.range)?;
                 validate_direction(s.direction)?;
             }
             Light::Rect(r) => {

@@ -293,13 +293,18 @@ fn every_feature_of_the_mapping() {
             assert_eq!(sp.position, Vec3::new(0.0, 3.0, 0.0));
             assert_eq!(sp.direction, Vec3::NEG_Z);
             assert!((sp.cutoff_deg - 0.5f32.to_degrees()).abs() < 1e-4);
+            // The smooth edge from the inner cone and the range, as given.
+            assert!((sp.inner_cutoff_deg.unwrap() - 0.2f32.to_degrees()).abs() < 1e-4);
+            assert_eq!((sp.exponent, sp.range), (0.0, Some(10.0)));
         }
         other => panic!("{other:?}"),
     }
-    assert_eq!(warnings.len(), 3, "{warnings:?}");
+    match s.lights[0] {
+        Light::Point(p) => assert_eq!(p.range, None),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
     assert!(warnings[0].contains("2 point or line primitive(s) skipped"), "{warnings:?}");
-    assert!(warnings[1].contains("innerConeAngle"), "{warnings:?}");
-    assert!(warnings[2].contains("range"), "{warnings:?}");
     m.validate().unwrap();
 }
 
@@ -383,7 +388,7 @@ fn broken_files_name_where() {
     let p = data("BoxTexturedDraco.glb");
     assert_eq!(
         error(&p),
-        format!("{}: extensionsRequired[0]: glint does not support the required extension KHR_draco_mesh_compression (it reads KHR_lights_punctual, KHR_materials_emissive_strength, KHR_materials_unlit)", p.display())
+        format!("{}: extensionsRequired[0]: glint does not support the required extension KHR_draco_mesh_compression (it reads KHR_lights_punctual, KHR_materials_emissive_strength, KHR_materials_unlit, KHR_texture_transform)", p.display())
     );
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -169,6 +169,7 @@ fn sphere_under_a_point_light_matches_the_equation() {
             position: Vec3::new(2.0, 1.5, 3.0),
             attenuation: Attenuation { constant: 1.0, linear: 0.1, quadratic: 0.02 },
             color: LightColor { ambient: Vec3::splat(0.1), diffuse: Vec3::new(1.2, 1.1, 1.0), specular: Vec3::ONE },
+            range: None,
         }),
     ];
     let frame = render_sphere(&lights);
@@ -186,6 +187,8 @@ fn sphere_under_a_spot_light_matches_the_equation_inside_and_outside_the_cone() 
         exponent: 5.0,
         attenuation: Attenuation { constant: 1.0, linear: 0.05, quadratic: 0.0 },
         color: LightColor { ambient: Vec3::splat(0.1), diffuse: Vec3::ONE, specular: Vec3::ONE },
+        inner_cutoff_deg: None,
+        range: None,
     };
     let with_spot = [global_ambient(), Light::Spot(spot)];
     let without_spot = [global_ambient()];

@@ -40,6 +40,7 @@ fn two_spheres(first: Option<Brdf>, second: Option<Brdf>, default: Brdf) -> Scen
             position: Vec3::new(2.0, 2.0, 3.0),
             attenuation: Attenuation { constant: 1.0, linear: 0.1, quadratic: 0.0 },
             color: LightColor::default(),
+            range: None,
         }),
         Light::Spot(SpotLight {
             shadows: false,
@@ -49,6 +50,8 @@ fn two_spheres(first: Option<Brdf>, second: Option<Brdf>, default: Brdf) -> Scen
             exponent: 3.0,
             attenuation: Attenuation::default(),
             color: LightColor::default(),
+            inner_cutoff_deg: None,
+            range: None,
         }),
     ];
     s.shading.model = default;
@@ -169,6 +172,7 @@ fn anisotropic_square(world_from_object: Mat4, tangent: Option<Vec3>, interpolat
         position: Vec3::new(-0.6, 0.5, 1.5),
         attenuation: Attenuation::default(),
         color: LightColor::default(),
+        range: None,
     })];
     s.shading.interpolation = interpolation;
     render(&s, &RenderOptions::default()).unwrap()

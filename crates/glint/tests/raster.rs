@@ -820,6 +820,7 @@ fn gouraud_colours_are_interpolated_perspective_correctly() {
             position: light_pos.as_vec3(),
             attenuation: glint::Attenuation { constant: 1.0, linear: 0.3, quadratic: 0.0 },
             color: LightColor { ambient: Vec3::splat(0.05), diffuse: Vec3::new(1.0, 0.9, 0.8), specular: Vec3::ONE },
+            range: None,
         }),
     ];
     let mut s = tilt_scene();
@@ -1108,6 +1109,7 @@ fn busy_scene(interpolation: Interpolation) -> Scene {
             position: Vec3::new(2.0, 1.0, 2.0),
             attenuation: glint::Attenuation { constant: 1.0, linear: 0.2, quadratic: 0.05 },
             color: LightColor::default(),
+            range: None,
         }),
         Light::Spot(SpotLight {
             shadows: false,
@@ -1117,6 +1119,8 @@ fn busy_scene(interpolation: Interpolation) -> Scene {
             exponent: 8.0,
             attenuation: glint::Attenuation::default(),
             color: LightColor { ambient: Vec3::splat(0.1), ..LightColor::default() },
+            inner_cutoff_deg: None,
+            range: None,
         }),
     ];
     s

@@ -110,6 +110,7 @@ fn term_aovs_add_up_to_the_colour() {
             position: Vec3::new(0.5, 0.5, 1.5),
             attenuation: Attenuation { constant: 1.0, linear: 0.2, quadratic: 0.0 },
             color: LightColor::default(),
+            range: None,
         }),
     ];
     for interpolation in [Interpolation::Flat, Interpolation::Gouraud, Interpolation::Phong] {
@@ -150,6 +151,7 @@ fn gouraud_misses_a_highlight_between_vertices_that_phong_catches() {
         position: Vec3::new(0.0, 0.0, 1.0),
         attenuation: Attenuation::default(),
         color: LightColor::default(),
+        range: None,
     });
     let mut s = scene(Material { shininess: 100.0, ..shiny() }, vec![light], 1.0);
     s.camera.eye = Vec3::new(0.0, 0.0, 1.0);

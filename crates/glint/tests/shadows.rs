@@ -118,6 +118,7 @@ fn a_point_light_is_blocked_only_up_to_its_position() {
             position: Vec3::new(0.0, 0.0, z),
             attenuation: Attenuation::default(),
             color: LightColor::default(),
+            range: None,
         })
     };
     let options = RenderOptions::with_aovs(AovSet::NONE.with(Aov::Shadow));

@@ -68,12 +68,18 @@ pub fn normalized(light: Light, centre: Vec3, radius: f32) -> Light {
     };
     match light {
         Light::Ambient { .. } | Light::Directional(_) => light,
-        Light::Point(p) => {
-            Light::Point(PointLight { position: at(p.position), attenuation: attenuation(p.attenuation), ..p })
-        }
-        Light::Spot(s) => {
-            Light::Spot(SpotLight { position: at(s.position), attenuation: attenuation(s.attenuation), ..s })
-        }
+        Light::Point(p) => Light::Point(PointLight {
+            position: at(p.position),
+            attenuation: attenuation(p.attenuation),
+            range: p.range.map(|r| r / radius),
+            ..p
+        }),
+        Light::Spot(s) => Light::Spot(SpotLight {
+            position: at(s.position),
+            attenuation: attenuation(s.attenuation),
+            range: s.range.map(|r| r / radius),
+            ..s
+        }),
         Light::Rect(r) => Light::Rect(RectLight { position: at(r.position), u: r.u / radius, v: r.v / radius, ..r }),
         Light::Disk(d) => Light::Disk(DiskLight { position: at(d.position), radius: d.radius / radius, ..d }),
     }
@@ -257,10 +263,17 @@ mod tests {
         let (centre, radius) = (Vec3::new(3.0, -1.0, 2.0), 4.0);
         let a = Attenuation { constant: 0.5, linear: 0.25, quadratic: 0.125 };
         let color = LightColor::default();
-        let light =
-            Light::Point(PointLight { shadows: false, position: Vec3::new(9.0, 1.0, 2.0), attenuation: a, color });
+        let light = Light::Point(PointLight {
+            shadows: false,
+            position: Vec3::new(9.0, 1.0, 2.0),
+            attenuation: a,
+            color,
+            range: Some(10.0),
+        });
         let Light::Point(p) = normalized(light, centre, radius) else { panic!() };
         assert_eq!(p.position, Vec3::new(1.5, 0.5, 0.0));
+        // The range shrinks with the object: 10 file units are 2.5 radii.
+        assert_eq!(p.range, Some(2.5));
         let point = Vec3::new(4.0, -1.0, 2.0);
         let d_file = f64::from((Vec3::new(9.0, 1.0, 2.0) - point).length());
         let d_world = f64::from((p.position - (point - centre) / radius).length());

@@ -51,8 +51,8 @@ use crate::material::Material;
 use crate::texture::{Filter, MapFile, MapSlot, Sampler, UvTransform, Wrap};
 
 /// The extensions glint reads; any other in `extensionsRequired` is an error.
-pub const SUPPORTED_EXTENSIONS: [&str; 3] =
-    ["KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_materials_unlit"];
+pub const SUPPORTED_EXTENSIONS: [&str; 4] =
+    ["KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_materials_unlit", "KHR_texture_transform"];
 
 /// A camera of the file, placed by its node.
 #[derive(Debug, Clone, PartialEq)]
@@ -530,8 +530,7 @@ struct Flattener<'a> {
     /// (filled with defaults otherwise).
     colors: Vec<Vec3>,
     texcoords: Vec<Vec2>,
-    approximated_spots: usize,
-    ignored_ranges: usize,
+    hard_spots: usize,
     unlit_colors: bool,
 }
 
@@ -659,7 +658,7 @@ impl Flattener<'_> {
         let mut maps = Vec::new();
         if !unlit {
             if let Some(info) = pbr.base_color_texture() {
-                if let Some(map) = self.map_file(&info.texture(), info.tex_coord(), &field, "baseColorTexture")? {
+                if let Some(map) = self.info_map(&info, &field, "baseColorTexture")? {
                     // k_d = k_a = base (1 - metallic): the texel multiplies
                     // both exactly; F0 = mix(0.04, base, metallic) is a
                     // product of base only at metallic 0 (untextured) or 1.
@@ -675,7 +674,7 @@ impl Flattener<'_> {
                 }
             }
             if let Some(info) = material.emissive_texture() {
-                if let Some(map) = self.map_file(&info.texture(), info.tex_coord(), &field, "emissiveTexture")? {
+                if let Some(map) = self.info_map(&info, &field, "emissiveTexture")? {
                     maps.push(MapFile { slot: MapSlot::Emission, ..map });
                 }
             }
@@ -698,6 +697,24 @@ impl Flattener<'_> {
         self.slot_flags.push((material.double_sided(), visible));
         self.slots.push((material.index(), slot));
         Ok(slot)
+    }
+
+    /// [`Self::map_file`] of a texture reference with its
+    /// `KHR_texture_transform` (whose `texCoord`, when given, overrides the
+    /// reference's).
+    fn info_map(
+        &mut self,
+        info: &gltf::texture::Info,
+        field: &str,
+        what: &str,
+    ) -> std::result::Result<Option<MapFile>, Problem> {
+        let (tex_coord, transform) = match info.texture_transform() {
+            Some(t) => {
+                (t.tex_coord().unwrap_or(info.tex_coord()), UvTransform::gltf(t.offset(), t.rotation(), t.scale()))
+            }
+            None => (info.tex_coord(), UvTransform::default()),
+        };
+        Ok(self.map_file(&info.texture(), tex_coord, field, what)?.map(|map| MapFile { transform, ..map }))
     }
 
     /// The image (a file, or the bytes of one held in a buffer view or
@@ -937,23 +954,31 @@ impl Flattener<'_> {
         let position = world.transform_point3(Vec3::ZERO);
         let direction = world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
         let inverse_square = Attenuation { constant: 0.0, linear: 0.0, quadratic: 1.0 };
-        if light.range().is_some() && !matches!(light.kind(), Kind::Directional) {
-            self.ignored_ranges += 1;
-        }
+        // `range` is in world units: the extension says a node's scale
+        // moves the light but changes none of its properties.
+        let range = light.range();
         let l = match light.kind() {
             Kind::Directional => Light::Directional(DirectionalLight { shadows: false, direction, color }),
-            Kind::Point => Light::Point(PointLight { shadows: false, position, attenuation: inverse_square, color }),
+            Kind::Point => {
+                Light::Point(PointLight { shadows: false, position, attenuation: inverse_square, range, color })
+            }
             Kind::Spot { inner_cone_angle, outer_cone_angle } => {
-                if inner_cone_angle < outer_cone_angle {
-                    self.approximated_spots += 1;
+                let cutoff_deg = outer_cone_angle.to_degrees().clamp(1e-3, 90.0);
+                let inner = inner_cone_angle.to_degrees().max(0.0);
+                // The specification requires inner < outer; a file that
+                // breaks it gets the limit of the smooth edge, a hard one.
+                if inner >= cutoff_deg {
+                    self.hard_spots += 1;
                 }
                 Light::Spot(SpotLight {
                     shadows: false,
                     position,
                     direction,
-                    cutoff_deg: outer_cone_angle.to_degrees().clamp(1e-3, 90.0),
+                    cutoff_deg,
                     exponent: 0.0,
+                    inner_cutoff_deg: (inner < cutoff_deg).then_some(inner),
                     attenuation: inverse_square,
+                    range,
                     color,
                 })
             }
@@ -970,16 +995,10 @@ impl Flattener<'_> {
                 self.skipped_primitives
             ));
         }
-        if self.approximated_spots > 0 {
+        if self.hard_spots > 0 {
             self.warnings.push(format!(
-                "{} spot light(s): the smooth falloff from innerConeAngle to outerConeAngle is drawn as a hard edge at outerConeAngle",
-                self.approximated_spots
-            ));
-        }
-        if self.ignored_ranges > 0 {
-            self.warnings.push(format!(
-                "{} light range(s) ignored (glint's lights fall off as 1/r^2 without a cut-off)",
-                self.ignored_ranges
+                "{} spot light(s) with innerConeAngle >= outerConeAngle (the specification requires less): drawn with a hard edge at outerConeAngle",
+                self.hard_spots
             ));
         }
         if self.unlit_colors {

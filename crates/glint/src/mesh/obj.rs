@@ -730,7 +730,7 @@ fn map_statement(folder: &Path, text: &str) -> Result<MapFile, String> {
                 "off" => (map.sampler.wrap_s, map.sampler.wrap_t) = (Wrap::Repeat, Wrap::Repeat),
                 other => return Err(format!("`-clamp {other}`: must be on or off")),
             },
-            "-s" => map.transform.scale = Vec2::new(number(0, 1.0), number(1, 1.0)),
+            "-s" => map.transform.linear = glam::Mat2::from_diagonal(Vec2::new(number(0, 1.0), number(1, 1.0))),
             "-o" => map.transform.offset = Vec2::new(number(0, 0.0), number(1, 0.0)),
             "-bm" => map.bump_multiplier = number(0, 1.0),
             // Blending, colour correction, boost, range, resolution, channel
@@ -1202,14 +1202,14 @@ mod tests {
         // The first map_Kd, parsed on its own.
         let first = map_statement(folder, "-s 2 3 -o 0.5 0.25 -clamp on -blendu off my tex.png").unwrap();
         assert_eq!(first.path, folder.join("my tex.png"));
-        assert_eq!(first.transform, UvTransform { scale: Vec2::new(2.0, 3.0), offset: Vec2::new(0.5, 0.25) });
+        assert_eq!(first.transform, UvTransform::scale_offset(Vec2::new(2.0, 3.0), Vec2::new(0.5, 0.25)));
         assert_eq!((first.sampler.wrap_s, first.sampler.wrap_t), (Wrap::ClampToEdge, Wrap::ClampToEdge));
         let b = &mesh.materials[1];
         assert_eq!(b.maps.len(), 1);
         assert_eq!((b.maps[0].slot, b.maps[0].path.clone()), (MapSlot::Opacity, folder.join("a.png")));
         // -s with one value scales u only.
         let one = map_statement(folder, "-s 2 t.png").unwrap();
-        assert_eq!(one.transform.scale, Vec2::new(2.0, 1.0));
+        assert_eq!(one.transform.linear, glam::Mat2::from_diagonal(Vec2::new(2.0, 1.0)));
     }
 
     #[test]

@@ -574,6 +574,7 @@ checked! {
     attenuation: Triple => |v| attenuation_of(*v).validate();
     cutoff: Real => |x| light::validate_cutoff(x.0);
     exponent: Real => |x| light::validate_exponent(x.0);
+    range: Real => |x| light::validate_range(Some(x.0));
     radius: Real => |x| light::validate_radius(x.0);
     shadow_samples: u32 => |n| light::validate_shadow_samples(*n);
     edge: Triple => |e| light::validate_edge("u", vec3(*e));
@@ -940,7 +941,7 @@ impl LightKind {
             LightKind::Ambient => &["type", "color"],
             LightKind::Directional => &["type", "color", "ambient", "diffuse", "specular", "direction", "shadows"],
             LightKind::Point => {
-                &["type", "color", "ambient", "diffuse", "specular", "position", "attenuation", "shadows"]
+                &["type", "color", "ambient", "diffuse", "specular", "position", "attenuation", "range", "shadows"]
             }
             LightKind::Spot => &[
                 "type",
@@ -952,7 +953,9 @@ impl LightKind {
                 "direction",
                 "attenuation",
                 "cutoff",
+                "inner_cutoff",
                 "exponent",
+                "range",
                 "shadows",
             ],
             LightKind::Rect => &["type", "color", "position", "u", "v", "two_sided", "shadows", "shadow_samples"],
@@ -1011,6 +1014,10 @@ struct LightFile {
     #[serde(default, deserialize_with = "exponent", skip_serializing_if = "Option::is_none")]
     exponent: Option<Real>,
     #[serde(default, deserialize_with = "given", skip_serializing_if = "Option::is_none")]
+    inner_cutoff: Option<Real>,
+    #[serde(default, deserialize_with = "range", skip_serializing_if = "Option::is_none")]
+    range: Option<Real>,
+    #[serde(default, deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     shadows: Option<bool>,
     #[serde(default, deserialize_with = "edge", skip_serializing_if = "Option::is_none")]
     u: Option<Triple>,
@@ -1049,14 +1056,18 @@ impl LightFile {
         match self.kind.0 {
             LightKind::Ambient => Light::Ambient { color: v(self.color).unwrap_or(DEFAULT_AMBIENT_LIGHT) },
             LightKind::Directional => Light::Directional(DirectionalLight { shadows, direction, color }),
-            LightKind::Point => Light::Point(PointLight { shadows, position, attenuation, color }),
+            LightKind::Point => {
+                Light::Point(PointLight { shadows, position, attenuation, range: self.range.map(|x| x.0), color })
+            }
             LightKind::Spot => Light::Spot(SpotLight {
                 shadows,
                 position,
                 direction,
                 cutoff_deg: self.cutoff.map_or(DEFAULT_SPOT_CUTOFF_DEG, |x| x.0),
                 exponent: self.exponent.map_or(0.0, |x| x.0),
+                inner_cutoff_deg: self.inner_cutoff.map(|x| x.0),
                 attenuation,
+                range: self.range.map(|x| x.0),
                 color,
             }),
             // `u`, `v` and `radius` are required ([`LightKind::required`]).
@@ -1095,6 +1106,8 @@ impl From<&Light> for LightFile {
             attenuation: None,
             cutoff: None,
             exponent: None,
+            inner_cutoff: None,
+            range: None,
             shadows: l.shadows().then_some(true),
             u: None,
             v: None,
@@ -1120,6 +1133,7 @@ impl From<&Light> for LightFile {
                 colors(&mut file, &p.color);
                 file.position = Some(triple(p.position));
                 file.attenuation = attenuation(&p.attenuation);
+                file.range = p.range.map(Real);
             }
             Light::Spot(s) => {
                 file.kind = Named(LightKind::Spot);
@@ -1129,6 +1143,8 @@ impl From<&Light> for LightFile {
                 file.attenuation = attenuation(&s.attenuation);
                 file.cutoff = Some(Real(s.cutoff_deg));
                 file.exponent = Some(Real(s.exponent));
+                file.inner_cutoff = s.inner_cutoff_deg.map(Real);
+                file.range = s.range.map(Real);
             }
             Light::Rect(r) => {
                 file.kind = Named(LightKind::Rect);

@@ -11,7 +11,7 @@ use super::area::AreaSource;
 use super::brdf::{self, BrdfLanes, LightGeometry, Lobe, Lobes};
 use super::surface::{Surface, Viewer};
 
-use super::lights::LightSet;
+use super::lights::{within_range, LightSet};
 use super::products::{LightProducts, MaterialLanes, PackedParams, ParamLanes};
 use super::shadow::Occluders;
 use super::terms::{Terms, TermsLanes};
@@ -393,7 +393,7 @@ fn light_loop<T: Lanes>(
     }
     for (j, s) in lights.point.iter().enumerate() {
         let (l, r) = towards(s.position, p);
-        let att = s.attenuation.at(r);
+        let att = within_range(s.attenuation.at(r), r, s.range);
         add_light(
             &mut terms,
             m,
@@ -410,14 +410,14 @@ fn light_loop<T: Lanes>(
     }
     for (j, s) in lights.spot.iter().enumerate() {
         let (l, r) = towards(s.position, p);
-        let att = s.attenuation.at(r);
+        let att = within_range(s.attenuation.at(r), r, s.range);
         let spot_dot = -l.dot(V3::splat(s.axis));
         // Outside the cone the whole light is dropped, its ambient included.
         let inside = spot_dot.ge(T::splat(s.cos_cutoff));
         if !T::any(inside) {
             continue;
         }
-        let spot = s.falloff(spot_dot);
+        let spot = s.cone(spot_dot);
         let factor = T::keep(inside, att * spot);
         add_light(
             &mut terms,
@@ -737,6 +737,7 @@ mod tests {
             position: Vec3::new(0.0, 3.0, 0.0),
             attenuation: Attenuation { constant: 1.0, linear: 0.5, quadratic: 0.25 },
             color: LightColor { ambient: Vec3::splat(0.4), ..white() },
+            range: None,
         });
         let t = shade(&m, &[light], Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
         assert!(close(t.diffuse, Vec3::splat(0.8 / 4.75)));
@@ -753,6 +754,8 @@ mod tests {
             exponent,
             attenuation: Attenuation::default(),
             color: LightColor { ambient: Vec3::splat(1.0), ..white() },
+            inner_cutoff_deg: None,
+            range: None,
         })
     }
 
@@ -781,6 +784,61 @@ mod tests {
         // Just outside: the whole light is dropped, its ambient included.
         let dark = shade(&m, &[spot(30.0, 0.0)], Brdf::BlinnPhong, floor_at(30.01), Vec3::Y, Vec3::Y);
         assert_eq!(dark, Terms::default());
+    }
+
+    #[test]
+    fn gltf_spot_edge_and_range_window() {
+        // KHR_lights_punctual's smooth edge from 20 to 30 degrees, and its
+        // range window, evaluated here in f64 from the extension's formulas.
+        let m = only(0.0, 0.0, 0.8, 0.0, 0.0);
+        let gltf = |range: Option<f32>| match spot(30.0, 0.0) {
+            Light::Spot(s) => Light::Spot(SpotLight { inner_cutoff_deg: Some(20.0), range, ..s }),
+            _ => unreachable!(),
+        };
+        let (cos_in, cos_out) = (20f64.to_radians().cos(), 30f64.to_radians().cos());
+        for (deg, range) in
+            [(10.0, None), (20.0, None), (25.0, None), (29.0, None), (25.0, Some(3.0)), (25.0, Some(2.0))]
+        {
+            let t = shade(&m, &[gltf(range)], Brdf::BlinnPhong, floor_at(deg), Vec3::Y, Vec3::Y);
+            let cd = deg.to_radians().cos();
+            let edge = ((cd - cos_out) / (cos_in - cos_out)).clamp(0.0, 1.0).powi(2);
+            let r = 2.0 / cd;
+            let window = range.map_or(1.0, |range: f32| (1.0 - (r / range as f64).powi(4)).clamp(0.0, 1.0));
+            let want = 0.8 * cd * edge * window;
+            assert!((f64::from(t.diffuse.x) - want).abs() < 1e-6, "{deg} {range:?}: {} vs {want}", t.diffuse.x);
+        }
+        // Beyond the range, nothing; a point light's range likewise.
+        let far = shade(&m, &[gltf(Some(1.9))], Brdf::BlinnPhong, floor_at(0.0), Vec3::Y, Vec3::Y);
+        assert_eq!(far.diffuse, Vec3::ZERO);
+        let lamp = |range| {
+            Light::Point(PointLight {
+                shadows: false,
+                position: Vec3::new(0.0, 2.0, 0.0),
+                attenuation: Attenuation { constant: 0.0, linear: 0.0, quadratic: 1.0 },
+                range,
+                color: white(),
+            })
+        };
+        let near = shade(&m, &[lamp(Some(4.0))], Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        // r = 2: 1/4 times 1 - (2/4)^4 = 15/16.
+        assert!((near.diffuse.x - 0.8 / 4.0 * 15.0 / 16.0).abs() < 1e-7);
+        let none = shade(&m, &[lamp(None)], Brdf::BlinnPhong, Vec3::ZERO, Vec3::Y, Vec3::Y);
+        assert_eq!(none.diffuse, Vec3::splat(0.8 / 4.0));
+    }
+
+    #[test]
+    fn gltf_fields_are_checked() {
+        let Light::Spot(s) = spot(30.0, 0.0) else { unreachable!() };
+        for (light, field) in [
+            (Light::Spot(SpotLight { inner_cutoff_deg: Some(30.0), ..s }), "inner_cutoff"),
+            (Light::Spot(SpotLight { inner_cutoff_deg: Some(-1.0), ..s }), "inner_cutoff"),
+            (Light::Spot(SpotLight { range: Some(0.0), ..s }), "range"),
+            (Light::Spot(SpotLight { range: Some(f32::INFINITY), ..s }), "range"),
+        ] {
+            let err = light.validate().unwrap_err().to_string();
+            assert!(err.starts_with(field), "{err}");
+        }
+        Light::Spot(SpotLight { inner_cutoff_deg: Some(0.0), range: Some(1.0), ..s }).validate().unwrap();
     }
 
     #[test]
@@ -821,6 +879,7 @@ mod tests {
                     position: Vec3::ZERO,
                     attenuation: Attenuation { constant: 0.0, linear: 0.0, quadratic: 0.0 },
                     color: white(),
+                    range: None,
                 }),
                 "lights[0].attenuation",
             ),
@@ -846,6 +905,7 @@ mod tests {
                 position: Vec3::new(2.0, 2.0, 3.0),
                 attenuation: Attenuation { constant: 1.0, linear: 0.1, quadratic: 0.01 },
                 color: LightColor { ambient: Vec3::splat(0.2), ..white() },
+                range: None,
             }),
             spot(30.0, 4.0),
             spot(60.0, 2.5),

@@ -32,6 +32,8 @@ pub struct PointSource {
     pub position: Vec3,
     /// Distance attenuation.
     pub attenuation: Attenuation,
+    /// glTF's range, or infinity ([`crate::light::range_window`]).
+    pub range: f32,
     /// Its intensities.
     pub color: LightColor,
     /// Whether it casts shadows.
@@ -49,8 +51,12 @@ pub struct SpotSource {
     pub cos_cutoff: f32,
     /// Angular falloff exponent.
     pub exponent: f32,
+    /// glTF's smooth edge `(scale, offset)` ([`crate::light::SpotLight::smooth_falloff`]).
+    pub smooth: Option<(f32, f32)>,
     /// Distance attenuation.
     pub attenuation: Attenuation,
+    /// glTF's range, or infinity ([`crate::light::range_window`]).
+    pub range: f32,
     /// Its intensities.
     pub color: LightColor,
     /// Whether it casts shadows.
@@ -84,6 +90,31 @@ impl SpotSource {
         } else {
             wide::pow(x, T::splat(e))
         }
+    }
+
+    /// [`SpotSource::falloff`] times the smooth edge, where the light has
+    /// one (a choice per light, as the exponent's).
+    #[inline(always)]
+    pub(crate) fn cone<T: Lanes>(&self, x: T) -> T {
+        let hard = self.falloff(x);
+        match self.smooth {
+            None => hard,
+            Some((scale, offset)) => {
+                let t = x.mul_add(T::splat(scale), T::splat(offset)).max(T::splat(0.0)).min(T::splat(1.0));
+                hard * (t * t)
+            }
+        }
+    }
+}
+
+/// The distance attenuation `att` at `r` with the range window applied,
+/// where the light has a range.
+#[inline(always)]
+pub(crate) fn within_range<T: Lanes>(att: T, r: T, range: f32) -> T {
+    if range.is_finite() {
+        att * crate::light::range_window(r, range)
+    } else {
+        att
     }
 }
 
@@ -128,6 +159,7 @@ impl LightSet {
                 Light::Point(p) => set.point.push(PointSource {
                     position: p.position,
                     attenuation: p.attenuation,
+                    range: p.range.unwrap_or(f32::INFINITY),
                     color: p.color,
                     shadows: p.shadows,
                 }),
@@ -136,7 +168,9 @@ impl LightSet {
                     axis: unit(s.direction),
                     cos_cutoff: s.cos_cutoff(),
                     exponent: s.exponent,
+                    smooth: s.smooth_falloff(),
                     attenuation: s.attenuation,
+                    range: s.range.unwrap_or(f32::INFINITY),
                     color: s.color,
                     shadows: s.shadows,
                 }),

@@ -31,7 +31,7 @@ use std::num::NonZeroU32;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use glam::Vec2;
+use glam::{Mat2, Vec2};
 
 use crate::error::{Error, Result};
 
@@ -156,18 +156,66 @@ impl Texture {
     }
 }
 
-/// A texture coordinate transform `uv * scale + offset` (MTL `-s`, `-o`).
+/// An affine texture coordinate transform, in glint's `(s, t)` (OpenGL's:
+/// `t = 0` at the image's bottom row): `(s, t)' = linear (s, t) + offset`.
+///
+/// The two front ends that give one: MTL's `-s` and `-o` ([`UvTransform::scale_offset`])
+/// and glTF's `KHR_texture_transform` ([`UvTransform::gltf`]), which is
+/// defined in glTF's own `(u, v)` with `v` down and is carried over here.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct UvTransform {
-    /// Multiplies `(s, t)`.
-    pub scale: Vec2,
-    /// Added after scaling.
+    /// The linear part, column-major: `s' = linear.x_axis.x s + linear.y_axis.x t + offset.x`.
+    pub linear: Mat2,
+    /// Added after the linear part.
     pub offset: Vec2,
 }
 
 impl Default for UvTransform {
     fn default() -> Self {
-        UvTransform { scale: Vec2::ONE, offset: Vec2::ZERO }
+        UvTransform { linear: Mat2::IDENTITY, offset: Vec2::ZERO }
+    }
+}
+
+impl UvTransform {
+    /// `(s, t) * scale + offset`, per axis (MTL `-s u v`, `-o u v`).
+    pub fn scale_offset(scale: Vec2, offset: Vec2) -> Self {
+        UvTransform { linear: Mat2::from_diagonal(scale), offset }
+    }
+
+    /// `KHR_texture_transform`'s `offset`, `rotation` (radians) and `scale`,
+    /// in glint's `(s, t) = (u, 1 - v)`.
+    ///
+    /// The extension's transform is `uv' = T R S uv` in glTF's `(u, v)` (v
+    /// down), with `R` the matrix the sample viewer and Blender use, rows
+    /// `[cos r, sin r]` and `[-sin r, cos r]`: the transpose of the GLSL
+    /// listing in the extension's README, which is the standard
+    /// counter-clockwise matrix of a y-up space (KhronosGroup/glTF#1563).
+    /// With `F(s, t) = (s, 1 - t)` the flip between the two spaces,
+    /// `(s, t)' = F(T R S F(s, t))`: the linear part `D R S D` (`D =
+    /// diag(1, -1)`) and the offset `D R S (0, 1) + D T + (0, 1)`, computed
+    /// in f64 and rounded once.
+    pub fn gltf(offset: [f32; 2], rotation: f32, scale: [f32; 2]) -> Self {
+        let (sin, cos) = (rotation as f64).sin_cos();
+        let (sx, sy) = (scale[0] as f64, scale[1] as f64);
+        let (ox, oy) = (offset[0] as f64, offset[1] as f64);
+        // D R S D, row by row.
+        let (a, b, c, d) = (cos * sx, -sin * sy, sin * sx, cos * sy);
+        UvTransform {
+            linear: Mat2::from_cols(Vec2::new(a as f32, c as f32), Vec2::new(b as f32, d as f32)),
+            offset: Vec2::new((sin * sy + ox) as f32, (1.0 - cos * sy - oy) as f32),
+        }
+    }
+
+    /// Whether the transform scales each axis by itself (no rotation or
+    /// shear), as every MTL transform does.
+    pub fn is_axis_aligned(&self) -> bool {
+        self.linear.x_axis.y == 0.0 && self.linear.y_axis.x == 0.0
+    }
+
+    /// The transformed coordinates of `st` (f32, for tests and the scalar
+    /// front ends; the sampler applies the same arithmetic lane-wise).
+    pub fn apply(&self, st: Vec2) -> Vec2 {
+        self.linear * st + self.offset
     }
 }
 

@@ -106,15 +106,31 @@ pub fn wrap(i: i64, size: u32, mode: Wrap) -> u32 {
 /// Sample `map` at `(s, t)` after its coordinate transform: linear RGBA.
 #[inline(always)]
 pub fn sample_map<T: Gather>(map: &TextureMap, s: T, t: T, d: &Derivatives<T>) -> [T; 4] {
-    let (scale, offset) = (map.transform.scale, map.transform.offset);
-    if scale == glam::Vec2::ONE && offset == glam::Vec2::ZERO {
+    let m = &map.transform;
+    if *m == super::UvTransform::default() {
         return sample(&map.texture, &map.sampler, s, t, d);
     }
-    let (ks, kt) = (T::splat(scale.x), T::splat(scale.y));
-    let s = s.mul_add(ks, T::splat(offset.x));
-    let t = t.mul_add(kt, T::splat(offset.y));
-    let d = Derivatives { s_dx: d.s_dx * ks, t_dx: d.t_dx * kt, s_dy: d.s_dy * ks, t_dy: d.t_dy * kt };
-    sample(&map.texture, &map.sampler, s, t, &d)
+    let (a, b) = (m.linear.x_axis, m.linear.y_axis);
+    if m.is_axis_aligned() {
+        // Each axis scaled by itself: one rounding per coordinate.
+        let (ks, kt) = (T::splat(a.x), T::splat(b.y));
+        let s = s.mul_add(ks, T::splat(m.offset.x));
+        let t = t.mul_add(kt, T::splat(m.offset.y));
+        let d = Derivatives { s_dx: d.s_dx * ks, t_dx: d.t_dx * kt, s_dy: d.s_dy * ks, t_dy: d.t_dy * kt };
+        return sample(&map.texture, &map.sampler, s, t, &d);
+    }
+    // The general affine map; the derivatives go through its linear part.
+    let (a00, a10, a01, a11) = (T::splat(a.x), T::splat(a.y), T::splat(b.x), T::splat(b.y));
+    let row = |x: T, y: T, k0: T, k1: T, c: T| x.mul_add(k0, y.mul_add(k1, c));
+    let zero = T::splat(0.0);
+    let (s2, t2) = (row(s, t, a00, a01, T::splat(m.offset.x)), row(s, t, a10, a11, T::splat(m.offset.y)));
+    let d = Derivatives {
+        s_dx: row(d.s_dx, d.t_dx, a00, a01, zero),
+        t_dx: row(d.s_dx, d.t_dx, a10, a11, zero),
+        s_dy: row(d.s_dy, d.t_dy, a00, a01, zero),
+        t_dy: row(d.s_dy, d.t_dy, a10, a11, zero),
+    };
+    sample(&map.texture, &map.sampler, s2, t2, &d)
 }
 
 /// Sample `texture` at `(s, t)` with `sampler`: linear RGBA per lane.

@@ -554,3 +554,62 @@ fn perspective_texture_coordinates_and_exact_derivatives() {
         assert!((got - x as f32 / 16.0).abs() < 1e-5, "pixel {x}: {got}");
     }
 }
+
+#[test]
+fn gltf_texture_transform_in_gl_coordinates() {
+    // KHR_texture_transform in glTF's own (u, v), v down, written out from
+    // the extension with the rotation matrix of KhronosGroup/glTF#1563
+    // (rows [cos, sin], [-sin, cos]; the README's GLSL listing is its
+    // transpose), in f64; glint stores (s, t) = (u, 1 - v).
+    let gltf = |(u, v): (f64, f64), offset: [f64; 2], r: f64, scale: [f64; 2]| {
+        let (u, v) = (u * scale[0], v * scale[1]);
+        (r.cos() * u + r.sin() * v + offset[0], -r.sin() * u + r.cos() * v + offset[1])
+    };
+    let cases = [([0.0, 0.0], 0.0, [1.0, 1.0]), ([0.5, 0.25], 0.0, [1.0, 1.0]), ([0.0, 0.0], 0.392699, [1.0, 1.0])];
+    let cases = cases.into_iter().chain([([0.3, -0.2], 1.1, [1.5, 0.5]), ([-0.5, 1.0], -2.0, [2.0, -1.0])]);
+    for (offset, r, scale) in cases {
+        let m = UvTransform::gltf(offset.map(|x| x as f32), r as f32, scale.map(|x| x as f32));
+        for uv in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (0.25, 0.75), (2.0, -1.5)] {
+            let (u, v) = gltf(uv, offset, r as f32 as f64, scale);
+            let st = m.apply(glam::Vec2::new(uv.0 as f32, (1.0 - uv.1) as f32));
+            assert!((f64::from(st.x) - u).abs() < 1e-5, "{offset:?} {r} {scale:?} {uv:?}: s {} vs {u}", st.x);
+            assert!(
+                (f64::from(st.y) - (1.0 - v)).abs() < 1e-5,
+                "{offset:?} {r} {scale:?} {uv:?}: t {} vs {}",
+                st.y,
+                1.0 - v
+            );
+        }
+    }
+    // A quarter turn: (u, v) -> (v, -u), so glTF's u axis maps onto -v: the
+    // point a quarter of the way along u reads v' = -0.25 (t = 1.25).
+    let quarter = UvTransform::gltf([0.0, 0.0], std::f32::consts::FRAC_PI_2, [1.0, 1.0]);
+    let st = quarter.apply(glam::Vec2::new(0.25, 1.0));
+    assert!((st - glam::Vec2::new(0.0, 1.25)).abs().max_element() < 1e-6, "{st}");
+    assert!(UvTransform::scale_offset(glam::Vec2::new(2.0, 3.0), glam::Vec2::ZERO).is_axis_aligned());
+    assert!(!quarter.is_axis_aligned());
+}
+
+#[test]
+fn a_rotated_map_reads_the_rotated_texel_and_footprint() {
+    // A rotated map samples the image at the transformed coordinates, with
+    // the derivatives through the linear part: the same as sampling the
+    // transformed point directly with hand-transformed derivatives.
+    let texture = Arc::new(four_by_four());
+    let mut map = TextureMap::new(texture.clone());
+    map.sampler = sampler(Filter::Trilinear, Wrap::Repeat);
+    map.transform = UvTransform::gltf([0.1, 0.2], 0.7, [1.5, 2.0]);
+    let a = map.transform.linear;
+    let d = Derivatives { s_dx: 0.3, t_dx: 0.05, s_dy: -0.02, t_dy: 0.4 };
+    for (s, t) in [(0.1, 0.2), (0.6, 0.9), (1.3, -0.4)] {
+        let st = map.transform.apply(glam::Vec2::new(s, t));
+        let dx = a * glam::Vec2::new(d.s_dx, d.t_dx);
+        let dy = a * glam::Vec2::new(d.s_dy, d.t_dy);
+        let want =
+            sample(&texture, &map.sampler, st.x, st.y, &Derivatives { s_dx: dx.x, t_dx: dx.y, s_dy: dy.x, t_dy: dy.y });
+        let got = super::sample::sample_map(&map, s, t, &d);
+        for k in 0..4 {
+            assert!((got[k] - want[k]).abs() < 1e-5, "{s} {t}: {got:?} vs {want:?}");
+        }
+    }
+}
