@@ -9,6 +9,7 @@ use glam::Vec3;
 
 use crate::error::{Error, Result};
 use crate::texture::MaterialMaps;
+use crate::wide::{Lanes, V3};
 
 /// The coefficients of the illumination equation for one surface.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -235,6 +236,54 @@ pub struct BrdfParams {
     /// Toon rim: lanes with `N.V` below this get the full highlight from
     /// every light above their surface; 0 is no rim.
     pub rim: f32,
+    /// The factors a metallic-roughness material was made from
+    /// ([`Material::metallic_roughness`]), kept so that its texture maps
+    /// (base colour, metallic-roughness) are mapped per texel the same way
+    /// ([`metal_rough_coefficients`]); `None` for every other material.
+    pub metal_rough: Option<MetalRough>,
+}
+
+/// glTF's metallic-roughness factors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MetalRough {
+    /// `baseColorFactor` (RGB).
+    pub base_color: Vec3,
+    /// `metallicFactor`, in [0, 1].
+    pub metallic: f32,
+    /// `roughnessFactor` (perceptual roughness), in [0.01, 1].
+    pub roughness: f32,
+}
+
+/// What glTF's metallic-roughness model makes of a base colour, metallic and
+/// roughness, any number of lanes.
+#[derive(Debug, Clone, Copy)]
+pub struct MetalRoughLanes<T> {
+    /// `k_d = base (1 - metallic)`.
+    pub diffuse: V3<T>,
+    /// `F0 = k_s = mix(0.04, base, metallic)`.
+    pub specular: V3<T>,
+    /// GGX's `alpha = roughness^2`, roughness clamped to [0.01, 1].
+    pub alpha: T,
+}
+
+/// The one mapping of glTF's metallic-roughness model onto Cook-Torrance's
+/// coefficients, for the factors ([`Material::metallic_roughness`], one
+/// lane) and per texel (the shade stage's texture pass, eight lanes):
+/// `k_d = base (1 - metallic)`, `F0 = mix(0.04, base, metallic)` (as glam's
+/// `lerp` rounds it: `0.04 (1 - m) + base m`), `alpha = roughness^2` with
+/// roughness clamped to [0.01, 1] (a texel of 0 would make GGX a delta).
+#[inline(always)]
+pub fn metal_rough_coefficients<T: Lanes>(base: V3<T>, metallic: T, roughness: T) -> MetalRoughLanes<T> {
+    let one = T::splat(1.0);
+    let rest = one - metallic;
+    let dielectric = T::splat(0.04) * rest;
+    let f0 = |b: T| dielectric + b * metallic;
+    let r = roughness.max(T::splat(0.01)).min(one);
+    MetalRoughLanes {
+        diffuse: base.scale(rest),
+        specular: V3 { x: f0(base.x), y: f0(base.y), z: f0(base.z) },
+        alpha: r * r,
+    }
 }
 
 impl BrdfParams {
@@ -255,6 +304,7 @@ impl BrdfParams {
         toon_thresholds: [0.5, 2.0, 2.0, 2.0],
         toon_count: 1,
         rim: 0.0,
+        metal_rough: None,
     };
 
     /// `bands` uniform toon bands (2 to 5): thresholds at `i / bands`.
@@ -464,19 +514,21 @@ impl Material {
         if !(0.0..=1.0).contains(&metallic) {
             return Err(Error::field("metallic", "must be in [0, 1]"));
         }
-        let alpha = roughness_to_alpha(roughness)?;
-        let diffuse = base_color * (1.0 - metallic);
+        roughness_to_alpha(roughness)?;
+        let k = metal_rough_coefficients(V3::<f32>::from_vec3(base_color), metallic, roughness);
+        let diffuse = k.diffuse.to_vec3();
         let m = Material {
             ambient: diffuse,
             diffuse,
-            specular: Vec3::splat(0.04).lerp(base_color, metallic),
+            specular: k.specular.to_vec3(),
             shininess: 0.0,
             brdf: Some(Brdf::CookTorrance),
             params: BrdfParams {
                 distribution: Distribution::Ggx,
                 geometry: Geometry::Smith,
                 fresnel: Fresnel::Schlick,
-                alpha: [alpha; 2],
+                alpha: [k.alpha; 2],
+                metal_rough: Some(MetalRough { base_color, metallic, roughness }),
                 ..BrdfParams::DEFAULT
             },
             ..Material::default()

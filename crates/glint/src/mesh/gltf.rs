@@ -658,20 +658,24 @@ impl Flattener<'_> {
         let slot = self.mesh.materials.len() as u32;
         let mut maps = Vec::new();
         if !unlit {
+            // The base colour and metallic-roughness textures feed glTF's
+            // model per texel (`Material::metallic_roughness`'s mapping, in
+            // the shade stage); the base colour's map sits in the diffuse slot.
             if let Some(info) = pbr.base_color_texture() {
                 if let Some(map) = self.map_file(&info.texture(), info.tex_coord(), &field, "baseColorTexture")? {
-                    // k_d = k_a = base (1 - metallic): the texel multiplies
-                    // both exactly; F0 = mix(0.04, base, metallic) is a
-                    // product of base only at metallic 0 (untextured) or 1.
-                    let mut slots = vec![MapSlot::Diffuse, MapSlot::Ambient];
-                    if metallic >= 1.0 {
-                        slots.push(MapSlot::Specular);
-                    } else if metallic > 0.0 {
-                        self.warnings.push(format!(
-                            "{field}: baseColorTexture multiplies the diffuse colour only (metallic {metallic} is neither 0 nor 1, so F0 stays untextured)"
-                        ));
-                    }
-                    maps.extend(slots.into_iter().map(|slot| MapFile { slot, ..map.clone() }));
+                    maps.push(MapFile { slot: MapSlot::Diffuse, ..map });
+                }
+            }
+            if let Some(info) = pbr.metallic_roughness_texture() {
+                let what = "metallicRoughnessTexture";
+                if let Some(map) = self.map_file(&info.texture(), info.tex_coord(), &field, what)? {
+                    maps.push(MapFile { slot: MapSlot::MetallicRoughness, ..map });
+                }
+            }
+            if let Some(info) = material.occlusion_texture() {
+                let (texture, tex_coord, strength) = (info.texture(), info.tex_coord(), info.strength());
+                if let Some(map) = self.map_file(&texture, tex_coord, &field, "occlusionTexture")? {
+                    maps.push(MapFile { slot: MapSlot::Occlusion, bump_multiplier: strength, ..map });
                 }
             }
             if let Some(info) = material.emissive_texture() {

@@ -418,13 +418,15 @@ impl ShadeContext<'_> {
 
     #[inline(always)]
     fn apply_textures_in<I: Isa>(&self, triangles: &SetupList, block: &Block, lit: &mut LitMaterial<I::F8>) {
+        use crate::material::metal_rough_coefficients;
         use crate::texture::sample::{sample_map, Derivatives};
         let world = self.world;
         let mut changed = false;
         for (t, lanes) in block.triangles::<I>() {
             let setup = triangles.get(t);
             let tri = setup.triangle as usize;
-            let maps = world.materials[world.triangle_material[tri] as usize].maps;
+            let material = &world.materials[world.triangle_material[tri] as usize];
+            let maps = material.maps;
             if !maps.any() {
                 continue;
             }
@@ -436,10 +438,14 @@ impl ShadeContext<'_> {
             let ([s, tc], d) = setup.weight_planes().texcoords_lanes::<I>(block.sx, block.sy, st);
             let d = Derivatives { s_dx: d[0], t_dx: d[1], s_dy: d[2], t_dy: d[3] };
             let m = &mut lit.lanes;
+            let texel = kernel(
+                #[inline(always)]
+                |id: crate::texture::TextureId| sample_map(&world.textures[id.index()], s, tc, &d),
+            );
             let rgb = kernel(
                 #[inline(always)]
                 |id: crate::texture::TextureId| {
-                    let c = sample_map(&world.textures[id.index()], s, tc, &d);
+                    let c = texel(id);
                     V3 { x: c[0], y: c[1], z: c[2] }
                 },
             );
@@ -451,13 +457,40 @@ impl ShadeContext<'_> {
                     }
                 },
             );
-            apply(&mut m.diffuse, maps.diffuse);
+            let metal_rough = material.params.metal_rough.filter(|_| maps.diffuse.is_some() || maps.metallic_roughness.is_some());
+            if let Some(f) = metal_rough {
+                // glTF's model per texel, by the one mapping the factors take:
+                // the diffuse slot holds the base colour texture.
+                let mut base = V3::splat(f.base_color);
+                if let Some(id) = maps.diffuse {
+                    base = base * rgb(id);
+                }
+                let (mut metallic, mut roughness) = (I::F8::splat(f.metallic), I::F8::splat(f.roughness));
+                if let Some(id) = maps.metallic_roughness {
+                    let c = texel(id);
+                    (metallic, roughness) = (metallic * c[2], roughness * c[1]);
+                }
+                let k = metal_rough_coefficients(base, metallic, roughness);
+                m.diffuse = V3::select(lanes, k.diffuse, m.diffuse);
+                m.ambient = V3::select(lanes, k.diffuse, m.ambient);
+                m.specular = V3::select(lanes, k.specular, m.specular);
+                m.alpha = Some(I::F8::select(lanes, k.alpha, m.alpha.unwrap_or(I::F8::splat(-1.0))));
+            } else {
+                apply(&mut m.diffuse, maps.diffuse);
+            }
             apply(&mut m.ambient, maps.ambient);
             apply(&mut m.specular, maps.specular);
             apply(&mut m.emission, maps.emission);
             if let Some(id) = maps.shininess {
-                let r = sample_map(&world.textures[id.index()], s, tc, &d)[0];
+                let r = texel(id)[0];
                 m.shininess = I::F8::select(lanes, m.shininess * r, m.shininess);
+            }
+            if let Some(id) = maps.occlusion {
+                // glTF: 1 + strength (occ - 1), on the ambient term only.
+                let one = I::F8::splat(1.0);
+                let strength = I::F8::splat(world.textures[id.index()].bump_multiplier);
+                let occlusion = one + strength * (texel(id)[0] - one);
+                m.ambient = V3::select(lanes, m.ambient.scale(occlusion), m.ambient);
             }
             changed = true;
         }

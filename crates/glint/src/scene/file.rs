@@ -1229,6 +1229,10 @@ struct MaterialFile {
     map_normal: Option<String>,
     #[serde(deserialize_with = "texture_path", skip_serializing_if = "Option::is_none")]
     map_bump: Option<String>,
+    #[serde(deserialize_with = "texture_path", skip_serializing_if = "Option::is_none")]
+    map_metallic_roughness: Option<String>,
+    #[serde(deserialize_with = "texture_path", skip_serializing_if = "Option::is_none")]
+    map_occlusion: Option<String>,
     #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
     texture_filter: Option<Named<Filter>>,
     #[serde(deserialize_with = "given", skip_serializing_if = "Option::is_none")]
@@ -1342,6 +1346,8 @@ impl MaterialFile {
             MapSlot::Opacity => self.map_opacity.as_ref(),
             MapSlot::Normal => self.map_normal.as_ref(),
             MapSlot::Bump => self.map_bump.as_ref(),
+            MapSlot::MetallicRoughness => self.map_metallic_roughness.as_ref(),
+            MapSlot::Occlusion => self.map_occlusion.as_ref(),
         }
     }
 
@@ -1373,6 +1379,17 @@ impl MaterialFile {
 impl From<&Material> for MaterialFile {
     /// Every field (`model` only when the material names one).
     fn from(m: &Material) -> Self {
+        if let Some(mr) = m.params.metal_rough {
+            // The metallic-roughness form, which reads back to the same material.
+            return MaterialFile {
+                base_color: Some(triple(mr.base_color)),
+                metallic: Some(Real(mr.metallic)),
+                roughness: Some(Reals([mr.roughness; 2])),
+                emission: Some(triple(m.emission)),
+                opacity: Some(Real(m.opacity)),
+                ..MaterialFile::default()
+            };
+        }
         MaterialFile {
             preset: None,
             emission: Some(triple(m.emission)),

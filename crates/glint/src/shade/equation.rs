@@ -325,7 +325,7 @@ fn shade_other_in<I: Isa, T: Lanes>(
     v: V3<T>,
 ) -> TermsLanes<T> {
     let (m, p, n) = (surface.material, surface.position, surface.normal);
-    let q = ParamLanes::gather(params, &m.ids);
+    let q = ParamLanes::gather(params, &m.ids).with_alpha(m.alpha);
     let zero = V3::splat(Vec3::ZERO);
     let (t, b) = if brdf::needs_tangent(model) {
         brdf::tangent_frame(n, surface.tangent.unwrap_or(q.tangent))

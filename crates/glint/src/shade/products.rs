@@ -94,6 +94,20 @@ pub struct ParamLanes<T> {
 }
 
 impl<T: Lanes> ParamLanes<T> {
+    /// These parameters with Cook-Torrance's (and Ward's) `alpha` set to
+    /// `alpha` in the lanes where it is not negative (isotropic there):
+    /// [`MaterialLanes::alpha`].
+    #[inline(always)]
+    pub fn with_alpha(mut self, alpha: Option<T>) -> Self {
+        if let Some(a) = alpha {
+            let set = a.ge(T::splat(0.0));
+            self.p[0] = T::select(set, a, self.p[0]);
+            self.p[1] = T::select(set, a, self.p[1]);
+            self.p[5] = T::select(set, T::splat(0.0), self.p[5]);
+        }
+        self
+    }
+
     /// The same parameters in every lane.
     #[inline(always)]
     pub fn splat(q: &PackedParams) -> Self {
@@ -163,6 +177,12 @@ pub struct MaterialLanes<T> {
     /// Each lane's index into the scene's table of [`PackedParams`] (the
     /// first `T::LANES`; read only by the models beyond OpenGL's).
     pub ids: [u32; 16],
+    /// Per-sample Cook-Torrance `alpha` (isotropic) where a texture set it
+    /// (a metallic-roughness map), negative in lanes that keep their
+    /// material's; `None` (every lane its material's) but in textured
+    /// blocks. Read only by the models beyond OpenGL's
+    /// ([`ParamLanes::with_alpha`]).
+    pub alpha: Option<T>,
 }
 
 impl<T: Lanes> MaterialLanes<T> {
@@ -177,6 +197,7 @@ impl<T: Lanes> MaterialLanes<T> {
             specular: V3::splat(m.specular),
             shininess: T::splat(m.shininess),
             ids: [id; 16],
+            alpha: None,
         }
     }
 }
@@ -202,6 +223,7 @@ impl<T: F8Ops> MaterialLanes<T> {
             specular: V3 { x: lane(|m| m.specular.x), y: lane(|m| m.specular.y), z: lane(|m| m.specular.z) },
             shininess: lane(|m| m.shininess),
             ids: all,
+            alpha: None,
         }
     }
 }
@@ -333,6 +355,13 @@ impl<H: F8Ops> MaterialLanes<F32x16<H>> {
                 let mut ids = a.ids;
                 ids[8..].copy_from_slice(&b.ids[..8]);
                 ids
+            },
+            alpha: match (a.alpha, b.alpha) {
+                (None, None) => None,
+                (x, y) => {
+                    let own = H::splat(-1.0);
+                    Some(F32x16::from_halves(x.unwrap_or(own), y.unwrap_or(own)))
+                }
             },
         }
     }

@@ -184,7 +184,9 @@ pub struct TextureMap {
     pub sampler: Sampler,
     /// The coordinate transform.
     pub transform: UvTransform,
-    /// A bump map's height multiplier (MTL `-bm`), 1 otherwise.
+    /// The map's one number: a bump map's height multiplier (MTL `-bm`), a
+    /// normal map's `scale` and an occlusion map's `strength` (glTF); 1
+    /// otherwise.
     pub bump_multiplier: f32,
 }
 
@@ -234,6 +236,13 @@ pub struct MaterialMaps {
     pub normal: Option<TextureId>,
     /// `bump` / `map_Bump`: a height map (linear, red channel).
     pub bump: Option<TextureId>,
+    /// glTF's `metallicRoughnessTexture` (linear): blue multiplies the
+    /// metallic factor, green the roughness factor, of a metallic-roughness
+    /// material ([`crate::material::MetalRough`]; ignored on others).
+    pub metallic_roughness: Option<TextureId>,
+    /// glTF's `occlusionTexture` (linear, red channel): `1 + strength (occ -
+    /// 1)` multiplies `k_a` (the ambient term, glint's only indirect light).
+    pub occlusion: Option<TextureId>,
 }
 
 /// The kinds of slot in [`MaterialMaps`], with their MTL statement names.
@@ -255,11 +264,15 @@ pub enum MapSlot {
     Normal,
     /// `bump`, `map_Bump`.
     Bump,
+    /// glTF's `metallicRoughnessTexture`.
+    MetallicRoughness,
+    /// glTF's `occlusionTexture`.
+    Occlusion,
 }
 
 impl MapSlot {
     /// Every slot, in [`MaterialMaps`] order.
-    pub const ALL: [MapSlot; 8] = [
+    pub const ALL: [MapSlot; 10] = [
         MapSlot::Diffuse,
         MapSlot::Ambient,
         MapSlot::Specular,
@@ -268,6 +281,8 @@ impl MapSlot {
         MapSlot::Opacity,
         MapSlot::Normal,
         MapSlot::Bump,
+        MapSlot::MetallicRoughness,
+        MapSlot::Occlusion,
     ];
 
     /// The colour maps are sRGB-encoded images (as Blender and three.js
@@ -279,7 +294,7 @@ impl MapSlot {
         }
     }
 
-    /// The MTL statement.
+    /// The MTL statement (glTF's texture name for the slots MTL lacks).
     pub const fn mtl_name(self) -> &'static str {
         match self {
             MapSlot::Diffuse => "map_Kd",
@@ -290,6 +305,8 @@ impl MapSlot {
             MapSlot::Opacity => "map_d",
             MapSlot::Normal => "norm",
             MapSlot::Bump => "bump",
+            MapSlot::MetallicRoughness => "metallicRoughnessTexture",
+            MapSlot::Occlusion => "occlusionTexture",
         }
     }
 
@@ -304,6 +321,8 @@ impl MapSlot {
             MapSlot::Opacity => "map_opacity",
             MapSlot::Normal => "map_normal",
             MapSlot::Bump => "map_bump",
+            MapSlot::MetallicRoughness => "map_metallic_roughness",
+            MapSlot::Occlusion => "map_occlusion",
         }
     }
 }
@@ -319,6 +338,8 @@ impl MaterialMaps {
         opacity: None,
         normal: None,
         bump: None,
+        metallic_roughness: None,
+        occlusion: None,
     };
 
     /// The slot's texture.
@@ -332,6 +353,8 @@ impl MaterialMaps {
             MapSlot::Opacity => self.opacity,
             MapSlot::Normal => self.normal,
             MapSlot::Bump => self.bump,
+            MapSlot::MetallicRoughness => self.metallic_roughness,
+            MapSlot::Occlusion => self.occlusion,
         }
     }
 
@@ -346,6 +369,8 @@ impl MaterialMaps {
             MapSlot::Opacity => &mut self.opacity,
             MapSlot::Normal => &mut self.normal,
             MapSlot::Bump => &mut self.bump,
+            MapSlot::MetallicRoughness => &mut self.metallic_roughness,
+            MapSlot::Occlusion => &mut self.occlusion,
         };
         *field = id;
     }
