@@ -70,13 +70,14 @@ pub fn read_array<const N: usize>(bytes: &[u8], what: &str) -> PyResult<[f32; N]
     read_f32s(bytes, what)?.try_into().map_err(|_| damaged(what))
 }
 
-/// A material's state: its 41 numbers (the 14 of OpenGL's coefficients,
-/// then the models' parameters, enums as their index) and its model's name
-/// (None: the scene's).
+/// A material's state: its 47 numbers (the 14 of OpenGL's coefficients,
+/// then the models' parameters, enums as their index, then the
+/// metallic-roughness factors: a flag, base colour, metallic, roughness)
+/// and its model's name (None: the scene's).
 pub type MaterialState<'py> = (Bound<'py, PyBytes>, Option<&'static str>);
 
 /// How many numbers a material's state holds.
-const MATERIAL_NUMBERS: usize = 41;
+const MATERIAL_NUMBERS: usize = 47;
 
 /// The state of a material.
 pub fn material_state<'py>(py: Python<'py>, m: &Material) -> MaterialState<'py> {
@@ -100,6 +101,10 @@ pub fn material_state<'py>(py: Python<'py>, m: &Material) -> MaterialState<'py> 
     values.push(tag);
     values.extend(ior.to_array().into_iter().chain(extinction.to_array()));
     values.extend([q.distribution as u8, q.geometry as u8, q.ward as u8].map(f32::from));
+    match q.metal_rough {
+        None => values.extend([0.0; 6]),
+        Some(f) => values.extend([1.0, f.base_color.x, f.base_color.y, f.base_color.z, f.metallic, f.roughness]),
+    }
     debug_assert_eq!(values.len(), MATERIAL_NUMBERS);
     let brdf = brdf.map(|b| MODELS.iter().find(|(_, v)| *v == b).map_or("?", |(n, _)| *n));
     (f32_bytes(py, values), brdf)
@@ -137,6 +142,11 @@ pub fn material_from_state(values: &[u8], brdf: Option<&str>) -> PyResult<Materi
         distribution: variant(v[38], &[Distribution::Ggx, Distribution::Beckmann])?,
         geometry: variant(v[39], &[Geometry::Smith, Geometry::VCavity])?,
         ward: variant(v[40], &[WardForm::Gmd2010, WardForm::Ward1992])?,
+        metal_rough: match v[41] {
+            0.0 => None,
+            1.0 => Some(glint::material::MetalRough { base_color: vec3(42), metallic: v[45], roughness: v[46] }),
+            _ => return Err(damaged("material")),
+        },
     };
     let m = Material {
         emission: vec3(0),

@@ -457,7 +457,8 @@ impl ShadeContext<'_> {
                     }
                 },
             );
-            let metal_rough = material.params.metal_rough.filter(|_| maps.diffuse.is_some() || maps.metallic_roughness.is_some());
+            let metal_rough =
+                material.params.metal_rough.filter(|_| maps.diffuse.is_some() || maps.metallic_roughness.is_some());
             if let Some(f) = metal_rough {
                 // glTF's model per texel, by the one mapping the factors take:
                 // the diffuse slot holds the base colour texture.

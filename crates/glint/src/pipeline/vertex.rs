@@ -102,7 +102,8 @@ fn material_key(m: &Material, t: Vec3) -> Vec<u32> {
     let maps = &m.maps;
     key.extend([maps.diffuse, maps.ambient, maps.specular, maps.emission, maps.shininess, maps.opacity].map(map));
     key.extend([maps.normal, maps.bump, maps.metallic_roughness, maps.occlusion].map(map));
-    let mr = q.metal_rough.map_or([-1.0; 5], |f| [f.base_color.x, f.base_color.y, f.base_color.z, f.metallic, f.roughness]);
+    let mr =
+        q.metal_rough.map_or([-1.0; 5], |f| [f.base_color.x, f.base_color.y, f.base_color.z, f.metallic, f.roughness]);
     key.extend(mr.map(f32::to_bits));
     key.extend([
         m.brdf.map_or(0, |b| b as u32 + 1),
