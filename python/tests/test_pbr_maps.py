@@ -204,3 +204,92 @@ def test_metallic_roughness_and_occlusion_maps_match_the_gltf_brdf_per_pixel(cli
     # The maps matter: without them the picture is far from this one.
     flat = reference(np.full_like(base, 255), np.full_like(mr, 255), np.full_like(occ, 255))
     assert np.abs(flat - want).max() > 0.1
+
+
+NORMAL_SCALE = 0.6
+
+
+def normal_image():
+    """Tangent-space normals, each texel tilted its own way (z > 0)."""
+    rng = np.random.default_rng(16)
+    xy = rng.uniform(-0.6, 0.6, (TEXELS, TEXELS, 2))
+    z = np.sqrt(1 - np.sum(xy**2, -1))
+    n = np.concatenate([xy, z[..., None]], -1)
+    return np.round((n * 0.5 + 0.5) * 255).astype(np.uint8)
+
+
+def mapped_normals(img):
+    """Per pixel: glTF's normalize((2 c - 1) (scale, scale, 1)) in the quad's
+    frame T = +x (dp/ds), B = +y (dp/dt), N = +z."""
+    ys, xs = np.mgrid[0:SIZE, 0:SIZE]
+    col = (xs * TEXELS) // SIZE
+    row = (ys * TEXELS) // SIZE  # image rows top first; v = 0 at the top, y = +1
+    c = img[row, col].astype(np.float64) / 255.0 * 2 - 1
+    c[..., :2] *= NORMAL_SCALE
+    return c / np.linalg.norm(c, axis=-1, keepdims=True)
+
+
+def test_a_normal_map_tilts_the_lit_normal_and_the_normal_aov(cli, tmp_path):
+    base, mr, occ = texel_images()
+    nimg = normal_image()
+    gltf = quad_gltf(base, mr, occ, {"normalTexture": {"index": 3, "scale": NORMAL_SCALE}})
+    gltf["images"].append({"uri": data_uri("image/png", png(nimg))})
+    gltf["textures"].append({"source": 3, "sampler": 0})
+    (tmp_path / "quad.gltf").write_text(json.dumps(gltf))
+    (tmp_path / "scene.toml").write_text(scene_toml("quad.gltf"))
+    out = tmp_path / "out.npy"
+    run = subprocess.run([str(cli), "render", str(tmp_path / "scene.toml"), "-o", str(out), "--aov", "normal"],
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    got = np.load(out)[..., :3].astype(np.float64)
+    n = mapped_normals(nimg)
+    want = reference(base, mr, occ, normal=n)
+    err = np.abs(got - want)
+    assert err.max() < 2e-5, (err.max(), np.unravel_index(err.argmax(), err.shape))
+    # Unmapped, the picture differs: the map is what moves it.
+    assert np.abs(reference(base, mr, occ) - want).max() > 0.05
+    aov = np.load(next(tmp_path.glob("*normal*.npy")))[..., :3].astype(np.float64)
+    assert np.abs(aov - n).max() < 1e-5
+
+
+QUAD_OBJ = """mtllib quad.mtl
+v -1 -1 0
+v 1 -1 0
+v 1 1 0
+v -1 1 0
+vt 0 0
+vt 1 0
+vt 1 1
+vt 0 1
+vn 0 0 1
+usemtl bumpy
+f 1/1/1 2/2/1 3/3/1
+f 1/1/1 3/3/1 4/4/1
+"""
+
+
+def test_normal_maps_from_mtl_norm_and_a_scene_files_map_normal(cli, tmp_path):
+    # One tilted normal in every texel (so any filter reads it exactly).
+    c = np.array([200, 90, 220])
+    (tmp_path / "n.png").write_bytes(png(np.broadcast_to(c, (2, 2, 3)).astype(np.uint8)))
+    (tmp_path / "quad.obj").write_text(QUAD_OBJ)
+    kd = np.array([0.8, 0.7, 0.6])
+    (tmp_path / "quad.mtl").write_text(
+        f"newmtl bumpy\nKa 0 0 0\nKd {kd[0]} {kd[1]} {kd[2]}\nKs 0 0 0\nnorm n.png\n")
+    # By hand: OBJ s along +x, t along +y, so the frame is (x, y, z); scale 1.
+    n = c / 255.0 * 2 - 1
+    n /= np.linalg.norm(n)
+    l = -LIGHT_DIR / np.linalg.norm(LIGHT_DIR)
+    want = np.clip(kd * max(n @ l, 0.0) * LIGHT, 0, 1)
+    flat = np.clip(kd * l[2] * LIGHT, 0, 1)
+    inline = ('material = { ambient = [0, 0, 0], diffuse = [0.8, 0.7, 0.6], specular = [0, 0, 0], '
+              'map_normal = "n.png" }\n')
+    for extra in ["", inline]:
+        (tmp_path / "scene.toml").write_text(scene_toml("quad.obj") + extra)
+        out = tmp_path / "out.npy"
+        run = subprocess.run([str(cli), "render", str(tmp_path / "scene.toml"), "-o", str(out)],
+                             capture_output=True, text=True)
+        assert run.returncode == 0, run.stderr
+        got = np.load(out)[..., :3].astype(np.float64)
+        assert np.abs(got - want).max() < 2e-5, (extra, got[32, 32], want)
+        assert np.abs(flat - want).max() > 0.05

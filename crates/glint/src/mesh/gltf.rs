@@ -672,6 +672,12 @@ impl Flattener<'_> {
                     maps.push(MapFile { slot: MapSlot::MetallicRoughness, ..map });
                 }
             }
+            if let Some(info) = material.normal_texture() {
+                let (texture, tex_coord, scale) = (info.texture(), info.tex_coord(), info.scale());
+                if let Some(map) = self.map_file(&texture, tex_coord, &field, "normalTexture")? {
+                    maps.push(MapFile { slot: MapSlot::Normal, bump_multiplier: scale, ..map });
+                }
+            }
             if let Some(info) = material.occlusion_texture() {
                 let (texture, tex_coord, strength) = (info.texture(), info.tex_coord(), info.strength());
                 if let Some(map) = self.map_file(&texture, tex_coord, &field, "occlusionTexture")? {

@@ -12,6 +12,7 @@ pub mod obj;
 pub mod ply;
 pub mod shapes;
 pub mod stl;
+pub mod tangents;
 pub mod teapot;
 
 use std::path::Path;

@@ -237,6 +237,8 @@ impl ShadeContext<'_> {
         let tri = t.triangle as usize;
         let idx = world.triangles[tri].map(|i| i as usize);
         let vertex_color = if world.colors.is_empty() { [Vec4::ZERO; 3] } else { idx.map(|i| world.colors[i]) };
+        let tangent =
+            if world.frame_tangents.is_empty() { [Vec4::ZERO; 3] } else { idx.map(|i| world.frame_tangents[i]) };
         PhongCorners {
             weights: t.weight_planes(),
             corners: SurfaceCorners {
@@ -244,6 +246,7 @@ impl ShadeContext<'_> {
                 normal: idx.map(|i| world.normals[i]),
                 flip: self.flip_sign(t),
                 vertex_color,
+                tangent,
             },
             material: world.triangle_material[tri],
         }
@@ -320,8 +323,9 @@ impl ShadeContext<'_> {
         isa.run(
             #[inline(always)]
             || {
-                let material = self.lane_materials(isa, triangles, block, inputs);
-                self.lit(isa, material, [inputs.position, inputs.normal], self.lane_tangents::<I>(triangles, block))
+                let mut normal = inputs.normal;
+                let material = self.lane_materials(isa, triangles, block, inputs, &mut normal);
+                self.lit(isa, material, [inputs.position, normal], self.lane_tangents::<I>(triangles, block))
             },
         )
     }
@@ -339,15 +343,18 @@ impl ShadeContext<'_> {
         isa.run(
             #[inline(always)]
             || {
-                let a = self.lane_materials(isa, triangles, blocks[0], &inputs[0]);
-                let b = self.lane_materials(isa, triangles, blocks[1], &inputs[1]);
+                let mut normals = [inputs[0].normal, inputs[1].normal];
+                let a = self.lane_materials(isa, triangles, blocks[0], &inputs[0], &mut normals[0]);
+                let b = self.lane_materials(isa, triangles, blocks[1], &inputs[1], &mut normals[1]);
                 let tangents =
                     (self.lane_tangents::<I>(triangles, blocks[0]), self.lane_tangents::<I>(triangles, blocks[1]));
                 let tangent = match tangents {
                     (Some(a), Some(b)) => Some(V3::from_halves(a, b)),
                     _ => None,
                 };
-                self.lit(isa, LitMaterial::from_halves(&a, &b), halves(inputs), tangent)
+                let position = V3::from_halves(inputs[0].position, inputs[1].position);
+                let normal = V3::from_halves(normals[0], normals[1]);
+                self.lit(isa, LitMaterial::from_halves(&a, &b), [position, normal], tangent)
             },
         )
     }
@@ -372,7 +379,8 @@ impl ShadeContext<'_> {
         Some(V3 { x: channel(0), y: channel(1), z: channel(2) })
     }
 
-    /// The material of every lane of `block`, vertex colours applied.
+    /// The material of every lane of `block`, vertex colours applied, and
+    /// (textured blocks) `normal` perturbed by normal maps.
     #[inline(always)]
     fn lane_materials<I: Isa>(
         &self,
@@ -380,6 +388,7 @@ impl ShadeContext<'_> {
         triangles: &SetupList,
         block: &Block,
         inputs: &PhongInputs<I>,
+        normal: &mut V3<I::F8>,
     ) -> LitMaterial<I::F8> {
         let world = self.world;
         let material_of = |id: u32| world.triangle_material[triangles.get(id).triangle as usize];
@@ -398,7 +407,7 @@ impl ShadeContext<'_> {
         };
         let mut lit = LitMaterial::new(&world.materials, self.shading.model, which);
         if world.textured {
-            self.apply_textures(isa, triangles, block, &mut lit);
+            self.apply_textures(isa, triangles, block, &mut lit, normal);
         }
         lit
     }
@@ -406,18 +415,32 @@ impl ShadeContext<'_> {
     /// Multiply the lanes' coefficients by their materials' texture maps,
     /// sampled once per sample at its texture coordinates (each distinct
     /// triangle of the block in turn; a map multiplies its coefficient).
+    /// A normal map replaces the lanes' unit `normal` by the mapped one.
     /// Out of line (only textured blocks come here) and in `isa`'s
     /// instructions.
     #[inline(never)]
-    fn apply_textures<I: Isa>(&self, isa: I, triangles: &SetupList, block: &Block, lit: &mut LitMaterial<I::F8>) {
+    fn apply_textures<I: Isa>(
+        &self,
+        isa: I,
+        triangles: &SetupList,
+        block: &Block,
+        lit: &mut LitMaterial<I::F8>,
+        normal: &mut V3<I::F8>,
+    ) {
         isa.run(
             #[inline(always)]
-            || self.apply_textures_in::<I>(triangles, block, lit),
+            || self.apply_textures_in::<I>(triangles, block, lit, normal),
         )
     }
 
     #[inline(always)]
-    fn apply_textures_in<I: Isa>(&self, triangles: &SetupList, block: &Block, lit: &mut LitMaterial<I::F8>) {
+    fn apply_textures_in<I: Isa>(
+        &self,
+        triangles: &SetupList,
+        block: &Block,
+        lit: &mut LitMaterial<I::F8>,
+        normal: &mut V3<I::F8>,
+    ) {
         use crate::material::metal_rough_coefficients;
         use crate::texture::sample::{sample_map, Derivatives};
         let world = self.world;
@@ -486,6 +509,10 @@ impl ShadeContext<'_> {
                 let r = texel(id)[0];
                 m.shininess = I::F8::select(lanes, m.shininess * r, m.shininess);
             }
+            if let Some(id) = maps.normal {
+                let mapped = self.normal_mapped_lanes::<I>(setup, block.sx, block.sy, *normal, texel(id), id);
+                *normal = V3::select(lanes, mapped, *normal);
+            }
             if let Some(id) = maps.occlusion {
                 // glTF: 1 + strength (occ - 1), on the ambient term only.
                 let one = I::F8::splat(1.0);
@@ -499,6 +526,27 @@ impl ShadeContext<'_> {
             // Per-sample coefficients: the per-material light table no longer applies.
             lit.one = None;
         }
+    }
+
+    /// The normal-mapped unit normal at the eight samples `(sx + i, sy)` of
+    /// set-up triangle `t`, from their unit `normal` and the normal map
+    /// `id`'s texel `c` there: the triangle's interpolated tangent frame
+    /// and [`crate::shade::surface::normal_mapped`], for the shading lanes and the
+    /// normal AOV alike.
+    #[inline(always)]
+    fn normal_mapped_lanes<I: Isa>(
+        &self,
+        t: &SetupTriangle,
+        sx: i32,
+        sy: i32,
+        normal: V3<I::F8>,
+        c: [I::F8; 4],
+        id: crate::texture::TextureId,
+    ) -> V3<I::F8> {
+        let corners = self.phong_corners(t).corners;
+        let (tangent, sign) = corners.tangent(t.weight_planes().at_lanes::<I>(sx, sy));
+        let scale = I::F8::splat(self.world.textures[id.index()].bump_multiplier);
+        crate::shade::surface::normal_mapped(normal, tangent, sign, [c[0], c[1], c[2]], scale)
     }
 
     /// The surface at the lanes of `block`, interpolated, and whether its
@@ -603,6 +651,7 @@ impl ShadeContext<'_> {
         let face = || world.face_normal(tri) * c.corners.flip;
         let normal = match self.shading.interpolation {
             Interpolation::Flat => face(),
+            Interpolation::Phong => self.normal_mapped_at(t, sx, sy, finish_normal(n, face)),
             _ => finish_normal(n, face),
         };
         let position = p.to_vec3();
@@ -612,6 +661,29 @@ impl ShadeContext<'_> {
             depth: self.depth_row.dot(position.extend(1.0)),
             object: world.triangle_object[tri],
         }
+    }
+
+    /// The unit normal `n` of the sample `(sx, sy)` of set-up triangle `t`
+    /// after its material's normal map, if it has one (the normal AOV's;
+    /// lane 0 of the lanes' computation, which the shading lanes share).
+    fn normal_mapped_at(&self, t: &SetupTriangle, sx: i32, sy: i32, n: Vec3) -> Vec3 {
+        use crate::texture::sample::{sample_map, Derivatives};
+        use crate::wide::isa::Baseline;
+        let world = self.world;
+        let tri = t.triangle as usize;
+        let Some(id) = world.materials[world.triangle_material[tri] as usize].maps.normal else {
+            return n;
+        };
+        let st = if world.texcoords.is_empty() {
+            [glam::Vec2::ZERO; 3]
+        } else {
+            world.triangles[tri].map(|i| world.texcoords[i as usize])
+        };
+        let ([s, tc], d) = t.weight_planes().texcoords_lanes::<Baseline>(sx, sy, st);
+        let d = Derivatives { s_dx: d[0], t_dx: d[1], s_dy: d[2], t_dy: d[3] };
+        let c = sample_map(&world.textures[id.index()], s, tc, &d);
+        let m = self.normal_mapped_lanes::<Baseline>(t, sx, sy, V3::splat(n), c, id);
+        Vec3::new(m.x.lane(0), m.y.lane(0), m.z.lane(0))
     }
 
     /// The opacity of the material of triangle `t`.

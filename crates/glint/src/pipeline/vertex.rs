@@ -68,6 +68,14 @@ pub struct WorldGeometry {
     /// object's tangent as [`Self::tangents`] has it. Empty when `tangents`
     /// is.
     pub vertex_tangents: Vec<Vec3>,
+    /// Per vertex, the tangent frame of normal maps: `xyz` the world-space
+    /// unit tangent along `dp/ds`, `w` the bitangent's sign (`B = w N x T`
+    /// along `dp/dt`, glTF's `TANGENT` convention), MikkTSpace's per-vertex
+    /// tangents of the object's mesh ([`crate::mesh::tangents`]) moved to
+    /// world space (`w` negated under a mirroring transform); zero where
+    /// the object has no normal map or no texture coordinates. Empty when
+    /// no material has a normal map.
+    pub frame_tangents: Vec<Vec4>,
     /// The distinct materials the triangles use (identical slots of
     /// different objects share one entry, and so one row of the scene's
     /// light table).
@@ -134,6 +142,8 @@ impl WorldGeometry {
         let mut distinct = DistinctMaterials::default();
         let any_colors = scene.objects.iter().any(|o| !o.mesh.colors.is_empty());
         let any_texcoords = scene.objects.iter().any(|o| !o.mesh.texcoords.is_empty());
+        let normal_mapped = |o: &crate::scene::Object| o.materials.iter().any(|m| m.maps.normal.is_some());
+        let any_normal_maps = scene.objects.iter().any(normal_mapped);
         world.reserve(scene, any_colors)?;
         world.textures = scene.textures.maps().to_vec();
         for (object_index, object) in scene.objects.iter().enumerate() {
@@ -186,6 +196,22 @@ impl WorldGeometry {
                 world.normals.push((normal_from_object * *n).normalize_or_zero());
             }
             world.vertex_material.extend(std::iter::repeat_n(u32::MAX, mesh.positions.len()));
+            if any_normal_maps {
+                if normal_mapped(object) && !mesh.texcoords.is_empty() {
+                    let sign = if mirrored { -1.0 } else { 1.0 };
+                    let object_tangents = crate::mesh::tangents::generate(
+                        &mesh.positions,
+                        &mesh.normals,
+                        &mesh.texcoords,
+                        &mesh.triangles,
+                    );
+                    world.frame_tangents.extend(
+                        object_tangents.iter().map(|t| (linear * t.truncate()).normalize_or_zero().extend(t.w * sign)),
+                    );
+                } else {
+                    world.frame_tangents.extend(std::iter::repeat_n(Vec4::ZERO, mesh.positions.len()));
+                }
+            }
             if any_texcoords {
                 if mesh.texcoords.is_empty() {
                     world.texcoords.extend(std::iter::repeat_n(glam::Vec2::ZERO, mesh.positions.len()));
@@ -220,6 +246,9 @@ impl WorldGeometry {
                             }
                             if any_texcoords {
                                 world.texcoords.push(world.texcoords[(base + v) as usize]);
+                            }
+                            if any_normal_maps {
+                                world.frame_tangents.push(world.frame_tangents[(base + v) as usize]);
                             }
                             world.vertex_material.push(material);
                             idx

@@ -67,6 +67,10 @@ pub struct SurfaceCorners {
     /// Vertex colours, when the scene has them (`w = 0` where an object has
     /// none).
     pub vertex_color: [Vec4; 3],
+    /// Normal-map tangent frames (`xyz` the tangent, `w` the bitangent
+    /// sign; [`crate::pipeline::vertex::WorldGeometry::frame_tangents`]),
+    /// when the scene has normal maps; zero otherwise. Not flipped.
+    pub tangent: [Vec4; 3],
 }
 
 /// The values at the corners blended by weights `w`, any number of lanes
@@ -104,6 +108,39 @@ impl SurfaceCorners {
         );
         [channel(0), channel(1), channel(2), channel(3)]
     }
+}
+
+impl SurfaceCorners {
+    /// The normal-map tangent at weights `w` (unnormalized, flipped with
+    /// the normal) and the bitangent sign (corner 0's, flipped too: a back
+    /// face lit two-sided turns the whole frame, as glTF's reference viewer
+    /// does, so its mapped normal is the front's negated).
+    #[inline(always)]
+    pub fn tangent<T: Lanes>(&self, w: [T; 3]) -> (V3<T>, T) {
+        let t = blend(self.tangent.map(|t| t.truncate()), w);
+        // No frame (w = 0: no texture coordinates) is a right-handed one.
+        let sign = if self.tangent[0].w < 0.0 { -1.0 } else { 1.0 };
+        (t.scale(T::splat(self.flip)), T::splat(sign * self.flip))
+    }
+}
+
+/// A tangent-space normal map's texel `rgb` (linear, in [0, 1]) applied to
+/// unit normal `n` with tangent `t` (any length, projected off `n` and
+/// normalized; a frame from `n` alone where it is along `n`) and bitangent
+/// sign `sign`: glTF's `normalize((2 rgb - 1) * (scale, scale, 1))` in the
+/// frame `(T, B = sign N x T, N)`, normalized. The one rule, for the
+/// shading lanes and the normal AOV.
+#[inline(always)]
+pub fn normal_mapped<T: Lanes>(n: V3<T>, t: V3<T>, sign: T, rgb: [T; 3], scale: T) -> V3<T> {
+    let (one, two) = (T::splat(1.0), T::splat(2.0));
+    let (t, b) = super::brdf::tangent_frame(n, t);
+    let b = b.scale(sign);
+    let x = (rgb[0] * two - one) * scale;
+    let y = (rgb[1] * two - one) * scale;
+    let z = rgb[2] * two - one;
+    // The frame is orthonormal, so normalizing the combination once is
+    // normalizing (x, y, z) first.
+    (t.scale(x) + b.scale(y) + n.scale(z)).normalize_or_zero()
 }
 
 /// The unit normal from an interpolated one: normalized, or `face` (the
