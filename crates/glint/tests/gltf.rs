@@ -64,14 +64,16 @@ fn box_textured_in_every_packaging_is_the_same_mesh() {
         let (s, _) = scene(&data(other));
         assert_eq!(without_maps(&s.mesh), without_maps(&embedded.mesh), "{other}");
         // The same base colour map, from a file, a buffer view or a data
-        // URI: as the diffuse and ambient maps, the same texels.
+        // URI: the same texels.
         if other.starts_with("BoxTextured") {
             assert_eq!(texels(&s.mesh), texels(&embedded.mesh), "{other}");
         }
     }
-    // The embedded image is the file's 256 x 256 PNG, decoded.
+    // The embedded image is the file's 256 x 256 PNG, decoded: one map, the
+    // base colour's (in the diffuse slot; glTF's model takes k_d, k_a and
+    // F0 from it per sample).
     let embedded_texels = texels(&embedded.mesh);
-    assert_eq!(embedded_texels.len(), 2);
+    assert_eq!(embedded_texels.len(), 1);
     assert_eq!((embedded_texels[0].0, embedded_texels[0].1), (256, 256));
     // And through mesh::load, by extension.
     let glb = glint::mesh::load(&data("BoxTextured/glTF-Binary/BoxTextured.glb")).unwrap();
