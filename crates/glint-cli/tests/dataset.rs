@@ -631,3 +631,122 @@ fn a_run_killed_at_any_moment_and_rerun_writes_the_uninterrupted_tree() {
         assert!(got[name] == *bytes, "{name} differs");
     }
 }
+
+/// The per-view files (every pass folder) of `dir`, by relative path.
+fn view_files(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    let folders = ["images/", "depth/", "normals/", "masks/", "distance/", "camera_normals/"];
+    tree(dir).into_iter().filter(|(name, _)| folders.iter().any(|f| name.starts_with(f))).collect()
+}
+
+#[test]
+fn a_datasets_own_camera_files_as_views_give_back_its_images_byte_for_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    write_obj(
+        &dir.path().join("pair.obj"),
+        &[sphere([0.3, 0.0, 0.1], 0.5, 32, 16), sphere([-0.6, 0.4, 0.0], 0.3, 24, 12)],
+    );
+    let common =
+        ["--size", "64x48", "--samples", "2", "-q", "--passes", "rgb,depth,normal,mask,distance,camera_normal"];
+    let mut first = vec!["dataset", "pair.obj", "-o", "first", "--views", "6", "--pattern", "random", "--seed", "3"];
+    // A field of view per view: per-frame intrinsics, several COLMAP cameras.
+    first.extend(["--fov", "30,50", "--cameras", "nerf,opencv,colmap,bop"]);
+    first.extend(common);
+    let run = glint(dir.path(), &first);
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let want = view_files(&dir.path().join("first/pair"));
+    assert_eq!(want.len(), 36);
+    // The original NeRF loader's file: camera_angle_x only, no size, no
+    // extension in file_path.
+    let t = json(&dir.path().join("first/pair/transforms.json"));
+    let frames: Vec<serde_json::Value> = t["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| {
+            serde_json::json!({
+                "file_path": f["file_path"].as_str().unwrap().trim_end_matches(".png"),
+                "camera_angle_x": f["camera_angle_x"], "transform_matrix": f["transform_matrix"],
+            })
+        })
+        .collect();
+    let original = serde_json::json!({ "camera_angle_x": t["camera_angle_x"], "frames": frames });
+    std::fs::write(dir.path().join("nerf_original.json"), original.to_string()).unwrap();
+    for (n, source) in [
+        "first/pair/transforms.json",
+        "first/pair/cameras_opencv.json",
+        "first/pair/sparse/0",
+        "first/pair/scene_camera.json",
+        "nerf_original.json",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let out = format!("again{n}");
+        let mut args = vec!["dataset", "pair.obj", "-o", &out, "--camera-file", source];
+        args.extend(common);
+        let run = glint(dir.path(), &args);
+        assert_eq!(run.status, Some(0), "{source}: {}", run.stderr);
+        let got = view_files(&dir.path().join(&out).join("pair"));
+        assert_eq!(got.keys().collect::<Vec<_>>(), want.keys().collect::<Vec<_>>(), "{source}");
+        for (name, bytes) in &want {
+            assert!(got[name] == *bytes, "{source}: {name} differs");
+        }
+        let done = json(&dir.path().join(&out).join("pair/done.json"));
+        assert!(done["camera_file_fnv1a64"].is_string(), "{done}");
+    }
+}
+
+/// A COLMAP camera written by hand: PINHOLE fx = 400, fy = 300, principal
+/// point (91.3, 52.8) on 160 x 120 (off-centre, non-square), R = I (QW =
+/// 1), t such that sphere A's centre is at camera coordinates (0.12,
+/// -0.09, 3): COLMAP's pixel (centres at +0.5, as glint's) is (fx 0.12 / 3
+/// + cx, fy (-0.09) / 3 + cy) = (107.3, 43.8). Sphere A (radius 0.05 in
+/// the file) is about 12 x 9 px; the mask's coverage-weighted centroid of
+/// pixel centres must be within 0.25 px of it (a sphere's image is centred
+/// on its centre's projection up to f tan(theta) alpha^2 = 0.02 px here).
+#[test]
+fn a_hand_written_colmap_camera_projects_a_known_point_to_the_hand_computed_pixel() {
+    let dir = tempfile::tempdir().unwrap();
+    let vertices = write_obj(
+        &dir.path().join("ab.obj"),
+        &[sphere([0.0, 0.0, 0.0], 0.05, 48, 24), sphere([1.0, 0.0, 0.0], 0.05, 48, 24)],
+    );
+    let lo = (0..3).map(|k| vertices.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min)).collect::<Vec<_>>();
+    let hi = (0..3).map(|k| vertices.iter().map(|p| p[k]).fold(f64::NEG_INFINITY, f64::max)).collect::<Vec<_>>();
+    let centre: Vec<f64> = (0..3).map(|k| 0.5 * (lo[k] + hi[k])).collect();
+    let radius = 0.5 * (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt();
+    let a: Vec<f64> = (0..3).map(|k| (0.0 - centre[k]) / radius).collect();
+    let t = [0.12 - a[0], -0.09 - a[1], 3.0 - a[2]];
+    let sparse = dir.path().join("sparse");
+    std::fs::create_dir_all(&sparse).unwrap();
+    std::fs::write(sparse.join("cameras.txt"), "# by hand\n1 PINHOLE 160 120 400 300 91.3 52.8\n").unwrap();
+    let images = format!("1 1 0 0 0 {} {} {} 1 a.png\n\n", t[0], t[1], t[2]);
+    std::fs::write(sparse.join("images.txt"), images).unwrap();
+    let args = ["dataset", "ab.obj", "--camera-file", "sparse", "--size", "160x120"];
+    let run = glint(dir.path(), &[&args[..], &["-o", "out", "--samples", "4", "--passes", "mask", "-q"]].concat());
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let (w, h, _, bytes) = read_png(&dir.path().join("out/ab/masks/0000.png"));
+    let mut sums = [0.0f64; 3];
+    for y in 0..h as usize {
+        for x in 0..w as usize {
+            let c = f64::from(bytes[y * w as usize + x]) / 255.0;
+            sums[0] += c * (x as f64 + 0.5);
+            sums[1] += c * (y as f64 + 0.5);
+            sums[2] += c;
+        }
+    }
+    let (mx, my) = (sums[0] / sums[2], sums[1] / sums[2]);
+    // About pi 12 x 9 pixels of coverage: the sphere, and only it.
+    assert!((sums[2] - std::f64::consts::PI * 12.0 * 9.0).abs() < 25.0, "coverage {}", sums[2]);
+    assert!((mx - 107.3).abs() < 0.25 && (my - 43.8).abs() < 0.25, "centroid ({mx}, {my})");
+    // Rendering at another size than the camera's is refused, naming it.
+    let run = glint(dir.path(), &["dataset", "ab.obj", "-o", "other", "--camera-file", "sparse", "--size", "64", "-q"]);
+    assert_eq!(run.status, Some(2));
+    assert!(run.stderr.contains("images.txt:1") && run.stderr.contains("160x120"), "{}", run.stderr);
+    // A model with distortion is refused with the file and line.
+    std::fs::write(sparse.join("cameras.txt"), "# by hand\n\n1 OPENCV 160 120 400 300 91.3 52.8 0.1 0 0 0\n").unwrap();
+    let run = glint(dir.path(), &[&args[..], &["-o", "bad", "-q"]].concat());
+    assert_eq!(run.status, Some(2));
+    let line = run.stderr.lines().find(|l| l.contains("error")).unwrap_or_default();
+    assert!(line.contains("cameras.txt:3: camera model OPENCV is not read"), "{}", run.stderr);
+}
