@@ -341,7 +341,7 @@ impl DatasetConfig {
                 let path = std::path::absolute(path).map_err(|err| Error::io(path, &err))?;
                 let file = CameraFile::read(&path)?;
                 let n = file.len() as u32;
-                if let Some(v) = c.views.filter(|v| *v != n) {
+                if let Some(v) = self.views.filter(|v| *v != n) {
                     return Err(Error::field(
                         "views",
                         format!("the camera file {} has {n} views, not {v}", path.display()),
