@@ -625,7 +625,6 @@ def _dataset_plan(
     light_tint: Optional[float] = None,
     materials: Any = None,
     shard: Any = None,
-    camera_file: Optional[str] = None,
 ) -> Tuple[str, List[Tuple[str, str]]]: ...
 def _dataset_object(
     id: str, path: str, config: str, out: str, max_memory: Union[str, int, None] = None, threads: Optional[int] = None

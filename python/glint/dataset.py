@@ -109,7 +109,6 @@ def render(
     light_tint: Optional[float] = None,
     materials: Union[str, Sequence[str], None] = None,
     shard: Union[str, Sequence[int], None] = None,
-    camera_file: Union[str, os.PathLike, None] = None,
     threads: Optional[int] = None,
     max_memory: Union[str, int, None] = None,
     quiet: bool = False,
@@ -139,9 +138,6 @@ def render(
     ``light_tint``; ``materials`` (preset names, ``glint.Material.presets()``: one
     for every object, or several to draw each object's from); ``shard`` (``"i/n"`` or ``(i,
     n)``: the objects whose index in the sorted list is i modulo n);
-    ``camera_file`` (the views from a camera file instead of ``pattern``: a
-    ``transforms.json``, ``cameras_opencv.json``, COLMAP text folder or BOP
-    ``scene_camera.json``);
     ``threads`` and ``max_memory`` (each render's, as ``glint.render``'s).
 
     Each object's outcome is a dict (``id``, ``path``, ``status`` "done",
@@ -180,7 +176,6 @@ def render(
         light_tint=light_tint,
         materials=materials,
         shard=shard,
-        camera_file=None if camera_file is None else os.fspath(camera_file),
     )
     import time
 

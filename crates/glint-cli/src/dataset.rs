@@ -30,9 +30,6 @@ pub struct DatasetArgs {
     /// View layout: fibonacci, orbit, random (sphere), hemisphere (upper, y >= 0) [default: fibonacci]
     #[arg(long, value_name = "PATTERN")]
     pub pattern: Option<String>,
-    /// Views from a camera file instead of a pattern: a NeRF/nerfstudio transforms.json, an OpenCV cameras_opencv.json, a COLMAP text folder (cameras.txt, images.txt) or a BOP scene_camera.json (poses in the normalised object's frame; BOP's in the mesh file's, mm)
-    #[arg(long, value_name = "FILE")]
-    pub camera_file: Option<PathBuf>,
     /// Orbit: azimuths per ring [default: 8]
     #[arg(long, value_name = "N")]
     pub azimuths: Option<u32>,
@@ -131,7 +128,6 @@ impl DatasetArgs {
             light_spread: self.light_spread,
             light_tint: self.light_tint,
             materials: self.materials.clone(),
-            camera_file: self.camera_file.clone(),
         };
         options.apply(c, &|name| format!("--{}", name.replace('_', "-")))
     }

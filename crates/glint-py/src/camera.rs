@@ -10,7 +10,7 @@
 //! on the same pixel: `u_glint = u_opencv + 0.5`, `v_glint = v_opencv + 0.5`.
 
 use glam::{DMat3, DMat4, DVec3, DVec4, Vec3};
-use glint::{Camera, CameraMatrices, ImageSettings, PinholeIntrinsics, Projection};
+use glint::{Camera, CameraMatrices, ImageSettings, Projection};
 use numpy::ndarray::Array2;
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
@@ -135,6 +135,20 @@ fn rotation(obj: &Bound<'_, PyAny>) -> PyResult<DMat3> {
     Ok(r)
 }
 
+/// glint's `clip_from_view` for OpenCV intrinsics `K` at `width` x `height`.
+fn clip_from_view_of_k(k: DMat3, width: f64, height: f64, near: f64, far: f64) -> DMat4 {
+    let (fx, s, cx) = (k.x_axis.x, k.y_axis.x, k.z_axis.x);
+    let (fy, cy) = (k.y_axis.y, k.z_axis.y);
+    // Rows as on paper; see docs/cameras.md for the derivation.
+    let rows = [
+        [2.0 * fx / width, -2.0 * s / width, 1.0 - 2.0 * (cx + 0.5) / width, 0.0],
+        [0.0, 2.0 * fy / height, 2.0 * (cy + 0.5) / height - 1.0, 0.0],
+        [0.0, 0.0, -(far + near) / (far - near), -2.0 * far * near / (far - near)],
+        [0.0, 0.0, -1.0, 0.0],
+    ];
+    DMat4::from_cols_array_2d(&rows).transpose()
+}
+
 impl PyCamera {
     /// The image size to render at: the arguments, else the camera's own
     /// size, else `fallback` (the scene's).
@@ -241,8 +255,7 @@ impl PyCamera {
         if k[0] <= 0.0 || k[4] <= 0.0 {
             return Err(value_error(format!("K: fx and fy must be > 0, got {} and {}", k[0], k[4])));
         }
-        let k = PinholeIntrinsics { fx: k[0], fy: k[4], cx: k[2], cy: k[5], skew: k[1] };
-        k.validate().map_err(|e| value_error(format!("K: {e}")))?;
+        let k = DMat3::from_cols_array(&[k[0], k[3], k[6], k[1], k[4], k[7], k[2], k[5], k[8]]);
         let r = rotation(R)?;
         let t_shape = crate::arrays::shape(t)?;
         if t_shape.iter().product::<usize>() != 3 || t_shape.len() > 2 {
@@ -252,7 +265,7 @@ impl PyCamera {
         let cv_from_world =
             DMat4::from_cols(r.x_axis.extend(0.0), r.y_axis.extend(0.0), r.z_axis.extend(0.0), t.extend(1.0));
         let view_from_world = FLIP_YZ * cv_from_world;
-        let clip_from_view = k.clip_from_view(w as f64, h as f64, near, far);
+        let clip_from_view = clip_from_view_of_k(k, w as f64, h as f64, near, far);
         let m = CameraMatrices { view_from_world: view_from_world.as_mat4(), clip_from_view: clip_from_view.as_mat4() };
         Ok(PyCamera { view: View::Matrices(m), size: Some((w, h)) })
     }

@@ -91,7 +91,7 @@ fn shard(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<(usize, usize)>> {
 #[pyfunction]
 #[pyo3(signature = (source, out, config=None, views=None, pattern=None, azimuths=None, elevations=None,
     radius=None, fov=None, seed=None, size=None, samples=None, passes=None, bit_depth=None, depth_scale=None, cameras=None, png_compression=None, lights=None, light_count=None,
-    light_intensity=None, light_spread=None, light_tint=None, materials=None, shard=None, camera_file=None))]
+    light_intensity=None, light_spread=None, light_tint=None, materials=None, shard=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn _dataset_plan(
     source: String,
@@ -118,7 +118,6 @@ pub fn _dataset_plan(
     light_tint: Option<f32>,
     materials: Option<&Bound<'_, PyAny>>,
     shard: Option<&Bound<'_, PyAny>>,
-    camera_file: Option<PathBuf>,
 ) -> PyResult<(String, Vec<(String, String)>)> {
     let base = match &config {
         Some(path) => DatasetConfig::from_file(path).map_err(to_py_err)?,
@@ -145,7 +144,6 @@ pub fn _dataset_plan(
         light_spread,
         light_tint,
         materials: names(materials, "materials")?,
-        camera_file,
     };
     let resolved = options.apply(base, &|name| name.to_string()).map_err(to_py_err)?;
     let shard = self::shard(shard)?;

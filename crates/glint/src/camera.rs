@@ -6,7 +6,7 @@
 //! looking down -z, +y up. Clip space is OpenGL's: after the divide by w,
 //! x, y and z all lie in [-1, 1], z = -1 on the near plane.
 
-use glam::{DMat4, Mat4, Vec3};
+use glam::{Mat4, Vec3};
 
 use crate::error::{Error, Result};
 
@@ -160,60 +160,6 @@ impl Camera {
 
 fn fmt_vec(v: Vec3) -> String {
     format!("[{}, {}, {}]", v.x, v.y, v.z)
-}
-
-/// A pinhole camera's intrinsics in OpenCV's convention: `K = [[fx, skew,
-/// cx], [0, fy, cy], [0, 0, 1]]` in pixels, the centre of the top-left
-/// pixel at (0, 0) (glint's pixel centres are at +0.5: a point OpenCV
-/// projects to (u, v) lands on glint's (u + 0.5, v + 0.5)). The principal
-/// point may be anywhere and `fx` need not equal `fy`: an off-centre or
-/// non-square projection (docs/cameras.md).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PinholeIntrinsics {
-    /// Focal length along x, pixels, > 0.
-    pub fx: f64,
-    /// Focal length along y, pixels, > 0.
-    pub fy: f64,
-    /// Principal point x, OpenCV pixels.
-    pub cx: f64,
-    /// Principal point y, OpenCV pixels.
-    pub cy: f64,
-    /// Skew (`K[0][1]`), 0 for rectangular pixels.
-    pub skew: f64,
-}
-
-impl PinholeIntrinsics {
-    /// The rules: `fx` and `fy` finite and > 0, `cx`, `cy` and `skew`
-    /// finite. Errors name the field (`fx`).
-    pub fn validate(&self) -> Result<()> {
-        for (name, v) in [("fx", self.fx), ("fy", self.fy)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(Error::field(name, format!("must be a finite number of pixels > 0, got {v}")));
-            }
-        }
-        for (name, v) in [("cx", self.cx), ("cy", self.cy), ("skew", self.skew)] {
-            if !v.is_finite() {
-                return Err(Error::field(name, format!("must be finite, got {v}")));
-            }
-        }
-        Ok(())
-    }
-
-    /// glint's `clip_from_view` for these intrinsics on a `width` x
-    /// `height` image with clipping distances `near`, `far` (in f64): NDC
-    /// matches glint's viewport (`x_px = (x_ndc + 1) W / 2`, `y_px = (1 -
-    /// y_ndc) H / 2`); the derivation is in docs/cameras.md.
-    pub fn clip_from_view(&self, width: f64, height: f64, near: f64, far: f64) -> DMat4 {
-        let (fx, fy, s, cx, cy) = (self.fx, self.fy, self.skew, self.cx, self.cy);
-        // Rows as on paper.
-        let rows = [
-            [2.0 * fx / width, -2.0 * s / width, 1.0 - 2.0 * (cx + 0.5) / width, 0.0],
-            [0.0, 2.0 * fy / height, 2.0 * (cy + 0.5) / height - 1.0, 0.0],
-            [0.0, 0.0, -(far + near) / (far - near), -2.0 * far * near / (far - near)],
-            [0.0, 0.0, -1.0, 0.0],
-        ];
-        DMat4::from_cols_array_2d(&rows).transpose()
-    }
 }
 
 /// The matrices the pipeline needs for one view; built from a [`Camera`] or

@@ -81,7 +81,7 @@ pub mod wide;
 pub const MAX_THREADS: usize = 1024;
 
 pub use budget::MemoryBudget;
-pub use camera::{Camera, CameraMatrices, PinholeIntrinsics, Projection};
+pub use camera::{Camera, CameraMatrices, Projection};
 pub use error::{Error, ErrorKind, Result};
 pub use frame::{Aov, AovBuffer, AovSet, Frame, RenderStats, StageTimes};
 pub use light::{Attenuation, DirectionalLight, DiskLight, Light, LightColor, PointLight, RectLight, SpotLight};

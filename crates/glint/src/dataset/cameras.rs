@@ -13,12 +13,11 @@
 //! - Square pixels: fl_x = fl_y = (h / 2) / tan(fov_y / 2), and
 //!   camera_angle_x = 2 atan(w / (2 fl_x)).
 
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat4, Vec3};
 use serde_json::{json, Value};
 
 use super::views::ViewPoint;
-use crate::camera::{Camera, CameraMatrices, PinholeIntrinsics};
-use crate::error::{Error, Result};
+use crate::camera::Camera;
 use crate::frame::{Aov, Frame};
 use crate::scene::model::orbit_camera;
 
@@ -26,147 +25,6 @@ use crate::scene::model::orbit_camera;
 /// [`orbit_camera`] about the origin, radius 1.
 pub fn view_camera(v: &ViewPoint) -> Camera {
     orbit_camera(Vec3::ZERO, 1.0, (v.azimuth, v.elevation), v.fov_y_deg, v.distance)
-}
-
-/// One view of an object normalised to the unit sphere: where the camera
-/// is (its OpenGL camera-to-world pose) and how it projects (pinhole
-/// intrinsics). Generated views (orbit, Fibonacci, random) keep their
-/// [`ViewPoint`] and render through its look-at [`Camera`] exactly as
-/// before there were other kinds; views read from a camera file
-/// ([`super::camera_file`]) have none.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct View {
-    /// OpenGL camera-to-world (+x right, +y up, looking down -z), rows; its
-    /// rotation and eye are f32 values (what is rendered), held in f64.
-    pub camera_to_world: [[f64; 4]; 4],
-    /// The projection; its size is the run's image size.
-    pub intrinsics: Intrinsics,
-    /// The generated view's parameters, `None` for a camera file's view.
-    pub orbit: Option<ViewPoint>,
-}
-
-impl View {
-    /// Generated view `v` on a `width` x `height` image: the pose of
-    /// [`view_camera`] and the intrinsics of its field of view.
-    pub fn from_orbit(v: ViewPoint, width: u32, height: u32) -> View {
-        View {
-            camera_to_world: camera_to_world_gl(&view_camera(&v)),
-            intrinsics: Intrinsics::new(v.fov_y_deg, width, height),
-            orbit: Some(v),
-        }
-    }
-
-    /// The view of camera-to-world `c2w` (OpenGL axes, rows; its rotation
-    /// and eye rounded to f32, as rendered) with intrinsics `k`. The
-    /// rotation must be one (orthonormal, determinant +1, within 1e-4);
-    /// errors name the field `transform_matrix`.
-    pub fn from_pose(c2w: [[f64; 4]; 4], k: Intrinsics) -> Result<View> {
-        if c2w.iter().flatten().any(|v| !v.is_finite()) {
-            return Err(Error::field("transform_matrix", "must be finite"));
-        }
-        if c2w[3] != [0.0, 0.0, 0.0, 1.0] {
-            return Err(Error::field("transform_matrix", format!("last row must be 0 0 0 1, got {:?}", c2w[3])));
-        }
-        let m = glam::DMat3::from_cols_array_2d(&[0, 1, 2].map(|j| [0, 1, 2].map(|i| c2w[i][j])));
-        let e = m.transpose() * m - glam::DMat3::IDENTITY;
-        let error = e.to_cols_array().iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        if error > 1e-4 || (m.determinant() - 1.0).abs() > 1e-4 {
-            return Err(Error::field(
-                "transform_matrix",
-                "its 3x3 part must be a rotation (orthonormal, determinant +1): no scale, shear or mirroring",
-            ));
-        }
-        let mut rounded = [[0.0; 4]; 4];
-        for (row, src) in rounded.iter_mut().zip(&c2w) {
-            *row = src.map(|v| f64::from(v as f32));
-        }
-        Ok(View { camera_to_world: rounded, intrinsics: k, orbit: None })
-    }
-
-    /// The eye in world space.
-    pub fn eye(&self) -> Vec3 {
-        let m = &self.camera_to_world;
-        Vec3::new(m[0][3] as f32, m[1][3] as f32, m[2][3] as f32)
-    }
-
-    /// The eye's distance from the centre: a generated view's `distance`,
-    /// else the eye's length.
-    pub fn distance(&self) -> f32 {
-        self.orbit.map_or_else(|| self.eye().length(), |v| v.distance)
-    }
-
-    /// The clipping distances: a generated view's (half way from the eye to
-    /// the unit sphere, two radii behind it); a camera file's view the same
-    /// rule for its eye's distance `d`, with near at least 0.01 (an eye
-    /// inside the unit sphere): `max((d - 1) / 2, 0.01)`, `d + 2`.
-    pub fn clipping(&self) -> (f32, f32) {
-        match self.orbit {
-            Some(v) => {
-                let c = view_camera(&v);
-                (c.near, c.far)
-            }
-            None => {
-                let d = self.distance();
-                (((d - 1.0) * 0.5).max(0.01), d + 2.0)
-            }
-        }
-    }
-
-    /// World to glint's eye space (f32): a generated view's look-at
-    /// matrix; a camera file's the rows of its rotation and `-R eye`,
-    /// computed as the look-at matrix computes them (glam's `look_to_rh`:
-    /// `t_i = -eye . r_i` in f32), so a camera file written from generated
-    /// views gives back their matrices bit for bit.
-    pub fn view_from_world(&self) -> Mat4 {
-        if let Some(v) = self.orbit {
-            return view_camera(&v).view_from_world();
-        }
-        let m = &self.camera_to_world;
-        let eye = self.eye();
-        let rows: [Vec3; 3] = [0, 1, 2].map(|i| Vec3::new(m[0][i] as f32, m[1][i] as f32, m[2][i] as f32));
-        let t = rows.map(|r| -eye.dot(r));
-        Mat4::from_cols(
-            Vec4::new(rows[0].x, rows[1].x, rows[2].x, 0.0),
-            Vec4::new(rows[0].y, rows[1].y, rows[2].y, 0.0),
-            Vec4::new(rows[0].z, rows[1].z, rows[2].z, 0.0),
-            Vec4::new(t[0], t[1], t[2], 1.0),
-        )
-    }
-
-    /// The pipeline's matrices on the run's image (the intrinsics' size).
-    /// A generated view: its look-at camera's. A camera file's view with
-    /// the principal point at the centre and square pixels (`cx = w / 2`,
-    /// `cy = h / 2`, `fl_x = fl_y`, exactly): gluPerspective of its
-    /// vertical field of view `2 atan(h / (2 fl_y))` (rounded to f32), the
-    /// projection generated views render through, so their own camera
-    /// files give back their images; any other: the pinhole projection of
-    /// its K ([`PinholeIntrinsics::clip_from_view`]), principal point and
-    /// both focal lengths exactly.
-    pub fn matrices(&self) -> Result<CameraMatrices> {
-        let (w, h) = (self.intrinsics.width, self.intrinsics.height);
-        if let Some(v) = self.orbit {
-            let camera = view_camera(&v);
-            camera.validate().map_err(|e| e.under("camera"))?;
-            return Ok(CameraMatrices::new(&camera, w, h));
-        }
-        let k = &self.intrinsics;
-        let (near, far) = self.clipping();
-        let clip_from_view = if k.is_centred_square() {
-            let fov_y_deg = k.camera_angle_y().to_degrees() as f32;
-            Mat4::perspective_rh_gl(fov_y_deg.to_radians(), w as f32 / h as f32, near, far)
-        } else {
-            let [[fx, _, cx], [_, fy, cy], _] = k.opencv_k();
-            let pinhole = PinholeIntrinsics { fx, fy, cx, cy, skew: 0.0 };
-            pinhole.validate()?;
-            pinhole.clip_from_view(f64::from(w), f64::from(h), f64::from(near), f64::from(far)).as_mat4()
-        };
-        Ok(CameraMatrices { view_from_world: self.view_from_world(), clip_from_view })
-    }
-
-    /// World-to-camera in OpenCV / COLMAP axes ([`world_to_camera_cv`]).
-    pub fn world_to_camera_cv(&self) -> ([[f64; 3]; 3], [f64; 3]) {
-        world_to_camera_cv_of(&self.camera_to_world)
-    }
 }
 
 /// Pinhole intrinsics in pixels, pixel centres at +0.5 (nerfstudio,
@@ -195,12 +53,6 @@ impl Intrinsics {
         Intrinsics { width, height, fl_x: f, fl_y: f, cx: 0.5 * f64::from(width), cy: 0.5 * f64::from(height) }
     }
 
-    /// Whether the principal point is the image's centre and the pixels
-    /// square, exactly (`cx = w / 2`, `cy = h / 2`, `fl_x = fl_y`).
-    pub fn is_centred_square(&self) -> bool {
-        self.cx == 0.5 * f64::from(self.width) && self.cy == 0.5 * f64::from(self.height) && self.fl_x == self.fl_y
-    }
-
     /// The horizontal field of view in radians: 2 atan(w / (2 fl_x)).
     pub fn camera_angle_x(&self) -> f64 {
         2.0 * (f64::from(self.width) / (2.0 * self.fl_x)).atan()
@@ -221,9 +73,11 @@ impl Intrinsics {
 /// The ray distance of every pixel of `frame` (which holds the depth AOV):
 /// its planar depth times the length of its centre's ray per unit of depth,
 /// `sqrt(1 + ((u - cx) / f)^2 + ((v - cy) / f)^2)` with `u = i + 0.5`, `v =
-/// j + 0.5` and the view's [`Intrinsics`] `k` (in f64, rounded once).
-/// Empty pixels (infinite depth) stay infinite.
-pub fn ray_distance(frame: &Frame, k: &Intrinsics) -> Vec<f32> {
+/// j + 0.5` and the [`Intrinsics`] of the vertical field of view
+/// `fov_y_deg` (in f64, rounded once). Empty pixels (infinite depth) stay
+/// infinite.
+pub fn ray_distance(frame: &Frame, fov_y_deg: f32) -> Vec<f32> {
+    let k = Intrinsics::new(fov_y_deg, frame.width, frame.height);
     let depth = frame.aov(Aov::Depth).map_or(&[][..], |b| &b.data[..]);
     let width = frame.width as usize;
     depth
@@ -237,12 +91,11 @@ pub fn ray_distance(frame: &Frame, k: &Intrinsics) -> Vec<f32> {
         .collect()
 }
 
-/// The normals of `frame` (its world-space normal AOV) in the OpenCV axes
-/// of the camera `c2w` ([`camera_to_world_gl`]): `R n` with
-/// [`world_to_camera_cv_of`]'s R (in f64, rounded once). Empty pixels
-/// (zero normals) stay zero.
-pub fn camera_normals(frame: &Frame, c2w: &[[f64; 4]; 4]) -> Vec<f32> {
-    let (r, _) = world_to_camera_cv_of(c2w);
+/// The normals of `frame` (its world-space normal AOV) in `camera`'s OpenCV
+/// axes: `R n` with [`world_to_camera_cv`]'s R (in f64, rounded once).
+/// Empty pixels (zero normals) stay zero.
+pub fn camera_normals(frame: &Frame, camera: &Camera) -> Vec<f32> {
+    let (r, _) = world_to_camera_cv(camera);
     let normals = frame.aov(Aov::Normal).map_or(&[][..], |b| &b.data[..]);
     normals
         .chunks_exact(3)
@@ -274,12 +127,7 @@ pub fn camera_to_world_gl(camera: &Camera) -> [[f64; 4]; 4] {
 /// World-to-camera of `camera` in OpenCV / COLMAP axes (+y down, +z
 /// forward): rotation rows and translation, `x_cam = R x_world + t`.
 pub fn world_to_camera_cv(camera: &Camera) -> ([[f64; 3]; 3], [f64; 3]) {
-    world_to_camera_cv_of(&camera_to_world_gl(camera))
-}
-
-/// World-to-camera in OpenCV / COLMAP axes of the OpenGL camera-to-world
-/// `c2w` (rows): `R = diag(1, -1, -1) R_c2w^T`, `t = -R eye`.
-pub fn world_to_camera_cv_of(c2w: &[[f64; 4]; 4]) -> ([[f64; 3]; 3], [f64; 3]) {
+    let c2w = camera_to_world_gl(camera);
     let flip = [1.0, -1.0, -1.0];
     let mut r = [[0.0; 3]; 3];
     let mut t = [0.0; 3];
@@ -395,9 +243,15 @@ fn intrinsics_json(k: &Intrinsics) -> serde_json::Map<String, Value> {
 /// `normal_file_path`, `mask_path`) as nerfstudio reads them. The original
 /// NeRF loader appends `.png` to `file_path` itself: for it, strip the
 /// extension.
-pub fn transforms_json(views: &[View], files: &[ViewFiles], normalization: &Normalization) -> Value {
-    let first = views[0].intrinsics;
-    let varying = views.iter().any(|v| v.intrinsics != first);
+pub fn transforms_json(
+    views: &[ViewPoint],
+    files: &[ViewFiles],
+    width: u32,
+    height: u32,
+    normalization: &Normalization,
+) -> Value {
+    let first = Intrinsics::new(views[0].fov_y_deg, width, height);
+    let varying = views.iter().any(|v| v.fov_y_deg != views[0].fov_y_deg);
     let mut top = intrinsics_json(&first);
     top.insert("camera_model".into(), json!("OPENCV"));
     for key in ["k1", "k2", "p1", "p2"] {
@@ -419,14 +273,12 @@ pub fn transforms_json(views: &[View], files: &[ViewFiles], normalization: &Norm
                     frame.insert(key.into(), json!(p));
                 }
             }
-            frame.insert("transform_matrix".into(), json!(v.camera_to_world));
+            frame.insert("transform_matrix".into(), json!(camera_to_world_gl(&view_camera(v))));
             if varying {
-                frame.extend(intrinsics_json(&v.intrinsics));
+                frame.extend(intrinsics_json(&Intrinsics::new(v.fov_y_deg, width, height)));
             }
-            if let Some(o) = &v.orbit {
-                frame.insert("azimuth_deg".into(), json!(o.azimuth));
-                frame.insert("elevation_deg".into(), json!(o.elevation));
-            }
+            frame.insert("azimuth_deg".into(), json!(v.azimuth));
+            frame.insert("elevation_deg".into(), json!(v.elevation));
             Value::Object(frame)
         })
         .collect();
@@ -436,17 +288,17 @@ pub fn transforms_json(views: &[View], files: &[ViewFiles], normalization: &Norm
 
 /// OpenCV cameras: per view `K` (pixel centres at integers: cx = (w - 1) / 2),
 /// world-to-camera `R` (rows) and `t`, +y down, +z forward.
-pub fn opencv_json(views: &[View], files: &[ViewFiles]) -> Value {
+pub fn opencv_json(views: &[ViewPoint], files: &[ViewFiles], width: u32, height: u32) -> Value {
     let frames: Vec<Value> = views
         .iter()
         .zip(files)
         .map(|(v, f)| {
-            let k = v.intrinsics;
-            let (r, t) = v.world_to_camera_cv();
+            let k = Intrinsics::new(v.fov_y_deg, width, height);
+            let (r, t) = world_to_camera_cv(&view_camera(v));
             json!({
                 "file_path": f.color,
-                "width": k.width,
-                "height": k.height,
+                "width": width,
+                "height": height,
                 "K": k.opencv_k(),
                 "R": r,
                 "t": t,
@@ -469,12 +321,12 @@ pub fn opencv_json(views: &[View], files: &[ViewFiles]) -> Value {
 /// and glint's OpenCV camera `x_cam = R p_world + t` (object radii),
 /// `x_cam_mm = R p_file + (r t - R c)`. `depth_scale` is millimetres per
 /// step of the `depth16` pass: `r` times the config's `depth_scale`.
-pub fn bop_json(views: &[View], n: &Normalization, depth_scale: f32) -> (Value, Value) {
+pub fn bop_json(views: &[ViewPoint], width: u32, height: u32, n: &Normalization, depth_scale: f32) -> (Value, Value) {
     let (mut cameras, mut gt) = (serde_json::Map::new(), serde_json::Map::new());
     let (c, r) = (n.centre.to_array().map(f64::from), f64::from(n.radius));
     for (i, v) in views.iter().enumerate() {
-        let k = v.intrinsics;
-        let (rot, t) = v.world_to_camera_cv();
+        let k = Intrinsics::new(v.fov_y_deg, width, height);
+        let (rot, t) = world_to_camera_cv(&view_camera(v));
         let t_mm: Vec<f64> = (0..3).map(|row| r * t[row] - (0..3).map(|j| rot[row][j] * c[j]).sum::<f64>()).collect();
         let rot: Vec<f64> = rot.iter().flatten().copied().collect();
         let cam_k: Vec<f64> = k.opencv_k().concat();
@@ -487,13 +339,13 @@ pub fn bop_json(views: &[View], n: &Normalization, depth_scale: f32) -> (Value, 
     (Value::Object(cameras), Value::Object(gt))
 }
 
-/// COLMAP text: `cameras.txt` (one PINHOLE camera per distinct intrinsics,
-/// as the views give it: COLMAP centres pixels at +0.5, as glint),
+/// COLMAP text: `cameras.txt` (one PINHOLE camera per distinct field of view,
+/// principal point at (w / 2, h / 2): COLMAP centres pixels at +0.5),
 /// `images.txt` (world-to-camera Hamilton quaternion QW QX QY QZ and
 /// translation; NAME relative to the image folder, every second line empty:
 /// no 2D points) and `points3D.txt` (empty). `names[i]` is view i's image.
-pub fn colmap_text(views: &[View], names: &[String]) -> (String, String, String) {
-    let mut distinct: Vec<Intrinsics> = Vec::new();
+pub fn colmap_text(views: &[ViewPoint], names: &[String], width: u32, height: u32) -> (String, String, String) {
+    let mut fovs: Vec<f32> = Vec::new();
     let mut cameras = String::from(
         "# Camera list with one line of data per camera:\n#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n",
     );
@@ -501,25 +353,23 @@ pub fn colmap_text(views: &[View], names: &[String]) -> (String, String, String)
         "# Image list with two lines of data per image:\n#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n#   POINTS2D[] as (X, Y, POINT3D_ID)\n",
     );
     for (i, (v, name)) in views.iter().zip(names).enumerate() {
-        let camera_id = match distinct.iter().position(|k| *k == v.intrinsics) {
+        let camera_id = match fovs.iter().position(|f| *f == v.fov_y_deg) {
             Some(p) => p + 1,
             None => {
-                distinct.push(v.intrinsics);
-                let k = v.intrinsics;
+                fovs.push(v.fov_y_deg);
+                let k = Intrinsics::new(v.fov_y_deg, width, height);
                 cameras.push_str(&format!(
-                    "{} PINHOLE {} {} {} {} {} {}\n",
-                    distinct.len(),
-                    k.width,
-                    k.height,
+                    "{} PINHOLE {width} {height} {} {} {} {}\n",
+                    fovs.len(),
                     k.fl_x,
                     k.fl_y,
                     k.cx,
                     k.cy
                 ));
-                distinct.len()
+                fovs.len()
             }
         };
-        let (r, t) = v.world_to_camera_cv();
+        let (r, t) = world_to_camera_cv(&view_camera(v));
         let q = quaternion_of(&r);
         images.push_str(&format!(
             "{} {} {} {} {} {} {} {} {camera_id} {name}\n\n",
@@ -556,7 +406,7 @@ mod tests {
     fn ray_distance_is_depth_along_each_pixel_centres_ray() {
         let mut depth = vec![2.0; 8];
         depth[1] = f32::INFINITY;
-        let d = ray_distance(&frame_with(4, 2, Aov::Depth, depth), &Intrinsics::new(90.0, 4, 2));
+        let d = ray_distance(&frame_with(4, 2, Aov::Depth, depth), 90.0);
         assert!((d[0] - 2.0 * 3.5f32.sqrt()).abs() < 1e-5, "{}", d[0]);
         assert!(d[1].is_infinite());
         assert!((d[6] - 2.0 * 1.5f32.sqrt()).abs() < 1e-5, "{}", d[6]);
@@ -569,7 +419,7 @@ mod tests {
     fn camera_normals_are_in_opencv_axes() {
         let camera = Camera { eye: Vec3::new(0.0, 0.0, 5.0), ..Camera::default() };
         let normals = vec![0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
-        let n = camera_normals(&frame_with(2, 2, Aov::Normal, normals), &camera_to_world_gl(&camera));
+        let n = camera_normals(&frame_with(2, 2, Aov::Normal, normals), &camera);
         let want = [0.0, 0.0, -1.0, 0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         for (a, b) in n.iter().zip(want) {
             assert!((a - b).abs() < 1e-6, "{n:?}");

@@ -22,7 +22,6 @@
 //! rendered again; an object whose `done.json` matches the config is not
 //! even read. [`prepare_output`] refuses an OUT written with another config.
 
-pub mod camera_file;
 pub mod cameras;
 pub mod lights;
 pub mod options;
@@ -38,14 +37,14 @@ use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
-pub use camera_file::CameraFile;
-pub use cameras::{Intrinsics, Normalization, View, ViewFiles};
+pub use cameras::{Intrinsics, Normalization, ViewFiles};
 pub use lights::{DrawnLight, LightSetup, LightSpec};
 pub use options::DatasetOptions;
 pub use source::SourceObject;
 pub use views::{Pattern, SplitMix64, ViewPoint, ViewSpec};
 
 use crate::budget::MemoryBudget;
+use crate::camera::{Camera, CameraMatrices};
 use crate::error::{Error, Result};
 use crate::frame::{Aov, AovSet, Frame};
 use crate::material::Material;
@@ -227,12 +226,6 @@ pub struct DatasetConfig {
     /// ([`DatasetConfig::material_of`]).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub materials: Vec<String>,
-    /// The views from a camera file instead of `pattern` ([`camera_file`]:
-    /// NeRF `transforms.json`, OpenCV JSON, a COLMAP text folder, BOP
-    /// `scene_camera.json`) [none]. Relative to the config file's folder in
-    /// a config file; absolute once resolved.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub camera_file: Option<PathBuf>,
 }
 
 impl Default for DatasetConfig {
@@ -259,7 +252,6 @@ impl Default for DatasetConfig {
             light_spread: DEFAULT_LIGHT_SPREAD,
             light_tint: 0.0,
             materials: Vec::new(),
-            camera_file: None,
         }
     }
 }
@@ -334,35 +326,26 @@ impl DatasetConfig {
         if !(c.depth_scale.is_finite() && c.depth_scale > 0.0) {
             return Err(Error::field("depth_scale", format!("must be finite and > 0, got {}", c.depth_scale)));
         }
+        if c.passes.contains(&Pass::Depth16) {
+            // The unit sphere's farthest point is at most a view's distance
+            // plus 1 from its eye, and planar depth is at most that.
+            let farthest = c.view_spec().generate()?.iter().map(|v| v.distance + 1.0).fold(0.0, f32::max);
+            let needed = farthest / 65535.0;
+            if needed > c.depth_scale {
+                return Err(Error::field(
+                    "depth_scale",
+                    format!(
+                        "{} object radii per step cannot hold the depth16 pass's depths up to {farthest} radii \
+                         in 65535 steps; give at least {needed:e}",
+                        c.depth_scale
+                    ),
+                ));
+            }
+        }
         ImageSettings::validate_size("width", c.width)?;
         ImageSettings::validate_size("height", c.height)?;
-        let file = match &c.camera_file {
-            Some(path) => {
-                let path = std::path::absolute(path).map_err(|err| Error::io(path, &err))?;
-                let file = CameraFile::read(&path)?;
-                let n = file.len() as u32;
-                if let Some(v) = self.views.filter(|v| *v != n) {
-                    return Err(Error::field(
-                        "views",
-                        format!("the camera file {} has {n} views, not {v}", path.display()),
-                    ));
-                }
-                c.views = Some(n);
-                c.camera_file = Some(path);
-                Some(file)
-            }
-            None => None,
-        };
-        if c.passes.contains(&Pass::Depth16) {
-            // A BOP file's views are the object's: checked per object.
-            check_depth16(&c.views_with(file.as_ref(), None)?, c.depth_scale)?;
-        } else if let Some(file) = &file {
-            file.views(c.width, c.height, None)?;
-        }
         ImageSettings::validate_samples(c.samples)?;
-        if file.is_none() {
-            c.view_spec().validate()?;
-        }
+        c.view_spec().validate()?;
         c.light_spec().validate()?;
         if let Some(name) = c.materials.iter().find(|name| Material::preset(name).is_none()) {
             return Err(Error::field("materials", format!("unknown preset {name:?}; `glint materials` lists them")));
@@ -381,21 +364,6 @@ impl DatasetConfig {
         }
         let u = views::object_rng(id, self.seed, MATERIAL_SALT).next_unit();
         Some(&self.materials[((u * n as f64) as usize).min(n - 1)])
-    }
-
-    /// The views of an object normalised by `normalization`: the camera
-    /// file's (`file`, this config's `camera_file` read; a BOP file's only
-    /// with a normalization) or the generated ones.
-    pub fn views_with(&self, file: Option<&CameraFile>, normalization: Option<&Normalization>) -> Result<Vec<View>> {
-        match file {
-            Some(file) => file.views(self.width, self.height, normalization),
-            None => Ok(self
-                .view_spec()
-                .generate()?
-                .into_iter()
-                .map(|v| View::from_orbit(v, self.width, self.height))
-                .collect()),
-        }
     }
 
     /// The random lights' part of the config.
@@ -435,16 +403,11 @@ impl DatasetConfig {
 
     /// The config of TOML `text` read from `path`; an unknown key or a bad
     /// value names its line.
-    /// A relative `camera_file` is relative to the file's folder.
     pub fn from_toml(text: &str, path: &Path) -> Result<DatasetConfig> {
-        let mut c: DatasetConfig = toml::from_str(text).map_err(|err: toml::de::Error| {
+        toml::from_str(text).map_err(|err: toml::de::Error| {
             let line = err.span().map(|s| text[..s.start].matches('\n').count() + 1).unwrap_or(1);
             Error::Syntax { path: path.to_path_buf(), line, message: err.message().to_string() }
-        })?;
-        if let (Some(file), Some(dir)) = (&c.camera_file, path.parent()) {
-            c.camera_file = Some(dir.join(file));
-        }
-        Ok(c)
+        })
     }
 
     /// FNV-1a (64-bit) of the resolved config's TOML: what `done.json`
@@ -510,33 +473,11 @@ fn write_text(path: &Path, text: &str) -> Result<()> {
     write_file_atomically(path, |w| w.write_all(text.as_bytes()))
 }
 
-/// Whether `dir/done.json` says the object is complete for `fingerprint`,
-/// and each of `keys` has the value given (`Null`: absent).
-fn is_done(dir: &Path, fingerprint: &str, views: u32, keys: &serde_json::Map<String, serde_json::Value>) -> bool {
+/// Whether `dir/done.json` says the object is complete for `fingerprint`.
+fn is_done(dir: &Path, fingerprint: &str, views: u32) -> bool {
     let Ok(text) = std::fs::read_to_string(dir.join("done.json")) else { return false };
     let Ok(value) = serde_json::from_str::<serde_json::Value>(&text) else { return false };
-    value["config_fingerprint"] == fingerprint
-        && value["views"] == views
-        && keys.iter().all(|(key, want)| value[key.as_str()] == *want)
-}
-
-/// The depth16 pass's rule: the farthest depth any of `views` could see
-/// (the unit sphere's farthest point is at most a view's distance plus 1
-/// from its eye, and planar depth is at most that) fits 65535 steps of
-/// `depth_scale`.
-fn check_depth16(views: &[View], depth_scale: f32) -> Result<()> {
-    let farthest = views.iter().map(|v| v.distance() + 1.0).fold(0.0, f32::max);
-    let needed = farthest / 65535.0;
-    if needed > depth_scale {
-        return Err(Error::field(
-            "depth_scale",
-            format!(
-                "{depth_scale} object radii per step cannot hold the depth16 pass's depths up to {farthest} radii \
-                 in 65535 steps; give at least {needed:e}"
-            ),
-        ));
-    }
-    Ok(())
+    value["config_fingerprint"] == fingerprint && value["views"] == views
 }
 
 /// Render object `object` with the resolved `config` into `out/ID/` (see
@@ -553,14 +494,8 @@ pub fn render_object(
 ) -> Result<ObjectReport> {
     let start = Instant::now();
     let dir = out.join(&object.id);
-    let file = config.camera_file.as_deref().map(CameraFile::read).transpose()?;
-    let count = config.views.unwrap_or(DEFAULT_VIEWS) as usize;
+    let views = config.view_spec().generate()?;
     let fingerprint = config.fingerprint()?;
-    // What done.json records beyond the config: the camera file's hash.
-    let mut keys = serde_json::Map::new();
-    if let Some(file) = &file {
-        keys.insert("camera_file_fnv1a64".into(), json!(format!("{:016x}", file.hash)));
-    }
     let mut report = ObjectReport {
         id: object.id.clone(),
         rendered: 0,
@@ -569,9 +504,9 @@ pub fn render_object(
         triangles: 0,
         seconds: 0.0,
     };
-    if is_done(&dir, &fingerprint, count as u32, &keys) {
+    if is_done(&dir, &fingerprint, views.len() as u32) {
         report.already_done = true;
-        report.skipped = count;
+        report.skipped = views.len();
         report.seconds = start.elapsed().as_secs_f64();
         return Ok(report);
     }
@@ -587,10 +522,6 @@ pub fn render_object(
     };
     let (centre, radius) = bounding_sphere(lo, hi);
     let normalization = Normalization { centre, radius };
-    let views = config.views_with(file.as_ref(), Some(&normalization))?;
-    if file.is_some() && config.passes.contains(&Pass::Depth16) {
-        check_depth16(&views, config.depth_scale).map_err(|e| e.in_file(&object.path))?;
-    }
     scene.objects[0].world_from_object = normalization.matrix();
     let rig_view = framing_camera(Vec3::splat(-1.0), Vec3::splat(1.0), DEFAULT_VIEW);
     if config.lights == LightSetup::File && model.file_lights {
@@ -676,8 +607,9 @@ pub fn render_object(
                 }
             }
             files.push(record);
+            let camera = cameras::view_camera(view);
             if let Some(spec) = &random_lights {
-                drawn.push(spec.draw(&object.id, index, view.eye().normalize()));
+                drawn.push(spec.draw(&object.id, index, camera.eye.normalize()));
             }
             if missing.is_empty() {
                 continue;
@@ -688,10 +620,11 @@ pub fn render_object(
             if let Some(lights) = drawn.last() {
                 prepared.relight(&lights::scene_lights(lights), budget).map_err(|e| e.in_file(&object.path))?;
             }
-            let matrices = view.matrices()?;
+            camera.validate().map_err(|e| e.under("camera"))?;
+            let matrices = CameraMatrices::new(&camera, config.width, config.height);
             let mut frame = spares.try_recv().unwrap_or_else(|_| Frame::empty());
             prepared.render_into(&matrices, &scene.image, &scene.shading, &options, &mut frame)?;
-            let job = ViewJob { index, frame, view: *view, missing };
+            let job = ViewJob { index, frame, camera, fov_y_deg: view.fov_y_deg, missing };
             if jobs.send(job).is_err() {
                 return Err(Error::field("writers", "the writer threads stopped").in_file(&object.path));
             }
@@ -727,9 +660,6 @@ pub fn render_object(
     if let Some(name) = preset {
         done["material"] = json!(name);
     }
-    for (key, value) in keys {
-        done[key] = value;
-    }
     write_json(&dir.join("done.json"), &done)?;
     report.seconds = start.elapsed().as_secs_f64();
     Ok(report)
@@ -763,7 +693,8 @@ fn remove_temporaries(dir: &Path, recurse: bool) -> Result<()> {
 struct ViewJob {
     index: usize,
     frame: Frame,
-    view: View,
+    camera: Camera,
+    fov_y_deg: f32,
     /// The passes whose files are not there yet.
     missing: Vec<Pass>,
 }
@@ -793,11 +724,11 @@ fn write_view(dir: &Path, config: &DatasetConfig, job: &ViewJob) -> Result<()> {
             Pass::Normal => write_aov_with(&path, frame, Aov::Normal, level)?,
             Pass::Mask => write_aov_with(&path, frame, Aov::Alpha, level)?,
             Pass::Distance => {
-                let distance = cameras::ray_distance(frame, &job.view.intrinsics);
+                let distance = cameras::ray_distance(frame, job.fov_y_deg);
                 write_floats(&path, frame, &["Z"], &distance)?
             }
             Pass::CameraNormal => {
-                let normals = cameras::camera_normals(frame, &job.view.camera_to_world);
+                let normals = cameras::camera_normals(frame, &job.camera);
                 write_floats(&path, frame, &["R", "G", "B"], &normals)?
             }
             Pass::Depth16 => write_depth16_with(&path, frame, config.depth_scale, level)?,
@@ -811,28 +742,31 @@ fn write_view(dir: &Path, config: &DatasetConfig, job: &ViewJob) -> Result<()> {
 fn write_camera_files(
     dir: &Path,
     config: &DatasetConfig,
-    views: &[View],
+    views: &[ViewPoint],
     files: &[ViewFiles],
     normalization: &Normalization,
 ) -> Result<()> {
+    let (w, h) = (config.width, config.height);
     for format in &config.cameras {
         match format {
             CameraFormat::Nerf => {
-                write_json(&dir.join("transforms.json"), &cameras::transforms_json(views, files, normalization))?
+                write_json(&dir.join("transforms.json"), &cameras::transforms_json(views, files, w, h, normalization))?
             }
-            CameraFormat::Opencv => write_json(&dir.join("cameras_opencv.json"), &cameras::opencv_json(views, files))?,
+            CameraFormat::Opencv => {
+                write_json(&dir.join("cameras_opencv.json"), &cameras::opencv_json(views, files, w, h))?
+            }
             CameraFormat::Colmap => {
                 let sparse = dir.join("sparse").join("0");
                 create_dir(&sparse)?;
                 let names: Vec<String> =
                     (0..views.len()).map(|i| Pass::Rgb.file(i).trim_start_matches("images/").to_string()).collect();
-                let (cams, images, points) = cameras::colmap_text(views, &names);
+                let (cams, images, points) = cameras::colmap_text(views, &names, w, h);
                 write_text(&sparse.join("cameras.txt"), &cams)?;
                 write_text(&sparse.join("images.txt"), &images)?;
                 write_text(&sparse.join("points3D.txt"), &points)?;
             }
             CameraFormat::Bop => {
-                let (cameras, gt) = cameras::bop_json(views, normalization, config.depth_scale);
+                let (cameras, gt) = cameras::bop_json(views, w, h, normalization, config.depth_scale);
                 write_json(&dir.join("scene_camera.json"), &cameras)?;
                 write_json(&dir.join("scene_gt.json"), &gt)?;
             }

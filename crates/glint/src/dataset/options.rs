@@ -53,8 +53,6 @@ pub struct DatasetOptions {
     pub light_tint: Option<f32>,
     /// Material preset names.
     pub materials: Option<Vec<String>>,
-    /// A camera file whose views replace the generated ones.
-    pub camera_file: Option<std::path::PathBuf>,
 }
 
 /// The view patterns by name.
@@ -186,9 +184,6 @@ impl DatasetOptions {
         }
         if let Some(m) = &self.materials {
             c.materials = m.clone();
-        }
-        if let Some(file) = &self.camera_file {
-            c.camera_file = Some(file.clone());
         }
         if let Some(level) = &self.png_compression {
             c.png_compression =
