@@ -565,7 +565,11 @@ fn gltf_texture_transform_in_gl_coordinates() {
         let (u, v) = (u * scale[0], v * scale[1]);
         (r.cos() * u + r.sin() * v + offset[0], -r.sin() * u + r.cos() * v + offset[1])
     };
-    let cases = [([0.0, 0.0], 0.0, [1.0, 1.0]), ([0.5, 0.25], 0.0, [1.0, 1.0]), ([0.0, 0.0], 0.392699, [1.0, 1.0])];
+    let cases = [
+        ([0.0, 0.0], 0.0, [1.0, 1.0]),
+        ([0.5, 0.25], 0.0, [1.0, 1.0]),
+        ([0.0, 0.0], std::f64::consts::FRAC_PI_8, [1.0, 1.0]),
+    ];
     let cases = cases.into_iter().chain([([0.3, -0.2], 1.1, [1.5, 0.5]), ([-0.5, 1.0], -2.0, [2.0, -1.0])]);
     for (offset, r, scale) in cases {
         let m = UvTransform::gltf(offset.map(|x| x as f32), r as f32, scale.map(|x| x as f32));
